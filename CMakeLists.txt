@@ -1,0 +1,58 @@
+cmake_minimum_required(VERSION 3.25)
+project(vitruvian VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "Vision-based person localization and upper-body posture tracking")
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(VITRUVIAN_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(VITRUVIAN_BUILD_BENCHMARKS "Build the Google Benchmark micro-benchmarks" OFF)
+option(VITRUVIAN_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(VITRUVIAN_NATIVE "Optimise for this machine's CPU (-march=native)" OFF)
+
+if(VITRUVIAN_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(VITRUVIAN_NATIVE)
+  add_compile_options(-march=native)
+endif()
+add_compile_options(-Wall -Wextra -Wpedantic)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(NLopt REQUIRED)
+if(TARGET NLopt::nlopt_cxx)
+  set(VITRUVIAN_NLOPT NLopt::nlopt_cxx)
+else()
+  set(VITRUVIAN_NLOPT NLopt::nlopt)
+endif()
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(Threads REQUIRED)
+
+if(VITRUVIAN_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+endif()
+if(VITRUVIAN_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+endif()
+
+# Data the project did not make itself (../shared/data beside the checkout by default);
+# the environment variable VITRUVIAN_DATA overrides it at run time.
+set(VITRUVIAN_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH "Folder of external data sets")
+
+include(cmake/VitruvianModule.cmake)
+
+add_subdirectory(src/core)
+add_subdirectory(src/optim)
+#TMP add_subdirectory(src/io)
+#TMP add_subdirectory(src/evaluation)
+#TMP add_subdirectory(apps/vitruvian)

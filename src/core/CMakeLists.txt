@@ -1,0 +1,1 @@
+vitruvian_module(core)

@@ -1,0 +1,88 @@
+#include "optim/kernel_particle_filter.hpp"
+
+#include <cmath>
+
+#include "core/error.hpp"
+
+namespace vitruvian::optim {
+
+void KernelParticleFilterOptions::check(int dims) const {
+  filter.check();
+  require(mean_shift_iterations >= 0, "mean_shift_iterations", "must be >= 0");
+  if (bandwidth.size() != dims)
+    throw OptionError("bandwidth", "needs one entry per dimension (" + std::to_string(dims) +
+                                       "), got " + std::to_string(bandwidth.size()));
+  for (Eigen::Index j = 0; j < bandwidth.size(); ++j)
+    require(bandwidth[j] > 0.0 && std::isfinite(bandwidth[j]), "bandwidth",
+            "must be finite and > 0 in every dimension");
+  schedule.check("schedule.");
+  if (!kernel.has_shadow())
+    throw OptionError("kernel", "the unity kernel has no usable shadow; use epanechnikov");
+  require(mode_distance >= 0.0, "mode_distance", "must be >= 0");
+}
+
+KernelParticleFilter::KernelParticleFilter(int dims, KernelParticleFilterOptions options,
+                                           std::shared_ptr<const PropagationModel> model,
+                                           Bounds bounds)
+    : options_((options.check(dims), std::move(options))),
+      filter_(dims, options_.filter, std::move(model), std::move(bounds)) {}
+
+FilterStepReport KernelParticleFilter::step(const BatchObservation& likelihood) {
+  // The set of the last step, for the sample-based prior of Eq. 3.31.
+  const StateMatrix previous = filter_.particles().states;
+  const Eigen::VectorXd previous_w = filter_.particles().weights;
+
+  FilterStepReport report = filter_.select_and_predict();
+  const StateMatrix predicted = filter_.particles().states;
+  filter_.update(likelihood, report);
+
+  ParticleSet& set = filter_.mutable_particles();
+  ThreadPool& pool = filter_.pool();
+  const PropagationModel& model = filter_.model();
+  const auto n = static_cast<std::size_t>(set.size());
+  StateMatrix shifted(set.states.rows(), set.states.cols());
+  Eigen::VectorXd prior(set.size()), proposal(set.size());
+
+  for (int i = 0; i < options_.mean_shift_iterations; ++i) {
+    const Eigen::VectorXd h = options_.bandwidth * options_.schedule.scale(i);  // H_i = 0.8^i H_0
+    const double moved =
+        mean_shift_step(options_.kernel, set.states, set.weights, h, set.states, shifted, pool);
+    set.states.swap(shifted);
+    report.mean_shift_iterations = i + 1;
+    report.last_max_shift = moved;
+
+    set.likelihoods.resize(set.size());
+    evaluate_batch(pool, likelihood, set.states, set.likelihoods,
+                   filter_.options().batch.rows_per_call, true);
+    report.evaluations += n;
+
+    if (options_.reweight) {
+      // Eq. 3.31: prior at the new position, sum_l p(x | s_{t-1}^l) w_{t-1}^l; without a
+      // model density, the kernel density of the predicted set (a sample of that prior).
+      if (model.has_density()) {
+        pool.parallel_for(n, 16, [&](std::size_t b, std::size_t e) {
+          for (std::size_t k = b; k < e; ++k) {
+            const auto r = static_cast<Eigen::Index>(k);
+            double s = 0.0;
+            for (Eigen::Index l = 0; l < previous.rows(); ++l)
+              if (previous_w[l] > 0.0) s += model.density(set.states.row(r), previous.row(l)) * previous_w[l];
+            prior[r] = s;
+          }
+        });
+      } else {
+        kernel_density(options_.kernel, predicted, Eigen::VectorXd(), h, set.states, prior, pool);
+      }
+      // Eq. 3.30: proposal density of the shifted set.
+      kernel_density(options_.kernel, set.states, Eigen::VectorXd(), h, set.states, proposal, pool);
+      for (Eigen::Index k = 0; k < set.weights.size(); ++k)  // Eq. 3.29
+        set.weights[k] = proposal[k] > 0.0 ? set.likelihoods[k] * prior[k] / proposal[k] : 0.0;
+    } else {
+      set.weights = set.likelihoods;
+    }
+    if (!normalize_weights(set.weights)) report.degenerate = true;
+    if (options_.mode_distance > 0.0 && moved < options_.mode_distance) break;
+  }
+  return report;
+}
+
+}  // namespace vitruvian::optim

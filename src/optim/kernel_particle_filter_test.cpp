@@ -1,0 +1,141 @@
+#include "optim/kernel_particle_filter.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "core/error.hpp"
+
+namespace vitruvian::optim {
+namespace {
+
+constexpr int kDims = 6;
+
+Eigen::VectorXd target_at(int t) {
+  Eigen::VectorXd x(kDims);
+  for (int j = 0; j < kDims; ++j) x[j] = 0.5 * std::sin(0.1 * t + j) + 0.02 * t;
+  return x;
+}
+
+BatchObservation peak(const Eigen::VectorXd& c, double sigma) {
+  return [c, sigma](ConstStatesRef s, VectorRef w) {
+    for (Eigen::Index i = 0; i < s.rows(); ++i)
+      w[i] = std::exp(-0.5 * (s.row(i).transpose() - c).squaredNorm() / (sigma * sigma));
+  };
+}
+
+struct TrackRun {
+  double rmse = 0.0;
+  StateMatrix states;
+  Eigen::VectorXd weights;
+};
+
+TrackRun track(int iterations, int particles, int threads, bool uniform_model = true) {
+  KernelParticleFilterOptions o;
+  o.filter.particles = particles;
+  o.filter.seed = 21;
+  o.filter.batch.threads = threads;
+  o.mean_shift_iterations = iterations;
+  o.bandwidth = Eigen::VectorXd::Constant(kDims, 0.4);
+  std::shared_ptr<PropagationModel> model;
+  if (uniform_model) model = std::make_shared<UniformNoiseModel>(Eigen::VectorXd::Constant(kDims, 0.15));
+  else model = std::make_shared<GaussianNoiseModel>(Eigen::VectorXd::Constant(kDims, 0.08));
+  KernelParticleFilter kpf(kDims, o, model, Bounds::uniform(kDims, -3, 3));
+  StateMatrix start(particles, kDims);
+  for (int i = 0; i < particles; ++i) start.row(i) = target_at(0).transpose();
+  kpf.initialize(start);
+  double se = 0.0;
+  int counted = 0;
+  for (int t = 1; t <= 40; ++t) {
+    const auto report = kpf.step(peak(target_at(t), 0.1));
+    const auto& set = kpf.particles();
+    EXPECT_NEAR(set.weights.sum(), 1.0, 1e-9);
+    EXPECT_GE(set.weights.minCoeff(), 0.0);
+    EXPECT_EQ(report.evaluations, static_cast<std::size_t>(particles * (1 + iterations)));
+    if (t > 5) {
+      se += (kpf.estimate().mode - target_at(t)).squaredNorm();
+      ++counted;
+    }
+  }
+  return {std::sqrt(se / counted / kDims), kpf.particles().states, kpf.particles().weights};
+}
+
+TEST(KernelParticleFilter, TracksAMovingTargetWithNormalisedWeights) {
+  const TrackRun kpf = track(3, 100, 2);
+  EXPECT_LT(kpf.rmse, 0.08);  // a lost filter is off by more than 0.3
+  const TrackRun kpf_gauss = track(3, 100, 2, false);
+  EXPECT_LT(kpf_gauss.rmse, 0.08);
+}
+
+// Identity motion whose density is a Gaussian of width 0.5: lets the test
+// recompute Eq. 3.28-3.31 by hand from known positions.
+class StillModel final : public PropagationModel {
+ public:
+  void propagate(StateRef, std::size_t, Rng&) const override {}
+  bool has_density() const override { return true; }
+  double density(ConstStateRef x, ConstStateRef prev) const override {
+    return std::exp(-0.5 * std::pow((x[0] - prev[0]) / 0.5, 2));
+  }
+};
+
+TEST(KernelParticleFilter, OneIterationMatchesEquations328To331ByHand) {
+  const std::vector<double> s{0.0, 0.1, 1.0};
+  auto lik = [](double x) { return std::exp(-x * x); };
+  KernelParticleFilterOptions o;
+  o.filter.particles = 3;
+  o.filter.ess_threshold = 0.0;  // no resampling: the predicted set is the previous one
+  o.mean_shift_iterations = 1;
+  o.bandwidth = Eigen::VectorXd::Constant(1, 0.5);
+  KernelParticleFilter kpf(1, o, std::make_shared<StillModel>());
+  StateMatrix start(3, 1);
+  start << s[0], s[1], s[2];
+  kpf.initialize(start);
+  kpf.step([&](ConstStatesRef st, VectorRef w) {
+    for (Eigen::Index i = 0; i < st.rows(); ++i) w[i] = lik(st(i, 0));
+  });
+
+  // By hand. Weights after the CONDENSATION update: w ~ L(s).
+  const double w0 = lik(s[0]), w1 = lik(s[1]), w2 = lik(s[2]);
+  // Eq. 3.28 with the unity shadow of Epanechnikov, h = 0.5: s0 and s1 see each other, s2 is alone.
+  const double m01 = (w0 * s[0] + w1 * s[1]) / (w0 + w1);
+  const std::vector<double> x{m01, m01, s[2]};
+  Kernel k(KernelType::kEpanechnikov);
+  std::vector<double> expected(3);
+  for (int n = 0; n < 3; ++n) {
+    double prior = 0.0, q = 0.0;
+    for (int l = 0; l < 3; ++l) {
+      prior += std::exp(-0.5 * std::pow((x[n] - s[l]) / 0.5, 2)) / 3.0;  // Eq. 3.31
+      q += k.evaluate(Eigen::VectorXd::Constant(1, x[n] - x[l]), Eigen::VectorXd::Constant(1, 0.5));  // Eq. 3.30
+    }
+    expected[n] = lik(x[n]) * prior / q;  // Eq. 3.29
+  }
+  const double total = expected[0] + expected[1] + expected[2];
+  const auto& set = kpf.particles();
+  for (int n = 0; n < 3; ++n) {
+    EXPECT_NEAR(set.states(n, 0), x[n], 1e-12);
+    EXPECT_NEAR(set.weights[n], expected[n] / total, 1e-12);
+  }
+}
+
+TEST(KernelParticleFilter, IdenticalForOneAndTwoThreads) {
+  const TrackRun a = track(2, 120, 1), b = track(2, 120, 2);
+  EXPECT_EQ(a.states, b.states);
+  EXPECT_EQ(a.weights, b.weights);
+}
+
+TEST(KernelParticleFilter, BandwidthIsRequiredPerDimension) {
+  KernelParticleFilterOptions o;
+  o.bandwidth = Eigen::VectorXd::Constant(3, 0.1);
+  try {
+    KernelParticleFilter kpf(4, o, std::make_shared<GaussianNoiseModel>(Eigen::Vector4d::Ones()));
+    FAIL();
+  } catch (const OptionError& e) {
+    EXPECT_EQ(e.option(), "bandwidth");
+  }
+  o.bandwidth = Eigen::VectorXd::Constant(4, 0.1);
+  o.mean_shift_iterations = -1;
+  EXPECT_THROW(o.check(4), OptionError);
+}
+
+}  // namespace
+}  // namespace vitruvian::optim

@@ -1,0 +1,201 @@
+#include "optim/mean_shift.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "core/error.hpp"
+
+namespace vitruvian::optim {
+
+double BandwidthSchedule::scale(int iteration) const {
+  switch (kind) {
+    case Kind::kConstant: return 1.0;
+    case Kind::kGeometric: return std::pow(factor, iteration);
+    case Kind::kPower: return std::pow(iteration + 1.0, -lambda);
+  }
+  return 1.0;
+}
+
+void BandwidthSchedule::check(const std::string& prefix) const {
+  if (kind == Kind::kGeometric && !(factor > 0.0 && factor <= 1.0))
+    throw OptionError(prefix + "factor", "must lie in ]0, 1]");
+  if (kind == Kind::kPower && !(lambda > 0.0 && lambda < 1.0))
+    throw OptionError(prefix + "lambda", "must lie in ]0, 1[");
+}
+
+void MeanShiftOptions::check() const {
+  if (!kernel.has_shadow())
+    throw OptionError("kernel", "the unity kernel has no usable shadow; use epanechnikov");
+  schedule.check("schedule.");
+  require(max_iterations >= 1, "max_iterations", "must be >= 1");
+  require(tolerance >= 0.0, "tolerance", "must be >= 0");
+  require(consecutive >= 1, "consecutive", "must be >= 1");
+  require(merge_radius > 0.0, "merge_radius", "must be > 0");
+  require(threads >= 0, "threads", "must be >= 0 (0 = all hardware threads)");
+}
+
+namespace {
+
+constexpr std::size_t kRowsPerChunk = 16;
+
+void check_shapes(ConstStatesRef samples, ConstVectorRef weights, ConstVectorRef bandwidth,
+                  ConstStatesRef points) {
+  if (samples.cols() != points.cols() || bandwidth.size() != samples.cols())
+    throw std::invalid_argument("mean shift: samples, points and bandwidth differ in dimension");
+  if (weights.size() != 0 && weights.size() != samples.rows())
+    throw std::invalid_argument("mean shift: weights and samples differ in length");
+  for (Eigen::Index j = 0; j < bandwidth.size(); ++j)
+    if (!(bandwidth[j] > 0.0)) throw OptionError("bandwidth", "must be > 0 in every dimension");
+}
+
+/// Samples scaled by 1/h, transposed to D x N so that distances from one
+/// point to all samples are one vectorised column expression.
+Eigen::MatrixXd scaled_transpose(ConstStatesRef samples, ConstVectorRef inv_h) {
+  return (samples * inv_h.asDiagonal()).transpose();
+}
+
+}  // namespace
+
+double mean_shift_step(const Kernel& kernel, ConstStatesRef samples, ConstVectorRef weights,
+                       ConstVectorRef bandwidth, ConstStatesRef points, StatesRef shifted,
+                       ThreadPool& pool) {
+  check_shapes(samples, weights, bandwidth, points);
+  const Eigen::VectorXd inv_h = bandwidth.cwiseInverse();
+  const Eigen::MatrixXd st = scaled_transpose(samples, inv_h);
+  const auto n_points = static_cast<std::size_t>(points.rows());
+  std::vector<double> max_shift(n_points, 0.0);
+  const double support = kernel.support_sq();
+
+  pool.parallel_for(n_points, kRowsPerChunk, [&](std::size_t begin, std::size_t end) {
+    Eigen::VectorXd g(samples.rows());
+    Eigen::VectorXd p(samples.cols());
+    for (std::size_t n = begin; n < end; ++n) {
+      const auto row = static_cast<Eigen::Index>(n);
+      p = points.row(row).transpose().cwiseProduct(inv_h);
+      const Eigen::RowVectorXd d2 = (st.colwise() - p).colwise().squaredNorm();
+      double denom = 0.0;
+      for (Eigen::Index i = 0; i < d2.size(); ++i) {
+        const double gi = d2[i] <= support ? kernel.shadow_profile(d2[i]) : 0.0;
+        g[i] = weights.size() ? gi * weights[i] : gi;
+        denom += g[i];
+      }
+      if (denom > 0.0) {
+        shifted.row(row) = (g.transpose() * samples) / denom;  // Eq. 3.12 / 3.28
+      } else {
+        shifted.row(row) = points.row(row);
+      }
+      max_shift[n] = (shifted.row(row) - points.row(row)).cwiseProduct(inv_h.transpose()).norm();
+    }
+  });
+  return n_points ? *std::max_element(max_shift.begin(), max_shift.end()) : 0.0;
+}
+
+void kernel_density(const Kernel& kernel, ConstStatesRef samples, ConstVectorRef weights,
+                    ConstVectorRef bandwidth, ConstStatesRef points, VectorRef density,
+                    ThreadPool& pool) {
+  check_shapes(samples, weights, bandwidth, points);
+  const Eigen::VectorXd inv_h = bandwidth.cwiseInverse();
+  const Eigen::MatrixXd st = scaled_transpose(samples, inv_h);
+  const double c = kernel.normalization(static_cast<int>(samples.cols())) * inv_h.prod();
+  const double support = kernel.support_sq();
+  pool.parallel_for(static_cast<std::size_t>(points.rows()), kRowsPerChunk,
+                    [&](std::size_t begin, std::size_t end) {
+                      Eigen::VectorXd p(samples.cols());
+                      for (std::size_t n = begin; n < end; ++n) {
+                        const auto row = static_cast<Eigen::Index>(n);
+                        p = points.row(row).transpose().cwiseProduct(inv_h);
+                        const Eigen::RowVectorXd d2 = (st.colwise() - p).colwise().squaredNorm();
+                        double sum = 0.0;
+                        for (Eigen::Index i = 0; i < d2.size(); ++i) {
+                          if (d2[i] > support) continue;
+                          const double k = kernel.profile(d2[i]);
+                          sum += weights.size() ? k * weights[i] : k;
+                        }
+                        density[row] = c * sum;
+                      }
+                    });
+}
+
+std::vector<Mode> group_modes(ConstStatesRef points, ConstVectorRef weights,
+                              ConstVectorRef bandwidth, double radius) {
+  std::vector<Mode> modes;
+  std::vector<Eigen::VectorXd> sums;  // weighted position sums
+  std::vector<double> counts;
+  const Eigen::VectorXd inv_h = bandwidth.cwiseInverse();
+  for (Eigen::Index n = 0; n < points.rows(); ++n) {
+    const Eigen::VectorXd x = points.row(n).transpose();
+    const double w = weights.size() ? weights[n] : 1.0;
+    std::size_t found = modes.size();
+    for (std::size_t m = 0; m < modes.size(); ++m) {
+      if ((x - modes[m].position).cwiseProduct(inv_h).norm() <= radius) {
+        found = m;
+        break;
+      }
+    }
+    if (found == modes.size()) {
+      modes.push_back(Mode{x, 0.0, {}});
+      sums.push_back(Eigen::VectorXd::Zero(x.size()));
+      counts.push_back(0.0);
+    }
+    Mode& mode = modes[found];
+    mode.members.push_back(static_cast<int>(n));
+    mode.weight += w;
+    // Equal-weight running mean keeps zero-weight members meaningful too.
+    sums[found] += x;
+    counts[found] += 1.0;
+    mode.position = sums[found] / counts[found];
+  }
+  // Weighted mean of the members as the final position.
+  for (auto& mode : modes) {
+    double wsum = 0.0;
+    Eigen::VectorXd acc = Eigen::VectorXd::Zero(points.cols());
+    for (int idx : mode.members) {
+      const double w = weights.size() ? weights[idx] : 1.0;
+      acc += w * points.row(idx).transpose();
+      wsum += w;
+    }
+    if (wsum > 0.0) mode.position = acc / wsum;
+  }
+  std::stable_sort(modes.begin(), modes.end(),
+                   [](const Mode& a, const Mode& b) { return a.weight > b.weight; });
+  return modes;
+}
+
+MeanShift::MeanShift(MeanShiftOptions options) : options_(std::move(options)) {
+  options_.check();
+  pool_ = std::make_unique<ThreadPool>(options_.threads);
+}
+
+MeanShiftResult MeanShift::run(ConstStatesRef samples, ConstVectorRef weights,
+                               ConstStatesRef start, ConstVectorRef h0) const {
+  MeanShiftResult result;
+  result.points = start;
+  StateMatrix next(start.rows(), start.cols());
+  int below = 0;
+  Eigen::VectorXd h = h0;
+  for (int i = 0; i < options_.max_iterations; ++i) {
+    h = h0 * options_.schedule.scale(i);
+    const double shift =
+        mean_shift_step(options_.kernel, samples, weights, h, result.points, next, *pool_);
+    result.points.swap(next);
+    result.report.iterations = i + 1;
+    result.report.kernel_evaluations +=
+        static_cast<std::size_t>(samples.rows()) * static_cast<std::size_t>(start.rows());
+    result.report.last_max_shift = shift;
+    below = shift < options_.tolerance ? below + 1 : 0;
+    if (below >= options_.consecutive) {
+      result.report.reason = StopReason::kConverged;
+      break;
+    }
+  }
+  result.final_bandwidth = h;
+  // The points' own weight is the weight of the sample they started from when
+  // the start set is the sample set; otherwise every point counts one.
+  const bool same_set = start.rows() == samples.rows() && weights.size() == samples.rows();
+  const Eigen::VectorXd mode_weights = same_set ? Eigen::VectorXd(weights) : Eigen::VectorXd();
+  result.modes = group_modes(result.points, mode_weights, h, options_.merge_radius);
+  return result;
+}
+
+}  // namespace vitruvian::optim

@@ -1,0 +1,44 @@
+#include "optim/types.hpp"
+
+#include <cmath>
+
+#include "core/error.hpp"
+
+namespace vitruvian::optim {
+
+bool Bounds::contains(ConstStateRef x) const {
+  for (Eigen::Index j = 0; j < x.size(); ++j)
+    if (x[j] < lower[j] || x[j] > upper[j]) return false;
+  return true;
+}
+
+void Bounds::clamp(StateRef x) const {
+  for (Eigen::Index j = 0; j < x.size(); ++j) x[j] = std::min(std::max(x[j], lower[j]), upper[j]);
+}
+
+void Bounds::check(const std::string& name, int dims) const {
+  if (lower.size() != upper.size())
+    throw OptionError(name, "lower and upper bounds differ in size");
+  if (dims > 0 && lower.size() != dims)
+    throw OptionError(name, "has " + std::to_string(lower.size()) + " dimensions, expected " +
+                                std::to_string(dims));
+  for (Eigen::Index j = 0; j < lower.size(); ++j) {
+    if (!std::isfinite(lower[j]) || !std::isfinite(upper[j]))
+      throw OptionError(name, "bound of dimension " + std::to_string(j) + " is not finite");
+    if (lower[j] > upper[j])
+      throw OptionError(name, "lower bound exceeds upper bound in dimension " + std::to_string(j));
+  }
+}
+
+const char* to_string(StopReason reason) {
+  switch (reason) {
+    case StopReason::kIterationCap: return "iteration cap";
+    case StopReason::kConverged: return "converged";
+    case StopReason::kStagnated: return "stagnated";
+    case StopReason::kTargetReached: return "target reached";
+    case StopReason::kStoppedByCallback: return "stopped by callback";
+  }
+  return "unknown";
+}
+
+}  // namespace vitruvian::optim
