@@ -1,0 +1,6 @@
+# Measurements: ground truth, error measures, and the benchmark suites.
+vitruvian_module(evaluation
+  SOURCES optim_suite.cpp test_functions.cpp
+  DEPS vitruvian::optim vitruvian::io nlohmann_json::nlohmann_json
+  TESTS optim_suite_test.cpp test_functions_test.cpp
+)

@@ -1,0 +1,45 @@
+#include "io/atomic_file.hpp"
+
+#include <fstream>
+#include <system_error>
+
+#include "core/error.hpp"
+
+namespace vitruvian::io {
+
+namespace fs = std::filesystem;
+
+void write_atomically(const fs::path& path, const std::function<void(const fs::path& tmp)>& write) {
+  std::error_code ec;
+  if (path.has_parent_path()) {
+    fs::create_directories(path.parent_path(), ec);
+    if (ec) throw FileError(path.string(), "cannot create its folder: " + ec.message());
+  }
+  // Keep the extension: writers such as cv::imwrite choose the format by it.
+  fs::path tmp = path;
+  tmp.replace_filename("." + path.stem().string() + ".partial" + path.extension().string());
+  try {
+    write(tmp);
+  } catch (...) {
+    fs::remove(tmp, ec);
+    throw;
+  }
+  if (!fs::exists(tmp)) throw FileError(path.string(), "the writer produced no file");
+  fs::rename(tmp, path, ec);
+  if (ec) {
+    fs::remove(tmp, ec);
+    throw FileError(path.string(), "cannot move the finished file into place: " + ec.message());
+  }
+}
+
+void write_text_file(const fs::path& path, const std::string& text) {
+  write_atomically(path, [&](const fs::path& tmp) {
+    std::ofstream out(tmp, std::ios::binary);
+    if (!out) throw FileError(path.string(), "cannot open for writing");
+    out << text;
+    out.close();
+    if (!out) throw FileError(path.string(), "write failed (disk full?)");
+  });
+}
+
+}  // namespace vitruvian::io
