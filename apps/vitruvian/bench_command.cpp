@@ -1,6 +1,8 @@
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <memory>
+#include <vector>
 
 #include "commands.hpp"
 #include "core/error.hpp"
@@ -21,6 +23,7 @@ struct BenchOptimArgs {
   int runs = 30;
   int seeds = 10;
   double kpf_h = 1.0;
+  std::vector<int> particles{100, 250, 500, 1000};
   bool no_progress = false;
 };
 
@@ -31,6 +34,7 @@ int run_bench_optim(const BenchOptimArgs& a) {
   o.levy_runs = a.runs;
   o.kpf_seeds = a.seeds;
   o.kpf_bandwidth_scale = a.kpf_h;
+  o.particle_counts = a.particles;
   if (a.quick) {  // a minute's worth on two cores: same experiments, fewer repetitions
     o.levy_runs = std::min(a.runs, 10);
     o.mean_shift_trials = 2;
@@ -38,6 +42,12 @@ int run_bench_optim(const BenchOptimArgs& a) {
     o.kpf_frames = 30;
   }
   o.out_dir = a.out;
+  // Fail before minutes of work, not after, when the folder cannot be made.
+  std::error_code ec;
+  std::filesystem::create_directories(a.out, ec);
+  if (ec || !std::filesystem::is_directory(a.out))
+    throw OptionError("--out", "cannot create folder '" + a.out + "': " +
+                                   (ec ? ec.message() : std::string("not a folder")));
   Progress progress(!a.no_progress);
   o.progress = [&](const std::string& stage, int done, int total) { progress.update(stage, done, total); };
   const auto result = evaluation::run_optim_suite(o);
@@ -70,16 +80,20 @@ void register_bench(CLI::App& app, Action& action) {
   optim->add_option("--seed", args->seed, "Seed of every random stream")->capture_default_str();
   optim->add_option("--threads", args->threads, "Worker threads (0: all hardware threads)")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(CLI::Range(0, 1024));
   optim->add_option("--runs", args->runs, "GA runs per mutation rate (Fig. 6.15: 30)")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(CLI::Range(1, 100000));
   optim->add_option("--seeds", args->seeds, "Seeds per particle count for KPF vs PF")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(CLI::Range(1, 100000));
   optim->add_option("--kpf-h", args->kpf_h, "KPF bandwidth H_0 = h B (thesis: 1.0 initially, 5.06 after GA tuning)")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(CLI::Range(1e-6, 1e6));
+  optim->add_option("--particles", args->particles, "Particle counts for KPF vs PF")
+      ->delimiter(',')
+      ->capture_default_str()
+      ->check(CLI::Range(2, 1000000));
   optim->add_flag("--no-progress", args->no_progress, "No progress lines on stderr");
   optim->callback([&action, args] { action = [args] { return run_bench_optim(*args); }; });
 }

@@ -70,7 +70,7 @@ cv::Mat draw(const LinePlot& p) {
     const int y = py(p.reference_y);
     for (int x = area.x; x < area.x + area.width; x += 12)
       cv::line(img, {x, y}, {std::min(x + 6, area.x + area.width), y}, {0, 0, 0}, 1, cv::LINE_AA);
-    cv::putText(img, p.reference_label, {area.x + area.width + 10, y + 4}, font, 0.4, {0, 0, 0}, 1, cv::LINE_AA);
+    cv::putText(img, p.reference_label, {area.x + area.width - 120, y - 6}, font, 0.4, {0, 0, 0}, 1, cv::LINE_AA);
   }
   for (std::size_t s = 0; s < p.series.size(); ++s) {
     const auto& ser = p.series[s];
@@ -84,9 +84,9 @@ cv::Mat draw(const LinePlot& p) {
     cv::line(img, {area.x + area.width + 10, ly - 4}, {area.x + area.width + 35, ly - 4}, c, 2, cv::LINE_AA);
     cv::putText(img, ser.label, {area.x + area.width + 40, ly}, font, 0.42, {0, 0, 0}, 1, cv::LINE_AA);
   }
-  cv::putText(img, p.title, {left, 25}, font, 0.6, {0, 0, 0}, 1, cv::LINE_AA);
+  cv::putText(img, p.title, {left, 18}, font, 0.55, {0, 0, 0}, 1, cv::LINE_AA);
   cv::putText(img, p.x_label + (p.log_x ? " (log)" : ""), {area.x + area.width / 2 - 40, p.height - 15}, font, 0.5, {0, 0, 0}, 1, cv::LINE_AA);
-  cv::putText(img, p.y_label + (p.log_y ? " (log)" : ""), {5, area.y - 10}, font, 0.45, {0, 0, 0}, 1, cv::LINE_AA);
+  cv::putText(img, p.y_label + (p.log_y ? " (log)" : ""), {5, area.y - 6}, font, 0.42, {0, 0, 0}, 1, cv::LINE_AA);
   return img;
 }
 

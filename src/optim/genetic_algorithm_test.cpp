@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "core/error.hpp"
+#include "core/testing.hpp"
 
 namespace vitruvian::optim {
 namespace {
@@ -188,14 +189,7 @@ TEST(GeneticAlgorithm, LoadRejectsAStateOfAnotherShape) {
 }
 
 TEST(GeneticAlgorithm, BadOptionsNameTheOption) {
-  auto field = [](GeneticAlgorithmOptions o) {
-    try {
-      o.check();
-    } catch (const OptionError& e) {
-      return e.option();
-    }
-    return std::string("none");
-  };
+  auto field = [](GeneticAlgorithmOptions o) { return testing::thrown_option([&] { o.check(); }); };
   GeneticAlgorithmOptions o;
   EXPECT_EQ(field(o), "none");
   o.population = 1;

@@ -60,15 +60,7 @@ FilterStepReport KernelParticleFilter::step(const BatchObservation& likelihood) 
       // Eq. 3.31: prior at the new position, sum_l p(x | s_{t-1}^l) w_{t-1}^l; without a
       // model density, the kernel density of the predicted set (a sample of that prior).
       if (model.has_density()) {
-        pool.parallel_for(n, 16, [&](std::size_t b, std::size_t e) {
-          for (std::size_t k = b; k < e; ++k) {
-            const auto r = static_cast<Eigen::Index>(k);
-            double s = 0.0;
-            for (Eigen::Index l = 0; l < previous.rows(); ++l)
-              if (previous_w[l] > 0.0) s += model.density(set.states.row(r), previous.row(l)) * previous_w[l];
-            prior[r] = s;
-          }
-        });
+        model.prior_density(set.states, previous, previous_w, prior, pool);
       } else {
         kernel_density(options_.kernel, predicted, Eigen::VectorXd(), h, set.states, prior, pool);
       }

@@ -95,7 +95,7 @@ TEST(KernelParticleFilter, OneIterationMatchesEquations328To331ByHand) {
   });
 
   // By hand. Weights after the CONDENSATION update: w ~ L(s).
-  const double w0 = lik(s[0]), w1 = lik(s[1]), w2 = lik(s[2]);
+  const double w0 = lik(s[0]), w1 = lik(s[1]);
   // Eq. 3.28 with the unity shadow of Epanechnikov, h = 0.5: s0 and s1 see each other, s2 is alone.
   const double m01 = (w0 * s[0] + w1 * s[1]) / (w0 + w1);
   const std::vector<double> x{m01, m01, s[2]};

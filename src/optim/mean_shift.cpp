@@ -37,7 +37,7 @@ void MeanShiftOptions::check() const {
 
 namespace {
 
-constexpr std::size_t kRowsPerChunk = 16;
+constexpr std::size_t kRowsPerChunk = 32;
 
 void check_shapes(ConstStatesRef samples, ConstVectorRef weights, ConstVectorRef bandwidth,
                   ConstStatesRef points) {
@@ -49,10 +49,35 @@ void check_shapes(ConstStatesRef samples, ConstVectorRef weights, ConstVectorRef
     if (!(bandwidth[j] > 0.0)) throw OptionError("bandwidth", "must be > 0 in every dimension");
 }
 
-/// Samples scaled by 1/h, transposed to D x N so that distances from one
-/// point to all samples are one vectorised column expression.
-Eigen::MatrixXd scaled_transpose(ConstStatesRef samples, ConstVectorRef inv_h) {
-  return (samples * inv_h.asDiagonal()).transpose();
+/// Calls visit(first, w) for consecutive blocks of kRowsPerChunk points, with
+/// w(r, i) the kernel profile (or, with `shadow`, the shadow profile) of
+/// ||(x_{first+r} - s_i) ./ h||^2 over all samples, in parallel over blocks.
+/// Distances come from one matrix product per block, |x|^2 + |s|^2 - 2 x.s,
+/// on coordinates centred at the samples' mean (so cancellation stays far
+/// below the kernels' scale). Block boundaries depend only on the sizes, so
+/// results do not depend on the thread count; each thread reuses its buffer.
+template <class Visit>
+void for_each_block(const Kernel& kernel, bool shadow, ConstStatesRef samples,
+                    ConstVectorRef bandwidth, ConstStatesRef points, ThreadPool& pool,
+                    Visit&& visit) {
+  const Eigen::RowVectorXd inv_h = bandwidth.cwiseInverse().transpose();
+  const Eigen::RowVectorXd center = samples.colwise().mean();
+  const Eigen::MatrixXd s = (samples.rowwise() - center).array().rowwise() * inv_h.array();
+  const Eigen::RowVectorXd s_sq = s.rowwise().squaredNorm().transpose();
+  pool.parallel_for(static_cast<std::size_t>(points.rows()), kRowsPerChunk,
+                    [&](std::size_t begin, std::size_t end) {
+                      thread_local Eigen::MatrixXd p, w;
+                      const auto first = static_cast<Eigen::Index>(begin);
+                      const auto rows = static_cast<Eigen::Index>(end - begin);
+                      p = (points.middleRows(first, rows).rowwise() - center).array().rowwise() *
+                          inv_h.array();
+                      w.resize(rows, s.rows());
+                      w.noalias() = -2.0 * p * s.transpose();
+                      w.colwise() += p.rowwise().squaredNorm();
+                      w.rowwise() += s_sq;
+                      kernel.apply_profile(w.array(), shadow);
+                      visit(first, w);
+                    });
 }
 
 }  // namespace
@@ -61,60 +86,33 @@ double mean_shift_step(const Kernel& kernel, ConstStatesRef samples, ConstVector
                        ConstVectorRef bandwidth, ConstStatesRef points, StatesRef shifted,
                        ThreadPool& pool) {
   check_shapes(samples, weights, bandwidth, points);
-  const Eigen::VectorXd inv_h = bandwidth.cwiseInverse();
-  const Eigen::MatrixXd st = scaled_transpose(samples, inv_h);
-  const auto n_points = static_cast<std::size_t>(points.rows());
-  std::vector<double> max_shift(n_points, 0.0);
-  const double support = kernel.support_sq();
-
-  pool.parallel_for(n_points, kRowsPerChunk, [&](std::size_t begin, std::size_t end) {
-    Eigen::VectorXd g(samples.rows());
-    Eigen::VectorXd p(samples.cols());
-    for (std::size_t n = begin; n < end; ++n) {
-      const auto row = static_cast<Eigen::Index>(n);
-      p = points.row(row).transpose().cwiseProduct(inv_h);
-      const Eigen::RowVectorXd d2 = (st.colwise() - p).colwise().squaredNorm();
-      double denom = 0.0;
-      for (Eigen::Index i = 0; i < d2.size(); ++i) {
-        const double gi = d2[i] <= support ? kernel.shadow_profile(d2[i]) : 0.0;
-        g[i] = weights.size() ? gi * weights[i] : gi;
-        denom += g[i];
-      }
-      if (denom > 0.0) {
-        shifted.row(row) = (g.transpose() * samples) / denom;  // Eq. 3.12 / 3.28
-      } else {
-        shifted.row(row) = points.row(row);
-      }
-      max_shift[n] = (shifted.row(row) - points.row(row)).cwiseProduct(inv_h.transpose()).norm();
+  const Eigen::RowVectorXd inv_h = bandwidth.cwiseInverse().transpose();
+  std::vector<double> max_shift(static_cast<std::size_t>(points.rows()), 0.0);
+  for_each_block(kernel, true, samples, bandwidth, points, pool, [&](Eigen::Index first, Eigen::MatrixXd& g) {
+    if (weights.size()) g.array().rowwise() *= weights.transpose().array();
+    thread_local Eigen::MatrixXd num;
+    num.noalias() = g * samples;  // Eq. 3.12 / 3.28, numerators
+    for (Eigen::Index r = 0; r < g.rows(); ++r) {
+      const Eigen::Index row = first + r;
+      const double denom = g.row(r).sum();
+      if (denom > 0.0) shifted.row(row) = num.row(r) / denom;
+      else shifted.row(row) = points.row(row);  // no sample in the window: stay
+      max_shift[static_cast<std::size_t>(row)] =
+          (shifted.row(row) - points.row(row)).cwiseProduct(inv_h).norm();
     }
   });
-  return n_points ? *std::max_element(max_shift.begin(), max_shift.end()) : 0.0;
+  return max_shift.empty() ? 0.0 : *std::max_element(max_shift.begin(), max_shift.end());
 }
 
 void kernel_density(const Kernel& kernel, ConstStatesRef samples, ConstVectorRef weights,
                     ConstVectorRef bandwidth, ConstStatesRef points, VectorRef density,
                     ThreadPool& pool) {
   check_shapes(samples, weights, bandwidth, points);
-  const Eigen::VectorXd inv_h = bandwidth.cwiseInverse();
-  const Eigen::MatrixXd st = scaled_transpose(samples, inv_h);
-  const double c = kernel.normalization(static_cast<int>(samples.cols())) * inv_h.prod();
-  const double support = kernel.support_sq();
-  pool.parallel_for(static_cast<std::size_t>(points.rows()), kRowsPerChunk,
-                    [&](std::size_t begin, std::size_t end) {
-                      Eigen::VectorXd p(samples.cols());
-                      for (std::size_t n = begin; n < end; ++n) {
-                        const auto row = static_cast<Eigen::Index>(n);
-                        p = points.row(row).transpose().cwiseProduct(inv_h);
-                        const Eigen::RowVectorXd d2 = (st.colwise() - p).colwise().squaredNorm();
-                        double sum = 0.0;
-                        for (Eigen::Index i = 0; i < d2.size(); ++i) {
-                          if (d2[i] > support) continue;
-                          const double k = kernel.profile(d2[i]);
-                          sum += weights.size() ? k * weights[i] : k;
-                        }
-                        density[row] = c * sum;
-                      }
-                    });
+  const double c = kernel.normalization(static_cast<int>(samples.cols())) / bandwidth.prod();
+  for_each_block(kernel, false, samples, bandwidth, points, pool, [&](Eigen::Index first, Eigen::MatrixXd& k) {
+    if (weights.size()) density.segment(first, k.rows()).noalias() = c * (k * weights);  // Eq. 3.4, K_H
+    else density.segment(first, k.rows()) = c * k.rowwise().sum();
+  });
 }
 
 std::vector<Mode> group_modes(ConstStatesRef points, ConstVectorRef weights,

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "core/error.hpp"
+#include "core/testing.hpp"
 #include "optim/random.hpp"
 
 namespace vitruvian::optim {
@@ -95,14 +96,7 @@ TEST(MeanShift, ResultsDoNotDependOnTheThreadCount) {
 }
 
 TEST(MeanShift, BadOptionsNameTheOption) {
-  auto field = [](MeanShiftOptions o) {
-    try {
-      o.check();
-    } catch (const OptionError& e) {
-      return e.option();
-    }
-    return std::string("none");
-  };
+  auto field = [](MeanShiftOptions o) { return testing::thrown_option([&] { o.check(); }); };
   MeanShiftOptions o;
   EXPECT_EQ(field(o), "none");
   o.max_iterations = 0;

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "core/error.hpp"
+#include "core/testing.hpp"
 
 namespace vitruvian::optim {
 namespace {
@@ -148,14 +149,7 @@ TEST(ParticleFilter, EstimatesMeanBestAndDominantMode) {
 }
 
 TEST(ParticleFilter, BadOptionsNameTheOption) {
-  auto field = [](ParticleFilterOptions o) {
-    try {
-      o.check();
-    } catch (const OptionError& e) {
-      return e.option();
-    }
-    return std::string("none");
-  };
+  auto field = [](ParticleFilterOptions o) { return testing::thrown_option([&] { o.check(); }); };
   ParticleFilterOptions o;
   EXPECT_EQ(field(o), "none");
   o.particles = 0;
@@ -169,6 +163,52 @@ TEST(ParticleFilter, BadOptionsNameTheOption) {
   o = {};
   o.batch.threads = -2;
   EXPECT_EQ(field(o), "threads");
+}
+
+}  // namespace
+}  // namespace vitruvian::optim
+
+namespace vitruvian::optim {
+namespace {
+
+// The generic N x L loop of PropagationModel::prior_density, for comparison.
+class Reference final : public PropagationModel {
+ public:
+  explicit Reference(const PropagationModel& m) : m_(m) {}
+  void propagate(StateRef, std::size_t, Rng&) const override {}
+  bool has_density() const override { return true; }
+  double density(ConstStateRef x, ConstStateRef prev) const override { return m_.density(x, prev); }
+
+ private:
+  const PropagationModel& m_;
+};
+
+TEST(PropagationModel, VectorisedPriorDensitiesMatchTheGenericLoop) {
+  const int n = 70, l = 90, d = 5;
+  StateMatrix x(n, d), prev(l, d);
+  Eigen::VectorXd w(l);
+  for (int i = 0; i < n; ++i) {
+    Rng rng(2, Purpose::kUser, 0, i);
+    for (int j = 0; j < d; ++j) x(i, j) = rng.uniform(-0.3, 0.3);
+  }
+  for (int i = 0; i < l; ++i) {
+    Rng rng(2, Purpose::kUser, 1, i);
+    for (int j = 0; j < d; ++j) prev(i, j) = rng.uniform(-0.3, 0.3);
+    w[i] = rng.uniform();
+  }
+  ThreadPool pool(2);
+  const GaussianNoiseModel gauss(Eigen::VectorXd::LinSpaced(d, 0.1, 0.3));
+  const UniformNoiseModel box(Eigen::VectorXd::LinSpaced(d, 0.2, 0.4));
+  for (const PropagationModel* m : {static_cast<const PropagationModel*>(&gauss),
+                                    static_cast<const PropagationModel*>(&box)}) {
+    Eigen::VectorXd fast(n), slow(n);
+    m->prior_density(x, prev, w, fast, pool);
+    Reference(*m).prior_density(x, prev, w, slow, pool);
+    // Up to one constant factor (densities are defined up to a constant).
+    const double scale = slow.sum() / fast.sum();
+    EXPECT_GT(slow.maxCoeff(), 0.0);
+    EXPECT_LT(((fast * scale) - slow).cwiseAbs().maxCoeff(), 1e-9 * slow.maxCoeff());
+  }
 }
 
 }  // namespace

@@ -5,8 +5,23 @@
 #include <cmath>
 
 #include "core/error.hpp"
+#include "optim/kernels.hpp"
+#include "optim/mean_shift.hpp"
 
 namespace vitruvian::optim {
+
+void PropagationModel::prior_density(ConstStatesRef x, ConstStatesRef prev, ConstVectorRef prev_w,
+                                     VectorRef out, ThreadPool& pool) const {
+  pool.parallel_for(static_cast<std::size_t>(x.rows()), 16, [&](std::size_t b, std::size_t e) {
+    for (std::size_t k = b; k < e; ++k) {
+      const auto r = static_cast<Eigen::Index>(k);
+      double s = 0.0;
+      for (Eigen::Index l = 0; l < prev.rows(); ++l)
+        if (prev_w[l] > 0.0) s += density(x.row(r), prev.row(l)) * prev_w[l];
+      out[r] = s;
+    }
+  });
+}
 
 GaussianNoiseModel::GaussianNoiseModel(Eigen::VectorXd sigma) : sigma_(std::move(sigma)) {
   for (Eigen::Index j = 0; j < sigma_.size(); ++j)
@@ -30,6 +45,13 @@ double GaussianNoiseModel::density(ConstStateRef x, ConstStateRef prev) const {
   return std::exp(-0.5 * e);
 }
 
+void GaussianNoiseModel::prior_density(ConstStatesRef x, ConstStatesRef prev, ConstVectorRef prev_w,
+                                       VectorRef out, ThreadPool& pool) const {
+  if ((sigma_.array() <= 0.0).any()) return PropagationModel::prior_density(x, prev, prev_w, out, pool);
+  // sum_l w_l exp(-|(x - prev_l) ./ sigma|^2 / 2): a weighted Gaussian kernel density.
+  kernel_density(Kernel(KernelType::kGaussian), prev, prev_w, sigma_, x, out, pool);
+}
+
 UniformNoiseModel::UniformNoiseModel(Eigen::VectorXd half_width)
     : half_width_(std::move(half_width)) {
   for (Eigen::Index j = 0; j < half_width_.size(); ++j)
@@ -46,6 +68,23 @@ double UniformNoiseModel::density(ConstStateRef x, ConstStateRef prev) const {
   for (Eigen::Index j = 0; j < x.size(); ++j)
     if (std::abs(x[j] - prev[j]) > half_width_[j]) return 0.0;
   return 1.0;
+}
+
+void UniformNoiseModel::prior_density(ConstStatesRef x, ConstStatesRef prev, ConstVectorRef prev_w,
+                                      VectorRef out, ThreadPool& pool) const {
+  // Column-major D x L copy: one vectorised box test per x against every prev.
+  const Eigen::MatrixXd pt = prev.transpose();
+  const Eigen::ArrayXd half = half_width_.array();
+  pool.parallel_for(static_cast<std::size_t>(x.rows()), 32, [&](std::size_t b, std::size_t e) {
+    for (std::size_t k = b; k < e; ++k) {
+      const auto r = static_cast<Eigen::Index>(k);
+      const Eigen::VectorXd xr = x.row(r).transpose();
+      // Inside the box of prev_l when no |x_j - prev_lj| exceeds half_j.
+      const Eigen::ArrayXXd excess = (pt.colwise() - xr).array().abs().colwise() - half;
+      const Eigen::RowVectorXd inside = (excess.colwise().maxCoeff() <= 0.0).cast<double>().matrix();
+      out[r] = inside.dot(prev_w);
+    }
+  });
 }
 
 LinearGaussianModel::LinearGaussianModel(Eigen::MatrixXd transition, Eigen::MatrixXd covariance)

@@ -5,6 +5,7 @@
 #include <cstddef>
 #include <functional>
 
+#include "optim/parallel.hpp"
 #include "optim/random.hpp"
 #include "optim/types.hpp"
 
@@ -20,6 +21,11 @@ class PropagationModel {
   virtual bool has_density() const { return false; }
   /// p(x | prev) up to a constant factor.
   virtual double density(ConstStateRef /*x*/, ConstStateRef /*prev*/) const { return 1.0; }
+  /// The sample-based prior of Eq. 3.31 at every row of x:
+  /// out[n] = sum_l density(x_n, prev_l) prev_w[l]. The default calls
+  /// density() N x L times; models override it with a vectorised form.
+  virtual void prior_density(ConstStatesRef x, ConstStatesRef prev, ConstVectorRef prev_w,
+                             VectorRef out, ThreadPool& pool) const;
 };
 
 /// x_t = x_{t-1} + N(0, diag(sigma^2)).
@@ -29,6 +35,8 @@ class GaussianNoiseModel final : public PropagationModel {
   void propagate(StateRef state, std::size_t index, Rng& rng) const override;
   bool has_density() const override { return true; }
   double density(ConstStateRef x, ConstStateRef prev) const override;
+  void prior_density(ConstStatesRef x, ConstStatesRef prev, ConstVectorRef prev_w, VectorRef out,
+                     ThreadPool& pool) const override;
   const Eigen::VectorXd& sigma() const { return sigma_; }
 
  private:
@@ -42,6 +50,8 @@ class UniformNoiseModel final : public PropagationModel {
   void propagate(StateRef state, std::size_t index, Rng& rng) const override;
   bool has_density() const override { return true; }
   double density(ConstStateRef x, ConstStateRef prev) const override;
+  void prior_density(ConstStatesRef x, ConstStatesRef prev, ConstVectorRef prev_w, VectorRef out,
+                     ThreadPool& pool) const override;
 
  private:
   Eigen::VectorXd half_width_;
