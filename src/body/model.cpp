@@ -1,0 +1,316 @@
+#include "body/model.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <numbers>
+#include <sstream>
+#include <toml++/toml.h>
+
+#include "core/error.hpp"
+
+namespace vitruvian::body {
+
+namespace {
+
+constexpr std::array<const char*, kLimbCount> kLimbNames{
+    "torso", "head", "upper_arm_right", "lower_arm_right", "hand_right",
+    "upper_arm_left", "lower_arm_left", "hand_left"};
+constexpr std::array<int, kLimbCount> kParents{-1, 0, 0, 2, 3, 0, 5, 6};
+constexpr std::array<const char*, kDofCount> kDofNames{
+    "torso_phi", "torso_theta", "torso_psi", "torso_x", "torso_y", "torso_z",
+    "shoulder_right_phi", "shoulder_right_theta", "shoulder_right_psi", "elbow_right",
+    "shoulder_left_phi", "shoulder_left_theta", "shoulder_left_psi", "elbow_left"};
+
+bool is_translation(int d) { return d >= dof::kTorsoX && d <= dof::kTorsoZ; }
+double deg(double d) { return d * std::numbers::pi / 180.0; }
+
+}  // namespace
+
+const char* limb_name(LimbId id) { return kLimbNames[static_cast<std::size_t>(id)]; }
+int limb_parent(LimbId id) { return kParents[static_cast<std::size_t>(id)]; }
+const char* dof_name(int index) { return kDofNames.at(static_cast<std::size_t>(index)); }
+
+const Marker* BodyModel::find_marker(const std::string& n) const {
+  for (const auto& m : markers)
+    if (m.name == n) return &m;
+  return nullptr;
+}
+
+State BodyModel::lower() const {
+  State s;
+  for (int d = 0; d < kDofCount; ++d) s[d] = dofs[static_cast<std::size_t>(d)].min;
+  return s;
+}
+State BodyModel::upper() const {
+  State s;
+  for (int d = 0; d < kDofCount; ++d) s[d] = dofs[static_cast<std::size_t>(d)].max;
+  return s;
+}
+State BodyModel::bandwidth() const {
+  State s;
+  for (int d = 0; d < kDofCount; ++d) s[d] = dofs[static_cast<std::size_t>(d)].bandwidth;
+  return s;
+}
+
+BodyModel BodyModel::generic_adult() {
+  BodyModel m;
+  auto set = [&](LimbId id, Eigen::Vector3d joint, Eigen::Vector3d axis, double offset, double length,
+                 double a0, double b0, double a1, double b1) {
+    Limb& l = m.limb(id);
+    l.id = id;
+    l.joint = joint;
+    l.shape = LimbShape{axis, offset, length, a0, b0, a1, b1};
+  };
+  // Proportions of a 1.75 m adult; the torso's origin is the waist centre.
+  set(LimbId::kTorso, {0, 0, 0}, {0, -1, 0}, 0, 520, 150, 100, 175, 110);
+  set(LimbId::kHead, {0, -520, 0}, {0, -1, 0}, 40, 220, 62, 75, 72, 90);
+  set(LimbId::kUpperArmRight, {-185, -470, 0}, {0, 1, 0}, 0, 290, 50, 50, 40, 40);
+  set(LimbId::kLowerArmRight, {0, 290, 0}, {0, 1, 0}, 0, 250, 40, 38, 30, 25);
+  set(LimbId::kHandRight, {0, 250, 0}, {0, 1, 0}, 0, 180, 42, 16, 36, 12);
+  set(LimbId::kUpperArmLeft, {185, -470, 0}, {0, 1, 0}, 0, 290, 50, 50, 40, 40);
+  set(LimbId::kLowerArmLeft, {0, 290, 0}, {0, 1, 0}, 0, 250, 40, 38, 30, 25);
+  set(LimbId::kHandLeft, {0, 250, 0}, {0, 1, 0}, 0, 180, 42, 16, 36, 12);
+
+  // Joint limits (5.3.1) and the joint deviation vector B (5.4.1).
+  auto lim = [&](int d, double lo, double hi, double b) {
+    m.dofs[static_cast<std::size_t>(d)] = DofSpec{lo, hi, b};
+  };
+  lim(dof::kTorsoPhi, deg(-45), deg(45), deg(4));
+  lim(dof::kTorsoTheta, deg(-90), deg(90), deg(5));
+  lim(dof::kTorsoPsi, deg(-40), deg(40), deg(4));
+  lim(dof::kTorsoX, -3000, 3000, 40);
+  lim(dof::kTorsoY, -2500, 2500, 40);
+  lim(dof::kTorsoZ, 500, 8000, 60);
+  // Shoulder phi < 0 swings the arm forward (towards the camera); psi opens it
+  // sideways (outwards for the right arm when > 0, for the left when < 0).
+  lim(dof::kShoulderRightPhi, deg(-180), deg(60), deg(10));
+  lim(dof::kShoulderRightTheta, deg(-90), deg(90), deg(10));
+  lim(dof::kShoulderRightPsi, deg(-40), deg(180), deg(10));
+  lim(dof::kElbowRight, deg(-150), deg(0), deg(12));
+  lim(dof::kShoulderLeftPhi, deg(-180), deg(60), deg(10));
+  lim(dof::kShoulderLeftTheta, deg(-90), deg(90), deg(10));
+  lim(dof::kShoulderLeftPsi, deg(-180), deg(40), deg(10));
+  lim(dof::kElbowLeft, deg(-150), deg(0), deg(12));
+
+  // Virtual markers of Fig. 6.4b (per arm: shoulder, elbow, both sides of the
+  // wrist) plus head and hands.
+  m.markers = {
+      {"shoulder_right", LimbId::kUpperArmRight, {0, 0, 0}},
+      {"elbow_right", LimbId::kLowerArmRight, {0, 0, 0}},
+      {"wrist_right_outer", LimbId::kLowerArmRight, {-30, 250, 0}},
+      {"wrist_right_inner", LimbId::kLowerArmRight, {30, 250, 0}},
+      {"shoulder_left", LimbId::kUpperArmLeft, {0, 0, 0}},
+      {"elbow_left", LimbId::kLowerArmLeft, {0, 0, 0}},
+      {"wrist_left_outer", LimbId::kLowerArmLeft, {30, 250, 0}},
+      {"wrist_left_inner", LimbId::kLowerArmLeft, {-30, 250, 0}},
+      {"head", LimbId::kHead, {0, -150, 0}},
+      {"hand_right", LimbId::kHandRight, {0, 80, 0}},
+      {"hand_left", LimbId::kHandLeft, {0, 80, 0}},
+  };
+  return m;
+}
+
+void BodyModel::check(const std::string& origin) const {
+  auto fail = [&](const std::string& field, const std::string& why) {
+    throw FileError(origin, field + ": " + why);
+  };
+  if (!(height_mm > 0.0) || !std::isfinite(height_mm)) fail("model.height_mm", "must be > 0");
+  for (int i = 0; i < kLimbCount; ++i) {
+    const Limb& l = limbs[static_cast<std::size_t>(i)];
+    const std::string f = std::string("limb.") + kLimbNames[static_cast<std::size_t>(i)];
+    if (!l.joint.allFinite()) fail(f + ".joint", "must be finite");
+    if (!l.shape.axis.allFinite() || l.shape.axis.norm() < 1e-9) fail(f + ".axis", "must be a non-zero vector");
+    if (!(l.shape.length > 0.0)) fail(f + ".length", "must be > 0");
+    if (!(l.shape.offset >= 0.0)) fail(f + ".offset", "must be >= 0");
+    for (auto [v, n] : {std::pair{l.shape.major_start, "major_start"}, {l.shape.minor_start, "minor_start"},
+                        {l.shape.major_end, "major_end"}, {l.shape.minor_end, "minor_end"}})
+      if (!(v > 0.0) || !std::isfinite(v)) fail(f + "." + n, "must be > 0");
+  }
+  for (int d = 0; d < kDofCount; ++d) {
+    const DofSpec& s = dofs[static_cast<std::size_t>(d)];
+    const std::string f = std::string("dof.") + kDofNames[static_cast<std::size_t>(d)];
+    if (!std::isfinite(s.min) || !std::isfinite(s.max)) fail(f, "limits must be finite");
+    if (s.min > s.max) fail(f, "min exceeds max");
+    if (!(s.bandwidth > 0.0) || !std::isfinite(s.bandwidth)) fail(f + ".bandwidth", "must be > 0");
+  }
+  for (const auto& m : markers)
+    if (!m.position.allFinite()) fail("marker." + m.name + ".position", "must be finite");
+}
+
+// ---- TOML ---------------------------------------------------------------------
+
+namespace {
+
+struct Reader {
+  const std::string& origin;
+  [[noreturn]] void fail(const std::string& field, const std::string& why) const {
+    throw FileError(origin, field + ": " + why);
+  }
+  const toml::table& table(const toml::table& t, const std::string& key, const std::string& field) const {
+    const toml::node* n = t.get(key);
+    if (!n) fail(field, "missing");
+    if (!n->is_table()) fail(field, "must be a table");
+    return *n->as_table();
+  }
+  double number(const toml::table& t, const std::string& key, const std::string& field) const {
+    const toml::node* n = t.get(key);
+    if (!n) fail(field, "missing");
+    if (auto v = n->value<double>()) return *v;
+    fail(field, "must be a number");
+  }
+  double number_or(const toml::table& t, const std::string& key, const std::string& field, double dflt) const {
+    return t.get(key) ? number(t, key, field) : dflt;
+  }
+  Eigen::Vector3d vec3(const toml::table& t, const std::string& key, const std::string& field) const {
+    const toml::node* n = t.get(key);
+    if (!n) fail(field, "missing");
+    const toml::array* a = n->as_array();
+    if (!a || a->size() != 3) fail(field, "must be an array of three numbers");
+    Eigen::Vector3d v;
+    for (int i = 0; i < 3; ++i) {
+      auto x = (*a)[static_cast<std::size_t>(i)].value<double>();
+      if (!x) fail(field, "must be an array of three numbers");
+      v[i] = *x;
+    }
+    return v;
+  }
+  std::string text(const toml::table& t, const std::string& key, const std::string& field) const {
+    const toml::node* n = t.get(key);
+    if (!n) fail(field, "missing");
+    if (auto v = n->value<std::string>()) return *v;
+    fail(field, "must be a string");
+  }
+};
+
+std::string fmt(double v) {
+  std::ostringstream s;
+  s.precision(10);
+  s << v;
+  std::string out = s.str();
+  if (out.find_first_of(".eEn") == std::string::npos) out += ".0";
+  return out;
+}
+std::string fmt3(const Eigen::Vector3d& v) { return "[" + fmt(v[0]) + ", " + fmt(v[1]) + ", " + fmt(v[2]) + "]"; }
+
+}  // namespace
+
+BodyModel BodyModel::parse(const std::string& text, const std::string& origin) {
+  toml::table root;
+  try {
+    root = toml::parse(text, origin);
+  } catch (const toml::parse_error& e) {
+    std::ostringstream why;
+    why << "line " << e.source().begin.line << ": " << e.description();
+    throw FileError(origin, why.str());
+  }
+  const Reader r{origin};
+  BodyModel m;
+  const toml::table& model = r.table(root, "model", "model");
+  m.name = model.get("name") ? r.text(model, "name", "model.name") : "unnamed";
+  m.height_mm = r.number(model, "height_mm", "model.height_mm");
+
+  const toml::table& limbs = r.table(root, "limb", "limb");
+  for (int i = 0; i < kLimbCount; ++i) {
+    const std::string name = kLimbNames[static_cast<std::size_t>(i)];
+    const std::string f = "limb." + name;
+    const toml::table& t = r.table(limbs, name, f);
+    Limb& l = m.limbs[static_cast<std::size_t>(i)];
+    l.id = static_cast<LimbId>(i);
+    l.joint = i == 0 ? Eigen::Vector3d::Zero() : r.vec3(t, "joint", f + ".joint");
+    l.shape.axis = r.vec3(t, "axis", f + ".axis");
+    l.shape.offset = r.number_or(t, "offset", f + ".offset", 0.0);
+    l.shape.length = r.number(t, "length", f + ".length");
+    l.shape.major_start = r.number(t, "major_start", f + ".major_start");
+    l.shape.minor_start = r.number(t, "minor_start", f + ".minor_start");
+    l.shape.major_end = r.number(t, "major_end", f + ".major_end");
+    l.shape.minor_end = r.number(t, "minor_end", f + ".minor_end");
+    if (l.shape.axis.norm() > 1e-9) l.shape.axis.normalize();
+  }
+  const toml::table& dofs = r.table(root, "dof", "dof");
+  for (int d = 0; d < kDofCount; ++d) {
+    const std::string name = kDofNames[static_cast<std::size_t>(d)];
+    const std::string f = "dof." + name;
+    const toml::table& t = r.table(dofs, name, f);
+    // Angles are written in degrees, translations in millimetres.
+    const double k = is_translation(d) ? 1.0 : std::numbers::pi / 180.0;
+    DofSpec& s = m.dofs[static_cast<std::size_t>(d)];
+    s.min = k * r.number(t, "min", f + ".min");
+    s.max = k * r.number(t, "max", f + ".max");
+    s.bandwidth = k * r.number(t, "bandwidth", f + ".bandwidth");
+  }
+  if (const toml::node* n = root.get("marker")) {
+    const toml::table* markers = n->as_table();
+    if (!markers) r.fail("marker", "must be a table of markers");
+    for (const auto& [key, value] : *markers) {
+      const std::string f = "marker." + std::string(key.str());
+      const toml::table* t = value.as_table();
+      if (!t) r.fail(f, "must be a table");
+      Marker mk;
+      mk.name = std::string(key.str());
+      const std::string limb = r.text(*t, "limb", f + ".limb");
+      bool found = false;
+      for (int i = 0; i < kLimbCount; ++i)
+        if (limb == kLimbNames[static_cast<std::size_t>(i)]) mk.limb = static_cast<LimbId>(i), found = true;
+      if (!found) r.fail(f + ".limb", "unknown limb '" + limb + "'");
+      mk.position = r.vec3(*t, "position", f + ".position");
+      m.markers.push_back(mk);
+    }
+  }
+  m.check(origin);
+  return m;
+}
+
+BodyModel BodyModel::load(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw FileError(path.string(), "cannot open");
+  std::stringstream s;
+  s << in.rdbuf();
+  return parse(s.str(), path.string());
+}
+
+std::string BodyModel::to_toml() const {
+  std::ostringstream o;
+  o << "# Vitruvian body model (thesis 5.3.1): lengths in mm, angles in degrees.\n"
+       "# Camera-style axes: x right, y down, z away from the camera; zero pose =\n"
+       "# upright, facing the camera, arms hanging; the person's right is at -x.\n\n";
+  o << "[model]\nname = \"" << name << "\"\nheight_mm = " << fmt(height_mm) << "\n";
+  for (int i = 0; i < kLimbCount; ++i) {
+    const Limb& l = limbs[static_cast<std::size_t>(i)];
+    o << "\n[limb." << kLimbNames[static_cast<std::size_t>(i)] << "]\n";
+    if (i != 0) o << "joint = " << fmt3(l.joint) << "  # in the parent's frame\n";
+    o << "axis = " << fmt3(l.shape.axis) << "\noffset = " << fmt(l.shape.offset)
+      << "\nlength = " << fmt(l.shape.length) << "\nmajor_start = " << fmt(l.shape.major_start)
+      << "\nminor_start = " << fmt(l.shape.minor_start) << "\nmajor_end = " << fmt(l.shape.major_end)
+      << "\nminor_end = " << fmt(l.shape.minor_end) << "\n";
+  }
+  for (int d = 0; d < kDofCount; ++d) {
+    const DofSpec& s = dofs[static_cast<std::size_t>(d)];
+    const double k = is_translation(d) ? 1.0 : 180.0 / std::numbers::pi;
+    o << "\n[dof." << kDofNames[static_cast<std::size_t>(d)] << "]\nmin = " << fmt(s.min * k)
+      << "\nmax = " << fmt(s.max * k) << "\nbandwidth = " << fmt(s.bandwidth * k) << "\n";
+  }
+  for (const auto& m : markers)
+    o << "\n[marker." << m.name << "]\nlimb = \"" << limb_name(m.limb) << "\"\nposition = " << fmt3(m.position) << "\n";
+  return o.str();
+}
+
+BodyModel BodyModel::scaled_to_height(double h) const {
+  if (!(h > 0.0) || !std::isfinite(h)) throw OptionError("height_mm", "must be > 0");
+  const double k = h / height_mm;
+  BodyModel m = *this;
+  m.height_mm = h;
+  for (auto& l : m.limbs) {
+    l.joint *= k;
+    l.shape.offset *= k;
+    l.shape.length *= k;
+    l.shape.major_start *= k;
+    l.shape.minor_start *= k;
+    l.shape.major_end *= k;
+    l.shape.minor_end *= k;
+  }
+  for (auto& mk : m.markers) mk.position *= k;
+  for (int d = dof::kTorsoX; d <= dof::kTorsoZ; ++d) m.dofs[static_cast<std::size_t>(d)].bandwidth *= k;
+  return m;
+}
+
+}  // namespace vitruvian::body
