@@ -1,0 +1,41 @@
+#include "body/validity.hpp"
+
+#include "body/projection.hpp"
+
+namespace vitruvian::body {
+
+bool inside_limb(const BodyModel& model, const PosedBody& posed, LimbId id, const Eigen::Vector3d& world) {
+  const LimbShape& s = model.limb(id).shape;
+  const auto [c0, c1] = limb_axis(model, posed, id);
+  const auto [u, v] = cross_section_axes(model, posed, id);
+  const Eigen::Vector3d d = c1 - c0;
+  const double t = (world - c0).dot(d) / d.squaredNorm();
+  if (t < 0.0 || t > 1.0) return false;
+  const Eigen::Vector3d radial = world - (c0 + t * d);
+  const double major = s.major_start + t * (s.major_end - s.major_start);
+  const double minor = s.minor_start + t * (s.minor_end - s.minor_start);
+  const double pu = radial.dot(u) / major, pv = radial.dot(v) / minor;
+  return pu * pu + pv * pv <= 1.0;
+}
+
+Validity check_pose(const BodyModel& model, const State& state) {
+  Validity v;
+  for (int d = 0; d < kDofCount; ++d) {
+    const DofSpec& s = model.dofs[static_cast<std::size_t>(d)];
+    if (!(state[d] >= s.min && state[d] <= s.max)) {
+      v.within_limits = false;
+      v.violated_dof = d;
+      break;
+    }
+  }
+  const PosedBody posed = forward_kinematics(model, state);
+  // Points along the lower arms and hands must stay out of the torso.
+  for (LimbId id : {LimbId::kLowerArmRight, LimbId::kHandRight, LimbId::kLowerArmLeft, LimbId::kHandLeft}) {
+    const auto [c0, c1] = limb_axis(model, posed, id);
+    for (double t : {0.25, 0.5, 0.75, 1.0})
+      if (inside_limb(model, posed, LimbId::kTorso, c0 + t * (c1 - c0))) v.self_intersecting = true;
+  }
+  return v;
+}
+
+}  // namespace vitruvian::body
