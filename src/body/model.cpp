@@ -239,18 +239,21 @@ BodyModel BodyModel::parse(const std::string& text, const std::string& origin) {
     s.bandwidth = k * r.number(t, "bandwidth", f + ".bandwidth");
   }
   if (const toml::node* n = root.get("marker")) {
-    const toml::table* markers = n->as_table();
-    if (!markers) r.fail("marker", "must be a table of markers");
-    for (const auto& [key, value] : *markers) {
-      const std::string f = "marker." + std::string(key.str());
-      const toml::table* t = value.as_table();
-      if (!t) r.fail(f, "must be a table");
+    // An array of tables keeps the markers in file order (evaluation reports per marker).
+    const toml::array* markers = n->as_array();
+    if (!markers) r.fail("marker", "must be an array of tables ([[marker]])");
+    for (std::size_t i = 0; i < markers->size(); ++i) {
+      const std::string f0 = "marker[" + std::to_string(i) + "]";
+      const toml::table* t = (*markers)[i].as_table();
+      if (!t) r.fail(f0, "must be a table");
       Marker mk;
-      mk.name = std::string(key.str());
+      mk.name = r.text(*t, "name", f0 + ".name");
+      const std::string f = "marker." + mk.name;
+      if (m.find_marker(mk.name)) r.fail(f, "defined twice");
       const std::string limb = r.text(*t, "limb", f + ".limb");
       bool found = false;
-      for (int i = 0; i < kLimbCount; ++i)
-        if (limb == kLimbNames[static_cast<std::size_t>(i)]) mk.limb = static_cast<LimbId>(i), found = true;
+      for (int k = 0; k < kLimbCount; ++k)
+        if (limb == kLimbNames[static_cast<std::size_t>(k)]) mk.limb = static_cast<LimbId>(k), found = true;
       if (!found) r.fail(f + ".limb", "unknown limb '" + limb + "'");
       mk.position = r.vec3(*t, "position", f + ".position");
       m.markers.push_back(mk);
@@ -290,7 +293,8 @@ std::string BodyModel::to_toml() const {
       << "\nmax = " << fmt(s.max * k) << "\nbandwidth = " << fmt(s.bandwidth * k) << "\n";
   }
   for (const auto& m : markers)
-    o << "\n[marker." << m.name << "]\nlimb = \"" << limb_name(m.limb) << "\"\nposition = " << fmt3(m.position) << "\n";
+    o << "\n[[marker]]\nname = \"" << m.name << "\"\nlimb = \"" << limb_name(m.limb)
+      << "\"\nposition = " << fmt3(m.position) << "  # in the limb's frame\n";
   return o.str();
 }
 
