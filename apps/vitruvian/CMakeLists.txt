@@ -1,10 +1,28 @@
-add_executable(vitruvian main.cpp bench_command.cpp progress.cpp)
-target_link_libraries(vitruvian PRIVATE vitruvian::evaluation vitruvian::io CLI11::CLI11)
+add_executable(vitruvian main.cpp bench_command.cpp evaluate_command.cpp model_command.cpp motion_command.cpp progress.cpp)
+target_link_libraries(vitruvian PRIVATE vitruvian::evaluation vitruvian::body vitruvian::io CLI11::CLI11)
 if(VITRUVIAN_BUILD_TESTS)
   # The command line's contract: help, JSON output, one-line errors.
   add_test(NAME cli.help COMMAND vitruvian bench optim --help)
   add_test(NAME cli.bad_option COMMAND vitruvian bench optim --threads -3)
   set_tests_properties(cli.bad_option PROPERTIES WILL_FAIL TRUE)
+  add_test(NAME cli.model_prints_toml COMMAND vitruvian model --height 1600)
+  set_tests_properties(cli.model_prints_toml PROPERTIES PASS_REGULAR_EXPRESSION "height_mm = 1600")
+  add_test(NAME cli.evaluate_missing_file COMMAND vitruvian evaluate --gt /nonexistent.jsonl --poses /nonexistent.jsonl)
+  set_tests_properties(cli.evaluate_missing_file PROPERTIES WILL_FAIL TRUE)
+  # End to end: retarget a BVH take, write its ground truth, evaluate the poses
+  # against it (they are the truth, so every error is zero).
+  set(cli_out ${CMAKE_CURRENT_BINARY_DIR}/cli-test-out)
+  add_test(NAME cli.motion_import
+           COMMAND vitruvian motion import ${PROJECT_SOURCE_DIR}/tests/data/wave.bvh
+                   --out ${cli_out}/wave.jsonl --gt ${cli_out}/wave_gt.jsonl)
+  set_tests_properties(cli.motion_import PROPERTIES FIXTURES_SETUP wave)
+  add_test(NAME cli.evaluate_truth_against_itself
+           COMMAND vitruvian evaluate --json --gt ${cli_out}/wave_gt.jsonl --poses ${cli_out}/wave.jsonl
+                   --plot ${cli_out}/wave_error.png)
+  set_tests_properties(cli.evaluate_truth_against_itself PROPERTIES FIXTURES_REQUIRED wave
+                       PASS_REGULAR_EXPRESSION "\"mu_seq_mm\":0\\.0,")
+  add_test(NAME cli.motion_export COMMAND vitruvian motion export ${cli_out}/wave.jsonl --out ${cli_out}/wave_back.bvh)
+  set_tests_properties(cli.motion_export PROPERTIES FIXTURES_REQUIRED wave)
   add_test(NAME cli.bench_optim_quick_json
            COMMAND vitruvian bench optim --quick --json --runs 3 --seeds 1 --particles 50,100
                    --no-progress --out ${CMAKE_CURRENT_BINARY_DIR}/cli-test-out)

@@ -11,5 +11,11 @@ using Action = std::function<int()>;
 
 /// `vitruvian bench ...`: benchmarks that print figures.
 void register_bench(CLI::App& app, Action& action);
+/// `vitruvian evaluate`: error measures against ground truth.
+void register_evaluate(CLI::App& app, Action& action);
+/// `vitruvian model`: print, scale and write body model files.
+void register_model(CLI::App& app, Action& action);
+/// `vitruvian motion`: BVH import (retargeting) and export.
+void register_motion(CLI::App& app, Action& action);
 
 }  // namespace vitruvian::app

@@ -27,7 +27,7 @@ std::string read_all(const std::filesystem::path& path) {
 
 /// The BVH frame is Y up: F = diag(1, -1, -1) turns the model's y-down frame
 /// into it and back (F = F^-1).
-Eigen::Vector3d flip(const Eigen::Vector3d& v) { return {v.x(), -v.y(), -v.z()}; }
+Eigen::Vector3d flip(const Eigen::Vector3d& v) { return {v.x() + 0.0, -v.y() + 0.0, -v.z() + 0.0}; }  // no -0
 
 }  // namespace
 
