@@ -122,7 +122,7 @@ std::string to_bvh(const BodyModel& model, const PoseSequence& poses) {
   for (const State& s : poses.states) {
     // F R F = Rz(-psi) Ry(-theta) Rx(phi): the y-down rotations seen in the Y-up frame.
     auto rot = [&](double phi, double theta, double psi) {
-      o << ' ' << -psi * kDeg << ' ' << -theta * kDeg << ' ' << phi * kDeg;
+      o << ' ' << -psi * kDeg + 0.0 << ' ' << -theta * kDeg + 0.0 << ' ' << phi * kDeg + 0.0;
     };
     o << v3(flip(s.segment<3>(dof::kTorsoX)));
     rot(s[dof::kTorsoPhi], s[dof::kTorsoTheta], s[dof::kTorsoPsi]);
