@@ -10,6 +10,13 @@ namespace vitruvian::body {
 
 namespace {
 
+/// The rotation whose columns are the given frame axes.
+Eigen::Matrix3d frame_from_axes(const Eigen::Vector3d& x, const Eigen::Vector3d& y, const Eigen::Vector3d& z) {
+  Eigen::Matrix3d r;
+  r << x, y, z;
+  return r;
+}
+
 /// Shoulder angles (phi, theta, psi) and elbow angle for an arm whose upper
 /// arm points along `upper` and forearm along `fore`, both in the torso frame.
 /// The arm's rest direction is +y; R = Rz(psi) Ry(theta) Rx(phi) maps +y to
@@ -29,12 +36,7 @@ void arm_angles(Eigen::Vector3d upper, Eigen::Vector3d fore, double& phi, double
   }
   // Flexion is negative (limits [-150, 0] deg): fore = cos(e) y' + sin(e) z' with sin(e) < 0.
   const Eigen::Vector3d z_axis = -perp.normalized();
-  const Eigen::Vector3d x_axis = upper.cross(z_axis);
-  Eigen::Matrix3d r;
-  r.col(0) = x_axis;
-  r.col(1) = upper;
-  r.col(2) = z_axis;
-  const Eigen::Vector3d a = euler_zyx_angles(r);
+  const Eigen::Vector3d a = euler_zyx_angles(frame_from_axes(upper.cross(z_axis), upper, z_axis));
   phi = a[0];
   theta = a[1];
   psi = a[2];
@@ -49,11 +51,7 @@ State state_from_joints(const BodyModel& model, const SkeletonJoints& j) {
   const Eigen::Vector3d y = (j.waist - j.neck).normalized();
   Eigen::Vector3d x = j.shoulder_left - j.shoulder_right;
   x = (x - x.dot(y) * y).normalized();
-  const Eigen::Vector3d z = x.cross(y);
-  Eigen::Matrix3d rt;
-  rt.col(0) = x;
-  rt.col(1) = y;
-  rt.col(2) = z;
+  const Eigen::Matrix3d rt = frame_from_axes(x, y, x.cross(y));
   const Eigen::Vector3d t = euler_zyx_angles(rt);
   s[dof::kTorsoPhi] = t[0];
   s[dof::kTorsoTheta] = t[1];
