@@ -1,5 +1,5 @@
-add_executable(vitruvian main.cpp bench_command.cpp evaluate_command.cpp model_command.cpp motion_command.cpp progress.cpp)
-target_link_libraries(vitruvian PRIVATE vitruvian::evaluation vitruvian::body vitruvian::io CLI11::CLI11)
+add_executable(vitruvian main.cpp bench_command.cpp evaluate_command.cpp model_command.cpp motion_command.cpp synth_command.cpp progress.cpp)
+target_link_libraries(vitruvian PRIVATE vitruvian::evaluation vitruvian::body vitruvian::synth vitruvian::io CLI11::CLI11)
 if(VITRUVIAN_BUILD_TESTS)
   # The command line's contract: help, JSON output, one-line errors.
   add_test(NAME cli.help COMMAND vitruvian bench optim --help)
@@ -23,6 +23,9 @@ if(VITRUVIAN_BUILD_TESTS)
                        PASS_REGULAR_EXPRESSION "\"mu_seq_mm\":0\\.0,")
   add_test(NAME cli.motion_export COMMAND vitruvian motion export ${cli_out}/wave.jsonl --out ${cli_out}/wave_back.bvh)
   set_tests_properties(cli.motion_export PROPERTIES FIXTURES_REQUIRED wave)
+  add_test(NAME cli.synth_corpus_short
+           COMMAND vitruvian synth corpus --only A,B --max-frames 3 --no-progress --out ${cli_out}/corpus)
+  set_tests_properties(cli.synth_corpus_short PROPERTIES PASS_REGULAR_EXPRESSION "corpus.json")
   add_test(NAME cli.bench_optim_quick_json
            COMMAND vitruvian bench optim --quick --json --runs 3 --seeds 1 --particles 50,100
                    --no-progress --out ${CMAKE_CURRENT_BINARY_DIR}/cli-test-out)

@@ -17,5 +17,7 @@ void register_evaluate(CLI::App& app, Action& action);
 void register_model(CLI::App& app, Action& action);
 /// `vitruvian motion`: BVH import (retargeting) and export.
 void register_motion(CLI::App& app, Action& action);
+/// `vitruvian synth`: rendered benchmark sequences.
+void register_synth(CLI::App& app, Action& action);
 
 }  // namespace vitruvian::app

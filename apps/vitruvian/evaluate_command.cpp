@@ -54,8 +54,9 @@ int run_evaluate(const EvaluateArgs& a) {
   j["per_frame_mm"] = nlohmann::ordered_json::array();
   for (double d : e.per_frame_mm) j["per_frame_mm"].push_back(finite(d));
   j["frames"] = e.frames;
-  j["rmse_px"] = {{"all", e.rmse_px}, {"head", e.rmse_head_px}, {"hand_right", e.rmse_hand_right_px},
-                  {"hand_left", e.rmse_hand_left_px}};
+  j["rmse_px"] = e.rmse_px;  // head and both hands (Table 6.9)
+  j["rmse_px_parts"] = {{"head", e.rmse_head_px}, {"hand_right", e.rmse_hand_right_px},
+                        {"hand_left", e.rmse_hand_left_px}};
   j["mpjpe_mm"] = e.mpjpe_mm;
   j["pck"] = finite(e.pck);
   j["pck_threshold_mm"] = e.pck_threshold_mm;

@@ -1,0 +1,326 @@
+#include "synth/corpus.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
+
+#include "body/kinematics.hpp"
+#include "core/error.hpp"
+#include "evaluation/ground_truth.hpp"
+#include "io/atomic_file.hpp"
+#include "optim/random.hpp"
+#include "synth/gestures.hpp"
+#include "synth/renderer.hpp"
+
+namespace vitruvian::synth {
+
+namespace fs = std::filesystem;
+
+std::vector<SequenceSpec> standard_corpus(const std::string& data_dir, std::uint64_t seed) {
+  std::vector<SequenceSpec> c;
+  auto add = [&](SequenceSpec s) {
+    s.seed = seed + c.size();
+    c.push_back(std::move(s));
+  };
+  SequenceSpec a;
+  a.name = "A";
+  a.description = "three pointing gestures of the right arm (thesis 6.2.3, sequence A)";
+  a.subject = "anna";
+  a.motion = "point_right_three";
+  add(a);
+  SequenceSpec b;
+  b.name = "B";
+  b.description = "two pointing gestures of the left arm towards the camera, self-occlusion (sequence B)";
+  b.subject = "anna";
+  b.motion = "point_left_camera";
+  add(b);
+  SequenceSpec cc;
+  cc.name = "C";
+  cc.description = "wide movements, one arm crossing the other, a box passing in front (sequence C)";
+  cc.subject = "ben";
+  cc.motion = "wide_and_cross";
+  cc.scene.occluder = true;
+  add(cc);
+  SequenceSpec clutter = a;
+  clutter.name = "A_clutter";
+  clutter.description = "sequence A before a cluttered photograph with wooden furniture beside the person";
+  clutter.scene.backdrop = Backdrop::kPhoto;
+  clutter.scene.photo = "home.jpg";
+  clutter.scene.wooden_furniture = true;
+  add(clutter);
+  for (const char* who : {"ben", "chen", "dara"}) {
+    SequenceSpec s;
+    s.name = std::string("wave_") + who;
+    s.description = std::string("waving, subject ") + who + " (other body, skin tone and clothing)";
+    s.subject = who;
+    s.motion = "wave";
+    add(s);
+  }
+  SequenceSpec light;
+  light.name = "raise_light";
+  light.description = "both arms raised while the light changes";
+  light.subject = "chen";
+  light.motion = "raise_both";
+  light.scene.changing_light = true;
+  light.effects.lens_distortion = true;
+  add(light);
+  const fs::path mocap = fs::path(data_dir) / "mocap" / "bandai";
+  for (const char* take : {"dataset-1_bye_active_001.bvh", "dataset-1_guide_normal_001.bvh"}) {
+    if (data_dir.empty() || !fs::exists(mocap / take)) continue;
+    SequenceSpec s;
+    s.name = std::string("mocap_") + fs::path(take).stem().string();
+    s.description = std::string("motion-capture take ") + take + " (Bandai Namco, CC BY-NC 4.0) retargeted";
+    s.subject = c.size() % 2 ? "dara" : "ben";
+    s.motion = "bvh:" + (mocap / take).string();
+    s.max_frames = 150;
+    add(s);
+  }
+  return c;
+}
+
+bool marker_visible(const cv::Mat& depth, const Eigen::Vector2d& px, double z, double margin) {
+  if (px.hasNaN()) return false;
+  const int u = static_cast<int>(std::lround(px.x())), v = static_cast<int>(std::lround(px.y()));
+  if (u < 0 || v < 0 || u >= depth.cols || v >= depth.rows) return false;
+  return depth.at<float>(v, u) >= z - margin;
+}
+
+namespace {
+
+cv::Mat curtain_texture() {
+  cv::Mat t(256, 512, CV_8UC3);
+  for (int x = 0; x < t.cols; ++x) {
+    const double fold = 0.75 + 0.25 * std::sin(x * 0.11) * std::sin(x * 0.023 + 1.0);
+    for (int y = 0; y < t.rows; ++y)
+      t.at<cv::Vec3b>(y, x) = cv::Vec3b(static_cast<uchar>(170 * fold), static_cast<uchar>(160 * fold),
+                                        static_cast<uchar>(215 * fold));
+  }
+  return t;
+}
+
+cv::Mat wood_texture(std::uint64_t seed) {
+  cv::Mat t(128, 256, CV_8UC3);
+  optim::Rng rng(seed, 17);
+  const double phase = rng.uniform(0, 6.28);
+  for (int y = 0; y < t.rows; ++y)
+    for (int x = 0; x < t.cols; ++x) {
+      const double grain = 0.8 + 0.2 * std::sin(0.15 * y + 2.0 * std::sin(0.02 * x + phase));
+      // Wood is close to skin in chromaticity: the distractor of 6.3.
+      t.at<cv::Vec3b>(y, x) = cv::Vec3b(static_cast<uchar>(95 * grain), static_cast<uchar>(140 * grain),
+                                        static_cast<uchar>(195 * grain));
+    }
+  return t;
+}
+
+body::PoseSequence motion_for(const SequenceSpec& spec, const body::BodyModel& model) {
+  body::PoseSequence seq;
+  if (spec.motion.rfind("bvh:", 0) == 0) {
+    const auto skel = body::BvhSkeleton::load(spec.motion.substr(4));
+    const auto map = body::BvhJointMap::detect(skel);
+    if (!map) throw FileError(spec.motion.substr(4), "no known skeleton");
+    body::BvhImportOptions o;
+    o.place_waist_at = Eigen::Vector3d(0, 150, 2600);
+    seq = body::import_bvh(skel, model, *map, o);
+    // Resample to the corpus rate.
+    body::PoseSequence out;
+    out.fps = spec.fps;
+    for (int f = 0;; ++f) {
+      const double src = f * seq.fps / spec.fps;
+      const auto i = static_cast<std::size_t>(src);
+      if (i + 1 >= seq.states.size()) break;
+      const double w = src - static_cast<double>(i);
+      out.frames.push_back(f);
+      out.states.push_back((1 - w) * seq.states[i] + w * seq.states[i + 1]);
+    }
+    seq = out;
+  } else {
+    seq = play(script(spec.motion, rest_pose()), spec.fps);
+  }
+  if (spec.max_frames > 0 && static_cast<int>(seq.states.size()) > spec.max_frames) {
+    seq.states.resize(static_cast<std::size_t>(spec.max_frames));
+    seq.frames.resize(static_cast<std::size_t>(spec.max_frames));
+  }
+  return seq;
+}
+
+}  // namespace
+
+SequenceResult render_sequence(const SequenceSpec& spec, const fs::path& out_dir, const RenderOptions& opt) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const Subject& subject = find_subject(spec.subject);
+  const body::BodyModel model = subject.model();
+  const body::PoseSequence motion = motion_for(spec, model);
+  body::Camera camera = body::Camera::from_fov(spec.width, spec.height, spec.fov_deg);
+  body::Camera gt_camera = camera;
+  if (spec.effects.lens_distortion) {
+    gt_camera.distortion.resize(5);
+    gt_camera.distortion << -0.18, 0.05, 0, 0, 0;
+  }
+  const fs::path dir = out_dir / spec.name;
+  fs::create_directories(dir / "frames");
+
+  // Static scene.
+  std::vector<Material> materials;
+  std::vector<Mesh> scene;
+  const std::string tex_dir = opt.data_dir.empty() ? "" : (fs::path(opt.data_dir) / "opencv-samples" / "textures").string();
+  Material back{{1, 1, 1}, curtain_texture(), 1, 0};
+  if (spec.scene.backdrop == Backdrop::kPhoto && !opt.data_dir.empty()) {
+    const cv::Mat photo = cv::imread((fs::path(opt.data_dir) / "opencv-samples" / "backgrounds" / spec.scene.photo).string());
+    if (!photo.empty()) back.texture = photo;
+  }
+  materials.push_back(back);
+  Mesh wall = quad({-3200, -2400, 5200}, {6400, 0, 0}, {0, 4800, 0}, 1);
+  wall.material = 0;
+  scene.push_back(wall);
+  materials.push_back(Material{{0.45f, 0.42f, 0.38f}, {}, 1, 0});  // floor
+  Mesh floor = quad({-3200, 1250, 1200}, {6400, 0, 0}, {0, 0, 4000}, 4);
+  floor.material = 1;
+  scene.push_back(floor);
+  if (spec.scene.wooden_furniture) {
+    materials.push_back(Material{{1, 1, 1}, wood_texture(spec.seed), 6, 0.05f});
+    Mesh table = box({900, 800, 2900}, Eigen::Matrix3f::Identity(), {380, 420, 300}, 1.0f);
+    table.material = static_cast<int>(materials.size()) - 1;
+    scene.push_back(table);
+  }
+  int occluder_material = -1;
+  if (spec.scene.occluder) {
+    materials.push_back(Material{{0.3f, 0.55f, 0.35f}, {}, 4, 0.05f});
+    occluder_material = static_cast<int>(materials.size()) - 1;
+  }
+  const int figure_material = add_figure_materials(subject, tex_dir, materials);
+
+  Renderer renderer(spec.width, spec.height, opt.supersample);
+  evaluation::GroundTruth gt = evaluation::ground_truth_from_poses(model, gt_camera, motion);
+  const int n = static_cast<int>(motion.states.size());
+  cv::VideoWriter video;
+  const fs::path mp4 = dir / (spec.name + ".mp4");
+  const fs::path mp4_tmp = dir / ("." + spec.name + ".partial.mp4");
+  if (opt.write_mp4) {
+    video.open(mp4_tmp.string(), cv::VideoWriter::fourcc('m', 'p', '4', 'v'), spec.fps, cv::Size(spec.width, spec.height));
+    if (!video.isOpened()) throw FileError(mp4.string(), "cannot open an MP4 writer (OpenCV without FFmpeg?)");
+  }
+  cv::Mat map1, map2;
+  if (spec.effects.lens_distortion) {
+    // For each distorted output pixel, where it lies in the undistorted render.
+    cv::Mat k(3, 3, CV_64F), dist(5, 1, CV_64F);
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) k.at<double>(r, c) = camera.intrinsics(r, c);
+    for (int i = 0; i < 5; ++i) dist.at<double>(i) = gt_camera.distortion[i];
+    std::vector<cv::Point2f> pix, undist;
+    for (int y = 0; y < spec.height; ++y)
+      for (int x = 0; x < spec.width; ++x) pix.emplace_back(static_cast<float>(x), static_cast<float>(y));
+    cv::undistortPoints(pix, undist, k, dist, cv::noArray(), k);
+    map1.create(spec.height, spec.width, CV_32F);
+    map2.create(spec.height, spec.width, CV_32F);
+    for (int y = 0; y < spec.height; ++y)
+      for (int x = 0; x < spec.width; ++x) {
+        map1.at<float>(y, x) = undist[static_cast<std::size_t>(y * spec.width + x)].x;
+        map2.at<float>(y, x) = undist[static_cast<std::size_t>(y * spec.width + x)].y;
+      }
+  }
+
+  for (int f = 0; f < n; ++f) {
+    const double time = f / spec.fps;
+    Lighting light;
+    if (spec.scene.changing_light) {
+      light.direction = {static_cast<float>(0.8 * std::sin(0.4 * time)), 0.6f, 1.0f};
+      light.diffuse = static_cast<float>(0.55 + 0.35 * (0.5 + 0.5 * std::sin(0.7 * time)));
+      light.ambient = static_cast<float>(0.25 + 0.15 * (0.5 + 0.5 * std::cos(0.5 * time)));
+      light.tint = {1.0f, static_cast<float>(0.92 + 0.08 * std::sin(0.3 * time)), static_cast<float>(0.85 + 0.15 * std::cos(0.3 * time))};
+    }
+    cv::Mat accum;
+    cv::Mat depth;
+    const int samples = std::max(1, spec.effects.motion_blur_samples);
+    for (int k = 0; k < samples; ++k) {
+      // Sub-frame poses over the exposure (half the frame interval), for motion blur.
+      const double w = samples == 1 ? 0.0 : 0.5 * k / (samples - 1);
+      body::State s = motion.states[static_cast<std::size_t>(f)];
+      if (f + 1 < n) s = (1 - w) * s + w * motion.states[static_cast<std::size_t>(f + 1)];
+      const auto posed = body::forward_kinematics(model, s);
+      std::vector<Mesh> meshes = scene;
+      for (auto& m : figure_meshes(subject, model, posed, figure_material)) meshes.push_back(std::move(m));
+      if (spec.scene.occluder) {
+        const double x = -1800 + 3600 * std::fmod(time / 7.0, 1.0);  // crosses every 7 s
+        Mesh occ = box({static_cast<float>(x), 350, 1700}, Eigen::Matrix3f::Identity(), {180, 380, 120}, 1.0f);
+        occ.material = occluder_material;
+        meshes.push_back(occ);
+      }
+      RenderedFrame r = renderer.render(meshes, materials, camera, light);
+      cv::Mat c32;
+      r.color.convertTo(c32, CV_32FC3);
+      if (k == 0) {
+        accum = c32;
+        depth = r.depth;  // ground truth belongs to the frame's own instant
+      } else {
+        accum += c32;
+      }
+    }
+    accum /= samples;
+    if (spec.effects.lens_distortion) {
+      cv::Mat warped, dwarped;
+      cv::remap(accum, warped, map1, map2, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+      cv::remap(depth, dwarped, map1, map2, cv::INTER_NEAREST, cv::BORDER_REPLICATE);
+      accum = warped;
+      depth = dwarped;
+    }
+    if (spec.effects.noise_sd > 0) {
+      cv::Mat noise(accum.size(), CV_32FC3);
+      cv::RNG rng(static_cast<std::uint64_t>(spec.seed) * 7919u + static_cast<std::uint64_t>(f));
+      rng.fill(noise, cv::RNG::NORMAL, 0.0, spec.effects.noise_sd);
+      accum += noise;
+    }
+    cv::Mat img;
+    accum.convertTo(img, CV_8UC3);
+    if (spec.effects.jpeg_quality > 0) {
+      std::vector<uchar> buf;
+      cv::imencode(".jpg", img, buf, {cv::IMWRITE_JPEG_QUALITY, spec.effects.jpeg_quality});
+      img = cv::imdecode(buf, cv::IMREAD_COLOR);
+    }
+    // Visibility from the z-buffer.
+    auto& g = gt.frames[static_cast<std::size_t>(f)];
+    for (std::size_t m = 0; m < g.markers_mm.size(); ++m)
+      g.visible[m] = marker_visible(depth, g.markers_px[m], g.markers_mm[m].z());
+    if (opt.write_png) {
+      char name[32];
+      std::snprintf(name, sizeof name, "%06d.png", f);
+      const fs::path p = dir / "frames" / name;
+      io::write_atomically(p, [&](const fs::path& tmp) {
+        if (!cv::imwrite(tmp.string(), img)) throw FileError(p.string(), "cannot write PNG");
+      });
+    }
+    if (opt.write_mp4) video.write(img);
+    if (opt.progress) opt.progress(spec.name, f + 1, n);
+  }
+  if (opt.write_mp4) {
+    video.release();
+    fs::rename(mp4_tmp, mp4);
+  }
+  evaluation::write_ground_truth(dir / "gt.jsonl", gt);
+  body::write_pose_jsonl(dir / "truth_poses.jsonl", motion, model.name);
+  gt_camera.save(dir / "camera.yml");
+  nlohmann::ordered_json info = {{"name", spec.name}, {"description", spec.description}, {"subject", spec.subject},
+                                 {"motion", spec.motion}, {"frames", n}, {"fps", spec.fps},
+                                 {"width", spec.width}, {"height", spec.height}, {"seed", spec.seed},
+                                 {"fov_deg", spec.fov_deg},
+                                 {"scene", {{"backdrop", spec.scene.backdrop == Backdrop::kPhoto ? "photo" : "curtain"},
+                                            {"photo", spec.scene.photo}, {"wooden_furniture", spec.scene.wooden_furniture},
+                                            {"occluder", spec.scene.occluder}, {"changing_light", spec.scene.changing_light}}},
+                                 {"effects", {{"noise_sd", spec.effects.noise_sd},
+                                              {"motion_blur_samples", spec.effects.motion_blur_samples},
+                                              {"jpeg_quality", spec.effects.jpeg_quality},
+                                              {"lens_distortion", spec.effects.lens_distortion}}},
+                                 {"renderer", "OSMesa (Mesa llvmpipe), supersampled"}};
+  io::write_text_file(dir / "sequence.json", info.dump(2) + "\n");
+  SequenceResult r;
+  r.dir = dir;
+  r.frames = n;
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return r;
+}
+
+}  // namespace vitruvian::synth

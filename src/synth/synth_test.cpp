@@ -1,0 +1,130 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+
+#include "body/kinematics.hpp"
+#include "evaluation/ground_truth.hpp"
+#include "synth/corpus.hpp"
+#include "synth/figure.hpp"
+#include "synth/gestures.hpp"
+#include "synth/renderer.hpp"
+
+namespace vitruvian::synth {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Shot {
+  RenderedFrame with, without;
+  evaluation::GroundTruth gt;
+};
+
+Shot shoot(const body::State& state, bool occluder_before_head = false) {
+  const Subject& s = find_subject("anna");
+  const body::BodyModel model = s.model();
+  const body::Camera cam = body::Camera::from_fov(320, 240, 58);
+  std::vector<Material> mats{Material{{0.2f, 0.6f, 0.3f}, {}, 1, 0}};
+  Mesh wall = quad({-3000, -2000, 5000}, {6000, 0, 0}, {0, 4000, 0});
+  std::vector<Mesh> scene{wall};
+  const int first = add_figure_materials(s, "", mats);
+  if (occluder_before_head) {
+    const auto posed = body::forward_kinematics(model, state);
+    const Eigen::Vector3d head = posed.to_world(body::LimbId::kHead, {0, -150, 0});
+    Mesh b = box(head.cast<float>() - Eigen::Vector3f(0, 0, 500), Eigen::Matrix3f::Identity(), {120, 120, 40});
+    scene.push_back(b);
+  }
+  std::vector<Mesh> all = scene;
+  for (auto& m : figure_meshes(s, model, body::forward_kinematics(model, state), first)) all.push_back(m);
+  Renderer r(320, 240, 2);
+  Shot shot;
+  shot.with = r.render(all, mats, cam, Lighting{});
+  shot.without = r.render(scene, mats, cam, Lighting{});
+  body::PoseSequence p;
+  p.frames = {0};
+  p.states = {state};
+  shot.gt = evaluation::ground_truth_from_poses(model, cam, p);
+  auto& f = shot.gt.frames[0];
+  for (std::size_t m = 0; m < f.markers_mm.size(); ++m)
+    f.visible[m] = marker_visible(shot.with.depth, f.markers_px[m], f.markers_mm[m].z());
+  return shot;
+}
+
+TEST(Renderer, GroundTruthMarkersFallOnTheRenderedFigure) {
+  const Shot shot = shoot(rest_pose());
+  const auto& f = shot.gt.frames[0];
+  int visible = 0;
+  for (std::size_t m = 0; m < f.markers_mm.size(); ++m) {
+    if (!f.visible[m]) continue;
+    ++visible;
+    const int u = static_cast<int>(std::lround(f.markers_px[m].x())), v = static_cast<int>(std::lround(f.markers_px[m].y()));
+    // The figure is drawn there: the colour differs from the empty scene ...
+    const cv::Vec3b a = shot.with.color.at<cv::Vec3b>(v, u), b = shot.without.color.at<cv::Vec3b>(v, u);
+    EXPECT_GT(cv::norm(cv::Vec3d(a) - cv::Vec3d(b)), 20.0) << shot.gt.marker_names[m];
+    // ... and its surface lies just in front of the marker inside the limb.
+    const float z = shot.with.depth.at<float>(v, u);
+    EXPECT_LT(z, f.markers_mm[m].z() + 5.0) << shot.gt.marker_names[m];
+    EXPECT_GT(z, f.markers_mm[m].z() - 150.0) << shot.gt.marker_names[m];
+  }
+  EXPECT_GE(visible, 9);  // facing the camera, arms down: almost every marker is seen
+  // The wall behind: depth 5 m near the top of the image.
+  EXPECT_NEAR(shot.with.depth.at<float>(20, 160), 5000.0, 5.0);
+}
+
+TEST(Renderer, DepthOrderAndOcclusion) {
+  body::State s = rest_pose();
+  s[body::dof::kShoulderLeftPhi] = -1.5;  // left arm pointing at the camera, in front of the body
+  s[body::dof::kShoulderLeftPsi] = 0.25;  // ... across the chest
+  s[body::dof::kElbowLeft] = -0.05;
+  const Shot shot = shoot(s, true);
+  const auto& g = shot.gt;
+  auto index = [&](const std::string& n) {
+    return static_cast<std::size_t>(std::find(g.marker_names.begin(), g.marker_names.end(), n) - g.marker_names.begin());
+  };
+  const auto& f = g.frames[0];
+  const std::size_t hand = index("hand_left"), head = index("head");
+  EXPECT_TRUE(f.visible[hand]);
+  EXPECT_FALSE(f.visible[head]);  // behind the box
+  const Eigen::Vector2d hp = f.markers_px[hand];
+  const float hand_depth = shot.with.depth.at<float>(static_cast<int>(std::lround(hp.y())), static_cast<int>(std::lround(hp.x())));
+  EXPECT_LT(hand_depth, 2600.0 - 400.0);  // the hand is well in front of the torso
+}
+
+TEST(Corpus, RendersASequenceWithGroundTruth) {
+  SequenceSpec spec;
+  spec.name = "tiny";
+  spec.motion = "wave";
+  spec.width = 160;
+  spec.height = 120;
+  spec.max_frames = 4;
+  const fs::path out = fs::temp_directory_path() / "vitruvian_synth_test";
+  fs::remove_all(out);
+  RenderOptions o;
+  o.write_mp4 = false;
+  const auto r = render_sequence(spec, out, o);
+  EXPECT_EQ(r.frames, 4);
+  EXPECT_TRUE(fs::exists(out / "tiny" / "frames" / "000003.png"));
+  const auto gt = evaluation::read_ground_truth(out / "tiny" / "gt.jsonl");
+  EXPECT_EQ(gt.frames.size(), 4u);
+  EXPECT_EQ(gt.camera.width, 160);
+  EXPECT_TRUE(fs::exists(out / "tiny" / "truth_poses.jsonl"));
+  EXPECT_TRUE(fs::exists(out / "tiny" / "camera.yml"));
+}
+
+TEST(Gestures, MinimumJerkIsBellShaped) {
+  EXPECT_DOUBLE_EQ(minimum_jerk(0), 0);
+  EXPECT_DOUBLE_EQ(minimum_jerk(1), 1);
+  EXPECT_DOUBLE_EQ(minimum_jerk(0.5), 0.5);
+  const double e = 1e-4;
+  auto vel = [&](double t) { return (minimum_jerk(t + e) - minimum_jerk(t - e)) / (2 * e); };
+  EXPECT_NEAR(vel(e), 0.0, 1e-3);
+  EXPECT_NEAR(vel(0.5), 1.875, 1e-6);  // peak at mid-movement
+  EXPECT_GT(vel(0.5), vel(0.3));
+  EXPECT_GT(vel(0.5), vel(0.7));
+  const auto seq = play(script("point_right_three", rest_pose()), 15);
+  EXPECT_GT(seq.states.size(), 140u);
+  EXPECT_LT(seq.states.size(), 180u);
+}
+
+}  // namespace
+}  // namespace vitruvian::synth
