@@ -175,6 +175,7 @@ SequenceResult render_sequence(const SequenceSpec& spec, const fs::path& out_dir
   }
   materials.push_back(back);
   Mesh wall = quad({-3200, -2400, 5200}, {6400, 0, 0}, {0, 4800, 0}, 1);
+  for (auto& n : wall.normals) n = -n;  // facing the camera (lighting uses the normals as given)
   wall.material = 0;
   scene.push_back(wall);
   materials.push_back(Material{{0.45f, 0.42f, 0.38f}, {}, 1, 0});  // floor

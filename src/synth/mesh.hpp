@@ -45,7 +45,7 @@ Mesh capsule(const Eigen::Vector3f& p0, const Eigen::Vector3f& p1, float r0, flo
 /// Axis-aligned box (in the frame given by `axes`) with per-face texture coordinates.
 Mesh box(const Eigen::Vector3f& center, const Eigen::Matrix3f& axes, const Eigen::Vector3f& half, float uv_scale = 1.0f);
 
-/// A rectangle facing -normal... spanned by edges ex, ey from `corner`.
+/// A rectangle spanned by edges ex, ey from `corner`; its normal is ex x ey.
 Mesh quad(const Eigen::Vector3f& corner, const Eigen::Vector3f& ex, const Eigen::Vector3f& ey, int subdiv = 1);
 
 /// Two unit vectors orthogonal to `d` (and to each other).

@@ -102,7 +102,6 @@ RenderedFrame Renderer::render(const std::vector<Mesh>& meshes, const std::vecto
   glLightfv(GL_LIGHT0, GL_SPECULAR, spec);
   glLightfv(GL_LIGHT0, GL_AMBIENT, zero);
   glLightModelfv(GL_LIGHT_MODEL_AMBIENT, amb);
-  glLightModeli(GL_LIGHT_MODEL_TWO_SIDE, GL_TRUE);  // a face seen from behind is lit by its flipped normal
   double rt[16] = {0};
   for (int r = 0; r < 3; ++r) {
     for (int c = 0; c < 3; ++c) rt[c * 4 + r] = camera.rotation(r, c);
