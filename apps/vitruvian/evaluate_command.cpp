@@ -1,4 +1,5 @@
 #include <cmath>
+#include <filesystem>
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -28,8 +29,14 @@ int run_evaluate(const EvaluateArgs& a) {
   evaluation::PoseErrorOptions o;
   o.pck_threshold_mm = a.pck_mm;
   const auto e = evaluation::evaluate_poses(gt, poses, model, o);
+  // The error over time is always drawn; by default beside the pose file.
+  std::string plot = a.plot;
+  if (plot.empty()) {
+    std::filesystem::path p(a.poses);
+    plot = (p.parent_path() / (p.stem().string() + "_error.png")).string();
+  }
 
-  if (!a.plot.empty()) {  // error over time, as Fig. 6.10
+  {  // error over time, as Fig. 6.10
     io::LinePlot p;
     p.title = "Marker error D per frame (Eq. 6.3), mu_seq = " + std::to_string(static_cast<int>(std::lround(e.mu_seq_mm))) + " mm";
     p.x_label = "frame";
@@ -43,7 +50,7 @@ int run_evaluate(const EvaluateArgs& a) {
     p.has_reference = true;
     p.reference_y = e.mu_seq_mm;
     p.reference_label = "mu_seq";
-    io::save_png(p, a.plot);
+    io::save_png(p, plot);
   }
   auto finite = [](double v) { return std::isfinite(v) ? nlohmann::ordered_json(v) : nlohmann::ordered_json(nullptr); };
   nlohmann::ordered_json j;
@@ -63,6 +70,7 @@ int run_evaluate(const EvaluateArgs& a) {
   j["per_marker_mm"] = nlohmann::ordered_json::object();
   for (std::size_t m = 0; m < e.marker_names.size(); ++m) j["per_marker_mm"][e.marker_names[m]] = e.per_marker_mm[m];
   j["frames_missing"] = e.frames_missing;
+  j["plot"] = plot;
   if (a.json) {
     std::cout << j.dump() << std::endl;
     return 0;
@@ -77,7 +85,7 @@ int run_evaluate(const EvaluateArgs& a) {
   std::printf("Per marker (mm):   ");
   for (std::size_t m = 0; m < e.marker_names.size(); ++m)
     std::printf(" %s %.0f%s", e.marker_names[m].c_str(), e.per_marker_mm[m], m + 1 < e.marker_names.size() ? "," : "\n");
-  if (!a.plot.empty()) std::printf("Wrote %s\n", a.plot.c_str());
+  std::printf("Wrote %s\n", plot.c_str());
   return 0;
 }
 
@@ -89,7 +97,7 @@ void register_evaluate(CLI::App& app, Action& action) {
   cmd->add_option("--gt", args->gt, "Ground-truth JSON Lines file")->required()->check(CLI::ExistingFile);
   cmd->add_option("--poses", args->poses, "Pose JSON Lines file (the tracker's output)")->required()->check(CLI::ExistingFile);
   cmd->add_option("--model", args->model, "Body model TOML (default: the built-in generic adult)")->check(CLI::ExistingFile);
-  cmd->add_option("--plot", args->plot, "Write the error over time as a PNG (Fig. 6.10)");
+  cmd->add_option("--plot", args->plot, "PNG of the error over time (Fig. 6.10); default: POSES_error.png");
   cmd->add_option("--pck-mm", args->pck_mm, "PCK threshold in mm")->capture_default_str()->check(CLI::Range(1e-3, 1e5));
   cmd->add_flag("--json", args->json, "Print one JSON object");
   cmd->callback([&action, args] { action = [args] { return run_evaluate(*args); }; });

@@ -70,12 +70,18 @@ std::vector<SequenceSpec> standard_corpus(const std::string& data_dir, std::uint
   light.effects.lens_distortion = true;
   add(light);
   const fs::path mocap = fs::path(data_dir) / "mocap" / "bandai";
-  for (const char* take : {"dataset-1_bye_active_001.bvh", "dataset-1_guide_normal_001.bvh"}) {
+  // One take per built-in subject, so each body performs real human motion.
+  const std::pair<const char*, const char*> takes[] = {
+      {"dataset-1_bye_active_001.bvh", "ben"},
+      {"dataset-1_guide_normal_001.bvh", "dara"},
+      {"dataset-2_raise-up-left-hand_normal_001.bvh", "anna"},
+      {"dataset-2_raise-up-both-hands_feminine_001.bvh", "chen"}};
+  for (const auto& [take, who] : takes) {
     if (data_dir.empty() || !fs::exists(mocap / take)) continue;
     SequenceSpec s;
     s.name = std::string("mocap_") + fs::path(take).stem().string();
-    s.description = std::string("motion-capture take ") + take + " (Bandai Namco, CC BY-NC 4.0) retargeted";
-    s.subject = c.size() % 2 ? "dara" : "ben";
+    s.description = std::string("motion-capture take ") + take + " (Bandai Namco, CC BY-NC 4.0) on " + who;
+    s.subject = who;
     s.motion = "bvh:" + (mocap / take).string();
     s.max_frames = 150;
     add(s);
@@ -304,6 +310,7 @@ SequenceResult render_sequence(const SequenceSpec& spec, const fs::path& out_dir
   evaluation::write_ground_truth(dir / "gt.jsonl", gt);
   body::write_pose_jsonl(dir / "truth_poses.jsonl", motion, model.name);
   gt_camera.save(dir / "camera.yml");
+  io::write_text_file(dir / "model.toml", model.to_toml());  // the subject's true proportions
   nlohmann::ordered_json info = {{"name", spec.name}, {"description", spec.description}, {"subject", spec.subject},
                                  {"motion", spec.motion}, {"frames", n}, {"fps", spec.fps},
                                  {"width", spec.width}, {"height", spec.height}, {"seed", spec.seed},

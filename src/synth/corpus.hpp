@@ -68,7 +68,8 @@ struct SequenceResult {
 
 /// Renders one sequence into out_dir/<name>/: frames/NNNNNN.png, <name>.mp4,
 /// gt.jsonl (the documented ground-truth format), truth_poses.jsonl (the
-/// subject model's states), camera.yml, sequence.json.
+/// subject model's states), model.toml (the subject's model), camera.yml,
+/// sequence.json.
 SequenceResult render_sequence(const SequenceSpec& spec, const std::filesystem::path& out_dir,
                                const RenderOptions& options);
 

@@ -64,20 +64,20 @@ namespace {
 
 constexpr double kDeg = std::numbers::pi / 180.0;
 
-body::State right_arm(body::State s, double phi, double theta, double psi, double elbow) {
-  s[d::kShoulderRightPhi] = phi * kDeg;
-  s[d::kShoulderRightTheta] = theta * kDeg;
-  s[d::kShoulderRightPsi] = psi * kDeg;
-  s[d::kElbowRight] = elbow * kDeg;
+/// An arm's shoulder (phi, theta, psi) and elbow angles in degrees; the four
+/// degrees of freedom of each arm are consecutive in Eq. 5.1.
+body::State arm(body::State s, int first_dof, double phi, double theta, double psi, double elbow) {
+  s[first_dof] = phi * kDeg;
+  s[first_dof + 1] = theta * kDeg;
+  s[first_dof + 2] = psi * kDeg;
+  s[first_dof + 3] = elbow * kDeg;
   return s;
 }
-
-body::State left_arm(body::State s, double phi, double theta, double psi, double elbow) {
-  s[d::kShoulderLeftPhi] = phi * kDeg;
-  s[d::kShoulderLeftTheta] = theta * kDeg;
-  s[d::kShoulderLeftPsi] = psi * kDeg;
-  s[d::kElbowLeft] = elbow * kDeg;
-  return s;
+body::State right_arm(const body::State& s, double phi, double theta, double psi, double elbow) {
+  return arm(s, d::kShoulderRightPhi, phi, theta, psi, elbow);
+}
+body::State left_arm(const body::State& s, double phi, double theta, double psi, double elbow) {
+  return arm(s, d::kShoulderLeftPhi, phi, theta, psi, elbow);
 }
 
 }  // namespace

@@ -1,10 +1,12 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
 #include <opencv2/imgproc.hpp>
 
 #include "body/kinematics.hpp"
 #include "evaluation/ground_truth.hpp"
+#include "evaluation/pose_errors.hpp"
 #include "synth/corpus.hpp"
 #include "synth/figure.hpp"
 #include "synth/gestures.hpp"
@@ -109,6 +111,38 @@ TEST(Corpus, RendersASequenceWithGroundTruth) {
   EXPECT_EQ(gt.camera.width, 160);
   EXPECT_TRUE(fs::exists(out / "tiny" / "truth_poses.jsonl"));
   EXPECT_TRUE(fs::exists(out / "tiny" / "camera.yml"));
+  // The true poses with the subject's own model reproduce the ground truth exactly.
+  const auto model = body::BodyModel::load(out / "tiny" / "model.toml");
+  const auto truth = body::read_pose_jsonl(out / "tiny" / "truth_poses.jsonl");
+  EXPECT_NEAR(evaluation::evaluate_poses(gt, truth, model).mu_seq_mm, 0.0, 1e-6);
+}
+
+TEST(Corpus, TheSameSeedGivesTheSameImages) {
+  SequenceSpec spec;
+  spec.name = "twice";
+  spec.motion = "raise_both";
+  spec.width = 96;
+  spec.height = 72;
+  spec.max_frames = 2;
+  spec.scene.wooden_furniture = true;
+  RenderOptions o;
+  o.write_mp4 = false;
+  const fs::path a = fs::temp_directory_path() / "vitruvian_synth_a", b = fs::temp_directory_path() / "vitruvian_synth_b";
+  fs::remove_all(a);
+  fs::remove_all(b);
+  render_sequence(spec, a, o);
+  render_sequence(spec, b, o);
+  auto bytes = [](const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  };
+  EXPECT_EQ(bytes(a / "twice" / "frames" / "000001.png"), bytes(b / "twice" / "frames" / "000001.png"));
+  EXPECT_EQ(bytes(a / "twice" / "gt.jsonl"), bytes(b / "twice" / "gt.jsonl"));
+  spec.seed = 2;  // another seed: other sensor noise
+  const fs::path c = fs::temp_directory_path() / "vitruvian_synth_c";
+  fs::remove_all(c);
+  render_sequence(spec, c, o);
+  EXPECT_NE(bytes(a / "twice" / "frames" / "000001.png"), bytes(c / "twice" / "frames" / "000001.png"));
 }
 
 TEST(Gestures, MinimumJerkIsBellShaped) {
