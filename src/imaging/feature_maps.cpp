@@ -1,0 +1,114 @@
+#include "imaging/feature_maps.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+
+#include "core/error.hpp"
+
+namespace vitruvian::imaging {
+
+void FeatureOptions::check() const {
+  require(levels >= 1 && levels <= 8, "levels", "must lie in [1, 8]");
+  require(edge_scale > 0.0, "edge_scale", "must be > 0");
+}
+
+cv::Mat normalize_derivative(const cv::Mat& d, double edge_scale) {
+  // Median of |d| from a subsample: a robust scale of the level's texture.
+  std::vector<float> v;
+  v.reserve(static_cast<std::size_t>(d.total() / 7 + 1));
+  for (int y = 0; y < d.rows; y += 3)
+    for (int x = y % 2; x < d.cols; x += 3) v.push_back(std::abs(d.at<float>(y, x)));
+  double median = 0.0;
+  if (!v.empty()) {
+    std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
+    median = v[v.size() / 2];
+  }
+  const double s = std::max(edge_scale * median, 1e-3);
+  cv::Mat out(d.size(), CV_32F);
+  for (int y = 0; y < d.rows; ++y) {
+    const float* src = d.ptr<float>(y);
+    float* dst = out.ptr<float>(y);
+    for (int x = 0; x < d.cols; ++x) dst[x] = static_cast<float>(std::tanh(src[x] / s));
+  }
+  return out;
+}
+
+FeatureMaps::FeatureMaps(const cv::Mat& bgr, const FeatureOptions& o) {
+  o.check();
+  if (bgr.empty() || bgr.type() != CV_8UC3) throw Error("FeatureMaps: need a non-empty 8-bit BGR image");
+  color_ = bgr;
+  cv::integral(bgr, color_integral_, CV_64F);
+  cv::Mat gray;
+  cv::cvtColor(bgr, gray, cv::COLOR_BGR2GRAY);
+  gray.convertTo(gray, CV_32F, 1.0 / 255.0);
+  for (int l = 0; l < o.levels; ++l) {
+    PyramidLevel lv;
+    lv.scale = std::pow(0.5, l);
+    if (l == 0) {
+      cv::GaussianBlur(gray, lv.gray, cv::Size(5, 5), 1.0);  // the same smoothing as pyrDown's
+    } else {
+      cv::pyrDown(levels_.back().gray, lv.gray);
+    }
+    if (lv.gray.cols < 8 || lv.gray.rows < 8) break;
+    cv::Mat dx, dy, dxx, dxy, dyy;
+    cv::Sobel(lv.gray, dx, CV_32F, 1, 0, 3, 1.0 / 8);  // Eq. 5.14, central differences
+    cv::Sobel(lv.gray, dy, CV_32F, 0, 1, 3, 1.0 / 8);
+    cv::Sobel(lv.gray, dxx, CV_32F, 2, 0, 3, 1.0 / 4);
+    cv::Sobel(lv.gray, dxy, CV_32F, 1, 1, 3, 1.0 / 4);
+    cv::Sobel(lv.gray, dyy, CV_32F, 0, 2, 3, 1.0 / 4);
+    lv.dx = normalize_derivative(dx, o.edge_scale);
+    lv.dy = normalize_derivative(dy, o.edge_scale);
+    lv.dxx = normalize_derivative(dxx, o.edge_scale);
+    lv.dxy = normalize_derivative(dxy, o.edge_scale);
+    lv.dyy = normalize_derivative(dyy, o.edge_scale);
+    levels_.push_back(std::move(lv));
+  }
+}
+
+float FeatureMaps::sample(const cv::Mat& map, double x, double y) {
+  // x, y at the map's own resolution; clamped to the border.
+  const double fx = std::clamp(x, 0.0, map.cols - 1.001), fy = std::clamp(y, 0.0, map.rows - 1.001);
+  const int x0 = static_cast<int>(fx), y0 = static_cast<int>(fy);
+  const float ax = static_cast<float>(fx - x0), ay = static_cast<float>(fy - y0);
+  const float* r0 = map.ptr<float>(y0);
+  const float* r1 = map.ptr<float>(y0 + 1);
+  return (1 - ay) * ((1 - ax) * r0[x0] + ax * r0[x0 + 1]) + ay * ((1 - ax) * r1[x0] + ax * r1[x0 + 1]);
+}
+
+double FeatureMaps::box_sum(const cv::Mat& integral, int x0, int y0, int x1, int y1) {
+  x0 = std::clamp(x0, 0, integral.cols - 1);
+  x1 = std::clamp(x1, 0, integral.cols - 1);
+  y0 = std::clamp(y0, 0, integral.rows - 1);
+  y1 = std::clamp(y1, 0, integral.rows - 1);
+  if (x1 <= x0 || y1 <= y0) return 0.0;
+  return integral.at<double>(y1, x1) - integral.at<double>(y0, x1) - integral.at<double>(y1, x0) +
+         integral.at<double>(y0, x0);
+}
+
+cv::Vec3d FeatureMaps::mean_color(int x0, int y0, int x1, int y1) const {
+  const cv::Mat& s = color_integral_;
+  x0 = std::clamp(x0, 0, s.cols - 1);
+  x1 = std::clamp(x1, 0, s.cols - 1);
+  y0 = std::clamp(y0, 0, s.rows - 1);
+  y1 = std::clamp(y1, 0, s.rows - 1);
+  const double n = static_cast<double>(x1 - x0) * static_cast<double>(y1 - y0);
+  if (n <= 0) {
+    const cv::Vec3b c = color_.at<cv::Vec3b>(std::min(y0, color_.rows - 1), std::min(x0, color_.cols - 1));
+    return {double(c[0]), double(c[1]), double(c[2])};
+  }
+  const cv::Vec3d sum = s.at<cv::Vec3d>(y1, x1) - s.at<cv::Vec3d>(y0, x1) - s.at<cv::Vec3d>(y1, x0) + s.at<cv::Vec3d>(y0, x0);
+  return sum / n;
+}
+
+int FeatureMaps::level_for_width(double width_px, double target_px) const {
+  int best = 0;
+  double err = 1e300;
+  for (int l = 0; l < levels(); ++l) {
+    const double e = std::abs(std::log(std::max(width_px * levels_[static_cast<std::size_t>(l)].scale, 1e-6) / target_px));
+    if (e < err) err = e, best = l;
+  }
+  return best;
+}
+
+}  // namespace vitruvian::imaging

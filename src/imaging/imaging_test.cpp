@@ -1,0 +1,75 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+
+#include "imaging/feature_maps.hpp"
+#include "imaging/skin.hpp"
+#include "optim/random.hpp"
+
+namespace vitruvian::imaging {
+namespace {
+
+cv::Vec3b bgr(double r, double g, double b) {
+  return cv::Vec3b(static_cast<uchar>(255 * b), static_cast<uchar>(255 * g), static_cast<uchar>(255 * r));
+}
+
+TEST(SkinLocus, HoldsSkinTonesAndRejectsOtherColours) {
+  // Light to dark skin (the synthetic subjects' tones) ...
+  for (auto c : {bgr(0.93, 0.76, 0.65), bgr(0.87, 0.68, 0.56), bgr(0.55, 0.38, 0.27), bgr(0.36, 0.24, 0.17)}) {
+    const auto rg = rg_chromaticity(c);
+    EXPECT_TRUE(in_skin_locus(rg.x(), rg.y())) << rg.transpose();
+  }
+  // ... but not grey, blue, green or saturated red.
+  for (auto c : {bgr(0.5, 0.5, 0.5), bgr(0.2, 0.3, 0.8), bgr(0.2, 0.7, 0.3), bgr(0.9, 0.05, 0.05)}) {
+    const auto rg = rg_chromaticity(c);
+    EXPECT_FALSE(in_skin_locus(rg.x(), rg.y())) << rg.transpose();
+  }
+}
+
+TEST(SkinModel, EmRecoversTwoToneSkinAndSegments) {
+  std::vector<cv::Vec3b> px;
+  optim::Rng rng(3, 1);
+  for (int i = 0; i < 4000; ++i) {
+    const bool dark = i % 2;
+    const double k = rng.uniform(0.7, 1.0);  // brightness varies, chromaticity stays
+    const double r = (dark ? 0.55 : 0.9) * k, g = (dark ? 0.38 : 0.7) * k, b = (dark ? 0.27 : 0.58) * k;
+    px.push_back(bgr(r + 0.01 * rng.normal(), g + 0.01 * rng.normal(), b + 0.01 * rng.normal()));
+  }
+  const SkinModel m = SkinModel::train(px, 2, 7);
+  ASSERT_EQ(m.components().size(), 2u);
+  // The two means sit at the two tones' chromaticities.
+  const Eigen::Vector2d light(0.9 / 2.18, 0.7 / 2.18), dark(0.55 / 1.2, 0.38 / 1.2);
+  double dl = 1, dd = 1;
+  for (const auto& c : m.components()) dl = std::min(dl, (c.mean - light).norm()), dd = std::min(dd, (c.mean - dark).norm());
+  EXPECT_LT(dl, 0.01);
+  EXPECT_LT(dd, 0.01);
+  // A frame: a skin square on a blue background.
+  cv::Mat img(40, 40, CV_8UC3, bgr(0.2, 0.3, 0.7));
+  img(cv::Rect(10, 10, 15, 15)).setTo(bgr(0.8, 0.62, 0.52));
+  const cv::Mat mask = m.segment(img);
+  EXPECT_EQ(cv::countNonZero(mask(cv::Rect(10, 10, 15, 15))), 225);
+  EXPECT_EQ(cv::countNonZero(mask), 225);
+  EXPECT_EQ(cv::countNonZero(SkinModel::default_model().segment(img)), 225);
+}
+
+TEST(FeatureMaps, DerivativesFindAVerticalEdgeAndABar) {
+  // Left dark, right bright: dx peaks on the boundary, dy stays flat.
+  cv::Mat img(120, 160, CV_8UC3, cv::Scalar(40, 40, 40));
+  img(cv::Rect(80, 0, 80, 120)).setTo(cv::Scalar(200, 200, 200));
+  const FeatureMaps f(img);
+  const auto& l0 = f.level(0);
+  EXPECT_GT(FeatureMaps::sample(l0.dx, 79.5, 60), 0.9f);
+  EXPECT_LT(std::abs(FeatureMaps::sample(l0.dy, 79.5, 60)), 0.05f);
+  EXPECT_LT(std::abs(FeatureMaps::sample(l0.dx, 30, 60)), 0.05f);
+  // Pyramid halves the resolution.
+  EXPECT_EQ(f.level(1).gray.cols, 80);
+  EXPECT_NEAR(f.level(2).scale, 0.25, 1e-12);
+  // Region means through the integral image.
+  const cv::Vec3d m = f.mean_color(70, 10, 90, 30);  // half dark, half bright
+  EXPECT_NEAR(m[0], 120.0, 1e-9);
+  EXPECT_EQ(f.level_for_width(24, 6), 2);  // 24 px wide is 6 px at level 2
+}
+
+}  // namespace
+}  // namespace vitruvian::imaging

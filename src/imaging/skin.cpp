@@ -1,0 +1,136 @@
+#include "imaging/skin.hpp"
+
+#include <Eigen/LU>
+#include <cmath>
+#include <numbers>
+
+#include "core/error.hpp"
+#include "optim/random.hpp"
+
+namespace vitruvian::imaging {
+
+Eigen::Vector2d rg_chromaticity(const cv::Vec3b& p) {
+  const double sum = double(p[0]) + p[1] + p[2];
+  if (sum <= 0) return {1.0 / 3, 1.0 / 3};
+  return {p[2] / sum, p[1] / sum};
+}
+
+bool in_skin_locus(double r, double g) {
+  // Soriano et al.'s locus: below the upper and above the lower parabola, and
+  // away from the white point (grey pixels carry no colour).
+  const double upper = -1.3767 * r * r + 1.0743 * r + 0.1452;
+  const double lower = -0.776 * r * r + 0.5601 * r + 0.1766;
+  const double white = (r - 0.33) * (r - 0.33) + (g - 0.33) * (g - 0.33);
+  return g < upper && g > lower && white > 0.0004 && r > 0.2 && r < 0.65;
+}
+
+namespace {
+
+double gaussian(const SkinModel::Component& c, const Eigen::Vector2d& x) {
+  const Eigen::Vector2d d = x - c.mean;
+  const double det = c.covariance.determinant();
+  if (!(det > 0)) return 0.0;
+  return c.weight * std::exp(-0.5 * d.dot(c.covariance.inverse() * d)) / (2 * std::numbers::pi * std::sqrt(det));
+}
+
+}  // namespace
+
+void SkinModel::update_peak() {
+  peak_ = 1e-300;
+  for (const auto& c : components_) peak_ = std::max(peak_, [&] {
+    double s = 0;
+    for (const auto& o : components_) s += gaussian(o, c.mean);
+    return s;
+  }());
+}
+
+double SkinModel::likelihood(const Eigen::Vector2d& rg) const {
+  double s = 0;
+  for (const auto& c : components_) s += gaussian(c, rg);
+  return std::min(1.0, s / peak_);
+}
+
+SkinModel SkinModel::default_model() {
+  SkinModel m;
+  // Light, medium and dark skin under white light, in rg (r = red share, g = green share).
+  auto comp = [](double w, double r, double g, double sr, double sg, double rho) {
+    Component c;
+    c.weight = w;
+    c.mean = {r, g};
+    c.covariance << sr * sr, rho * sr * sg, rho * sr * sg, sg * sg;
+    return c;
+  };
+  m.components_ = {comp(0.4, 0.42, 0.32, 0.035, 0.015, -0.3), comp(0.35, 0.47, 0.31, 0.04, 0.015, -0.4),
+                   comp(0.25, 0.52, 0.30, 0.045, 0.02, -0.5)};
+  m.update_peak();
+  return m;
+}
+
+SkinModel SkinModel::train(const std::vector<cv::Vec3b>& pixels, int k, std::uint64_t seed, int iterations) {
+  require(k >= 1 && k <= 10, "components", "must lie in [1, 10]");
+  std::vector<Eigen::Vector2d> x;
+  for (const auto& p : pixels) {
+    const Eigen::Vector2d rg = rg_chromaticity(p);
+    if (int(p[0]) + p[1] + p[2] >= 60 && in_skin_locus(rg.x(), rg.y())) x.push_back(rg);
+  }
+  if (static_cast<int>(x.size()) < 10 * k) throw OptionError("skin_pixels", "too few skin pixels inside the locus to train on");
+  SkinModel m;
+  // Initialise the means on distinct random samples, the covariance from all data.
+  Eigen::Vector2d mu = Eigen::Vector2d::Zero();
+  for (const auto& v : x) mu += v;
+  mu /= static_cast<double>(x.size());
+  Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
+  for (const auto& v : x) cov += (v - mu) * (v - mu).transpose();
+  cov /= static_cast<double>(x.size());
+  cov += Eigen::Matrix2d::Identity() * 1e-6;
+  optim::Rng rng(seed, 31);
+  for (int j = 0; j < k; ++j) {
+    Component c;
+    c.weight = 1.0 / k;
+    c.mean = x[rng.below(x.size())];
+    c.covariance = cov;
+    m.components_.push_back(c);
+  }
+  std::vector<double> resp(x.size() * static_cast<std::size_t>(k));
+  for (int it = 0; it < iterations; ++it) {
+    for (std::size_t i = 0; i < x.size(); ++i) {  // E step
+      double s = 0;
+      for (int j = 0; j < k; ++j) s += resp[i * k + j] = gaussian(m.components_[static_cast<std::size_t>(j)], x[i]);
+      for (int j = 0; j < k; ++j) resp[i * k + j] = s > 0 ? resp[i * k + j] / s : 1.0 / k;
+    }
+    for (int j = 0; j < k; ++j) {  // M step
+      double n = 0;
+      Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+      for (std::size_t i = 0; i < x.size(); ++i) n += resp[i * k + j], mean += resp[i * k + j] * x[i];
+      auto& c = m.components_[static_cast<std::size_t>(j)];
+      if (n < 1e-9) continue;
+      mean /= n;
+      Eigen::Matrix2d cv2 = Eigen::Matrix2d::Zero();
+      for (std::size_t i = 0; i < x.size(); ++i) cv2 += resp[i * k + j] * (x[i] - mean) * (x[i] - mean).transpose();
+      c.weight = n / static_cast<double>(x.size());
+      c.mean = mean;
+      c.covariance = cv2 / n + Eigen::Matrix2d::Identity() * 1e-6;  // keep it invertible
+    }
+  }
+  m.update_peak();
+  return m;
+}
+
+cv::Mat SkinModel::segment(const cv::Mat& bgr) const {
+  if (bgr.type() != CV_8UC3) throw Error("SkinModel::segment: need an 8-bit BGR image");
+  cv::Mat mask(bgr.size(), CV_8U, cv::Scalar(0));
+  for (int y = 0; y < bgr.rows; ++y) {
+    const cv::Vec3b* row = bgr.ptr<cv::Vec3b>(y);
+    uchar* out = mask.ptr<uchar>(y);
+    for (int x = 0; x < bgr.cols; ++x) {
+      const cv::Vec3b p = row[x];
+      if (int(p[0]) + p[1] + p[2] < min_brightness) continue;
+      const Eigen::Vector2d rg = rg_chromaticity(p);
+      if (!in_skin_locus(rg.x(), rg.y())) continue;  // the cheap pre-selection first
+      out[x] = likelihood(rg) >= threshold ? 1 : 0;
+    }
+  }
+  return mask;
+}
+
+}  // namespace vitruvian::imaging

@@ -1,0 +1,51 @@
+// Skin colour segmentation after Fritsch (thesis 5.3.3): pixels are mapped to
+// the brightness-invariant RG chromaticity plane, pre-selected by the skin
+// locus (a region bounded by two parabolas, Soriano et al.), and classified by
+// a mixture of Gaussians in that plane, trainable from example pixels.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <opencv2/core.hpp>
+#include <vector>
+
+namespace vitruvian::imaging {
+
+/// Normalised chromaticity r = R / (R + G + B), g = G / (R + G + B).
+Eigen::Vector2d rg_chromaticity(const cv::Vec3b& bgr);
+
+/// Whether (r, g) lies inside the skin locus.
+bool in_skin_locus(double r, double g);
+
+class SkinModel {
+ public:
+  struct Component {
+    double weight = 1.0;
+    Eigen::Vector2d mean{0.45, 0.31};
+    Eigen::Matrix2d covariance = Eigen::Matrix2d::Identity() * 1e-3;
+  };
+
+  /// A broad default covering light to dark skin under white light.
+  static SkinModel default_model();
+  /// Fits `components` Gaussians by EM to the chromaticities of skin pixels
+  /// (those outside the locus are ignored). Deterministic for a seed.
+  static SkinModel train(const std::vector<cv::Vec3b>& skin_pixels, int components = 3, std::uint64_t seed = 1,
+                         int iterations = 60);
+
+  /// Mixture density at (r, g) relative to its peak value: in ]0, 1].
+  double likelihood(const Eigen::Vector2d& rg) const;
+  /// Skin mask (CV_8U, 1 = skin): in the locus and likelihood >= threshold.
+  cv::Mat segment(const cv::Mat& bgr) const;
+
+  const std::vector<Component>& components() const { return components_; }
+  double threshold = 0.05;
+  /// Pixels darker than this (R + G + B) carry no reliable chromaticity.
+  int min_brightness = 60;
+
+ private:
+  void update_peak();
+  std::vector<Component> components_;
+  double peak_ = 1.0;
+};
+
+}  // namespace vitruvian::imaging
