@@ -1,0 +1,10 @@
+# Monocular upper-body pose tracking (chapter 5): cues, fusion, the KPF tracker.
+vitruvian_module(pose
+  SOURCES cues.cpp likelihood.cpp motion_models.cpp tracker.cpp
+  DEPS vitruvian::body vitruvian::imaging vitruvian::optim ${OpenCV_LIBS}
+  TESTS pose_test.cpp
+)
+if(VITRUVIAN_BUILD_TESTS)
+  # The tests track rendered sequences.
+  target_link_libraries(vitruvian_pose_tests PRIVATE vitruvian::synth vitruvian::evaluation)
+endif()

@@ -1,0 +1,49 @@
+// The body pose observation model (thesis 5.3.4): every active cue of every
+// limb turned into a likelihood (Eq. 5.17) and fused (Eq. 5.24-5.26), with the
+// mean colours learned from a pose and adapted from the best pose (Eq. 5.22).
+#pragma once
+
+#include <array>
+#include <vector>
+
+#include "body/camera.hpp"
+#include "body/model.hpp"
+#include "optim/types.hpp"
+#include "pose/cues.hpp"
+
+namespace vitruvian::pose {
+
+/// The per-limb, per-cue likelihoods of one pose (for diagnostics and plots).
+using CueTable = std::array<std::array<double, kCueCount>, body::kLimbCount>;
+
+class PoseLikelihood {
+ public:
+  PoseLikelihood(body::BodyModel model, body::Camera camera, CueParameters params);
+
+  /// The current frame's features (kept by pointer: they must outlive the calls).
+  void set_frame(const imaging::FeatureMaps* maps, const cv::Mat* skin_mask);
+  /// Learns the mean colours of every limb's regions from `pose` in the current frame.
+  void learn_colors(const body::State& pose);
+  /// Eq. 5.22: C <- beta C(best) + (1 - beta) C.
+  void adapt_colors(const body::State& best);
+
+  /// log p(y | x) of Eq. 5.24; -inf for a pose outside the joint limits or
+  /// behind the camera. `table` receives each p(c, l) when given.
+  double log_likelihood(const body::State& state, CueTable* table = nullptr) const;
+  /// p(y | x) for a batch of states (rows), for the filters.
+  optim::BatchObservation batch() const;
+
+  const CueParameters& parameters() const { return params_; }
+  const body::BodyModel& model() const { return model_; }
+  const body::Camera& camera() const { return camera_; }
+
+ private:
+  body::BodyModel model_;
+  body::Camera camera_;
+  CueParameters params_;
+  const imaging::FeatureMaps* maps_ = nullptr;
+  const cv::Mat* skin_ = nullptr;
+  std::array<std::vector<cv::Vec3d>, body::kLimbCount> colors_;
+};
+
+}  // namespace vitruvian::pose

@@ -1,0 +1,118 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "body/kinematics.hpp"
+#include "evaluation/pose_errors.hpp"
+#include "pose/tracker.hpp"
+#include "synth/corpus.hpp"
+#include "synth/figure.hpp"
+#include "synth/gestures.hpp"
+#include "synth/renderer.hpp"
+
+#include <opencv2/imgcodecs.hpp>
+
+namespace vitruvian::pose {
+namespace {
+
+namespace d = body::dof;
+
+struct Frame {
+  cv::Mat image;
+  body::BodyModel model;
+  body::Camera camera;
+};
+
+Frame render(const body::State& s, int w = 320, int h = 240) {
+  const synth::Subject& subject = synth::find_subject("anna");
+  Frame f{cv::Mat(), subject.model(), body::Camera::from_fov(w, h, 58)};
+  std::vector<synth::Material> mats{synth::Material{{0.35f, 0.5f, 0.4f}, {}, 1, 0}};
+  std::vector<synth::Mesh> meshes{synth::quad({-3000, -2000, 5000}, {6000, 0, 0}, {0, 4000, 0})};
+  for (auto& n : meshes[0].normals) n = -n;
+  const int first = synth::add_figure_materials(subject, "", mats);
+  for (auto& m : synth::figure_meshes(subject, f.model, body::forward_kinematics(f.model, s), first)) meshes.push_back(m);
+  synth::Renderer r(w, h, 2);
+  f.image = r.render(meshes, mats, f.camera, synth::Lighting{}).color;
+  return f;
+}
+
+body::State truth_pose() {
+  body::State s = synth::rest_pose();
+  s[d::kShoulderRightPsi] = 0.9;
+  s[d::kShoulderRightPhi] = -0.3;
+  s[d::kElbowRight] = -0.6;
+  return s;
+}
+
+TEST(Cues, EachSurfacePeaksNextToTheTruePose) {
+  const body::State truth = truth_pose();
+  const Frame f = render(truth);
+  const imaging::FeatureMaps maps(f.image);
+  const cv::Mat skin = imaging::SkinModel::default_model().segment(f.image);
+  PoseLikelihood lik(f.model, f.camera, CueParameters{});
+  lik.set_frame(&maps, &skin);
+  lik.learn_colors(truth);
+  const int lower = static_cast<int>(body::LimbId::kLowerArmRight), hand = static_cast<int>(body::LimbId::kHandRight);
+  // Sweep the shoulder's psi (arm up and down, as Fig. 5.10-5.15).
+  double best[kCueCount + 1], at[kCueCount + 1];
+  for (int c = 0; c <= kCueCount; ++c) best[c] = -1, at[c] = 0;
+  for (int k = -14; k <= 14; ++k) {
+    body::State s = truth;
+    s[d::kShoulderRightPsi] += 0.04 * k;
+    CueTable t{};
+    const double fused = lik.log_likelihood(s, &t);
+    const double values[kCueCount + 1] = {t[lower][0], t[lower][1], t[lower][2], t[hand][3], std::exp(fused)};
+    for (int c = 0; c <= kCueCount; ++c)
+      if (values[c] > best[c]) best[c] = values[c], at[c] = 0.04 * k;
+  }
+  EXPECT_LE(std::abs(at[0]), 0.08) << "edge";
+  EXPECT_LE(std::abs(at[1]), 0.12) << "ridge";
+  EXPECT_LE(std::abs(at[2]), 0.08) << "color";
+  EXPECT_LE(std::abs(at[3]), 0.12) << "skin";
+  EXPECT_LE(std::abs(at[4]), 0.04) << "fused";
+}
+
+TEST(Tracker, FollowsARenderedSequenceAndIsThreadInvariant) {
+  synth::SequenceSpec spec;
+  spec.name = "track";
+  spec.motion = "point_right_three";
+  spec.width = 320;
+  spec.height = 240;
+  spec.max_frames = 30;
+  spec.effects.jpeg_quality = 0;
+  const auto dir = std::filesystem::temp_directory_path() / "vitruvian_pose_test";
+  std::filesystem::remove_all(dir);
+  synth::RenderOptions ro;
+  ro.write_mp4 = false;
+  synth::render_sequence(spec, dir, ro);
+  const auto gt = evaluation::read_ground_truth(dir / "track" / "gt.jsonl");
+  const auto model = body::BodyModel::load(dir / "track" / "model.toml");
+  auto run = [&](int threads) {
+    TrackerOptions o;
+    o.particles = 300;
+    o.threads = threads;
+    PoseTracker t(model, gt.camera, o);
+    body::PoseSequence out;
+    for (int f = 0; f < 30; ++f) {
+      char name[32];
+      std::snprintf(name, sizeof name, "%06d.png", f);
+      const cv::Mat img = cv::imread((dir / "track" / "frames" / name).string());
+      if (f == 0) t.initialize(*gt.frames[0].state, img);
+      const auto r = f == 0 ? TrackedFrame{*gt.frames[0].state} : t.track(img);
+      out.frames.push_back(f);
+      out.states.push_back(r.pose);
+    }
+    return out;
+  };
+  const auto one = run(1);
+  const auto two = run(2);
+  for (std::size_t i = 0; i < one.states.size(); ++i) EXPECT_EQ(one.states[i], two.states[i]) << i;
+  const auto e = evaluation::evaluate_poses(gt, one, model);
+  // A regression bound, not the goal (issue 4 aims at 60 mm on all of A): a
+  // tracker that loses the arm is off by 300 mm and more here.
+  EXPECT_LT(e.mu_seq_mm, 130.0);
+  std::printf("tracker on 30 frames of A (320x240, 300 particles): mu_seq %.1f mm\n", e.mu_seq_mm);
+}
+
+}  // namespace
+}  // namespace vitruvian::pose

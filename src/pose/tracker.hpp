@@ -1,0 +1,69 @@
+// Monocular upper-body tracking with the kernel particle filter (thesis 5.4):
+// per frame the feature maps and skin mask are computed once, the KPF moves
+// its particles over the fused cue likelihood, the dominant mode is the pose,
+// and the best pose adapts the colour model.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+
+#include "imaging/feature_maps.hpp"
+#include "imaging/skin.hpp"
+#include "optim/kernel_particle_filter.hpp"
+#include "pose/likelihood.hpp"
+#include "pose/motion_models.hpp"
+
+namespace vitruvian::pose {
+
+struct TrackerOptions {
+  int particles = 300;  // provisional defaults, to be settled by the presets and GA tuning
+  int mean_shift_iterations = 3;  ///< I
+  double bandwidth_scale = 1.0;   ///< h of H = h B (5.4.1)
+  /// Uniform motion noise of half-width noise_scale * B (5.4.4). 0.5 tracked the
+  /// first rendered sequence better than 1.0 (82 vs 116 mm over 30 frames).
+  double noise_scale = 0.5;
+  /// The dominant mode averages the particles within window_scale * B of the
+  /// best one (5.4.2); in 14-D a window of B alone holds little but the peak.
+  double window_scale = 3.0;
+  double recovery_fraction = 0.0;
+  /// Mix the linear velocity model (Eq. 5.29) with the uniform noise; off:
+  /// uniform noise only (the thesis' default, 5.4.4).
+  bool velocity_model = true;
+  std::uint64_t seed = 1;
+  int threads = 0;
+  CueParameters cues{};
+  imaging::FeatureOptions features{};
+  void check() const;
+};
+
+struct TrackedFrame {
+  body::State pose;
+  double log_likelihood = 0.0;
+  std::size_t evaluations = 0;
+  int particles = 0;
+  double ms_features = 0.0, ms_filter = 0.0, ms_total = 0.0;
+};
+
+class PoseTracker {
+ public:
+  PoseTracker(body::BodyModel model, body::Camera camera, TrackerOptions options,
+              imaging::SkinModel skin = imaging::SkinModel::default_model());
+
+  /// Starts at a known pose in the first frame: learns the colours there.
+  void initialize(const body::State& pose, const cv::Mat& first_frame);
+  TrackedFrame track(const cv::Mat& frame);
+
+  const optim::KernelParticleFilter& filter() const { return *filter_; }
+  const PoseLikelihood& likelihood() const { return likelihood_; }
+
+ private:
+  TrackerOptions options_;
+  PoseLikelihood likelihood_;
+  imaging::SkinModel skin_;
+  std::unique_ptr<optim::KernelParticleFilter> filter_;
+  std::shared_ptr<MixedMotionModel> mixed_;
+  imaging::FeatureMaps maps_;
+  cv::Mat skin_mask_;
+};
+
+}  // namespace vitruvian::pose
