@@ -1,5 +1,5 @@
-add_executable(vitruvian main.cpp bench_command.cpp evaluate_command.cpp model_command.cpp motion_command.cpp synth_command.cpp progress.cpp)
-target_link_libraries(vitruvian PRIVATE vitruvian::evaluation vitruvian::body vitruvian::synth vitruvian::io CLI11::CLI11)
+add_executable(vitruvian main.cpp bench_command.cpp evaluate_command.cpp model_command.cpp motion_command.cpp synth_command.cpp track_command.cpp progress.cpp)
+target_link_libraries(vitruvian PRIVATE vitruvian::evaluation vitruvian::body vitruvian::synth vitruvian::pose vitruvian::io CLI11::CLI11)
 if(VITRUVIAN_BUILD_TESTS)
   # The command line's contract: help, JSON output, one-line errors.
   add_test(NAME cli.help COMMAND vitruvian bench optim --help)
@@ -25,7 +25,13 @@ if(VITRUVIAN_BUILD_TESTS)
   set_tests_properties(cli.motion_export PROPERTIES FIXTURES_REQUIRED wave)
   add_test(NAME cli.synth_corpus_short
            COMMAND vitruvian synth corpus --only A,B --max-frames 3 --no-progress --out ${cli_out}/corpus)
-  set_tests_properties(cli.synth_corpus_short PROPERTIES PASS_REGULAR_EXPRESSION "corpus.json")
+  set_tests_properties(cli.synth_corpus_short PROPERTIES PASS_REGULAR_EXPRESSION "corpus.json" FIXTURES_SETUP corpus)
+  add_test(NAME cli.track_rendered_frames
+           COMMAND vitruvian track ${cli_out}/corpus/A/frames --init-gt ${cli_out}/corpus/A/gt.jsonl
+                   --particles 60 --no-progress --out ${cli_out}/track)
+  set_tests_properties(cli.track_rendered_frames PROPERTIES FIXTURES_REQUIRED corpus PASS_REGULAR_EXPRESSION "Tracked 3 frames")
+  add_test(NAME cli.track_unreadable_video COMMAND vitruvian track ${PROJECT_SOURCE_DIR}/README.md --init-gt ${PROJECT_SOURCE_DIR}/README.md)
+  set_tests_properties(cli.track_unreadable_video PROPERTIES WILL_FAIL TRUE)
   add_test(NAME cli.bench_optim_quick_json
            COMMAND vitruvian bench optim --quick --json --runs 3 --seeds 1 --particles 50,100
                    --no-progress --out ${CMAKE_CURRENT_BINARY_DIR}/cli-test-out)

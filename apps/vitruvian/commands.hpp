@@ -19,5 +19,7 @@ void register_model(CLI::App& app, Action& action);
 void register_motion(CLI::App& app, Action& action);
 /// `vitruvian synth`: rendered benchmark sequences.
 void register_synth(CLI::App& app, Action& action);
+/// `vitruvian track`: monocular upper-body tracking.
+void register_track(CLI::App& app, Action& action);
 
 }  // namespace vitruvian::app

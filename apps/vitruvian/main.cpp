@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   vitruvian::app::register_model(app, action);
   vitruvian::app::register_motion(app, action);
   vitruvian::app::register_synth(app, action);
+  vitruvian::app::register_track(app, action);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

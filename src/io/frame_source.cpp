@@ -1,0 +1,84 @@
+#include "io/frame_source.hpp"
+
+#include <algorithm>
+#include <filesystem>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/videoio.hpp>
+#include <vector>
+
+#include "core/error.hpp"
+
+namespace vitruvian::io {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+class FolderSource final : public FrameSource {
+ public:
+  explicit FolderSource(const fs::path& dir) : dir_(dir) {
+    for (const auto& e : fs::directory_iterator(dir)) {
+      std::string ext = e.path().extension().string();
+      std::transform(ext.begin(), ext.end(), ext.begin(), ::tolower);
+      if (ext == ".png" || ext == ".jpg" || ext == ".jpeg" || ext == ".bmp") files_.push_back(e.path());
+    }
+    std::sort(files_.begin(), files_.end());
+    if (files_.empty()) throw FileError(dir.string(), "holds no PNG or JPEG images");
+  }
+  bool read(cv::Mat& frame) override {
+    if (next_ >= files_.size()) return false;
+    frame = cv::imread(files_[next_].string(), cv::IMREAD_COLOR);
+    if (frame.empty()) throw FileError(files_[next_].string(), "is not a readable image");
+    ++next_;
+    return true;
+  }
+  int count() const override { return static_cast<int>(files_.size()); }
+  double fps() const override { return 0.0; }
+  std::string describe() const override { return dir_.string() + " (" + std::to_string(files_.size()) + " images)"; }
+
+ private:
+  fs::path dir_;
+  std::vector<fs::path> files_;
+  std::size_t next_ = 0;
+};
+
+class CaptureSource final : public FrameSource {
+ public:
+  CaptureSource(cv::VideoCapture cap, std::string name, bool live) : cap_(std::move(cap)), name_(std::move(name)), live_(live) {}
+  bool read(cv::Mat& frame) override {
+    if (!cap_.read(frame) || frame.empty()) return false;
+    if (frame.type() != CV_8UC3) throw FileError(name_, "delivers frames that are not 8-bit colour");
+    return true;
+  }
+  int count() const override {
+    const double n = live_ ? -1 : cap_.get(cv::CAP_PROP_FRAME_COUNT);
+    return n > 0 ? static_cast<int>(n) : -1;
+  }
+  double fps() const override { return cap_.get(cv::CAP_PROP_FPS); }
+  std::string describe() const override { return name_; }
+
+ private:
+  mutable cv::VideoCapture cap_;
+  std::string name_;
+  bool live_;
+};
+
+}  // namespace
+
+std::unique_ptr<FrameSource> open_frames(const std::string& input) {
+  if (!input.empty() && std::all_of(input.begin(), input.end(), ::isdigit)) {
+    cv::VideoCapture cap(std::stoi(input));
+    if (!cap.isOpened()) throw OptionError("INPUT", "camera " + input + " does not open");
+    return std::make_unique<CaptureSource>(std::move(cap), "camera " + input, true);
+  }
+  if (fs::is_directory(input)) return std::make_unique<FolderSource>(input);
+  if (!fs::exists(input)) throw FileError(input, "does not exist");
+  cv::VideoCapture cap(input);
+  if (!cap.isOpened()) throw FileError(input, "is not a video OpenCV can read");
+  cv::Mat probe;
+  if (!cap.read(probe) || probe.empty()) throw FileError(input, "holds no readable frame");
+  cap.set(cv::CAP_PROP_POS_FRAMES, 0);
+  return std::make_unique<CaptureSource>(std::move(cap), input, false);
+}
+
+}  // namespace vitruvian::io

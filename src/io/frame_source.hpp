@@ -1,0 +1,27 @@
+// Frames from a video file, a folder of images or a camera, behind one interface.
+#pragma once
+
+#include <memory>
+#include <opencv2/core.hpp>
+#include <string>
+
+namespace vitruvian::io {
+
+class FrameSource {
+ public:
+  virtual ~FrameSource() = default;
+  /// The next frame (8-bit BGR); false at the end.
+  virtual bool read(cv::Mat& frame) = 0;
+  /// Frame count when known (files, folders), else -1.
+  virtual int count() const = 0;
+  /// Frames per second when known, else 0.
+  virtual double fps() const = 0;
+  virtual std::string describe() const = 0;
+};
+
+/// INPUT as the command line gives it: a non-negative integer opens that
+/// camera, a folder reads its PNG/JPEG images in name order, anything else is
+/// opened as a video. Throws FileError / OptionError with the reason.
+std::unique_ptr<FrameSource> open_frames(const std::string& input);
+
+}  // namespace vitruvian::io
