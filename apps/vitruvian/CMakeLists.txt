@@ -1,4 +1,4 @@
-add_executable(vitruvian main.cpp bench_command.cpp evaluate_command.cpp model_command.cpp motion_command.cpp synth_command.cpp track_command.cpp progress.cpp)
+add_executable(vitruvian main.cpp bench_command.cpp evaluate_command.cpp model_command.cpp motion_command.cpp synth_command.cpp track_command.cpp likelihood_command.cpp progress.cpp)
 target_link_libraries(vitruvian PRIVATE vitruvian::evaluation vitruvian::body vitruvian::synth vitruvian::pose vitruvian::io CLI11::CLI11)
 if(VITRUVIAN_BUILD_TESTS)
   # The command line's contract: help, JSON output, one-line errors.
@@ -30,6 +30,10 @@ if(VITRUVIAN_BUILD_TESTS)
            COMMAND vitruvian track ${cli_out}/corpus/A/frames --init-gt ${cli_out}/corpus/A/gt.jsonl
                    --particles 60 --no-progress --out ${cli_out}/track)
   set_tests_properties(cli.track_rendered_frames PROPERTIES FIXTURES_REQUIRED corpus PASS_REGULAR_EXPRESSION "Tracked 3 frames")
+  add_test(NAME cli.likelihood_surfaces
+           COMMAND vitruvian likelihood ${cli_out}/corpus/A/frames/000002.png --gt ${cli_out}/corpus/A/gt.jsonl
+                   --gt-frame 2 --steps 9 --out ${cli_out}/likelihood)
+  set_tests_properties(cli.likelihood_surfaces PROPERTIES FIXTURES_REQUIRED corpus PASS_REGULAR_EXPRESSION "fused.png")
   add_test(NAME cli.track_unreadable_video COMMAND vitruvian track ${PROJECT_SOURCE_DIR}/README.md --init-gt ${PROJECT_SOURCE_DIR}/README.md)
   set_tests_properties(cli.track_unreadable_video PROPERTIES WILL_FAIL TRUE)
   add_test(NAME cli.bench_optim_quick_json

@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
   vitruvian::app::register_motion(app, action);
   vitruvian::app::register_synth(app, action);
   vitruvian::app::register_track(app, action);
+  vitruvian::app::register_likelihood(app, action);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
