@@ -73,12 +73,17 @@ TEST(Cues, EachSurfacePeaksNextToTheTruePose) {
 }
 
 TEST(Tracker, FollowsARenderedSequenceAndIsThreadInvariant) {
+#ifdef NDEBUG
+  constexpr int kFrames = 30;
+#else
+  constexpr int kFrames = 6;  // sanitizer builds are ~30x slower; the error bound is checked in release
+#endif
   synth::SequenceSpec spec;
   spec.name = "track";
   spec.motion = "point_right_three";
   spec.width = 320;
   spec.height = 240;
-  spec.max_frames = 30;
+  spec.max_frames = kFrames;
   spec.effects.jpeg_quality = 0;
   const auto dir = std::filesystem::temp_directory_path() / "vitruvian_pose_test";
   std::filesystem::remove_all(dir);
@@ -93,7 +98,7 @@ TEST(Tracker, FollowsARenderedSequenceAndIsThreadInvariant) {
     o.threads = threads;
     PoseTracker t(model, gt.camera, o);
     body::PoseSequence out;
-    for (int f = 0; f < 30; ++f) {
+    for (int f = 0; f < kFrames; ++f) {
       char name[32];
       std::snprintf(name, sizeof name, "%06d.png", f);
       const cv::Mat img = cv::imread((dir / "track" / "frames" / name).string());
@@ -107,11 +112,13 @@ TEST(Tracker, FollowsARenderedSequenceAndIsThreadInvariant) {
   const auto one = run(1);
   const auto two = run(2);
   for (std::size_t i = 0; i < one.states.size(); ++i) EXPECT_EQ(one.states[i], two.states[i]) << i;
+#ifdef NDEBUG
   const auto e = evaluation::evaluate_poses(gt, one, model);
   // A regression bound, not the goal (issue 4 aims at 60 mm on all of A): a
   // tracker that loses the arm is off by 300 mm and more here.
   EXPECT_LT(e.mu_seq_mm, 130.0);
   std::printf("tracker on 30 frames of A (320x240, 300 particles): mu_seq %.1f mm\n", e.mu_seq_mm);
+#endif
 }
 
 }  // namespace
