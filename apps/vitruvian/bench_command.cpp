@@ -46,18 +46,20 @@ int run_bench_optim(const BenchOptimArgs& a) {
   std::error_code ec;
   std::filesystem::create_directories(a.out, ec);
   if (ec || !std::filesystem::is_directory(a.out))
-    throw OptionError("--out", "cannot create folder '" + a.out + "': " +
-                                   (ec ? ec.message() : std::string("not a folder")));
+    throw OptionError("--out", "cannot create folder '" + a.out +
+                                   "': " + (ec ? ec.message() : std::string("not a folder")));
   Progress progress(!a.no_progress);
-  o.progress = [&](const std::string& stage, int done, int total) { progress.update(stage, done, total); };
+  o.progress = [&](const std::string& stage, int done, int total) {
+    progress.update(stage, done, total);
+  };
   const auto result = evaluation::run_optim_suite(o);
   progress.finish();
   io::write_text_file(std::filesystem::path(a.out) / "bench-optim.json", result.dump(2) + "\n");
   if (a.json) {
     std::cout << result.dump() << std::endl;
   } else {
-    std::cout << evaluation::summarize_optim_suite(result)
-              << "Wrote " << (std::filesystem::path(a.out) / "bench-optim.json").string() << "\n";
+    std::cout << evaluation::summarize_optim_suite(result) << "Wrote "
+              << (std::filesystem::path(a.out) / "bench-optim.json").string() << "\n";
   }
   return 0;
 }
@@ -87,7 +89,9 @@ void register_bench(CLI::App& app, Action& action) {
   optim->add_option("--seeds", args->seeds, "Seeds per particle count for KPF vs PF")
       ->capture_default_str()
       ->check(CLI::Range(1, 100000));
-  optim->add_option("--kpf-h", args->kpf_h, "KPF bandwidth H_0 = h B (thesis: 1.0 initially, 5.06 after GA tuning)")
+  optim
+      ->add_option("--kpf-h", args->kpf_h,
+                   "KPF bandwidth H_0 = h B (thesis: 1.0 initially, 5.06 after GA tuning)")
       ->capture_default_str()
       ->check(CLI::Range(1e-6, 1e6));
   optim->add_option("--particles", args->particles, "Particle counts for KPF vs PF")

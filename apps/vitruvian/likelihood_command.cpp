@@ -37,11 +37,13 @@ int limb_index(const std::string& name) {
   throw OptionError("--limbs", "unknown limb '" + name + "'");
 }
 
-void save_heat_map(const std::filesystem::path& path, const cv::Mat& surface, const std::string& title) {
+void save_heat_map(const std::filesystem::path& path, const cv::Mat& surface,
+                   const std::string& title) {
   cv::Mat norm;
   double lo, hi;
   cv::minMaxLoc(surface, &lo, &hi);
-  surface.convertTo(norm, CV_8U, hi > lo ? 255.0 / (hi - lo) : 0.0, hi > lo ? -255.0 * lo / (hi - lo) : 0.0);
+  surface.convertTo(norm, CV_8U, hi > lo ? 255.0 / (hi - lo) : 0.0,
+                    hi > lo ? -255.0 * lo / (hi - lo) : 0.0);
   cv::Mat big, color;
   cv::resize(norm, big, cv::Size(), 10, 10, cv::INTER_NEAREST);
   cv::applyColorMap(big, color, cv::COLORMAP_JET);
@@ -58,15 +60,18 @@ int run_likelihood(const LikelihoodArgs& a) {
   const int d0 = dof_index(a.dofs[0]), d1 = dof_index(a.dofs[1]);
   std::vector<int> limbs;
   for (const auto& l : a.limbs) limbs.push_back(limb_index(l));
-  const auto model = a.model.empty() ? body::BodyModel::generic_adult() : body::BodyModel::load(a.model);
+  const auto model =
+      a.model.empty() ? body::BodyModel::generic_adult() : body::BodyModel::load(a.model);
   const cv::Mat img = cv::imread(a.frame, cv::IMREAD_COLOR);
   if (img.empty()) throw FileError(a.frame, "is not a readable image");
   body::State center;
   std::optional<body::Camera> cam;
   if (!a.gt.empty()) {
     const auto gt = evaluation::read_ground_truth(a.gt);
-    if (a.gt_frame < 0 || a.gt_frame >= static_cast<int>(gt.frames.size()) || !gt.frames[static_cast<std::size_t>(a.gt_frame)].state)
-      throw OptionError("--gt-frame", "no frame " + std::to_string(a.gt_frame) + " with a state in " + a.gt);
+    if (a.gt_frame < 0 || a.gt_frame >= static_cast<int>(gt.frames.size()) ||
+        !gt.frames[static_cast<std::size_t>(a.gt_frame)].state)
+      throw OptionError("--gt-frame",
+                        "no frame " + std::to_string(a.gt_frame) + " with a state in " + a.gt);
     center = *gt.frames[static_cast<std::size_t>(a.gt_frame)].state;
     cam = gt.camera;
   } else if (!a.pose.empty()) {
@@ -83,7 +88,8 @@ int run_likelihood(const LikelihoodArgs& a) {
   lik.set_frame(&maps, &skin);
   lik.learn_colors(center);  // colours from the pose at the centre, as from an initial pose
 
-  std::vector<cv::Mat> surfaces(pose::kCueCount + 1, cv::Mat(a.steps, a.steps, CV_64F, cv::Scalar(0)));
+  std::vector<cv::Mat> surfaces(pose::kCueCount + 1,
+                                cv::Mat(a.steps, a.steps, CV_64F, cv::Scalar(0)));
   for (auto& s : surfaces) s = cv::Mat(a.steps, a.steps, CV_64F, cv::Scalar(0));
   std::ostringstream csv;
   csv << a.dofs[0] << "," << a.dofs[1] << ",edge,ridge,color,skin,fused\n";
@@ -95,10 +101,12 @@ int run_likelihood(const LikelihoodArgs& a) {
       pose::CueTable t{};
       const double log_l = lik.log_likelihood(s, &t);
       double cue[pose::kCueCount];
-      for (int c = 0; c < pose::kCueCount; ++c) {  // product over the chosen limbs where the cue is active
+      for (int c = 0; c < pose::kCueCount;
+           ++c) {  // product over the chosen limbs where the cue is active
         double p = 1.0;
         for (int l : limbs)
-          if (lik.parameters().active[static_cast<std::size_t>(l)][static_cast<std::size_t>(c)]) p *= t[static_cast<std::size_t>(l)][static_cast<std::size_t>(c)];
+          if (lik.parameters().active[static_cast<std::size_t>(l)][static_cast<std::size_t>(c)])
+            p *= t[static_cast<std::size_t>(l)][static_cast<std::size_t>(c)];
         cue[c] = std::isfinite(log_l) ? p : 0.0;
         surfaces[static_cast<std::size_t>(c)].at<double>(a.steps - 1 - i, j) = cue[c];
       }
@@ -111,12 +119,14 @@ int run_likelihood(const LikelihoodArgs& a) {
   const std::filesystem::path out(a.out);
   io::write_text_file(out / "likelihood.csv", csv.str());
   for (int c = 0; c <= pose::kCueCount; ++c) {
-    const std::string name = c < pose::kCueCount ? pose::cue_name(static_cast<pose::Cue>(c)) : "fused";
+    const std::string name =
+        c < pose::kCueCount ? pose::cue_name(static_cast<pose::Cue>(c)) : "fused";
     save_heat_map(out / (name + ".png"), surfaces[static_cast<std::size_t>(c)],
-                  name + ": x " + a.dofs[0] + ", y " + a.dofs[1] + " (+-" + std::to_string(a.range).substr(0, 4) + " rad)");
+                  name + ": x " + a.dofs[0] + ", y " + a.dofs[1] + " (+-" +
+                      std::to_string(a.range).substr(0, 4) + " rad)");
   }
-  std::printf("Wrote %s and edge/ridge/color/skin/fused.png in %s\n", (out / "likelihood.csv").string().c_str(),
-              out.string().c_str());
+  std::printf("Wrote %s and edge/ridge/color/skin/fused.png in %s\n",
+              (out / "likelihood.csv").string().c_str(), out.string().c_str());
   return 0;
 }
 
@@ -124,17 +134,28 @@ int run_likelihood(const LikelihoodArgs& a) {
 
 void register_likelihood(CLI::App& app, Action& action) {
   auto a = std::make_shared<LikelihoodArgs>();
-  auto* cmd = app.add_subcommand("likelihood", "Sweep two degrees of freedom and draw each cue's likelihood (Fig. 5.10-5.15)");
+  auto* cmd = app.add_subcommand(
+      "likelihood", "Sweep two degrees of freedom and draw each cue's likelihood (Fig. 5.10-5.15)");
   cmd->add_option("frame", a->frame, "Image")->required()->check(CLI::ExistingFile);
-  cmd->add_option("--gt", a->gt, "Ground truth: the pose (of --gt-frame) and the camera")->check(CLI::ExistingFile);
+  cmd->add_option("--gt", a->gt, "Ground truth: the pose (of --gt-frame) and the camera")
+      ->check(CLI::ExistingFile);
   cmd->add_option("--gt-frame", a->gt_frame, "Frame of the ground truth")->capture_default_str();
-  cmd->add_option("--pose", a->pose, "Pose JSON Lines (first pose) to sweep around")->check(CLI::ExistingFile);
+  cmd->add_option("--pose", a->pose, "Pose JSON Lines (first pose) to sweep around")
+      ->check(CLI::ExistingFile);
   cmd->add_option("--model", a->model, "Body model TOML")->check(CLI::ExistingFile);
   cmd->add_option("--camera", a->camera, "OpenCV calibration file")->check(CLI::ExistingFile);
-  cmd->add_option("--dofs", a->dofs, "The two degrees of freedom")->delimiter(',')->capture_default_str();
-  cmd->add_option("--limbs", a->limbs, "Limbs whose cues are drawn")->delimiter(',')->capture_default_str();
-  cmd->add_option("--range", a->range, "Half-width of the sweep (rad or mm)")->capture_default_str()->check(CLI::Range(1e-6, 1e4));
-  cmd->add_option("--steps", a->steps, "Samples per axis")->capture_default_str()->check(CLI::Range(3, 401));
+  cmd->add_option("--dofs", a->dofs, "The two degrees of freedom")
+      ->delimiter(',')
+      ->capture_default_str();
+  cmd->add_option("--limbs", a->limbs, "Limbs whose cues are drawn")
+      ->delimiter(',')
+      ->capture_default_str();
+  cmd->add_option("--range", a->range, "Half-width of the sweep (rad or mm)")
+      ->capture_default_str()
+      ->check(CLI::Range(1e-6, 1e4));
+  cmd->add_option("--steps", a->steps, "Samples per axis")
+      ->capture_default_str()
+      ->check(CLI::Range(3, 401));
   cmd->add_option("--out", a->out, "Output folder")->capture_default_str();
   cmd->callback([&action, a] { action = [a] { return run_likelihood(*a); }; });
 }

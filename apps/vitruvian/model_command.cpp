@@ -15,7 +15,8 @@ struct ModelArgs {
 };
 
 int run_model(const ModelArgs& a) {
-  body::BodyModel m = a.from.empty() ? body::BodyModel::generic_adult() : body::BodyModel::load(a.from);
+  body::BodyModel m =
+      a.from.empty() ? body::BodyModel::generic_adult() : body::BodyModel::load(a.from);
   if (a.height_mm > 0) m = m.scaled_to_height(a.height_mm);
   if (a.out.empty()) {
     std::cout << m.to_toml();
@@ -30,9 +31,12 @@ int run_model(const ModelArgs& a) {
 
 void register_model(CLI::App& app, Action& action) {
   auto args = std::make_shared<ModelArgs>();
-  auto* cmd = app.add_subcommand("model", "Print or write a body model file (thesis 5.3.1), optionally scaled");
-  cmd->add_option("--from", args->from, "Model TOML to start from (default: the generic adult)")->check(CLI::ExistingFile);
-  cmd->add_option("--height", args->height_mm, "Scale to this standing height (mm)")->check(CLI::Range(500.0, 2600.0));
+  auto* cmd = app.add_subcommand(
+      "model", "Print or write a body model file (thesis 5.3.1), optionally scaled");
+  cmd->add_option("--from", args->from, "Model TOML to start from (default: the generic adult)")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--height", args->height_mm, "Scale to this standing height (mm)")
+      ->check(CLI::Range(500.0, 2600.0));
   cmd->add_option("--out", args->out, "Write here instead of printing");
   cmd->callback([&action, args] { action = [args] { return run_model(*args); }; });
 }

@@ -27,7 +27,9 @@ struct SynthArgs {
 int run_corpus(const SynthArgs& a) {
   const std::string data = find_data_dir(a.data);
   if (data.empty())
-    std::fprintf(stderr, "synth: no data folder (--data or VITRUVIAN_DATA): procedural textures, no mocap takes\n");
+    std::fprintf(
+        stderr,
+        "synth: no data folder (--data or VITRUVIAN_DATA): procedural textures, no mocap takes\n");
   auto corpus = synth::standard_corpus(data, a.seed);
   if (!a.only.empty()) {
     std::vector<synth::SequenceSpec> chosen;
@@ -46,13 +48,19 @@ int run_corpus(const SynthArgs& a) {
   o.supersample = a.supersample;
   Progress progress(!a.no_progress);
   o.progress = [&](const std::string& s, int d, int t) { progress.update(s, d, t); };
-  nlohmann::ordered_json index = {{"seed", a.seed}, {"data_dir", data}, {"sequences", nlohmann::ordered_json::array()}};
+  nlohmann::ordered_json index = {
+      {"seed", a.seed}, {"data_dir", data}, {"sequences", nlohmann::ordered_json::array()}};
   for (auto spec : corpus) {
-    if (a.max_frames > 0) spec.max_frames = spec.max_frames > 0 ? std::min(spec.max_frames, a.max_frames) : a.max_frames;
+    if (a.max_frames > 0)
+      spec.max_frames =
+          spec.max_frames > 0 ? std::min(spec.max_frames, a.max_frames) : a.max_frames;
     const auto r = synth::render_sequence(spec, a.out, o);
     progress.finish();
-    std::printf("%-36s %4d frames  %5.1f s  %s\n", spec.name.c_str(), r.frames, r.seconds, spec.description.c_str());
-    index["sequences"].push_back({{"name", spec.name}, {"frames", r.frames}, {"description", spec.description},
+    std::printf("%-36s %4d frames  %5.1f s  %s\n", spec.name.c_str(), r.frames, r.seconds,
+                spec.description.c_str());
+    index["sequences"].push_back({{"name", spec.name},
+                                  {"frames", r.frames},
+                                  {"description", spec.description},
                                   {"dir", r.dir.string()}});
   }
   io::write_text_file(std::filesystem::path(a.out) / "corpus.json", index.dump(2) + "\n");
@@ -66,13 +74,19 @@ void register_synth(CLI::App& app, Action& action) {
   auto* synth = app.add_subcommand("synth", "Render benchmark sequences with exact ground truth");
   synth->require_subcommand(1);
   auto args = std::make_shared<SynthArgs>();
-  auto* corpus = synth->add_subcommand("corpus", "The standard set: A, B, C, clutter, subjects, lighting, mocap");
+  auto* corpus = synth->add_subcommand(
+      "corpus", "The standard set: A, B, C, clutter, subjects, lighting, mocap");
   corpus->add_option("--out", args->out, "Output folder")->capture_default_str();
-  corpus->add_option("--data", args->data, "Data folder (textures, backgrounds, mocap); default $VITRUVIAN_DATA");
-  corpus->add_option("--only", args->only, "Render only these sequences (e.g. A,B)")->delimiter(',');
+  corpus->add_option("--data", args->data,
+                     "Data folder (textures, backgrounds, mocap); default $VITRUVIAN_DATA");
+  corpus->add_option("--only", args->only, "Render only these sequences (e.g. A,B)")
+      ->delimiter(',');
   corpus->add_option("--seed", args->seed, "Seed of the noise and textures")->capture_default_str();
-  corpus->add_option("--max-frames", args->max_frames, "Cut every sequence to this many frames")->check(CLI::Range(1, 100000));
-  corpus->add_option("--supersample", args->supersample, "Anti-aliasing factor")->capture_default_str()->check(CLI::Range(1, 4));
+  corpus->add_option("--max-frames", args->max_frames, "Cut every sequence to this many frames")
+      ->check(CLI::Range(1, 100000));
+  corpus->add_option("--supersample", args->supersample, "Anti-aliasing factor")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 4));
   corpus->add_flag("--no-png", args->no_png, "Do not write the PNG frames");
   corpus->add_flag("--no-mp4", args->no_mp4, "Do not write the MP4 videos");
   corpus->add_flag("--no-progress", args->no_progress, "No progress bar");

@@ -28,39 +28,46 @@ struct TrackArgs {
   bool no_video = false, no_progress = false;
 };
 
-void draw_overlay(cv::Mat& img, const body::BodyModel& model, const body::Camera& cam, const body::State& pose,
-                  const optim::ParticleSet& particles) {
+void draw_overlay(cv::Mat& img, const body::BodyModel& model, const body::Camera& cam,
+                  const body::State& pose, const optim::ParticleSet& particles) {
   // The particle cloud: each particle's hands, as in Fig. 5.16.
   for (int i = 0; i < particles.size(); i += std::max(1, particles.size() / 200)) {
     const body::State s = particles.states.row(i).transpose();
     const auto p = body::forward_kinematics(model, s);
     for (auto hand : {body::LimbId::kHandRight, body::LimbId::kHandLeft}) {
       const Eigen::Vector2d px = cam.project(p.to_world(hand, {0, 80, 0}));
-      if (!px.hasNaN()) cv::circle(img, cv::Point(int(px.x()), int(px.y())), 1, cv::Scalar(0, 200, 255), cv::FILLED);
+      if (!px.hasNaN())
+        cv::circle(img, cv::Point(int(px.x()), int(px.y())), 1, cv::Scalar(0, 200, 255),
+                   cv::FILLED);
     }
   }
   const auto polys = body::project_limbs(model, body::forward_kinematics(model, pose), cam);
   for (int i : body::depth_order(polys)) {
     const auto& q = polys[static_cast<std::size_t>(i)];
     std::vector<cv::Point> pts;
-    for (int k : {0, 1, 3, 2}) pts.emplace_back(int(q.corners[static_cast<std::size_t>(k)].x()), int(q.corners[static_cast<std::size_t>(k)].y()));
+    for (int k : {0, 1, 3, 2})
+      pts.emplace_back(int(q.corners[static_cast<std::size_t>(k)].x()),
+                       int(q.corners[static_cast<std::size_t>(k)].y()));
     cv::polylines(img, pts, true, cv::Scalar(60, 255, 60), 1, cv::LINE_AA);
   }
 }
 
 int run_track(const TrackArgs& a) {
-  const auto model = a.model.empty() ? body::BodyModel::generic_adult() : body::BodyModel::load(a.model);
+  const auto model =
+      a.model.empty() ? body::BodyModel::generic_adult() : body::BodyModel::load(a.model);
   body::State start;
   std::optional<body::Camera> camera;
   if (!a.init_gt.empty()) {
     const auto gt = evaluation::read_ground_truth(a.init_gt);
-    if (!gt.frames[0].state) throw FileError(a.init_gt, "its first frame has no state to start from");
+    if (!gt.frames[0].state)
+      throw FileError(a.init_gt, "its first frame has no state to start from");
     start = *gt.frames[0].state;
     camera = gt.camera;
   } else if (!a.init_pose.empty()) {
     start = body::read_pose_jsonl(a.init_pose).states.front();
   } else {
-    throw OptionError("--init-gt/--init-pose", "the initial pose is needed (automatic initialisation is to come)");
+    throw OptionError("--init-gt/--init-pose",
+                      "the initial pose is needed (automatic initialisation is to come)");
   }
   auto source = io::open_frames(a.input);
   cv::Mat frame;
@@ -68,12 +75,14 @@ int run_track(const TrackArgs& a) {
   if (!a.camera.empty()) camera = body::Camera::load(a.camera);
   if (!camera) camera = body::Camera::from_fov(frame.cols, frame.rows, 58.0);
   if (camera->width != frame.cols || camera->height != frame.rows)
-    throw FileError(a.input, "frames are " + std::to_string(frame.cols) + "x" + std::to_string(frame.rows) +
-                                 ", the camera is calibrated for " + std::to_string(camera->width) + "x" +
+    throw FileError(a.input, "frames are " + std::to_string(frame.cols) + "x" +
+                                 std::to_string(frame.rows) + ", the camera is calibrated for " +
+                                 std::to_string(camera->width) + "x" +
                                  std::to_string(camera->height));
   const auto check = body::check_pose(model, start);
   if (!check.within_limits)
-    throw OptionError("initial pose", std::string(body::dof_name(check.violated_dof)) + " is outside the model's limits");
+    throw OptionError("initial pose", std::string(body::dof_name(check.violated_dof)) +
+                                          " is outside the model's limits");
 
   pose::TrackerOptions o;
   o.particles = a.particles;
@@ -90,11 +99,17 @@ int run_track(const TrackArgs& a) {
   const auto video_tmp = out / ".overlay.partial.mp4";
   if (!a.no_video) {
     video.open(video_tmp.string(), cv::VideoWriter::fourcc('m', 'p', '4', 'v'), fps, frame.size());
-    if (!video.isOpened()) throw FileError((out / "overlay.mp4").string(), "cannot open an MP4 writer");
+    if (!video.isOpened())
+      throw FileError((out / "overlay.mp4").string(), "cannot open an MP4 writer");
   }
   std::ostringstream jsonl;
-  nlohmann::ordered_json header = {{"type", "poses"}, {"fps", fps}, {"model", model.name}, {"input", a.input},
-                                   {"seed", a.seed}, {"particles", a.particles}, {"mean_shift_iterations", a.iterations}};
+  nlohmann::ordered_json header = {{"type", "poses"},
+                                   {"fps", fps},
+                                   {"model", model.name},
+                                   {"input", a.input},
+                                   {"seed", a.seed},
+                                   {"particles", a.particles},
+                                   {"mean_shift_iterations", a.iterations}};
   for (int d = 0; d < body::kDofCount; ++d) header["dof_names"].push_back(body::dof_name(d));
   jsonl << header.dump() << "\n";
   Progress progress(!a.no_progress);
@@ -145,8 +160,9 @@ int run_track(const TrackArgs& a) {
     video.release();
     std::filesystem::rename(video_tmp, out / "overlay.mp4");
   }
-  std::printf("Tracked %d frames from %s: %.1f ms per frame (%d particles, %d mean-shift iterations)\n", n,
-              source->describe().c_str(), n > 1 ? ms_sum / (n - 1) : 0.0, a.particles, a.iterations);
+  std::printf(
+      "Tracked %d frames from %s: %.1f ms per frame (%d particles, %d mean-shift iterations)\n", n,
+      source->describe().c_str(), n > 1 ? ms_sum / (n - 1) : 0.0, a.particles, a.iterations);
   std::printf("Wrote %s%s\n", (out / "poses.jsonl").string().c_str(),
               a.no_video ? "" : (" and " + (out / "overlay.mp4").string()).c_str());
   return 0;
@@ -156,18 +172,32 @@ int run_track(const TrackArgs& a) {
 
 void register_track(CLI::App& app, Action& action) {
   auto args = std::make_shared<TrackArgs>();
-  auto* cmd = app.add_subcommand("track", "Track the upper body in a video, image folder or camera (chapter 5)");
-  cmd->add_option("input", args->input, "Video file, folder of images, or camera index")->required();
-  cmd->add_option("--init-gt", args->init_gt, "Start from a ground-truth file's first frame (and its camera)")->check(CLI::ExistingFile);
-  cmd->add_option("--init-pose", args->init_pose, "Start from a pose JSON Lines file's first pose")->check(CLI::ExistingFile);
-  cmd->add_option("--model", args->model, "Body model TOML (default: the generic adult)")->check(CLI::ExistingFile);
+  auto* cmd = app.add_subcommand(
+      "track", "Track the upper body in a video, image folder or camera (chapter 5)");
+  cmd->add_option("input", args->input, "Video file, folder of images, or camera index")
+      ->required();
+  cmd->add_option("--init-gt", args->init_gt,
+                  "Start from a ground-truth file's first frame (and its camera)")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--init-pose", args->init_pose, "Start from a pose JSON Lines file's first pose")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--model", args->model, "Body model TOML (default: the generic adult)")
+      ->check(CLI::ExistingFile);
   cmd->add_option("--camera", args->camera, "OpenCV calibration file")->check(CLI::ExistingFile);
-  cmd->add_option("--out", args->out, "Output folder (poses.jsonl, overlay.mp4)")->capture_default_str();
-  cmd->add_option("--particles", args->particles, "Particles")->capture_default_str()->check(CLI::Range(2, 100000));
-  cmd->add_option("--iterations", args->iterations, "Mean-shift iterations per frame")->capture_default_str()->check(CLI::Range(0, 20));
-  cmd->add_option("--threads", args->threads, "Threads (0: all)")->capture_default_str()->check(CLI::Range(0, 1024));
+  cmd->add_option("--out", args->out, "Output folder (poses.jsonl, overlay.mp4)")
+      ->capture_default_str();
+  cmd->add_option("--particles", args->particles, "Particles")
+      ->capture_default_str()
+      ->check(CLI::Range(2, 100000));
+  cmd->add_option("--iterations", args->iterations, "Mean-shift iterations per frame")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 20));
+  cmd->add_option("--threads", args->threads, "Threads (0: all)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 1024));
   cmd->add_option("--seed", args->seed, "Seed")->capture_default_str();
-  cmd->add_option("--max-frames", args->max_frames, "Stop after this many frames")->check(CLI::Range(1, 10000000));
+  cmd->add_option("--max-frames", args->max_frames, "Stop after this many frames")
+      ->check(CLI::Range(1, 10000000));
   cmd->add_flag("--no-video", args->no_video, "Do not write the overlay video");
   cmd->add_flag("--no-progress", args->no_progress, "No progress bar");
   cmd->callback([&action, args] { action = [args] { return run_track(*args); }; });

@@ -41,14 +41,16 @@ TEST(ForwardKinematics, KnownAnswers) {
   const BodyModel m = BodyModel::generic_adult();
   State s = standing();
   EXPECT_TRUE(marker(m, s, "shoulder_right").isApprox(Eigen::Vector3d(-185, -470, 2000)));
-  EXPECT_TRUE(marker(m, s, "hand_right").isApprox(Eigen::Vector3d(-185, -470 + 290 + 250 + 80, 2000)));
+  EXPECT_TRUE(
+      marker(m, s, "hand_right").isApprox(Eigen::Vector3d(-185, -470 + 290 + 250 + 80, 2000)));
   EXPECT_TRUE(marker(m, s, "head").isApprox(Eigen::Vector3d(0, -670, 2000)));
 
   // Right arm raised sideways (psi = 90 deg), forearm bent towards the camera.
   s[dof::kShoulderRightPsi] = kPi / 2;
   EXPECT_TRUE(marker(m, s, "elbow_right").isApprox(Eigen::Vector3d(-185 - 290, -470, 2000), 1e-9));
   s[dof::kElbowRight] = -kPi / 2;
-  const Eigen::Vector3d wrist = 0.5 * (marker(m, s, "wrist_right_outer") + marker(m, s, "wrist_right_inner"));
+  const Eigen::Vector3d wrist =
+      0.5 * (marker(m, s, "wrist_right_outer") + marker(m, s, "wrist_right_inner"));
   EXPECT_NEAR((wrist - Eigen::Vector3d(-475, -470, 1750)).norm(), 0.0, 1e-9);
 
   // Torso turned by 90 deg about the vertical: the right shoulder goes behind.
@@ -77,7 +79,8 @@ TEST(BodyModel, TomlRoundTripAndScaling) {
 }
 
 TEST(BodyModel, TheShippedModelFileIsTheBuiltInModel) {
-  const BodyModel file = BodyModel::load(std::string(VITRUVIAN_SOURCE_DIR) + "/models/generic_adult.toml");
+  const BodyModel file =
+      BodyModel::load(std::string(VITRUVIAN_SOURCE_DIR) + "/models/generic_adult.toml");
   EXPECT_EQ(file.to_toml(), BodyModel::generic_adult().to_toml());
 }
 
@@ -100,10 +103,13 @@ TEST(BodyModel, BadFilesNameTheFileAndTheField) {
   const std::string good = BodyModel::generic_adult().to_toml();
   EXPECT_EQ(error_of(good), "no error");
   const std::string torso = "[limb.torso]\naxis = [0.0, -1.0, 0.0]\noffset = 0.0\nlength = 520.0";
-  EXPECT_EQ(error_of(replace(good, torso, "[limb.torso]\naxis = [0.0, -1.0, 0.0]\noffset = 0.0\nlength = -5.0")),
+  EXPECT_EQ(error_of(replace(good, torso,
+                             "[limb.torso]\naxis = [0.0, -1.0, 0.0]\noffset = 0.0\nlength = -5.0")),
             "file 'model.toml': limb.torso.length: must be > 0");
-  EXPECT_EQ(error_of(replace(good, torso, "[limb.torso]\naxis = [0.0, -1.0, 0.0]\noffset = 0.0\nlength = \"long\"")),
-            "file 'model.toml': limb.torso.length: must be a number");
+  EXPECT_EQ(
+      error_of(replace(good, torso,
+                       "[limb.torso]\naxis = [0.0, -1.0, 0.0]\noffset = 0.0\nlength = \"long\"")),
+      "file 'model.toml': limb.torso.length: must be a number");
   EXPECT_EQ(error_of(replace(good, torso, "[limb.torso]\naxis = [0.0, -1.0, 0.0]\noffset = 0.0\n")),
             "file 'model.toml': limb.torso.length: missing");
   EXPECT_EQ(error_of(replace(good, "[dof.elbow_left]\nmin = -150.0\nmax = 0.0",
@@ -131,12 +137,14 @@ TEST(Projection, PolygonsCoverTheLimbsAndKnowTheirDepthOrder) {
   // Polygon-local corners and centre line.
   EXPECT_TRUE(torso.point(0, 0).isApprox(torso.corners[0]));
   EXPECT_TRUE(torso.point(1, 1).isApprox(torso.corners[3]));
-  EXPECT_TRUE(torso.point(0.5, 0.5).isApprox(0.25 * (torso.corners[0] + torso.corners[1] + torso.corners[2] + torso.corners[3])));
+  EXPECT_TRUE(torso.point(0.5, 0.5).isApprox(
+      0.25 * (torso.corners[0] + torso.corners[1] + torso.corners[2] + torso.corners[3])));
   // The hand pointing at the camera is the nearest limb, the torso behind it.
   const auto order = depth_order(polys);
   EXPECT_EQ(order.back(), static_cast<int>(LimbId::kHandRight));
   EXPECT_LT(std::find(order.begin(), order.end(), 0) - order.begin(),
-            std::find(order.begin(), order.end(), static_cast<int>(LimbId::kLowerArmRight)) - order.begin());
+            std::find(order.begin(), order.end(), static_cast<int>(LimbId::kLowerArmRight)) -
+                order.begin());
 }
 
 TEST(Validity, JointLimitsAndSelfIntersection) {

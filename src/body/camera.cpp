@@ -32,7 +32,8 @@ Eigen::Vector2d Camera::project_camera(const Eigen::Vector3d& p) const {
   if (distortion.size() >= 4) {  // OpenCV's model: radial (rational) and tangential
     const auto k = [&](int i) { return i < distortion.size() ? distortion[i] : 0.0; };
     const double r2 = x * x + y * y, r4 = r2 * r2, r6 = r4 * r2;
-    const double radial = (1 + k(0) * r2 + k(1) * r4 + k(4) * r6) / (1 + k(5) * r2 + k(6) * r4 + k(7) * r6);
+    const double radial =
+        (1 + k(0) * r2 + k(1) * r4 + k(4) * r6) / (1 + k(5) * r2 + k(6) * r4 + k(7) * r6);
     xd = x * radial + 2 * k(2) * x * y + k(3) * (r2 + 2 * x * x);
     yd = y * radial + k(2) * (r2 + 2 * y * y) + 2 * k(3) * x * y;
   }
@@ -48,12 +49,15 @@ void Camera::check(const std::string& origin) const {
   if (width <= 0 || height <= 0) throw FileError(origin, "image size: must be positive");
   if (!intrinsics.allFinite() || !(fx() > 0) || !(fy() > 0))
     throw FileError(origin, "camera_matrix: focal lengths must be positive and finite");
-  if (intrinsics(1, 0) != 0 || intrinsics(2, 0) != 0 || intrinsics(2, 1) != 0 || intrinsics(2, 2) != 1)
+  if (intrinsics(1, 0) != 0 || intrinsics(2, 0) != 0 || intrinsics(2, 1) != 0 ||
+      intrinsics(2, 2) != 1)
     throw FileError(origin, "camera_matrix: must be upper triangular with a 1 in the corner");
-  if (distortion.size() != 0 && distortion.size() != 4 && distortion.size() != 5 && distortion.size() != 8)
+  if (distortion.size() != 0 && distortion.size() != 4 && distortion.size() != 5 &&
+      distortion.size() != 8)
     throw FileError(origin, "distortion_coefficients: need 4, 5 or 8 values");
   if (!distortion.allFinite()) throw FileError(origin, "distortion_coefficients: must be finite");
-  if (!rotation.allFinite() || (rotation * rotation.transpose() - Eigen::Matrix3d::Identity()).norm() > 1e-6 ||
+  if (!rotation.allFinite() ||
+      (rotation * rotation.transpose() - Eigen::Matrix3d::Identity()).norm() > 1e-6 ||
       rotation.determinant() < 0)
     throw FileError(origin, "R: must be a rotation matrix");
   if (!translation.allFinite()) throw FileError(origin, "T: must be finite");
@@ -61,7 +65,8 @@ void Camera::check(const std::string& origin) const {
 
 namespace {
 
-cv::Mat read_mat(const cv::FileStorage& fs, std::initializer_list<const char*> keys, std::string& used) {
+cv::Mat read_mat(const cv::FileStorage& fs, std::initializer_list<const char*> keys,
+                 std::string& used) {
   for (const char* k : keys) {
     const cv::FileNode n = fs[k];
     if (n.empty()) continue;
@@ -81,7 +86,8 @@ Camera Camera::load(const std::filesystem::path& path, int index) {
   if (index < 0 || index > 1) throw OptionError("camera index", "must be 0 or 1");
   cv::FileStorage fs;
   try {
-    if (!fs.open(origin, cv::FileStorage::READ)) throw FileError(origin, "not an OpenCV YAML/XML calibration file");
+    if (!fs.open(origin, cv::FileStorage::READ))
+      throw FileError(origin, "not an OpenCV YAML/XML calibration file");
     Camera c;
     std::string key;
     cv::Mat k = read_mat(fs, {"camera_matrix", "cameraMatrix", "K", index == 0 ? "M1" : "M2"}, key);
@@ -90,7 +96,8 @@ Camera Camera::load(const std::filesystem::path& path, int index) {
     k.convertTo(k, CV_64F);
     for (int r = 0; r < 3; ++r)
       for (int col = 0; col < 3; ++col) c.intrinsics(r, col) = k.at<double>(r, col);
-    cv::Mat d = read_mat(fs, {"distortion_coefficients", "distCoeffs", "D", index == 0 ? "D1" : "D2"}, key);
+    cv::Mat d =
+        read_mat(fs, {"distortion_coefficients", "distCoeffs", "D", index == 0 ? "D1" : "D2"}, key);
     if (!d.empty()) {
       d.convertTo(d, CV_64F);
       d = d.reshape(1, static_cast<int>(d.total()));
@@ -114,7 +121,8 @@ Camera Camera::load(const std::filesystem::path& path, int index) {
     if (!r.empty()) {
       r.convertTo(r, CV_64F);
       if (r.total() == 3) cv::Rodrigues(r.reshape(1, 3), r);
-      if (r.rows != 3 || r.cols != 3) throw FileError(origin, "R: must be 3x3 or a Rodrigues vector");
+      if (r.rows != 3 || r.cols != 3)
+        throw FileError(origin, "R: must be 3x3 or a Rodrigues vector");
       for (int i = 0; i < 3; ++i)
         for (int j = 0; j < 3; ++j) c.rotation(i, j) = r.at<double>(i, j);
     }
@@ -137,7 +145,8 @@ void Camera::save(const std::filesystem::path& path) const {
     cv::Mat k(3, 3, CV_64F), r(3, 3, CV_64F), t(3, 1, CV_64F);
     for (int i = 0; i < 3; ++i) {
       t.at<double>(i) = translation[i];
-      for (int j = 0; j < 3; ++j) k.at<double>(i, j) = intrinsics(i, j), r.at<double>(i, j) = rotation(i, j);
+      for (int j = 0; j < 3; ++j)
+        k.at<double>(i, j) = intrinsics(i, j), r.at<double>(i, j) = rotation(i, j);
     }
     cv::Mat d(static_cast<int>(distortion.size()), 1, CV_64F);
     for (int i = 0; i < static_cast<int>(distortion.size()); ++i) d.at<double>(i) = distortion[i];

@@ -39,7 +39,9 @@ class Camera {
 
   double fx() const { return intrinsics(0, 0); }
   double fy() const { return intrinsics(1, 1); }
-  Eigen::Vector3d to_camera(const Eigen::Vector3d& world) const { return rotation * world + translation; }
+  Eigen::Vector3d to_camera(const Eigen::Vector3d& world) const {
+    return rotation * world + translation;
+  }
   /// Camera centre in world coordinates.
   Eigen::Vector3d center() const { return -rotation.transpose() * translation; }
   /// Pixel position of a world point (Eq. 5.2 with distortion). Points

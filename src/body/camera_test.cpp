@@ -3,7 +3,6 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
-
 #include <fstream>
 #include <opencv2/calib3d.hpp>
 
@@ -33,7 +32,8 @@ TEST(Camera, ProjectionAgreesWithOpenCv) {
   cv::Mat k(3, 3, CV_64F), d(5, 1, CV_64F), r(3, 3, CV_64F), rvec, tvec(3, 1, CV_64F);
   for (int i = 0; i < 3; ++i) {
     tvec.at<double>(i) = c.translation[i];
-    for (int j = 0; j < 3; ++j) k.at<double>(i, j) = c.intrinsics(i, j), r.at<double>(i, j) = c.rotation(i, j);
+    for (int j = 0; j < 3; ++j)
+      k.at<double>(i, j) = c.intrinsics(i, j), r.at<double>(i, j) = c.rotation(i, j);
   }
   for (int i = 0; i < 5; ++i) d.at<double>(i) = c.distortion[i];
   cv::Rodrigues(r, rvec);
@@ -63,8 +63,8 @@ TEST(Camera, OpenCvFileRoundTripAndStereoIntrinsics) {
     cv::FileStorage f((dir / "intrinsics.xml").string(), cv::FileStorage::WRITE);
     cv::Mat m1 = (cv::Mat_<double>(3, 3) << 500, 0, 320, 0, 500, 240, 0, 0, 1);
     cv::Mat m2 = (cv::Mat_<double>(3, 3) << 510, 0, 330, 0, 510, 235, 0, 0, 1);
-    f << "imageSize" << std::vector<int>{640, 480} << "M1" << m1 << "D1" << cv::Mat::zeros(1, 5, CV_64F)
-      << "M2" << m2 << "D2" << cv::Mat::zeros(1, 5, CV_64F);
+    f << "imageSize" << std::vector<int>{640, 480} << "M1" << m1 << "D1"
+      << cv::Mat::zeros(1, 5, CV_64F) << "M2" << m2 << "D2" << cv::Mat::zeros(1, 5, CV_64F);
   }
   EXPECT_DOUBLE_EQ(Camera::load(dir / "intrinsics.xml", 1).fx(), 510);
 }
@@ -82,13 +82,16 @@ TEST(Camera, BadFilesNameTheFileAndTheField) {
     }
     return std::string("no error");
   };
-  EXPECT_NE(error("nok.yml", "%YAML:1.0\n---\nimage_width: 640\nimage_height: 480\n").find("camera_matrix: missing"),
+  EXPECT_NE(error("nok.yml", "%YAML:1.0\n---\nimage_width: 640\nimage_height: 480\n")
+                .find("camera_matrix: missing"),
             std::string::npos);
-  EXPECT_NE(error("neg.yml",
-                  "%YAML:1.0\n---\nimage_width: 640\nimage_height: 480\ncamera_matrix: !!opencv-matrix\n"
-                  "   rows: 3\n   cols: 3\n   dt: d\n   data: [ -500., 0., 320., 0., 500., 240., 0., 0., 1. ]\n")
-                .find("focal lengths must be positive"),
-            std::string::npos);
+  EXPECT_NE(
+      error("neg.yml",
+            "%YAML:1.0\n---\nimage_width: 640\nimage_height: 480\ncamera_matrix: !!opencv-matrix\n"
+            "   rows: 3\n   cols: 3\n   dt: d\n   data: [ -500., 0., 320., 0., 500., 240., 0., 0., "
+            "1. ]\n")
+          .find("focal lengths must be positive"),
+      std::string::npos);
   EXPECT_NE(error("junk.yml", "this is not: [a calibration").find("junk.yml"), std::string::npos);
   EXPECT_THROW(Camera::load(dir / "missing.yml"), FileError);
 }

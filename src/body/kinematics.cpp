@@ -32,10 +32,11 @@ std::vector<Eigen::Vector3d> marker_positions(const BodyModel& model, const Pose
   return out;
 }
 
-std::pair<Eigen::Vector3d, Eigen::Vector3d> limb_axis(const BodyModel& model, const PosedBody& posed,
-                                                      LimbId id) {
+std::pair<Eigen::Vector3d, Eigen::Vector3d> limb_axis(const BodyModel& model,
+                                                      const PosedBody& posed, LimbId id) {
   const LimbShape& s = model.limb(id).shape;
-  return {posed.to_world(id, s.axis * s.offset), posed.to_world(id, s.axis * (s.offset + s.length))};
+  return {posed.to_world(id, s.axis * s.offset),
+          posed.to_world(id, s.axis * (s.offset + s.length))};
 }
 
 }  // namespace vitruvian::body

@@ -27,7 +27,7 @@ PosedBody forward_kinematics(const BodyModel& model, const State& state);
 std::vector<Eigen::Vector3d> marker_positions(const BodyModel& model, const PosedBody& posed);
 
 /// Start and end centre of a limb's cone in world coordinates.
-std::pair<Eigen::Vector3d, Eigen::Vector3d> limb_axis(const BodyModel& model, const PosedBody& posed,
-                                                      LimbId id);
+std::pair<Eigen::Vector3d, Eigen::Vector3d> limb_axis(const BodyModel& model,
+                                                      const PosedBody& posed, LimbId id);
 
 }  // namespace vitruvian::body

@@ -1,10 +1,11 @@
 #include "body/model.hpp"
 
+#include <toml++/toml.h>
+
 #include <cmath>
 #include <fstream>
 #include <numbers>
 #include <sstream>
-#include <toml++/toml.h>
 
 #include "core/error.hpp"
 
@@ -13,13 +14,23 @@ namespace vitruvian::body {
 namespace {
 
 constexpr std::array<const char*, kLimbCount> kLimbNames{
-    "torso", "head", "upper_arm_right", "lower_arm_right", "hand_right",
-    "upper_arm_left", "lower_arm_left", "hand_left"};
+    "torso",      "head",           "upper_arm_right", "lower_arm_right",
+    "hand_right", "upper_arm_left", "lower_arm_left",  "hand_left"};
 constexpr std::array<int, kLimbCount> kParents{-1, 0, 0, 2, 3, 0, 5, 6};
-constexpr std::array<const char*, kDofCount> kDofNames{
-    "torso_phi", "torso_theta", "torso_psi", "torso_x", "torso_y", "torso_z",
-    "shoulder_right_phi", "shoulder_right_theta", "shoulder_right_psi", "elbow_right",
-    "shoulder_left_phi", "shoulder_left_theta", "shoulder_left_psi", "elbow_left"};
+constexpr std::array<const char*, kDofCount> kDofNames{"torso_phi",
+                                                       "torso_theta",
+                                                       "torso_psi",
+                                                       "torso_x",
+                                                       "torso_y",
+                                                       "torso_z",
+                                                       "shoulder_right_phi",
+                                                       "shoulder_right_theta",
+                                                       "shoulder_right_psi",
+                                                       "elbow_right",
+                                                       "shoulder_left_phi",
+                                                       "shoulder_left_theta",
+                                                       "shoulder_left_psi",
+                                                       "elbow_left"};
 
 bool is_translation(int d) { return d >= dof::kTorsoX && d <= dof::kTorsoZ; }
 double deg(double d) { return d * std::numbers::pi / 180.0; }
@@ -54,8 +65,8 @@ State BodyModel::bandwidth() const {
 
 BodyModel BodyModel::generic_adult() {
   BodyModel m;
-  auto set = [&](LimbId id, Eigen::Vector3d joint, Eigen::Vector3d axis, double offset, double length,
-                 double a0, double b0, double a1, double b1) {
+  auto set = [&](LimbId id, Eigen::Vector3d joint, Eigen::Vector3d axis, double offset,
+                 double length, double a0, double b0, double a1, double b1) {
     Limb& l = m.limb(id);
     l.id = id;
     l.joint = joint;
@@ -119,11 +130,14 @@ void BodyModel::check(const std::string& origin) const {
     const Limb& l = limbs[static_cast<std::size_t>(i)];
     const std::string f = std::string("limb.") + kLimbNames[static_cast<std::size_t>(i)];
     if (!l.joint.allFinite()) fail(f + ".joint", "must be finite");
-    if (!l.shape.axis.allFinite() || l.shape.axis.norm() < 1e-9) fail(f + ".axis", "must be a non-zero vector");
+    if (!l.shape.axis.allFinite() || l.shape.axis.norm() < 1e-9)
+      fail(f + ".axis", "must be a non-zero vector");
     if (!(l.shape.length > 0.0)) fail(f + ".length", "must be > 0");
     if (!(l.shape.offset >= 0.0)) fail(f + ".offset", "must be >= 0");
-    for (auto [v, n] : {std::pair{l.shape.major_start, "major_start"}, {l.shape.minor_start, "minor_start"},
-                        {l.shape.major_end, "major_end"}, {l.shape.minor_end, "minor_end"}})
+    for (auto [v, n] : {std::pair{l.shape.major_start, "major_start"},
+                        {l.shape.minor_start, "minor_start"},
+                        {l.shape.major_end, "major_end"},
+                        {l.shape.minor_end, "minor_end"}})
       if (!(v > 0.0) || !std::isfinite(v)) fail(f + "." + n, "must be > 0");
   }
   for (int d = 0; d < kDofCount; ++d) {
@@ -146,7 +160,8 @@ struct Reader {
   [[noreturn]] void fail(const std::string& field, const std::string& why) const {
     throw FileError(origin, field + ": " + why);
   }
-  const toml::table& table(const toml::table& t, const std::string& key, const std::string& field) const {
+  const toml::table& table(const toml::table& t, const std::string& key,
+                           const std::string& field) const {
     const toml::node* n = t.get(key);
     if (!n) fail(field, "missing");
     if (!n->is_table()) fail(field, "must be a table");
@@ -158,10 +173,12 @@ struct Reader {
     if (auto v = n->value<double>()) return *v;
     fail(field, "must be a number");
   }
-  double number_or(const toml::table& t, const std::string& key, const std::string& field, double dflt) const {
+  double number_or(const toml::table& t, const std::string& key, const std::string& field,
+                   double dflt) const {
     return t.get(key) ? number(t, key, field) : dflt;
   }
-  Eigen::Vector3d vec3(const toml::table& t, const std::string& key, const std::string& field) const {
+  Eigen::Vector3d vec3(const toml::table& t, const std::string& key,
+                       const std::string& field) const {
     const toml::node* n = t.get(key);
     if (!n) fail(field, "missing");
     const toml::array* a = n->as_array();
@@ -190,7 +207,9 @@ std::string fmt(double v) {
   if (out.find_first_of(".eEn") == std::string::npos) out += ".0";
   return out;
 }
-std::string fmt3(const Eigen::Vector3d& v) { return "[" + fmt(v[0]) + ", " + fmt(v[1]) + ", " + fmt(v[2]) + "]"; }
+std::string fmt3(const Eigen::Vector3d& v) {
+  return "[" + fmt(v[0]) + ", " + fmt(v[1]) + ", " + fmt(v[2]) + "]";
+}
 
 }  // namespace
 
@@ -253,7 +272,8 @@ BodyModel BodyModel::parse(const std::string& text, const std::string& origin) {
       const std::string limb = r.text(*t, "limb", f + ".limb");
       bool found = false;
       for (int k = 0; k < kLimbCount; ++k)
-        if (limb == kLimbNames[static_cast<std::size_t>(k)]) mk.limb = static_cast<LimbId>(k), found = true;
+        if (limb == kLimbNames[static_cast<std::size_t>(k)])
+          mk.limb = static_cast<LimbId>(k), found = true;
       if (!found) r.fail(f + ".limb", "unknown limb '" + limb + "'");
       mk.position = r.vec3(*t, "position", f + ".position");
       m.markers.push_back(mk);
@@ -283,8 +303,9 @@ std::string BodyModel::to_toml() const {
     if (i != 0) o << "joint = " << fmt3(l.joint) << "  # in the parent's frame\n";
     o << "axis = " << fmt3(l.shape.axis) << "\noffset = " << fmt(l.shape.offset)
       << "\nlength = " << fmt(l.shape.length) << "\nmajor_start = " << fmt(l.shape.major_start)
-      << "\nminor_start = " << fmt(l.shape.minor_start) << "\nmajor_end = " << fmt(l.shape.major_end)
-      << "\nminor_end = " << fmt(l.shape.minor_end) << "\n";
+      << "\nminor_start = " << fmt(l.shape.minor_start)
+      << "\nmajor_end = " << fmt(l.shape.major_end) << "\nminor_end = " << fmt(l.shape.minor_end)
+      << "\n";
   }
   for (int d = 0; d < kDofCount; ++d) {
     const DofSpec& s = dofs[static_cast<std::size_t>(d)];
@@ -313,7 +334,8 @@ BodyModel BodyModel::scaled_to_height(double h) const {
     l.shape.minor_end *= k;
   }
   for (auto& mk : m.markers) mk.position *= k;
-  for (int d = dof::kTorsoX; d <= dof::kTorsoZ; ++d) m.dofs[static_cast<std::size_t>(d)].bandwidth *= k;
+  for (int d = dof::kTorsoX; d <= dof::kTorsoZ; ++d)
+    m.dofs[static_cast<std::size_t>(d)].bandwidth *= k;
   return m;
 }
 

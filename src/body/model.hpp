@@ -8,12 +8,11 @@
 // (front towards -z), arms hanging; the person's right side is at -x.
 #pragma once
 
+#include <Eigen/Core>
 #include <array>
 #include <filesystem>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 namespace vitruvian::body {
 

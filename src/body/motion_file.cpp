@@ -19,7 +19,9 @@ constexpr double kDeg = 180.0 / std::numbers::pi;
 
 std::string read_all(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw FileError(path.string(), std::filesystem::exists(path) ? "cannot open" : "does not exist");
+  if (!in)
+    throw FileError(path.string(),
+                    std::filesystem::exists(path) ? "cannot open" : "does not exist");
   std::stringstream s;
   s << in.rdbuf();
   return s.str();
@@ -27,7 +29,9 @@ std::string read_all(const std::filesystem::path& path) {
 
 /// The BVH frame is Y up: F = diag(1, -1, -1) turns the model's y-down frame
 /// into it and back (F = F^-1).
-Eigen::Vector3d flip(const Eigen::Vector3d& v) { return {v.x() + 0.0, -v.y() + 0.0, -v.z() + 0.0}; }  // no -0
+Eigen::Vector3d flip(const Eigen::Vector3d& v) {
+  return {v.x() + 0.0, -v.y() + 0.0, -v.z() + 0.0};
+}  // no -0
 
 }  // namespace
 
@@ -48,7 +52,8 @@ PoseSequence read_pose_jsonl(const std::filesystem::path& path) {
     } catch (const nlohmann::json::parse_error& e) {
       throw FileError(origin, "line " + std::to_string(number) + ": not JSON (" + e.what() + ")");
     }
-    if (!j.is_object()) throw FileError(origin, "line " + std::to_string(number) + ": not a JSON object");
+    if (!j.is_object())
+      throw FileError(origin, "line " + std::to_string(number) + ": not a JSON object");
     if (j.contains("type") && j["type"] == "poses") {
       if (j.contains("fps") && j["fps"].is_number()) seq.fps = j["fps"].get<double>();
       continue;
@@ -57,16 +62,18 @@ PoseSequence read_pose_jsonl(const std::filesystem::path& path) {
     const auto& s = j["state"];
     if (!s.is_array() || s.size() != kDofCount)
       throw FileError(origin, "line " + std::to_string(number) + ": state has " +
-                                  std::to_string(s.is_array() ? s.size() : 0) + " values, expected " +
-                                  std::to_string(kDofCount));
+                                  std::to_string(s.is_array() ? s.size() : 0) +
+                                  " values, expected " + std::to_string(kDofCount));
     State st;
     for (int d = 0; d < kDofCount; ++d) {
       if (!s[static_cast<std::size_t>(d)].is_number())
-        throw FileError(origin, "line " + std::to_string(number) + ": state[" + std::to_string(d) + "] is not a number");
+        throw FileError(origin, "line " + std::to_string(number) + ": state[" + std::to_string(d) +
+                                    "] is not a number");
       st[d] = s[static_cast<std::size_t>(d)].get<double>();
     }
-    seq.frames.push_back(j.contains("frame") && j["frame"].is_number_integer() ? j["frame"].get<int>()
-                                                                               : static_cast<int>(seq.frames.size()));
+    seq.frames.push_back(j.contains("frame") && j["frame"].is_number_integer()
+                             ? j["frame"].get<int>()
+                             : static_cast<int>(seq.frames.size()));
     seq.states.push_back(st);
   }
   if (seq.states.empty()) throw FileError(origin, "holds no poses");
@@ -110,13 +117,15 @@ std::string to_bvh(const BodyModel& model, const PoseSequence& poses) {
            "  CHANNELS 3 Zrotation Yrotation Xrotation\n" + body + indent + "}\n";
   };
   auto end_site = [&](LimbId id, const std::string& indent) {
-    return indent + "End Site\n" + indent + "{\n" + indent + "  OFFSET " + v3(end_of(id)) + "\n" + indent + "}\n";
+    return indent + "End Site\n" + indent + "{\n" + indent + "  OFFSET " + v3(end_of(id)) + "\n" +
+           indent + "}\n";
   };
   o << "HIERARCHY\nROOT torso\n{\n  OFFSET 0 0 0\n"
        "  CHANNELS 6 Xposition Yposition Zposition Zrotation Yrotation Xrotation\n";
   o << joint(LimbId::kHead, "  ", end_site(LimbId::kHead, "    "));
-  for (auto [u, l, h] : {std::tuple{LimbId::kUpperArmRight, LimbId::kLowerArmRight, LimbId::kHandRight},
-                         std::tuple{LimbId::kUpperArmLeft, LimbId::kLowerArmLeft, LimbId::kHandLeft}})
+  for (auto [u, l, h] :
+       {std::tuple{LimbId::kUpperArmRight, LimbId::kLowerArmRight, LimbId::kHandRight},
+        std::tuple{LimbId::kUpperArmLeft, LimbId::kLowerArmLeft, LimbId::kHandLeft}})
     o << joint(u, "  ", joint(l, "    ", joint(h, "      ", end_site(h, "        "))));
   o << "}\nMOTION\nFrames: " << poses.states.size() << "\nFrame Time: " << 1.0 / poses.fps << "\n";
   for (const State& s : poses.states) {
@@ -138,7 +147,8 @@ std::string to_bvh(const BodyModel& model, const PoseSequence& poses) {
   return o.str();
 }
 
-void write_bvh(const std::filesystem::path& path, const BodyModel& model, const PoseSequence& poses) {
+void write_bvh(const std::filesystem::path& path, const BodyModel& model,
+               const PoseSequence& poses) {
   io::write_text_file(path, to_bvh(model, poses));
 }
 
@@ -177,11 +187,14 @@ class Tokens {
     const std::string t = next();
     char* end = nullptr;
     const double v = std::strtod(t.c_str(), &end);
-    if (end == t.c_str() || *end != '\0' || !std::isfinite(v)) fail("bad number '" + t + "'", pos_ - 1);
+    if (end == t.c_str() || *end != '\0' || !std::isfinite(v))
+      fail("bad number '" + t + "'", pos_ - 1);
     return v;
   }
-  [[noreturn]] void fail(const std::string& why, std::size_t at = static_cast<std::size_t>(-1)) const {
-    const std::size_t i = at == static_cast<std::size_t>(-1) ? std::min(pos_, tokens_.size() - 1) : at;
+  [[noreturn]] void fail(const std::string& why,
+                         std::size_t at = static_cast<std::size_t>(-1)) const {
+    const std::size_t i =
+        at == static_cast<std::size_t>(-1) ? std::min(pos_, tokens_.size() - 1) : at;
     const int line = tokens_.empty() ? 0 : tokens_[i].line;
     throw FileError(origin_, "line " + std::to_string(line) + ": " + why);
   }
@@ -209,8 +222,10 @@ void parse_joint(Tokens& t, BvhSkeleton& s, int parent, int& channels) {
     if (n < 0 || n > 6 || n != std::floor(n)) t.fail("CHANNELS needs 0 to 6 channels");
     for (int i = 0; i < static_cast<int>(n); ++i) {
       const std::string c = t.next();
-      static const char* known[] = {"Xposition", "Yposition", "Zposition", "Xrotation", "Yrotation", "Zrotation"};
-      if (std::find(std::begin(known), std::end(known), c) == std::end(known)) t.fail("unknown channel '" + c + "'");
+      static const char* known[] = {"Xposition", "Yposition", "Zposition",
+                                    "Xrotation", "Yrotation", "Zrotation"};
+      if (std::find(std::begin(known), std::end(known), c) == std::end(known))
+        t.fail("unknown channel '" + c + "'");
       j.channels.push_back(c);
     }
   }
@@ -256,8 +271,9 @@ BvhSkeleton BvhSkeleton::parse(const std::string& text, const std::string& origi
   for (int f = 0; f < static_cast<int>(frames); ++f) {
     std::vector<double> row(static_cast<std::size_t>(channels));
     for (auto& v : row) {
-      if (t.done()) throw FileError(origin, "motion ends after " + std::to_string(f) + " of " +
-                                                std::to_string(static_cast<int>(frames)) + " frames");
+      if (t.done())
+        throw FileError(origin, "motion ends after " + std::to_string(f) + " of " +
+                                    std::to_string(static_cast<int>(frames)) + " frames");
       v = t.number();
     }
     s.motion.push_back(std::move(row));
@@ -265,7 +281,9 @@ BvhSkeleton BvhSkeleton::parse(const std::string& text, const std::string& origi
   return s;
 }
 
-BvhSkeleton BvhSkeleton::load(const std::filesystem::path& path) { return parse(read_all(path), path.string()); }
+BvhSkeleton BvhSkeleton::load(const std::filesystem::path& path) {
+  return parse(read_all(path), path.string());
+}
 
 int BvhSkeleton::find(const std::string& name) const {
   for (std::size_t i = 0; i < joints.size(); ++i)
@@ -287,11 +305,14 @@ std::vector<Eigen::Vector3d> BvhSkeleton::joint_positions(std::size_t frame) con
       const std::string& ch = j.channels[c];
       const int axis = ch[0] - 'X';
       if (ch.find("position") != std::string::npos) {
-        if (!has_position) t = Eigen::Vector3d::Zero(), has_position = true;  // channels replace the offset
+        if (!has_position)
+          t = Eigen::Vector3d::Zero(), has_position = true;  // channels replace the offset
         t[axis] = v;
       } else {
         const double a = v / kDeg;
-        r = r * (axis == 0 ? rotation_x(a) : axis == 1 ? rotation_y(a) : rotation_z(a));  // listed order
+        r = r * (axis == 0   ? rotation_x(a)
+                 : axis == 1 ? rotation_y(a)
+                             : rotation_z(a));  // listed order
       }
     }
     Transform local = Transform::Identity();
@@ -304,19 +325,20 @@ std::vector<Eigen::Vector3d> BvhSkeleton::joint_positions(std::size_t frame) con
 }
 
 BvhJointMap BvhJointMap::vitruvian() {
-  return {"torso", "head", "upper_arm_right", "lower_arm_right", "hand_right",
-          "upper_arm_left", "lower_arm_left", "hand_left"};
+  return {"torso",      "head",           "upper_arm_right", "lower_arm_right",
+          "hand_right", "upper_arm_left", "lower_arm_left",  "hand_left"};
 }
 
 BvhJointMap BvhJointMap::bandai() {
-  return {"Hips", "Neck", "UpperArm_R", "LowerArm_R", "Hand_R", "UpperArm_L", "LowerArm_L", "Hand_L"};
+  return {"Hips",   "Neck",       "UpperArm_R", "LowerArm_R",
+          "Hand_R", "UpperArm_L", "LowerArm_L", "Hand_L"};
 }
 
 std::optional<BvhJointMap> BvhJointMap::detect(const BvhSkeleton& s) {
   for (const BvhJointMap& m : {vitruvian(), bandai()}) {
     bool all = true;
-    for (const std::string* n : {&m.waist, &m.neck, &m.shoulder_right, &m.elbow_right, &m.wrist_right,
-                                 &m.shoulder_left, &m.elbow_left, &m.wrist_left})
+    for (const std::string* n : {&m.waist, &m.neck, &m.shoulder_right, &m.elbow_right,
+                                 &m.wrist_right, &m.shoulder_left, &m.elbow_left, &m.wrist_left})
       all = all && s.find(*n) >= 0;
     if (all) return m;
   }
@@ -331,8 +353,9 @@ PoseSequence import_bvh(const BvhSkeleton& s, const BodyModel& model, const BvhJ
     return static_cast<std::size_t>(i);
   };
   const std::size_t iw = index(map.waist), in = index(map.neck), isr = index(map.shoulder_right),
-                    ier = index(map.elbow_right), iwr = index(map.wrist_right), isl = index(map.shoulder_left),
-                    iel = index(map.elbow_left), iwl = index(map.wrist_left);
+                    ier = index(map.elbow_right), iwr = index(map.wrist_right),
+                    isl = index(map.shoulder_left), iel = index(map.elbow_left),
+                    iwl = index(map.wrist_left);
   PoseSequence seq;
   seq.fps = 1.0 / s.frame_time;
   if (s.motion.empty()) return seq;
@@ -340,7 +363,8 @@ PoseSequence import_bvh(const BvhSkeleton& s, const BodyModel& model, const BvhJ
   double scale = options.scale_to_mm;
   if (scale <= 0.0) {  // guess the unit from the figure's size in the first frame
     const auto p = s.joint_positions(0);
-    const double size = (p[in] - p[iw]).norm() + (p[ier] - p[isr]).norm() + (p[iwr] - p[ier]).norm();
+    const double size =
+        (p[in] - p[iw]).norm() + (p[ier] - p[isr]).norm() + (p[iwr] - p[ier]).norm();
     scale = size < 5.0 ? 1000.0 : size < 200.0 ? 10.0 : 1.0;  // metres, centimetres, millimetres
   }
   Eigen::Matrix3d turn = Eigen::Matrix3d::Identity();
@@ -359,7 +383,8 @@ PoseSequence import_bvh(const BvhSkeleton& s, const BodyModel& model, const BvhJ
         const double yaw = std::atan2(back.x(), back.z());
         turn = rotation_y(-yaw);
       }
-      shift = options.place_waist_at ? Eigen::Vector3d(*options.place_waist_at - pivot) : Eigen::Vector3d::Zero();
+      shift = options.place_waist_at ? Eigen::Vector3d(*options.place_waist_at - pivot)
+                                     : Eigen::Vector3d::Zero();
     }
     for (Eigen::Vector3d* v : {&j.waist, &j.neck, &j.shoulder_right, &j.elbow_right, &j.wrist_right,
                                &j.shoulder_left, &j.elbow_left, &j.wrist_left})

@@ -16,8 +16,8 @@ namespace vitruvian::body {
 
 struct PoseSequence {
   double fps = 15.0;
-  std::vector<int> frames;     ///< frame numbers
-  std::vector<State> states;   ///< one per frame
+  std::vector<int> frames;    ///< frame numbers
+  std::vector<State> states;  ///< one per frame
 };
 
 /// JSON Lines: a header line {"type": "poses", "fps", "dof_names", "model"}
@@ -30,7 +30,8 @@ void write_pose_jsonl(const std::filesystem::path& path, const PoseSequence& pos
 /// BVH of the model: root torso (6 channels) with head, arms and hands.
 /// Y up, millimetres, degrees (converted from the model's y-down frame).
 std::string to_bvh(const BodyModel& model, const PoseSequence& poses);
-void write_bvh(const std::filesystem::path& path, const BodyModel& model, const PoseSequence& poses);
+void write_bvh(const std::filesystem::path& path, const BodyModel& model,
+               const PoseSequence& poses);
 
 /// A parsed BVH file: joints with offsets and channels, and the motion table.
 struct BvhSkeleton {

@@ -59,7 +59,8 @@ TEST(PoseJsonl, RoundTripAndWrongDimension) {
     read_pose_jsonl(d / "short.jsonl");
     FAIL();
   } catch (const FileError& e) {
-    EXPECT_NE(std::string(e.what()).find("line 1: state has 3 values, expected 14"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("line 1: state has 3 values, expected 14"),
+              std::string::npos);
   }
   EXPECT_THROW(read_pose_jsonl(d / "none.jsonl"), FileError);
 }
@@ -80,7 +81,8 @@ TEST(Bvh, ExportThenImportReproducesTheMarkers) {
   for (int f = 0; f < 30; ++f) {
     const auto a = marker_positions(m, forward_kinematics(m, p.states[f]));
     const auto b = marker_positions(m, forward_kinematics(m, back.states[f]));
-    for (std::size_t k = 0; k < a.size(); ++k) EXPECT_LT((a[k] - b[k]).norm(), 1e-4) << "frame " << f << " marker " << k;
+    for (std::size_t k = 0; k < a.size(); ++k)
+      EXPECT_LT((a[k] - b[k]).norm(), 1e-4) << "frame " << f << " marker " << k;
   }
 }
 
@@ -94,12 +96,14 @@ TEST(Bvh, TruncatedAndMalformedFilesNameTheLine) {
     EXPECT_NE(std::string(e.what()).find("cut.bvh"), std::string::npos);
     EXPECT_NE(std::string(e.what()).find("frames"), std::string::npos);
   }
-  EXPECT_THROW(BvhSkeleton::parse("HIERARCHY\nROOT hips\n{\n OFFSET 0 zero 0\n", "bad.bvh"), FileError);
+  EXPECT_THROW(BvhSkeleton::parse("HIERARCHY\nROOT hips\n{\n OFFSET 0 zero 0\n", "bad.bvh"),
+               FileError);
 }
 
 TEST(Bvh, RetargetsARealMotionCaptureTake) {
   const char* env = std::getenv("VITRUVIAN_DATA");
-  const fs::path take = fs::path(env ? env : "../shared/data") / "mocap/bandai/dataset-1_bye_active_001.bvh";
+  const fs::path take =
+      fs::path(env ? env : "../shared/data") / "mocap/bandai/dataset-1_bye_active_001.bvh";
   if (!fs::exists(take)) GTEST_SKIP() << "no motion-capture data at " << take;
   const BodyModel m = BodyModel::generic_adult();
   const BvhSkeleton skel = BvhSkeleton::load(take);

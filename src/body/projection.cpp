@@ -60,7 +60,8 @@ std::vector<int> depth_order(const std::array<LimbPolygon, kLimbCount>& polygons
   std::vector<int> order(kLimbCount);
   std::iota(order.begin(), order.end(), 0);
   std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
-    return polygons[static_cast<std::size_t>(a)].depth > polygons[static_cast<std::size_t>(b)].depth;
+    return polygons[static_cast<std::size_t>(a)].depth >
+           polygons[static_cast<std::size_t>(b)].depth;
   });
   return order;
 }

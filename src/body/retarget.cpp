@@ -11,7 +11,8 @@ namespace vitruvian::body {
 namespace {
 
 /// The rotation whose columns are the given frame axes.
-Eigen::Matrix3d frame_from_axes(const Eigen::Vector3d& x, const Eigen::Vector3d& y, const Eigen::Vector3d& z) {
+Eigen::Matrix3d frame_from_axes(const Eigen::Vector3d& x, const Eigen::Vector3d& y,
+                                const Eigen::Vector3d& z) {
   Eigen::Matrix3d r;
   r << x, y, z;
   return r;
@@ -21,8 +22,8 @@ Eigen::Matrix3d frame_from_axes(const Eigen::Vector3d& x, const Eigen::Vector3d&
 /// arm points along `upper` and forearm along `fore`, both in the torso frame.
 /// The arm's rest direction is +y; R = Rz(psi) Ry(theta) Rx(phi) maps +y to
 /// `upper`, and the elbow's Rx(e) maps +y to `fore` in the upper arm's frame.
-void arm_angles(Eigen::Vector3d upper, Eigen::Vector3d fore, double& phi, double& theta, double& psi,
-                double& elbow) {
+void arm_angles(Eigen::Vector3d upper, Eigen::Vector3d fore, double& phi, double& theta,
+                double& psi, double& elbow) {
   upper.normalize();
   fore.normalize();
   const double cos_e = std::clamp(upper.dot(fore), -1.0, 1.0);
@@ -58,9 +59,9 @@ State state_from_joints(const BodyModel& model, const SkeletonJoints& j) {
   s[dof::kTorsoPsi] = t[2];
   s.segment<3>(dof::kTorsoX) = j.waist;
   const Eigen::Matrix3d to_torso = rt.transpose();
-  arm_angles(to_torso * (j.elbow_right - j.shoulder_right), to_torso * (j.wrist_right - j.elbow_right),
-             s[dof::kShoulderRightPhi], s[dof::kShoulderRightTheta], s[dof::kShoulderRightPsi],
-             s[dof::kElbowRight]);
+  arm_angles(to_torso * (j.elbow_right - j.shoulder_right),
+             to_torso * (j.wrist_right - j.elbow_right), s[dof::kShoulderRightPhi],
+             s[dof::kShoulderRightTheta], s[dof::kShoulderRightPsi], s[dof::kElbowRight]);
   arm_angles(to_torso * (j.elbow_left - j.shoulder_left), to_torso * (j.wrist_left - j.elbow_left),
              s[dof::kShoulderLeftPhi], s[dof::kShoulderLeftTheta], s[dof::kShoulderLeftPsi],
              s[dof::kElbowLeft]);

@@ -4,7 +4,8 @@
 
 namespace vitruvian::body {
 
-bool inside_limb(const BodyModel& model, const PosedBody& posed, LimbId id, const Eigen::Vector3d& world) {
+bool inside_limb(const BodyModel& model, const PosedBody& posed, LimbId id,
+                 const Eigen::Vector3d& world) {
   const LimbShape& s = model.limb(id).shape;
   const auto [c0, c1] = limb_axis(model, posed, id);
   const auto [u, v] = cross_section_axes(model, posed, id);
@@ -30,7 +31,8 @@ Validity check_pose(const BodyModel& model, const State& state) {
   }
   const PosedBody posed = forward_kinematics(model, state);
   // Points along the lower arms and hands must stay out of the torso.
-  for (LimbId id : {LimbId::kLowerArmRight, LimbId::kHandRight, LimbId::kLowerArmLeft, LimbId::kHandLeft}) {
+  for (LimbId id :
+       {LimbId::kLowerArmRight, LimbId::kHandRight, LimbId::kLowerArmLeft, LimbId::kHandLeft}) {
     const auto [c0, c1] = limb_axis(model, posed, id);
     for (double t : {0.25, 0.5, 0.75, 1.0})
       if (inside_limb(model, posed, LimbId::kTorso, c0 + t * (c1 - c0))) v.self_intersecting = true;

@@ -7,7 +7,8 @@
 namespace vitruvian::body {
 
 /// Whether a world point lies inside a limb's truncated elliptic cone.
-bool inside_limb(const BodyModel& model, const PosedBody& posed, LimbId id, const Eigen::Vector3d& world);
+bool inside_limb(const BodyModel& model, const PosedBody& posed, LimbId id,
+                 const Eigen::Vector3d& world);
 
 struct Validity {
   bool within_limits = true;
@@ -17,6 +18,8 @@ struct Validity {
 };
 
 Validity check_pose(const BodyModel& model, const State& state);
-inline bool is_valid(const BodyModel& model, const State& state) { return check_pose(model, state).ok(); }
+inline bool is_valid(const BodyModel& model, const State& state) {
+  return check_pose(model, state).ok();
+}
 
 }  // namespace vitruvian::body

@@ -14,10 +14,12 @@ namespace vitruvian {
 inline std::string find_data_dir(const std::string& option_value) {
   namespace fs = std::filesystem;
   if (!option_value.empty()) {
-    if (!fs::is_directory(option_value)) throw OptionError("--data", "'" + option_value + "' is not a folder");
+    if (!fs::is_directory(option_value))
+      throw OptionError("--data", "'" + option_value + "' is not a folder");
     return option_value;
   }
-  if (const char* env = std::getenv("VITRUVIAN_DATA"); env && *env && fs::is_directory(env)) return env;
+  if (const char* env = std::getenv("VITRUVIAN_DATA"); env && *env && fs::is_directory(env))
+    return env;
   for (const char* guess : {"../shared/data", "../../shared/data"})
     if (fs::is_directory(guess)) return fs::absolute(guess).lexically_normal().string();
   return {};

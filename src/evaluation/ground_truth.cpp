@@ -32,7 +32,8 @@ struct LineReader {
   }
   std::vector<double> numbers(const json& j, const std::string& field, std::size_t n) const {
     if (!j.is_array() || (n && j.size() != n))
-      fail(field, "must be an array of " + (n ? std::to_string(n) + " " : std::string()) + "numbers");
+      fail(field,
+           "must be an array of " + (n ? std::to_string(n) + " " : std::string()) + "numbers");
     std::vector<double> v;
     for (std::size_t i = 0; i < j.size(); ++i) v.push_back(number(j[i], field));
     return v;
@@ -52,9 +53,11 @@ json camera_json(const body::Camera& c) {
   j["width"] = c.width;
   j["height"] = c.height;
   for (int r = 0; r < 3; ++r)
-    for (int k = 0; k < 3; ++k) j["K"].push_back(c.intrinsics(r, k)), j["R"].push_back(c.rotation(r, k));
+    for (int k = 0; k < 3; ++k)
+      j["K"].push_back(c.intrinsics(r, k)), j["R"].push_back(c.rotation(r, k));
   j["t"] = {c.translation.x(), c.translation.y(), c.translation.z()};
-  j["distortion"] = std::vector<double>(c.distortion.data(), c.distortion.data() + c.distortion.size());
+  j["distortion"] =
+      std::vector<double>(c.distortion.data(), c.distortion.data() + c.distortion.size());
   return j;
 }
 
@@ -81,7 +84,9 @@ body::Camera camera_from_json(const json& j, const LineReader& r) {
 
 GroundTruth read_ground_truth(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw FileError(path.string(), std::filesystem::exists(path) ? "cannot open" : "does not exist");
+  if (!in)
+    throw FileError(path.string(),
+                    std::filesystem::exists(path) ? "cannot open" : "does not exist");
   LineReader r{path.string()};
   GroundTruth gt;
   bool header = false;
@@ -97,12 +102,14 @@ GroundTruth read_ground_truth(const std::filesystem::path& path) {
     }
     if (!j.is_object()) r.fail("record", "must be a JSON object");
     if (!header) {
-      if (!j.contains("type") || j["type"] != "ground_truth") r.fail("type", "the first line must be the ground_truth header");
+      if (!j.contains("type") || j["type"] != "ground_truth")
+        r.fail("type", "the first line must be the ground_truth header");
       gt.fps = r.number(r.get(j, "fps"), "fps");
       if (!(gt.fps > 0)) r.fail("fps", "must be > 0");
       gt.model_name = j.value("model", "");
       const json& names = r.get(j, "markers");
-      if (!names.is_array() || names.empty()) r.fail("markers", "must be a non-empty array of names");
+      if (!names.is_array() || names.empty())
+        r.fail("markers", "must be a non-empty array of names");
       for (const auto& n : names) {
         if (!n.is_string()) r.fail("markers", "must hold names");
         gt.marker_names.push_back(n.get<std::string>());
@@ -120,8 +127,10 @@ GroundTruth read_ground_truth(const std::filesystem::path& path) {
     const json& mm = r.get(j, "markers_mm");
     const json& vis = r.get(j, "visible");
     if (!mm.is_array() || mm.size() != gt.marker_names.size())
-      r.fail("markers_mm", "must hold one [x, y, z] per marker (" + std::to_string(gt.marker_names.size()) + ")");
-    if (!vis.is_array() || vis.size() != gt.marker_names.size()) r.fail("visible", "must hold one flag per marker");
+      r.fail("markers_mm",
+             "must hold one [x, y, z] per marker (" + std::to_string(gt.marker_names.size()) + ")");
+    if (!vis.is_array() || vis.size() != gt.marker_names.size())
+      r.fail("visible", "must hold one flag per marker");
     for (std::size_t m = 0; m < mm.size(); ++m) {
       f.markers_mm.push_back(r.vec3(mm[m], "markers_mm"));
       if (!vis[m].is_boolean()) r.fail("visible", "must hold true or false");
@@ -129,7 +138,8 @@ GroundTruth read_ground_truth(const std::filesystem::path& path) {
     }
     if (j.contains("markers_px")) {
       const json& px = j["markers_px"];
-      if (!px.is_array() || px.size() != gt.marker_names.size()) r.fail("markers_px", "must hold one [u, v] per marker");
+      if (!px.is_array() || px.size() != gt.marker_names.size())
+        r.fail("markers_px", "must hold one [u, v] per marker");
       for (const auto& p : px) f.markers_px.push_back(r.vec2(p, "markers_px"));
     }
     f.head_px = r.vec2(r.get(j, "head_px"), "head_px");
@@ -144,14 +154,18 @@ GroundTruth read_ground_truth(const std::filesystem::path& path) {
 
 void write_ground_truth(const std::filesystem::path& path, const GroundTruth& gt) {
   std::ostringstream o;
-  json h = {{"type", "ground_truth"}, {"fps", gt.fps}, {"model", gt.model_name},
-            {"markers", gt.marker_names}, {"camera", camera_json(gt.camera)},
+  json h = {{"type", "ground_truth"},
+            {"fps", gt.fps},
+            {"model", gt.model_name},
+            {"markers", gt.marker_names},
+            {"camera", camera_json(gt.camera)},
             {"units", "mm, camera coordinates (x right, y down, z forward); pixels"}};
   o << h.dump() << "\n";
   for (const auto& f : gt.frames) {
     json j;
     j["frame"] = f.frame;
-    if (f.state) j["state"] = std::vector<double>(f.state->data(), f.state->data() + body::kDofCount);
+    if (f.state)
+      j["state"] = std::vector<double>(f.state->data(), f.state->data() + body::kDofCount);
     for (std::size_t m = 0; m < f.markers_mm.size(); ++m) {
       j["markers_mm"].push_back({f.markers_mm[m].x(), f.markers_mm[m].y(), f.markers_mm[m].z()});
       j["visible"].push_back(static_cast<bool>(f.visible[m]));
@@ -175,7 +189,8 @@ GroundTruth ground_truth_from_poses(const body::BodyModel& model, const body::Ca
   const body::Marker* head = model.find_marker("head");
   const body::Marker* hr = model.find_marker("hand_right");
   const body::Marker* hl = model.find_marker("hand_left");
-  if (!head || !hr || !hl) throw OptionError("model", "needs the markers head, hand_right and hand_left");
+  if (!head || !hr || !hl)
+    throw OptionError("model", "needs the markers head, hand_right and hand_left");
   for (std::size_t i = 0; i < poses.states.size(); ++i) {
     const auto posed = body::forward_kinematics(model, poses.states[i]);
     GroundTruthFrame f;

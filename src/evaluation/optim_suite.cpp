@@ -2,9 +2,9 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <map>
 #include <numbers>
-#include <cstdio>
 #include <sstream>
 #include <thread>
 
@@ -70,7 +70,8 @@ json run_levy(const OptimSuiteOptions& o, io::LinePlot& plot) {
       GeneticAlgorithm ga(coding, g);
       const auto r = ga.run(fitness);
       for (int k = 0; k < o.levy_generations; ++k)
-        mean_best[static_cast<std::size_t>(k)] += r.best_per_generation[static_cast<std::size_t>(k)] / o.levy_runs;
+        mean_best[static_cast<std::size_t>(k)] +=
+            r.best_per_generation[static_cast<std::size_t>(k)] / o.levy_runs;
       final_sum += r.fitness;
       within += r.fitness >= kLevy5Maximum - 1.0;
       report(o, "levy5", ++done, o.levy_runs * static_cast<int>(o.mutation_rates.size()));
@@ -103,9 +104,9 @@ json run_mean_shift(const OptimSuiteOptions& o) {
       double err_sum = 0.0;
       for (int trial = 0; trial < o.mean_shift_trials; ++trial) {
         // Components at least 6 sigma sqrt(d) apart: distinct modes of the KDE.
-        const auto mix = GaussianMixture::random(d, components, 4.0 * std::sqrt(double(d)) + 6.0,
-                                                 6.0 * std::sqrt(double(d)),
-                                                 o.seed * 7919u + static_cast<std::uint64_t>(trial));
+        const auto mix = GaussianMixture::random(
+            d, components, 4.0 * std::sqrt(double(d)) + 6.0, 6.0 * std::sqrt(double(d)),
+            o.seed * 7919u + static_cast<std::uint64_t>(trial));
         const StateMatrix samples = mix.sample(components * per_component, o.seed + trial);
         MeanShiftOptions m;
         m.kernel = Kernel(kernel);
@@ -115,8 +116,10 @@ json run_mean_shift(const OptimSuiteOptions& o) {
         // The window must reach across a component: Epanechnikov's support is
         // h, so it needs h ~ 2 sqrt(d + 2) sigma; a Gaussian kernel
         // half that (with h = sigma in 14-D every sample is a mode of its own).
-        const double h = kernel == KernelType::kEpanechnikov ? 2.0 * std::sqrt(d + 2.0) : 0.5 * std::sqrt(d + 2.0);
-        const auto r = MeanShift(m).run(samples, Eigen::VectorXd(), samples, Eigen::VectorXd::Constant(d, h));
+        const double h = kernel == KernelType::kEpanechnikov ? 2.0 * std::sqrt(d + 2.0)
+                                                             : 0.5 * std::sqrt(d + 2.0);
+        const auto r =
+            MeanShift(m).run(samples, Eigen::VectorXd(), samples, Eigen::VectorXd::Constant(d, h));
         iterations += r.report.iterations;
         // A mode is significant with at least 5 % of the samples.
         std::vector<const Mode*> significant;
@@ -159,7 +162,8 @@ struct TrackScore {
   double evals_per_frame = 0.0;
 };
 
-TrackScore track_once(const OptimSuiteOptions& o, int particles, int iterations, std::uint64_t seed) {
+TrackScore track_once(const OptimSuiteOptions& o, int particles, int iterations,
+                      std::uint64_t seed) {
   const MultimodalTrack problem(14, seed);
   const int d = problem.dims;
   KernelParticleFilterOptions k;
@@ -199,7 +203,8 @@ json run_kpf_vs_pf(const OptimSuiteOptions& o, io::LinePlot& plot) {
   int done = 0;
   const int total = static_cast<int>(o.particle_counts.size()) * 2 * o.kpf_seeds;
   std::map<std::string, std::map<int, double>> mean_rmse;
-  for (const auto& [name, iters] : {std::pair<std::string, int>{"pf", 0}, {"kpf", o.kpf_iterations}}) {
+  for (const auto& [name, iters] :
+       {std::pair<std::string, int>{"pf", 0}, {"kpf", o.kpf_iterations}}) {
     io::Series series;
     series.label = name == "pf" ? "CONDENSATION" : "KPF (I = " + std::to_string(iters) + ")";
     for (int n : o.particle_counts) {
@@ -214,7 +219,8 @@ json run_kpf_vs_pf(const OptimSuiteOptions& o, io::LinePlot& plot) {
       }
       double mean = 0.0, sd = 0.0;
       for (double r : rmse) mean += r / rmse.size();
-      for (double r : rmse) sd += (r - mean) * (r - mean) / std::max<std::size_t>(1, rmse.size() - 1);
+      for (double r : rmse)
+        sd += (r - mean) * (r - mean) / std::max<std::size_t>(1, rmse.size() - 1);
       out[name][std::to_string(n)] = {{"rmse_mean", mean},
                                       {"rmse_sd", std::sqrt(sd)},
                                       {"ms_per_frame", ms},
@@ -238,7 +244,8 @@ json run_kpf_vs_pf(const OptimSuiteOptions& o, io::LinePlot& plot) {
     double kpf_at = hi->second;
     if (hi->first != fifth && hi != k.begin()) {
       auto lo = std::prev(hi);
-      const double a = (std::log(fifth) - std::log(lo->first)) / (std::log(hi->first) - std::log(lo->first));
+      const double a =
+          (std::log(fifth) - std::log(lo->first)) / (std::log(hi->first) - std::log(lo->first));
       kpf_at = lo->second + a * (hi->second - lo->second);
     }
     claim.push_back({{"pf_particles", n},
@@ -248,8 +255,11 @@ json run_kpf_vs_pf(const OptimSuiteOptions& o, io::LinePlot& plot) {
                      {"kpf_matches", kpf_at <= mean_rmse["pf"][n] * 1.05}});
   }
   out["fifth_of_the_particles"] = claim;
-  out["problem"] = {{"dims", 14}, {"frames", o.kpf_frames}, {"false_peaks", 2},
-                    {"estimate", "dominant mode"}, {"motion", "uniform noise"}};
+  out["problem"] = {{"dims", 14},
+                    {"frames", o.kpf_frames},
+                    {"false_peaks", 2},
+                    {"estimate", "dominant mode"},
+                    {"motion", "uniform noise"}};
   return out;
 }
 
@@ -264,7 +274,9 @@ json run_throughput(const OptimSuiteOptions& o) {
   }
   ThreadPool pool(o.threads);
   Eigen::VectorXd v(n);
-  const BatchObservation obs = [&](ConstStatesRef st, VectorRef out) { problem.likelihood(5, st, out); };
+  const BatchObservation obs = [&](ConstStatesRef st, VectorRef out) {
+    problem.likelihood(5, st, out);
+  };
   int reps = 0;
   auto t0 = Clock::now();
   while (seconds_since(t0) < 0.5) {
@@ -334,7 +346,8 @@ json run_optim_suite(const OptimSuiteOptions& o) {
   if (!o.out_dir.empty()) {
     io::save_png(levy_plot, o.out_dir / "levy5_fitness.png");
     io::save_png(kpf_plot, o.out_dir / "kpf_vs_pf.png");
-    result["files"] = {(o.out_dir / "levy5_fitness.png").string(), (o.out_dir / "kpf_vs_pf.png").string()};
+    result["files"] = {(o.out_dir / "levy5_fitness.png").string(),
+                       (o.out_dir / "kpf_vs_pf.png").string()};
   }
   return result;
 }
@@ -344,18 +357,20 @@ std::string summarize_optim_suite(const json& r) {
   char line[256];
   s << "Optimization engines (thesis ch. 3), seed " << r["config"]["seed"] << ", "
     << r["config"]["threads"] << " threads\n\n";
-  s << "1. GA on scaled Levy No. 5 (Fig. 6.15), population " << r["config"]["levy_population"] << ", "
-    << r["config"]["levy_generations"] << " generations, " << r["config"]["levy_runs"]
+  s << "1. GA on scaled Levy No. 5 (Fig. 6.15), population " << r["config"]["levy_population"]
+    << ", " << r["config"]["levy_generations"] << " generations, " << r["config"]["levy_runs"]
     << " runs; global maximum 396.14\n";
   for (const auto& [key, v] : r["levy5"].items()) {
-    std::snprintf(line, sizeof line, "   p_m = %s  final mean best %.2f  within 1.0 of max: %3.0f %%\n",
-                  key.c_str(), v["final_mean_best"].get<double>(), 100 * v["share_within_1"].get<double>());
+    std::snprintf(line, sizeof line,
+                  "   p_m = %s  final mean best %.2f  within 1.0 of max: %3.0f %%\n", key.c_str(),
+                  v["final_mean_best"].get<double>(), 100 * v["share_within_1"].get<double>());
     s << line;
   }
   s << "\n2. Mean shift on 5-component Gaussian mixtures (true modes found within 1 sigma)\n";
   for (const auto& [dim, kernels] : r["mean_shift"].items())
     for (const auto& [kernel, v] : kernels.items()) {
-      std::snprintf(line, sizeof line, "   %4s %-13s found %5.1f %%  spurious %d  mean error %.3f  iterations %.1f\n",
+      std::snprintf(line, sizeof line,
+                    "   %4s %-13s found %5.1f %%  spurious %d  mean error %.3f  iterations %.1f\n",
                     dim.c_str(), kernel.c_str(), 100 * v["share_found"].get<double>(),
                     v["spurious_modes"].get<int>(), v["mean_error"].get<double>(),
                     v["mean_iterations"].get<double>());
@@ -366,25 +381,27 @@ std::string summarize_optim_suite(const json& r) {
   const auto& k = r["kpf_vs_pf"];
   for (const auto& [n, pf] : k["pf"].items()) {
     const auto& kp = k["kpf"][n];
-    std::snprintf(line, sizeof line, "   %9s   %.4f (%.4f)     %.4f (%.4f)     %8.2f     %8.2f\n", n.c_str(),
-                  pf["rmse_mean"].get<double>(), pf["rmse_sd"].get<double>(), kp["rmse_mean"].get<double>(),
-                  kp["rmse_sd"].get<double>(), pf["ms_per_frame"].get<double>(),
-                  kp["ms_per_frame"].get<double>());
+    std::snprintf(line, sizeof line, "   %9s   %.4f (%.4f)     %.4f (%.4f)     %8.2f     %8.2f\n",
+                  n.c_str(), pf["rmse_mean"].get<double>(), pf["rmse_sd"].get<double>(),
+                  kp["rmse_mean"].get<double>(), kp["rmse_sd"].get<double>(),
+                  pf["ms_per_frame"].get<double>(), kp["ms_per_frame"].get<double>());
     s << line;
   }
   for (const auto& c : k["fifth_of_the_particles"]) {
-    std::snprintf(line, sizeof line, "   KPF with %d particles: %.4f vs PF with %d: %.4f -> %s\n",
-                  c["kpf_particles"].get<int>(), c["kpf_rmse"].get<double>(), c["pf_particles"].get<int>(),
-                  c["pf_rmse"].get<double>(),
-                  c["kpf_matches"].get<bool>() ? "matches (Chang et al.'s claim holds)" : "does not match");
+    std::snprintf(
+        line, sizeof line, "   KPF with %d particles: %.4f vs PF with %d: %.4f -> %s\n",
+        c["kpf_particles"].get<int>(), c["kpf_rmse"].get<double>(), c["pf_particles"].get<int>(),
+        c["pf_rmse"].get<double>(),
+        c["kpf_matches"].get<bool>() ? "matches (Chang et al.'s claim holds)" : "does not match");
     s << line;
   }
   const auto& t = r["throughput"];
-  std::snprintf(line, sizeof line,
-                "\n4. Throughput (%d threads): %.3g observation evaluations/s; one mean-shift iteration "
-                "N = %d, D = %d: %.2f ms\n",
-                t["threads"].get<int>(), t["evals_per_s"].get<double>(), t["n"].get<int>(), t["d"].get<int>(),
-                t["mean_shift_iteration_ms"].get<double>());
+  std::snprintf(
+      line, sizeof line,
+      "\n4. Throughput (%d threads): %.3g observation evaluations/s; one mean-shift iteration "
+      "N = %d, D = %d: %.2f ms\n",
+      t["threads"].get<int>(), t["evals_per_s"].get<double>(), t["n"].get<int>(), t["d"].get<int>(),
+      t["mean_shift_iteration_ms"].get<double>());
   s << line;
   std::snprintf(line, sizeof line, "\nTotal %.1f s\n", r["seconds"].get<double>());
   s << line;

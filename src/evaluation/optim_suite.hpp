@@ -15,12 +15,12 @@
 namespace vitruvian::evaluation {
 
 struct OptimSuiteOptions {
-  int levy_runs = 30;            ///< per mutation rate (Fig. 6.15: 30)
+  int levy_runs = 30;  ///< per mutation rate (Fig. 6.15: 30)
   int levy_generations = 100;
   int levy_population = 10;
   std::vector<double> mutation_rates{0.01, 0.05, 0.10};
   std::vector<int> mean_shift_dims{2, 6, 14};
-  int mean_shift_trials = 5;     ///< mixtures per dimension
+  int mean_shift_trials = 5;  ///< mixtures per dimension
   std::vector<int> particle_counts{100, 250, 500, 1000};
   int kpf_seeds = 10;
   int kpf_frames = 60;

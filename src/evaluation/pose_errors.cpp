@@ -9,7 +9,8 @@
 
 namespace vitruvian::evaluation {
 
-double marker_distance(const std::vector<Eigen::Vector3d>& truth, const std::vector<Eigen::Vector3d>& estimate,
+double marker_distance(const std::vector<Eigen::Vector3d>& truth,
+                       const std::vector<Eigen::Vector3d>& estimate,
                        const std::vector<bool>& valid) {
   double sum = 0.0, count = 0.0;
   for (std::size_t m = 0; m < truth.size(); ++m) {
@@ -39,7 +40,8 @@ PoseErrors evaluate_poses(const GroundTruth& truth, const body::PoseSequence& es
   const body::Marker* head = model.find_marker("head");
   const body::Marker* hr = model.find_marker("hand_right");
   const body::Marker* hl = model.find_marker("hand_left");
-  if (!head || !hr || !hl) throw OptionError("model", "needs the markers head, hand_right and hand_left");
+  if (!head || !hr || !hl)
+    throw OptionError("model", "needs the markers head, hand_right and hand_left");
 
   std::map<int, std::size_t> by_frame;
   for (std::size_t i = 0; i < estimate.states.size(); ++i)
@@ -57,7 +59,8 @@ PoseErrors evaluate_poses(const GroundTruth& truth, const body::PoseSequence& es
     }
     const auto posed = body::forward_kinematics(model, estimate.states[it->second]);
     std::vector<Eigen::Vector3d> est;
-    for (const auto* m : markers) est.push_back(truth.camera.to_camera(posed.to_world(m->limb, m->position)));
+    for (const auto* m : markers)
+      est.push_back(truth.camera.to_camera(posed.to_world(m->limb, m->position)));
     const double d = marker_distance(f.markers_mm, est, f.visible);
     e.frames.push_back(f.frame);
     e.per_frame_mm.push_back(d);
@@ -72,7 +75,9 @@ PoseErrors evaluate_poses(const GroundTruth& truth, const body::PoseSequence& es
         correct += dist <= options.pck_threshold_mm;
       }
     }
-    auto sq = [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return (a - b).squaredNorm(); };
+    auto sq = [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+      return (a - b).squaredNorm();
+    };
     const Eigen::Vector2d eh = truth.camera.project(posed.to_world(head->limb, head->position));
     const Eigen::Vector2d er = truth.camera.project(posed.to_world(hr->limb, hr->position));
     const Eigen::Vector2d el = truth.camera.project(posed.to_world(hl->limb, hl->position));
@@ -81,7 +86,8 @@ PoseErrors evaluate_poses(const GroundTruth& truth, const body::PoseSequence& es
     px_l += sq(el, f.hand_left_px);
     ++px_count;
   }
-  if (e.frames.empty()) throw OptionError("poses", "no frame of the estimate matches a ground-truth frame");
+  if (e.frames.empty())
+    throw OptionError("poses", "no frame of the estimate matches a ground-truth frame");
   const double nan = std::numeric_limits<double>::quiet_NaN();
   e.mu_seq_mm = d_count ? d_sum / d_count : nan;  // Eq. 6.4
   e.mpjpe_mm = all_sum / all_count;

@@ -12,7 +12,8 @@ namespace vitruvian::evaluation {
 
 /// Eq. 6.3: sum_m delta_m |x_m - x^_m| / sum_m delta_m; NaN when no marker is valid.
 double marker_distance(const std::vector<Eigen::Vector3d>& truth,
-                       const std::vector<Eigen::Vector3d>& estimate, const std::vector<bool>& valid);
+                       const std::vector<Eigen::Vector3d>& estimate,
+                       const std::vector<bool>& valid);
 
 struct PoseErrorOptions {
   double pck_threshold_mm = 150.0;  ///< a marker is "correct" within this distance
@@ -20,17 +21,17 @@ struct PoseErrorOptions {
 };
 
 struct PoseErrors {
-  double mu_seq_mm = 0.0;                 ///< Eq. 6.4 over the frames with valid markers
-  std::vector<int> frames;                ///< frames evaluated (in both files)
-  std::vector<double> per_frame_mm;       ///< D per evaluated frame (NaN: no valid marker)
-  double rmse_px = 0.0;                   ///< head and both hands together
+  double mu_seq_mm = 0.0;            ///< Eq. 6.4 over the frames with valid markers
+  std::vector<int> frames;           ///< frames evaluated (in both files)
+  std::vector<double> per_frame_mm;  ///< D per evaluated frame (NaN: no valid marker)
+  double rmse_px = 0.0;              ///< head and both hands together
   double rmse_head_px = 0.0, rmse_hand_right_px = 0.0, rmse_hand_left_px = 0.0;
-  double mpjpe_mm = 0.0;                  ///< mean over all markers and frames, visible or not
-  double pck = 0.0;                       ///< share of visible markers within the threshold
+  double mpjpe_mm = 0.0;  ///< mean over all markers and frames, visible or not
+  double pck = 0.0;       ///< share of visible markers within the threshold
   double pck_threshold_mm = 150.0;
   std::vector<std::string> marker_names;
-  std::vector<double> per_marker_mm;      ///< mean error of each marker over the frames
-  int frames_missing = 0;                 ///< ground-truth frames without an estimate
+  std::vector<double> per_marker_mm;  ///< mean error of each marker over the frames
+  int frames_missing = 0;             ///< ground-truth frames without an estimate
 };
 
 /// Compares estimated poses (the model's markers, posed and seen by the

@@ -86,7 +86,8 @@ TEST(GroundTruth, FileRoundTripAndBadFiles) {
   const fs::path dir = fs::temp_directory_path() / "vitruvian_gt_test";
   fs::remove_all(dir);
   const auto model = body::BodyModel::generic_adult();
-  const GroundTruth gt = ground_truth_from_poses(model, body::Camera::pinhole(640, 480, 500), poses(5, 0.0));
+  const GroundTruth gt =
+      ground_truth_from_poses(model, body::Camera::pinhole(640, 480, 500), poses(5, 0.0));
   write_ground_truth(dir / "gt.jsonl", gt);
   const GroundTruth back = read_ground_truth(dir / "gt.jsonl");
   ASSERT_EQ(back.frames.size(), 5u);

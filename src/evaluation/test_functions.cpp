@@ -43,8 +43,8 @@ optim::StateMatrix GaussianMixture::sample(int count, std::uint64_t seed) const 
   optim::StateMatrix s(count, dims);
   int row = 0;
   for (std::size_t k = 0; k < means.size(); ++k) {
-    const int n = k + 1 == means.size() ? count - row
-                                        : static_cast<int>(std::lround(weights[k] * count));
+    const int n =
+        k + 1 == means.size() ? count - row : static_cast<int>(std::lround(weights[k] * count));
     for (int i = 0; i < n && row < count; ++i, ++row) {
       Rng rng(seed, Purpose::kUser, 2, static_cast<std::uint64_t>(row));
       for (int j = 0; j < dims; ++j) s(row, j) = means[k][j] + sigma * rng.normal();
@@ -72,12 +72,14 @@ MultimodalTrack::MultimodalTrack(int d, std::uint64_t s) : dims(d), seed(s) {
 Eigen::VectorXd MultimodalTrack::truth(int frame) const {
   Eigen::VectorXd x(dims);
   for (int j = 0; j < dims; ++j)
-    x[j] = speed / freq_[static_cast<std::size_t>(j)] *
-           std::sin(freq_[static_cast<std::size_t>(j)] * frame + phase_[static_cast<std::size_t>(j)]);
+    x[j] =
+        speed / freq_[static_cast<std::size_t>(j)] *
+        std::sin(freq_[static_cast<std::size_t>(j)] * frame + phase_[static_cast<std::size_t>(j)]);
   return x;
 }
 
-void MultimodalTrack::likelihood(int frame, optim::ConstStatesRef states, optim::VectorRef out) const {
+void MultimodalTrack::likelihood(int frame, optim::ConstStatesRef states,
+                                 optim::VectorRef out) const {
   const Eigen::VectorXd t = truth(frame);
   const double inv = 1.0 / (2.0 * peak_sigma * peak_sigma);
   for (Eigen::Index i = 0; i < states.rows(); ++i) {

@@ -33,8 +33,8 @@ struct GaussianMixture {
 struct MultimodalTrack {
   int dims = 14;
   int frames = 60;
-  double peak_sigma = 0.12;   ///< width of every peak, per dimension
-  double speed = 0.04;        ///< amplitude of the per-frame motion per dimension
+  double peak_sigma = 0.12;  ///< width of every peak, per dimension
+  double speed = 0.04;       ///< amplitude of the per-frame motion per dimension
   std::vector<double> false_peak_heights{0.7, 0.5};
   std::vector<Eigen::VectorXd> false_peak_offsets;  ///< one per false peak
   std::uint64_t seed = 1;

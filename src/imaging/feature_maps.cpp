@@ -36,7 +36,8 @@ cv::Mat normalize_derivative(const cv::Mat& d, double edge_scale) {
 
 FeatureMaps::FeatureMaps(const cv::Mat& bgr, const FeatureOptions& o) {
   o.check();
-  if (bgr.empty() || bgr.type() != CV_8UC3) throw Error("FeatureMaps: need a non-empty 8-bit BGR image");
+  if (bgr.empty() || bgr.type() != CV_8UC3)
+    throw Error("FeatureMaps: need a non-empty 8-bit BGR image");
   color_ = bgr;
   cv::integral(bgr, color_integral_, CV_64F);
   cv::Mat gray;
@@ -73,7 +74,8 @@ float FeatureMaps::sample(const cv::Mat& map, double x, double y) {
   const float ax = static_cast<float>(fx - x0), ay = static_cast<float>(fy - y0);
   const float* r0 = map.ptr<float>(y0);
   const float* r1 = map.ptr<float>(y0 + 1);
-  return (1 - ay) * ((1 - ax) * r0[x0] + ax * r0[x0 + 1]) + ay * ((1 - ax) * r1[x0] + ax * r1[x0 + 1]);
+  return (1 - ay) * ((1 - ax) * r0[x0] + ax * r0[x0 + 1]) +
+         ay * ((1 - ax) * r1[x0] + ax * r1[x0 + 1]);
 }
 
 double FeatureMaps::box_sum(const cv::Mat& integral, int x0, int y0, int x1, int y1) {
@@ -94,10 +96,12 @@ cv::Vec3d FeatureMaps::mean_color(int x0, int y0, int x1, int y1) const {
   y1 = std::clamp(y1, 0, s.rows - 1);
   const double n = static_cast<double>(x1 - x0) * static_cast<double>(y1 - y0);
   if (n <= 0) {
-    const cv::Vec3b c = color_.at<cv::Vec3b>(std::min(y0, color_.rows - 1), std::min(x0, color_.cols - 1));
+    const cv::Vec3b c =
+        color_.at<cv::Vec3b>(std::min(y0, color_.rows - 1), std::min(x0, color_.cols - 1));
     return {double(c[0]), double(c[1]), double(c[2])};
   }
-  const cv::Vec3d sum = s.at<cv::Vec3d>(y1, x1) - s.at<cv::Vec3d>(y0, x1) - s.at<cv::Vec3d>(y1, x0) + s.at<cv::Vec3d>(y0, x0);
+  const cv::Vec3d sum = s.at<cv::Vec3d>(y1, x1) - s.at<cv::Vec3d>(y0, x1) -
+                        s.at<cv::Vec3d>(y1, x0) + s.at<cv::Vec3d>(y0, x0);
   return sum / n;
 }
 
@@ -105,7 +109,8 @@ int FeatureMaps::level_for_width(double width_px, double target_px) const {
   int best = 0;
   double err = 1e300;
   for (int l = 0; l < levels(); ++l) {
-    const double e = std::abs(std::log(std::max(width_px * levels_[static_cast<std::size_t>(l)].scale, 1e-6) / target_px));
+    const double e = std::abs(std::log(
+        std::max(width_px * levels_[static_cast<std::size_t>(l)].scale, 1e-6) / target_px));
     if (e < err) err = e, best = l;
   }
   return best;

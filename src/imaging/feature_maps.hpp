@@ -19,9 +19,9 @@ struct FeatureOptions {
 };
 
 struct PyramidLevel {
-  double scale = 1.0;  ///< level size / image size (0.5^level)
-  cv::Mat gray;        ///< CV_32F, [0, 1]
-  cv::Mat dx, dy;      ///< normalised first derivatives, CV_32F in ]-1, 1[
+  double scale = 1.0;     ///< level size / image size (0.5^level)
+  cv::Mat gray;           ///< CV_32F, [0, 1]
+  cv::Mat dx, dy;         ///< normalised first derivatives, CV_32F in ]-1, 1[
   cv::Mat dxx, dxy, dyy;  ///< normalised second derivatives
 };
 

@@ -11,17 +11,20 @@ namespace vitruvian::imaging {
 namespace {
 
 cv::Vec3b bgr(double r, double g, double b) {
-  return cv::Vec3b(static_cast<uchar>(255 * b), static_cast<uchar>(255 * g), static_cast<uchar>(255 * r));
+  return cv::Vec3b(static_cast<uchar>(255 * b), static_cast<uchar>(255 * g),
+                   static_cast<uchar>(255 * r));
 }
 
 TEST(SkinLocus, HoldsSkinTonesAndRejectsOtherColours) {
   // Light to dark skin (the synthetic subjects' tones) ...
-  for (auto c : {bgr(0.93, 0.76, 0.65), bgr(0.87, 0.68, 0.56), bgr(0.55, 0.38, 0.27), bgr(0.36, 0.24, 0.17)}) {
+  for (auto c : {bgr(0.93, 0.76, 0.65), bgr(0.87, 0.68, 0.56), bgr(0.55, 0.38, 0.27),
+                 bgr(0.36, 0.24, 0.17)}) {
     const auto rg = rg_chromaticity(c);
     EXPECT_TRUE(in_skin_locus(rg.x(), rg.y())) << rg.transpose();
   }
   // ... but not grey, blue, green or saturated red.
-  for (auto c : {bgr(0.5, 0.5, 0.5), bgr(0.2, 0.3, 0.8), bgr(0.2, 0.7, 0.3), bgr(0.9, 0.05, 0.05)}) {
+  for (auto c :
+       {bgr(0.5, 0.5, 0.5), bgr(0.2, 0.3, 0.8), bgr(0.2, 0.7, 0.3), bgr(0.9, 0.05, 0.05)}) {
     const auto rg = rg_chromaticity(c);
     EXPECT_FALSE(in_skin_locus(rg.x(), rg.y())) << rg.transpose();
   }
@@ -33,7 +36,8 @@ TEST(SkinModel, EmRecoversTwoToneSkinAndSegments) {
   for (int i = 0; i < 4000; ++i) {
     const bool dark = i % 2;
     const double k = rng.uniform(0.7, 1.0);  // brightness varies, chromaticity stays
-    const double r = (dark ? 0.55 : 0.9) * k, g = (dark ? 0.38 : 0.7) * k, b = (dark ? 0.27 : 0.58) * k;
+    const double r = (dark ? 0.55 : 0.9) * k, g = (dark ? 0.38 : 0.7) * k,
+                 b = (dark ? 0.27 : 0.58) * k;
     px.push_back(bgr(r + 0.01 * rng.normal(), g + 0.01 * rng.normal(), b + 0.01 * rng.normal()));
   }
   const SkinModel m = SkinModel::train(px, 2, 7);
@@ -41,7 +45,8 @@ TEST(SkinModel, EmRecoversTwoToneSkinAndSegments) {
   // The two means sit at the two tones' chromaticities.
   const Eigen::Vector2d light(0.9 / 2.18, 0.7 / 2.18), dark(0.55 / 1.2, 0.38 / 1.2);
   double dl = 1, dd = 1;
-  for (const auto& c : m.components()) dl = std::min(dl, (c.mean - light).norm()), dd = std::min(dd, (c.mean - dark).norm());
+  for (const auto& c : m.components())
+    dl = std::min(dl, (c.mean - light).norm()), dd = std::min(dd, (c.mean - dark).norm());
   EXPECT_LT(dl, 0.01);
   EXPECT_LT(dd, 0.01);
   // A frame: a skin square on a blue background.

@@ -30,18 +30,20 @@ double gaussian(const SkinModel::Component& c, const Eigen::Vector2d& x) {
   const Eigen::Vector2d d = x - c.mean;
   const double det = c.covariance.determinant();
   if (!(det > 0)) return 0.0;
-  return c.weight * std::exp(-0.5 * d.dot(c.covariance.inverse() * d)) / (2 * std::numbers::pi * std::sqrt(det));
+  return c.weight * std::exp(-0.5 * d.dot(c.covariance.inverse() * d)) /
+         (2 * std::numbers::pi * std::sqrt(det));
 }
 
 }  // namespace
 
 void SkinModel::update_peak() {
   peak_ = 1e-300;
-  for (const auto& c : components_) peak_ = std::max(peak_, [&] {
-    double s = 0;
-    for (const auto& o : components_) s += gaussian(o, c.mean);
-    return s;
-  }());
+  for (const auto& c : components_)
+    peak_ = std::max(peak_, [&] {
+      double s = 0;
+      for (const auto& o : components_) s += gaussian(o, c.mean);
+      return s;
+    }());
 }
 
 double SkinModel::likelihood(const Eigen::Vector2d& rg) const {
@@ -60,20 +62,23 @@ SkinModel SkinModel::default_model() {
     c.covariance << sr * sr, rho * sr * sg, rho * sr * sg, sg * sg;
     return c;
   };
-  m.components_ = {comp(0.4, 0.42, 0.32, 0.035, 0.015, -0.3), comp(0.35, 0.47, 0.31, 0.04, 0.015, -0.4),
+  m.components_ = {comp(0.4, 0.42, 0.32, 0.035, 0.015, -0.3),
+                   comp(0.35, 0.47, 0.31, 0.04, 0.015, -0.4),
                    comp(0.25, 0.52, 0.30, 0.045, 0.02, -0.5)};
   m.update_peak();
   return m;
 }
 
-SkinModel SkinModel::train(const std::vector<cv::Vec3b>& pixels, int k, std::uint64_t seed, int iterations) {
+SkinModel SkinModel::train(const std::vector<cv::Vec3b>& pixels, int k, std::uint64_t seed,
+                           int iterations) {
   require(k >= 1 && k <= 10, "components", "must lie in [1, 10]");
   std::vector<Eigen::Vector2d> x;
   for (const auto& p : pixels) {
     const Eigen::Vector2d rg = rg_chromaticity(p);
     if (int(p[0]) + p[1] + p[2] >= 60 && in_skin_locus(rg.x(), rg.y())) x.push_back(rg);
   }
-  if (static_cast<int>(x.size()) < 10 * k) throw OptionError("skin_pixels", "too few skin pixels inside the locus to train on");
+  if (static_cast<int>(x.size()) < 10 * k)
+    throw OptionError("skin_pixels", "too few skin pixels inside the locus to train on");
   SkinModel m;
   // Initialise the means on distinct random samples, the covariance from all data.
   Eigen::Vector2d mu = Eigen::Vector2d::Zero();
@@ -95,18 +100,21 @@ SkinModel SkinModel::train(const std::vector<cv::Vec3b>& pixels, int k, std::uin
   for (int it = 0; it < iterations; ++it) {
     for (std::size_t i = 0; i < x.size(); ++i) {  // E step
       double s = 0;
-      for (int j = 0; j < k; ++j) s += resp[i * k + j] = gaussian(m.components_[static_cast<std::size_t>(j)], x[i]);
+      for (int j = 0; j < k; ++j)
+        s += resp[i * k + j] = gaussian(m.components_[static_cast<std::size_t>(j)], x[i]);
       for (int j = 0; j < k; ++j) resp[i * k + j] = s > 0 ? resp[i * k + j] / s : 1.0 / k;
     }
     for (int j = 0; j < k; ++j) {  // M step
       double n = 0;
       Eigen::Vector2d mean = Eigen::Vector2d::Zero();
-      for (std::size_t i = 0; i < x.size(); ++i) n += resp[i * k + j], mean += resp[i * k + j] * x[i];
+      for (std::size_t i = 0; i < x.size(); ++i)
+        n += resp[i * k + j], mean += resp[i * k + j] * x[i];
       auto& c = m.components_[static_cast<std::size_t>(j)];
       if (n < 1e-9) continue;
       mean /= n;
       Eigen::Matrix2d cv2 = Eigen::Matrix2d::Zero();
-      for (std::size_t i = 0; i < x.size(); ++i) cv2 += resp[i * k + j] * (x[i] - mean) * (x[i] - mean).transpose();
+      for (std::size_t i = 0; i < x.size(); ++i)
+        cv2 += resp[i * k + j] * (x[i] - mean) * (x[i] - mean).transpose();
       c.weight = n / static_cast<double>(x.size());
       c.mean = mean;
       c.covariance = cv2 / n + Eigen::Matrix2d::Identity() * 1e-6;  // keep it invertible

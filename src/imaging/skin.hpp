@@ -29,8 +29,8 @@ class SkinModel {
   static SkinModel default_model();
   /// Fits `components` Gaussians by EM to the chromaticities of skin pixels
   /// (those outside the locus are ignored). Deterministic for a seed.
-  static SkinModel train(const std::vector<cv::Vec3b>& skin_pixels, int components = 3, std::uint64_t seed = 1,
-                         int iterations = 60);
+  static SkinModel train(const std::vector<cv::Vec3b>& skin_pixels, int components = 3,
+                         std::uint64_t seed = 1, int iterations = 60);
 
   /// Mixture density at (r, g) relative to its peak value: in ]0, 1].
   double likelihood(const Eigen::Vector2d& rg) const;

@@ -20,7 +20,8 @@ class FolderSource final : public FrameSource {
     for (const auto& e : fs::directory_iterator(dir)) {
       std::string ext = e.path().extension().string();
       std::transform(ext.begin(), ext.end(), ext.begin(), ::tolower);
-      if (ext == ".png" || ext == ".jpg" || ext == ".jpeg" || ext == ".bmp") files_.push_back(e.path());
+      if (ext == ".png" || ext == ".jpg" || ext == ".jpeg" || ext == ".bmp")
+        files_.push_back(e.path());
     }
     std::sort(files_.begin(), files_.end());
     if (files_.empty()) throw FileError(dir.string(), "holds no PNG or JPEG images");
@@ -34,7 +35,9 @@ class FolderSource final : public FrameSource {
   }
   int count() const override { return static_cast<int>(files_.size()); }
   double fps() const override { return 0.0; }
-  std::string describe() const override { return dir_.string() + " (" + std::to_string(files_.size()) + " images)"; }
+  std::string describe() const override {
+    return dir_.string() + " (" + std::to_string(files_.size()) + " images)";
+  }
 
  private:
   fs::path dir_;
@@ -44,10 +47,12 @@ class FolderSource final : public FrameSource {
 
 class CaptureSource final : public FrameSource {
  public:
-  CaptureSource(cv::VideoCapture cap, std::string name, bool live) : cap_(std::move(cap)), name_(std::move(name)), live_(live) {}
+  CaptureSource(cv::VideoCapture cap, std::string name, bool live)
+      : cap_(std::move(cap)), name_(std::move(name)), live_(live) {}
   bool read(cv::Mat& frame) override {
     if (!cap_.read(frame) || frame.empty()) return false;
-    if (frame.type() != CV_8UC3) throw FileError(name_, "delivers frames that are not 8-bit colour");
+    if (frame.type() != CV_8UC3)
+      throw FileError(name_, "delivers frames that are not 8-bit colour");
     return true;
   }
   int count() const override {

@@ -21,8 +21,10 @@ std::string tick_label(double v, bool log) {
   char buf[32];
   if (log) v = std::pow(10.0, v);
   const double a = std::abs(v);
-  if (a != 0.0 && (a >= 1e5 || a < 1e-2)) std::snprintf(buf, sizeof buf, "%.1e", v);
-  else std::snprintf(buf, sizeof buf, "%.4g", v);
+  if (a != 0.0 && (a >= 1e5 || a < 1e-2))
+    std::snprintf(buf, sizeof buf, "%.1e", v);
+  else
+    std::snprintf(buf, sizeof buf, "%.4g", v);
   return buf;
 }
 
@@ -51,7 +53,9 @@ cv::Mat draw(const LinePlot& p) {
   const double pad = 0.05 * (y1 - y0);
   y0 -= pad;
   y1 += pad;
-  auto px = [&](double v) { return area.x + static_cast<int>((tx(v) - x0) / (x1 - x0) * area.width); };
+  auto px = [&](double v) {
+    return area.x + static_cast<int>((tx(v) - x0) / (x1 - x0) * area.width);
+  };
   auto py = [&](double v) {
     return area.y + area.height - static_cast<int>((ty(v) - y0) / (y1 - y0) * area.height);
   };
@@ -62,7 +66,8 @@ cv::Mat draw(const LinePlot& p) {
     const int ix = area.x + area.width * k / 5, iy = area.y + area.height - area.height * k / 5;
     cv::line(img, {ix, area.y}, {ix, area.y + area.height}, {230, 230, 230}, 1);
     cv::line(img, {area.x, iy}, {area.x + area.width, iy}, {230, 230, 230}, 1);
-    cv::putText(img, tick_label(gx, p.log_x), {ix - 20, area.y + area.height + 20}, font, 0.4, {0, 0, 0}, 1, cv::LINE_AA);
+    cv::putText(img, tick_label(gx, p.log_x), {ix - 20, area.y + area.height + 20}, font, 0.4,
+                {0, 0, 0}, 1, cv::LINE_AA);
     cv::putText(img, tick_label(gy, p.log_y), {5, iy + 4}, font, 0.4, {0, 0, 0}, 1, cv::LINE_AA);
   }
   cv::rectangle(img, area, {0, 0, 0}, 1);
@@ -70,7 +75,8 @@ cv::Mat draw(const LinePlot& p) {
     const int y = py(p.reference_y);
     for (int x = area.x; x < area.x + area.width; x += 12)
       cv::line(img, {x, y}, {std::min(x + 6, area.x + area.width), y}, {0, 0, 0}, 1, cv::LINE_AA);
-    cv::putText(img, p.reference_label, {area.x + area.width - 120, y - 6}, font, 0.4, {0, 0, 0}, 1, cv::LINE_AA);
+    cv::putText(img, p.reference_label, {area.x + area.width - 120, y - 6}, font, 0.4, {0, 0, 0}, 1,
+                cv::LINE_AA);
   }
   for (std::size_t s = 0; s < p.series.size(); ++s) {
     const auto& ser = p.series[s];
@@ -81,12 +87,16 @@ cv::Mat draw(const LinePlot& p) {
     if (pts.size() == 1) cv::circle(img, pts[0], 3, c, cv::FILLED, cv::LINE_AA);
     if (pts.size() > 1) cv::polylines(img, pts, false, c, 2, cv::LINE_AA);
     const int ly = area.y + 20 + 22 * static_cast<int>(s);
-    cv::line(img, {area.x + area.width + 10, ly - 4}, {area.x + area.width + 35, ly - 4}, c, 2, cv::LINE_AA);
-    cv::putText(img, ser.label, {area.x + area.width + 40, ly}, font, 0.42, {0, 0, 0}, 1, cv::LINE_AA);
+    cv::line(img, {area.x + area.width + 10, ly - 4}, {area.x + area.width + 35, ly - 4}, c, 2,
+             cv::LINE_AA);
+    cv::putText(img, ser.label, {area.x + area.width + 40, ly}, font, 0.42, {0, 0, 0}, 1,
+                cv::LINE_AA);
   }
   cv::putText(img, p.title, {left, 18}, font, 0.55, {0, 0, 0}, 1, cv::LINE_AA);
-  cv::putText(img, p.x_label + (p.log_x ? " (log)" : ""), {area.x + area.width / 2 - 40, p.height - 15}, font, 0.5, {0, 0, 0}, 1, cv::LINE_AA);
-  cv::putText(img, p.y_label + (p.log_y ? " (log)" : ""), {5, area.y - 6}, font, 0.42, {0, 0, 0}, 1, cv::LINE_AA);
+  cv::putText(img, p.x_label + (p.log_x ? " (log)" : ""),
+              {area.x + area.width / 2 - 40, p.height - 15}, font, 0.5, {0, 0, 0}, 1, cv::LINE_AA);
+  cv::putText(img, p.y_label + (p.log_y ? " (log)" : ""), {5, area.y - 6}, font, 0.42, {0, 0, 0}, 1,
+              cv::LINE_AA);
   return img;
 }
 

@@ -31,7 +31,8 @@ Eigen::VectorXd dominant_mode(ConstStatesRef states, ConstVectorRef weights,
     acc += weights[i] * states.row(i);
     wsum += weights[i];
   }
-  return wsum > 0.0 ? Eigen::VectorXd((acc / wsum).transpose()) : Eigen::VectorXd(center.transpose());
+  return wsum > 0.0 ? Eigen::VectorXd((acc / wsum).transpose())
+                    : Eigen::VectorXd(center.transpose());
 }
 
 Estimates estimate(ConstStatesRef states, ConstVectorRef weights, ConstVectorRef window) {

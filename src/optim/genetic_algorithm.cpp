@@ -49,7 +49,8 @@ Eigen::VectorXd selection_probabilities(ConstVectorRef fitness, FitnessScaling s
   // the ends: the best individual must get eta_max / N (Baker 1985).
   std::vector<int> order(static_cast<std::size_t>(n));
   std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return fitness[a] < fitness[b]; });
+  std::stable_sort(order.begin(), order.end(),
+                   [&](int a, int b) { return fitness[a] < fitness[b]; });
   const double eta_min = 2.0 - eta_max;
   std::size_t k = 0;
   while (k < order.size()) {  // equal fitness -> equal probability (mean rank)
@@ -106,9 +107,11 @@ std::optional<GenerationReport> GeneticAlgorithm::tell(const std::vector<int>& i
     throw std::invalid_argument("GeneticAlgorithm::tell: indices and fitness differ in length");
   for (std::size_t k = 0; k < indices.size(); ++k) {
     const int i = indices[k];
-    if (i < 0 || i >= state_.fitness.size()) throw std::out_of_range("GeneticAlgorithm::tell: index");
+    if (i < 0 || i >= state_.fitness.size())
+      throw std::out_of_range("GeneticAlgorithm::tell: index");
     const double f = fitness[static_cast<Eigen::Index>(k)];
-    if (!std::isfinite(f)) throw std::runtime_error("fitness of individual " + std::to_string(i) + " is not finite");
+    if (!std::isfinite(f))
+      throw std::runtime_error("fitness of individual " + std::to_string(i) + " is not finite");
     if (std::isnan(state_.fitness[i])) ++state_.evaluations;
     state_.fitness[i] = f;
   }
@@ -148,7 +151,8 @@ void GeneticAlgorithm::close_generation() {
     state_.finished = true;
     state_.reason = StopReason::kIterationCap;
   } else if (s > 0 && g >= s &&
-             mean - state_.mean_history[static_cast<std::size_t>(g - s)] <= options_.stagnation_tolerance) {
+             mean - state_.mean_history[static_cast<std::size_t>(g - s)] <=
+                 options_.stagnation_tolerance) {
     state_.finished = true;
     state_.reason = StopReason::kStagnated;
   }
@@ -168,18 +172,19 @@ void GeneticAlgorithm::breed() {
   Rng select_rng(state_.seed, Purpose::kSelect, gen, 0);
   const Eigen::VectorXd p =
       selection_probabilities(state_.fitness, options_.scaling, options_.eta_max);
-  std::vector<int> parents =
-      resample(p, children,
-               options_.sampler == SelectionSampler::kStochasticUniversal
-                   ? ResamplingScheme::kSystematic
-                   : ResamplingScheme::kMultinomial,
-               select_rng);
+  std::vector<int> parents = resample(p, children,
+                                      options_.sampler == SelectionSampler::kStochasticUniversal
+                                          ? ResamplingScheme::kSystematic
+                                          : ResamplingScheme::kMultinomial,
+                                      select_rng);
   for (int i = children - 1; i > 0; --i)  // mating pool in random order (Fisher-Yates)
-    std::swap(parents[static_cast<std::size_t>(i)],
-              parents[static_cast<std::size_t>(select_rng.below(static_cast<std::uint64_t>(i) + 1))]);
+    std::swap(
+        parents[static_cast<std::size_t>(i)],
+        parents[static_cast<std::size_t>(select_rng.below(static_cast<std::uint64_t>(i) + 1))]);
 
   StateMatrix next(n, dims);
-  Eigen::VectorXd next_fitness = Eigen::VectorXd::Constant(n, std::numeric_limits<double>::quiet_NaN());
+  Eigen::VectorXd next_fitness =
+      Eigen::VectorXd::Constant(n, std::numeric_limits<double>::quiet_NaN());
   for (int e = 0; e < elites; ++e) {  // elitism: the best pass on unchanged
     next.row(e) = state_.population.row(order[static_cast<std::size_t>(e)]);
     next_fitness[e] = state_.fitness[order[static_cast<std::size_t>(e)]];
@@ -258,7 +263,8 @@ Eigen::RowVectorXd GeneticAlgorithm::mean_of_best() const {
   if (order.empty()) return state_.best_ever;
   std::stable_sort(order.begin(), order.end(),
                    [&](int a, int b) { return state_.fitness[a] > state_.fitness[b]; });
-  const std::size_t k = std::min<std::size_t>(static_cast<std::size_t>(options_.result_k), order.size());
+  const std::size_t k =
+      std::min<std::size_t>(static_cast<std::size_t>(options_.result_k), order.size());
   Eigen::RowVectorXd acc = Eigen::RowVectorXd::Zero(coding_.size());
   for (std::size_t i = 0; i < k; ++i) acc += state_.population.row(order[i]);
   return acc / static_cast<double>(k);

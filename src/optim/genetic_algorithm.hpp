@@ -46,7 +46,7 @@ struct GeneticAlgorithmOptions {
   SelectionSampler sampler = SelectionSampler::kStochasticUniversal;
   double mutation_probability = 0.05;  ///< p_m per gene (the thesis' choice, 6.3.2)
   MutationKind mutation = MutationKind::kUniform;
-  double mutation_sigma = 0.1;  ///< kGaussian, in coded units
+  double mutation_sigma = 0.1;         ///< kGaussian, in coded units
   double crossover_probability = 0.6;  ///< p_c
   int elites = 1;
   /// Stop when the mean fitness did not rise by more than stagnation_tolerance
@@ -125,7 +125,8 @@ class GeneticAlgorithm {
   std::optional<GenerationReport> tell(const std::vector<int>& indices, ConstVectorRef fitness);
 
   /// Runs to the end, rating decoded individuals with `fitness` in parallel.
-  GeneticAlgorithmResult run(const BatchObservation& fitness, const GenerationCallback& callback = {});
+  GeneticAlgorithmResult run(const BatchObservation& fitness,
+                             const GenerationCallback& callback = {});
 
   /// The outcome so far (kMeanOfBest: the fitness is that of the best ever;
   /// run() rates the mean individual itself).

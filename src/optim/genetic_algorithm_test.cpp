@@ -23,7 +23,7 @@ TEST(GenomeCoding, RoundTripsFloatsIntegersAndSets) {
   v << 1.25, 750, 2, -0.5;
   const Eigen::RowVectorXd coded = c.encode(v);
   EXPECT_NEAR(coded[0], (1.25 - 0.01) / 2.99, 1e-15);  // Eq. 3.32
-  EXPECT_NEAR(coded[2], 1.0, 1e-15);                    // Eq. 3.37
+  EXPECT_NEAR(coded[2], 1.0, 1e-15);                   // Eq. 3.37
   const Eigen::RowVectorXd back = c.decode(coded);
   EXPECT_NEAR(back[0], 1.25, 1e-12);
   EXPECT_EQ(back[1], 750.0);
@@ -60,7 +60,8 @@ TEST(Selection, LinearRankingFollowsEquation340) {
   EXPECT_NEAR(p[1], 0.9 / 5, 1e-12);  // worst: eta_min / N
   EXPECT_GT(p[0], p[3]);
   EXPECT_GT(p[3], p[4]);
-  const Eigen::VectorXd q = selection_probabilities(f.cwiseAbs(), FitnessScaling::kProportional, 1.1);
+  const Eigen::VectorXd q =
+      selection_probabilities(f.cwiseAbs(), FitnessScaling::kProportional, 1.1);
   EXPECT_NEAR(q[2], 10.0 / 16.5, 1e-12);  // Eq. 3.39
   EXPECT_THROW(selection_probabilities(f, FitnessScaling::kProportional, 1.1), OptionError);
 }

@@ -63,8 +63,10 @@ double GenomeCoding::decode(int i, double coded) const {
   const Gene& g = gene(i);
   const double x = std::clamp(coded, 0.0, 1.0);
   switch (g.type) {
-    case Gene::Type::kFloat: return x * (g.b - g.a) + g.a;                      // Eq. 3.33
-    case Gene::Type::kInteger: return std::floor(x * (g.b - g.a) + g.a + 0.5);  // Eq. 3.35
+    case Gene::Type::kFloat:
+      return x * (g.b - g.a) + g.a;  // Eq. 3.33
+    case Gene::Type::kInteger:
+      return std::floor(x * (g.b - g.a) + g.a + 0.5);  // Eq. 3.35
     case Gene::Type::kSet: {
       const double m = static_cast<double>(g.elements.size());
       return std::floor(x * (m - 1.0) + 1.0 + 0.5) - 1.0;  // Eq. 3.38, 0-based
@@ -95,7 +97,8 @@ StateMatrix GenomeCoding::decode_all(ConstStatesRef coded) const {
 
 const std::string& GenomeCoding::element(int i, double decoded) const {
   const Gene& g = gene(i);
-  if (g.type != Gene::Type::kSet) throw std::invalid_argument("GenomeCoding::element: not a set gene");
+  if (g.type != Gene::Type::kSet)
+    throw std::invalid_argument("GenomeCoding::element: not a set gene");
   const auto idx = static_cast<std::size_t>(std::clamp(decoded, 0.0, g.b));
   return g.elements[idx];
 }

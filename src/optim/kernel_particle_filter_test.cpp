@@ -38,8 +38,10 @@ TrackRun track(int iterations, int particles, int threads, bool uniform_model = 
   o.mean_shift_iterations = iterations;
   o.bandwidth = Eigen::VectorXd::Constant(kDims, 0.4);
   std::shared_ptr<PropagationModel> model;
-  if (uniform_model) model = std::make_shared<UniformNoiseModel>(Eigen::VectorXd::Constant(kDims, 0.15));
-  else model = std::make_shared<GaussianNoiseModel>(Eigen::VectorXd::Constant(kDims, 0.08));
+  if (uniform_model)
+    model = std::make_shared<UniformNoiseModel>(Eigen::VectorXd::Constant(kDims, 0.15));
+  else
+    model = std::make_shared<GaussianNoiseModel>(Eigen::VectorXd::Constant(kDims, 0.08));
   KernelParticleFilter kpf(kDims, o, model, Bounds::uniform(kDims, -3, 3));
   StateMatrix start(particles, kDims);
   for (int i = 0; i < particles; ++i) start.row(i) = target_at(0).transpose();
@@ -105,7 +107,8 @@ TEST(KernelParticleFilter, OneIterationMatchesEquations328To331ByHand) {
     double prior = 0.0, q = 0.0;
     for (int l = 0; l < 3; ++l) {
       prior += std::exp(-0.5 * std::pow((x[n] - s[l]) / 0.5, 2)) / 3.0;  // Eq. 3.31
-      q += k.evaluate(Eigen::VectorXd::Constant(1, x[n] - x[l]), Eigen::VectorXd::Constant(1, 0.5));  // Eq. 3.30
+      q += k.evaluate(Eigen::VectorXd::Constant(1, x[n] - x[l]),
+                      Eigen::VectorXd::Constant(1, 0.5));  // Eq. 3.30
     }
     expected[n] = lik(x[n]) * prior / q;  // Eq. 3.29
   }

@@ -10,10 +10,14 @@ namespace vitruvian::optim {
 
 const char* to_string(KernelType type) {
   switch (type) {
-    case KernelType::kEpanechnikov: return "epanechnikov";
-    case KernelType::kGaussian: return "gaussian";
-    case KernelType::kTruncatedGaussian: return "truncated-gaussian";
-    case KernelType::kUnity: return "unity";
+    case KernelType::kEpanechnikov:
+      return "epanechnikov";
+    case KernelType::kGaussian:
+      return "gaussian";
+    case KernelType::kTruncatedGaussian:
+      return "truncated-gaussian";
+    case KernelType::kUnity:
+      return "unity";
   }
   return "unknown";
 }
@@ -22,8 +26,8 @@ KernelType parse_kernel_type(const std::string& name, const char* option) {
   for (auto t : {KernelType::kEpanechnikov, KernelType::kGaussian, KernelType::kTruncatedGaussian,
                  KernelType::kUnity})
     if (name == to_string(t)) return t;
-  throw OptionError(option, "unknown kernel '" + name +
-                                "' (epanechnikov, gaussian, truncated-gaussian, unity)");
+  throw OptionError(
+      option, "unknown kernel '" + name + "' (epanechnikov, gaussian, truncated-gaussian, unity)");
 }
 
 Kernel::Kernel(KernelType type, double cutoff) : type_(type), cutoff_(cutoff) {
@@ -33,19 +37,26 @@ Kernel::Kernel(KernelType type, double cutoff) : type_(type), cutoff_(cutoff) {
 
 double Kernel::support_sq() const {
   switch (type_) {
-    case KernelType::kGaussian: return std::numeric_limits<double>::infinity();
-    case KernelType::kTruncatedGaussian: return cutoff_ * cutoff_;
-    default: return 1.0;
+    case KernelType::kGaussian:
+      return std::numeric_limits<double>::infinity();
+    case KernelType::kTruncatedGaussian:
+      return cutoff_ * cutoff_;
+    default:
+      return 1.0;
   }
 }
 
 double Kernel::profile(double r) const {
   if (r < 0.0) r = 0.0;
   switch (type_) {
-    case KernelType::kEpanechnikov: return r <= 1.0 ? 1.0 - r : 0.0;  // Eq. 3.8
-    case KernelType::kGaussian: return std::exp(-0.5 * r);             // Eq. 3.10
-    case KernelType::kTruncatedGaussian: return r <= support_sq() ? std::exp(-0.5 * r) : 0.0;
-    case KernelType::kUnity: return r <= 1.0 ? 1.0 : 0.0;
+    case KernelType::kEpanechnikov:
+      return r <= 1.0 ? 1.0 - r : 0.0;  // Eq. 3.8
+    case KernelType::kGaussian:
+      return std::exp(-0.5 * r);  // Eq. 3.10
+    case KernelType::kTruncatedGaussian:
+      return r <= support_sq() ? std::exp(-0.5 * r) : 0.0;
+    case KernelType::kUnity:
+      return r <= 1.0 ? 1.0 : 0.0;
   }
   return 0.0;
 }
@@ -53,10 +64,14 @@ double Kernel::profile(double r) const {
 double Kernel::shadow_profile(double r) const {
   if (r < 0.0) r = 0.0;
   switch (type_) {
-    case KernelType::kEpanechnikov: return r <= 1.0 ? 1.0 : 0.0;  // -d/dr (1 - r)
-    case KernelType::kGaussian: return 0.5 * std::exp(-0.5 * r);
-    case KernelType::kTruncatedGaussian: return r <= support_sq() ? 0.5 * std::exp(-0.5 * r) : 0.0;
-    case KernelType::kUnity: return 0.0;  // derivative is a Dirac shell on ||x|| = 1
+    case KernelType::kEpanechnikov:
+      return r <= 1.0 ? 1.0 : 0.0;  // -d/dr (1 - r)
+    case KernelType::kGaussian:
+      return 0.5 * std::exp(-0.5 * r);
+    case KernelType::kTruncatedGaussian:
+      return r <= support_sq() ? 0.5 * std::exp(-0.5 * r) : 0.0;
+    case KernelType::kUnity:
+      return 0.0;  // derivative is a Dirac shell on ||x|| = 1
   }
   return 0.0;
 }
@@ -66,8 +81,10 @@ void Kernel::apply_profile(Eigen::Ref<Eigen::ArrayXXd> r, bool shadow) const {
   r = r.max(0.0);
   switch (type_) {
     case KernelType::kEpanechnikov:
-      if (shadow) r = (r <= 1.0).cast<double>();
-      else r = (r <= 1.0).select(1.0 - r, 0.0);
+      if (shadow)
+        r = (r <= 1.0).cast<double>();
+      else
+        r = (r <= 1.0).select(1.0 - r, 0.0);
       return;
     case KernelType::kGaussian:
       r = (shadow ? 0.5 : 1.0) * (-0.5 * r).exp();
@@ -76,18 +93,24 @@ void Kernel::apply_profile(Eigen::Ref<Eigen::ArrayXXd> r, bool shadow) const {
       r = (r <= support).select((shadow ? 0.5 : 1.0) * (-0.5 * r).exp(), 0.0);
       return;
     case KernelType::kUnity:
-      if (shadow) r.setZero();
-      else r = (r <= 1.0).cast<double>();
+      if (shadow)
+        r.setZero();
+      else
+        r = (r <= 1.0).cast<double>();
       return;
   }
 }
 
 Kernel Kernel::shadow() const {
   switch (type_) {
-    case KernelType::kEpanechnikov: return Kernel(KernelType::kUnity);
-    case KernelType::kGaussian: return *this;
-    case KernelType::kTruncatedGaussian: return *this;
-    case KernelType::kUnity: break;
+    case KernelType::kEpanechnikov:
+      return Kernel(KernelType::kUnity);
+    case KernelType::kGaussian:
+      return *this;
+    case KernelType::kTruncatedGaussian:
+      return *this;
+    case KernelType::kUnity:
+      break;
   }
   throw OptionError("kernel", "the unity kernel has no usable shadow kernel; use epanechnikov");
 }
@@ -130,12 +153,15 @@ double regularized_gamma_p(double a, double x) {
 double Kernel::normalization(int dims) const {
   const double d = dims;
   switch (type_) {
-    case KernelType::kEpanechnikov: return 0.5 * (d + 2.0) / unit_ball_volume(dims);  // Eq. 3.7
-    case KernelType::kGaussian: return std::pow(2.0 * std::numbers::pi, -d / 2.0);    // Eq. 3.9
+    case KernelType::kEpanechnikov:
+      return 0.5 * (d + 2.0) / unit_ball_volume(dims);  // Eq. 3.7
+    case KernelType::kGaussian:
+      return std::pow(2.0 * std::numbers::pi, -d / 2.0);  // Eq. 3.9
     case KernelType::kTruncatedGaussian:
       return std::pow(2.0 * std::numbers::pi, -d / 2.0) /
              regularized_gamma_p(d / 2.0, 0.5 * cutoff_ * cutoff_);
-    case KernelType::kUnity: return 1.0 / unit_ball_volume(dims);
+    case KernelType::kUnity:
+      return 1.0 / unit_ball_volume(dims);
   }
   return 0.0;
 }

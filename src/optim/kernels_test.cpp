@@ -30,11 +30,14 @@ double integrate(const Kernel& k, int d, const Eigen::VectorXd& h, int cells) {
 }
 
 TEST(Kernel, IntegratesToOneInOneTwoAndThreeDimensions) {
-  for (const Kernel& k : {Kernel(KernelType::kEpanechnikov), Kernel(KernelType::kGaussian),
-                          Kernel(KernelType::kTruncatedGaussian, 2.0), Kernel(KernelType::kUnity)}) {
-    EXPECT_NEAR(integrate(k, 1, Eigen::VectorXd::Constant(1, 1.0), 4000), 1.0, 2e-3) << to_string(k.type());
+  for (const Kernel& k :
+       {Kernel(KernelType::kEpanechnikov), Kernel(KernelType::kGaussian),
+        Kernel(KernelType::kTruncatedGaussian, 2.0), Kernel(KernelType::kUnity)}) {
+    EXPECT_NEAR(integrate(k, 1, Eigen::VectorXd::Constant(1, 1.0), 4000), 1.0, 2e-3)
+        << to_string(k.type());
     EXPECT_NEAR(integrate(k, 2, Eigen::Vector2d(0.5, 2.0), 600), 1.0, 5e-3) << to_string(k.type());
-    EXPECT_NEAR(integrate(k, 3, Eigen::Vector3d(1.0, 0.7, 1.3), 120), 1.0, 1.5e-2) << to_string(k.type());
+    EXPECT_NEAR(integrate(k, 3, Eigen::Vector3d(1.0, 0.7, 1.3), 120), 1.0, 1.5e-2)
+        << to_string(k.type());
   }
 }
 

@@ -10,9 +10,12 @@ namespace vitruvian::optim {
 
 double BandwidthSchedule::scale(int iteration) const {
   switch (kind) {
-    case Kind::kConstant: return 1.0;
-    case Kind::kGeometric: return std::pow(factor, iteration);
-    case Kind::kPower: return std::pow(iteration + 1.0, -lambda);
+    case Kind::kConstant:
+      return 1.0;
+    case Kind::kGeometric:
+      return std::pow(factor, iteration);
+    case Kind::kPower:
+      return std::pow(iteration + 1.0, -lambda);
   }
   return 1.0;
 }
@@ -88,19 +91,22 @@ double mean_shift_step(const Kernel& kernel, ConstStatesRef samples, ConstVector
   check_shapes(samples, weights, bandwidth, points);
   const Eigen::RowVectorXd inv_h = bandwidth.cwiseInverse().transpose();
   std::vector<double> max_shift(static_cast<std::size_t>(points.rows()), 0.0);
-  for_each_block(kernel, true, samples, bandwidth, points, pool, [&](Eigen::Index first, Eigen::MatrixXd& g) {
-    if (weights.size()) g.array().rowwise() *= weights.transpose().array();
-    thread_local Eigen::MatrixXd num;
-    num.noalias() = g * samples;  // Eq. 3.12 / 3.28, numerators
-    for (Eigen::Index r = 0; r < g.rows(); ++r) {
-      const Eigen::Index row = first + r;
-      const double denom = g.row(r).sum();
-      if (denom > 0.0) shifted.row(row) = num.row(r) / denom;
-      else shifted.row(row) = points.row(row);  // no sample in the window: stay
-      max_shift[static_cast<std::size_t>(row)] =
-          (shifted.row(row) - points.row(row)).cwiseProduct(inv_h).norm();
-    }
-  });
+  for_each_block(kernel, true, samples, bandwidth, points, pool,
+                 [&](Eigen::Index first, Eigen::MatrixXd& g) {
+                   if (weights.size()) g.array().rowwise() *= weights.transpose().array();
+                   thread_local Eigen::MatrixXd num;
+                   num.noalias() = g * samples;  // Eq. 3.12 / 3.28, numerators
+                   for (Eigen::Index r = 0; r < g.rows(); ++r) {
+                     const Eigen::Index row = first + r;
+                     const double denom = g.row(r).sum();
+                     if (denom > 0.0)
+                       shifted.row(row) = num.row(r) / denom;
+                     else
+                       shifted.row(row) = points.row(row);  // no sample in the window: stay
+                     max_shift[static_cast<std::size_t>(row)] =
+                         (shifted.row(row) - points.row(row)).cwiseProduct(inv_h).norm();
+                   }
+                 });
   return max_shift.empty() ? 0.0 : *std::max_element(max_shift.begin(), max_shift.end());
 }
 
@@ -109,10 +115,13 @@ void kernel_density(const Kernel& kernel, ConstStatesRef samples, ConstVectorRef
                     ThreadPool& pool) {
   check_shapes(samples, weights, bandwidth, points);
   const double c = kernel.normalization(static_cast<int>(samples.cols())) / bandwidth.prod();
-  for_each_block(kernel, false, samples, bandwidth, points, pool, [&](Eigen::Index first, Eigen::MatrixXd& k) {
-    if (weights.size()) density.segment(first, k.rows()).noalias() = c * (k * weights);  // Eq. 3.4, K_H
-    else density.segment(first, k.rows()) = c * k.rowwise().sum();
-  });
+  for_each_block(
+      kernel, false, samples, bandwidth, points, pool, [&](Eigen::Index first, Eigen::MatrixXd& k) {
+        if (weights.size())
+          density.segment(first, k.rows()).noalias() = c * (k * weights);  // Eq. 3.4, K_H
+        else
+          density.segment(first, k.rows()) = c * k.rowwise().sum();
+      });
 }
 
 std::vector<Mode> group_modes(ConstStatesRef points, ConstVectorRef weights,
@@ -165,8 +174,8 @@ MeanShift::MeanShift(MeanShiftOptions options) : options_(std::move(options)) {
   pool_ = std::make_unique<ThreadPool>(options_.threads);
 }
 
-MeanShiftResult MeanShift::run(ConstStatesRef samples, ConstVectorRef weights,
-                               ConstStatesRef start, ConstVectorRef h0) const {
+MeanShiftResult MeanShift::run(ConstStatesRef samples, ConstVectorRef weights, ConstStatesRef start,
+                               ConstVectorRef h0) const {
   MeanShiftResult result;
   result.points = start;
   StateMatrix next(start.rows(), start.cols());

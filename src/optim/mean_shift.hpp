@@ -48,9 +48,9 @@ struct MeanShiftOptions {
 
 /// A mode of the density: where points converged, and who converged there.
 struct Mode {
-  Eigen::VectorXd position;   ///< weighted mean of the members' converged positions
-  double weight = 0.0;        ///< sum of the members' weights
-  std::vector<int> members;   ///< indices of the points that converged here
+  Eigen::VectorXd position;  ///< weighted mean of the members' converged positions
+  double weight = 0.0;       ///< sum of the members' weights
+  std::vector<int> members;  ///< indices of the points that converged here
 };
 
 struct MeanShiftReport {
@@ -61,8 +61,8 @@ struct MeanShiftReport {
 };
 
 struct MeanShiftResult {
-  StateMatrix points;        ///< converged positions, one per start point
-  std::vector<Mode> modes;   ///< sorted by weight, heaviest first
+  StateMatrix points;       ///< converged positions, one per start point
+  std::vector<Mode> modes;  ///< sorted by weight, heaviest first
   Eigen::VectorXd final_bandwidth;
   MeanShiftReport report;
 };

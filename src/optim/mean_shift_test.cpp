@@ -40,7 +40,8 @@ TEST(MeanShift, ReachesTheAnalyticModesOfATwoPointGaussianKde) {
   o.schedule.kind = BandwidthSchedule::Kind::kConstant;
   o.max_iterations = 5000;
   o.tolerance = 1e-12;
-  const auto r = MeanShift(o).run(samples, Eigen::VectorXd(), start, Eigen::VectorXd::Constant(1, h));
+  const auto r =
+      MeanShift(o).run(samples, Eigen::VectorXd(), start, Eigen::VectorXd::Constant(1, h));
   EXPECT_EQ(r.report.reason, StopReason::kConverged);
   EXPECT_NEAR(r.points(0, 0), -x, 1e-6);
   EXPECT_NEAR(r.points(1, 0), x, 1e-6);
@@ -54,13 +55,15 @@ TEST(MeanShift, FindsTheComponentsOfAGaussianMixtureIn6D) {
   for (int c = 0; c < 3; ++c)
     for (int i = 0; i < per; ++i) {
       Rng rng(3, Purpose::kUser, c, i);
-      for (int j = 0; j < d; ++j) samples(c * per + i, j) = centers[c] * (j % 2 ? -1 : 1) + rng.normal();
+      for (int j = 0; j < d; ++j)
+        samples(c * per + i, j) = centers[c] * (j % 2 ? -1 : 1) + rng.normal();
     }
   MeanShiftOptions o;
   o.kernel = Kernel(KernelType::kGaussian);
   o.schedule.kind = BandwidthSchedule::Kind::kConstant;
   o.max_iterations = 200;
-  const auto r = MeanShift(o).run(samples, Eigen::VectorXd(), samples, Eigen::VectorXd::Constant(d, 2.0));
+  const auto r =
+      MeanShift(o).run(samples, Eigen::VectorXd(), samples, Eigen::VectorXd::Constant(d, 2.0));
   ASSERT_GE(r.modes.size(), 3u);
   for (int m = 0; m < 3; ++m) {
     EXPECT_NEAR(r.modes[m].weight, per, per * 0.05);
@@ -88,9 +91,11 @@ TEST(MeanShift, ResultsDoNotDependOnTheThreadCount) {
   }
   MeanShiftOptions o;
   o.threads = 1;
-  const auto a = MeanShift(o).run(samples, Eigen::VectorXd(), samples, Eigen::VectorXd::Constant(4, 2.5));
+  const auto a =
+      MeanShift(o).run(samples, Eigen::VectorXd(), samples, Eigen::VectorXd::Constant(4, 2.5));
   o.threads = 3;
-  const auto b = MeanShift(o).run(samples, Eigen::VectorXd(), samples, Eigen::VectorXd::Constant(4, 2.5));
+  const auto b =
+      MeanShift(o).run(samples, Eigen::VectorXd(), samples, Eigen::VectorXd::Constant(4, 2.5));
   EXPECT_EQ(a.points, b.points);
   EXPECT_EQ(a.report.iterations, b.report.iterations);
 }

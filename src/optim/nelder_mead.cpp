@@ -76,9 +76,9 @@ NelderMeadResult nelder_mead(const BatchObservation& objective, ConstVectorRef s
       std::vector<double> x(static_cast<std::size_t>(dims));
       Rng rng(options.seed, Purpose::kRestart, 0, s);
       for (int j = 0; j < dims; ++j) {
-        x[static_cast<std::size_t>(j)] =
-            s == 0 ? std::min(std::max(start[j], b.lower[j]), b.upper[j])
-                   : rng.uniform(b.lower[j], b.upper[j]);
+        x[static_cast<std::size_t>(j)] = s == 0
+                                             ? std::min(std::max(start[j], b.lower[j]), b.upper[j])
+                                             : rng.uniform(b.lower[j], b.upper[j]);
       }
       nlopt::opt opt(nlopt::LN_NELDERMEAD, static_cast<unsigned>(dims));
       opt.set_lower_bounds(std::vector<double>(b.lower.data(), b.lower.data() + dims));
@@ -91,7 +91,8 @@ NelderMeadResult nelder_mead(const BatchObservation& objective, ConstVectorRef s
       double value = 0.0;
       try {
         const nlopt::result r = opt.optimize(x, value);
-        reasons[s] = r == nlopt::MAXEVAL_REACHED ? StopReason::kIterationCap : StopReason::kConverged;
+        reasons[s] =
+            r == nlopt::MAXEVAL_REACHED ? StopReason::kIterationCap : StopReason::kConverged;
       } catch (const nlopt::roundoff_limited&) {
         reasons[s] = StopReason::kConverged;  // as good as floating point allows
       }

@@ -12,24 +12,25 @@
 namespace vitruvian::optim {
 
 struct NelderMeadOptions {
-  Bounds bounds;                  ///< required
-  double xtol_rel = 1e-6;         ///< stop when a step changes x by less than this, relatively
-  double ftol_abs = 0.0;          ///< ... or the value by less than this (0: off; NLopt stops on a step that keeps the best value)
-  int max_evaluations = 2000;     ///< per start
-  int restarts = 0;               ///< extra starts, uniform in the bounds
-  Eigen::VectorXd initial_step;   ///< empty: a tenth of the bounds' extent
+  Bounds bounds;           ///< required
+  double xtol_rel = 1e-6;  ///< stop when a step changes x by less than this, relatively
+  double ftol_abs = 0.0;   ///< ... or the value by less than this (0: off; NLopt stops on a step
+                           ///< that keeps the best value)
+  int max_evaluations = 2000;    ///< per start
+  int restarts = 0;              ///< extra starts, uniform in the bounds
+  Eigen::VectorXd initial_step;  ///< empty: a tenth of the bounds' extent
   bool maximize = false;
   std::uint64_t seed = 1;
-  int threads = 0;                ///< starts run in parallel
+  int threads = 0;  ///< starts run in parallel
   void check(int dims) const;
 };
 
 struct NelderMeadResult {
   Eigen::VectorXd x;
   double value = 0.0;
-  std::size_t evaluations = 0;       ///< over all starts
-  int best_start = 0;                ///< 0: the given start point
-  std::vector<double> start_values;  ///< best value reached from each start
+  std::size_t evaluations = 0;                 ///< over all starts
+  int best_start = 0;                          ///< 0: the given start point
+  std::vector<double> start_values;            ///< best value reached from each start
   StopReason reason = StopReason::kConverged;  ///< of the best start
 };
 

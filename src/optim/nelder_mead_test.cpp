@@ -51,9 +51,8 @@ TEST(NelderMead, RespectsBoundsAndTheEvaluationCap) {
 
 TEST(NelderMead, RandomRestartsEscapeAWrongBasin) {
   // Double well: local minimum near x = +1 (value 0.3), global near x = -1 (value 0).
-  auto f = scalar([](ConstStateRef x) {
-    return std::pow(x[0] * x[0] - 1.0, 2) + 0.15 * (x[0] + 1.0);
-  });
+  auto f =
+      scalar([](ConstStateRef x) { return std::pow(x[0] * x[0] - 1.0, 2) + 0.15 * (x[0] + 1.0); });
   NelderMeadOptions o;
   o.bounds = Bounds::uniform(1, -2, 2);
   o.initial_step = Eigen::VectorXd::Constant(1, 0.05);

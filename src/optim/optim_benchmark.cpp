@@ -29,7 +29,11 @@ void BM_MeanShiftStep(benchmark::State& state) {
   }
   state.SetItemsProcessed(state.iterations() * n * n);
 }
-BENCHMARK(BM_MeanShiftStep)->Args({250, 1})->Args({1000, 1})->Args({1000, 2})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_MeanShiftStep)
+    ->Args({250, 1})
+    ->Args({1000, 1})
+    ->Args({1000, 2})
+    ->Unit(benchmark::kMillisecond);
 
 void BM_Philox(benchmark::State& state) {
   Rng rng(1, 2);

@@ -23,7 +23,10 @@ void ParticleFilterOptions::check() const {
 
 ParticleFilter::ParticleFilter(int dims, ParticleFilterOptions options,
                                std::shared_ptr<const PropagationModel> model, Bounds bounds)
-    : dims_(dims), options_(std::move(options)), model_(std::move(model)), bounds_(std::move(bounds)) {
+    : dims_(dims),
+      options_(std::move(options)),
+      model_(std::move(model)),
+      bounds_(std::move(bounds)) {
   require(dims >= 1, "dims", "must be >= 1");
   options_.check();
   if (!model_) throw OptionError("model", "a propagation model is required");
@@ -63,7 +66,8 @@ void ParticleFilter::initialize() {
 }
 
 void ParticleFilter::initialize(ConstStatesRef states, ConstVectorRef weights) {
-  if (states.cols() != dims_) throw std::invalid_argument("ParticleFilter: state dimension mismatch");
+  if (states.cols() != dims_)
+    throw std::invalid_argument("ParticleFilter: state dimension mismatch");
   if (states.rows() < 1) throw std::invalid_argument("ParticleFilter: no particles");
   set_.states = states;
   if (weights.size() == 0) {
@@ -142,8 +146,10 @@ FilterStepReport ParticleFilter::select_and_predict() {
         ok = !feasible_ || feasible_(row);
       }
       if (!ok) {
-        if (p >= 0) row = set_.states.row(p);  // keep the (feasible) parent
-        else if (!bounds_.empty()) bounds_.clamp(row);
+        if (p >= 0)
+          row = set_.states.row(p);  // keep the (feasible) parent
+        else if (!bounds_.empty())
+          bounds_.clamp(row);
       }
     }
   });

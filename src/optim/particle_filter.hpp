@@ -42,14 +42,14 @@ struct ParticleSet {
 
 struct FilterStepReport {
   std::uint64_t step = 0;
-  std::size_t evaluations = 0;     ///< observation calls this step (states rated)
-  double ess_before = 0.0;         ///< effective sample size before selection
+  std::size_t evaluations = 0;  ///< observation calls this step (states rated)
+  double ess_before = 0.0;      ///< effective sample size before selection
   bool resampled = false;
   int recovery_particles = 0;
-  std::size_t redraws = 0;         ///< infeasible predictions drawn again
-  bool degenerate = false;         ///< every likelihood was zero; weights set uniform
-  int mean_shift_iterations = 0;   ///< KPF only
-  double last_max_shift = 0.0;     ///< KPF only, bandwidth units
+  std::size_t redraws = 0;        ///< infeasible predictions drawn again
+  bool degenerate = false;        ///< every likelihood was zero; weights set uniform
+  int mean_shift_iterations = 0;  ///< KPF only
+  double last_max_shift = 0.0;    ///< KPF only, bandwidth units
 };
 
 class ParticleFilter {

@@ -199,8 +199,8 @@ TEST(PropagationModel, VectorisedPriorDensitiesMatchTheGenericLoop) {
   ThreadPool pool(2);
   const GaussianNoiseModel gauss(Eigen::VectorXd::LinSpaced(d, 0.1, 0.3));
   const UniformNoiseModel box(Eigen::VectorXd::LinSpaced(d, 0.2, 0.4));
-  for (const PropagationModel* m : {static_cast<const PropagationModel*>(&gauss),
-                                    static_cast<const PropagationModel*>(&box)}) {
+  for (const PropagationModel* m :
+       {static_cast<const PropagationModel*>(&gauss), static_cast<const PropagationModel*>(&box)}) {
     Eigen::VectorXd fast(n), slow(n);
     m->prior_density(x, prev, w, fast, pool);
     Reference(*m).prior_density(x, prev, w, slow, pool);

@@ -47,7 +47,8 @@ double GaussianNoiseModel::density(ConstStateRef x, ConstStateRef prev) const {
 
 void GaussianNoiseModel::prior_density(ConstStatesRef x, ConstStatesRef prev, ConstVectorRef prev_w,
                                        VectorRef out, ThreadPool& pool) const {
-  if ((sigma_.array() <= 0.0).any()) return PropagationModel::prior_density(x, prev, prev_w, out, pool);
+  if ((sigma_.array() <= 0.0).any())
+    return PropagationModel::prior_density(x, prev, prev_w, out, pool);
   // sum_l w_l exp(-|(x - prev_l) ./ sigma|^2 / 2): a weighted Gaussian kernel density.
   kernel_density(Kernel(KernelType::kGaussian), prev, prev_w, sigma_, x, out, pool);
 }
@@ -81,7 +82,8 @@ void UniformNoiseModel::prior_density(ConstStatesRef x, ConstStatesRef prev, Con
       const Eigen::VectorXd xr = x.row(r).transpose();
       // Inside the box of prev_l when no |x_j - prev_lj| exceeds half_j.
       const Eigen::ArrayXXd excess = (pt.colwise() - xr).array().abs().colwise() - half;
-      const Eigen::RowVectorXd inside = (excess.colwise().maxCoeff() <= 0.0).cast<double>().matrix();
+      const Eigen::RowVectorXd inside =
+          (excess.colwise().maxCoeff() <= 0.0).cast<double>().matrix();
       out[r] = inside.dot(prev_w);
     }
   });

@@ -30,8 +30,7 @@ Rng::Rng(std::uint64_t seed, std::uint64_t stream) {
 }
 
 Rng::Rng(std::uint64_t seed, Purpose purpose, std::uint64_t step, std::uint64_t index)
-    : Rng(mix64(seed) ^ mix64(static_cast<std::uint64_t>(purpose) << 48 ^ step),
-          index) {}
+    : Rng(mix64(seed) ^ mix64(static_cast<std::uint64_t>(purpose) << 48 ^ step), index) {}
 
 std::array<std::uint32_t, 4> philox4x32_10(std::array<std::uint32_t, 4> c,
                                            std::array<std::uint32_t, 2> k) {
@@ -62,7 +61,8 @@ Rng::result_type Rng::operator()() {
 double Rng::uniform() {
   const std::uint64_t a = (*this)() >> 5;  // 27 bits
   const std::uint64_t b = (*this)() >> 6;  // 26 bits
-  return (static_cast<double>(a) * 67108864.0 + static_cast<double>(b)) * (1.0 / 9007199254740992.0);
+  return (static_cast<double>(a) * 67108864.0 + static_cast<double>(b)) *
+         (1.0 / 9007199254740992.0);
 }
 
 std::uint64_t Rng::below(std::uint64_t n) {

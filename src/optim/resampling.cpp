@@ -10,10 +10,14 @@ namespace vitruvian::optim {
 
 const char* to_string(ResamplingScheme scheme) {
   switch (scheme) {
-    case ResamplingScheme::kMultinomial: return "multinomial";
-    case ResamplingScheme::kSystematic: return "systematic";
-    case ResamplingScheme::kStratified: return "stratified";
-    case ResamplingScheme::kResidual: return "residual";
+    case ResamplingScheme::kMultinomial:
+      return "multinomial";
+    case ResamplingScheme::kSystematic:
+      return "systematic";
+    case ResamplingScheme::kStratified:
+      return "stratified";
+    case ResamplingScheme::kResidual:
+      return "residual";
   }
   return "unknown";
 }
@@ -22,9 +26,8 @@ ResamplingScheme parse_resampling_scheme(const std::string& name, const char* op
   for (auto s : {ResamplingScheme::kMultinomial, ResamplingScheme::kSystematic,
                  ResamplingScheme::kStratified, ResamplingScheme::kResidual})
     if (name == to_string(s)) return s;
-  throw OptionError(option,
-                    "unknown resampling scheme '" + name +
-                        "' (multinomial, systematic, stratified, residual)");
+  throw OptionError(option, "unknown resampling scheme '" + name +
+                                "' (multinomial, systematic, stratified, residual)");
 }
 
 namespace {

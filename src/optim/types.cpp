@@ -32,11 +32,16 @@ void Bounds::check(const std::string& name, int dims) const {
 
 const char* to_string(StopReason reason) {
   switch (reason) {
-    case StopReason::kIterationCap: return "iteration cap";
-    case StopReason::kConverged: return "converged";
-    case StopReason::kStagnated: return "stagnated";
-    case StopReason::kTargetReached: return "target reached";
-    case StopReason::kStoppedByCallback: return "stopped by callback";
+    case StopReason::kIterationCap:
+      return "iteration cap";
+    case StopReason::kConverged:
+      return "converged";
+    case StopReason::kStagnated:
+      return "stagnated";
+    case StopReason::kTargetReached:
+      return "target reached";
+    case StopReason::kStoppedByCallback:
+      return "stopped by callback";
   }
   return "unknown";
 }

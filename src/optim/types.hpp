@@ -49,11 +49,11 @@ struct Bounds {
 
 /// Why an iterative engine stopped.
 enum class StopReason {
-  kIterationCap,     ///< reached the iteration / generation / evaluation cap
-  kConverged,        ///< moved or improved less than the tolerance
-  kStagnated,        ///< mean fitness stopped improving (GA)
-  kTargetReached,    ///< reached the target fitness (GA)
-  kStoppedByCallback ///< a per-step callback asked to stop
+  kIterationCap,      ///< reached the iteration / generation / evaluation cap
+  kConverged,         ///< moved or improved less than the tolerance
+  kStagnated,         ///< mean fitness stopped improving (GA)
+  kTargetReached,     ///< reached the target fitness (GA)
+  kStoppedByCallback  ///< a per-step callback asked to stop
 };
 const char* to_string(StopReason reason);
 

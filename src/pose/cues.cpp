@@ -10,10 +10,14 @@ using body::LimbId;
 
 const char* cue_name(Cue c) {
   switch (c) {
-    case Cue::kEdge: return "edge";
-    case Cue::kRidge: return "ridge";
-    case Cue::kColor: return "color";
-    case Cue::kSkin: return "skin";
+    case Cue::kEdge:
+      return "edge";
+    case Cue::kRidge:
+      return "ridge";
+    case Cue::kColor:
+      return "color";
+    case Cue::kSkin:
+      return "skin";
   }
   return "?";
 }
@@ -24,7 +28,8 @@ std::array<std::array<bool, kCueCount>, body::kLimbCount> CueParameters::default
       torso{true, false, true, false};
   a[static_cast<int>(LimbId::kTorso)] = torso;
   a[static_cast<int>(LimbId::kHead)] = skin;
-  for (LimbId l : {LimbId::kUpperArmRight, LimbId::kLowerArmRight, LimbId::kUpperArmLeft, LimbId::kLowerArmLeft})
+  for (LimbId l : {LimbId::kUpperArmRight, LimbId::kLowerArmRight, LimbId::kUpperArmLeft,
+                   LimbId::kLowerArmLeft})
     a[static_cast<int>(l)] = arm;
   a[static_cast<int>(LimbId::kHandRight)] = skin;
   a[static_cast<int>(LimbId::kHandLeft)] = skin;
@@ -33,8 +38,10 @@ std::array<std::array<bool, kCueCount>, body::kLimbCount> CueParameters::default
 
 void CueParameters::check() const {
   for (int c = 0; c < kCueCount; ++c) {
-    require(sigma[c] > 0, "sigma", std::string("must be > 0 for the ") + cue_name(static_cast<Cue>(c)) + " cue");
-    require(lambda[c] > 0, "lambda", std::string("must be > 0 for the ") + cue_name(static_cast<Cue>(c)) + " cue");
+    require(sigma[c] > 0, "sigma",
+            std::string("must be > 0 for the ") + cue_name(static_cast<Cue>(c)) + " cue");
+    require(lambda[c] > 0, "lambda",
+            std::string("must be > 0 for the ") + cue_name(static_cast<Cue>(c)) + " cue");
   }
   require(rho_m >= 0, "rho_m", "must be >= 0");
   require(edge_points >= 2, "edge_points", "must be >= 2");
@@ -96,12 +103,14 @@ double ridge_error(const body::LimbPolygon& poly, const imaging::FeatureMaps& ma
     const double xy = imaging::FeatureMaps::sample(lv.dxy, z.x(), z.y());
     const double yy = imaging::FeatureMaps::sample(lv.dyy, z.x(), z.y());
     // Eq. 5.18: curvature across the limb minus curvature along it.
-    sum += std::abs(s * s * xx + c * c * yy - 2 * s * c * xy) - std::abs(c * c * xx + s * s * yy + 2 * s * c * xy);
+    sum += std::abs(s * s * xx + c * c * yy - 2 * s * c * xy) -
+           std::abs(c * c * xx + s * s * yy + 2 * s * c * xy);
   }
   return 1.0 - sum / points;  // Eq. 5.19, as an error
 }
 
-std::vector<cv::Vec3d> region_colors(const body::LimbPolygon& poly, const imaging::FeatureMaps& maps, int regions) {
+std::vector<cv::Vec3d> region_colors(const body::LimbPolygon& poly,
+                                     const imaging::FeatureMaps& maps, int regions) {
   std::vector<cv::Vec3d> out;
   const double width = 0.5 * (poly.width_start + poly.width_end);
   const int half = std::max(1, static_cast<int>(0.25 * width));  // squares of half the limb's width
@@ -113,7 +122,8 @@ std::vector<cv::Vec3d> region_colors(const body::LimbPolygon& poly, const imagin
   return out;
 }
 
-double color_error(const std::vector<cv::Vec3d>& observed, const std::vector<cv::Vec3d>& learned, double rho_m) {
+double color_error(const std::vector<cv::Vec3d>& observed, const std::vector<cv::Vec3d>& learned,
+                   double rho_m) {
   if (observed.size() != learned.size() || observed.empty()) return 0.0;
   double sum = 0.0;
   for (std::size_t b = 0; b < observed.size(); ++b) {

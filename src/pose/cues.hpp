@@ -21,13 +21,14 @@ constexpr int kCueCount = 4;
 const char* cue_name(Cue c);
 
 struct CueParameters {
-  double sigma[kCueCount] = {0.35, 0.6, 35.0, 0.3};  ///< sigma_E, sigma_R, sigma_M, sigma_S of Eq. 5.17
-  double lambda[kCueCount] = {1.0, 1.0, 1.0, 1.0};   ///< importance factors of Eq. 5.25
-  double rho_m = 0.0;      ///< mean plateau rho_M of Eq. 5.20
-  int edge_points = 20;    ///< M_E
-  int ridge_points = 20;   ///< M_R
-  int color_regions = 3;   ///< B_l
-  double beta = 0.02;      ///< colour adaptation of Eq. 5.22
+  double sigma[kCueCount] = {0.35, 0.6, 35.0,
+                             0.3};  ///< sigma_E, sigma_R, sigma_M, sigma_S of Eq. 5.17
+  double lambda[kCueCount] = {1.0, 1.0, 1.0, 1.0};  ///< importance factors of Eq. 5.25
+  double rho_m = 0.0;                               ///< mean plateau rho_M of Eq. 5.20
+  int edge_points = 20;                             ///< M_E
+  int ridge_points = 20;                            ///< M_R
+  int color_regions = 3;                            ///< B_l
+  double beta = 0.02;                               ///< colour adaptation of Eq. 5.22
   /// Per-limb activation delta_c^(l) (Eq. 5.26): arms edge, ridge, colour;
   /// hands and head skin; torso edge and colour.
   std::array<std::array<bool, kCueCount>, body::kLimbCount> active = default_activation();
@@ -42,9 +43,11 @@ double edge_error(const body::LimbPolygon& poly, const imaging::FeatureMaps& map
 /// on the pyramid level where the limb is about 6 px wide.
 double ridge_error(const body::LimbPolygon& poly, const imaging::FeatureMaps& maps, int points);
 /// Mean BGR colour of the B_l regions along the limb axis.
-std::vector<cv::Vec3d> region_colors(const body::LimbPolygon& poly, const imaging::FeatureMaps& maps, int regions);
+std::vector<cv::Vec3d> region_colors(const body::LimbPolygon& poly,
+                                     const imaging::FeatureMaps& maps, int regions);
 /// Eq. 5.20-5.21: mean plateau distance of the regions' colours to the learned ones.
-double color_error(const std::vector<cv::Vec3d>& observed, const std::vector<cv::Vec3d>& learned, double rho_m);
+double color_error(const std::vector<cv::Vec3d>& observed, const std::vector<cv::Vec3d>& learned,
+                   double rho_m);
 /// Eq. 5.23 as an error: 1 - share of skin pixels at a grid inside the polygon.
 double skin_error(const body::LimbPolygon& poly, const cv::Mat& skin_mask);
 

@@ -24,7 +24,8 @@ void PoseLikelihood::learn_colors(const body::State& pose) {
   if (!maps_) throw std::logic_error("PoseLikelihood: set_frame() before learn_colors()");
   const auto polys = body::project_limbs(model_, body::forward_kinematics(model_, pose), camera_);
   for (int l = 0; l < body::kLimbCount; ++l)
-    colors_[static_cast<std::size_t>(l)] = region_colors(polys[static_cast<std::size_t>(l)], *maps_, params_.color_regions);
+    colors_[static_cast<std::size_t>(l)] =
+        region_colors(polys[static_cast<std::size_t>(l)], *maps_, params_.color_regions);
 }
 
 void PoseLikelihood::adapt_colors(const body::State& best) {
@@ -32,12 +33,14 @@ void PoseLikelihood::adapt_colors(const body::State& best) {
   const auto polys = body::project_limbs(model_, body::forward_kinematics(model_, best), camera_);
   for (int l = 0; l < body::kLimbCount; ++l) {
     auto& learned = colors_[static_cast<std::size_t>(l)];
-    const auto now = region_colors(polys[static_cast<std::size_t>(l)], *maps_, params_.color_regions);
+    const auto now =
+        region_colors(polys[static_cast<std::size_t>(l)], *maps_, params_.color_regions);
     if (learned.size() != now.size()) {
       learned = now;
       continue;
     }
-    for (std::size_t b = 0; b < now.size(); ++b) learned[b] = params_.beta * now[b] + (1 - params_.beta) * learned[b];
+    for (std::size_t b = 0; b < now.size(); ++b)
+      learned[b] = params_.beta * now[b] + (1 - params_.beta) * learned[b];
   }
 }
 
@@ -58,14 +61,21 @@ double PoseLikelihood::log_likelihood(const body::State& s, CueTable* table) con
       if (!active[static_cast<std::size_t>(c)]) continue;
       double f = 0.0;
       switch (static_cast<Cue>(c)) {
-        case Cue::kEdge: f = edge_error(poly, *maps_, params_.edge_points); break;
-        case Cue::kRidge: f = ridge_error(poly, *maps_, params_.ridge_points); break;
+        case Cue::kEdge:
+          f = edge_error(poly, *maps_, params_.edge_points);
+          break;
+        case Cue::kRidge:
+          f = ridge_error(poly, *maps_, params_.ridge_points);
+          break;
         case Cue::kColor:
           f = colors_[static_cast<std::size_t>(l)].empty()
                   ? 0.0
-                  : color_error(region_colors(poly, *maps_, params_.color_regions), colors_[static_cast<std::size_t>(l)], params_.rho_m);
+                  : color_error(region_colors(poly, *maps_, params_.color_regions),
+                                colors_[static_cast<std::size_t>(l)], params_.rho_m);
           break;
-        case Cue::kSkin: f = skin_ ? skin_error(poly, *skin_) : 0.0; break;
+        case Cue::kSkin:
+          f = skin_ ? skin_error(poly, *skin_) : 0.0;
+          break;
       }
       const double p = transfer(f, params_.sigma[c]);  // Eq. 5.17
       if (table) (*table)[static_cast<std::size_t>(l)][static_cast<std::size_t>(c)] = p;

@@ -22,8 +22,9 @@ class MixedMotionModel final : public optim::PropagationModel {
   void propagate(optim::StateRef state, std::size_t index, optim::Rng& rng) const override;
   bool has_density() const override { return true; }
   double density(optim::ConstStateRef x, optim::ConstStateRef prev) const override;
-  void prior_density(optim::ConstStatesRef x, optim::ConstStatesRef prev, optim::ConstVectorRef prev_w,
-                     optim::VectorRef out, optim::ThreadPool& pool) const override;
+  void prior_density(optim::ConstStatesRef x, optim::ConstStatesRef prev,
+                     optim::ConstVectorRef prev_w, optim::VectorRef out,
+                     optim::ThreadPool& pool) const override;
 
   /// Eq. 5.29 with the new estimate (call once per frame, after the step).
   void update_velocity(const Eigen::VectorXd& estimate);

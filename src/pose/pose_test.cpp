@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <opencv2/imgcodecs.hpp>
 
 #include "body/kinematics.hpp"
 #include "evaluation/pose_errors.hpp"
@@ -9,8 +10,6 @@
 #include "synth/figure.hpp"
 #include "synth/gestures.hpp"
 #include "synth/renderer.hpp"
-
-#include <opencv2/imgcodecs.hpp>
 
 namespace vitruvian::pose {
 namespace {
@@ -30,7 +29,9 @@ Frame render(const body::State& s, int w = 320, int h = 240) {
   std::vector<synth::Mesh> meshes{synth::quad({-3000, -2000, 5000}, {6000, 0, 0}, {0, 4000, 0})};
   for (auto& n : meshes[0].normals) n = -n;
   const int first = synth::add_figure_materials(subject, "", mats);
-  for (auto& m : synth::figure_meshes(subject, f.model, body::forward_kinematics(f.model, s), first)) meshes.push_back(m);
+  for (auto& m :
+       synth::figure_meshes(subject, f.model, body::forward_kinematics(f.model, s), first))
+    meshes.push_back(m);
   synth::Renderer r(w, h, 2);
   f.image = r.render(meshes, mats, f.camera, synth::Lighting{}).color;
   return f;
@@ -52,7 +53,8 @@ TEST(Cues, EachSurfacePeaksNextToTheTruePose) {
   PoseLikelihood lik(f.model, f.camera, CueParameters{});
   lik.set_frame(&maps, &skin);
   lik.learn_colors(truth);
-  const int lower = static_cast<int>(body::LimbId::kLowerArmRight), hand = static_cast<int>(body::LimbId::kHandRight);
+  const int lower = static_cast<int>(body::LimbId::kLowerArmRight),
+            hand = static_cast<int>(body::LimbId::kHandRight);
   // Sweep the shoulder's psi (arm up and down, as Fig. 5.10-5.15).
   double best[kCueCount + 1], at[kCueCount + 1];
   for (int c = 0; c <= kCueCount; ++c) best[c] = -1, at[c] = 0;
@@ -61,7 +63,8 @@ TEST(Cues, EachSurfacePeaksNextToTheTruePose) {
     s[d::kShoulderRightPsi] += 0.04 * k;
     CueTable t{};
     const double fused = lik.log_likelihood(s, &t);
-    const double values[kCueCount + 1] = {t[lower][0], t[lower][1], t[lower][2], t[hand][3], std::exp(fused)};
+    const double values[kCueCount + 1] = {t[lower][0], t[lower][1], t[lower][2], t[hand][3],
+                                          std::exp(fused)};
     for (int c = 0; c <= kCueCount; ++c)
       if (values[c] > best[c]) best[c] = values[c], at[c] = 0.04 * k;
   }
@@ -76,7 +79,8 @@ TEST(Tracker, FollowsARenderedSequenceAndIsThreadInvariant) {
 #ifdef NDEBUG
   constexpr int kFrames = 30;
 #else
-  constexpr int kFrames = 6;  // sanitizer builds are ~30x slower; the error bound is checked in release
+  constexpr int kFrames =
+      6;  // sanitizer builds are ~30x slower; the error bound is checked in release
 #endif
   synth::SequenceSpec spec;
   spec.name = "track";

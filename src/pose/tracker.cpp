@@ -15,14 +15,17 @@ void TrackerOptions::check() const {
   require(bandwidth_scale > 0, "bandwidth_scale", "must be > 0");
   require(noise_scale > 0, "noise_scale", "must be > 0");
   require(window_scale > 0, "window_scale", "must be > 0");
-  require(recovery_fraction >= 0 && recovery_fraction < 1, "recovery_fraction", "must lie in [0, 1[");
+  require(recovery_fraction >= 0 && recovery_fraction < 1, "recovery_fraction",
+          "must lie in [0, 1[");
   require(threads >= 0, "threads", "must be >= 0");
   cues.check();
   features.check();
 }
 
-PoseTracker::PoseTracker(body::BodyModel model, body::Camera camera, TrackerOptions options, imaging::SkinModel skin)
-    : options_((options.check(), options)), likelihood_(std::move(model), std::move(camera), options.cues),
+PoseTracker::PoseTracker(body::BodyModel model, body::Camera camera, TrackerOptions options,
+                         imaging::SkinModel skin)
+    : options_((options.check(), options)),
+      likelihood_(std::move(model), std::move(camera), options.cues),
       skin_(std::move(skin)) {}
 
 void PoseTracker::initialize(const body::State& pose, const cv::Mat& frame) {
@@ -53,7 +56,8 @@ void PoseTracker::initialize(const body::State& pose, const cv::Mat& frame) {
   }
   filter_ = std::make_unique<optim::KernelParticleFilter>(body::kDofCount, k, motion,
                                                           optim::Bounds(m.lower(), m.upper()));
-  filter_->set_feasibility([&m](optim::ConstStateRef s) { return body::is_valid(m, s.transpose()); });
+  filter_->set_feasibility(
+      [&m](optim::ConstStateRef s) { return body::is_valid(m, s.transpose()); });
   optim::StateMatrix start(options_.particles, body::kDofCount);
   for (int i = 0; i < options_.particles; ++i) start.row(i) = pose.transpose();
   filter_->initialize(start);
@@ -63,7 +67,8 @@ TrackedFrame PoseTracker::track(const cv::Mat& frame) {
   if (!filter_) throw std::logic_error("PoseTracker: initialize() first");
   TrackedFrame out;
   const auto t0 = Clock::now();
-  maps_ = imaging::FeatureMaps(frame, options_.features);  // once per frame, shared by all particles
+  maps_ =
+      imaging::FeatureMaps(frame, options_.features);  // once per frame, shared by all particles
   skin_mask_ = skin_.segment(frame);
   likelihood_.set_frame(&maps_, &skin_mask_);
   const auto t1 = Clock::now();

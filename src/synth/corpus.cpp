@@ -35,20 +35,23 @@ std::vector<SequenceSpec> standard_corpus(const std::string& data_dir, std::uint
   add(a);
   SequenceSpec b;
   b.name = "B";
-  b.description = "two pointing gestures of the left arm towards the camera, self-occlusion (sequence B)";
+  b.description =
+      "two pointing gestures of the left arm towards the camera, self-occlusion (sequence B)";
   b.subject = "anna";
   b.motion = "point_left_camera";
   add(b);
   SequenceSpec cc;
   cc.name = "C";
-  cc.description = "wide movements, one arm crossing the other, a box passing in front (sequence C)";
+  cc.description =
+      "wide movements, one arm crossing the other, a box passing in front (sequence C)";
   cc.subject = "ben";
   cc.motion = "wide_and_cross";
   cc.scene.occluder = true;
   add(cc);
   SequenceSpec clutter = a;
   clutter.name = "A_clutter";
-  clutter.description = "sequence A before a cluttered photograph with wooden furniture beside the person";
+  clutter.description =
+      "sequence A before a cluttered photograph with wooden furniture beside the person";
   clutter.scene.backdrop = Backdrop::kPhoto;
   clutter.scene.photo = "home.jpg";
   clutter.scene.wooden_furniture = true;
@@ -80,7 +83,8 @@ std::vector<SequenceSpec> standard_corpus(const std::string& data_dir, std::uint
     if (data_dir.empty() || !fs::exists(mocap / take)) continue;
     SequenceSpec s;
     s.name = std::string("mocap_") + fs::path(take).stem().string();
-    s.description = std::string("motion-capture take ") + take + " (Bandai Namco, CC BY-NC 4.0) on " + who;
+    s.description =
+        std::string("motion-capture take ") + take + " (Bandai Namco, CC BY-NC 4.0) on " + who;
     s.subject = who;
     s.motion = "bvh:" + (mocap / take).string();
     s.max_frames = 150;
@@ -103,8 +107,9 @@ cv::Mat curtain_texture() {
   for (int x = 0; x < t.cols; ++x) {
     const double fold = 0.75 + 0.25 * std::sin(x * 0.11) * std::sin(x * 0.023 + 1.0);
     for (int y = 0; y < t.rows; ++y)
-      t.at<cv::Vec3b>(y, x) = cv::Vec3b(static_cast<uchar>(170 * fold), static_cast<uchar>(160 * fold),
-                                        static_cast<uchar>(215 * fold));
+      t.at<cv::Vec3b>(y, x) =
+          cv::Vec3b(static_cast<uchar>(170 * fold), static_cast<uchar>(160 * fold),
+                    static_cast<uchar>(215 * fold));
   }
   return t;
 }
@@ -117,8 +122,9 @@ cv::Mat wood_texture(std::uint64_t seed) {
     for (int x = 0; x < t.cols; ++x) {
       const double grain = 0.8 + 0.2 * std::sin(0.15 * y + 2.0 * std::sin(0.02 * x + phase));
       // Wood is close to skin in chromaticity: the distractor of 6.3.
-      t.at<cv::Vec3b>(y, x) = cv::Vec3b(static_cast<uchar>(95 * grain), static_cast<uchar>(140 * grain),
-                                        static_cast<uchar>(195 * grain));
+      t.at<cv::Vec3b>(y, x) =
+          cv::Vec3b(static_cast<uchar>(95 * grain), static_cast<uchar>(140 * grain),
+                    static_cast<uchar>(195 * grain));
     }
   return t;
 }
@@ -156,7 +162,8 @@ body::PoseSequence motion_for(const SequenceSpec& spec, const body::BodyModel& m
 
 }  // namespace
 
-SequenceResult render_sequence(const SequenceSpec& spec, const fs::path& out_dir, const RenderOptions& opt) {
+SequenceResult render_sequence(const SequenceSpec& spec, const fs::path& out_dir,
+                               const RenderOptions& opt) {
   const auto t0 = std::chrono::steady_clock::now();
   const Subject& subject = find_subject(spec.subject);
   const body::BodyModel model = subject.model();
@@ -173,10 +180,12 @@ SequenceResult render_sequence(const SequenceSpec& spec, const fs::path& out_dir
   // Static scene.
   std::vector<Material> materials;
   std::vector<Mesh> scene;
-  const std::string tex_dir = opt.data_dir.empty() ? "" : (fs::path(opt.data_dir) / "opencv-samples" / "textures").string();
+  const std::string tex_dir =
+      opt.data_dir.empty() ? "" : (fs::path(opt.data_dir) / "opencv-samples" / "textures").string();
   Material back{{1, 1, 1}, curtain_texture(), 1, 0};
   if (spec.scene.backdrop == Backdrop::kPhoto && !opt.data_dir.empty()) {
-    const cv::Mat photo = cv::imread((fs::path(opt.data_dir) / "opencv-samples" / "backgrounds" / spec.scene.photo).string());
+    const cv::Mat photo = cv::imread(
+        (fs::path(opt.data_dir) / "opencv-samples" / "backgrounds" / spec.scene.photo).string());
     if (!photo.empty()) back.texture = photo;
   }
   materials.push_back(back);
@@ -208,8 +217,10 @@ SequenceResult render_sequence(const SequenceSpec& spec, const fs::path& out_dir
   const fs::path mp4 = dir / (spec.name + ".mp4");
   const fs::path mp4_tmp = dir / ("." + spec.name + ".partial.mp4");
   if (opt.write_mp4) {
-    video.open(mp4_tmp.string(), cv::VideoWriter::fourcc('m', 'p', '4', 'v'), spec.fps, cv::Size(spec.width, spec.height));
-    if (!video.isOpened()) throw FileError(mp4.string(), "cannot open an MP4 writer (OpenCV without FFmpeg?)");
+    video.open(mp4_tmp.string(), cv::VideoWriter::fourcc('m', 'p', '4', 'v'), spec.fps,
+               cv::Size(spec.width, spec.height));
+    if (!video.isOpened())
+      throw FileError(mp4.string(), "cannot open an MP4 writer (OpenCV without FFmpeg?)");
   }
   cv::Mat map1, map2;
   if (spec.effects.lens_distortion) {
@@ -220,7 +231,8 @@ SequenceResult render_sequence(const SequenceSpec& spec, const fs::path& out_dir
     for (int i = 0; i < 5; ++i) dist.at<double>(i) = gt_camera.distortion[i];
     std::vector<cv::Point2f> pix, undist;
     for (int y = 0; y < spec.height; ++y)
-      for (int x = 0; x < spec.width; ++x) pix.emplace_back(static_cast<float>(x), static_cast<float>(y));
+      for (int x = 0; x < spec.width; ++x)
+        pix.emplace_back(static_cast<float>(x), static_cast<float>(y));
     cv::undistortPoints(pix, undist, k, dist, cv::noArray(), k);
     map1.create(spec.height, spec.width, CV_32F);
     map2.create(spec.height, spec.width, CV_32F);
@@ -238,7 +250,8 @@ SequenceResult render_sequence(const SequenceSpec& spec, const fs::path& out_dir
       light.direction = {static_cast<float>(0.8 * std::sin(0.4 * time)), 0.6f, 1.0f};
       light.diffuse = static_cast<float>(0.55 + 0.35 * (0.5 + 0.5 * std::sin(0.7 * time)));
       light.ambient = static_cast<float>(0.25 + 0.15 * (0.5 + 0.5 * std::cos(0.5 * time)));
-      light.tint = {1.0f, static_cast<float>(0.92 + 0.08 * std::sin(0.3 * time)), static_cast<float>(0.85 + 0.15 * std::cos(0.3 * time))};
+      light.tint = {1.0f, static_cast<float>(0.92 + 0.08 * std::sin(0.3 * time)),
+                    static_cast<float>(0.85 + 0.15 * std::cos(0.3 * time))};
     }
     cv::Mat accum;
     cv::Mat depth;
@@ -250,10 +263,12 @@ SequenceResult render_sequence(const SequenceSpec& spec, const fs::path& out_dir
       if (f + 1 < n) s = (1 - w) * s + w * motion.states[static_cast<std::size_t>(f + 1)];
       const auto posed = body::forward_kinematics(model, s);
       std::vector<Mesh> meshes = scene;
-      for (auto& m : figure_meshes(subject, model, posed, figure_material)) meshes.push_back(std::move(m));
+      for (auto& m : figure_meshes(subject, model, posed, figure_material))
+        meshes.push_back(std::move(m));
       if (spec.scene.occluder) {
         const double x = -1800 + 3600 * std::fmod(time / 7.0, 1.0);  // crosses every 7 s
-        Mesh occ = box({static_cast<float>(x), 350, 1700}, Eigen::Matrix3f::Identity(), {180, 380, 120}, 1.0f);
+        Mesh occ = box({static_cast<float>(x), 350, 1700}, Eigen::Matrix3f::Identity(),
+                       {180, 380, 120}, 1.0f);
         occ.material = occluder_material;
         meshes.push_back(occ);
       }
@@ -311,18 +326,29 @@ SequenceResult render_sequence(const SequenceSpec& spec, const fs::path& out_dir
   body::write_pose_jsonl(dir / "truth_poses.jsonl", motion, model.name);
   gt_camera.save(dir / "camera.yml");
   io::write_text_file(dir / "model.toml", model.to_toml());  // the subject's true proportions
-  nlohmann::ordered_json info = {{"name", spec.name}, {"description", spec.description}, {"subject", spec.subject},
-                                 {"motion", spec.motion}, {"frames", n}, {"fps", spec.fps},
-                                 {"width", spec.width}, {"height", spec.height}, {"seed", spec.seed},
-                                 {"fov_deg", spec.fov_deg},
-                                 {"scene", {{"backdrop", spec.scene.backdrop == Backdrop::kPhoto ? "photo" : "curtain"},
-                                            {"photo", spec.scene.photo}, {"wooden_furniture", spec.scene.wooden_furniture},
-                                            {"occluder", spec.scene.occluder}, {"changing_light", spec.scene.changing_light}}},
-                                 {"effects", {{"noise_sd", spec.effects.noise_sd},
-                                              {"motion_blur_samples", spec.effects.motion_blur_samples},
-                                              {"jpeg_quality", spec.effects.jpeg_quality},
-                                              {"lens_distortion", spec.effects.lens_distortion}}},
-                                 {"renderer", "OSMesa (Mesa llvmpipe), supersampled"}};
+  nlohmann::ordered_json info = {
+      {"name", spec.name},
+      {"description", spec.description},
+      {"subject", spec.subject},
+      {"motion", spec.motion},
+      {"frames", n},
+      {"fps", spec.fps},
+      {"width", spec.width},
+      {"height", spec.height},
+      {"seed", spec.seed},
+      {"fov_deg", spec.fov_deg},
+      {"scene",
+       {{"backdrop", spec.scene.backdrop == Backdrop::kPhoto ? "photo" : "curtain"},
+        {"photo", spec.scene.photo},
+        {"wooden_furniture", spec.scene.wooden_furniture},
+        {"occluder", spec.scene.occluder},
+        {"changing_light", spec.scene.changing_light}}},
+      {"effects",
+       {{"noise_sd", spec.effects.noise_sd},
+        {"motion_blur_samples", spec.effects.motion_blur_samples},
+        {"jpeg_quality", spec.effects.jpeg_quality},
+        {"lens_distortion", spec.effects.lens_distortion}}},
+      {"renderer", "OSMesa (Mesa llvmpipe), supersampled"}};
   io::write_text_file(dir / "sequence.json", info.dump(2) + "\n");
   SequenceResult r;
   r.dir = dir;

@@ -20,10 +20,10 @@ enum class Backdrop { kCurtain, kPhoto };
 
 struct SceneSpec {
   Backdrop backdrop = Backdrop::kCurtain;
-  std::string photo;             ///< file in the backgrounds folder (kPhoto)
-  bool wooden_furniture = false; ///< a skin-coloured distractor beside the person
-  bool occluder = false;         ///< a box that passes in front of the person
-  bool changing_light = false;   ///< the light's direction and strength drift over time
+  std::string photo;              ///< file in the backgrounds folder (kPhoto)
+  bool wooden_furniture = false;  ///< a skin-coloured distractor beside the person
+  bool occluder = false;          ///< a box that passes in front of the person
+  bool changing_light = false;    ///< the light's direction and strength drift over time
 };
 
 struct CameraEffects {
@@ -76,6 +76,7 @@ SequenceResult render_sequence(const SequenceSpec& spec, const std::filesystem::
 /// Ground-truth visibility: a marker is visible when it projects into the
 /// image and the rendered surface at its pixel is no nearer than
 /// `margin_mm` in front of it.
-bool marker_visible(const cv::Mat& depth, const Eigen::Vector2d& px, double marker_z, double margin_mm = 90.0);
+bool marker_visible(const cv::Mat& depth, const Eigen::Vector2d& px, double marker_z,
+                    double margin_mm = 90.0);
 
 }  // namespace vitruvian::synth

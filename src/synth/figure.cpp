@@ -14,7 +14,8 @@ using body::LimbId;
 body::BodyModel Subject::model() const {
   body::BodyModel m = body::BodyModel::generic_adult().scaled_to_height(height_mm);
   m.name = name;
-  for (LimbId side : {LimbId::kUpperArmRight, LimbId::kUpperArmLeft}) m.limb(side).joint.x() *= shoulder_scale;
+  for (LimbId side : {LimbId::kUpperArmRight, LimbId::kUpperArmLeft})
+    m.limb(side).joint.x() *= shoulder_scale;
   for (auto& l : m.limbs) {
     l.shape.major_start *= girth_scale;
     l.shape.minor_start *= girth_scale;
@@ -22,7 +23,8 @@ body::BodyModel Subject::model() const {
     l.shape.minor_end *= girth_scale;
   }
   m.limbs[0].shape.major_end *= shoulder_scale;
-  for (auto& mk : m.markers) mk.position.x() *= girth_scale;  // skin markers sit on thicker limbs further out
+  for (auto& mk : m.markers)
+    mk.position.x() *= girth_scale;  // skin markers sit on thicker limbs further out
   return m;
 }
 
@@ -84,13 +86,15 @@ cv::Mat stripes(const Eigen::Vector3f& a, const Eigen::Vector3f& b) {
   for (int y = 0; y < 64; ++y)
     for (int x = 0; x < 64; ++x) {
       const Eigen::Vector3f c = (y / 8) % 2 ? a : b;
-      t.at<cv::Vec3b>(y, x) = cv::Vec3b(static_cast<uchar>(255 * c.z()), static_cast<uchar>(255 * c.y()),
-                                        static_cast<uchar>(255 * c.x()));
+      t.at<cv::Vec3b>(y, x) =
+          cv::Vec3b(static_cast<uchar>(255 * c.z()), static_cast<uchar>(255 * c.y()),
+                    static_cast<uchar>(255 * c.x()));
     }
   return t;
 }
 
-cv::Mat print_or_pattern(const std::string& dir, const std::string& file, const Eigen::Vector3f& base) {
+cv::Mat print_or_pattern(const std::string& dir, const std::string& file,
+                         const Eigen::Vector3f& base) {
   if (!dir.empty() && !file.empty()) {
     const cv::Mat img = cv::imread((std::filesystem::path(dir) / file).string(), cv::IMREAD_COLOR);
     if (!img.empty()) {
@@ -104,8 +108,9 @@ cv::Mat print_or_pattern(const std::string& dir, const std::string& file, const 
   for (int y = 0; y < 64; ++y)
     for (int x = 0; x < 64; ++x) {
       const float k = ((x / 16 + y / 16) % 2) ? 1.0f : 0.55f;
-      t.at<cv::Vec3b>(y, x) = cv::Vec3b(static_cast<uchar>(255 * base.z() * k), static_cast<uchar>(255 * base.y() * k),
-                                        static_cast<uchar>(255 * base.x() * k));
+      t.at<cv::Vec3b>(y, x) =
+          cv::Vec3b(static_cast<uchar>(255 * base.z() * k), static_cast<uchar>(255 * base.y() * k),
+                    static_cast<uchar>(255 * base.x() * k));
     }
   return t;
 }
@@ -114,7 +119,8 @@ Eigen::Vector3f f3(const Eigen::Vector3d& v) { return v.cast<float>(); }
 
 }  // namespace
 
-int add_figure_materials(const Subject& s, const std::string& texture_dir, std::vector<Material>& mats) {
+int add_figure_materials(const Subject& s, const std::string& texture_dir,
+                         std::vector<Material>& mats) {
   const int first = static_cast<int>(mats.size());
   Material skin{s.skin, {}, 10.0f, 0.08f};
   Material shirt{s.shirt, {}, 4.0f, 0.02f};
@@ -131,7 +137,8 @@ int add_figure_materials(const Subject& s, const std::string& texture_dir, std::
   return first;
 }
 
-std::vector<Mesh> figure_meshes(const Subject& s, const body::BodyModel& m, const body::PosedBody& p, int first) {
+std::vector<Mesh> figure_meshes(const Subject& s, const body::BodyModel& m,
+                                const body::PosedBody& p, int first) {
   const int skin = first, shirt = first + 1, trousers = first + 2, hair = first + 3;
   std::vector<Mesh> out;
   auto add = [&](Mesh mesh, int material) {
@@ -140,7 +147,9 @@ std::vector<Mesh> figure_meshes(const Subject& s, const body::BodyModel& m, cons
   };
   const double g = s.girth_scale;
   const Eigen::Matrix3d rt = p.frame(LimbId::kTorso).linear();
-  auto torso_point = [&](double x, double y, double z) { return f3(p.to_world(LimbId::kTorso, {x, y, z})); };
+  auto torso_point = [&](double x, double y, double z) {
+    return f3(p.to_world(LimbId::kTorso, {x, y, z}));
+  };
   const Eigen::Vector3f tx = f3(rt.col(0)), tz = f3(rt.col(2));
 
   // Torso: elliptic rings from the hips up to the shoulder line, closed by a dome.
@@ -151,9 +160,17 @@ std::vector<Mesh> figure_meshes(const Subject& s, const body::BodyModel& m, cons
   const double depth = m.limb(LimbId::kTorso).shape.minor_start;
   std::vector<Eigen::Vector3f> c, u, v;
   std::vector<float> a, b;
-  const double ys[] = {150, 0, 0.35 * shoulder_y, 0.7 * shoulder_y, 0.92 * shoulder_y, shoulder_y, 0.5 * (shoulder_y + top)};
-  const double ws[] = {1.05 * waist, 0.95 * waist, 0.98 * waist, 1.05 * waist, 0.98 * half_w, 0.85 * half_w, 0.45 * half_w};
-  const double ds[] = {0.95 * depth, 0.9 * depth, 0.95 * depth, 1.08 * depth, 1.0 * depth, 0.8 * depth, 0.55 * depth};
+  const double ys[] = {150,
+                       0,
+                       0.35 * shoulder_y,
+                       0.7 * shoulder_y,
+                       0.92 * shoulder_y,
+                       shoulder_y,
+                       0.5 * (shoulder_y + top)};
+  const double ws[] = {1.05 * waist,  0.95 * waist,  0.98 * waist, 1.05 * waist,
+                       0.98 * half_w, 0.85 * half_w, 0.45 * half_w};
+  const double ds[] = {0.95 * depth, 0.9 * depth, 0.95 * depth, 1.08 * depth,
+                       1.0 * depth,  0.8 * depth, 0.55 * depth};
   for (int k = 0; k < 7; ++k) {
     c.push_back(torso_point(0, ys[k], 0));
     u.push_back(tx);
@@ -167,11 +184,15 @@ std::vector<Mesh> figure_meshes(const Subject& s, const body::BodyModel& m, cons
   Eigen::Matrix3f dome_axes;
   dome_axes << tx, tz, f3(-rt.col(1));
   add(ellipsoid(torso_point(0, 0.5 * (shoulder_y + top), 0), dome_axes,
-                Eigen::Vector3f(static_cast<float>(0.45 * half_w), static_cast<float>(0.55 * depth), 40.0f), 32, 8, 0.0f, 1.5708f),
+                Eigen::Vector3f(static_cast<float>(0.45 * half_w), static_cast<float>(0.55 * depth),
+                                40.0f),
+                32, 8, 0.0f, 1.5708f),
       shirt);
   // Hips closed below, legs hanging to below the image.
   add(ellipsoid(torso_point(0, 150, 0), dome_axes,
-                Eigen::Vector3f(static_cast<float>(1.05 * waist), static_cast<float>(0.95 * depth), 60.0f), 32, 8, 1.5708f, 3.14159f),
+                Eigen::Vector3f(static_cast<float>(1.05 * waist), static_cast<float>(0.95 * depth),
+                                60.0f),
+                32, 8, 1.5708f, 3.14159f),
       trousers);
   for (double side : {-1.0, 1.0}) {
     const Eigen::Vector3f hip = torso_point(side * 0.5 * waist, 170, 0);
@@ -185,7 +206,8 @@ std::vector<Mesh> figure_meshes(const Subject& s, const body::BodyModel& m, cons
   const auto& hs = m.limb(LimbId::kHead).shape;
   const Eigen::Matrix3d rh = p.frame(LimbId::kHead).linear();
   const Eigen::Vector3f neck0 = torso_point(0, top + 30, 0);
-  const Eigen::Vector3f head_c = f3(p.to_world(LimbId::kHead, hs.axis * (hs.offset + 0.55 * hs.length)));
+  const Eigen::Vector3f head_c =
+      f3(p.to_world(LimbId::kHead, hs.axis * (hs.offset + 0.55 * hs.length)));
   add(capsule(neck0, f3(p.to_world(LimbId::kHead, hs.axis * (hs.offset + 0.2 * hs.length))),
               static_cast<float>(52 * g), static_cast<float>(48 * g)),
       skin);
@@ -195,28 +217,39 @@ std::vector<Mesh> figure_meshes(const Subject& s, const body::BodyModel& m, cons
                                static_cast<float>(0.55 * hs.length));
   add(ellipsoid(head_c, head_axes, head_r, 28, 20), skin);
   // Hair: a slightly larger cap over the top and the back of the head.
-  add(ellipsoid(head_c + f3(rh.col(2)) * 8.0f + f3(-rh.col(1)) * 6.0f, head_axes, head_r * 1.07f, 28, 12, 0.0f, 1.75f), hair);
+  add(ellipsoid(head_c + f3(rh.col(2)) * 8.0f + f3(-rh.col(1)) * 6.0f, head_axes, head_r * 1.07f,
+                28, 12, 0.0f, 1.75f),
+      hair);
 
   // Arms: sleeve on the upper arm (and elbow unless short sleeves), skin below.
-  for (auto [upper, lower, hand] : {std::tuple{LimbId::kUpperArmRight, LimbId::kLowerArmRight, LimbId::kHandRight},
-                                    std::tuple{LimbId::kUpperArmLeft, LimbId::kLowerArmLeft, LimbId::kHandLeft}}) {
+  for (auto [upper, lower, hand] :
+       {std::tuple{LimbId::kUpperArmRight, LimbId::kLowerArmRight, LimbId::kHandRight},
+        std::tuple{LimbId::kUpperArmLeft, LimbId::kLowerArmLeft, LimbId::kHandLeft}}) {
     const auto& us = m.limb(upper).shape;
     const auto& ls = m.limb(lower).shape;
     const Eigen::Vector3f sh = f3(p.frame(upper).translation());
     const Eigen::Vector3f el = f3(p.frame(lower).translation());
     const Eigen::Vector3f wr = f3(p.frame(hand).translation());
-    const float r_sh = static_cast<float>(us.major_start * 1.05), r_el = static_cast<float>(us.major_end);
-    add(ellipsoid(sh, torso_axes, Eigen::Vector3f(r_sh * 1.1f, r_sh * 1.15f, r_sh), 20, 12), shirt);  // shoulder
+    const float r_sh = static_cast<float>(us.major_start * 1.05),
+                r_el = static_cast<float>(us.major_end);
+    add(ellipsoid(sh, torso_axes, Eigen::Vector3f(r_sh * 1.1f, r_sh * 1.15f, r_sh), 20, 12),
+        shirt);  // shoulder
     if (s.short_sleeves) {
       const Eigen::Vector3f mid = sh + 0.55f * (el - sh);
       add(capsule(sh, mid, r_sh, 0.5f * (r_sh + r_el)), shirt);
       add(capsule(mid, el, 0.47f * (r_sh + r_el), r_el * 0.95f), skin);
-      add(capsule(el, wr, static_cast<float>(ls.major_start * 0.95), static_cast<float>(ls.major_end)), skin);
+      add(capsule(el, wr, static_cast<float>(ls.major_start * 0.95),
+                  static_cast<float>(ls.major_end)),
+          skin);
     } else {
       add(capsule(sh, el, r_sh, r_el), shirt);
       const Eigen::Vector3f cuff = el + 0.8f * (wr - el);
-      add(capsule(el, cuff, static_cast<float>(ls.major_start), static_cast<float>(ls.major_end * 1.1)), shirt);
-      add(capsule(cuff, wr, static_cast<float>(ls.major_end * 1.0), static_cast<float>(ls.major_end)), skin);
+      add(capsule(el, cuff, static_cast<float>(ls.major_start),
+                  static_cast<float>(ls.major_end * 1.1)),
+          shirt);
+      add(capsule(cuff, wr, static_cast<float>(ls.major_end * 1.0),
+                  static_cast<float>(ls.major_end)),
+          skin);
     }
     // Hand: a flattened ellipsoid along the hand's axis, and a thumb.
     const auto& hsh = m.limb(hand).shape;
@@ -225,13 +258,17 @@ std::vector<Mesh> figure_meshes(const Subject& s, const body::BodyModel& m, cons
     hand_axes << f3(rhd.col(0)), f3(rhd.col(2)), f3(rhd.col(1));
     const Eigen::Vector3f hc = f3(p.to_world(hand, hsh.axis * (0.45 * hsh.length)));
     add(ellipsoid(hc, hand_axes,
-                  Eigen::Vector3f(static_cast<float>(hsh.major_start * 1.0), static_cast<float>(hsh.minor_start * 1.4),
+                  Eigen::Vector3f(static_cast<float>(hsh.major_start * 1.0),
+                                  static_cast<float>(hsh.minor_start * 1.4),
                                   static_cast<float>(0.5 * hsh.length)),
                   16, 12),
         skin);
-    const double thumb_side = upper == LimbId::kUpperArmRight ? 1.0 : -1.0;  // towards the body's midline
-    const Eigen::Vector3f t0 = f3(p.to_world(hand, {thumb_side * 0.7 * hsh.major_start, 0.25 * hsh.length, -10}));
-    const Eigen::Vector3f t1 = f3(p.to_world(hand, {thumb_side * 1.2 * hsh.major_start, 0.55 * hsh.length, -25}));
+    const double thumb_side =
+        upper == LimbId::kUpperArmRight ? 1.0 : -1.0;  // towards the body's midline
+    const Eigen::Vector3f t0 =
+        f3(p.to_world(hand, {thumb_side * 0.7 * hsh.major_start, 0.25 * hsh.length, -10}));
+    const Eigen::Vector3f t1 =
+        f3(p.to_world(hand, {thumb_side * 1.2 * hsh.major_start, 0.55 * hsh.length, -25}));
     add(capsule(t0, t1, 12.0f * static_cast<float>(g), 10.0f * static_cast<float>(g), 10), skin);
   }
   return out;

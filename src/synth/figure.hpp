@@ -16,8 +16,8 @@ enum class Clothing { kPlain, kStripes, kPrint };
 struct Subject {
   std::string name;
   double height_mm = 1750;
-  double shoulder_scale = 1.0;   ///< shoulder width relative to the generic adult
-  double girth_scale = 1.0;      ///< limb and torso thickness
+  double shoulder_scale = 1.0;  ///< shoulder width relative to the generic adult
+  double girth_scale = 1.0;     ///< limb and torso thickness
   Eigen::Vector3f skin{0.87f, 0.68f, 0.56f};
   Eigen::Vector3f shirt{0.2f, 0.35f, 0.7f};
   Eigen::Vector3f shirt_second{0.9f, 0.9f, 0.85f};  ///< stripe colour
@@ -36,7 +36,8 @@ std::vector<Subject> builtin_subjects();
 const Subject& find_subject(const std::string& name);
 
 /// Materials the figure uses, appended to `materials`; returns the index of the first.
-int add_figure_materials(const Subject& subject, const std::string& texture_dir, std::vector<Material>& materials);
+int add_figure_materials(const Subject& subject, const std::string& texture_dir,
+                         std::vector<Material>& materials);
 
 /// The posed figure's meshes (materials from add_figure_materials' index).
 std::vector<Mesh> figure_meshes(const Subject& subject, const body::BodyModel& model,

@@ -84,12 +84,9 @@ body::State left_arm(const body::State& s, double phi, double theta, double psi,
 
 std::vector<KeyPose> script(const std::string& name, const body::State& rest) {
   if (name == "point_right_three") {  // sequence A: three pointing gestures of the right arm
-    return {{rest, 0, 0.5},
-            {right_arm(rest, -75, 0, 35, -10), 1.1, 0.8},
-            {rest, 1.0, 0.6},
-            {right_arm(rest, -50, 10, 75, -5), 1.1, 0.8},
-            {rest, 1.0, 0.6},
-            {right_arm(rest, -95, -10, 12, -15), 1.1, 0.8},
+    return {{rest, 0, 0.5},   {right_arm(rest, -75, 0, 35, -10), 1.1, 0.8},
+            {rest, 1.0, 0.6}, {right_arm(rest, -50, 10, 75, -5), 1.1, 0.8},
+            {rest, 1.0, 0.6}, {right_arm(rest, -95, -10, 12, -15), 1.1, 0.8},
             {rest, 1.0, 0.5}};
   }
   if (name == "point_left_camera") {  // sequence B: left arm pointing at the camera
@@ -122,8 +119,9 @@ std::vector<KeyPose> script(const std::string& name, const body::State& rest) {
             {left_arm(right_arm(rest, -5, 0, 165, -15), -5, 0, -165, -15), 1.4, 0.8},
             {rest, 1.4, 0.6}};
   }
-  throw OptionError("motion", "unknown script '" + name +
-                                  "' (point_right_three, point_left_camera, wide_and_cross, wave, raise_both)");
+  throw OptionError(
+      "motion", "unknown script '" + name +
+                    "' (point_right_three, point_left_camera, wide_and_cross, wave, raise_both)");
 }
 
 }  // namespace vitruvian::synth

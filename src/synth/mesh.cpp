@@ -19,7 +19,8 @@ void Mesh::append(const Mesh& o) {
 
 void orthonormal_basis(const Eigen::Vector3f& d, Eigen::Vector3f& u, Eigen::Vector3f& v) {
   const Eigen::Vector3f n = d.normalized();
-  const Eigen::Vector3f helper = std::abs(n.x()) < 0.9f ? Eigen::Vector3f::UnitX() : Eigen::Vector3f::UnitY();
+  const Eigen::Vector3f helper =
+      std::abs(n.x()) < 0.9f ? Eigen::Vector3f::UnitX() : Eigen::Vector3f::UnitY();
   u = (helper - helper.dot(n) * n).normalized();
   v = n.cross(u);
 }
@@ -34,14 +35,16 @@ static void grid_indices(Mesh& m, unsigned base, int rows, int cols) {
     }
 }
 
-Mesh ellipsoid(const Eigen::Vector3f& center, const Eigen::Matrix3f& axes, const Eigen::Vector3f& radii,
-               int slices, int stacks, float polar_from, float polar_to) {
+Mesh ellipsoid(const Eigen::Vector3f& center, const Eigen::Matrix3f& axes,
+               const Eigen::Vector3f& radii, int slices, int stacks, float polar_from,
+               float polar_to) {
   Mesh m;
   for (int i = 0; i <= stacks; ++i) {
     const float th = polar_from + (polar_to - polar_from) * i / stacks;
     for (int j = 0; j <= slices; ++j) {
       const float ph = 2 * kPi * j / slices;
-      const Eigen::Vector3f s(std::sin(th) * std::cos(ph), std::sin(th) * std::sin(ph), std::cos(th));
+      const Eigen::Vector3f s(std::sin(th) * std::cos(ph), std::sin(th) * std::sin(ph),
+                              std::cos(th));
       m.positions.push_back(center + axes * s.cwiseProduct(radii));
       m.normals.push_back((axes * s.cwiseQuotient(radii)).normalized());
       m.uvs.emplace_back(static_cast<float>(j) / slices, static_cast<float>(i) / stacks);
@@ -52,19 +55,23 @@ Mesh ellipsoid(const Eigen::Vector3f& center, const Eigen::Matrix3f& axes, const
 }
 
 Mesh loft(const std::vector<Eigen::Vector3f>& centers, const std::vector<Eigen::Vector3f>& u,
-          const std::vector<Eigen::Vector3f>& v, const std::vector<float>& a, const std::vector<float>& b,
-          int slices) {
+          const std::vector<Eigen::Vector3f>& v, const std::vector<float>& a,
+          const std::vector<float>& b, int slices) {
   Mesh m;
   const int rings = static_cast<int>(centers.size());
   float along = 0.0f;
   for (int k = 0; k < rings; ++k) {
-    if (k > 0) along += (centers[static_cast<std::size_t>(k)] - centers[static_cast<std::size_t>(k - 1)]).norm();
+    if (k > 0)
+      along +=
+          (centers[static_cast<std::size_t>(k)] - centers[static_cast<std::size_t>(k - 1)]).norm();
     const Eigen::Vector3f axis = (centers[static_cast<std::size_t>(std::min(k + 1, rings - 1))] -
-                                  centers[static_cast<std::size_t>(std::max(k - 1, 0))]).normalized();
+                                  centers[static_cast<std::size_t>(std::max(k - 1, 0))])
+                                     .normalized();
     for (int j = 0; j <= slices; ++j) {
       const float ph = 2 * kPi * j / slices;
       const auto kk = static_cast<std::size_t>(k);
-      const Eigen::Vector3f p = centers[kk] + a[kk] * std::cos(ph) * u[kk] + b[kk] * std::sin(ph) * v[kk];
+      const Eigen::Vector3f p =
+          centers[kk] + a[kk] * std::cos(ph) * u[kk] + b[kk] * std::sin(ph) * v[kk];
       Eigen::Vector3f n = (std::cos(ph) / a[kk]) * u[kk] + (std::sin(ph) / b[kk]) * v[kk];
       n = (n - n.dot(axis) * axis).normalized();
       m.positions.push_back(p);
@@ -88,7 +95,8 @@ Mesh capsule(const Eigen::Vector3f& p0, const Eigen::Vector3f& p1, float r0, flo
   return m;
 }
 
-Mesh quad(const Eigen::Vector3f& corner, const Eigen::Vector3f& ex, const Eigen::Vector3f& ey, int subdiv) {
+Mesh quad(const Eigen::Vector3f& corner, const Eigen::Vector3f& ex, const Eigen::Vector3f& ey,
+          int subdiv) {
   Mesh m;
   const Eigen::Vector3f n = ex.cross(ey).normalized();
   for (int i = 0; i <= subdiv; ++i)
@@ -102,7 +110,8 @@ Mesh quad(const Eigen::Vector3f& corner, const Eigen::Vector3f& ex, const Eigen:
   return m;
 }
 
-Mesh box(const Eigen::Vector3f& c, const Eigen::Matrix3f& axes, const Eigen::Vector3f& h, float uv_scale) {
+Mesh box(const Eigen::Vector3f& c, const Eigen::Matrix3f& axes, const Eigen::Vector3f& h,
+         float uv_scale) {
   Mesh m;
   for (int axis = 0; axis < 3; ++axis)
     for (int sign : {-1, 1}) {

@@ -1,7 +1,7 @@
 #include "synth/renderer.hpp"
 
-#include <GL/osmesa.h>
 #include <GL/gl.h>
+#include <GL/osmesa.h>
 
 #include <cmath>
 #include <limits>
@@ -60,8 +60,9 @@ void load_projection(const Eigen::Matrix3d& k, int w, int h, double n, double f)
 
 }  // namespace
 
-RenderedFrame Renderer::render(const std::vector<Mesh>& meshes, const std::vector<Material>& materials,
-                               const body::Camera& camera, const Lighting& light, const cv::Scalar& clear) {
+RenderedFrame Renderer::render(const std::vector<Mesh>& meshes,
+                               const std::vector<Material>& materials, const body::Camera& camera,
+                               const Lighting& light, const cv::Scalar& clear) {
   Impl& im = *impl_;
   if (!OSMesaMakeCurrent(im.context, im.buffer.data(), GL_UNSIGNED_BYTE, im.w, im.h))
     throw Error("OSMesa: cannot make the context current");
@@ -93,8 +94,10 @@ RenderedFrame Renderer::render(const std::vector<Mesh>& meshes, const std::vecto
   glEnable(GL_LIGHT0);
   const Eigen::Vector3f to_light = -light.direction.normalized();
   const float pos[4] = {to_light.x(), to_light.y(), to_light.z(), 0.0f};
-  const float dif[4] = {light.diffuse * light.tint.x(), light.diffuse * light.tint.y(), light.diffuse * light.tint.z(), 1};
-  const float amb[4] = {light.ambient * light.tint.x(), light.ambient * light.tint.y(), light.ambient * light.tint.z(), 1};
+  const float dif[4] = {light.diffuse * light.tint.x(), light.diffuse * light.tint.y(),
+                        light.diffuse * light.tint.z(), 1};
+  const float amb[4] = {light.ambient * light.tint.x(), light.ambient * light.tint.y(),
+                        light.ambient * light.tint.z(), 1};
   const float spec[4] = {1, 1, 1, 1};
   const float zero[4] = {0, 0, 0, 1};
   glLightfv(GL_LIGHT0, GL_POSITION, pos);
@@ -136,7 +139,8 @@ RenderedFrame Renderer::render(const std::vector<Mesh>& meshes, const std::vecto
         glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
         glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_REPEAT);
         glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_REPEAT);
-        glTexImage2D(GL_TEXTURE_2D, 0, GL_RGB, tex.cols, tex.rows, 0, GL_BGR, GL_UNSIGNED_BYTE, tex.data);
+        glTexImage2D(GL_TEXTURE_2D, 0, GL_RGB, tex.cols, tex.rows, 0, GL_BGR, GL_UNSIGNED_BYTE,
+                     tex.data);
         it = textures.emplace(m.material, id).first;
       }
       glEnable(GL_TEXTURE_2D);
@@ -150,7 +154,8 @@ RenderedFrame Renderer::render(const std::vector<Mesh>& meshes, const std::vecto
     }
     glVertexPointer(3, GL_FLOAT, 0, m.positions.data());
     glNormalPointer(GL_FLOAT, 0, m.normals.data());
-    glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(m.indices.size()), GL_UNSIGNED_INT, m.indices.data());
+    glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(m.indices.size()), GL_UNSIGNED_INT,
+                   m.indices.data());
   }
   glFinish();
   for (auto& [k, id] : textures) glDeleteTextures(1, &id);
@@ -166,12 +171,14 @@ RenderedFrame Renderer::render(const std::vector<Mesh>& meshes, const std::vecto
   cv::Mat depth(im.h, im.w, CV_32F);
   // glReadPixels honours the Y_UP setting of the colour buffer only, so read rows bottom-up.
   for (int y = 0; y < im.h; ++y) {
-    const float* src = d.data() + static_cast<std::size_t>(im.h - 1 - y) * static_cast<std::size_t>(im.w);
+    const float* src =
+        d.data() + static_cast<std::size_t>(im.h - 1 - y) * static_cast<std::size_t>(im.w);
     float* dst = depth.ptr<float>(y);
     for (int x = 0; x < im.w; ++x) {
       const double zn = 2.0 * src[x] - 1.0;
       dst[x] = src[x] >= 1.0f ? std::numeric_limits<float>::infinity()
-                              : static_cast<float>(2.0 * far_mm * near_mm / ((far_mm + near_mm) - zn * (far_mm - near_mm)));
+                              : static_cast<float>(2.0 * far_mm * near_mm /
+                                                   ((far_mm + near_mm) - zn * (far_mm - near_mm)));
     }
   }
   RenderedFrame out;

@@ -33,11 +33,13 @@ Shot shoot(const body::State& state, bool occluder_before_head = false) {
   if (occluder_before_head) {
     const auto posed = body::forward_kinematics(model, state);
     const Eigen::Vector3d head = posed.to_world(body::LimbId::kHead, {0, -150, 0});
-    Mesh b = box(head.cast<float>() - Eigen::Vector3f(0, 0, 500), Eigen::Matrix3f::Identity(), {120, 120, 40});
+    Mesh b = box(head.cast<float>() - Eigen::Vector3f(0, 0, 500), Eigen::Matrix3f::Identity(),
+                 {120, 120, 40});
     scene.push_back(b);
   }
   std::vector<Mesh> all = scene;
-  for (auto& m : figure_meshes(s, model, body::forward_kinematics(model, state), first)) all.push_back(m);
+  for (auto& m : figure_meshes(s, model, body::forward_kinematics(model, state), first))
+    all.push_back(m);
   Renderer r(320, 240, 2);
   Shot shot;
   shot.with = r.render(all, mats, cam, Lighting{});
@@ -59,9 +61,11 @@ TEST(Renderer, GroundTruthMarkersFallOnTheRenderedFigure) {
   for (std::size_t m = 0; m < f.markers_mm.size(); ++m) {
     if (!f.visible[m]) continue;
     ++visible;
-    const int u = static_cast<int>(std::lround(f.markers_px[m].x())), v = static_cast<int>(std::lround(f.markers_px[m].y()));
+    const int u = static_cast<int>(std::lround(f.markers_px[m].x())),
+              v = static_cast<int>(std::lround(f.markers_px[m].y()));
     // The figure is drawn there: the colour differs from the empty scene ...
-    const cv::Vec3b a = shot.with.color.at<cv::Vec3b>(v, u), b = shot.without.color.at<cv::Vec3b>(v, u);
+    const cv::Vec3b a = shot.with.color.at<cv::Vec3b>(v, u),
+                    b = shot.without.color.at<cv::Vec3b>(v, u);
     EXPECT_GT(cv::norm(cv::Vec3d(a) - cv::Vec3d(b)), 20.0) << shot.gt.marker_names[m];
     // ... and its surface lies just in front of the marker inside the limb.
     const float z = shot.with.depth.at<float>(v, u);
@@ -81,14 +85,16 @@ TEST(Renderer, DepthOrderAndOcclusion) {
   const Shot shot = shoot(s, true);
   const auto& g = shot.gt;
   auto index = [&](const std::string& n) {
-    return static_cast<std::size_t>(std::find(g.marker_names.begin(), g.marker_names.end(), n) - g.marker_names.begin());
+    return static_cast<std::size_t>(std::find(g.marker_names.begin(), g.marker_names.end(), n) -
+                                    g.marker_names.begin());
   };
   const auto& f = g.frames[0];
   const std::size_t hand = index("hand_left"), head = index("head");
   EXPECT_TRUE(f.visible[hand]);
   EXPECT_FALSE(f.visible[head]);  // behind the box
   const Eigen::Vector2d hp = f.markers_px[hand];
-  const float hand_depth = shot.with.depth.at<float>(static_cast<int>(std::lround(hp.y())), static_cast<int>(std::lround(hp.x())));
+  const float hand_depth = shot.with.depth.at<float>(static_cast<int>(std::lround(hp.y())),
+                                                     static_cast<int>(std::lround(hp.x())));
   EXPECT_LT(hand_depth, 2600.0 - 400.0);  // the hand is well in front of the torso
 }
 
@@ -127,7 +133,8 @@ TEST(Corpus, TheSameSeedGivesTheSameImages) {
   spec.scene.wooden_furniture = true;
   RenderOptions o;
   o.write_mp4 = false;
-  const fs::path a = fs::temp_directory_path() / "vitruvian_synth_a", b = fs::temp_directory_path() / "vitruvian_synth_b";
+  const fs::path a = fs::temp_directory_path() / "vitruvian_synth_a",
+                 b = fs::temp_directory_path() / "vitruvian_synth_b";
   fs::remove_all(a);
   fs::remove_all(b);
   render_sequence(spec, a, o);
@@ -136,13 +143,15 @@ TEST(Corpus, TheSameSeedGivesTheSameImages) {
     std::ifstream in(p, std::ios::binary);
     return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   };
-  EXPECT_EQ(bytes(a / "twice" / "frames" / "000001.png"), bytes(b / "twice" / "frames" / "000001.png"));
+  EXPECT_EQ(bytes(a / "twice" / "frames" / "000001.png"),
+            bytes(b / "twice" / "frames" / "000001.png"));
   EXPECT_EQ(bytes(a / "twice" / "gt.jsonl"), bytes(b / "twice" / "gt.jsonl"));
   spec.seed = 2;  // another seed: other sensor noise
   const fs::path c = fs::temp_directory_path() / "vitruvian_synth_c";
   fs::remove_all(c);
   render_sequence(spec, c, o);
-  EXPECT_NE(bytes(a / "twice" / "frames" / "000001.png"), bytes(c / "twice" / "frames" / "000001.png"));
+  EXPECT_NE(bytes(a / "twice" / "frames" / "000001.png"),
+            bytes(c / "twice" / "frames" / "000001.png"));
 }
 
 TEST(Gestures, MinimumJerkIsBellShaped) {
