@@ -19,16 +19,18 @@ bool inside_limb(const BodyModel& model, const PosedBody& posed, LimbId id,
   return pu * pu + pv * pv <= 1.0;
 }
 
-Validity check_pose(const BodyModel& model, const State& state) {
-  Validity v;
+int violated_limit(const BodyModel& model, const State& state) {
   for (int d = 0; d < kDofCount; ++d) {
     const DofSpec& s = model.dofs[static_cast<std::size_t>(d)];
-    if (!(state[d] >= s.min && state[d] <= s.max)) {
-      v.within_limits = false;
-      v.violated_dof = d;
-      break;
-    }
+    if (!(state[d] >= s.min && state[d] <= s.max)) return d;
   }
+  return -1;
+}
+
+Validity check_pose(const BodyModel& model, const State& state) {
+  Validity v;
+  v.violated_dof = violated_limit(model, state);
+  v.within_limits = v.violated_dof < 0;
   const PosedBody posed = forward_kinematics(model, state);
   // Points along the lower arms and hands must stay out of the torso.
   for (LimbId id :

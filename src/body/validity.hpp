@@ -17,6 +17,9 @@ struct Validity {
   bool ok() const { return within_limits && !self_intersecting; }
 };
 
+/// The first degree of freedom outside its joint limits, or -1 (no kinematics needed).
+int violated_limit(const BodyModel& model, const State& state);
+
 Validity check_pose(const BodyModel& model, const State& state);
 inline bool is_valid(const BodyModel& model, const State& state) {
   return check_pose(model, state).ok();

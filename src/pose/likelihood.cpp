@@ -47,7 +47,7 @@ void PoseLikelihood::adapt_colors(const body::State& best) {
 double PoseLikelihood::log_likelihood(const body::State& s, CueTable* table) const {
   if (!maps_) throw std::logic_error("PoseLikelihood: set_frame() first");
   const double minus_inf = -std::numeric_limits<double>::infinity();
-  if (!body::check_pose(model_, s).within_limits) return minus_inf;
+  if (body::violated_limit(model_, s) >= 0) return minus_inf;
   const auto polys = body::project_limbs(model_, body::forward_kinematics(model_, s), camera_);
   double log_p = 0.0;
   for (int l = 0; l < body::kLimbCount; ++l) {
