@@ -4,10 +4,18 @@
 
 #include <CLI/CLI.hpp>
 #include <functional>
+#include <string>
+
+#include "body/model.hpp"
 
 namespace vitruvian::app {
 
 using Action = std::function<int()>;
+
+/// The --model (or --from) option: a model file, or the built-in generic adult when empty.
+inline body::BodyModel load_model_or_default(const std::string& path) {
+  return path.empty() ? body::BodyModel::generic_adult() : body::BodyModel::load(path);
+}
 
 /// `vitruvian bench ...`: benchmarks that print figures.
 void register_bench(CLI::App& app, Action& action);

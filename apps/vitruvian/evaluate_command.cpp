@@ -25,8 +25,7 @@ struct EvaluateArgs {
 int run_evaluate(const EvaluateArgs& a) {
   const auto gt = evaluation::read_ground_truth(a.gt);
   const auto poses = body::read_pose_jsonl(a.poses);
-  const auto model =
-      a.model.empty() ? body::BodyModel::generic_adult() : body::BodyModel::load(a.model);
+  const auto model = load_model_or_default(a.model);
   evaluation::PoseErrorOptions o;
   o.pck_threshold_mm = a.pck_mm;
   const auto e = evaluation::evaluate_poses(gt, poses, model, o);

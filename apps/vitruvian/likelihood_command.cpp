@@ -60,8 +60,7 @@ int run_likelihood(const LikelihoodArgs& a) {
   const int d0 = dof_index(a.dofs[0]), d1 = dof_index(a.dofs[1]);
   std::vector<int> limbs;
   for (const auto& l : a.limbs) limbs.push_back(limb_index(l));
-  const auto model =
-      a.model.empty() ? body::BodyModel::generic_adult() : body::BodyModel::load(a.model);
+  const auto model = load_model_or_default(a.model);
   const cv::Mat img = cv::imread(a.frame, cv::IMREAD_COLOR);
   if (img.empty()) throw FileError(a.frame, "is not a readable image");
   body::State center;

@@ -15,8 +15,7 @@ struct ModelArgs {
 };
 
 int run_model(const ModelArgs& a) {
-  body::BodyModel m =
-      a.from.empty() ? body::BodyModel::generic_adult() : body::BodyModel::load(a.from);
+  body::BodyModel m = load_model_or_default(a.from);
   if (a.height_mm > 0) m = m.scaled_to_height(a.height_mm);
   if (a.out.empty()) {
     std::cout << m.to_toml();

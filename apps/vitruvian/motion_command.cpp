@@ -24,12 +24,8 @@ struct MotionExportArgs {
   std::string input, out, model;
 };
 
-body::BodyModel load_model(const std::string& path) {
-  return path.empty() ? body::BodyModel::generic_adult() : body::BodyModel::load(path);
-}
-
 int run_import(const MotionImportArgs& a) {
-  const auto model = load_model(a.model);
+  const auto model = load_model_or_default(a.model);
   const auto skel = body::BvhSkeleton::load(a.input);
   const auto map = body::BvhJointMap::detect(skel);
   if (!map)
@@ -53,7 +49,7 @@ int run_import(const MotionImportArgs& a) {
 }
 
 int run_export(const MotionExportArgs& a) {
-  const auto model = load_model(a.model);
+  const auto model = load_model_or_default(a.model);
   const auto poses = body::read_pose_jsonl(a.input);
   body::write_bvh(a.out, model, poses);
   std::cout << "Wrote " << poses.states.size() << " frames to " << a.out << "\n";

@@ -53,8 +53,7 @@ void draw_overlay(cv::Mat& img, const body::BodyModel& model, const body::Camera
 }
 
 int run_track(const TrackArgs& a) {
-  const auto model =
-      a.model.empty() ? body::BodyModel::generic_adult() : body::BodyModel::load(a.model);
+  const auto model = load_model_or_default(a.model);
   body::State start;
   std::optional<body::Camera> camera;
   if (!a.init_gt.empty()) {
@@ -79,10 +78,9 @@ int run_track(const TrackArgs& a) {
                                  std::to_string(frame.rows) + ", the camera is calibrated for " +
                                  std::to_string(camera->width) + "x" +
                                  std::to_string(camera->height));
-  const auto check = body::check_pose(model, start);
-  if (!check.within_limits)
-    throw OptionError("initial pose", std::string(body::dof_name(check.violated_dof)) +
-                                          " is outside the model's limits");
+  if (const int bad = body::violated_limit(model, start); bad >= 0)
+    throw OptionError("initial pose",
+                      std::string(body::dof_name(bad)) + " is outside the model's limits");
 
   pose::TrackerOptions o;
   o.particles = a.particles;
@@ -131,15 +129,12 @@ int run_track(const TrackArgs& a) {
     nlohmann::ordered_json j;
     j["frame"] = f;
     j["state"] = std::vector<double>(r.pose.data(), r.pose.data() + body::kDofCount);
-    for (const auto& [m, p] : [&] {
-           std::vector<std::pair<std::string, Eigen::Vector3d>> v;
-           const auto mk = body::marker_positions(model, posed);
-           for (std::size_t i = 0; i < mk.size(); ++i) v.emplace_back(model.markers[i].name, mk[i]);
-           return v;
-         }()) {
+    const auto markers = body::marker_positions(model, posed);
+    for (std::size_t i = 0; i < markers.size(); ++i) {
+      const Eigen::Vector3d& p = markers[i];
       const Eigen::Vector2d px = camera->project(p);
-      j["markers_mm"][m] = {p.x(), p.y(), p.z()};
-      j["markers_px"][m] = {px.x(), px.y()};
+      j["markers_mm"][model.markers[i].name] = {p.x(), p.y(), p.z()};
+      j["markers_px"][model.markers[i].name] = {px.x(), px.y()};
     }
     j["log_likelihood"] = r.log_likelihood;
     j["particles"] = r.particles;

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "core/error.hpp"
+#include "io/atomic_file.hpp"
 
 namespace vitruvian::body {
 
@@ -284,11 +285,7 @@ BodyModel BodyModel::parse(const std::string& text, const std::string& origin) {
 }
 
 BodyModel BodyModel::load(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw FileError(path.string(), "cannot open");
-  std::stringstream s;
-  s << in.rdbuf();
-  return parse(s.str(), path.string());
+  return parse(io::read_text_file(path), path.string());
 }
 
 std::string BodyModel::to_toml() const {

@@ -17,16 +17,6 @@ namespace {
 
 constexpr double kDeg = 180.0 / std::numbers::pi;
 
-std::string read_all(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in)
-    throw FileError(path.string(),
-                    std::filesystem::exists(path) ? "cannot open" : "does not exist");
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 /// The BVH frame is Y up: F = diag(1, -1, -1) turns the model's y-down frame
 /// into it and back (F = F^-1).
 Eigen::Vector3d flip(const Eigen::Vector3d& v) {
@@ -39,7 +29,7 @@ Eigen::Vector3d flip(const Eigen::Vector3d& v) {
 
 PoseSequence read_pose_jsonl(const std::filesystem::path& path) {
   const std::string origin = path.string();
-  std::istringstream in(read_all(path));
+  std::istringstream in(io::read_text_file(path));
   PoseSequence seq;
   std::string line;
   int number = 0;
@@ -282,7 +272,7 @@ BvhSkeleton BvhSkeleton::parse(const std::string& text, const std::string& origi
 }
 
 BvhSkeleton BvhSkeleton::load(const std::filesystem::path& path) {
-  return parse(read_all(path), path.string());
+  return parse(io::read_text_file(path), path.string());
 }
 
 int BvhSkeleton::find(const std::string& name) const {

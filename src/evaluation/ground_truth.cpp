@@ -179,6 +179,21 @@ void write_ground_truth(const std::filesystem::path& path, const GroundTruth& gt
   io::write_text_file(path, o.str());
 }
 
+HeadAndHands::HeadAndHands(const body::BodyModel& model)
+    : head(model.find_marker("head")),
+      hand_right(model.find_marker("hand_right")),
+      hand_left(model.find_marker("hand_left")) {
+  if (!head || !hand_right || !hand_left)
+    throw OptionError("model", "needs the markers head, hand_right and hand_left");
+}
+
+std::array<Eigen::Vector2d, 3> HeadAndHands::project(const body::PosedBody& posed,
+                                                     const body::Camera& camera) const {
+  return {camera.project(posed.to_world(head->limb, head->position)),
+          camera.project(posed.to_world(hand_right->limb, hand_right->position)),
+          camera.project(posed.to_world(hand_left->limb, hand_left->position))};
+}
+
 GroundTruth ground_truth_from_poses(const body::BodyModel& model, const body::Camera& camera,
                                     const body::PoseSequence& poses) {
   GroundTruth gt;
@@ -186,11 +201,7 @@ GroundTruth ground_truth_from_poses(const body::BodyModel& model, const body::Ca
   gt.model_name = model.name;
   gt.camera = camera;
   for (const auto& m : model.markers) gt.marker_names.push_back(m.name);
-  const body::Marker* head = model.find_marker("head");
-  const body::Marker* hr = model.find_marker("hand_right");
-  const body::Marker* hl = model.find_marker("hand_left");
-  if (!head || !hr || !hl)
-    throw OptionError("model", "needs the markers head, hand_right and hand_left");
+  const HeadAndHands parts(model);
   for (std::size_t i = 0; i < poses.states.size(); ++i) {
     const auto posed = body::forward_kinematics(model, poses.states[i]);
     GroundTruthFrame f;
@@ -204,9 +215,10 @@ GroundTruth ground_truth_from_poses(const body::BodyModel& model, const body::Ca
       f.visible.push_back(!px.hasNaN() && px.x() >= 0 && px.y() >= 0 && px.x() < camera.width &&
                           px.y() < camera.height);
     }
-    f.head_px = camera.project(posed.to_world(head->limb, head->position));
-    f.hand_right_px = camera.project(posed.to_world(hr->limb, hr->position));
-    f.hand_left_px = camera.project(posed.to_world(hl->limb, hl->position));
+    const auto px = parts.project(posed, camera);
+    f.head_px = px[0];
+    f.hand_right_px = px[1];
+    f.hand_left_px = px[2];
     gt.frames.push_back(std::move(f));
   }
   return gt;

@@ -11,12 +11,14 @@
 //                    "head_px": [u, v], "hand_right_px": [u, v], "hand_left_px": [u, v]}
 #pragma once
 
+#include <array>
 #include <filesystem>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "body/camera.hpp"
+#include "body/kinematics.hpp"
 #include "body/model.hpp"
 #include "body/motion_file.hpp"
 
@@ -37,6 +39,20 @@ struct GroundTruth {
   body::Camera camera;
   std::vector<std::string> marker_names;
   std::vector<GroundTruthFrame> frames;
+};
+
+/// The model's head and hand markers ("head", "hand_right", "hand_left"), whose
+/// image positions the 2D error of Table 6.9 compares. Throws OptionError
+/// when the model lacks one.
+struct HeadAndHands {
+  const body::Marker* head = nullptr;
+  const body::Marker* hand_right = nullptr;
+  const body::Marker* hand_left = nullptr;
+
+  explicit HeadAndHands(const body::BodyModel& model);
+  /// Their pixel positions in a posed model seen by the camera (head, right, left).
+  std::array<Eigen::Vector2d, 3> project(const body::PosedBody& posed,
+                                         const body::Camera& camera) const;
 };
 
 GroundTruth read_ground_truth(const std::filesystem::path& path);

@@ -37,11 +37,7 @@ PoseErrors evaluate_poses(const GroundTruth& truth, const body::PoseSequence& es
     if (!m) throw OptionError("model", "has no marker '" + name + "' that the ground truth uses");
     markers.push_back(m);
   }
-  const body::Marker* head = model.find_marker("head");
-  const body::Marker* hr = model.find_marker("hand_right");
-  const body::Marker* hl = model.find_marker("hand_left");
-  if (!head || !hr || !hl)
-    throw OptionError("model", "needs the markers head, hand_right and hand_left");
+  const HeadAndHands parts(model);
 
   std::map<int, std::size_t> by_frame;
   for (std::size_t i = 0; i < estimate.states.size(); ++i)
@@ -78,9 +74,8 @@ PoseErrors evaluate_poses(const GroundTruth& truth, const body::PoseSequence& es
     auto sq = [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
       return (a - b).squaredNorm();
     };
-    const Eigen::Vector2d eh = truth.camera.project(posed.to_world(head->limb, head->position));
-    const Eigen::Vector2d er = truth.camera.project(posed.to_world(hr->limb, hr->position));
-    const Eigen::Vector2d el = truth.camera.project(posed.to_world(hl->limb, hl->position));
+    const auto px = parts.project(posed, truth.camera);
+    const Eigen::Vector2d &eh = px[0], &er = px[1], &el = px[2];
     px_head += sq(eh, f.head_px);
     px_r += sq(er, f.hand_right_px);
     px_l += sq(el, f.hand_left_px);

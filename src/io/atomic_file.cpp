@@ -1,6 +1,7 @@
 #include "io/atomic_file.hpp"
 
 #include <fstream>
+#include <sstream>
 #include <system_error>
 
 #include "core/error.hpp"
@@ -30,6 +31,14 @@ void write_atomically(const fs::path& path, const std::function<void(const fs::p
     fs::remove(tmp, ec);
     throw FileError(path.string(), "cannot move the finished file into place: " + ec.message());
   }
+}
+
+std::string read_text_file(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw FileError(path.string(), fs::exists(path) ? "cannot open" : "does not exist");
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
 }
 
 void write_text_file(const fs::path& path, const std::string& text) {

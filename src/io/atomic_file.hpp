@@ -14,6 +14,9 @@ namespace vitruvian::io {
 void write_atomically(const std::filesystem::path& path,
                       const std::function<void(const std::filesystem::path& tmp)>& write);
 
+/// The whole file as text; FileError "does not exist" / "cannot open".
+std::string read_text_file(const std::filesystem::path& path);
+
 /// Writes text to `path` atomically.
 void write_text_file(const std::filesystem::path& path, const std::string& text);
 
