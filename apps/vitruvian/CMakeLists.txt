@@ -1,4 +1,5 @@
-add_executable(vitruvian main.cpp bench_command.cpp evaluate_command.cpp model_command.cpp motion_command.cpp synth_command.cpp track_command.cpp likelihood_command.cpp progress.cpp)
+add_executable(vitruvian main.cpp bench_command.cpp config_command.cpp evaluate_command.cpp model_command.cpp motion_command.cpp synth_command.cpp track_command.cpp likelihood_command.cpp progress.cpp)
+target_compile_definitions(vitruvian PRIVATE VITRUVIAN_PRESET_DIR="${PROJECT_SOURCE_DIR}/presets")
 target_link_libraries(vitruvian PRIVATE vitruvian::evaluation vitruvian::body vitruvian::synth vitruvian::pose vitruvian::io CLI11::CLI11)
 if(VITRUVIAN_BUILD_TESTS)
   # The command line's contract: help, JSON output, one-line errors.

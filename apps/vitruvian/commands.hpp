@@ -7,6 +7,7 @@
 #include <string>
 
 #include "body/model.hpp"
+#include "pose/tracker.hpp"
 
 namespace vitruvian::app {
 
@@ -17,6 +18,15 @@ inline body::BodyModel load_model_or_default(const std::string& path) {
   return path.empty() ? body::BodyModel::generic_adult() : body::BodyModel::load(path);
 }
 
+/// --config FILE and --preset NAME (thesis-accuracy, thesis-speed, realtime)
+/// on a tracking command, and --print-config, which prints the resulting
+/// configuration and exits.
+void add_tracker_config_options(CLI::App& cmd, std::string& config, std::string& preset);
+/// The tracker options of a config file, a preset, or the defaults.
+pose::TrackerOptions tracker_options(const std::string& config, const std::string& preset);
+
+/// `vitruvian config`: print a full tracker configuration.
+void register_config(CLI::App& app, Action& action);
 /// `vitruvian bench ...`: benchmarks that print figures.
 void register_bench(CLI::App& app, Action& action);
 /// `vitruvian evaluate`: error measures against ground truth.

@@ -12,6 +12,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   vitruvian::app::Action action;
   vitruvian::app::register_bench(app, action);
+  vitruvian::app::register_config(app, action);
   vitruvian::app::register_evaluate(app, action);
   vitruvian::app::register_model(app, action);
   vitruvian::app::register_motion(app, action);

@@ -2,6 +2,7 @@
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <opencv2/highgui.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
@@ -14,18 +15,24 @@
 #include "evaluation/ground_truth.hpp"
 #include "io/atomic_file.hpp"
 #include "io/frame_source.hpp"
+#include "pose/keypoint_init.hpp"
 #include "pose/tracker.hpp"
+#include "pose/tracker_config.hpp"
 #include "progress.hpp"
+#include "synth/gestures.hpp"
 
 namespace vitruvian::app {
 
 namespace {
 
 struct TrackArgs {
-  std::string input, init_gt, init_pose, model, camera, out = "vitruvian-out/track";
-  int particles = 300, iterations = 3, threads = 0, max_frames = 0;
+  std::string input, init_gt, init_pose, init_keypoints, model, camera, bvh;
+  std::string out = "vitruvian-out/track";
+  std::string config, preset;
+  std::optional<int> particles, iterations;
+  int threads = 0, max_frames = 0;
   std::uint64_t seed = 1;
-  bool no_video = false, no_progress = false;
+  bool no_video = false, no_progress = false, show = false;
 };
 
 void draw_overlay(cv::Mat& img, const body::BodyModel& model, const body::Camera& cam,
@@ -52,8 +59,30 @@ void draw_overlay(cv::Mat& img, const body::BodyModel& model, const body::Camera
   }
 }
 
+/// Shows the overlay in a window; true when the user asks to stop.
+bool show_frame(const cv::Mat& overlay) {
+  try {
+    cv::imshow("vitruvian track", overlay);
+    const int key = cv::waitKey(1);
+    return key == 27 || key == 'q';
+  } catch (const cv::Exception& e) {
+    throw OptionError("--show", std::string("cannot open a window: ") + e.err);
+  }
+}
+
 int run_track(const TrackArgs& a) {
   const auto model = load_model_or_default(a.model);
+  pose::TrackerOptions o = tracker_options(a.config, a.preset);
+  if (a.particles) o.particles = *a.particles;
+  if (a.iterations) o.mean_shift_iterations = *a.iterations;
+  o.threads = a.threads;
+  o.seed = a.seed;
+  o.check();
+  if ((!a.init_gt.empty()) + (!a.init_pose.empty()) + (!a.init_keypoints.empty()) != 1)
+    throw OptionError("--init-gt/--init-pose/--init-keypoints",
+                      "give exactly one initial pose (automatic initialisation is to come)");
+  if (a.show && !std::getenv("DISPLAY") && !std::getenv("WAYLAND_DISPLAY"))
+    throw OptionError("--show", "no display to open a window on (DISPLAY is not set)");
   body::State start;
   std::optional<body::Camera> camera;
   if (!a.init_gt.empty()) {
@@ -64,10 +93,10 @@ int run_track(const TrackArgs& a) {
     camera = gt.camera;
   } else if (!a.init_pose.empty()) {
     start = body::read_pose_jsonl(a.init_pose).states.front();
-  } else {
-    throw OptionError("--init-gt/--init-pose",
-                      "the initial pose is needed (automatic initialisation is to come)");
   }
+  // Read the keypoints before the (possibly slow) camera opens: a bad file fails fast.
+  std::optional<pose::Keypoints2D> keypoints;
+  if (!a.init_keypoints.empty()) keypoints = pose::read_keypoints(a.init_keypoints);
   auto source = io::open_frames(a.input);
   cv::Mat frame;
   if (!source->read(frame)) throw FileError(a.input, "holds no frame");
@@ -78,15 +107,19 @@ int run_track(const TrackArgs& a) {
                                  std::to_string(frame.rows) + ", the camera is calibrated for " +
                                  std::to_string(camera->width) + "x" +
                                  std::to_string(camera->height));
+  if (keypoints) {
+    pose::KeypointFitOptions kf;
+    kf.seed = a.seed;
+    kf.threads = a.threads;
+    const auto fit = pose::fit_to_keypoints(model, *camera, *keypoints, synth::rest_pose(), kf);
+    std::printf("Initial pose fitted to %d keypoints of %s: %.1f px RMS\n", fit.keypoints,
+                a.init_keypoints.c_str(), fit.rms_px);
+    start = fit.pose;
+  }
   if (const int bad = body::violated_limit(model, start); bad >= 0)
     throw OptionError("initial pose",
                       std::string(body::dof_name(bad)) + " is outside the model's limits");
 
-  pose::TrackerOptions o;
-  o.particles = a.particles;
-  o.mean_shift_iterations = a.iterations;
-  o.threads = a.threads;
-  o.seed = a.seed;
   pose::PoseTracker tracker(model, *camera, o);
   tracker.initialize(start, frame);
 
@@ -101,16 +134,19 @@ int run_track(const TrackArgs& a) {
       throw FileError((out / "overlay.mp4").string(), "cannot open an MP4 writer");
   }
   std::ostringstream jsonl;
-  nlohmann::ordered_json header = {{"type", "poses"},
-                                   {"fps", fps},
-                                   {"model", model.name},
-                                   {"input", a.input},
-                                   {"seed", a.seed},
-                                   {"particles", a.particles},
-                                   {"mean_shift_iterations", a.iterations}};
+  nlohmann::ordered_json header = {
+      {"type", "poses"},
+      {"fps", fps},
+      {"model", model.name},
+      {"input", a.input},
+      {"seed", a.seed},
+      {"config", a.config.empty() ? a.preset : a.config},
+      {"options", nlohmann::json::parse(pose::tracker_config_json(o))}};
   for (int d = 0; d < body::kDofCount; ++d) header["dof_names"].push_back(body::dof_name(d));
   jsonl << header.dump() << "\n";
-  Progress progress(!a.no_progress);
+  body::PoseSequence poses;
+  poses.fps = fps;
+  Progress progress(!a.no_progress && !a.show);
   const int total = a.max_frames > 0 ? a.max_frames : source->count();
   double ms_sum = 0.0;
   int n = 0;
@@ -140,26 +176,35 @@ int run_track(const TrackArgs& a) {
     j["particles"] = r.particles;
     j["evaluations"] = r.evaluations;
     j["ms"] = {{"features", r.ms_features}, {"filter", r.ms_filter}, {"total", r.ms_total}};
+    for (int k = 0; k < pose::kMotionStrategyCount; ++k)
+      j["motion_shares"][pose::motion_strategy_name(static_cast<pose::MotionStrategy>(k))] =
+          r.motion_shares[static_cast<std::size_t>(k)];
     jsonl << j.dump() << "\n";
-    if (!a.no_video) {
+    poses.frames.push_back(f);
+    poses.states.push_back(r.pose);
+    if (!a.no_video || a.show) {
       cv::Mat overlay = frame.clone();
       draw_overlay(overlay, model, *camera, r.pose, tracker.filter().particles());
-      video.write(overlay);
+      if (!a.no_video) video.write(overlay);
+      if (a.show && show_frame(overlay)) break;  // Esc or q closes
     }
     ++n;
     progress.update("track", f + 1, total > 0 ? total : f + 1);
   }
   progress.finish();
   io::write_text_file(out / "poses.jsonl", jsonl.str());
+  if (!a.bvh.empty()) body::write_bvh(a.bvh, model, poses);
   if (!a.no_video) {
     video.release();
     std::filesystem::rename(video_tmp, out / "overlay.mp4");
   }
   std::printf(
       "Tracked %d frames from %s: %.1f ms per frame (%d particles, %d mean-shift iterations)\n", n,
-      source->describe().c_str(), n > 1 ? ms_sum / (n - 1) : 0.0, a.particles, a.iterations);
-  std::printf("Wrote %s%s\n", (out / "poses.jsonl").string().c_str(),
-              a.no_video ? "" : (" and " + (out / "overlay.mp4").string()).c_str());
+      source->describe().c_str(), n > 1 ? ms_sum / (n - 1) : 0.0, o.particles,
+      o.mean_shift_iterations);
+  std::printf("Wrote %s%s%s\n", (out / "poses.jsonl").string().c_str(),
+              a.no_video ? "" : (", " + (out / "overlay.mp4").string()).c_str(),
+              a.bvh.empty() ? "" : (", " + a.bvh).c_str());
   return 0;
 }
 
@@ -176,16 +221,21 @@ void register_track(CLI::App& app, Action& action) {
       ->check(CLI::ExistingFile);
   cmd->add_option("--init-pose", args->init_pose, "Start from a pose JSON Lines file's first pose")
       ->check(CLI::ExistingFile);
+  cmd->add_option(
+         "--init-keypoints", args->init_keypoints,
+         "Fit the start pose to 2D keypoints of the first frame: COCO-17 JSON (COCO "
+         "results, OpenPose-style) or clicked points {\"points\": {\"nose\": [x, y], ...}}")
+      ->check(CLI::ExistingFile);
   cmd->add_option("--model", args->model, "Body model TOML (default: the generic adult)")
       ->check(CLI::ExistingFile);
   cmd->add_option("--camera", args->camera, "OpenCV calibration file")->check(CLI::ExistingFile);
   cmd->add_option("--out", args->out, "Output folder (poses.jsonl, overlay.mp4)")
       ->capture_default_str();
-  cmd->add_option("--particles", args->particles, "Particles")
-      ->capture_default_str()
+  add_tracker_config_options(*cmd, args->config, args->preset);
+  cmd->add_option("--particles", args->particles, "Particles (overrides the configuration)")
       ->check(CLI::Range(2, 100000));
-  cmd->add_option("--iterations", args->iterations, "Mean-shift iterations per frame")
-      ->capture_default_str()
+  cmd->add_option("--iterations", args->iterations,
+                  "Mean-shift iterations per frame (overrides the configuration)")
       ->check(CLI::Range(0, 20));
   cmd->add_option("--threads", args->threads, "Threads (0: all)")
       ->capture_default_str()
@@ -193,6 +243,8 @@ void register_track(CLI::App& app, Action& action) {
   cmd->add_option("--seed", args->seed, "Seed")->capture_default_str();
   cmd->add_option("--max-frames", args->max_frames, "Stop after this many frames")
       ->check(CLI::Range(1, 10000000));
+  cmd->add_option("--bvh", args->bvh, "Also write the poses as BVH (Blender, MotionBuilder)");
+  cmd->add_flag("--show", args->show, "Show the overlay live in a window (Esc or q stops)");
   cmd->add_flag("--no-video", args->no_video, "Do not write the overlay video");
   cmd->add_flag("--no-progress", args->no_progress, "No progress bar");
   cmd->callback([&action, args] { action = [args] { return run_track(*args); }; });

@@ -1,6 +1,7 @@
 #include "imaging/feature_maps.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 
@@ -9,11 +10,49 @@
 namespace vitruvian::imaging {
 
 void FeatureOptions::check() const {
-  require(levels >= 1 && levels <= 8, "levels", "must lie in [1, 8]");
-  require(edge_scale > 0.0, "edge_scale", "must be > 0");
+  require(levels >= 1 && levels <= 8, "features.levels", "must lie in [1, 8]");
+  require(edge_scale > 0.0, "features.edge_scale", "must be > 0");
 }
 
+namespace {
+
+/// tanh on [0, kTanhRange] tabulated for linear interpolation: the
+/// normalisation runs over every pixel of five maps per level, where the
+/// library tanh cost more than all the particles together (2 M calls, ~45 ms
+/// of a 640x480 frame). Interpolation error < 5e-7.
+constexpr int kTanhSteps = 4096;
+constexpr float kTanhRange = 9.0f;
+
+const std::array<float, kTanhSteps + 2>& tanh_table() {
+  static const auto table = [] {
+    std::array<float, kTanhSteps + 2> t{};
+    for (int i = 0; i < kTanhSteps + 2; ++i)
+      t[static_cast<std::size_t>(i)] =
+          static_cast<float>(std::tanh(double(i) * kTanhRange / kTanhSteps));
+    return t;
+  }();
+  return table;
+}
+
+inline float fast_tanh(float x, const std::array<float, kTanhSteps + 2>& t) {
+  const float a = std::abs(x) * (kTanhSteps / kTanhRange);
+  if (a >= float(kTanhSteps)) return std::copysign(1.0f, x);
+  const int i = static_cast<int>(a);
+  const float f = a - float(i);
+  const float v = t[static_cast<std::size_t>(i)] +
+                  f * (t[static_cast<std::size_t>(i) + 1] - t[static_cast<std::size_t>(i)]);
+  return std::copysign(v, x);
+}
+
+}  // namespace
+
 cv::Mat normalize_derivative(const cv::Mat& d, double edge_scale) {
+  cv::Mat out;
+  normalize_derivative(d, edge_scale, out);
+  return out;
+}
+
+void normalize_derivative(const cv::Mat& d, double edge_scale, cv::Mat& out) {
   // Median of |d| from a subsample: a robust scale of the level's texture.
   std::vector<float> v;
   v.reserve(static_cast<std::size_t>(d.total() / 7 + 1));
@@ -25,46 +64,51 @@ cv::Mat normalize_derivative(const cv::Mat& d, double edge_scale) {
     median = v[v.size() / 2];
   }
   const double s = std::max(edge_scale * median, 1e-3);
-  cv::Mat out(d.size(), CV_32F);
+  out.create(d.size(), CV_32F);
+  const auto& table = tanh_table();
+  const float inv = static_cast<float>(1.0 / s);
   for (int y = 0; y < d.rows; ++y) {
     const float* src = d.ptr<float>(y);
     float* dst = out.ptr<float>(y);
-    for (int x = 0; x < d.cols; ++x) dst[x] = static_cast<float>(std::tanh(src[x] / s));
+    for (int x = 0; x < d.cols; ++x) dst[x] = fast_tanh(src[x] * inv, table);
   }
-  return out;
 }
 
-FeatureMaps::FeatureMaps(const cv::Mat& bgr, const FeatureOptions& o) {
+FeatureMaps::FeatureMaps(const cv::Mat& bgr, const FeatureOptions& o) { compute(bgr, o); }
+
+void FeatureMaps::compute(const cv::Mat& bgr, const FeatureOptions& o) {
   o.check();
   if (bgr.empty() || bgr.type() != CV_8UC3)
     throw Error("FeatureMaps: need a non-empty 8-bit BGR image");
   color_ = bgr;
   cv::integral(bgr, color_integral_, CV_64F);
-  cv::Mat gray;
-  cv::cvtColor(bgr, gray, cv::COLOR_BGR2GRAY);
-  gray.convertTo(gray, CV_32F, 1.0 / 255.0);
+  cv::cvtColor(bgr, gray_u8_, cv::COLOR_BGR2GRAY);
+  gray_u8_.convertTo(gray_, CV_32F, 1.0 / 255.0);
+  std::size_t n = 0;
   for (int l = 0; l < o.levels; ++l) {
-    PyramidLevel lv;
+    if (levels_.size() <= n) levels_.emplace_back();
+    PyramidLevel& lv = levels_[n];
     lv.scale = std::pow(0.5, l);
     if (l == 0) {
-      cv::GaussianBlur(gray, lv.gray, cv::Size(5, 5), 1.0);  // the same smoothing as pyrDown's
+      cv::GaussianBlur(gray_, lv.gray, cv::Size(5, 5), 1.0);  // the same smoothing as pyrDown's
     } else {
-      cv::pyrDown(levels_.back().gray, lv.gray);
+      cv::pyrDown(levels_[n - 1].gray, lv.gray);
     }
     if (lv.gray.cols < 8 || lv.gray.rows < 8) break;
-    cv::Mat dx, dy, dxx, dxy, dyy;
-    cv::Sobel(lv.gray, dx, CV_32F, 1, 0, 3, 1.0 / 8);  // Eq. 5.14, central differences
-    cv::Sobel(lv.gray, dy, CV_32F, 0, 1, 3, 1.0 / 8);
-    cv::Sobel(lv.gray, dxx, CV_32F, 2, 0, 3, 1.0 / 4);
-    cv::Sobel(lv.gray, dxy, CV_32F, 1, 1, 3, 1.0 / 4);
-    cv::Sobel(lv.gray, dyy, CV_32F, 0, 2, 3, 1.0 / 4);
-    lv.dx = normalize_derivative(dx, o.edge_scale);
-    lv.dy = normalize_derivative(dy, o.edge_scale);
-    lv.dxx = normalize_derivative(dxx, o.edge_scale);
-    lv.dxy = normalize_derivative(dxy, o.edge_scale);
-    lv.dyy = normalize_derivative(dyy, o.edge_scale);
-    levels_.push_back(std::move(lv));
+    // Eq. 5.14, central differences; each raw derivative is normalised at once.
+    cv::Sobel(lv.gray, raw_, CV_32F, 1, 0, 3, 1.0 / 8);
+    normalize_derivative(raw_, o.edge_scale, lv.dx);
+    cv::Sobel(lv.gray, raw_, CV_32F, 0, 1, 3, 1.0 / 8);
+    normalize_derivative(raw_, o.edge_scale, lv.dy);
+    cv::Sobel(lv.gray, raw_, CV_32F, 2, 0, 3, 1.0 / 4);
+    normalize_derivative(raw_, o.edge_scale, lv.dxx);
+    cv::Sobel(lv.gray, raw_, CV_32F, 1, 1, 3, 1.0 / 4);
+    normalize_derivative(raw_, o.edge_scale, lv.dxy);
+    cv::Sobel(lv.gray, raw_, CV_32F, 0, 2, 3, 1.0 / 4);
+    normalize_derivative(raw_, o.edge_scale, lv.dyy);
+    ++n;
   }
+  levels_.resize(n);
 }
 
 float FeatureMaps::sample(const cv::Mat& map, double x, double y) {

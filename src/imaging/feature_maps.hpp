@@ -30,6 +30,9 @@ class FeatureMaps {
   FeatureMaps() = default;
   /// From a BGR 8-bit frame.
   FeatureMaps(const cv::Mat& bgr, const FeatureOptions& options = {});
+  /// Recomputes every map for a new frame, reusing the buffers of the last
+  /// one (a tracker calls this per frame: fresh buffers cost page faults).
+  void compute(const cv::Mat& bgr, const FeatureOptions& options = {});
 
   int levels() const { return static_cast<int>(levels_.size()); }
   const PyramidLevel& level(int i) const { return levels_.at(static_cast<std::size_t>(i)); }
@@ -52,9 +55,12 @@ class FeatureMaps {
   cv::Mat color_;
   cv::Mat color_integral_;  ///< CV_64FC3
   std::vector<PyramidLevel> levels_;
+  cv::Mat gray_u8_, gray_, raw_;  ///< scratch, kept between frames
 };
 
 /// tanh(d / s) with s from the median absolute value of d (see FeatureOptions).
 cv::Mat normalize_derivative(const cv::Mat& d, double edge_scale);
+/// The same into `out` (reallocated only when its size or type differ).
+void normalize_derivative(const cv::Mat& d, double edge_scale, cv::Mat& out);
 
 }  // namespace vitruvian::imaging

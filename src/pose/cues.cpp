@@ -38,16 +38,15 @@ std::array<std::array<bool, kCueCount>, body::kLimbCount> CueParameters::default
 
 void CueParameters::check() const {
   for (int c = 0; c < kCueCount; ++c) {
-    require(sigma[c] > 0, "sigma",
-            std::string("must be > 0 for the ") + cue_name(static_cast<Cue>(c)) + " cue");
-    require(lambda[c] > 0, "lambda",
-            std::string("must be > 0 for the ") + cue_name(static_cast<Cue>(c)) + " cue");
+    const std::string name = cue_name(static_cast<Cue>(c));
+    require(sigma[c] > 0, ("cues.sigma." + name).c_str(), "must be > 0");
+    require(lambda[c] > 0, ("cues.lambda." + name).c_str(), "must be > 0");
   }
-  require(rho_m >= 0, "rho_m", "must be >= 0");
-  require(edge_points >= 2, "edge_points", "must be >= 2");
-  require(ridge_points >= 1, "ridge_points", "must be >= 1");
-  require(color_regions >= 1, "color_regions", "must be >= 1");
-  require(beta >= 0 && beta <= 1, "beta", "must lie in [0, 1]");
+  require(rho_m >= 0, "cues.rho_m", "must be >= 0");
+  require(edge_points >= 2, "cues.edge_points", "must be >= 2");
+  require(ridge_points >= 1, "cues.ridge_points", "must be >= 1");
+  require(color_regions >= 1, "cues.color_regions", "must be >= 1");
+  require(beta >= 0 && beta <= 1, "cues.beta", "must lie in [0, 1]");
 }
 
 namespace {

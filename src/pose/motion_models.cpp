@@ -9,79 +9,173 @@
 
 namespace vitruvian::pose {
 
-MixedMotionModel::MixedMotionModel(Eigen::VectorXd b, double noise_scale, double alpha,
-                                   double velocity_sigma, double min_share)
-    : half_width_(b * noise_scale),
-      sigma_(b * velocity_sigma),
-      velocity_(Eigen::VectorXd::Zero(b.size())),
-      alpha_(alpha),
-      min_share_(min_share) {
-  require(alpha > 0 && alpha <= 1, "alpha", "must lie in ]0, 1]");
-  require(min_share >= 0 && min_share <= 0.5, "min_share", "must lie in [0, 0.5]");
+const char* motion_strategy_name(MotionStrategy s) {
+  switch (s) {
+    case MotionStrategy::kNoise:
+      return "noise";
+    case MotionStrategy::kLinearVelocity:
+      return "linear_velocity";
+    case MotionStrategy::kVelocityTemplates:
+      return "velocity_templates";
+    case MotionStrategy::kSkinRecovery:
+      return "skin_recovery";
+  }
+  return "?";
+}
+
+void MotionOptions::check() const {
+  require(noise_scale > 0, "motion.noise_scale", "must be > 0");
+  require(alpha > 0 && alpha <= 1, "motion.alpha", "must lie in ]0, 1]");
+  require(velocity_sigma > 0, "motion.velocity_sigma", "must be > 0");
+  const int active = 1 + int(linear_velocity) + int(velocity_templates) + int(skin_recovery);
+  require(min_share >= 0 && min_share * active <= 1.0, "motion.min_share",
+          "must lie in [0, 1 / number of active strategies]");
+  if (velocity_templates) templates.check();
+}
+
+MixedMotionModel::MixedMotionModel(Eigen::VectorXd b, MotionOptions o,
+                                   std::vector<int> template_joints)
+    : options_((o.check(), o)), noise_(b * o.noise_scale), sigma_(b * o.velocity_sigma) {
+  active_ = {true, o.linear_velocity, o.velocity_templates && !template_joints.empty(), false};
+  int n = 0;
+  for (int k = 0; k < kMotionStrategyCount; ++k) {
+    drift_[static_cast<std::size_t>(k)] = Eigen::VectorXd::Zero(b.size());
+    n += active(k);
+  }
+  for (int k = 0; k < kMotionStrategyCount; ++k)
+    share_[static_cast<std::size_t>(k)] = active(k) ? 1.0 / n : 0.0;
+  velocity_ = Eigen::VectorXd::Zero(b.size());
+  if (active(2)) templates_.emplace(std::move(template_joints), b, o.templates);
 }
 
 void MixedMotionModel::propagate(optim::StateRef s, std::size_t index, optim::Rng& rng) const {
-  const bool by_velocity = rng.uniform() < velocity_share_;
-  if (index < drawn_by_velocity_.size()) drawn_by_velocity_[index] = by_velocity;
-  if (by_velocity) {
+  double u = rng.uniform();
+  int k = 0;
+  while (k + 1 < kMotionStrategyCount && u >= share_[static_cast<std::size_t>(k)])
+    u -= share_[static_cast<std::size_t>(k++)];
+  while (!active(k)) --k;  // rounding at the end of the share table
+  if (index < drawn_by_.size()) drawn_by_[index] = static_cast<unsigned char>(k);
+  if (k == 0) {
     for (Eigen::Index j = 0; j < s.size(); ++j)
-      s[j] += velocity_[j] + sigma_[j] * rng.normal();  // Eq. 5.29, 5.27
+      s[j] += options_.uniform_noise ? noise_[j] * (2 * rng.uniform() - 1)  // Eq. 5.28
+                                     : noise_[j] * rng.normal();            // Eq. 5.27
   } else {
+    const Eigen::VectorXd& v =
+        drift_of(k, k == 3 ? static_cast<std::size_t>(rng.below(recovery_.size())) : 0);
     for (Eigen::Index j = 0; j < s.size(); ++j)
-      s[j] += half_width_[j] * (2 * rng.uniform() - 1);  // Eq. 5.28
+      s[j] += v[j] + sigma_[j] * rng.normal();  // x_t + v_t, then Eq. 5.27 with 0.25 B
   }
 }
 
 double MixedMotionModel::density(optim::ConstStateRef x, optim::ConstStateRef prev) const {
-  // Normalised densities: the two models are mixed by their shares.
-  double uni = 1.0, gauss = 1.0;
-  for (Eigen::Index j = 0; j < x.size(); ++j) {
-    const double d = x[j] - prev[j];
-    uni *= std::abs(d) <= half_width_[j] ? 1.0 / (2 * half_width_[j]) : 0.0;
-    const double z = (d - velocity_[j]) / sigma_[j];
-    gauss *= std::exp(-0.5 * z * z) / (std::sqrt(2 * std::numbers::pi) * sigma_[j]);
+  // Normalised densities, mixed by the shares.
+  double total = 0.0;
+  for (int k = 0; k < kMotionStrategyCount; ++k) {
+    if (!active(k)) continue;
+    const std::size_t n = drift_count(k);
+    for (std::size_t c = 0; c < n; ++c) {
+      double p = 1.0;
+      for (Eigen::Index j = 0; j < x.size(); ++j) {
+        const double d = x[j] - prev[j];
+        if (k == 0 && options_.uniform_noise) {
+          p *= std::abs(d) <= noise_[j] ? 1.0 / (2 * noise_[j]) : 0.0;
+        } else {
+          const double sd = k == 0 ? noise_[j] : sigma_[j];
+          const double z = (d - drift_of(k, c)[j]) / sd;
+          p *= std::exp(-0.5 * z * z) / (std::sqrt(2 * std::numbers::pi) * sd);
+        }
+      }
+      total += share_[static_cast<std::size_t>(k)] * p / double(n);
+    }
   }
-  return (1 - velocity_share_) * uni + velocity_share_ * gauss;
+  return total;
 }
 
 void MixedMotionModel::prior_density(optim::ConstStatesRef x, optim::ConstStatesRef prev,
                                      optim::ConstVectorRef w, optim::VectorRef out,
                                      optim::ThreadPool& pool) const {
-  // Uniform part: box test against every predecessor.
-  const Eigen::MatrixXd pt = prev.transpose();
-  const double box = 1.0 / (2 * half_width_).prod();
-  Eigen::VectorXd uni(x.rows());
-  pool.parallel_for(static_cast<std::size_t>(x.rows()), 32, [&](std::size_t b, std::size_t e) {
-    for (std::size_t k = b; k < e; ++k) {
-      const auto r = static_cast<Eigen::Index>(k);
-      const Eigen::ArrayXXd excess =
-          (pt.colwise() - x.row(r).transpose()).array().abs().colwise() - half_width_.array();
-      uni[r] = box * (excess.colwise().maxCoeff() <= 0.0).cast<double>().matrix().dot(w);
+  const optim::Kernel gaussian(optim::KernelType::kGaussian);
+  Eigen::VectorXd part(x.rows());
+  out.setZero();
+  if (options_.uniform_noise) {
+    // Box test against every predecessor.
+    const Eigen::MatrixXd pt = prev.transpose();
+    const double box = 1.0 / (2 * noise_).prod();
+    pool.parallel_for(static_cast<std::size_t>(x.rows()), 32, [&](std::size_t b, std::size_t e) {
+      for (std::size_t i = b; i < e; ++i) {
+        const auto r = static_cast<Eigen::Index>(i);
+        const Eigen::ArrayXXd excess =
+            (pt.colwise() - x.row(r).transpose()).array().abs().colwise() - noise_.array();
+        part[r] = box * (excess.colwise().maxCoeff() <= 0.0).cast<double>().matrix().dot(w);
+      }
+    });
+  } else {
+    optim::kernel_density(gaussian, prev, w, noise_, x, part, pool);
+  }
+  out += share_[0] * part;
+  // Drift strategies: Gaussian kernel densities around the moved predecessors.
+  for (int k = 1; k < kMotionStrategyCount; ++k) {
+    if (!active(k)) continue;
+    const std::size_t n = drift_count(k);
+    for (std::size_t c = 0; c < n; ++c) {
+      optim::StateMatrix moved = prev;
+      moved.rowwise() += drift_of(k, c).transpose();
+      optim::kernel_density(gaussian, moved, w, sigma_, x, part, pool);
+      out += share_[static_cast<std::size_t>(k)] / double(n) * part;
     }
-  });
-  // Velocity part: a Gaussian kernel density around the predecessors moved by v.
-  optim::StateMatrix moved = prev;
-  moved.rowwise() += velocity_.transpose();
-  Eigen::VectorXd gauss(x.rows());
-  optim::kernel_density(optim::Kernel(optim::KernelType::kGaussian), moved, w, sigma_, x, gauss,
-                        pool);
-  out = (1 - velocity_share_) * uni + velocity_share_ * gauss;
+  }
 }
 
 void MixedMotionModel::update_velocity(const Eigen::VectorXd& estimate) {
   if (has_last_)
-    velocity_ = alpha_ * (estimate - last_) + (1 - alpha_) * velocity_;  // Eq. 5.29, dt = one frame
+    velocity_ = options_.alpha * (estimate - last_) +
+                (1 - options_.alpha) * velocity_;  // Eq. 5.29, dt = one frame
   last_ = estimate;
   has_last_ = true;
+  drift_[1] = velocity_;
+  if (templates_) {
+    // Templates for their joints, the linear velocity for the rest (5.4.3).
+    templates_->observe(estimate);
+    drift_[2] = velocity_;
+    if (templates_->history_length() >= 2) {
+      const Eigen::VectorXd v = templates_->predicted_velocity();
+      for (int j : templates_->joints()) drift_[2][j] = v[j];
+    }
+  }
+}
+
+const Eigen::VectorXd& MixedMotionModel::drift_of(int k, std::size_t c) const {
+  return k == 3 ? recovery_[c] : drift_[static_cast<std::size_t>(k)];
+}
+
+void MixedMotionModel::set_recovery_drifts(std::vector<Eigen::VectorXd> drifts) {
+  if (!options_.skin_recovery) return;
+  recovery_ = std::move(drifts);
+  // The recovery strategy runs only while it has candidates; its share comes
+  // from (and goes back to) the others in proportion.
+  double& r = share_[3];
+  const double before = r;
+  r = recovery_.empty() ? 0.0 : std::max(r, options_.min_share);
+  active_[3] = !recovery_.empty();
+  const double rest = 1.0 - before, scale = rest > 0 ? (1.0 - r) / rest : 0.0;
+  for (int k = 0; k < 3; ++k) share_[static_cast<std::size_t>(k)] *= scale;
 }
 
 void MixedMotionModel::update_shares(const Eigen::VectorXd& weights) {
-  if (drawn_by_velocity_.size() != static_cast<std::size_t>(weights.size())) return;
-  double mass = 0.0, total = weights.sum();
-  for (Eigen::Index i = 0; i < weights.size(); ++i)
-    if (drawn_by_velocity_[static_cast<std::size_t>(i)]) mass += weights[i];
+  if (drawn_by_.size() != static_cast<std::size_t>(weights.size())) return;
+  std::array<double, kMotionStrategyCount> mass{};
+  const double total = weights.sum();
   if (!(total > 0)) return;
-  velocity_share_ = std::clamp(mass / total, min_share_, 1.0 - min_share_);
+  for (Eigen::Index i = 0; i < weights.size(); ++i)
+    mass[drawn_by_[static_cast<std::size_t>(i)]] += weights[i] / total;
+  // share_k = min + (1 - K min) * mass_k: the posterior mass decides, the
+  // minimum keeps every strategy alive for recovery.
+  int n = 0;
+  for (int k = 0; k < kMotionStrategyCount; ++k) n += active(k);
+  const double free = 1.0 - n * options_.min_share;
+  for (int k = 0; k < kMotionStrategyCount; ++k)
+    share_[static_cast<std::size_t>(k)] =
+        active(k) ? options_.min_share + free * mass[static_cast<std::size_t>(k)] : 0.0;
 }
 
 }  // namespace vitruvian::pose

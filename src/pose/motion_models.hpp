@@ -1,23 +1,50 @@
-// Motion models of the pose tracker (thesis 5.4.3-5.4.4): uniform noise of
-// width B around each particle (Eq. 5.28) and the linear velocity model
-// (Eq. 5.29: the smoothed joint velocity, then Gaussian noise of 0.25 B),
-// mixed. Each particle draws its model at random; the share of each model
-// follows the posterior mass its particles earned in the last frame, never
-// below a minimum share.
+// Motion models of the pose tracker (thesis 5.4.3-5.4.4), mixed: random noise
+// around each particle (uniform, Eq. 5.28, or Gaussian of width B, Eq. 5.27),
+// the linear velocity model (Eq. 5.29: the smoothed joint velocity, then
+// Gaussian noise of 0.25 B) and the velocity templates (Eq. 5.30) for the arm
+// joints, the linear velocity for the others; and recovery drifts that move an
+// arm's hand onto an unexplained skin blob (pose/recovery.hpp). Each particle draws its model at
+// random; the share of each model follows the posterior mass its particles
+// earned in the last frame, never below a minimum share (5.4.3).
 #pragma once
 
-#include <atomic>
+#include <array>
+#include <optional>
 #include <vector>
 
 #include "optim/propagation.hpp"
+#include "pose/velocity_templates.hpp"
 
 namespace vitruvian::pose {
 
+enum class MotionStrategy {
+  kNoise = 0,
+  kLinearVelocity = 1,
+  kVelocityTemplates = 2,
+  kSkinRecovery = 3
+};
+constexpr int kMotionStrategyCount = 4;
+const char* motion_strategy_name(MotionStrategy s);
+
+struct MotionOptions {
+  bool uniform_noise = true;  ///< Eq. 5.28 (the thesis' choice for the KPF), else Eq. 5.27
+  double noise_scale = 0.5;   ///< the noise's half-width (uniform) or sd (Gaussian), times B
+  bool linear_velocity = true;
+  double alpha = 0.7;            ///< smoothing of Eq. 5.29
+  double velocity_sigma = 0.25;  ///< spread around the predicted pose, times B
+  bool velocity_templates = true;
+  VelocityTemplateOptions templates{};
+  bool skin_recovery = true;  ///< hands onto unexplained skin blobs (set_recovery_drifts)
+  double min_share = 0.1;     ///< every active strategy keeps at least this share
+  void check() const;
+};
+
 class MixedMotionModel final : public optim::PropagationModel {
  public:
-  /// B: the joint deviation vector; noise_scale widens the uniform model.
-  MixedMotionModel(Eigen::VectorXd bandwidth, double noise_scale, double alpha = 0.7,
-                   double velocity_sigma = 0.25, double min_share = 0.2);
+  /// B: the joint deviation vector; template_joints: the state indices the
+  /// velocity templates model (the arms, in the tracker).
+  MixedMotionModel(Eigen::VectorXd bandwidth, MotionOptions options,
+                   std::vector<int> template_joints = {});
 
   void propagate(optim::StateRef state, std::size_t index, optim::Rng& rng) const override;
   bool has_density() const override { return true; }
@@ -26,22 +53,40 @@ class MixedMotionModel final : public optim::PropagationModel {
                      optim::ConstVectorRef prev_w, optim::VectorRef out,
                      optim::ThreadPool& pool) const override;
 
-  /// Eq. 5.29 with the new estimate (call once per frame, after the step).
+  /// Eq. 5.29 and the template fits with the new estimate (once per frame, after the step).
   void update_velocity(const Eigen::VectorXd& estimate);
   /// Re-balances the shares from the posterior mass of the particles each
-  /// model generated (weights of the slots, in slot order).
+  /// strategy generated (weights of the slots, in slot order).
   void update_shares(const Eigen::VectorXd& weights);
-  /// Prepares the per-slot record of which model drew each particle.
-  void reserve(std::size_t particles) { drawn_by_velocity_.assign(particles, 0); }
+  /// This frame's recovery drifts (each a move of the particles); none:
+  /// the recovery strategy rests and the others share its particles.
+  void set_recovery_drifts(std::vector<Eigen::VectorXd> drifts);
+  /// Prepares the per-slot record of which strategy drew each particle.
+  void reserve(std::size_t particles) { drawn_by_.assign(particles, 0); }
 
-  double velocity_share() const { return velocity_share_; }
-  const Eigen::VectorXd& velocity() const { return velocity_; }
+  double share(MotionStrategy s) const { return share_[static_cast<std::size_t>(s)]; }
+  /// The drift a strategy adds before its noise (zero for the noise model).
+  const Eigen::VectorXd& drift(MotionStrategy s) const {
+    return drift_[static_cast<std::size_t>(s)];
+  }
+  const VelocityTemplateModel* templates() const { return templates_ ? &*templates_ : nullptr; }
 
  private:
-  Eigen::VectorXd half_width_, sigma_, velocity_, last_;
-  double alpha_, min_share_, velocity_share_ = 0.5;
+  bool active(int k) const { return active_[static_cast<std::size_t>(k)]; }
+  /// The drift vectors of strategy k (one, or the recovery candidates).
+  const Eigen::VectorXd& drift_of(int k, std::size_t candidate) const;
+  std::size_t drift_count(int k) const { return k == 3 ? recovery_.size() : 1; }
+
+  MotionOptions options_;
+  Eigen::VectorXd noise_, sigma_;
+  std::array<Eigen::VectorXd, kMotionStrategyCount> drift_;
+  std::array<double, kMotionStrategyCount> share_{};
+  std::array<bool, kMotionStrategyCount> active_{};
+  Eigen::VectorXd velocity_, last_;
   bool has_last_ = false;
-  mutable std::vector<unsigned char> drawn_by_velocity_;
+  std::optional<VelocityTemplateModel> templates_;
+  std::vector<Eigen::VectorXd> recovery_;
+  mutable std::vector<unsigned char> drawn_by_;
 };
 
 }  // namespace vitruvian::pose

@@ -4,20 +4,22 @@
 
 #include "body/validity.hpp"
 #include "core/error.hpp"
+#include "pose/recovery.hpp"
 
 namespace vitruvian::pose {
 
 using Clock = std::chrono::steady_clock;
 
 void TrackerOptions::check() const {
-  require(particles >= 2, "particles", "must be >= 2");
-  require(mean_shift_iterations >= 0, "mean_shift_iterations", "must be >= 0");
-  require(bandwidth_scale > 0, "bandwidth_scale", "must be > 0");
-  require(noise_scale > 0, "noise_scale", "must be > 0");
-  require(window_scale > 0, "window_scale", "must be > 0");
-  require(recovery_fraction >= 0 && recovery_fraction < 1, "recovery_fraction",
+  require(particles >= 2, "filter.particles", "must be >= 2");
+  require(mean_shift_iterations >= 0, "filter.mean_shift_iterations", "must be >= 0");
+  require(bandwidth_scale > 0, "filter.bandwidth_scale", "must be > 0");
+  require(window_scale > 0, "filter.window_scale", "must be > 0");
+  require(recovery_fraction >= 0 && recovery_fraction < 1, "filter.recovery_fraction",
           "must lie in [0, 1[");
   require(threads >= 0, "threads", "must be >= 0");
+  motion.check();
+  recovery.check();
   cues.check();
   features.check();
 }
@@ -34,6 +36,7 @@ void PoseTracker::initialize(const body::State& pose, const cv::Mat& frame) {
   skin_mask_ = skin_.segment(frame);
   likelihood_.set_frame(&maps_, &skin_mask_);
   likelihood_.learn_colors(pose);
+  last_ = pose;
 
   const Eigen::VectorXd b = m.bandwidth();
   optim::KernelParticleFilterOptions k;
@@ -45,16 +48,15 @@ void PoseTracker::initialize(const body::State& pose, const cv::Mat& frame) {
   k.filter.mode_window = options_.window_scale * b;  // the dominant mode's window (5.4.2)
   k.mean_shift_iterations = options_.mean_shift_iterations;
   k.bandwidth = options_.bandwidth_scale * b;
-  std::shared_ptr<optim::PropagationModel> motion;
-  if (options_.velocity_model) {
-    mixed_ = std::make_shared<MixedMotionModel>(b, options_.noise_scale);
-    mixed_->reserve(static_cast<std::size_t>(options_.particles));
-    mixed_->update_velocity(pose);
-    motion = mixed_;
-  } else {
-    motion = std::make_shared<optim::UniformNoiseModel>(options_.noise_scale * b);
-  }
-  filter_ = std::make_unique<optim::KernelParticleFilter>(body::kDofCount, k, motion,
+  // Velocity templates for the arm joints (5.4.3), whose motions gestures shape.
+  std::vector<int> arms;
+  for (int d = body::dof::kShoulderRightPhi; d <= body::dof::kElbowLeft; ++d) arms.push_back(d);
+  MotionOptions motion = options_.motion;
+  motion.templates.seed = options_.seed;
+  mixed_ = std::make_shared<MixedMotionModel>(b, motion, arms);
+  mixed_->reserve(static_cast<std::size_t>(options_.particles));
+  mixed_->update_velocity(pose);
+  filter_ = std::make_unique<optim::KernelParticleFilter>(body::kDofCount, k, mixed_,
                                                           optim::Bounds(m.lower(), m.upper()));
   filter_->set_feasibility(
       [&m](optim::ConstStateRef s) { return body::is_valid(m, s.transpose()); });
@@ -67,20 +69,23 @@ TrackedFrame PoseTracker::track(const cv::Mat& frame) {
   if (!filter_) throw std::logic_error("PoseTracker: initialize() first");
   TrackedFrame out;
   const auto t0 = Clock::now();
-  maps_ =
-      imaging::FeatureMaps(frame, options_.features);  // once per frame, shared by all particles
+  maps_.compute(frame, options_.features);  // once per frame, shared by all particles
   skin_mask_ = skin_.segment(frame);
   likelihood_.set_frame(&maps_, &skin_mask_);
+  if (options_.motion.skin_recovery)
+    mixed_->set_recovery_drifts(skin_recovery_drifts(likelihood_.model(), likelihood_.camera(),
+                                                     skin_mask_, last_, options_.recovery));
   const auto t1 = Clock::now();
   const auto report = filter_->step(likelihood_.batch());
   const auto t2 = Clock::now();
   out.pose = filter_->estimate().mode;
+  last_ = out.pose;
   out.log_likelihood = likelihood_.log_likelihood(out.pose);
   likelihood_.adapt_colors(out.pose);  // Eq. 5.22
-  if (mixed_) {
-    mixed_->update_shares(filter_->particles().weights);
-    mixed_->update_velocity(out.pose);
-  }
+  mixed_->update_shares(filter_->particles().weights);
+  mixed_->update_velocity(out.pose);
+  for (int k = 0; k < kMotionStrategyCount; ++k)
+    out.motion_shares[static_cast<std::size_t>(k)] = mixed_->share(static_cast<MotionStrategy>(k));
   out.evaluations = report.evaluations;
   out.particles = options_.particles;
   out.ms_features = std::chrono::duration<double, std::milli>(t1 - t0).count();

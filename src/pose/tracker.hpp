@@ -12,6 +12,7 @@
 #include "optim/kernel_particle_filter.hpp"
 #include "pose/likelihood.hpp"
 #include "pose/motion_models.hpp"
+#include "pose/recovery.hpp"
 
 namespace vitruvian::pose {
 
@@ -19,16 +20,14 @@ struct TrackerOptions {
   int particles = 300;  // provisional defaults, to be settled by the presets and GA tuning
   int mean_shift_iterations = 3;  ///< I
   double bandwidth_scale = 1.0;   ///< h of H = h B (5.4.1)
-  /// Uniform motion noise of half-width noise_scale * B (5.4.4). 0.5 tracked the
-  /// first rendered sequence better than 1.0 (82 vs 116 mm over 30 frames).
-  double noise_scale = 0.5;
   /// The dominant mode averages the particles within window_scale * B of the
   /// best one (5.4.2); in 14-D a window of B alone holds little but the peak.
   double window_scale = 3.0;
   double recovery_fraction = 0.0;
-  /// Mix the linear velocity model (Eq. 5.29) with the uniform noise; off:
-  /// uniform noise only (the thesis' default, 5.4.4).
-  bool velocity_model = true;
+  /// The mixed motion model (5.4.3-5.4.4); its noise half-width 0.5 B tracked
+  /// the first rendered sequence better than B (82 vs 116 mm over 30 frames).
+  MotionOptions motion{};
+  SkinRecoveryOptions recovery{};
   std::uint64_t seed = 1;
   int threads = 0;
   CueParameters cues{};
@@ -42,6 +41,8 @@ struct TrackedFrame {
   std::size_t evaluations = 0;
   int particles = 0;
   double ms_features = 0.0, ms_filter = 0.0, ms_total = 0.0;
+  /// Share of particles each motion strategy draws for the next frame.
+  std::array<double, kMotionStrategyCount> motion_shares{};
 };
 
 class PoseTracker {
@@ -64,6 +65,7 @@ class PoseTracker {
   std::shared_ptr<MixedMotionModel> mixed_;
   imaging::FeatureMaps maps_;
   cv::Mat skin_mask_;
+  body::State last_ = body::State::Zero();  ///< the last estimate
 };
 
 }  // namespace vitruvian::pose

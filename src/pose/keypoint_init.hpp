@@ -1,0 +1,62 @@
+// Initial pose from 2D keypoints of the first frame (issue 4; the automatic
+// initialisation of 5.5 uses face and hands instead): COCO-17 keypoints as
+// common 2D pose estimators write them, or points clicked by hand, to which
+// the 14-DOF model is fitted by Nelder-Mead (3.2.1) in two stages: the torso
+// from shoulders, hips and head, then every joint. The depth of each arm is
+// ambiguous from one view; a weak prior towards the rest pose picks the
+// smaller deviation.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <filesystem>
+#include <string>
+
+#include "body/camera.hpp"
+#include "body/model.hpp"
+
+namespace vitruvian::pose {
+
+constexpr int kCocoKeypointCount = 17;
+/// COCO-17 names in their order (nose, left_eye, ..., right_ankle).
+const char* coco_keypoint_name(int index);
+
+struct Keypoints2D {
+  std::array<Eigen::Vector2d, kCocoKeypointCount> px{};
+  std::array<double, kCocoKeypointCount> confidence{};  ///< 0: not seen
+};
+
+/// Reads a COCO-17 keypoint file: a COCO results list (the highest score
+/// wins), one object with "keypoints" [x y v] x 17, an OpenPose-style
+/// {"people": [{"pose_keypoints_2d": ...}]} with 17 points, or clicked points
+/// {"points": {"nose": [x, y], "right_wrist": [x, y], ...}}.
+Keypoints2D read_keypoints(const std::filesystem::path& path);
+
+struct KeypointFitOptions {
+  double min_confidence = 0.2;  ///< keypoints below are ignored
+  /// Weight of the rest-pose prior, px^2 per squared bandwidth of deviation.
+  double prior_weight = 2.0;
+  int restarts = 12;  ///< extra Nelder-Mead starts of the full fit
+  std::uint64_t seed = 1;
+  int threads = 0;
+  void check() const;
+};
+
+struct KeypointFit {
+  body::State pose;
+  double rms_px = 0.0;  ///< reprojection error over the keypoints used
+  int keypoints = 0;    ///< keypoints used
+  std::size_t evaluations = 0;
+};
+
+/// Fits the model to the keypoints; OptionError unless both shoulders and
+/// at least three further keypoints are seen (the torso needs them).
+KeypointFit fit_to_keypoints(const body::BodyModel& model, const body::Camera& camera,
+                             const Keypoints2D& keypoints, const body::State& rest,
+                             const KeypointFitOptions& options = {});
+
+/// The COCO-17 keypoints a pose projects to (for tests and synthetic input).
+Keypoints2D project_keypoints(const body::BodyModel& model, const body::Camera& camera,
+                              const body::State& pose);
+
+}  // namespace vitruvian::pose

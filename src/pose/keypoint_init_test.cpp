@@ -1,0 +1,98 @@
+#include "pose/keypoint_init.hpp"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "body/kinematics.hpp"
+#include "core/error.hpp"
+#include "core/testing.hpp"
+#include "synth/gestures.hpp"
+
+namespace vitruvian::pose {
+namespace {
+
+namespace d = body::dof;
+
+std::filesystem::path write(const std::string& name, const std::string& text) {
+  const auto p = std::filesystem::temp_directory_path() / ("vitruvian_kp_" + name);
+  std::ofstream(p) << text;
+  return p;
+}
+
+TEST(Keypoints, FitRecoversARenderedPose) {
+  const auto model = body::BodyModel::generic_adult();
+  const auto cam = body::Camera::from_fov(640, 480, 58);
+  const body::State rest = synth::rest_pose();
+  body::State truth = rest;
+  truth[d::kTorsoX] += 120;
+  truth[d::kTorsoZ] += 250;
+  truth[d::kTorsoPsi] = 0.1;
+  truth[d::kShoulderRightPsi] = 0.9;
+  truth[d::kShoulderRightPhi] = -0.3;
+  truth[d::kElbowRight] = -0.6;
+  truth[d::kShoulderLeftPsi] = -0.4;
+  const Keypoints2D kp = project_keypoints(model, cam, truth);
+  const KeypointFit fit = fit_to_keypoints(model, cam, kp, rest);
+  EXPECT_LT(fit.rms_px, 1.5);
+  EXPECT_EQ(fit.keypoints, 13);
+  // 3D: within a few centimetres where the view decides (the torso's depth
+  // comes from its width in pixels).
+  const auto a = body::forward_kinematics(model, fit.pose),
+             t = body::forward_kinematics(model, truth);
+  for (auto limb : {body::LimbId::kUpperArmRight, body::LimbId::kLowerArmRight,
+                    body::LimbId::kHandRight, body::LimbId::kHandLeft, body::LimbId::kHead})
+    EXPECT_LT((a.to_world(limb, {0, 0, 0}) - t.to_world(limb, {0, 0, 0})).norm(), 90.0)
+        << body::limb_name(limb);
+}
+
+TEST(Keypoints, TooFewKeypointsNameTheInput) {
+  const auto model = body::BodyModel::generic_adult();
+  const auto cam = body::Camera::from_fov(640, 480, 58);
+  Keypoints2D kp = project_keypoints(model, cam, synth::rest_pose());
+  kp.confidence[6] = 0.0;  // no right shoulder
+  EXPECT_EQ(testing::thrown_option([&] { fit_to_keypoints(model, cam, kp, synth::rest_pose()); }),
+            "keypoints");
+}
+
+TEST(Keypoints, ReadsCocoResultsOpenPoseAndClickedPoints) {
+  std::string triplets;
+  for (int i = 0; i < kCocoKeypointCount; ++i)
+    triplets +=
+        std::string(i ? "," : "") + std::to_string(10 * i) + "," + std::to_string(5 * i) + ",2";
+  const auto coco = read_keypoints(write("coco.json", "[{\"score\":0.2,\"keypoints\":[" + triplets +
+                                                          "]},{\"score\":0.9,\"keypoints\":[" +
+                                                          triplets + "]}]"));
+  EXPECT_EQ(coco.px[6], Eigen::Vector2d(60, 30));
+  EXPECT_EQ(coco.confidence[6], 1.0);
+  const auto op =
+      read_keypoints(write("op.json", "{\"people\":[{\"pose_keypoints_2d\":[" + triplets + "]}]}"));
+  EXPECT_EQ(op.px[16], Eigen::Vector2d(160, 80));
+  const auto clicked =
+      read_keypoints(write("clicked.json", R"({"points":{"right_wrist":[100,200],"nose":[3,4]}})"));
+  EXPECT_EQ(clicked.px[10], Eigen::Vector2d(100, 200));
+  EXPECT_EQ(clicked.confidence[10], 1.0);
+  EXPECT_EQ(clicked.confidence[9], 0.0);
+}
+
+TEST(Keypoints, MalformedFilesGiveOneClearError) {
+  auto message = [](const std::string& name, const std::string& text) {
+    try {
+      read_keypoints(write(name, text));
+    } catch (const FileError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(message("bad.json", "{\"keypoints\": [1, 2").find("not valid JSON"), std::string::npos);
+  std::string body25 = "0";
+  for (int i = 1; i < 75; ++i) body25 += ",0";
+  EXPECT_NE(message("b25.json", "{\"people\":[{\"pose_keypoints_2d\":[" + body25 + "]}]}")
+                .find("BODY_25"),
+            std::string::npos);
+  EXPECT_NE(message("name.json", R"({"points":{"left_thumb":[1,2]}})").find("left_thumb"),
+            std::string::npos);
+}
+
+}  // namespace
+}  // namespace vitruvian::pose

@@ -1,0 +1,43 @@
+// Recovery from tracking failures with the hands' skin blobs (thesis 5.5:
+// "face and hands information ... to recover the tracking from failures").
+// Each frame, skin regions that no tracked hand explains are hand
+// hypotheses; for each arm within reach, a small inverse-kinematics fit
+// (Nelder-Mead over the arm's four joints, close to the current angles)
+// moves its hand onto the blob. The difference to the current estimate is a
+// drift the motion model's recovery strategy applies to particles.
+#pragma once
+
+#include <opencv2/core.hpp>
+#include <vector>
+
+#include "body/camera.hpp"
+#include "body/model.hpp"
+
+namespace vitruvian::pose {
+
+struct SkinRecoveryOptions {
+  double min_blob_area = 0.0002;  ///< of the image area
+  /// A blob counts as explained when a tracked hand projects within this
+  /// many hand lengths of its centre.
+  double explained_hands = 0.6;
+  int max_candidates = 4;
+  void check() const;
+};
+
+struct SkinBlob {
+  Eigen::Vector2d center;
+  double area = 0.0;  ///< pixels
+};
+
+/// Connected skin regions of at least min_area pixels, largest first.
+std::vector<SkinBlob> skin_blobs(const cv::Mat& skin_mask, double min_area);
+
+/// Drifts (full state, zero but for one arm's four joints) that move the
+/// estimate's hand onto an unexplained skin blob.
+std::vector<Eigen::VectorXd> skin_recovery_drifts(const body::BodyModel& model,
+                                                  const body::Camera& camera,
+                                                  const cv::Mat& skin_mask,
+                                                  const body::State& estimate,
+                                                  const SkinRecoveryOptions& options = {});
+
+}  // namespace vitruvian::pose

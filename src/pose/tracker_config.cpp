@@ -1,0 +1,207 @@
+#include "pose/tracker_config.hpp"
+
+#include <toml++/toml.h>
+
+#include <charconv>
+#include <functional>
+#include <sstream>
+#include <variant>
+
+#include "core/error.hpp"
+#include "io/atomic_file.hpp"
+
+namespace vitruvian::pose {
+
+namespace {
+
+struct Field {
+  std::string key;
+  std::variant<int*, double*, bool*> value;
+  std::string doc;
+};
+
+/// The one table of configurable options: the parser, the writer and the
+/// documentation all read it.
+std::vector<Field> fields(TrackerOptions& o) {
+  std::vector<Field> f = {
+      {"filter.particles", &o.particles, "particles of the kernel particle filter"},
+      {"filter.mean_shift_iterations", &o.mean_shift_iterations,
+       "mean-shift iterations I per frame"},
+      {"filter.bandwidth_scale", &o.bandwidth_scale, "H_h: mean-shift bandwidth H = H_h B (5.4.1)"},
+      {"filter.window_scale", &o.window_scale, "dominant-mode window, times B (5.4.2)"},
+      {"filter.recovery_fraction", &o.recovery_fraction, "share of particles drawn afresh"},
+      {"motion.uniform_noise", &o.motion.uniform_noise,
+       "uniform noise (Eq. 5.28), else Gaussian (5.27)"},
+      {"motion.noise_scale", &o.motion.noise_scale, "noise half-width or sd, times B"},
+      {"motion.linear_velocity", &o.motion.linear_velocity, "linear velocity model (Eq. 5.29)"},
+      {"motion.alpha", &o.motion.alpha, "velocity smoothing alpha of Eq. 5.29"},
+      {"motion.velocity_sigma", &o.motion.velocity_sigma,
+       "spread around a predicted pose, times B"},
+      {"motion.velocity_templates", &o.motion.velocity_templates,
+       "velocity templates for the arms (Eq. 5.30)"},
+      {"motion.skin_recovery", &o.motion.skin_recovery,
+       "recovery: hands onto unexplained skin blobs"},
+      {"motion.min_share", &o.motion.min_share, "minimum share of particles per motion model"},
+      {"motion.templates.particles", &o.motion.templates.particles, "particles per joint"},
+      {"motion.templates.window", &o.motion.templates.window, "frames of velocity history fitted"},
+      {"motion.templates.min_duration", &o.motion.templates.min_duration,
+       "shortest motion, frames"},
+      {"motion.templates.max_duration", &o.motion.templates.max_duration, "longest motion, frames"},
+      {"motion.templates.max_speed", &o.motion.templates.max_speed,
+       "largest amplitude, rad per frame"},
+      {"motion.templates.fit_sigma", &o.motion.templates.fit_sigma,
+       "fit spread, times B per frame"},
+      {"motion.templates.switch_probability", &o.motion.templates.switch_probability,
+       "template change per frame"},
+      {"motion.templates.recovery_fraction", &o.motion.templates.recovery_fraction,
+       "template particles drawn afresh"},
+  };
+  for (int c = 0; c < kCueCount; ++c) {
+    const std::string n = cue_name(static_cast<Cue>(c));
+    f.push_back({"cues.sigma." + n, &o.cues.sigma[c], "sigma of Eq. 5.17"});
+  }
+  for (int c = 0; c < kCueCount; ++c) {
+    const std::string n = cue_name(static_cast<Cue>(c));
+    f.push_back({"cues.lambda." + n, &o.cues.lambda[c], "importance lambda of Eq. 5.25"});
+  }
+  f.push_back({"cues.rho_m", &o.cues.rho_m, "colour plateau rho_M of Eq. 5.20"});
+  f.push_back({"cues.edge_points", &o.cues.edge_points, "M_E"});
+  f.push_back({"cues.ridge_points", &o.cues.ridge_points, "M_R"});
+  f.push_back({"cues.color_regions", &o.cues.color_regions, "B_l"});
+  f.push_back({"cues.beta", &o.cues.beta, "colour adaptation beta of Eq. 5.22"});
+  f.push_back(
+      {"recovery.min_blob_area", &o.recovery.min_blob_area, "smallest hand blob, of the image"});
+  f.push_back({"recovery.explained_hands", &o.recovery.explained_hands,
+               "a hand within this many hand lengths explains a blob"});
+  f.push_back({"recovery.max_candidates", &o.recovery.max_candidates, "recovery moves per frame"});
+  f.push_back({"features.levels", &o.features.levels, "pyramid levels"});
+  f.push_back(
+      {"features.edge_scale", &o.features.edge_scale, "derivative normalisation scale (5.3.3)"});
+  return f;
+}
+
+void walk(const toml::table& t, const std::string& prefix,
+          const std::function<void(const std::string&, const toml::node&)>& leaf) {
+  for (const auto& [k, node] : t) {
+    const std::string key =
+        prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
+    if (const toml::table* sub = node.as_table())
+      walk(*sub, key, leaf);
+    else
+      leaf(key, node);
+  }
+}
+
+std::string number_text(double v) {
+  char buf[64];
+  auto r = std::to_chars(buf, buf + sizeof buf, v);
+  std::string s(buf, r.ptr);
+  if (s.find_first_of(".e") == std::string::npos) s += ".0";
+  return s;
+}
+
+}  // namespace
+
+TrackerOptions parse_tracker_config(std::string_view text, const std::string& origin,
+                                    const TrackerOptions& base) {
+  toml::table root;
+  try {
+    root = toml::parse(text, origin);
+  } catch (const toml::parse_error& e) {
+    std::ostringstream s;
+    s << "not valid TOML at line " << e.source().begin.line << ": " << e.description();
+    throw FileError(origin, s.str());
+  }
+  TrackerOptions o = base;
+  auto table = fields(o);
+  walk(root, "", [&](const std::string& key, const toml::node& node) {
+    auto it =
+        std::find_if(table.begin(), table.end(), [&](const Field& f) { return f.key == key; });
+    if (it == table.end()) throw FileError(origin, "unknown key '" + key + "'");
+    std::visit(
+        [&](auto* p) {
+          using T = std::remove_pointer_t<decltype(p)>;
+          if constexpr (std::is_same_v<T, bool>) {
+            if (!node.is_boolean())
+              throw FileError(origin, "key '" + key + "' must be true or false");
+            *p = node.as_boolean()->get();
+          } else if constexpr (std::is_same_v<T, int>) {
+            if (!node.is_integer()) throw FileError(origin, "key '" + key + "' must be an integer");
+            const auto v = node.as_integer()->get();
+            if (v < -1000000000 || v > 1000000000)
+              throw FileError(origin, "key '" + key + "' is out of range");
+            *p = static_cast<int>(v);
+          } else {
+            if (!node.is_number()) throw FileError(origin, "key '" + key + "' must be a number");
+            *p = node.value<double>().value();
+          }
+        },
+        it->value);
+  });
+  try {
+    o.check();
+  } catch (const OptionError& e) {
+    // The same key names as the file's: "filter.particles: must be >= 2".
+    const std::string what = e.what();
+    throw FileError(origin, "key '" + e.option() + "' " + what.substr(what.find(": ") + 2));
+  }
+  return o;
+}
+
+TrackerOptions load_tracker_config(const std::filesystem::path& path, const TrackerOptions& base) {
+  return parse_tracker_config(io::read_text_file(path), path.string(), base);
+}
+
+std::string format_tracker_config(const TrackerOptions& options, std::string_view title) {
+  TrackerOptions o = options;
+  std::ostringstream s;
+  if (!title.empty()) s << "# " << title << "\n";
+  s << "# Vitruvian tracker configuration (vitruvian track --config FILE). Keys left out keep\n"
+       "# their defaults. B is the body model's bandwidth vector.\n";
+  std::string section;
+  for (const Field& f : fields(o)) {
+    const auto dot = f.key.rfind('.');
+    const std::string sec = f.key.substr(0, dot), name = f.key.substr(dot + 1);
+    if (sec != section) s << "\n[" << (section = sec) << "]\n";
+    std::string value = std::visit(
+        [](auto* p) -> std::string {
+          using T = std::remove_pointer_t<decltype(p)>;
+          if constexpr (std::is_same_v<T, bool>)
+            return *p ? "true" : "false";
+          else if constexpr (std::is_same_v<T, int>)
+            return std::to_string(*p);
+          else
+            return number_text(*p);
+        },
+        f.value);
+    s << name << " = " << value
+      << std::string(value.size() + name.size() < 30 ? 30 - value.size() - name.size() : 1, ' ')
+      << "# " << f.doc << "\n";
+  }
+  return s.str();
+}
+
+std::string tracker_config_json(const TrackerOptions& options) {
+  const toml::table t = toml::parse(format_tracker_config(options));
+  std::ostringstream s;
+  s << toml::json_formatter{t};
+  return s.str();
+}
+
+std::filesystem::path find_preset(const std::string& name,
+                                  const std::vector<std::filesystem::path>& dirs) {
+  std::string found;
+  for (const auto& d : dirs) {
+    const auto p = d / (name + ".toml");
+    if (std::filesystem::is_regular_file(p)) return p;
+    std::error_code ec;
+    for (const auto& e : std::filesystem::directory_iterator(d, ec))
+      if (e.path().extension() == ".toml")
+        found += (found.empty() ? "" : ", ") + e.path().stem().string();
+  }
+  throw OptionError("--preset", "no preset '" + name + "'" +
+                                    (found.empty() ? std::string(" (no preset folder found)")
+                                                   : " (presets: " + found + ")"));
+}
+
+}  // namespace vitruvian::pose

@@ -1,0 +1,130 @@
+#include "pose/velocity_templates.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "core/testing.hpp"
+#include "pose/motion_models.hpp"
+
+namespace vitruvian::pose {
+namespace {
+
+TEST(VelocityTemplates, ShapesRestOutsideTheMotionAndPeakAtOne) {
+  for (int m = 0; m < kVelocityTemplateCount; ++m) {
+    const auto t = static_cast<VelocityTemplate>(m);
+    EXPECT_EQ(template_velocity(t, -0.01), 0.0);
+    EXPECT_EQ(template_velocity(t, 1.01), 0.0);
+    double peak = 0.0;
+    for (double tau = 0; tau <= 1; tau += 0.001)
+      peak = std::max(peak, std::abs(template_velocity(t, tau)));
+    EXPECT_NEAR(peak, 1.0, 0.05) << m;
+    EXPECT_LT(std::abs(template_velocity(t, 0.0)), 0.05) << m;  // starts from rest
+  }
+  EXPECT_LT(template_velocity(VelocityTemplate::kBendStretch, 0.72), -0.9);  // then stretches
+}
+
+/// A minimum-jerk reach (bell-shaped velocity) of `amp` rad over `frames`, starting at `t0`.
+double reach(double t, double t0, double frames, double amp) {
+  const double s = std::clamp((t - t0) / frames, 0.0, 1.0);
+  return amp * (10 * std::pow(s, 3) - 15 * std::pow(s, 4) + 6 * std::pow(s, 5));
+}
+
+TEST(VelocityTemplates, PredictAReachBetterThanTheLinearModel) {
+  // One joint performs two reaches (out and back); the template prediction of
+  // the next velocity must beat Eq. 5.29's extrapolation over the motion.
+  Eigen::VectorXd b = Eigen::VectorXd::Constant(1, 0.17);
+  VelocityTemplateModel model({0}, b);
+  double v_lin = 0.0, last = 0.0, err_t = 0.0, err_l = 0.0;
+  int n = 0;
+  for (int t = 0; t < 110; ++t) {
+    const double x = reach(t, 10, 30, 1.2) - reach(t, 60, 24, 1.0);
+    Eigen::VectorXd pose(1);
+    pose[0] = x;
+    if (t > 0) {
+      const double v = x - last;
+      if (t > 15) {  // compare once the history window has filled in the motion
+        err_t += std::abs(model.predicted_velocity()[0] - v);
+        err_l += std::abs(v_lin - v);
+        ++n;
+      }
+      v_lin = 0.7 * v + 0.3 * v_lin;  // Eq. 5.29
+    }
+    model.observe(pose);
+    last = x;
+  }
+  err_t /= n, err_l /= n;
+  EXPECT_LT(err_t, 0.8 * err_l) << "template " << err_t << " linear " << err_l;
+  // And at rest it predicts rest.
+  for (int t = 0; t < 20; ++t) model.observe(Eigen::VectorXd::Constant(1, last));
+  EXPECT_NEAR(model.predicted_velocity()[0], 0.0, 0.005);
+}
+
+TEST(VelocityTemplates, SameSeedSamePrediction) {
+  Eigen::VectorXd b = Eigen::VectorXd::Constant(2, 0.17);
+  VelocityTemplateModel a({0, 1}, b), c({0, 1}, b);
+  for (int t = 0; t < 30; ++t) {
+    Eigen::VectorXd p(2);
+    p << reach(t, 2, 20, 1.0), -reach(t, 5, 15, 0.5);
+    a.observe(p), c.observe(p);
+  }
+  EXPECT_EQ(a.predicted_velocity(), c.predicted_velocity());
+}
+
+TEST(VelocityTemplates, OptionsNameTheBadField) {
+  VelocityTemplateOptions o;
+  o.window = 1;
+  EXPECT_EQ(testing::thrown_option([&] { o.check(); }), "motion.templates.window");
+  MotionOptions m;
+  m.min_share = 0.5;  // three strategies cannot each keep half
+  EXPECT_EQ(testing::thrown_option([&] { m.check(); }), "motion.min_share");
+}
+
+TEST(MixedMotion, SharesFollowThePosteriorMassAboveTheMinimum) {
+  const Eigen::VectorXd b = Eigen::VectorXd::Constant(3, 0.1);
+  MotionOptions o;
+  o.velocity_templates = false;
+  MixedMotionModel m(b, o);
+  EXPECT_NEAR(m.share(MotionStrategy::kNoise), 0.5, 1e-12);
+  m.reserve(200);
+  optim::StateMatrix s = optim::StateMatrix::Zero(200, 3);
+  for (int i = 0; i < 200; ++i) {
+    optim::Rng rng(1, optim::Purpose::kPredict, 0, i);
+    m.propagate(s.row(i), i, rng);
+  }
+  // All posterior mass on the particles within the noise box: the noise
+  // model earned it all (the velocity model drifts by zero, but its Gaussian
+  // leaves the box for some; give those zero weight).
+  Eigen::VectorXd w = Eigen::VectorXd::Zero(200);
+  for (int i = 0; i < 200; ++i) w[i] = (s.row(i).array().abs() <= 0.05).all() ? 1.0 : 0.0;
+  ASSERT_GT(w.sum(), 0);
+  m.update_shares(w);
+  EXPECT_GE(m.share(MotionStrategy::kLinearVelocity), o.min_share - 1e-12);
+  EXPECT_NEAR(m.share(MotionStrategy::kNoise) + m.share(MotionStrategy::kLinearVelocity), 1.0,
+              1e-12);
+  EXPECT_EQ(m.share(MotionStrategy::kVelocityTemplates), 0.0);
+}
+
+TEST(MixedMotion, DensityIntegratesToOne) {
+  // One dimension: integrate the mixed density numerically.
+  const Eigen::VectorXd b = Eigen::VectorXd::Constant(1, 0.2);
+  MotionOptions o;
+  o.velocity_templates = false;
+  MixedMotionModel m(b, o);
+  Eigen::VectorXd e(1);
+  e << 0.0;
+  m.update_velocity(e);
+  e << 0.05;
+  m.update_velocity(e);  // a drift of 0.7 * 0.05
+  Eigen::RowVectorXd prev = Eigen::RowVectorXd::Zero(1), x(1);
+  double sum = 0.0;
+  const double dx = 1e-4;
+  for (double v = -1; v < 1; v += dx) {
+    x[0] = v;
+    sum += m.density(x, prev) * dx;
+  }
+  EXPECT_NEAR(sum, 1.0, 1e-3);
+}
+
+}  // namespace
+}  // namespace vitruvian::pose
