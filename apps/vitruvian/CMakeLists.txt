@@ -1,7 +1,12 @@
-add_executable(vitruvian main.cpp bench_command.cpp config_command.cpp evaluate_command.cpp model_command.cpp motion_command.cpp synth_command.cpp track_command.cpp likelihood_command.cpp progress.cpp)
+add_executable(vitruvian main.cpp bench_command.cpp bench_track_command.cpp config_command.cpp evaluate_command.cpp model_command.cpp motion_command.cpp synth_command.cpp track_command.cpp likelihood_command.cpp progress.cpp)
 target_compile_definitions(vitruvian PRIVATE VITRUVIAN_PRESET_DIR="${PROJECT_SOURCE_DIR}/presets")
 target_link_libraries(vitruvian PRIVATE vitruvian::evaluation vitruvian::body vitruvian::synth vitruvian::pose vitruvian::io CLI11::CLI11)
 if(VITRUVIAN_BUILD_TESTS)
+  # Bad input: one clear error line naming the file or option, a non-zero exit, no crash.
+  function(vitruvian_expect_error name pattern)
+    add_test(NAME ${name} COMMAND ${CMAKE_COMMAND} "-DCMD=$<TARGET_FILE:vitruvian>;${ARGN}"
+             "-DPATTERN=${pattern}" -P ${PROJECT_SOURCE_DIR}/tests/expect_error.cmake)
+  endfunction()
   # The command line's contract: help, JSON output, one-line errors.
   add_test(NAME cli.help COMMAND vitruvian bench optim --help)
   add_test(NAME cli.bad_option COMMAND vitruvian bench optim --threads -3)
@@ -31,12 +36,38 @@ if(VITRUVIAN_BUILD_TESTS)
            COMMAND vitruvian track ${cli_out}/corpus/A/frames --init-gt ${cli_out}/corpus/A/gt.jsonl
                    --particles 60 --no-progress --out ${cli_out}/track)
   set_tests_properties(cli.track_rendered_frames PROPERTIES FIXTURES_REQUIRED corpus PASS_REGULAR_EXPRESSION "Tracked 3 frames")
+  add_test(NAME cli.track_keypoints_bvh_realtime
+           COMMAND vitruvian track ${cli_out}/corpus/A/frames --init-keypoints ${PROJECT_SOURCE_DIR}/tests/data/keypoints_A_frame0.json
+                   --camera ${cli_out}/corpus/A/camera.yml --preset realtime --no-progress
+                   --bvh ${cli_out}/track-kp/poses.bvh --out ${cli_out}/track-kp)
+  set_tests_properties(cli.track_keypoints_bvh_realtime PROPERTIES FIXTURES_REQUIRED corpus
+                       PASS_REGULAR_EXPRESSION "fitted to 7 keypoints.*poses.bvh")
+  vitruvian_expect_error(cli.track_too_few_keypoints "keypoints.*need both shoulders"
+    track ${cli_out}/corpus/A/frames --init-keypoints ${cli_out}/kp-few.json --no-progress --out ${cli_out}/track-kp-few)
+  set_tests_properties(cli.track_too_few_keypoints PROPERTIES FIXTURES_REQUIRED corpus)
   add_test(NAME cli.likelihood_surfaces
            COMMAND vitruvian likelihood ${cli_out}/corpus/A/frames/000002.png --gt ${cli_out}/corpus/A/gt.jsonl
                    --gt-frame 2 --steps 9 --out ${cli_out}/likelihood)
   set_tests_properties(cli.likelihood_surfaces PROPERTIES FIXTURES_REQUIRED corpus PASS_REGULAR_EXPRESSION "fused.png")
-  add_test(NAME cli.track_unreadable_video COMMAND vitruvian track ${PROJECT_SOURCE_DIR}/README.md --init-gt ${PROJECT_SOURCE_DIR}/README.md)
-  set_tests_properties(cli.track_unreadable_video PROPERTIES WILL_FAIL TRUE)
+  file(WRITE ${cli_out}/not-a-video.mp4 "this is not a video")
+  file(WRITE ${cli_out}/pose13.jsonl "{\"frame\": 0, \"state\": [0,0,0,0,0,2600,0,0,0,0,0,0,0]}\n")
+  file(WRITE ${cli_out}/pose14.jsonl "{\"frame\": 0, \"state\": [0,0,0,0,150,2600,0,0,0.12,-0.25,0,0,-0.12,-0.25]}\n")
+  file(WRITE ${cli_out}/bad-range.toml "[filter]\nparticles = 1\n")
+  file(WRITE ${cli_out}/typo.toml "[filter]\nparticle = 100\n")
+  file(WRITE ${cli_out}/kp-few.json "{\"points\": {\"nose\": [320, 100]}}\n")
+  vitruvian_expect_error(cli.track_unreadable_video "not-a-video.mp4"
+    track ${cli_out}/not-a-video.mp4 --init-pose ${cli_out}/pose14.jsonl)
+  vitruvian_expect_error(cli.track_camera_does_not_open "camera 57"
+    track 57 --init-pose ${cli_out}/pose14.jsonl)
+  vitruvian_expect_error(cli.track_pose_of_wrong_dimension "pose13.jsonl.*13 values, expected 14"
+    track ${cli_out}/not-a-video.mp4 --init-pose ${cli_out}/pose13.jsonl)
+  vitruvian_expect_error(cli.track_config_out_of_range "bad-range.toml.*filter.particles.*>= 2"
+    track ${cli_out}/not-a-video.mp4 --init-pose ${cli_out}/pose13.jsonl --config ${cli_out}/bad-range.toml)
+  vitruvian_expect_error(cli.config_unknown_key "typo.toml.*unknown key 'filter.particle'"
+    config --config ${cli_out}/typo.toml)
+  vitruvian_expect_error(cli.config_unknown_preset "no preset 'fastest'" config --preset fastest)
+  add_test(NAME cli.config_presets_load COMMAND vitruvian config --preset thesis-accuracy)
+  set_tests_properties(cli.config_presets_load PROPERTIES PASS_REGULAR_EXPRESSION "particles = 1000")
   add_test(NAME cli.bench_optim_quick_json
            COMMAND vitruvian bench optim --quick --json --runs 3 --seeds 1 --particles 50,100
                    --no-progress --out ${CMAKE_CURRENT_BINARY_DIR}/cli-test-out)

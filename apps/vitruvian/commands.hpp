@@ -29,6 +29,8 @@ pose::TrackerOptions tracker_options(const std::string& config, const std::strin
 void register_config(CLI::App& app, Action& action);
 /// `vitruvian bench ...`: benchmarks that print figures.
 void register_bench(CLI::App& app, Action& action);
+/// `vitruvian bench track` (registered by register_bench).
+void register_bench_track(CLI::App& bench, Action& action);
 /// `vitruvian evaluate`: error measures against ground truth.
 void register_evaluate(CLI::App& app, Action& action);
 /// `vitruvian model`: print, scale and write body model files.

@@ -1,12 +1,20 @@
 // vitruvian: one binary, one subcommand per job.
 #include <CLI/CLI.hpp>
 #include <cstdio>
+#include <cstdlib>
 #include <exception>
+#include <opencv2/core/utils/logger.hpp>
 
 #include "commands.hpp"
 #include "core/error.hpp"
 
 int main(int argc, char** argv) {
+  // One clear error line per failure: OpenCV's and FFmpeg's own log lines
+  // (a probing backend's warnings, "moov atom not found") stay quiet; the
+  // errors Vitruvian raises say what went wrong. OPENCV_LOG_LEVEL overrides.
+  setenv("OPENCV_FFMPEG_LOGLEVEL", "-8", 0);  // AV_LOG_QUIET
+  if (!std::getenv("OPENCV_LOG_LEVEL"))
+    cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_SILENT);
   CLI::App app{"Vitruvian: vision-based person localization and upper-body posture tracking"};
   app.set_version_flag("--version", "vitruvian 0.1.0");
   app.require_subcommand(1);

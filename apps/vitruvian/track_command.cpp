@@ -175,7 +175,10 @@ int run_track(const TrackArgs& a) {
     j["log_likelihood"] = r.log_likelihood;
     j["particles"] = r.particles;
     j["evaluations"] = r.evaluations;
-    j["ms"] = {{"features", r.ms_features}, {"filter", r.ms_filter}, {"total", r.ms_total}};
+    j["ms"] = {{"features", r.ms_features},
+               {"recovery", r.ms_recovery},
+               {"filter", r.ms_filter},
+               {"total", r.ms_total}};
     for (int k = 0; k < pose::kMotionStrategyCount; ++k)
       j["motion_shares"][pose::motion_strategy_name(static_cast<pose::MotionStrategy>(k))] =
           r.motion_shares[static_cast<std::size_t>(k)];

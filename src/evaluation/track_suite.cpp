@@ -67,6 +67,7 @@ SequenceRun track_sequence(const std::filesystem::path& dir, const pose::Tracker
       s = r.pose;
       run.ms_per_frame += r.ms_total;
       run.ms_features += r.ms_features;
+      run.ms_recovery += r.ms_recovery;
       run.ms_filter += r.ms_filter;
       run.evaluations_per_frame += double(r.evaluations);
     }
@@ -76,7 +77,8 @@ SequenceRun track_sequence(const std::filesystem::path& dir, const pose::Tracker
   run.frames = n;
   if (n > 1) {
     const double k = 1.0 / (n - 1);
-    run.ms_per_frame *= k, run.ms_features *= k, run.ms_filter *= k, run.evaluations_per_frame *= k;
+    run.ms_per_frame *= k, run.ms_features *= k, run.ms_recovery *= k, run.ms_filter *= k;
+    run.evaluations_per_frame *= k;
   }
   PoseErrorOptions eo;
   run.mu_seq_mm = evaluate_poses(gt, poses, model, eo).mu_seq_mm;
@@ -141,6 +143,7 @@ nlohmann::ordered_json run_track_suite(const TrackSuiteOptions& o) {
                           {"evals_per_s", r.evaluations_per_frame / (r.ms_per_frame / 1000.0)},
                           {"ms_per_frame", r.ms_per_frame},
                           {"ms_features", r.ms_features},
+                          {"ms_recovery", r.ms_recovery},
                           {"ms_filter", r.ms_filter},
                           {"particles", t.particles},
                           {"mean_shift_iterations", t.mean_shift_iterations},
@@ -181,12 +184,13 @@ std::string summarize_track_suite(const nlohmann::ordered_json& r) {
   if (!r["speed"].empty()) {
     s << "Speed (thesis: 4.46 s per frame for 1000 particles x 3 iterations, Table 6.8):\n";
     for (const auto& [name, v] : r["speed"].items()) {
-      std::snprintf(
-          line, sizeof line,
-          "  %-16s %6.1f fps  %8.0f evals/s  features %5.1f ms  filter %6.1f ms  (%d x %d)\n",
-          name.c_str(), v["fps"].get<double>(), v["evals_per_s"].get<double>(),
-          v["ms_features"].get<double>(), v["ms_filter"].get<double>(), v["particles"].get<int>(),
-          v["mean_shift_iterations"].get<int>());
+      std::snprintf(line, sizeof line,
+                    "  %-16s %5.1f fps %7.0f evals/s  ms: features %5.1f recovery %4.1f filter "
+                    "%6.1f  (%d x %d)\n",
+                    name.c_str(), v["fps"].get<double>(), v["evals_per_s"].get<double>(),
+                    v["ms_features"].get<double>(), v["ms_recovery"].get<double>(),
+                    v["ms_filter"].get<double>(), v["particles"].get<int>(),
+                    v["mean_shift_iterations"].get<int>());
       s << line;
     }
   }

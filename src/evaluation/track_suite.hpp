@@ -22,7 +22,7 @@ namespace vitruvian::evaluation {
 struct SequenceRun {
   double mu_seq_mm = 0.0;
   int frames = 0;
-  double ms_per_frame = 0.0, ms_features = 0.0, ms_filter = 0.0;
+  double ms_per_frame = 0.0, ms_features = 0.0, ms_recovery = 0.0, ms_filter = 0.0;
   double evaluations_per_frame = 0.0;
 };
 

@@ -77,7 +77,7 @@ std::vector<Eigen::VectorXd> skin_recovery_drifts(const body::BodyModel& model,
         for (Eigen::Index r = 0; r < xs.rows(); ++r) {
           body::State s = estimate;
           s.segment<4>(arm.first_dof) = xs.row(r).transpose();
-          if (!body::is_valid(model, s)) {
+          if (body::violated_limit(model, s) >= 0) {  // collisions: the filter's feasibility test
             out[r] = 1e12;
             continue;
           }
@@ -95,7 +95,7 @@ std::vector<Eigen::VectorXd> skin_recovery_drifts(const body::BodyModel& model,
       optim::NelderMeadOptions nm;
       nm.bounds = optim::Bounds(lo.segment<4>(arm.first_dof), hi.segment<4>(arm.first_dof));
       nm.initial_step = 2.0 * b.segment<4>(arm.first_dof);
-      nm.max_evaluations = 300;
+      nm.max_evaluations = 150;
       nm.threads = 1;
       const auto r = optim::nelder_mead(cost, estimate.segment<4>(arm.first_dof), nm);
       if (r.value > 1.0) continue;  // out of reach: the hand stays over a hand length away

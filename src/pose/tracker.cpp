@@ -72,10 +72,11 @@ TrackedFrame PoseTracker::track(const cv::Mat& frame) {
   maps_.compute(frame, options_.features);  // once per frame, shared by all particles
   skin_mask_ = skin_.segment(frame);
   likelihood_.set_frame(&maps_, &skin_mask_);
+  const auto t1 = Clock::now();
   if (options_.motion.skin_recovery)
     mixed_->set_recovery_drifts(skin_recovery_drifts(likelihood_.model(), likelihood_.camera(),
                                                      skin_mask_, last_, options_.recovery));
-  const auto t1 = Clock::now();
+  const auto tr = Clock::now();
   const auto report = filter_->step(likelihood_.batch());
   const auto t2 = Clock::now();
   out.pose = filter_->estimate().mode;
@@ -89,7 +90,8 @@ TrackedFrame PoseTracker::track(const cv::Mat& frame) {
   out.evaluations = report.evaluations;
   out.particles = options_.particles;
   out.ms_features = std::chrono::duration<double, std::milli>(t1 - t0).count();
-  out.ms_filter = std::chrono::duration<double, std::milli>(t2 - t1).count();
+  out.ms_recovery = std::chrono::duration<double, std::milli>(tr - t1).count();
+  out.ms_filter = std::chrono::duration<double, std::milli>(t2 - tr).count();
   out.ms_total = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
   return out;
 }

@@ -40,7 +40,8 @@ struct TrackedFrame {
   double log_likelihood = 0.0;
   std::size_t evaluations = 0;
   int particles = 0;
-  double ms_features = 0.0, ms_filter = 0.0, ms_total = 0.0;
+  /// Milliseconds: feature maps and skin mask, skin-blob recovery, the filter, all.
+  double ms_features = 0.0, ms_recovery = 0.0, ms_filter = 0.0, ms_total = 0.0;
   /// Share of particles each motion strategy draws for the next frame.
   std::array<double, kMotionStrategyCount> motion_shares{};
 };
