@@ -126,16 +126,32 @@ SkinModel SkinModel::train(const std::vector<cv::Vec3b>& pixels, int k, std::uin
 
 cv::Mat SkinModel::segment(const cv::Mat& bgr) const {
   if (bgr.type() != CV_8UC3) throw Error("SkinModel::segment: need an 8-bit BGR image");
+  constexpr int kBins = 1024;
+  if (table_threshold_ != threshold || table_.empty()) {
+    // The locus pre-selection and the mixture's decision at every bin centre.
+    table_.assign(std::size_t(kBins) * kBins, 0);
+    for (int i = 0; i < kBins; ++i) {
+      const double r = (i + 0.5) / kBins;
+      for (int j = 0; j < kBins - i; ++j) {
+        const double g = (j + 0.5) / kBins;
+        if (in_skin_locus(r, g) && likelihood(Eigen::Vector2d(r, g)) >= threshold)
+          table_[std::size_t(i) * kBins + std::size_t(j)] = 1;
+      }
+    }
+    table_threshold_ = threshold;
+  }
   cv::Mat mask(bgr.size(), CV_8U, cv::Scalar(0));
   for (int y = 0; y < bgr.rows; ++y) {
     const cv::Vec3b* row = bgr.ptr<cv::Vec3b>(y);
     uchar* out = mask.ptr<uchar>(y);
     for (int x = 0; x < bgr.cols; ++x) {
       const cv::Vec3b p = row[x];
-      if (int(p[0]) + p[1] + p[2] < min_brightness) continue;
-      const Eigen::Vector2d rg = rg_chromaticity(p);
-      if (!in_skin_locus(rg.x(), rg.y())) continue;  // the cheap pre-selection first
-      out[x] = likelihood(rg) >= threshold ? 1 : 0;
+      const int sum = int(p[0]) + p[1] + p[2];
+      if (sum < min_brightness || sum == 0) continue;
+      const float inv = float(kBins) / float(sum);
+      const int i = std::min(int(float(p[2]) * inv), kBins - 1);  // r = R / (R + G + B)
+      const int j = std::min(int(float(p[1]) * inv), kBins - 1);  // g = G / (R + G + B)
+      out[x] = table_[std::size_t(i) * kBins + std::size_t(j)];
     }
   }
   return mask;

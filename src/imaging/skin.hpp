@@ -35,6 +35,9 @@ class SkinModel {
   /// Mixture density at (r, g) relative to its peak value: in ]0, 1].
   double likelihood(const Eigen::Vector2d& rg) const;
   /// Skin mask (CV_8U, 1 = skin): in the locus and likelihood >= threshold.
+  /// The decision is tabulated over (r, g) in steps of 1/1024 (far below the
+  /// spread of any skin component) on the first call after the threshold
+  /// changed; not for concurrent calls on one model.
   cv::Mat segment(const cv::Mat& bgr) const;
 
   const std::vector<Component>& components() const { return components_; }
@@ -46,6 +49,8 @@ class SkinModel {
   void update_peak();
   std::vector<Component> components_;
   double peak_ = 1.0;
+  mutable std::vector<unsigned char> table_;  ///< skin decision per (r, g) bin
+  mutable double table_threshold_ = -1.0;
 };
 
 }  // namespace vitruvian::imaging

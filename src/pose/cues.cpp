@@ -132,7 +132,7 @@ double color_error(const std::vector<cv::Vec3d>& observed, const std::vector<cv:
   return sum / static_cast<double>(observed.size());  // Eq. 5.21
 }
 
-double skin_error(const body::LimbPolygon& poly, const cv::Mat& mask) {
+double skin_error(const body::LimbPolygon& poly, const cv::Mat& mask, const cv::Mat& integral) {
   int skin = 0, total = 0;
   for (int i = 0; i < 5; ++i)
     for (int j = 0; j < 5; ++j) {
@@ -141,7 +141,28 @@ double skin_error(const body::LimbPolygon& poly, const cv::Mat& mask) {
       ++total;
       if (x >= 0 && y >= 0 && x < mask.cols && y < mask.rows) skin += mask.at<uchar>(y, x) != 0;
     }
-  return 1.0 - static_cast<double>(skin) / total;  // Eq. 5.23, as an error
+  const double share = static_cast<double>(skin) / total;
+  if (integral.empty()) return 1.0 - share;  // Eq. 5.23, as an error
+  // Polygon area (shoelace over corners 0, 1, 3, 2) and the skin it covers.
+  const auto& c = poly.corners;
+  const int order[4] = {0, 1, 3, 2};
+  double area = 0.0;
+  Eigen::Vector2d lo = c[0], hi = c[0];
+  for (int k = 0; k < 4; ++k) {
+    const auto& a = c[static_cast<std::size_t>(order[k])];
+    const auto& b = c[static_cast<std::size_t>(order[(k + 1) % 4])];
+    area += a.x() * b.y() - b.x() * a.y();
+    lo = lo.cwiseMin(a), hi = hi.cwiseMax(a);
+  }
+  area = std::max(std::abs(area) / 2, 1.0);
+  const double covered = share * area;
+  // Skin in the polygon's bounding box grown by half its size on every side.
+  const Eigen::Vector2d grow = 0.5 * (hi - lo);
+  const double box = imaging::FeatureMaps::box_sum(
+      integral, int(std::floor(lo.x() - grow.x())), int(std::floor(lo.y() - grow.y())),
+      int(std::ceil(hi.x() + grow.x())) + 1, int(std::ceil(hi.y() + grow.y())) + 1);
+  const double uni = std::max(area + box - covered, area);
+  return 1.0 - std::clamp(covered / uni, 0.0, 1.0);
 }
 
 }  // namespace vitruvian::pose

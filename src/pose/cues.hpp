@@ -49,7 +49,14 @@ std::vector<cv::Vec3d> region_colors(const body::LimbPolygon& poly,
 double color_error(const std::vector<cv::Vec3d>& observed, const std::vector<cv::Vec3d>& learned,
                    double rho_m);
 /// Eq. 5.23 as an error: 1 - share of skin pixels at a grid inside the polygon.
-double skin_error(const body::LimbPolygon& poly, const cv::Mat& skin_mask);
+/// With the skin mask's integral image (CV_64F), the share becomes two-sided:
+/// skin covered / (polygon + skin in the surrounding box - skin covered), an
+/// overlap ratio. The one-sided share of Eq. 5.23 is perfect for any polygon
+/// inside the skin blob, so it rewards a hand or head that is too small, i.e. a
+/// body drifting away from the camera (measured: +300 mm of torso depth over
+/// sequence A); the overlap ratio penalises both too small and too large.
+double skin_error(const body::LimbPolygon& poly, const cv::Mat& skin_mask,
+                  const cv::Mat& skin_integral = cv::Mat());
 
 /// Eq. 5.17.
 inline double transfer(double f, double sigma) { return std::exp(-f * f / (2 * sigma * sigma)); }

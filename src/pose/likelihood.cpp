@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <limits>
+#include <opencv2/imgproc.hpp>
 
 #include "body/kinematics.hpp"
 #include "body/projection.hpp"
@@ -18,6 +19,10 @@ PoseLikelihood::PoseLikelihood(body::BodyModel model, body::Camera camera, CuePa
 void PoseLikelihood::set_frame(const imaging::FeatureMaps* maps, const cv::Mat* skin_mask) {
   maps_ = maps;
   skin_ = skin_mask;
+  if (skin_mask && !skin_mask->empty())
+    cv::integral(*skin_mask, skin_integral_, CV_64F);  // the two-sided skin cue's box sums
+  else
+    skin_integral_.release();
 }
 
 void PoseLikelihood::learn_colors(const body::State& pose) {
@@ -42,6 +47,15 @@ void PoseLikelihood::adapt_colors(const body::State& best) {
     for (std::size_t b = 0; b < now.size(); ++b)
       learned[b] = params_.beta * now[b] + (1 - params_.beta) * learned[b];
   }
+}
+
+body::LimbPolygon face_region(const body::LimbPolygon& head) {
+  // The head's cone runs from the neck (a = 0) over the crown (a = 1); the
+  // face, the part that is skin, spans its lower two thirds and middle width.
+  body::LimbPolygon f = head;
+  f.corners = {head.point(0.1, 0.15), head.point(0.7, 0.15), head.point(0.1, 0.85),
+               head.point(0.7, 0.85)};
+  return f;
 }
 
 double PoseLikelihood::log_likelihood(const body::State& s, CueTable* table) const {
@@ -74,7 +88,10 @@ double PoseLikelihood::log_likelihood(const body::State& s, CueTable* table) con
                                 colors_[static_cast<std::size_t>(l)], params_.rho_m);
           break;
         case Cue::kSkin:
-          f = skin_ ? skin_error(poly, *skin_) : 0.0;
+          f = skin_ ? skin_error(
+                          l == static_cast<int>(body::LimbId::kHead) ? face_region(poly) : poly,
+                          *skin_, skin_integral_)
+                    : 0.0;
           break;
       }
       const double p = transfer(f, params_.sigma[c]);  // Eq. 5.17

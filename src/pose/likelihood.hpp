@@ -16,6 +16,9 @@ namespace vitruvian::pose {
 /// The per-limb, per-cue likelihoods of one pose (for diagnostics and plots).
 using CueTable = std::array<std::array<double, kCueCount>, body::kLimbCount>;
 
+/// The part of the head polygon the skin cue looks at: the face, not the hair.
+body::LimbPolygon face_region(const body::LimbPolygon& head);
+
 class PoseLikelihood {
  public:
   PoseLikelihood(body::BodyModel model, body::Camera camera, CueParameters params);
@@ -43,6 +46,7 @@ class PoseLikelihood {
   CueParameters params_;
   const imaging::FeatureMaps* maps_ = nullptr;
   const cv::Mat* skin_ = nullptr;
+  cv::Mat skin_integral_;
   std::array<std::vector<cv::Vec3d>, body::kLimbCount> colors_;
 };
 

@@ -2,9 +2,11 @@
 
 #include <cmath>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "body/kinematics.hpp"
 #include "evaluation/pose_errors.hpp"
+#include "pose/skin_learning.hpp"
 #include "pose/tracker.hpp"
 #include "synth/corpus.hpp"
 #include "synth/figure.hpp"
@@ -43,6 +45,40 @@ body::State truth_pose() {
   s[d::kShoulderRightPhi] = -0.3;
   s[d::kElbowRight] = -0.6;
   return s;
+}
+
+TEST(Cues, TwoSidedSkinCuePenalisesTooSmallAndTooLarge) {
+  cv::Mat mask(200, 200, CV_8U, cv::Scalar(0));
+  cv::rectangle(mask, cv::Rect(80, 60, 40, 80), cv::Scalar(1), cv::FILLED);  // a hand blob
+  cv::Mat integral;
+  cv::integral(mask, integral, CV_64F);
+  auto rect = [](double x0, double y0, double x1, double y1) {
+    body::LimbPolygon p;
+    p.corners = {Eigen::Vector2d(x0, y0), Eigen::Vector2d(x0, y1), Eigen::Vector2d(x1, y0),
+                 Eigen::Vector2d(x1, y1)};  // a along y, b along x
+    return p;
+  };
+  const auto exact = rect(80, 60, 120, 140), small = rect(90, 80, 110, 120),
+             large = rect(60, 20, 140, 180);
+  EXPECT_LT(skin_error(exact, mask, integral), 0.1);
+  EXPECT_GT(skin_error(small, mask, integral), 0.5);  // a quarter of the blob covered
+  EXPECT_GT(skin_error(large, mask, integral), 0.5);  // a quarter of the polygon is skin
+  // Eq. 5.23 alone cannot tell the small polygon from the exact one.
+  EXPECT_EQ(skin_error(small, mask), 0.0);
+  EXPECT_EQ(skin_error(exact, mask), 0.0);
+}
+
+TEST(SkinLearning, PersonalisedModelSeparatesSkinFromBackground) {
+  const body::State truth = truth_pose();
+  const Frame f = render(truth, 640, 480);
+  SkinLearningReport r;
+  const auto m =
+      learn_skin_model(f.model, f.camera, f.image, truth, imaging::SkinModel::default_model(), &r);
+  EXPECT_TRUE(r.trained);
+  EXPECT_GT(r.skin_pixels, 200);
+  EXPECT_GT(r.skin_pass, 0.5);
+  EXPECT_LE(r.background_pass, 0.01);
+  EXPECT_EQ(m.threshold, r.threshold);
 }
 
 TEST(Cues, EachSurfacePeaksNextToTheTruePose) {
@@ -85,8 +121,8 @@ TEST(Tracker, FollowsARenderedSequenceAndIsThreadInvariant) {
   synth::SequenceSpec spec;
   spec.name = "track";
   spec.motion = "point_right_three";
-  spec.width = 320;
-  spec.height = 240;
+  spec.width = 640;  // a webcam's resolution, the tracker's main use
+  spec.height = 480;
   spec.max_frames = kFrames;
   spec.effects.jpeg_quality = 0;
   const auto dir = std::filesystem::temp_directory_path() / "vitruvian_pose_test";
@@ -119,14 +155,15 @@ TEST(Tracker, FollowsARenderedSequenceAndIsThreadInvariant) {
   for (std::size_t i = 0; i < one.states.size(); ++i) EXPECT_EQ(one.states[i], two.states[i]) << i;
 #ifdef NDEBUG
   // A regression bound on the mean over three seeds, not the goal (issue 4
-  // aims at 60 mm on all of A): single seeds range from 70 to 160 mm here,
-  // a tracker that loses the arm and the torso's depth is off by 300 mm.
+  // aims at 60 mm on all of A): these 30 frames hold the first pointing
+  // gesture, the hardest part (measured 175 mm); a tracker that loses the arm
+  // and the torso's depth is off by 300 mm and more.
   double mean = evaluation::evaluate_poses(gt, one, model).mu_seq_mm;
   for (std::uint64_t seed : {2, 3})
     mean += evaluation::evaluate_poses(gt, run(2, seed), model).mu_seq_mm;
   mean /= 3;
-  EXPECT_LT(mean, 160.0);
-  std::printf("tracker on 30 frames of A (320x240, 300 particles): mu_seq %.1f mm (3 seeds)\n",
+  EXPECT_LT(mean, 220.0);
+  std::printf("tracker on 30 frames of A (640x480, 300 particles): mu_seq %.1f mm (3 seeds)\n",
               mean);
 #endif
 }

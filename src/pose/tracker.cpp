@@ -1,10 +1,12 @@
 #include "pose/tracker.hpp"
 
 #include <chrono>
+#include <opencv2/imgproc.hpp>
 
 #include "body/validity.hpp"
 #include "core/error.hpp"
 #include "pose/recovery.hpp"
+#include "pose/skin_learning.hpp"
 
 namespace vitruvian::pose {
 
@@ -18,6 +20,8 @@ void TrackerOptions::check() const {
   require(recovery_fraction >= 0 && recovery_fraction < 1, "filter.recovery_fraction",
           "must lie in [0, 1[");
   require(threads >= 0, "threads", "must be >= 0");
+  require(skin_background_share > 0 && skin_background_share < 0.5, "skin.background_share",
+          "must lie in ]0, 0.5[");
   motion.check();
   recovery.check();
   cues.check();
@@ -30,10 +34,21 @@ PoseTracker::PoseTracker(body::BodyModel model, body::Camera camera, TrackerOpti
       likelihood_(std::move(model), std::move(camera), options.cues),
       skin_(std::move(skin)) {}
 
+void PoseTracker::segment_skin(const cv::Mat& frame) {
+  skin_mask_ = skin_.segment(frame);
+  // An opening removes isolated noise pixels of skin colour (a hand is wider).
+  if (options_.skin_opening)
+    cv::morphologyEx(skin_mask_, skin_mask_, cv::MORPH_OPEN,
+                     cv::getStructuringElement(cv::MORPH_CROSS, cv::Size(3, 3)));
+}
+
 void PoseTracker::initialize(const body::State& pose, const cv::Mat& frame) {
   const body::BodyModel& m = likelihood_.model();
   maps_ = imaging::FeatureMaps(frame, options_.features);
-  skin_mask_ = skin_.segment(frame);
+  if (options_.learn_skin)
+    skin_ = learn_skin_model(m, likelihood_.camera(), frame, pose, skin_, &skin_report_,
+                             options_.skin_background_share);
+  segment_skin(frame);
   likelihood_.set_frame(&maps_, &skin_mask_);
   likelihood_.learn_colors(pose);
   last_ = pose;
@@ -70,7 +85,7 @@ TrackedFrame PoseTracker::track(const cv::Mat& frame) {
   TrackedFrame out;
   const auto t0 = Clock::now();
   maps_.compute(frame, options_.features);  // once per frame, shared by all particles
-  skin_mask_ = skin_.segment(frame);
+  segment_skin(frame);
   likelihood_.set_frame(&maps_, &skin_mask_);
   const auto t1 = Clock::now();
   if (options_.motion.skin_recovery)

@@ -13,6 +13,7 @@
 #include "pose/likelihood.hpp"
 #include "pose/motion_models.hpp"
 #include "pose/recovery.hpp"
+#include "pose/skin_learning.hpp"
 
 namespace vitruvian::pose {
 
@@ -28,6 +29,14 @@ struct TrackerOptions {
   /// the first rendered sequence better than B (82 vs 116 mm over 30 frames).
   MotionOptions motion{};
   SkinRecoveryOptions recovery{};
+  /// Train the skin model on the initial pose's head and hands (5.5).
+  bool learn_skin = true;
+  /// Share of the background the learned threshold lets pass as skin.
+  double skin_background_share = 0.02;
+  /// Open the skin mask (3x3): removes isolated noise pixels. Off: on the
+  /// rendered A and B at 640x480 (5 seeds) it cost 16 and 71 mm, though it
+  /// helped at 320x240.
+  bool skin_opening = false;
   std::uint64_t seed = 1;
   int threads = 0;
   CueParameters cues{};
@@ -57,8 +66,12 @@ class PoseTracker {
 
   const optim::KernelParticleFilter& filter() const { return *filter_; }
   const PoseLikelihood& likelihood() const { return likelihood_; }
+  const imaging::SkinModel& skin_model() const { return skin_; }
+  const SkinLearningReport& skin_learning() const { return skin_report_; }
 
  private:
+  void segment_skin(const cv::Mat& frame);
+
   TrackerOptions options_;
   PoseLikelihood likelihood_;
   imaging::SkinModel skin_;
@@ -66,6 +79,7 @@ class PoseTracker {
   std::shared_ptr<MixedMotionModel> mixed_;
   imaging::FeatureMaps maps_;
   cv::Mat skin_mask_;
+  SkinLearningReport skin_report_;
   body::State last_ = body::State::Zero();  ///< the last estimate
 };
 

@@ -74,6 +74,11 @@ std::vector<Field> fields(TrackerOptions& o) {
   f.push_back({"recovery.explained_hands", &o.recovery.explained_hands,
                "a hand within this many hand lengths explains a blob"});
   f.push_back({"recovery.max_candidates", &o.recovery.max_candidates, "recovery moves per frame"});
+  f.push_back(
+      {"skin.learn", &o.learn_skin, "train the skin model on the start pose's head and hands"});
+  f.push_back({"skin.background_share", &o.skin_background_share,
+               "background share the learned threshold passes"});
+  f.push_back({"skin.opening", &o.skin_opening, "open the skin mask (removes noise pixels)"});
   f.push_back({"features.levels", &o.features.levels, "pyramid levels"});
   f.push_back(
       {"features.edge_scale", &o.features.edge_scale, "derivative normalisation scale (5.3.3)"});
