@@ -2,7 +2,7 @@
 vitruvian_module(pose
   SOURCES cues.cpp likelihood.cpp motion_models.cpp tracker.cpp tracker_config.cpp velocity_templates.cpp keypoint_init.cpp recovery.cpp skin_learning.cpp
   DEPS vitruvian::body vitruvian::imaging vitruvian::optim vitruvian::io tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json ${OpenCV_LIBS}
-  TESTS pose_test.cpp velocity_templates_test.cpp keypoint_init_test.cpp
+  TESTS pose_test.cpp velocity_templates_test.cpp keypoint_init_test.cpp tracker_config_test.cpp
 )
 if(VITRUVIAN_BUILD_TESTS)
   # The tests track rendered sequences.

@@ -47,6 +47,7 @@ void CueParameters::check() const {
   require(ridge_points >= 1, "cues.ridge_points", "must be >= 1");
   require(color_regions >= 1, "cues.color_regions", "must be >= 1");
   require(beta >= 0 && beta <= 1, "cues.beta", "must lie in [0, 1]");
+  require(extension_sigma >= 0, "prior.shoulder_extension_sigma", "must be >= 0 (0: off)");
 }
 
 namespace {

@@ -29,6 +29,14 @@ struct CueParameters {
   int ridge_points = 20;                            ///< M_R
   int color_regions = 3;                            ///< B_l
   double beta = 0.02;                               ///< colour adaptation of Eq. 5.22
+  /// A soft prior against shoulder extension (the arm behind the body): log p
+  /// loses (phi / sigma)^2 / 2 for phi > 0. One view cannot tell an arm
+  /// pointing at the camera from its mirror image behind the body (the two
+  /// project alike); people interacting point and reach forward. Radians;
+  /// 0: off (the joint limits alone, as in the thesis), the default: at 0.3
+  /// and 0.6 the mirror flip on the rendered A stayed (mean error unchanged
+  /// within the seeds' spread).
+  double extension_sigma = 0.0;
   /// Per-limb activation delta_c^(l) (Eq. 5.26): arms edge, ridge, colour;
   /// hands and head skin; torso edge and colour.
   std::array<std::array<bool, kCueCount>, body::kLimbCount> active = default_activation();

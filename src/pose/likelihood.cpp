@@ -64,6 +64,9 @@ double PoseLikelihood::log_likelihood(const body::State& s, CueTable* table) con
   if (body::violated_limit(model_, s) >= 0) return minus_inf;
   const auto polys = body::project_limbs(model_, body::forward_kinematics(model_, s), camera_);
   double log_p = 0.0;
+  if (params_.extension_sigma > 0)
+    for (int d : {body::dof::kShoulderRightPhi, body::dof::kShoulderLeftPhi})
+      if (s[d] > 0) log_p -= 0.5 * std::pow(s[d] / params_.extension_sigma, 2);
   for (int l = 0; l < body::kLimbCount; ++l) {
     const auto& poly = polys[static_cast<std::size_t>(l)];
     if (!poly.in_front) return minus_inf;

@@ -69,6 +69,8 @@ std::vector<Field> fields(TrackerOptions& o) {
   f.push_back({"cues.ridge_points", &o.cues.ridge_points, "M_R"});
   f.push_back({"cues.color_regions", &o.cues.color_regions, "B_l"});
   f.push_back({"cues.beta", &o.cues.beta, "colour adaptation beta of Eq. 5.22"});
+  f.push_back({"prior.shoulder_extension_sigma", &o.cues.extension_sigma,
+               "soft prior against arms behind the body, rad (0: off)"});
   f.push_back(
       {"recovery.min_blob_area", &o.recovery.min_blob_area, "smallest hand blob, of the image"});
   f.push_back({"recovery.explained_hands", &o.recovery.explained_hands,
