@@ -98,32 +98,78 @@ void MixedMotionModel::prior_density(optim::ConstStatesRef x, optim::ConstStates
   Eigen::VectorXd part(x.rows());
   out.setZero();
   if (options_.uniform_noise) {
-    // Box test against every predecessor.
-    const Eigen::MatrixXd pt = prev.transpose();
+    // Box test against every predecessor; most pairs fail in the first
+    // dimension or two, so the test stops at the first one outside.
     const double box = 1.0 / (2 * noise_).prod();
+    const Eigen::Index dims = x.cols();
     pool.parallel_for(static_cast<std::size_t>(x.rows()), 32, [&](std::size_t b, std::size_t e) {
       for (std::size_t i = b; i < e; ++i) {
         const auto r = static_cast<Eigen::Index>(i);
-        const Eigen::ArrayXXd excess =
-            (pt.colwise() - x.row(r).transpose()).array().abs().colwise() - noise_.array();
-        part[r] = box * (excess.colwise().maxCoeff() <= 0.0).cast<double>().matrix().dot(w);
+        const double* xr = x.row(r).data();
+        double sum = 0.0;
+        for (Eigen::Index l = 0; l < prev.rows(); ++l) {
+          const double* pl = prev.row(l).data();
+          Eigen::Index j = 0;
+          while (j < dims && std::abs(xr[j] - pl[j]) <= noise_[j]) ++j;
+          if (j == dims) sum += w[l];
+        }
+        part[r] = box * sum;
       }
     });
   } else {
     optim::kernel_density(gaussian, prev, w, noise_, x, part, pool);
   }
   out += share_[0] * part;
-  // Drift strategies: Gaussian kernel densities around the moved predecessors.
+  // Drift strategies: Gaussian densities around the moved predecessors, all of
+  // width sigma. One distance matrix serves every drift v:
+  // |x - p - v|^2 = |x - p|^2 - 2 x.v + 2 p.v + |v|^2 (scaled by sigma), and
+  // pairs farther than kFar (in sigma units) are skipped: in 14-D nearly all
+  // are, which saves the exponentials that dominated the KPF step.
+  std::vector<std::pair<Eigen::VectorXd, double>> drifts;  // scaled drift, its weight
   for (int k = 1; k < kMotionStrategyCount; ++k) {
     if (!active(k)) continue;
     const std::size_t n = drift_count(k);
-    for (std::size_t c = 0; c < n; ++c) {
-      optim::StateMatrix moved = prev;
-      moved.rowwise() += drift_of(k, c).transpose();
-      optim::kernel_density(gaussian, moved, w, sigma_, x, part, pool);
-      out += share_[static_cast<std::size_t>(k)] / double(n) * part;
-    }
+    for (std::size_t c = 0; c < n; ++c)
+      drifts.emplace_back(drift_of(k, c).cwiseQuotient(sigma_),
+                          share_[static_cast<std::size_t>(k)] / double(n));
   }
+  if (drifts.empty()) return;
+  constexpr double kFar = 60.0;  // exp(-30) < 1e-13
+  const double norm = 1.0 / (std::sqrt(2 * std::numbers::pi) * sigma_.array()).prod();
+  const Eigen::MatrixXd xs = x * sigma_.cwiseInverse().asDiagonal();
+  const Eigen::MatrixXd ps = prev * sigma_.cwiseInverse().asDiagonal();
+  const Eigen::VectorXd xn = xs.rowwise().squaredNorm(), pn = ps.rowwise().squaredNorm();
+  std::vector<Eigen::VectorXd> xv, pv;
+  std::vector<double> vv;
+  for (const auto& [v, share] : drifts) {
+    xv.push_back(xs * v);
+    pv.push_back(ps * v);
+    vv.push_back(v.squaredNorm());
+  }
+  const Eigen::Index rows = x.rows(), block = 64;
+  pool.parallel_for(
+      static_cast<std::size_t>((rows + block - 1) / block), 1, [&](std::size_t b0, std::size_t b1) {
+        Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> d2;
+        for (std::size_t b = b0; b < b1; ++b) {
+          const Eigen::Index r0 = Eigen::Index(b) * block, nr = std::min(block, rows - r0);
+          d2.noalias() = -2.0 * xs.middleRows(r0, nr) * ps.transpose();
+          d2.colwise() += xn.segment(r0, nr);
+          d2.rowwise() += pn.transpose();
+          for (Eigen::Index i = 0; i < nr; ++i) {
+            double total = 0.0;
+            for (std::size_t k = 0; k < drifts.size(); ++k) {
+              const double a = vv[k] - 2.0 * xv[k][r0 + i];
+              double sum = 0.0;
+              for (Eigen::Index l = 0; l < d2.cols(); ++l) {
+                const double q = d2(i, l) + a + 2.0 * pv[k][l];
+                if (q < kFar) sum += w[l] * std::exp(-0.5 * q);
+              }
+              total += drifts[k].second * sum;
+            }
+            out[r0 + i] += norm * total;
+          }
+        }
+      });
 }
 
 void MixedMotionModel::update_velocity(const Eigen::VectorXd& estimate) {

@@ -105,6 +105,41 @@ TEST(MixedMotion, SharesFollowThePosteriorMassAboveTheMinimum) {
   EXPECT_EQ(m.share(MotionStrategy::kVelocityTemplates), 0.0);
 }
 
+TEST(MixedMotion, VectorisedPriorEqualsTheSumOfDensities) {
+  // Eq. 3.31's prior through prior_density() must equal sum_l density(x, prev_l) w_l,
+  // with every strategy active: noise, linear velocity, templates, recovery drifts.
+  const int dims = 4, n = 60, l = 40;
+  const Eigen::VectorXd b = Eigen::VectorXd::Constant(dims, 0.2);
+  for (bool uniform : {true, false}) {
+    MotionOptions o;
+    o.uniform_noise = uniform;
+    MixedMotionModel m(b, o, {0, 1});
+    Eigen::VectorXd e = Eigen::VectorXd::Zero(dims);
+    for (int t = 0; t < 4; ++t) {
+      e[0] += 0.03, e[2] -= 0.02;
+      m.update_velocity(e);
+    }
+    Eigen::VectorXd rec = Eigen::VectorXd::Zero(dims);
+    rec[1] = 0.15;
+    m.set_recovery_drifts({rec, -rec});
+    optim::StateMatrix x(n, dims), prev(l, dims);
+    optim::Rng rng(3, 4);
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < dims; ++j) x(i, j) = rng.uniform(-0.15, 0.15);
+    for (int i = 0; i < l; ++i)
+      for (int j = 0; j < dims; ++j) prev(i, j) = rng.uniform(-0.1, 0.1);
+    Eigen::VectorXd w = Eigen::VectorXd::Constant(l, 1.0 / l), out(n);
+    optim::ThreadPool pool(2);
+    m.prior_density(x, prev, w, out, pool);
+    for (int i = 0; i < n; ++i) {
+      double ref = 0.0;
+      for (int k = 0; k < l; ++k) ref += m.density(x.row(i), prev.row(k)) * w[k];
+      EXPECT_NEAR(out[i], ref, 1e-9 * std::max(1.0, ref))
+          << i << (uniform ? " uniform" : " gaussian");
+    }
+  }
+}
+
 TEST(MixedMotion, DensityIntegratesToOne) {
   // One dimension: integrate the mixed density numerically.
   const Eigen::VectorXd b = Eigen::VectorXd::Constant(1, 0.2);
