@@ -9,6 +9,14 @@
 
 namespace vitruvian::pose {
 
+namespace {
+// Strategy slots (MotionStrategy) as indices of the share and drift tables.
+constexpr int kNoise = static_cast<int>(MotionStrategy::kNoise);
+constexpr int kLinear = static_cast<int>(MotionStrategy::kLinearVelocity);
+constexpr int kTemplates = static_cast<int>(MotionStrategy::kVelocityTemplates);
+constexpr int kRecovery = static_cast<int>(MotionStrategy::kSkinRecovery);
+}  // namespace
+
 const char* motion_strategy_name(MotionStrategy s) {
   switch (s) {
     case MotionStrategy::kNoise:
@@ -45,7 +53,7 @@ MixedMotionModel::MixedMotionModel(Eigen::VectorXd b, MotionOptions o,
   for (int k = 0; k < kMotionStrategyCount; ++k)
     share_[static_cast<std::size_t>(k)] = active(k) ? 1.0 / n : 0.0;
   velocity_ = Eigen::VectorXd::Zero(b.size());
-  if (active(2)) templates_.emplace(std::move(template_joints), b, o.templates);
+  if (active(kTemplates)) templates_.emplace(std::move(template_joints), b, o.templates);
 }
 
 void MixedMotionModel::propagate(optim::StateRef s, std::size_t index, optim::Rng& rng) const {
@@ -55,13 +63,13 @@ void MixedMotionModel::propagate(optim::StateRef s, std::size_t index, optim::Rn
     u -= share_[static_cast<std::size_t>(k++)];
   while (!active(k)) --k;  // rounding at the end of the share table
   if (index < drawn_by_.size()) drawn_by_[index] = static_cast<unsigned char>(k);
-  if (k == 0) {
+  if (k == kNoise) {
     for (Eigen::Index j = 0; j < s.size(); ++j)
       s[j] += options_.uniform_noise ? noise_[j] * (2 * rng.uniform() - 1)  // Eq. 5.28
                                      : noise_[j] * rng.normal();            // Eq. 5.27
   } else {
     const Eigen::VectorXd& v =
-        drift_of(k, k == 3 ? static_cast<std::size_t>(rng.below(recovery_.size())) : 0);
+        drift_of(k, k == kRecovery ? static_cast<std::size_t>(rng.below(recovery_.size())) : 0);
     for (Eigen::Index j = 0; j < s.size(); ++j)
       s[j] += v[j] + sigma_[j] * rng.normal();  // x_t + v_t, then Eq. 5.27 with 0.25 B
   }
@@ -77,10 +85,10 @@ double MixedMotionModel::density(optim::ConstStateRef x, optim::ConstStateRef pr
       double p = 1.0;
       for (Eigen::Index j = 0; j < x.size(); ++j) {
         const double d = x[j] - prev[j];
-        if (k == 0 && options_.uniform_noise) {
+        if (k == kNoise && options_.uniform_noise) {
           p *= std::abs(d) <= noise_[j] ? 1.0 / (2 * noise_[j]) : 0.0;
         } else {
-          const double sd = k == 0 ? noise_[j] : sigma_[j];
+          const double sd = k == kNoise ? noise_[j] : sigma_[j];
           const double z = (d - drift_of(k, c)[j]) / sd;
           p *= std::exp(-0.5 * z * z) / (std::sqrt(2 * std::numbers::pi) * sd);
         }
@@ -126,7 +134,7 @@ void MixedMotionModel::prior_density(optim::ConstStatesRef x, optim::ConstStates
   // pairs farther than kFar (in sigma units) are skipped: in 14-D nearly all
   // are, which saves the exponentials that dominated the KPF step.
   std::vector<std::pair<Eigen::VectorXd, double>> drifts;  // scaled drift, its weight
-  for (int k = 1; k < kMotionStrategyCount; ++k) {
+  for (int k = kLinear; k < kMotionStrategyCount; ++k) {
     if (!active(k)) continue;
     const std::size_t n = drift_count(k);
     for (std::size_t c = 0; c < n; ++c)
@@ -178,20 +186,20 @@ void MixedMotionModel::update_velocity(const Eigen::VectorXd& estimate) {
                 (1 - options_.alpha) * velocity_;  // Eq. 5.29, dt = one frame
   last_ = estimate;
   has_last_ = true;
-  drift_[1] = velocity_;
+  drift_[kLinear] = velocity_;
   if (templates_) {
     // Templates for their joints, the linear velocity for the rest (5.4.3).
     templates_->observe(estimate);
-    drift_[2] = velocity_;
+    drift_[kTemplates] = velocity_;
     if (templates_->history_length() >= 2) {
       const Eigen::VectorXd v = templates_->predicted_velocity();
-      for (int j : templates_->joints()) drift_[2][j] = v[j];
+      for (int j : templates_->joints()) drift_[kTemplates][j] = v[j];
     }
   }
 }
 
 const Eigen::VectorXd& MixedMotionModel::drift_of(int k, std::size_t c) const {
-  return k == 3 ? recovery_[c] : drift_[static_cast<std::size_t>(k)];
+  return k == kRecovery ? recovery_[c] : drift_[static_cast<std::size_t>(k)];
 }
 
 void MixedMotionModel::set_recovery_drifts(std::vector<Eigen::VectorXd> drifts) {
@@ -199,12 +207,12 @@ void MixedMotionModel::set_recovery_drifts(std::vector<Eigen::VectorXd> drifts) 
   recovery_ = std::move(drifts);
   // The recovery strategy runs only while it has candidates; its share comes
   // from (and goes back to) the others in proportion.
-  double& r = share_[3];
+  double& r = share_[kRecovery];
   const double before = r;
   r = recovery_.empty() ? 0.0 : std::max(r, options_.min_share);
-  active_[3] = !recovery_.empty();
+  active_[kRecovery] = !recovery_.empty();
   const double rest = 1.0 - before, scale = rest > 0 ? (1.0 - r) / rest : 0.0;
-  for (int k = 0; k < 3; ++k) share_[static_cast<std::size_t>(k)] *= scale;
+  for (int k = 0; k < kRecovery; ++k) share_[static_cast<std::size_t>(k)] *= scale;
 }
 
 void MixedMotionModel::update_shares(const Eigen::VectorXd& weights) {

@@ -65,7 +65,8 @@ class MixedMotionModel final : public optim::PropagationModel {
   void reserve(std::size_t particles) { drawn_by_.assign(particles, 0); }
 
   double share(MotionStrategy s) const { return share_[static_cast<std::size_t>(s)]; }
-  /// The drift a strategy adds before its noise (zero for the noise model).
+  /// The drift a strategy adds before its noise (zero for the noise model;
+  /// the recovery strategy's candidates are its recovery drifts).
   const Eigen::VectorXd& drift(MotionStrategy s) const {
     return drift_[static_cast<std::size_t>(s)];
   }
@@ -75,7 +76,9 @@ class MixedMotionModel final : public optim::PropagationModel {
   bool active(int k) const { return active_[static_cast<std::size_t>(k)]; }
   /// The drift vectors of strategy k (one, or the recovery candidates).
   const Eigen::VectorXd& drift_of(int k, std::size_t candidate) const;
-  std::size_t drift_count(int k) const { return k == 3 ? recovery_.size() : 1; }
+  std::size_t drift_count(int k) const {
+    return k == static_cast<int>(MotionStrategy::kSkinRecovery) ? recovery_.size() : 1;
+  }
 
   MotionOptions options_;
   Eigen::VectorXd noise_, sigma_;
