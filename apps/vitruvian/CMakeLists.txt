@@ -63,6 +63,9 @@ if(VITRUVIAN_BUILD_TESTS)
     track ${cli_out}/not-a-video.mp4 --init-pose ${cli_out}/pose13.jsonl)
   vitruvian_expect_error(cli.track_config_out_of_range "bad-range.toml.*filter.particles.*>= 2"
     track ${cli_out}/not-a-video.mp4 --init-pose ${cli_out}/pose13.jsonl --config ${cli_out}/bad-range.toml)
+  vitruvian_expect_error(cli.track_show_without_display "--show.*no display"
+    track ${cli_out}/not-a-video.mp4 --init-pose ${cli_out}/pose14.jsonl --show)
+  set_tests_properties(cli.track_show_without_display PROPERTIES ENVIRONMENT "DISPLAY=;WAYLAND_DISPLAY=")
   vitruvian_expect_error(cli.config_unknown_key "typo.toml.*unknown key 'filter.particle'"
     config --config ${cli_out}/typo.toml)
   vitruvian_expect_error(cli.config_unknown_preset "no preset 'fastest'" config --preset fastest)

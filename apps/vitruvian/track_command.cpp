@@ -81,7 +81,11 @@ int run_track(const TrackArgs& a) {
   if ((!a.init_gt.empty()) + (!a.init_pose.empty()) + (!a.init_keypoints.empty()) != 1)
     throw OptionError("--init-gt/--init-pose/--init-keypoints",
                       "give exactly one initial pose (automatic initialisation is to come)");
-  if (a.show && !std::getenv("DISPLAY") && !std::getenv("WAYLAND_DISPLAY"))
+  const auto set = [](const char* name) {
+    const char* v = std::getenv(name);
+    return v && *v;
+  };
+  if (a.show && !set("DISPLAY") && !set("WAYLAND_DISPLAY"))
     throw OptionError("--show", "no display to open a window on (DISPLAY is not set)");
   body::State start;
   std::optional<body::Camera> camera;

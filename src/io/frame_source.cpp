@@ -72,13 +72,20 @@ class CaptureSource final : public FrameSource {
 
 std::unique_ptr<FrameSource> open_frames(const std::string& input) {
   if (!input.empty() && std::all_of(input.begin(), input.end(), ::isdigit)) {
+    // Cameras through V4L2 (every webcam on Linux), files through FFmpeg:
+    // OpenCV's "any backend" probing also loads gphoto2's camera drivers,
+    // slow and leaking on every failed open.
+#ifdef __linux__
+    cv::VideoCapture cap(std::stoi(input), cv::CAP_V4L2);
+#else
     cv::VideoCapture cap(std::stoi(input));
+#endif
     if (!cap.isOpened()) throw OptionError("INPUT", "camera " + input + " does not open");
     return std::make_unique<CaptureSource>(std::move(cap), "camera " + input, true);
   }
   if (fs::is_directory(input)) return std::make_unique<FolderSource>(input);
   if (!fs::exists(input)) throw FileError(input, "does not exist");
-  cv::VideoCapture cap(input);
+  cv::VideoCapture cap(input, cv::CAP_FFMPEG);
   if (!cap.isOpened()) throw FileError(input, "is not a video OpenCV can read");
   cv::Mat probe;
   if (!cap.read(probe) || probe.empty()) throw FileError(input, "holds no readable frame");
