@@ -66,6 +66,10 @@ if(VITRUVIAN_BUILD_TESTS)
   vitruvian_expect_error(cli.track_show_without_display "--show.*no display"
     track ${cli_out}/not-a-video.mp4 --init-pose ${cli_out}/pose14.jsonl --show)
   set_tests_properties(cli.track_show_without_display PROPERTIES ENVIRONMENT "DISPLAY=;WAYLAND_DISPLAY=")
+  vitruvian_expect_error(cli.track_out_not_creatable "option '--out': cannot create folder"
+    track ${cli_out}/corpus/A/frames --init-gt ${cli_out}/corpus/A/gt.jsonl --no-progress
+    --out /proc/vitruvian-cannot-be-here)
+  set_tests_properties(cli.track_out_not_creatable PROPERTIES FIXTURES_REQUIRED corpus)
   vitruvian_expect_error(cli.config_unknown_key "typo.toml.*unknown key 'filter.particle'"
     config --config ${cli_out}/typo.toml)
   vitruvian_expect_error(cli.config_unknown_preset "no preset 'fastest'" config --preset fastest)

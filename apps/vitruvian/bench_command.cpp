@@ -43,11 +43,7 @@ int run_bench_optim(const BenchOptimArgs& a) {
   }
   o.out_dir = a.out;
   // Fail before minutes of work, not after, when the folder cannot be made.
-  std::error_code ec;
-  std::filesystem::create_directories(a.out, ec);
-  if (ec || !std::filesystem::is_directory(a.out))
-    throw OptionError("--out", "cannot create folder '" + a.out +
-                                   "': " + (ec ? ec.message() : std::string("not a folder")));
+  make_output_dir(a.out);
   Progress progress(!a.no_progress);
   o.progress = [&](const std::string& stage, int done, int total) {
     progress.update(stage, done, total);

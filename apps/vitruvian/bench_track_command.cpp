@@ -38,10 +38,7 @@ int run_bench_track(BenchTrackArgs a) {
     a.speed_frames = std::min(a.speed_frames, 15);
   }
   const std::filesystem::path out(a.out);
-  std::error_code ec;
-  std::filesystem::create_directories(out, ec);
-  if (ec || !std::filesystem::is_directory(out))
-    throw OptionError("--out", "cannot create folder '" + a.out + "'");
+  make_output_dir(out);
   const std::filesystem::path corpus =
       a.corpus.empty() ? out / "corpus" : std::filesystem::path(a.corpus);
   const std::string data = find_data_dir(a.data);

@@ -3,10 +3,12 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <filesystem>
 #include <functional>
 #include <string>
 
 #include "body/model.hpp"
+#include "core/error.hpp"
 #include "pose/tracker.hpp"
 
 namespace vitruvian::app {
@@ -16,6 +18,15 @@ using Action = std::function<int()>;
 /// The --model (or --from) option: a model file, or the built-in generic adult when empty.
 inline body::BodyModel load_model_or_default(const std::string& path) {
   return path.empty() ? body::BodyModel::generic_adult() : body::BodyModel::load(path);
+}
+
+/// Creates the --out folder before any work, or throws OptionError("--out", why).
+inline void make_output_dir(const std::filesystem::path& out) {
+  std::error_code ec;
+  std::filesystem::create_directories(out, ec);
+  if (ec || !std::filesystem::is_directory(out))
+    throw OptionError("--out", "cannot create folder '" + out.string() +
+                                   "': " + (ec ? ec.message() : std::string("not a folder")));
 }
 
 /// --config FILE and --preset NAME (thesis-accuracy, thesis-speed, realtime)

@@ -128,7 +128,7 @@ int run_track(const TrackArgs& a) {
   tracker.initialize(start, frame);
 
   const std::filesystem::path out(a.out);
-  std::filesystem::create_directories(out);
+  make_output_dir(out);
   const double fps = source->fps() > 0 ? source->fps() : 15.0;
   cv::VideoWriter video;
   const auto video_tmp = out / ".overlay.partial.mp4";

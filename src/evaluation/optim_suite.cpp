@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "core/error.hpp"
+#include "evaluation/statistics.hpp"
 #include "evaluation/test_functions.hpp"
 #include "io/line_plot.hpp"
 #include "optim/batch.hpp"
@@ -124,7 +125,8 @@ json run_mean_shift(const OptimSuiteOptions& o) {
         // A mode is significant with at least 5 % of the samples.
         std::vector<const Mode*> significant;
         for (const auto& mode : r.modes)
-          if (mode.members.size() >= samples.rows() / 20) significant.push_back(&mode);
+          if (static_cast<Eigen::Index>(mode.members.size()) >= samples.rows() / 20)
+            significant.push_back(&mode);
         std::vector<bool> used(significant.size(), false);
         for (const auto& mean : mix.means) {
           ++total;
@@ -217,12 +219,9 @@ json run_kpf_vs_pf(const OptimSuiteOptions& o, io::LinePlot& plot) {
         evals += score.evals_per_frame / o.kpf_seeds;
         report(o, "kpf_vs_pf", ++done, total);
       }
-      double mean = 0.0, sd = 0.0;
-      for (double r : rmse) mean += r / rmse.size();
-      for (double r : rmse)
-        sd += (r - mean) * (r - mean) / std::max<std::size_t>(1, rmse.size() - 1);
+      const auto [mean, sd] = mean_sd(rmse);
       out[name][std::to_string(n)] = {{"rmse_mean", mean},
-                                      {"rmse_sd", std::sqrt(sd)},
+                                      {"rmse_sd", sd},
                                       {"ms_per_frame", ms},
                                       {"evaluations_per_frame", evals},
                                       {"rmse_runs", rmse}};

@@ -8,28 +8,11 @@
 #include "core/error.hpp"
 #include "evaluation/ground_truth.hpp"
 #include "evaluation/pose_errors.hpp"
+#include "evaluation/statistics.hpp"
 #include "io/line_plot.hpp"
 #include "pose/tracker_config.hpp"
 
 namespace vitruvian::evaluation {
-
-namespace {
-
-struct MeanSd {
-  double mean = 0.0, sd = 0.0;
-};
-
-MeanSd mean_sd(const std::vector<double>& v) {
-  MeanSd m;
-  if (v.empty()) return m;
-  for (double x : v) m.mean += x;
-  m.mean /= double(v.size());
-  for (double x : v) m.sd += (x - m.mean) * (x - m.mean);
-  m.sd = v.size() > 1 ? std::sqrt(m.sd / double(v.size() - 1)) : 0.0;
-  return m;
-}
-
-}  // namespace
 
 void TrackSuiteOptions::check() const {
   require(seeds >= 1, "seeds", "must be >= 1");
