@@ -1,0 +1,145 @@
+#include "depth/block_matcher.hpp"
+
+#include <cmath>
+#include <limits>
+#include <opencv2/imgproc.hpp>
+#include <vector>
+
+#include "core/error.hpp"
+#include "depth/disparity.hpp"
+
+namespace vitruvian::depth {
+
+namespace {
+/// The four lowest costs of one pixel and their disparities, ascending.
+struct Lowest {
+  float cost[4] = {kNoDisparity, kNoDisparity, kNoDisparity, kNoDisparity};
+  int d[4] = {-1, -1, -1, -1};
+};
+}  // namespace
+
+void BlockMatcherOptions::check() const {
+  require(min_disparity >= 0, "block.min_disparity", "must be >= 0");
+  require(max_disparity > min_disparity + 2, "block.max_disparity",
+          "must exceed min_disparity by at least 3");
+  require(radius >= 1 && radius <= 15, "block.radius", "must be in [1, 15]");
+  require(min_gradient >= 0, "block.min_gradient", "must be >= 0");
+  require(uniqueness >= 0 && uniqueness < 1, "block.uniqueness", "must be in [0, 1)");
+}
+
+double parabola_offset(double cm, double c0, double cp) {
+  const double curvature = cm - 2.0 * c0 + cp;
+  if (!(curvature > 0)) return std::numeric_limits<double>::quiet_NaN();
+  return 0.5 * (cm - cp) / curvature;
+}
+
+cv::Mat block_match(const cv::Mat& left_in, const cv::Mat& right_in, const BlockMatcherOptions& o,
+                    BlockMatchReport* report) {
+  o.check();
+  if (left_in.size() != right_in.size())
+    throw OptionError("right", "image size differs from the left image's");
+  cv::Mat left, right;
+  to_gray8(left_in, "left").convertTo(left, CV_32F);
+  to_gray8(right_in, "right").convertTo(right, CV_32F);
+  const int w = left.cols, h = left.rows, r = o.radius, win = 2 * r + 1;
+  const int d0 = o.min_disparity, nd = o.max_disparity - o.min_disparity;
+  const float inf = std::numeric_limits<float>::infinity();
+
+  // Interest pixels: enough horizontal structure in the window to localise a match.
+  cv::Mat gx, interest;
+  cv::Sobel(left, gx, CV_32F, 1, 0, 3, 1.0 / 8.0);
+  gx = cv::abs(gx);
+  cv::boxFilter(gx, interest, CV_32F, {win, win});
+
+  // One SSD slice per disparity (box filter of the squared difference); the neighbours of the best for the parabola, and the best of the
+  // right image for the left-right check are kept on the fly instead of a cost volume.
+  // best, the two neighbours of the best for the parabola, the four lowest
+  // costs (the lowest not adjacent to the best is the rival of the uniqueness
+  // test) and the best of the right image for the left-right check are kept
+  // on the fly instead of a W x H x D cost volume.
+  const std::size_t n = static_cast<std::size_t>(w) * h;
+  std::vector<float> c_minus(n, inf), c_plus(n, inf), right_best(n, inf);
+  std::vector<int> right_d(n, -1);
+  std::vector<Lowest> low(n);
+  cv::Mat prev, diff(h, w, CV_32F), ssd;
+  for (int k = 0; k < nd; ++k) {
+    const int d = d0 + k;
+    diff.setTo(1e6f);  // columns without a partner in the right image
+    if (d < w) {
+      cv::Mat dl = diff.colRange(d, w);
+      cv::subtract(left.colRange(d, w), right.colRange(0, w - d), dl);
+      cv::multiply(dl, dl, dl);
+    }
+    cv::boxFilter(diff, ssd, CV_32F, {win, win}, {-1, -1}, false, cv::BORDER_REPLICATE);
+    for (int y = 0; y < h; ++y) {
+      const float* c = ssd.ptr<float>(y);
+      const float* p = k > 0 ? prev.ptr<float>(y) : nullptr;
+      const std::size_t row = static_cast<std::size_t>(y) * w;
+      for (int x = 0; x < w; ++x) {
+        const std::size_t i = row + x;
+        const float v = c[x];
+        Lowest& l = low[i];
+        if (l.d[0] == d - 1) c_plus[i] = v;  // the slice after the current best
+        if (v < l.cost[3]) {
+          int j = 3;
+          for (; j > 0 && v < l.cost[j - 1]; --j) {
+            l.cost[j] = l.cost[j - 1];
+            l.d[j] = l.d[j - 1];
+          }
+          l.cost[j] = v;
+          l.d[j] = d;
+          if (j == 0) {
+            c_minus[i] = p ? p[x] : inf;
+            c_plus[i] = inf;
+          }
+        }
+        if (x >= d) {  // right pixel x - d matched by left pixel x
+          const std::size_t jr = row + (x - d);
+          if (v < right_best[jr]) {
+            right_best[jr] = v;
+            right_d[jr] = d;
+          }
+        }
+      }
+    }
+    std::swap(prev, ssd);
+  }
+
+  cv::Mat out(h, w, CV_32F, cv::Scalar(kNoDisparity));
+  BlockMatchReport rep;
+  for (int y = r; y < h - r; ++y) {
+    const float* g = interest.ptr<float>(y);
+    float* dst = out.ptr<float>(y);
+    const std::size_t row = static_cast<std::size_t>(y) * w;
+    for (int x = r + d0; x < w - r; ++x) {
+      if (g[x] < o.min_gradient) continue;
+      ++rep.interest_pixels;
+      const std::size_t i = row + x;
+      const Lowest& l = low[i];
+      const int d = l.d[0];
+      if (d <= d0 || d >= o.max_disparity - 1 || x - d < r) continue;  // at the search's ends
+      if (o.uniqueness > 0) {
+        float rival = inf;
+        for (int j = 1; j < 4; ++j)
+          if (std::abs(l.d[j] - d) > 1) {
+            rival = l.cost[j];
+            break;
+          }
+        if (rival < inf && l.cost[0] * (1.0 + o.uniqueness) + 1e-3 > rival) continue;
+      }
+      const double off = parabola_offset(c_minus[i], l.cost[0], c_plus[i]);
+      if (!(std::abs(off) <= 0.5)) continue;
+      const double disparity = d + off;
+      if (o.lr_tolerance >= 0) {
+        const int xr = x - d;
+        if (std::abs(right_d[row + xr] - disparity) > o.lr_tolerance) continue;
+      }
+      dst[x] = static_cast<float>(disparity);
+      ++rep.matched;
+    }
+  }
+  if (report) *report = rep;
+  return out;
+}
+
+}  // namespace vitruvian::depth

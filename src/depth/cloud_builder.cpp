@@ -1,0 +1,155 @@
+#include "depth/cloud_builder.hpp"
+
+#include <chrono>
+#include <opencv2/imgproc.hpp>
+
+#include "core/error.hpp"
+#include "depth/disparity.hpp"
+
+namespace vitruvian::depth {
+
+namespace {
+double ms_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+}  // namespace
+
+void SceneFilterOptions::check() const {
+  require(max_height > min_height, "scene.max_height", "must exceed scene.min_height");
+  require(background_intensity > 0, "scene.background_intensity", "must be positive");
+  require(background_depth > 0, "scene.background_depth", "must be positive");
+}
+
+StereoCloudBuilder::StereoCloudBuilder(StereoRig rig, StereoCloudOptions options)
+    : rig_(std::move(rig)), options_(std::move(options)) {
+  options_.block.check();
+  options_.spacetime.check();
+  options_.merge.check();
+  options_.scene.check();
+  require(options_.stride >= 1, "stereo.stride", "must be >= 1");
+}
+
+PointCloud StereoCloudBuilder::build(const cv::Mat& left_raw, const cv::Mat& right_raw, double fps,
+                                     CloudStats* stats) {
+  CloudStats st;
+  auto t0 = std::chrono::steady_clock::now();
+  auto [l, r] = rig_.rectify(left_raw, right_raw);
+  const cv::Mat gl = to_gray8(l, "left").clone(), gr = to_gray8(r, "right").clone();
+  last_left_ = l;
+  const cv::Mat disparity = block_match(gl, gr, options_.block);
+  // Dense points, all of them for the ground plane, the foreground ones for the objects.
+  cv::Mat foreground;
+  if (options_.scene.background) {
+    if (reference_.empty()) reference_ = gl.clone();
+    cv::Mat diff;
+    cv::absdiff(gl, reference_, diff);
+    cv::GaussianBlur(diff, diff, {5, 5}, 0);
+    foreground = diff > options_.scene.background_intensity;
+    cv::dilate(foreground, foreground, cv::getStructuringElement(cv::MORPH_ELLIPSE, {7, 7}));
+  }
+  PointCloud all, dense;
+  const int s = options_.stride;
+  for (int y = 0; y < disparity.rows; y += s)
+    for (int x = 0; x < disparity.cols; x += s) {
+      const float d = disparity.at<float>(y, x);
+      if (!has_disparity(d) || d <= 0.5f) continue;
+      Point6 p{rig_.point(x, y, d), Eigen::Vector3d::Zero(), false};
+      if (!options_.scene.ground) all.push_back(p);
+      if (foreground.empty() || foreground.at<uchar>(y, x)) dense.push_back(p);
+    }
+  if (!options_.scene.ground) options_.scene.ground = estimate_ground(all, options_.scene.ransac);
+  st.dense = static_cast<long>(dense.size());
+  st.ms_depth = ms_since(t0);
+  t0 = std::chrono::steady_clock::now();
+  if (options_.velocity == VelocitySource::kSpacetime) {
+    history_.emplace_back(gl, gr);
+    if (history_.size() > 3) history_.pop_front();
+    if (history_.size() == 3) {
+      std::array<cv::Mat, 3> ls{history_[0].first, history_[1].first, history_[2].first};
+      std::array<cv::Mat, 3> rs{history_[0].second, history_[1].second, history_[2].second};
+      PointCloud sparse;
+      for (const auto& m : spacetime_stereo(ls, rs, options_.spacetime)) {
+        // Fitted at the middle frame; moved on by one frame to the current one.
+        const double u = m.u + m.mu, d = m.disparity + m.disparity_rate;
+        if (d <= 0.5) continue;
+        sparse.push_back({rig_.point(u, m.v, d),
+                          rig_.velocity(u, m.v, d, m.mu * fps, m.disparity_rate * fps), true});
+      }
+      st.sparse = static_cast<long>(sparse.size());
+      merge_velocities(dense, sparse, options_.merge);
+    }
+  }
+  for (const auto& p : dense) st.with_velocity += p.has_velocity;
+  PointCloud world = to_world(dense, *options_.scene.ground, options_.scene.min_height,
+                              options_.scene.max_height);
+  st.kept = static_cast<long>(world.size());
+  st.ms_velocity = ms_since(t0);
+  if (stats) *stats = st;
+  return world;
+}
+
+TofCloudBuilder::TofCloudBuilder(DepthCamera camera, TofCloudOptions options)
+    : camera_(std::move(camera)), options_(std::move(options)) {
+  options_.filter.check();
+  options_.spacetime.check();
+  options_.merge.check();
+  options_.scene.check();
+  require(options_.stride >= 1, "tof.stride", "must be >= 1");
+}
+
+PointCloud TofCloudBuilder::build(const cv::Mat& depth_raw, const cv::Mat& amplitude, double fps,
+                                  CloudStats* stats) {
+  CloudStats st;
+  auto t0 = std::chrono::steady_clock::now();
+  if (depth_raw.cols != camera_.width || depth_raw.rows != camera_.height)
+    throw FileError("depth image", "is " + std::to_string(depth_raw.cols) + "x" +
+                                       std::to_string(depth_raw.rows) + " but the depth camera is " +
+                                       std::to_string(camera_.width) + "x" +
+                                       std::to_string(camera_.height));
+  const cv::Mat depth = filter_depth(depth_raw, amplitude, options_.filter);
+  if (!options_.scene.ground)
+    options_.scene.ground = estimate_ground(depth_to_cloud(depth, camera_, 2), options_.scene.ransac);
+  const cv::Mat intensity = amplitude.empty() ? depth : amplitude;
+  PointCloud cloud;
+  if (options_.velocity == VelocitySource::kFlow && !history_.empty())
+    cloud = flow_cloud(history_.back().second, intensity, history_.back().first, depth, camera_, fps,
+                       options_.flow);
+  else
+    cloud = depth_to_cloud(depth, camera_, options_.flow.stride);
+  st.ms_depth = ms_since(t0);
+  t0 = std::chrono::steady_clock::now();
+  history_.emplace_back(depth, intensity);
+  if (history_.size() > 3) history_.pop_front();
+  if (options_.velocity == VelocitySource::kSpacetime && history_.size() == 3) {
+    const PointCloud sparse = spacetime_depth_points(
+        {history_[0].first, history_[1].first, history_[2].first}, camera_, fps, options_.spacetime);
+    st.sparse = static_cast<long>(sparse.size());
+    merge_velocities(cloud, sparse, options_.merge);
+  }
+  // Background: what the reference (first) frame already showed at that range.
+  if (options_.scene.background) {
+    if (reference_.empty()) reference_ = depth.clone();
+    PointCloud fg;
+    for (const auto& p : cloud) {
+      const Eigen::Vector3d ray = p.position / p.position.z();
+      const int u = static_cast<int>(std::lround(ray.x() * camera_.focal + camera_.cx));
+      const int v = static_cast<int>(std::lround(ray.y() * camera_.focal + camera_.cy));
+      if (u < 0 || v < 0 || u >= reference_.cols || v >= reference_.rows) continue;
+      const float ref = reference_.at<float>(v, u);
+      const double range = camera_.radial ? p.position.norm() : p.position.z();
+      if (ref > 0 && std::abs(range - ref) < options_.scene.background_depth + 0.03 * range) continue;
+      fg.push_back(p);
+    }
+    cloud.swap(fg);
+  }
+  st.dense = static_cast<long>(cloud.size());
+  for (const auto& p : cloud) st.with_velocity += p.has_velocity;
+  PointCloud world = to_world(cloud, *options_.scene.ground, options_.scene.min_height,
+                              options_.scene.max_height);
+  st.kept = static_cast<long>(world.size());
+  st.ms_velocity = ms_since(t0);
+  if (stats) *stats = st;
+  return world;
+}
+
+}  // namespace vitruvian::depth

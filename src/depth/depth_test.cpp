@@ -1,0 +1,359 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <random>
+
+#include "core/error.hpp"
+#include "depth/block_matcher.hpp"
+#include "depth/cloud_builder.hpp"
+#include "depth/disparity.hpp"
+#include "depth/point_cloud.hpp"
+#include "depth/spacetime.hpp"
+#include "depth/stereo_rig.hpp"
+#include "depth/tof.hpp"
+
+namespace vd = vitruvian::depth;
+namespace fs = std::filesystem;
+
+namespace {
+
+fs::path temp_dir(const std::string& name) {
+  const fs::path p = fs::temp_directory_path() / ("vitruvian_depth_" + name);
+  fs::remove_all(p);
+  fs::create_directories(p);
+  return p;
+}
+
+/// A smooth random texture (8-bit).
+cv::Mat texture(int w, int h, unsigned seed, double blur = 1.2) {
+  cv::Mat noise(h, w, CV_32F);
+  cv::RNG rng(seed);
+  rng.fill(noise, cv::RNG::UNIFORM, 0, 255);
+  cv::GaussianBlur(noise, noise, {0, 0}, blur);
+  cv::normalize(noise, noise, 20, 235, cv::NORM_MINMAX);
+  cv::Mat out;
+  noise.convertTo(out, CV_8U);
+  return out;
+}
+
+/// The image shifted left by `d` pixels (right(x) = left(x + d)).
+cv::Mat shifted(const cv::Mat& img, double d) {
+  cv::Mat m = (cv::Mat_<double>(2, 3) << 1, 0, -d, 0, 1, 0), out;
+  cv::warpAffine(img, out, m, img.size(), cv::INTER_CUBIC, cv::BORDER_REFLECT);
+  return out;
+}
+
+}  // namespace
+
+TEST(Disparity, ParabolaOffsetKnownAnswers) {
+  EXPECT_DOUBLE_EQ(vd::parabola_offset(1.0, 0.0, 1.0), 0.0);
+  // Samples of (x - 0.3)^2 at -1, 0, 1: the vertex is at 0.3.
+  auto f = [](double x) { return (x - 0.3) * (x - 0.3); };
+  EXPECT_NEAR(vd::parabola_offset(f(-1), f(0), f(1)), 0.3, 1e-12);
+  EXPECT_TRUE(std::isnan(vd::parabola_offset(0.0, 1.0, 0.0)));  // a maximum
+}
+
+TEST(Disparity, BlockMatcherRecoversSubPixelShiftOfTexture) {
+  const cv::Mat left = texture(200, 120, 7);
+  for (double truth : {6.0, 7.3, 11.65}) {
+    const cv::Mat right = shifted(left, truth);
+    vd::BlockMatcherOptions o;
+    o.max_disparity = 24;
+    vd::BlockMatchReport rep;
+    const cv::Mat d = vd::block_match(left, right, o, &rep);
+    std::vector<double> err;
+    for (int y = 10; y < 110; ++y)
+      for (int x = 40; x < 190; ++x)
+        if (vd::has_disparity(d.at<float>(y, x))) err.push_back(std::abs(d.at<float>(y, x) - truth));
+    ASSERT_GT(err.size(), 0.6 * 100 * 150) << "density too low at d = " << truth;
+    std::nth_element(err.begin(), err.begin() + err.size() / 2, err.end());
+    EXPECT_LT(err[err.size() / 2], 0.15) << "median error at d = " << truth;
+    EXPECT_LE(rep.matched, rep.interest_pixels);
+  }
+}
+
+TEST(Disparity, BlockMatcherRejectsUniformRegions) {
+  const cv::Mat flat(60, 100, CV_8U, cv::Scalar(128));
+  const cv::Mat d = vd::block_match(flat, flat, {});
+  EXPECT_EQ(cv::countNonZero(d < vd::kNoDisparity), 0);
+}
+
+TEST(Disparity, PfmRoundTripAndTruncation) {
+  const fs::path dir = temp_dir("pfm");
+  cv::Mat d(5, 7, CV_32F);
+  for (int y = 0; y < 5; ++y)
+    for (int x = 0; x < 7; ++x) d.at<float>(y, x) = static_cast<float>(x + 10 * y) + 0.25f;
+  d.at<float>(2, 3) = vd::kNoDisparity;
+  vd::write_pfm(dir / "d.pfm", d);
+  const cv::Mat back = vd::read_pfm(dir / "d.pfm");
+  ASSERT_EQ(back.size(), d.size());
+  EXPECT_EQ(back.at<float>(4, 6), d.at<float>(4, 6));
+  EXPECT_EQ(back.at<float>(0, 0), d.at<float>(0, 0));
+  EXPECT_FALSE(vd::has_disparity(back.at<float>(2, 3)));
+  // Cut the file: the error names it and says it is truncated.
+  const auto size = fs::file_size(dir / "d.pfm");
+  fs::resize_file(dir / "d.pfm", size - 20);
+  try {
+    vd::read_pfm(dir / "d.pfm");
+    FAIL() << "no error";
+  } catch (const vitruvian::FileError& e) {
+    EXPECT_NE(std::string(e.what()).find("truncated"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Disparity, TruthPngScaleAndScores) {
+  const fs::path dir = temp_dir("truth");
+  cv::Mat png(4, 4, CV_8U, cv::Scalar(40));  // 10 px at scale 4
+  png.at<uchar>(0, 0) = 0;                   // unknown
+  cv::imwrite((dir / "gt.png").string(), png);
+  const cv::Mat truth = vd::read_disparity_truth(dir / "gt.png", 4.0);
+  EXPECT_FLOAT_EQ(truth.at<float>(1, 1), 10.0f);
+  EXPECT_FALSE(vd::has_disparity(truth.at<float>(0, 0)));
+  cv::Mat est(4, 4, CV_32F, cv::Scalar(10.0f));
+  est.at<float>(1, 0) = 11.5f;                // bad at 1 px, not at 2
+  est.at<float>(1, 1) = 13.0f;                // bad at both
+  est.at<float>(2, 2) = vd::kNoDisparity;     // no estimate
+  const auto s = vd::score_disparity(est, truth);
+  EXPECT_EQ(s.known, 15);
+  EXPECT_EQ(s.estimated, 14);
+  EXPECT_NEAR(s.bad1, 2.0 / 14, 1e-12);
+  EXPECT_NEAR(s.bad2, 1.0 / 14, 1e-12);
+  EXPECT_NEAR(s.density, 14.0 / 15, 1e-12);
+}
+
+TEST(Spacetime, FitRecoversKnownEdgeVelocity) {
+  // A blurred vertical edge at x0 + mu t, slightly slanted; three frames.
+  const double mu = 0.4, slant = 0.1, x0 = 20.3;
+  std::array<cv::Mat, 3> f;
+  for (int t = 0; t < 3; ++t) {
+    f[t] = cv::Mat(21, 41, CV_32F);
+    for (int y = 0; y < 21; ++y)
+      for (int x = 0; x < 41; ++x) {
+        const double edge = x0 + mu * (t - 1) + slant * (y - 10);
+        f[t].at<float>(y, x) = static_cast<float>(100 + 60 * std::tanh((x - edge) / 1.5) + 0.02 * x);
+      }
+  }
+  vd::SpacetimeFit fit;
+  ASSERT_TRUE(vd::fit_spacetime(f, 20, 10, {}, fit));
+  EXPECT_NEAR(fit.u + fit.u_e, x0, 0.1);  // the linearised model is biased by < 0.1 px
+  EXPECT_NEAR(fit.mu, mu, 0.03);
+  EXPECT_NEAR(fit.direction, slant, 0.03);
+  // A flat neighbourhood has no edge.
+  std::array<cv::Mat, 3> flat{cv::Mat(21, 41, CV_32F, cv::Scalar(90)), cv::Mat(21, 41, CV_32F, cv::Scalar(90)),
+                              cv::Mat(21, 41, CV_32F, cv::Scalar(90))};
+  EXPECT_FALSE(vd::fit_spacetime(flat, 20, 10, {}, fit));
+}
+
+TEST(Spacetime, StereoMatchGivesDisparityAndRates) {
+  // One edge per row seen by both cameras, 6.4 px apart, moving 0.5 px/frame in the left
+  // and 0.3 in the right image (the disparity grows by 0.2 px/frame: coming closer).
+  std::array<cv::Mat, 3> l, r;
+  for (int t = 0; t < 3; ++t) {
+    l[t] = cv::Mat(15, 60, CV_32F);
+    r[t] = cv::Mat(15, 60, CV_32F);
+    for (int y = 0; y < 15; ++y)
+      for (int x = 0; x < 60; ++x) {
+        l[t].at<float>(y, x) = static_cast<float>(120 + 70 * std::tanh((x - 30.2 - 0.5 * (t - 1)) / 1.2));
+        r[t].at<float>(y, x) = static_cast<float>(120 + 70 * std::tanh((x - 23.8 - 0.3 * (t - 1)) / 1.2));
+      }
+  }
+  vd::SpacetimeOptions o;
+  o.max_disparity = 20;
+  const auto matches = vd::spacetime_stereo(l, r, o);
+  ASSERT_GE(matches.size(), 10u);
+  for (const auto& m : matches) {
+    EXPECT_NEAR(m.disparity, 6.4, 0.1);
+    EXPECT_NEAR(m.mu, 0.4, 0.03);
+    EXPECT_NEAR(m.disparity_rate, 0.2, 0.04);
+  }
+}
+
+TEST(StereoRig, PointAndVelocityFollowStandardGeometry) {
+  const auto rig = vd::StereoRig::rectified({640, 480}, 500.0, 320.0, 240.0, 0.1);
+  const Eigen::Vector3d p = rig.point(420.0, 240.0, 10.0);  // Z = 500 * 0.1 / 10 = 5 m
+  EXPECT_NEAR(p.z(), 5.0, 1e-12);
+  EXPECT_NEAR(p.x(), 1.0, 1e-12);
+  // Finite differences of point() over a small time step equal velocity().
+  const double du = 30.0, dd = -2.0, h = 1e-4;
+  const Eigen::Vector3d v = rig.velocity(420.0, 240.0, 10.0, du, dd);
+  const Eigen::Vector3d fd = (rig.point(420.0 + du * h, 240.0, 10.0 + dd * h) - p) / h;
+  EXPECT_NEAR((v - fd).norm(), 0.0, 1e-3);
+  EXPECT_THROW(rig.rectify(cv::Mat(240, 320, CV_8U), cv::Mat(240, 320, CV_8U)), vitruvian::FileError);
+}
+
+TEST(StereoRig, SaveLoadRoundTripAndMismatchIsAnError) {
+  const fs::path dir = temp_dir("rig");
+  const auto rig = vd::StereoRig::rectified({320, 240}, 400.0, 160.0, 120.0, 0.12);
+  rig.save(dir / "rig.yml");
+  const auto back = vd::StereoRig::load(dir / "rig.yml");
+  EXPECT_DOUBLE_EQ(back.focal(), 400.0);
+  EXPECT_DOUBLE_EQ(back.baseline(), 0.12);
+  try {
+    back.check_image({640, 480}, "left01.png");
+    FAIL();
+  } catch (const vitruvian::FileError& e) {
+    EXPECT_NE(std::string(e.what()).find("calibration is for 320x240"), std::string::npos);
+  }
+  std::ofstream(dir / "bad.yml") << "%YAML:1.0\nimage_width: 640\n";
+  EXPECT_THROW(vd::StereoRig::load(dir / "bad.yml"), vitruvian::FileError);
+}
+
+TEST(StereoRig, CalibratesOpenCvChessboardSamples) {
+  const char* data = std::getenv("VITRUVIAN_DATA");
+  const fs::path list = fs::path(data ? data : "") / "opencv-samples/calib/stereo_calib.xml";
+  if (!data || !fs::exists(list)) GTEST_SKIP() << "no ../shared/data/opencv-samples/calib";
+  const auto pairs = vd::read_chessboard_pairs(list);
+  vd::StereoCalibrationReport rep;
+  const auto rig = vd::StereoRig::calibrate(pairs, {9, 6}, 0.025, &rep);
+  EXPECT_GE(rep.pairs_used, 10);
+  EXPECT_LT(rep.rms_px, 1.0);
+  EXPECT_TRUE(rig.needs_rectification());
+  // After rectification a board corner lies on the same row in both images.
+  const auto [l, r] = rig.rectify(pairs[0].first, pairs[0].second);
+  std::vector<cv::Point2f> cl, cr;
+  ASSERT_TRUE(cv::findChessboardCorners(l, {9, 6}, cl));
+  ASSERT_TRUE(cv::findChessboardCorners(r, {9, 6}, cr));
+  double worst = 0;
+  for (std::size_t i = 0; i < cl.size(); ++i) worst = std::max(worst, std::abs(double(cl[i].y - cr[i].y)));
+  EXPECT_LT(worst, 2.0);
+  EXPECT_GT(rig.baseline(), 0.0);
+}
+
+TEST(PointCloud, PlyAndPcdRoundTripsAndTruncation) {
+  const fs::path dir = temp_dir("cloud");
+  vd::PointCloud c{{{1, 2, 3}, {0.5, 0, -0.5}, true}, {{-1, 0.25, 4}, {0, 0, 0}, false}};
+  vd::write_ply(dir / "c.ply", c);
+  const auto back = vd::read_cloud(dir / "c.ply");
+  ASSERT_EQ(back.size(), 2u);
+  EXPECT_NEAR((back[0].position - c[0].position).norm(), 0, 1e-6);
+  EXPECT_TRUE(back[0].has_velocity);
+  EXPECT_FALSE(back[1].has_velocity);
+  // Binary PCD with three points, then cut.
+  {
+    std::ofstream out(dir / "b.pcd", std::ios::binary);
+    out << "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n"
+           "WIDTH 3\nHEIGHT 1\nPOINTS 3\nDATA binary\n";
+    const float v[9] = {1, 2, 3, 4, 5, 6, 7, 8, 9};
+    out.write(reinterpret_cast<const char*>(v), sizeof v);
+  }
+  const auto pcd = vd::read_cloud(dir / "b.pcd");
+  ASSERT_EQ(pcd.size(), 3u);
+  EXPECT_DOUBLE_EQ(pcd[2].position.z(), 9.0);
+  fs::resize_file(dir / "b.pcd", fs::file_size(dir / "b.pcd") - 6);
+  try {
+    vd::read_cloud(dir / "b.pcd");
+    FAIL();
+  } catch (const vitruvian::FileError& e) {
+    EXPECT_NE(std::string(e.what()).find("truncated: 2 of 3 points"), std::string::npos) << e.what();
+  }
+  std::ofstream(dir / "a.pcd") << "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nPOINTS 2\nDATA ascii\n1 2 3\n4 5\n";
+  EXPECT_THROW(vd::read_cloud(dir / "a.pcd"), vitruvian::FileError);
+}
+
+TEST(PointCloud, VelocityMergeUsesTheEllipsoidNeighbourhood) {
+  vd::PointCloud dense{{{0, 0, 5}, {}, false}, {{1, 0, 5}, {}, false}};
+  vd::PointCloud sparse{{{0.05, 0, 5.2}, {1, 0, 0}, true},   // dz 0.2 weighs 0.292: inside
+                        {{-0.05, 0, 5.0}, {3, 0, 0}, true},  // inside
+                        {{0.0, 0, 5.5}, {9, 0, 0}, true}};   // dz 0.5: outside (0.073 > 0.0225)
+  vd::VelocityMergeOptions o;
+  o.radius = 0.15;
+  o.rho = 1.0;
+  vd::merge_velocities(dense, sparse, o);
+  ASSERT_TRUE(dense[0].has_velocity);
+  EXPECT_NEAR(dense[0].velocity.x(), 2.0, 1e-12);  // Eq. 4.4: the mean of the two
+  EXPECT_FALSE(dense[1].has_velocity);
+}
+
+TEST(PointCloud, GroundPlaneFromPoseAndRansac) {
+  const auto g = vd::GroundPlane::from_pose(2.0, 30.0);
+  // The optical axis meets the floor 2 / tan(30 deg) ahead of the camera.
+  const double range = 2.0 / std::sin(30.0 * M_PI / 180.0);
+  const Eigen::Vector3d w = g.to_world({0, 0, range});
+  EXPECT_NEAR(w.z(), 0.0, 1e-9);
+  EXPECT_NEAR(w.y(), 2.0 / std::tan(30.0 * M_PI / 180.0), 1e-9);
+  // RANSAC on floor points (camera frame) with clutter finds the same plane.
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> ux(-2, 2), uy(1, 6), uh(0.1, 1.5);
+  std::normal_distribution<double> noise(0, 0.005);
+  const Eigen::Matrix3d cam_from_world = g.rotation.transpose();
+  vd::PointCloud cloud;
+  for (int i = 0; i < 800; ++i) {
+    const Eigen::Vector3d floor(ux(rng), uy(rng), noise(rng));
+    cloud.push_back({cam_from_world * (floor - g.translation), {}, false});
+  }
+  for (int i = 0; i < 300; ++i) {
+    const Eigen::Vector3d box(0.5 + 0.2 * ux(rng) / 2, 3 + 0.2 * ux(rng) / 2, uh(rng));
+    cloud.push_back({cam_from_world * (box - g.translation), {}, false});
+  }
+  double share = 0;
+  const auto est = vd::estimate_ground(cloud, {}, &share);
+  EXPECT_GT(share, 0.65);
+  for (const auto& p : {Eigen::Vector3d(0, 3, 0), Eigen::Vector3d(1, 5, 1.0)}) {
+    const Eigen::Vector3d cam = cam_from_world * (p - g.translation);
+    EXPECT_NEAR(est.to_world(cam).z(), p.z(), 0.02);
+  }
+}
+
+TEST(Tof, DepthPngRoundTripAndWrongBitDepth) {
+  const fs::path dir = temp_dir("tof");
+  cv::Mat m(4, 5, CV_32F, cv::Scalar(2.345f));
+  vd::write_depth_png(dir / "d.png", m);
+  const cv::Mat back = vd::read_depth_png(dir / "d.png");
+  EXPECT_NEAR(back.at<float>(3, 4), 2.345f, 1e-3);
+  cv::imwrite((dir / "eight.png").string(), cv::Mat(4, 5, CV_8U, cv::Scalar(9)));
+  try {
+    vd::read_depth_png(dir / "eight.png");
+    FAIL();
+  } catch (const vitruvian::FileError& e) {
+    EXPECT_NE(std::string(e.what()).find("8-bit"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Tof, FilterRejectsFlyingPixelsAndLowAmplitude) {
+  // Foreground at 2 m on the left, background at 4 m on the right; one column of
+  // mixed pixels at 3 m between them; one low-amplitude pixel.
+  cv::Mat d(20, 20, CV_32F, cv::Scalar(4.0f));
+  d.colRange(0, 10).setTo(2.0f);
+  d.col(10).setTo(3.0f);
+  cv::Mat amp(20, 20, CV_32F, cv::Scalar(100.0f));
+  amp.at<float>(5, 3) = 1.0f;
+  vd::TofFilterOptions o;
+  o.min_amplitude = 10;
+  o.median_radius_at_1m = 0;  // the median alone would already move the mixed column
+  vd::TofFilterReport rep;
+  const cv::Mat f = vd::filter_depth(d, amp, o, &rep);
+  EXPECT_EQ(f.at<float>(10, 10), 0.0f);
+  EXPECT_EQ(f.at<float>(5, 3), 0.0f);
+  EXPECT_EQ(f.at<float>(10, 5), 2.0f);
+  EXPECT_EQ(f.at<float>(10, 15), 4.0f);
+  EXPECT_EQ(rep.low_amplitude, 1);
+  EXPECT_GE(rep.flying, 18);
+}
+
+TEST(Tof, FlowGivesTheVelocityOfAMovingTexturedPlane) {
+  // A textured fronto-parallel plane at 3 m moving 1.5 px per frame to the right.
+  vd::DepthCamera cam;
+  cam.radial = false;
+  const cv::Mat tex = texture(260, 144, 5, 2.0);
+  cv::Mat a, b;
+  tex.colRange(40, 216).convertTo(a, CV_32F);
+  shifted(tex, -1.5).colRange(40, 216).convertTo(b, CV_32F);
+  const cv::Mat depth(144, 176, CV_32F, cv::Scalar(3.0f));
+  vd::FlowOptions fo;
+  fo.median = true;
+  const double fps = 10;
+  const auto cloud = vd::flow_cloud(a, b, depth, depth, cam, fps, fo);
+  std::vector<double> vx;
+  for (const auto& p : cloud)
+    if (p.has_velocity && std::abs(p.position.x()) < 0.8 && std::abs(p.position.y()) < 0.6)
+      vx.push_back(p.velocity.x());
+  ASSERT_GT(vx.size(), 500u);
+  std::nth_element(vx.begin(), vx.begin() + vx.size() / 2, vx.end());
+  // 1.5 px at 3 m with f = 200 px is 22.5 mm per frame, 0.225 m/s at 10 fps.
+  EXPECT_NEAR(vx[vx.size() / 2], 1.5 * 3.0 / 200.0 * fps, 0.02);
+}

@@ -1,0 +1,386 @@
+#include "depth/point_cloud.hpp"
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <map>
+#include <random>
+#include <sstream>
+#include <unordered_map>
+
+#include "core/error.hpp"
+#include "io/atomic_file.hpp"
+
+namespace vitruvian::depth {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Field {
+  std::string name;
+  char type = 'F';  // F float, I signed, U unsigned
+  int size = 4;
+  int offset = 0;
+};
+
+double read_value(const char* p, const Field& f) {
+  switch (f.type) {
+    case 'F':
+      if (f.size == 8) {
+        double d;
+        std::memcpy(&d, p, 8);
+        return d;
+      } else {
+        float v;
+        std::memcpy(&v, p, 4);
+        return v;
+      }
+    case 'I':
+      if (f.size == 1) return static_cast<std::int8_t>(*p);
+      if (f.size == 2) { std::int16_t v; std::memcpy(&v, p, 2); return v; }
+      { std::int32_t v; std::memcpy(&v, p, 4); return v; }
+    default:
+      if (f.size == 1) return static_cast<std::uint8_t>(*p);
+      if (f.size == 2) { std::uint16_t v; std::memcpy(&v, p, 2); return v; }
+      { std::uint32_t v; std::memcpy(&v, p, 4); return v; }
+  }
+}
+
+// Builds the cloud from rows of named values.
+struct Layout {
+  std::vector<Field> fields;
+  int stride = 0;
+  int index(const std::string& n) const {
+    for (std::size_t i = 0; i < fields.size(); ++i)
+      if (fields[i].name == n) return static_cast<int>(i);
+    return -1;
+  }
+};
+
+Point6 make_point(const std::vector<double>& v, const Layout& l) {
+  Point6 p;
+  p.position = {v[static_cast<std::size_t>(l.index("x"))], v[static_cast<std::size_t>(l.index("y"))],
+                v[static_cast<std::size_t>(l.index("z"))]};
+  const int vx = l.index("vx"), vy = l.index("vy"), vz = l.index("vz");
+  if (vx >= 0 && vy >= 0 && vz >= 0) {
+    p.velocity = {v[static_cast<std::size_t>(vx)], v[static_cast<std::size_t>(vy)],
+                  v[static_cast<std::size_t>(vz)]};
+    p.has_velocity = std::isfinite(p.velocity.squaredNorm());
+  }
+  return p;
+}
+
+void require_xyz(const Layout& l, const fs::path& path) {
+  if (l.index("x") < 0 || l.index("y") < 0 || l.index("z") < 0)
+    throw FileError(path.string(), "has no x, y and z fields");
+}
+
+PointCloud read_body(std::ifstream& in, const Layout& l, long count, bool binary,
+                     const fs::path& path) {
+  PointCloud cloud;
+  cloud.reserve(static_cast<std::size_t>(count));
+  std::vector<double> values(l.fields.size());
+  std::vector<char> row(static_cast<std::size_t>(l.stride));
+  for (long i = 0; i < count; ++i) {
+    if (binary) {
+      in.read(row.data(), l.stride);
+      if (!in)
+        throw FileError(path.string(), "is truncated: " + std::to_string(i) + " of " +
+                                           std::to_string(count) + " points");
+      for (std::size_t f = 0; f < l.fields.size(); ++f)
+        values[f] = read_value(row.data() + l.fields[f].offset, l.fields[f]);
+    } else {
+      for (auto& v : values) {
+        // Tokens through strtod, which also reads "nan" (no velocity measured).
+        std::string token;
+        char* end = nullptr;
+        if (!(in >> token))
+          throw FileError(path.string(), "is truncated: " + std::to_string(i) + " of " +
+                                             std::to_string(count) + " points");
+        v = std::strtod(token.c_str(), &end);
+        if (end == token.c_str() || *end != '\0')
+          throw FileError(path.string(), "point " + std::to_string(i) + " has a bad value '" +
+                                             token + "'");
+      }
+    }
+    Point6 p = make_point(values, l);
+    if (std::isfinite(p.position.squaredNorm())) cloud.push_back(p);  // NaN marks no measurement
+  }
+  return cloud;
+}
+
+PointCloud read_pcd(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  Layout l;
+  std::vector<int> sizes, counts;
+  std::vector<char> types;
+  long points = -1, width = 0, height = 1;
+  std::string line, data;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream ss(line);
+    std::string key;
+    ss >> key;
+    if (key == "FIELDS") {
+      std::string n;
+      while (ss >> n) l.fields.push_back({n});
+    } else if (key == "SIZE") {
+      int s;
+      while (ss >> s) sizes.push_back(s);
+    } else if (key == "TYPE") {
+      char t;
+      while (ss >> t) types.push_back(t);
+    } else if (key == "COUNT") {
+      int c;
+      while (ss >> c) counts.push_back(c);
+    } else if (key == "WIDTH") ss >> width;
+    else if (key == "HEIGHT") ss >> height;
+    else if (key == "POINTS") ss >> points;
+    else if (key == "DATA") {
+      ss >> data;
+      break;
+    }
+  }
+  if (data.empty()) throw FileError(path.string(), "is not a PCD file (no DATA line)");
+  if (data != "ascii" && data != "binary")
+    throw FileError(path.string(), "has PCD data '" + data + "' (ascii or binary supported)");
+  if (sizes.size() != l.fields.size() || types.size() != l.fields.size())
+    throw FileError(path.string(), "has FIELDS, SIZE and TYPE of different lengths");
+  if (points < 0) points = width * height;
+  int offset = 0;
+  for (std::size_t i = 0; i < l.fields.size(); ++i) {
+    const int c = i < counts.size() ? counts[i] : 1;
+    if (c != 1) throw FileError(path.string(), "field '" + l.fields[i].name + "' has COUNT != 1");
+    l.fields[i].type = types[i];
+    l.fields[i].size = sizes[i];
+    l.fields[i].offset = offset;
+    offset += sizes[i];
+  }
+  l.stride = offset;
+  require_xyz(l, path);
+  return read_body(in, l, points, data == "binary", path);
+}
+
+PointCloud read_ply(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::string line, format;
+  Layout l;
+  long vertices = -1;
+  bool in_vertex = false;
+  std::getline(in, line);
+  if (line.rfind("ply", 0) != 0) throw FileError(path.string(), "is not a PLY file");
+  int offset = 0;
+  while (std::getline(in, line)) {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    std::istringstream ss(line);
+    std::string key;
+    ss >> key;
+    if (key == "format") ss >> format;
+    else if (key == "element") {
+      std::string name;
+      long n;
+      ss >> name >> n;
+      in_vertex = name == "vertex";
+      if (in_vertex) vertices = n;
+      else if (vertices < 0)
+        throw FileError(path.string(), "has elements before 'vertex' (not supported)");
+    } else if (key == "property" && in_vertex) {
+      std::string type, name;
+      ss >> type >> name;
+      if (type == "list") throw FileError(path.string(), "has a list property in 'vertex'");
+      static const std::map<std::string, std::pair<char, int>> kinds = {
+          {"float", {'F', 4}}, {"float32", {'F', 4}}, {"double", {'F', 8}}, {"float64", {'F', 8}},
+          {"uchar", {'U', 1}}, {"uint8", {'U', 1}},   {"char", {'I', 1}},   {"int8", {'I', 1}},
+          {"ushort", {'U', 2}}, {"uint16", {'U', 2}}, {"short", {'I', 2}},  {"int16", {'I', 2}},
+          {"uint", {'U', 4}},  {"uint32", {'U', 4}},  {"int", {'I', 4}},    {"int32", {'I', 4}}};
+      const auto it = kinds.find(type);
+      if (it == kinds.end()) throw FileError(path.string(), "has property type '" + type + "'");
+      l.fields.push_back({name, it->second.first, it->second.second, offset});
+      offset += it->second.second;
+    } else if (key == "end_header") {
+      break;
+    }
+  }
+  if (vertices < 0) throw FileError(path.string(), "has no vertex element");
+  if (format != "ascii" && format != "binary_little_endian")
+    throw FileError(path.string(), "has PLY format '" + format + "' (ascii or binary_little_endian)");
+  l.stride = offset;
+  require_xyz(l, path);
+  return read_body(in, l, vertices, format != "ascii", path);
+}
+
+}  // namespace
+
+PointCloud read_cloud(const fs::path& path) {
+  if (!fs::exists(path)) throw FileError(path.string(), "does not exist");
+  std::string ext = path.extension().string();
+  for (auto& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (ext == ".pcd") return read_pcd(path);
+  if (ext == ".ply") return read_ply(path);
+  throw FileError(path.string(), "is not a point cloud (.pcd or .ply expected)");
+}
+
+void write_ply(const fs::path& path, const PointCloud& cloud) {
+  io::write_atomically(path, [&](const fs::path& tmp) {
+    std::ofstream out(tmp);
+    out << "ply\nformat ascii 1.0\nelement vertex " << cloud.size()
+        << "\nproperty float x\nproperty float y\nproperty float z\n"
+           "property float vx\nproperty float vy\nproperty float vz\nend_header\n";
+    for (const auto& p : cloud) {
+      const Eigen::Vector3d v =
+          p.has_velocity ? p.velocity : Eigen::Vector3d::Constant(std::nan(""));
+      out << p.position.x() << ' ' << p.position.y() << ' ' << p.position.z() << ' ' << v.x()
+          << ' ' << v.y() << ' ' << v.z() << '\n';
+    }
+  });
+}
+
+void VelocityMergeOptions::check() const {
+  require(radius > 0, "merge.radius", "must be positive");
+  require(sigma_z > 0, "merge.sigma_z", "must be positive");
+  require(rho > 0, "merge.rho", "must be positive");
+}
+
+void merge_velocities(PointCloud& dense, const PointCloud& sparse, const VelocityMergeOptions& o) {
+  o.check();
+  // A voxel hash of the sparse points; the ellipsoid fits in the 3x3x3 cells
+  // around a point when the cell is as large as its longest half-axis.
+  const double half_z = o.radius / std::sqrt(o.sigma_z);
+  const double cell = std::max(o.radius, half_z);
+  auto key = [cell](const Eigen::Vector3d& p) {
+    return std::array<long, 3>{static_cast<long>(std::floor(p.x() / cell)),
+                               static_cast<long>(std::floor(p.y() / cell)),
+                               static_cast<long>(std::floor(p.z() / cell))};
+  };
+  struct Hash {
+    std::size_t operator()(const std::array<long, 3>& k) const {
+      return static_cast<std::size_t>(k[0] * 73856093L ^ k[1] * 19349663L ^ k[2] * 83492791L);
+    }
+  };
+  std::unordered_map<std::array<long, 3>, std::vector<const Point6*>, Hash> grid;
+  for (const auto& s : sparse)
+    if (s.has_velocity) grid[key(s.position)].push_back(&s);
+  const double r2 = o.radius * o.radius;
+  for (auto& c : dense) {
+    const auto k = key(c.position);
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    int j = 0;
+    for (long dx = -1; dx <= 1; ++dx)
+      for (long dy = -1; dy <= 1; ++dy)
+        for (long dz = -1; dz <= 1; ++dz) {
+          const auto it = grid.find({k[0] + dx, k[1] + dy, k[2] + dz});
+          if (it == grid.end()) continue;
+          for (const Point6* s : it->second) {
+            const Eigen::Vector3d d = s->position - c.position;
+            // delta_S^2 = (dx^2 + dy^2 + Sigma_z dz^2) / radius^2 < 1
+            if (d.x() * d.x() + d.y() * d.y() + o.sigma_z * d.z() * d.z() < r2) {
+              sum += s->velocity;
+              ++j;
+            }
+          }
+        }
+    if (j > 0) {
+      c.velocity = o.rho * sum / j;  // Eq. 4.4
+      c.has_velocity = true;
+    }
+  }
+}
+
+GroundPlane GroundPlane::from_pose(double height, double pitch_deg, double roll_deg) {
+  const double p = pitch_deg * M_PI / 180.0, r = roll_deg * M_PI / 180.0;
+  // Camera axes (OpenCV: x right, y down, z forward) in world coordinates
+  // (z up, y the horizontal viewing direction).
+  const Eigen::Vector3d x0(1, 0, 0), z(0, std::cos(p), -std::sin(p));
+  const Eigen::Vector3d y0 = z.cross(x0);
+  const Eigen::Vector3d x = std::cos(r) * x0 + std::sin(r) * y0;
+  const Eigen::Vector3d y = z.cross(x);
+  GroundPlane g;
+  g.rotation.col(0) = x;
+  g.rotation.col(1) = y;
+  g.rotation.col(2) = z;
+  g.translation = {0, 0, height};
+  return g;
+}
+
+GroundPlane GroundPlane::from_plane(const Eigen::Vector3d& normal, double d) {
+  const double len = normal.norm();
+  if (!(len > 0)) throw OptionError("ground.normal", "must not be zero");
+  Eigen::Vector3d n = normal / len;
+  d /= len;
+  if (d < 0) {  // turn the normal towards the camera (the origin)
+    n = -n;
+    d = -d;
+  }
+  Eigen::Vector3d x = Eigen::Vector3d::UnitX() - n.x() * n;
+  if (x.norm() < 1e-6) x = Eigen::Vector3d::UnitZ() - n.z() * n;
+  x.normalize();
+  const Eigen::Vector3d y = n.cross(x);
+  GroundPlane g;
+  g.rotation.row(0) = x.transpose();
+  g.rotation.row(1) = y.transpose();
+  g.rotation.row(2) = n.transpose();
+  g.translation = {0, 0, d};
+  return g;
+}
+
+GroundPlane estimate_ground(const PointCloud& cloud, const RansacOptions& o, double* share) {
+  if (cloud.size() < 3) throw Error("ground plane: fewer than 3 points");
+  std::mt19937_64 rng(o.seed);
+  std::uniform_int_distribution<std::size_t> pick(0, cloud.size() - 1);
+  const Eigen::Vector3d up = o.up_hint.normalized();
+  const double cos_tilt = std::cos(o.max_tilt_deg * M_PI / 180.0);
+  long best_count = 0;
+  Eigen::Vector3d best_n = up;
+  double best_d = 0;
+  for (int it = 0; it < o.iterations; ++it) {
+    const auto& a = cloud[pick(rng)].position;
+    const auto& b = cloud[pick(rng)].position;
+    const auto& c = cloud[pick(rng)].position;
+    Eigen::Vector3d n = (b - a).cross(c - a);
+    if (n.norm() < 1e-9) continue;
+    n.normalize();
+    if (std::abs(n.dot(up)) < cos_tilt) continue;
+    const double d = -n.dot(a);
+    long count = 0;
+    for (const auto& p : cloud) count += std::abs(n.dot(p.position) + d) < o.tolerance;
+    if (count > best_count) {
+      best_count = count;
+      best_n = n;
+      best_d = d;
+    }
+  }
+  if (best_count < std::max<long>(3, static_cast<long>(0.03 * cloud.size())))
+    throw Error("ground plane: no plane found (set the ground plane in the configuration)");
+  // Least-squares refinement on the inliers: the normal is the direction of least spread.
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  std::vector<Eigen::Vector3d> in;
+  for (const auto& p : cloud)
+    if (std::abs(best_n.dot(p.position) + best_d) < o.tolerance) in.push_back(p.position);
+  for (const auto& p : in) mean += p;
+  mean /= static_cast<double>(in.size());
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (const auto& p : in) cov += (p - mean) * (p - mean).transpose();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
+  Eigen::Vector3d n = es.eigenvectors().col(0);
+  if (n.dot(best_n) < 0) n = -n;
+  if (share) *share = static_cast<double>(in.size()) / static_cast<double>(cloud.size());
+  return GroundPlane::from_plane(n, -n.dot(mean));
+}
+
+PointCloud to_world(const PointCloud& cloud, const GroundPlane& g, double lo, double hi) {
+  PointCloud out;
+  out.reserve(cloud.size());
+  for (const auto& p : cloud) {
+    Point6 w;
+    w.position = g.to_world(p.position);
+    if (w.position.z() < lo || w.position.z() > hi) continue;
+    w.velocity = g.rotation * p.velocity;
+    w.has_velocity = p.has_velocity;
+    out.push_back(w);
+  }
+  return out;
+}
+
+}  // namespace vitruvian::depth

@@ -1,0 +1,76 @@
+// Motion-attributed (6D) point clouds (thesis 4.3): positions in metres,
+// velocities in metres per second where a method measured one; PCD and PLY
+// files; the merging of spacetime velocities into a dense cloud (Eq. 4.4);
+// the ground plane (given, or found by RANSAC) and the height band of 4.3.1.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <filesystem>
+#include <vector>
+
+namespace vitruvian::depth {
+
+struct Point6 {
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();
+  Eigen::Vector3d velocity = Eigen::Vector3d::Zero();
+  bool has_velocity = false;
+};
+using PointCloud = std::vector<Point6>;
+
+/// Reads x y z (and vx vy vz when present) from a PCD (ascii or binary) or
+/// PLY (ascii or binary_little_endian) file. FileError on an unknown format,
+/// missing fields or a truncated body.
+PointCloud read_cloud(const std::filesystem::path& path);
+/// Writes an ascii PLY with x y z vx vy vz (atomically).
+void write_ply(const std::filesystem::path& path, const PointCloud& cloud);
+
+struct VelocityMergeOptions {
+  double radius = 0.15;   ///< neighbourhood delta_S < 1 of Eq. 4.4, metres
+  double sigma_z = 0.292; ///< Sigma_z: weight of the depth difference (6.1); x, y weigh 1
+  double rho = 1.0;       ///< velocity scale rho of Eq. 4.4
+  void check() const;
+};
+
+/// Eq. 4.4: each dense point gets rho times the mean velocity of the sparse
+/// (spacetime) points in its ellipsoid neighbourhood; points with none keep
+/// has_velocity = false. Both clouds in the camera frame (z = depth).
+void merge_velocities(PointCloud& dense, const PointCloud& sparse,
+                      const VelocityMergeOptions& options);
+
+/// The ground plane as the rigid map world_from_camera: world z is up, z = 0
+/// the floor, the camera above the origin.
+struct GroundPlane {
+  Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();  ///< world_from_camera
+  Eigen::Vector3d translation = Eigen::Vector3d::Zero();
+  /// A camera `height` metres above the floor, its optical axis `pitch_deg`
+  /// below the horizon (90: looking straight down), rolled by `roll_deg`.
+  static GroundPlane from_pose(double height, double pitch_deg, double roll_deg = 0.0);
+  /// The plane n . X + d = 0 in camera coordinates (n is normalised and
+  /// turned towards the camera).
+  static GroundPlane from_plane(const Eigen::Vector3d& normal, double d);
+  Eigen::Vector3d to_world(const Eigen::Vector3d& camera_point) const {
+    return rotation * camera_point + translation;
+  }
+  Eigen::Vector3d camera_height() const { return translation; }
+};
+
+struct RansacOptions {
+  int iterations = 300;
+  double tolerance = 0.03;  ///< inlier distance, metres
+  /// Only planes whose normal is within this angle of `up_hint` (camera frame) count.
+  double max_tilt_deg = 45.0;
+  Eigen::Vector3d up_hint{0.0, -1.0, 0.0};
+  std::uint64_t seed = 1;
+};
+/// The largest plane of the cloud (camera frame), refined by least squares on
+/// its inliers. FileError-free: throws Error when no plane has 3 % inliers.
+GroundPlane estimate_ground(const PointCloud& camera_cloud, const RansacOptions& options,
+                            double* inlier_share = nullptr);
+
+/// Camera-frame cloud to world coordinates, keeping points with
+/// min_height <= z <= max_height (4.3.1: only points within a band above the floor).
+PointCloud to_world(const PointCloud& camera_cloud, const GroundPlane& ground, double min_height,
+                    double max_height);
+
+}  // namespace vitruvian::depth

@@ -1,0 +1,75 @@
+// A calibrated stereo camera: intrinsics and distortion of both cameras, the
+// right camera's pose, and the rectification to standard stereo geometry
+// (epipolar lines = image rows) that the matchers of 4.3.1 assume. OpenCV
+// does the calibration and rectification (cv::stereoCalibrate,
+// cv::stereoRectify); this class keeps them together with the checks a user
+// needs (a file for other images is an error, not a silent misfit).
+#pragma once
+
+#include <Eigen/Core>
+#include <filesystem>
+#include <opencv2/core.hpp>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace vitruvian::depth {
+
+struct StereoCalibrationReport {
+  int pairs_used = 0;
+  int pairs_rejected = 0;  ///< chessboard not found in one of the images
+  double rms_px = 0.0;     ///< stereo reprojection error
+};
+
+class StereoRig {
+ public:
+  /// Already rectified cameras (a synthetic rig, a rectified data set):
+  /// focal length and principal point in pixels, baseline in metres.
+  static StereoRig rectified(cv::Size size, double focal_px, double cx, double cy,
+                             double baseline_m);
+  /// Reads an OpenCV FileStorage file (YAML/XML): either M1 D1 M2 D2 R T
+  /// [image_width image_height] (cv::stereoCalibrate's outputs, T in metres,
+  /// or in `translation_unit` "mm"), or a rectified rig `focal`, `cx`, `cy`,
+  /// `baseline`, `image_width`, `image_height`. FileError names the key.
+  static StereoRig load(const std::filesystem::path& path);
+  void save(const std::filesystem::path& path) const;
+  /// Calibrates from chessboard image pairs (inner corners `pattern`, squares
+  /// of `square_m` metres). FileError when fewer than 3 pairs show the board.
+  static StereoRig calibrate(const std::vector<std::pair<cv::Mat, cv::Mat>>& pairs,
+                             cv::Size pattern, double square_m,
+                             StereoCalibrationReport* report = nullptr);
+
+  cv::Size size() const { return size_; }
+  double focal() const { return focal_; }
+  double cx() const { return cx_; }
+  double cy() const { return cy_; }
+  double baseline() const { return baseline_; }
+  bool needs_rectification() const { return !map_lx_.empty(); }
+
+  /// Throws FileError(origin) unless an image of `size` fits this rig.
+  void check_image(cv::Size image, const std::string& origin) const;
+  /// Rectified copies of a raw pair (the pair itself when already rectified).
+  std::pair<cv::Mat, cv::Mat> rectify(const cv::Mat& left, const cv::Mat& right) const;
+
+  /// Eq. of standard stereo geometry: camera-frame point (metres) of the
+  /// rectified left pixel (u, v) at disparity d > 0.
+  Eigen::Vector3d point(double u, double v, double disparity) const;
+  /// Camera-frame velocity (m/s) from the image velocity along the row du/dt
+  /// and the disparity change dd/dt (pixels per second) at (u, v, d).
+  Eigen::Vector3d velocity(double u, double v, double disparity, double du_dt,
+                           double dd_dt) const;
+
+ private:
+  void init_rectification(const cv::Mat& k1, const cv::Mat& d1, const cv::Mat& k2,
+                          const cv::Mat& d2, const cv::Mat& r, const cv::Mat& t);
+  cv::Size size_;
+  double focal_ = 0, cx_ = 0, cy_ = 0, baseline_ = 0;
+  cv::Mat k1_, d1_, k2_, d2_, r_, t_;  ///< raw calibration (empty for a rectified rig)
+  cv::Mat map_lx_, map_ly_, map_rx_, map_ry_;
+};
+
+/// Chessboard image pairs from an OpenCV image list (stereo_calib.xml:
+/// left, right, left, right ...) or a folder of leftNN / rightNN images.
+std::vector<std::pair<cv::Mat, cv::Mat>> read_chessboard_pairs(const std::filesystem::path& source);
+
+}  // namespace vitruvian::depth

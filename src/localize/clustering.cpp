@@ -1,0 +1,238 @@
+#include "localize/clustering.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <unordered_map>
+
+#include "core/error.hpp"
+
+namespace vitruvian::localize {
+
+Dendrogram complete_linkage(const Eigen::MatrixXd& x) {
+  const int n = static_cast<int>(x.rows());
+  Dendrogram tree;
+  tree.leaves = n;
+  if (n < 2) return tree;
+  // Condensed working matrix of cluster distances, float to halve the memory.
+  std::vector<float> d(static_cast<std::size_t>(n) * n);
+  for (int i = 0; i < n; ++i)
+    for (int j = i; j < n; ++j) {
+      const float v = static_cast<float>((x.row(i) - x.row(j)).norm());
+      d[static_cast<std::size_t>(i) * n + j] = v;
+      d[static_cast<std::size_t>(j) * n + i] = v;
+    }
+  auto at = [&](int i, int j) -> float& { return d[static_cast<std::size_t>(i) * n + j]; };
+  std::vector<char> active(static_cast<std::size_t>(n), 1);
+  std::vector<int> size(static_cast<std::size_t>(n), 1);
+  std::vector<Merge> raw;  // in the chain's order, slots as ids
+  std::vector<int> chain;
+  int remaining = n;
+  while (remaining > 1) {
+    if (chain.empty())
+      for (int i = 0; i < n; ++i)
+        if (active[static_cast<std::size_t>(i)]) {
+          chain.push_back(i);
+          break;
+        }
+    // Grow the chain to a pair of reciprocal nearest neighbours.
+    while (true) {
+      const int a = chain.back();
+      const int prev = chain.size() > 1 ? chain[chain.size() - 2] : -1;
+      int b = prev;
+      float best = prev >= 0 ? at(a, prev) : std::numeric_limits<float>::infinity();
+      for (int k = 0; k < n; ++k) {
+        if (!active[static_cast<std::size_t>(k)] || k == a) continue;
+        if (at(a, k) < best) {  // strict: ties keep the previous element (termination)
+          best = at(a, k);
+          b = k;
+        }
+      }
+      if (b == prev) break;
+      chain.push_back(b);
+    }
+    const int a = chain.back();
+    chain.pop_back();
+    const int b = chain.back();
+    chain.pop_back();
+    raw.push_back({std::min(a, b), std::max(a, b), at(a, b), size[a] + size[b]});
+    // The merged cluster lives in slot min(a, b); Lance-Williams for complete linkage.
+    const int keep = std::min(a, b), drop = std::max(a, b);
+    for (int k = 0; k < n; ++k) {
+      if (!active[static_cast<std::size_t>(k)] || k == a || k == b) continue;
+      const float v = std::max(at(a, k), at(b, k));
+      at(keep, k) = v;
+      at(k, keep) = v;
+    }
+    active[static_cast<std::size_t>(drop)] = 0;
+    size[static_cast<std::size_t>(keep)] += size[static_cast<std::size_t>(drop)];
+    --remaining;
+  }
+  // Sort by height (stable) and relabel slots as cluster ids with a union-find.
+  std::vector<int> order(raw.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(),
+                   [&](int i, int j) { return raw[i].height < raw[j].height; });
+  std::vector<int> parent(static_cast<std::size_t>(2 * n - 1));
+  std::iota(parent.begin(), parent.end(), 0);
+  auto find = [&](int i) {
+    while (parent[static_cast<std::size_t>(i)] != i)
+      i = parent[static_cast<std::size_t>(i)] = parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(i)])];
+    return i;
+  };
+  std::vector<int> id_of_root(static_cast<std::size_t>(2 * n - 1));
+  std::iota(id_of_root.begin(), id_of_root.end(), 0);
+  for (std::size_t m = 0; m < order.size(); ++m) {
+    const Merge& r = raw[static_cast<std::size_t>(order[m])];
+    const int ra = find(r.a), rb = find(r.b);
+    Merge out{id_of_root[static_cast<std::size_t>(ra)], id_of_root[static_cast<std::size_t>(rb)],
+              r.height, r.size};
+    if (out.a > out.b) std::swap(out.a, out.b);
+    tree.merges.push_back(out);
+    parent[static_cast<std::size_t>(rb)] = ra;
+    id_of_root[static_cast<std::size_t>(ra)] = n + static_cast<int>(m);
+  }
+  return tree;
+}
+
+std::vector<int> cut_dendrogram(const Dendrogram& tree, double max_jump, double max_height) {
+  const int n = tree.leaves;
+  const int m = static_cast<int>(tree.merges.size());
+  std::vector<double> height(static_cast<std::size_t>(n + m), 0.0);
+  std::vector<char> kept(static_cast<std::size_t>(n + m), 1);
+  std::vector<int> parent(static_cast<std::size_t>(n + m), -1);
+  for (int i = 0; i < m; ++i) {
+    const Merge& g = tree.merges[static_cast<std::size_t>(i)];
+    const int id = n + i;
+    height[static_cast<std::size_t>(id)] = g.height;
+    const double child = std::max(height[static_cast<std::size_t>(g.a)], height[static_cast<std::size_t>(g.b)]);
+    kept[static_cast<std::size_t>(id)] = kept[static_cast<std::size_t>(g.a)] && kept[static_cast<std::size_t>(g.b)] &&
+                                         g.height <= max_height && g.height - child <= max_jump;
+    parent[static_cast<std::size_t>(g.a)] = id;
+    parent[static_cast<std::size_t>(g.b)] = id;
+  }
+  // Each leaf belongs to its highest kept ancestor.
+  std::vector<int> labels(static_cast<std::size_t>(n), -1);
+  std::unordered_map<int, int> label_of_root;
+  for (int i = 0; i < n; ++i) {
+    int r = i;
+    while (parent[static_cast<std::size_t>(r)] >= 0 && kept[static_cast<std::size_t>(parent[static_cast<std::size_t>(r)])])
+      r = parent[static_cast<std::size_t>(r)];
+    const auto it = label_of_root.emplace(r, static_cast<int>(label_of_root.size())).first;
+    labels[static_cast<std::size_t>(i)] = it->second;
+  }
+  return labels;
+}
+
+void ClusteringOptions::check() const {
+  require(voxel > 0, "cluster.voxel", "must be positive");
+  require(velocity_scale >= 0, "cluster.velocity_scale", "must be >= 0");
+  require(height_scale >= 0, "cluster.height_scale", "must be >= 0");
+  require(max_jump > 0, "cluster.max_jump", "must be positive");
+  require(max_height > 0, "cluster.max_height", "must be positive");
+  require(min_points >= 1, "cluster.min_points", "must be >= 1");
+  require(max_voxels >= 10 && max_voxels <= 20000, "cluster.max_voxels", "must be in [10, 20000]");
+  require(weight_unit > 0, "cluster.weight_unit", "must be positive");
+}
+
+Clustering cluster_points(const depth::PointCloud& world, const ClusteringOptions& o) {
+  o.check();
+  Clustering out;
+  out.point_cluster.assign(world.size(), -1);
+  if (world.empty()) return out;
+  // Voxels: the mean position and velocity of their points.
+  struct Voxel {
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    Eigen::Vector2d vsum = Eigen::Vector2d::Zero();
+    int n = 0, nv = 0;
+  };
+  struct Hash {
+    std::size_t operator()(const std::array<long, 3>& k) const {
+      return static_cast<std::size_t>(k[0] * 73856093L ^ k[1] * 19349663L ^ k[2] * 83492791L);
+    }
+  };
+  double size = o.voxel;
+  std::unordered_map<std::array<long, 3>, int, Hash> index;
+  std::vector<Voxel> voxels;
+  std::vector<int> voxel_of(world.size());
+  for (int attempt = 0; attempt < 12; ++attempt) {
+    index.clear();
+    voxels.clear();
+    for (std::size_t i = 0; i < world.size(); ++i) {
+      const auto& p = world[i].position;
+      const std::array<long, 3> k{static_cast<long>(std::floor(p.x() / size)),
+                                  static_cast<long>(std::floor(p.y() / size)),
+                                  static_cast<long>(std::floor(p.z() / size))};
+      auto [it, fresh] = index.emplace(k, static_cast<int>(voxels.size()));
+      if (fresh) voxels.emplace_back();
+      Voxel& v = voxels[static_cast<std::size_t>(it->second)];
+      v.sum += p;
+      ++v.n;
+      if (world[i].has_velocity) {
+        v.vsum += world[i].velocity.head<2>();
+        ++v.nv;
+      }
+      voxel_of[i] = it->second;
+    }
+    if (static_cast<int>(voxels.size()) <= o.max_voxels) break;
+    size *= 1.25;
+  }
+  const int nvox = static_cast<int>(voxels.size());
+  out.voxels = nvox;
+  out.voxel_size = size;
+  const int dims = o.use_velocity ? 5 : 3;
+  Eigen::MatrixXd f(nvox, dims);
+  for (int i = 0; i < nvox; ++i) {
+    const Voxel& v = voxels[static_cast<std::size_t>(i)];
+    const Eigen::Vector3d p = v.sum / v.n;
+    f(i, 0) = p.x();
+    f(i, 1) = p.y();
+    f(i, 2) = o.height_scale * p.z();
+    if (o.use_velocity) {
+      // A voxel without a measured velocity clusters as if at rest.
+      const Eigen::Vector2d vel = v.nv > 0 ? Eigen::Vector2d(v.vsum / v.nv) : Eigen::Vector2d::Zero();
+      f(i, 3) = o.velocity_scale * vel.x();
+      f(i, 4) = o.velocity_scale * vel.y();
+    }
+  }
+  const std::vector<int> labels = cut_dendrogram(complete_linkage(f), o.max_jump, o.max_height);
+  const int k = labels.empty() ? 0 : *std::max_element(labels.begin(), labels.end()) + 1;
+  struct Acc {
+    Eigen::Vector2d sum = Eigen::Vector2d::Zero(), vsum = Eigen::Vector2d::Zero();
+    int n = 0, nv = 0;
+    double top = 0;
+  };
+  std::vector<Acc> acc(static_cast<std::size_t>(k));
+  for (std::size_t i = 0; i < world.size(); ++i) {
+    Acc& a = acc[static_cast<std::size_t>(labels[static_cast<std::size_t>(voxel_of[i])])];
+    a.sum += world[i].position.head<2>();
+    a.top = std::max(a.top, world[i].position.z());
+    ++a.n;
+    if (world[i].has_velocity) {
+      a.vsum += world[i].velocity.head<2>();
+      ++a.nv;
+    }
+  }
+  std::vector<int> cluster_of_label(static_cast<std::size_t>(k), -1);
+  for (int l = 0; l < k; ++l) {
+    const Acc& a = acc[static_cast<std::size_t>(l)];
+    if (a.n < o.min_points) continue;
+    Cluster c;
+    c.centroid = a.sum / a.n;
+    c.points = a.n;
+    c.weight = std::min(1.0, a.n / o.weight_unit);
+    c.top = a.top;
+    if (a.nv > 0) {
+      c.velocity = a.vsum / a.nv;
+      c.has_velocity = true;
+    }
+    cluster_of_label[static_cast<std::size_t>(l)] = static_cast<int>(out.clusters.size());
+    out.clusters.push_back(c);
+  }
+  for (std::size_t i = 0; i < world.size(); ++i)
+    out.point_cluster[i] = cluster_of_label[static_cast<std::size_t>(labels[static_cast<std::size_t>(voxel_of[i])])];
+  return out;
+}
+
+}  // namespace vitruvian::localize

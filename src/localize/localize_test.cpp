@@ -1,0 +1,240 @@
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <random>
+#include <set>
+
+#include "localize/clustering.hpp"
+#include "localize/cylinder.hpp"
+#include "localize/object_tracker.hpp"
+#include "localize/safety.hpp"
+
+namespace vl = vitruvian::localize;
+namespace vd = vitruvian::depth;
+
+namespace {
+
+/// Brute-force complete linkage: merge the closest pair of clusters, where the
+/// distance of two clusters is the largest distance between their members. O(n^3).
+std::vector<double> brute_force_heights(const Eigen::MatrixXd& x,
+                                        std::vector<std::vector<std::set<int>>>* partitions) {
+  std::vector<std::set<int>> clusters;
+  for (int i = 0; i < x.rows(); ++i) clusters.push_back({i});
+  std::vector<double> heights;
+  while (clusters.size() > 1) {
+    double best = 1e300;
+    std::size_t bi = 0, bj = 1;
+    for (std::size_t i = 0; i < clusters.size(); ++i)
+      for (std::size_t j = i + 1; j < clusters.size(); ++j) {
+        double far = 0;
+        for (int a : clusters[i])
+          for (int b : clusters[j]) far = std::max(far, (x.row(a) - x.row(b)).norm());
+        if (far < best) {
+          best = far;
+          bi = i;
+          bj = j;
+        }
+      }
+    clusters[bi].insert(clusters[bj].begin(), clusters[bj].end());
+    clusters.erase(clusters.begin() + static_cast<long>(bj));
+    heights.push_back(best);
+    if (partitions) partitions->push_back(clusters);
+  }
+  return heights;
+}
+
+std::set<std::set<int>> as_partition(const std::vector<int>& labels) {
+  std::map<int, std::set<int>> m;
+  for (std::size_t i = 0; i < labels.size(); ++i) m[labels[i]].insert(static_cast<int>(i));
+  std::set<std::set<int>> out;
+  for (auto& [l, s] : m) out.insert(s);
+  return out;
+}
+
+/// Points of an upright cylinder (a person) moving with velocity v.
+void add_person(vd::PointCloud& cloud, Eigen::Vector2d centre, Eigen::Vector2d v, std::mt19937& rng,
+                double radius = 0.22, int n = 400) {
+  std::uniform_real_distribution<double> ang(0, 2 * M_PI), h(0.1, 1.75), rr(0, 1);
+  for (int i = 0; i < n; ++i) {
+    const double a = ang(rng), r = radius * std::sqrt(rr(rng));
+    cloud.push_back({{centre.x() + r * std::cos(a), centre.y() + r * std::sin(a), h(rng)},
+                     {v.x(), v.y(), 0.0}, true});
+  }
+}
+
+}  // namespace
+
+TEST(Clustering, CompleteLinkageMatchesBruteForce) {
+  for (unsigned seed : {1u, 2u, 3u, 4u}) {
+    std::mt19937 rng(seed);
+    std::normal_distribution<double> g(0, 1);
+    const int n = 40;
+    Eigen::MatrixXd x(n, 3);
+    for (int i = 0; i < n; ++i) x.row(i) << g(rng) + (i % 3) * 4, g(rng), g(rng) * 0.5;
+    std::vector<std::vector<std::set<int>>> parts;
+    const auto expect = brute_force_heights(x, &parts);
+    const auto tree = vl::complete_linkage(x);
+    ASSERT_EQ(tree.merges.size(), expect.size());
+    for (std::size_t i = 0; i < expect.size(); ++i)
+      EXPECT_NEAR(tree.merges[i].height, expect[i], 1e-5) << "merge " << i << " seed " << seed;
+    EXPECT_EQ(tree.merges.back().size, n);
+    // Cutting below merge k (no jump limit) gives the brute force's partition after k merges.
+    for (std::size_t k : {std::size_t(5), std::size_t(20), std::size_t(36)}) {
+      const double h = 0.5 * (expect[k - 1] + expect[k]);
+      if (expect[k] - expect[k - 1] < 1e-6) continue;  // ties: either order is right
+      const auto labels = vl::cut_dendrogram(tree, 1e9, h);
+      std::set<std::set<int>> want(parts[k - 1].begin(), parts[k - 1].end());
+      EXPECT_EQ(as_partition(labels), want) << "after " << k << " merges, seed " << seed;
+    }
+  }
+}
+
+TEST(Clustering, JumpCriterionSeparatesBlobs) {
+  // Two dense blobs 2 m apart: the merge joining them jumps far above either blob.
+  Eigen::MatrixXd x(60, 2);
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<double> u(0, 0.3);
+  for (int i = 0; i < 60; ++i) x.row(i) << u(rng) + (i < 30 ? 0.0 : 2.0), u(rng);
+  const auto labels = vl::cut_dendrogram(vl::complete_linkage(x), 0.3, 10.0);
+  EXPECT_EQ(as_partition(labels).size(), 2u);
+  EXPECT_NE(labels[0], labels[59]);
+}
+
+TEST(Clustering, VelocitySeparatesTouchingObjects) {
+  // Two people side by side, 0.5 m apart, walking in opposite directions.
+  std::mt19937 rng(4);
+  vd::PointCloud cloud;
+  add_person(cloud, {0.0, 0.0}, {1.0, 0.0}, rng);
+  add_person(cloud, {0.0, 0.5}, {-1.0, 0.0}, rng);
+  vl::ClusteringOptions o;
+  const auto c = vl::cluster_points(cloud, o);
+  // No cluster mixes the two (every cluster's velocity is one of theirs).
+  ASSERT_GE(c.clusters.size(), 2u);
+  for (const auto& cl : c.clusters) EXPECT_NEAR(std::abs(cl.velocity.x()), 1.0, 1e-9);
+  for (std::size_t i = 0; i < cloud.size(); ++i)
+    if (c.point_cluster[i] >= 0)
+      EXPECT_EQ(c.clusters[static_cast<std::size_t>(c.point_cluster[i])].velocity.x(), cloud[i].velocity.x());
+}
+
+TEST(Cylinder, RhoPeaksAtTheTrueCylinder) {
+  // Clusters of an object at (1, 2) moving (0.5, 0) m/s, and a static one at (3, 2).
+  std::vector<vl::Cluster> clusters;
+  std::mt19937 rng(2);
+  std::normal_distribution<double> g(0, 0.08);
+  for (int i = 0; i < 12; ++i) {
+    vl::Cluster c;
+    c.centroid = {1.0 + g(rng), 2.0 + g(rng)};
+    c.velocity = {0.5, 0.0};
+    c.has_velocity = true;
+    c.weight = 1.0;
+    clusters.push_back(c);
+    c.centroid = {3.0 + g(rng), 2.0 + g(rng)};
+    c.velocity = {0.0, 0.0};
+    clusters.push_back(c);
+  }
+  vl::CylinderKernels k;
+  double best = -1;
+  Eigen::Matrix<double, 5, 1> arg;
+  for (double x = 0.0; x <= 4.0; x += 0.05)
+    for (double y = 1.0; y <= 3.0; y += 0.05)
+      for (double vx : {-0.5, 0.0, 0.5, 1.0})
+        for (double r : {0.2, 0.35, 0.5}) {
+          Eigen::Matrix<double, 5, 1> s;
+          s << x, y, vx, 0.0, r;
+          const double v = vl::cylinder_rho(s, clusters, k);
+          if (v > best) {
+            best = v;
+            arg = s;
+          }
+        }
+  // Both objects are maxima of similar height; the moving one is found with its velocity.
+  const bool at_moving = std::abs(arg[0] - 1.0) < 0.1 && std::abs(arg[2] - 0.5) < 1e-9;
+  const bool at_static = std::abs(arg[0] - 3.0) < 0.1 && std::abs(arg[2]) < 1e-9;
+  EXPECT_TRUE(at_moving || at_static) << arg.transpose();
+  EXPECT_NEAR(arg[1], 2.0, 0.1);
+  // With the wrong velocity the moving object's rho collapses (Eq. 4.10).
+  Eigen::Matrix<double, 5, 1> right, wrong;
+  right << 1.0, 2.0, 0.5, 0.0, 0.35;
+  wrong << 1.0, 2.0, -0.5, 0.0, 0.35;
+  EXPECT_GT(vl::cylinder_rho(right, clusters, k), 20 * vl::cylinder_rho(wrong, clusters, k));
+  // Radius: a tiny cylinder is suppressed by Eq. 4.8.
+  Eigen::Matrix<double, 5, 1> tiny = right;
+  tiny[4] = 0.05;
+  EXPECT_LT(vl::cylinder_rho(tiny, clusters, k), 0.3 * vl::cylinder_rho(right, clusters, k));
+}
+
+TEST(ObjectTracker, TwoPeopleCrossingKeepTheirIdentities) {
+  // Two people walk towards each other along y = 0 and y = 0.3 at 1 m/s (10 fps)
+  // and pass; each must keep one identity from start to end.
+  vl::ObjectTrackerOptions o;
+  o.fps = 10;
+  vl::ObjectTracker tracker(o);
+  std::mt19937 rng(5);
+  std::map<int, std::vector<int>> ids_of_person;  // person -> id per frame
+  int frames_with_both = 0;
+  for (int f = 0; f < 50; ++f) {
+    const double t = f / 10.0;
+    const Eigen::Vector2d a(-2.5 + t, 0.0), b(2.5 - t, 0.3);
+    vd::PointCloud cloud;
+    add_person(cloud, a, {1.0, 0.0}, rng);
+    add_person(cloud, b, {-1.0, 0.0}, rng);
+    const auto clustering = vl::cluster_points(cloud, {});
+    const auto objects = tracker.step(clustering, cloud);
+    for (const auto& obj : objects) {
+      const double da = (obj.cylinder.position() - a).norm(), db = (obj.cylinder.position() - b).norm();
+      if (std::min(da, db) > 0.25) continue;
+      ids_of_person[da < db ? 0 : 1].push_back(obj.id);
+    }
+    frames_with_both += objects.size() >= 2;
+  }
+  EXPECT_GE(frames_with_both, 40);
+  for (const auto& [person, ids] : ids_of_person) {
+    ASSERT_GE(ids.size(), 40u) << "person " << person;
+    std::map<int, int> count;
+    for (int id : ids) ++count[id];
+    int most = 0;
+    for (auto& [id, c] : count) most = std::max(most, c);
+    EXPECT_GE(most, static_cast<int>(ids.size()) - 1) << "person " << person << " changed identity";
+  }
+  ASSERT_EQ(ids_of_person.size(), 2u);
+  EXPECT_NE(ids_of_person[0].back(), ids_of_person[1].back());
+}
+
+TEST(Safety, ZonesSwitchStateAtTheRightTime) {
+  vl::SafetyOptions o;
+  o.horizon_s = 2.0;
+  o.stop_horizon_s = 0.5;
+  vl::SafetyZone stop;
+  stop.name = "robot";
+  stop.level = vl::SafetyState::kStop;
+  stop.polygon = {{-1, -1}, {1, -1}, {1, 1}, {-1, 1}};
+  o.zones = {stop};
+  // A person (radius 0.25) walks at 1 m/s straight at the cell from x = 6.
+  vl::TrackedObject person;
+  person.id = 7;
+  person.cylinder.r = 0.25;
+  person.cylinder.v_theta = M_PI;
+  person.cylinder.v_r = 1.0;
+  auto at = [&](double x) {
+    person.cylinder.x = x;
+    return vl::assess_safety({person}, o);
+  };
+  // Contact when x - 0.25 = 1: at x = 1.25. WARN once contact is within 2 s (x <= 3.25),
+  // STOP within 0.5 s (x <= 1.75).
+  EXPECT_EQ(at(3.4).state, vl::SafetyState::kOk);
+  const auto warn = at(3.0);
+  EXPECT_EQ(warn.state, vl::SafetyState::kWarn);
+  EXPECT_EQ(warn.object_id, 7);
+  EXPECT_NEAR(warn.time_to_contact, 1.75, 0.021);
+  EXPECT_EQ(at(1.85).state, vl::SafetyState::kWarn);
+  const auto halt = at(1.65);
+  EXPECT_EQ(halt.state, vl::SafetyState::kStop);
+  EXPECT_EQ(halt.zone, "robot");
+  EXPECT_NEAR(at(0.5).time_to_contact, 0.0, 1e-12);
+  // Walking away from inside-the-horizon distance: no contact.
+  person.cylinder.v_theta = 0.0;
+  person.cylinder.x = 2.0;
+  EXPECT_EQ(vl::assess_safety({person}, o).state, vl::SafetyState::kOk);
+}

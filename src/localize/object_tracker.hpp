@@ -1,0 +1,90 @@
+// Generation and tracking of object hypotheses (thesis 4.4.3): each frame,
+// last frame's objects predicted with a first-order motion model, plus a
+// partition of the scene into cylinders refined by Nelder-Mead, identical
+// ones merged and empty ones dropped; a kernel particle filter per object
+// (particles generated from the same hypothesis carry its identity, Fig. 4.9)
+// keeps the hypotheses that form consistent trajectories. Births, deaths,
+// stable identities, a convex hull per object.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "depth/point_cloud.hpp"
+#include "localize/clustering.hpp"
+#include "localize/cylinder.hpp"
+
+namespace vitruvian::optim {
+class KernelParticleFilter;
+}
+
+namespace vitruvian::localize {
+
+struct ObjectTrackerOptions {
+  CylinderKernels kernels{};
+  double fps = 10.0;
+  int particles = 48;             ///< per object
+  int mean_shift_iterations = 3;  ///< Fig. 4.9
+  /// Motion model noise per frame (Fig. 4.10): position, velocity, radius.
+  double position_noise = 0.05, velocity_noise = 0.15, radius_noise = 0.02;
+  /// Mean-shift bandwidth: position, velocity, radius.
+  double bandwidth_position = 0.12, bandwidth_velocity = 0.25, bandwidth_radius = 0.08;
+  double min_radius = 0.12, max_radius = 1.0, max_speed = 3.0;
+  double partition_cell = 0.8;  ///< side of the cylinder partition's cells (m)
+  double initial_radius = 0.3;
+  double birth_rho = 0.25;   ///< a new hypothesis needs at least this rho
+  double keep_rho = 0.08;    ///< a tracked object below this misses the frame
+  int max_misses = 3;        ///< ... and ends after this many misses in a row
+  int confirm_frames = 2;    ///< reported once seen this many frames
+  double merge_distance = 0.35;  ///< hypotheses / objects closer than this are one (m)
+  std::uint64_t seed = 1;
+  void check() const;
+};
+
+struct TrackedObject {
+  int id = 0;
+  CylinderHypothesis cylinder;
+  double rho = 0.0;
+  int points = 0;        ///< cloud points of the object's clusters
+  double height = 0.0;   ///< top of its points above the floor
+  std::vector<Eigen::Vector2d> hull;  ///< convex hull on the ground plane
+  int age = 0;           ///< frames since birth
+  int hits = 0, misses = 0;
+  bool confirmed = false;
+};
+
+struct TrackerStepReport {
+  int hypotheses = 0;     ///< after merging and dropping
+  int births = 0, deaths = 0;
+  std::size_t evaluations = 0;  ///< rho evaluations
+};
+
+class ObjectTracker {
+ public:
+  explicit ObjectTracker(ObjectTrackerOptions options);
+  ~ObjectTracker();
+  ObjectTracker(ObjectTracker&&) noexcept;
+  ObjectTracker& operator=(ObjectTracker&&) noexcept;
+
+  /// One frame: clusters of the world cloud (and, for the hulls, the cloud
+  /// and its point labels). Returns the confirmed objects.
+  std::vector<TrackedObject> step(const Clustering& clustering, const depth::PointCloud& world,
+                                  TrackerStepReport* report = nullptr);
+  const ObjectTrackerOptions& options() const { return options_; }
+
+  /// Hypotheses from the partition of the scene, refined by Nelder-Mead,
+  /// merged and pruned (public for tests and the likelihood plot).
+  std::vector<CylinderHypothesis> scene_hypotheses(const std::vector<Cluster>& clusters,
+                                                   std::size_t* evaluations = nullptr) const;
+
+ private:
+  struct Track;
+  ObjectTrackerOptions options_;
+  std::vector<std::unique_ptr<Track>> tracks_;
+  int next_id_ = 1;
+  std::uint64_t frame_ = 0;
+};
+
+}  // namespace vitruvian::localize
