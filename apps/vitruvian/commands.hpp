@@ -52,6 +52,8 @@ void register_motion(CLI::App& app, Action& action);
 void register_synth(CLI::App& app, Action& action);
 /// `vitruvian track`: monocular upper-body tracking.
 void register_track(CLI::App& app, Action& action);
+/// `vitruvian localize` and `vitruvian disparity` (chapter 4).
+void register_localize(CLI::App& app, Action& action);
 /// `vitruvian likelihood`: cue surfaces over two degrees of freedom.
 void register_likelihood(CLI::App& app, Action& action);
 

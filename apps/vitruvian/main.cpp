@@ -27,6 +27,7 @@ int main(int argc, char** argv) {
   vitruvian::app::register_synth(app, action);
   vitruvian::app::register_track(app, action);
   vitruvian::app::register_likelihood(app, action);
+  vitruvian::app::register_localize(app, action);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

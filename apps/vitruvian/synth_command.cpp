@@ -9,6 +9,7 @@
 #include "io/atomic_file.hpp"
 #include "progress.hpp"
 #include "synth/corpus.hpp"
+#include "synth/scene6d.hpp"
 
 namespace vitruvian::app {
 
@@ -68,6 +69,38 @@ int run_corpus(const SynthArgs& a) {
   return 0;
 }
 
+int run_scenes(const SynthArgs& a) {
+  const std::string data = find_data_dir(a.data);
+  if (data.empty())
+    std::fprintf(stderr, "synth: no data folder (--data or VITRUVIAN_DATA): no ETH corridor sequence\n");
+  auto corpus = synth::standard_localize_corpus(data, a.seed);
+  if (!a.only.empty()) {
+    std::vector<synth::LocalizeSceneSpec> chosen;
+    for (const auto& name : a.only) {
+      bool found = false;
+      for (const auto& s : corpus)
+        if (s.name == name) chosen.push_back(s), found = true;
+      if (!found) throw OptionError("--only", "no scene '" + name + "' in the localization set");
+    }
+    corpus = chosen;
+  }
+  make_output_dir(a.out);
+  Progress progress(!a.no_progress);
+  synth::SceneRenderOptions o;
+  o.max_frames = a.max_frames;
+  o.progress = [&](const std::string& s, int d, int t) { progress.update(s, d, t); };
+  nlohmann::ordered_json index = {{"seed", a.seed}, {"scenes", nlohmann::ordered_json::array()}};
+  for (const auto& spec : corpus) {
+    const auto dir = synth::render_localize_scene(spec, a.out, o);
+    progress.finish();
+    std::printf("%-12s %s\n", spec.name.c_str(), spec.description.c_str());
+    index["scenes"].push_back({{"name", spec.name}, {"description", spec.description}, {"dir", dir.string()}});
+  }
+  io::write_text_file(std::filesystem::path(a.out) / "scenes.json", index.dump(2) + "\n");
+  std::printf("Wrote %s\n", (std::filesystem::path(a.out) / "scenes.json").string().c_str());
+  return 0;
+}
+
 }  // namespace
 
 void register_synth(CLI::App& app, Action& action) {
@@ -91,6 +124,20 @@ void register_synth(CLI::App& app, Action& action) {
   corpus->add_flag("--no-mp4", args->no_mp4, "Do not write the MP4 videos");
   corpus->add_flag("--no-progress", args->no_progress, "No progress bar");
   corpus->callback([&action, args] { action = [args] { return run_corpus(*args); }; });
+
+  auto sargs = std::make_shared<SynthArgs>();
+  sargs->out = "vitruvian-out/scenes";
+  auto* scenes = synth->add_subcommand(
+      "scenes", "Localization scenes: robot cell (stereo) and mobile robot (stereo + ToF), with tracks");
+  scenes->add_option("--out", sargs->out, "Output folder")->capture_default_str();
+  scenes->add_option("--data", sargs->data, "Data folder (ETH trajectories); default $VITRUVIAN_DATA");
+  scenes->add_option("--only", sargs->only, "Render only these scenes (e.g. industry1,crossing)")
+      ->delimiter(',');
+  scenes->add_option("--seed", sargs->seed, "Seed of the noise and textures")->capture_default_str();
+  scenes->add_option("--max-frames", sargs->max_frames, "Cut every scene to this many frames")
+      ->check(CLI::Range(1, 100000));
+  scenes->add_flag("--no-progress", sargs->no_progress, "No progress bar");
+  scenes->callback([&action, sargs] { action = [sargs] { return run_scenes(*sargs); }; });
 }
 
 }  // namespace vitruvian::app

@@ -208,7 +208,7 @@ TEST(Safety, ZonesSwitchStateAtTheRightTime) {
   o.stop_horizon_s = 0.5;
   vl::SafetyZone stop;
   stop.name = "robot";
-  stop.level = vl::SafetyState::kStop;
+  stop.level = vl::ZoneLevel::kStop;
   stop.polygon = {{-1, -1}, {1, -1}, {1, 1}, {-1, 1}};
   o.zones = {stop};
   // A person (radius 0.25) walks at 1 m/s straight at the cell from x = 6.
@@ -233,6 +233,14 @@ TEST(Safety, ZonesSwitchStateAtTheRightTime) {
   EXPECT_EQ(halt.state, vl::SafetyState::kStop);
   EXPECT_EQ(halt.zone, "robot");
   EXPECT_NEAR(at(0.5).time_to_contact, 0.0, 1e-12);
+  // The robot's own parts (an ignore zone) never trigger.
+  vl::SafetyZone own;
+  own.name = "arm";
+  own.level = vl::ZoneLevel::kIgnore;
+  own.radius = 0.8;
+  o.zones.push_back(own);
+  EXPECT_EQ(at(0.5).state, vl::SafetyState::kOk);
+  EXPECT_EQ(at(1.65).state, vl::SafetyState::kStop);
   // Walking away from inside-the-horizon distance: no contact.
   person.cylinder.v_theta = 0.0;
   person.cylinder.x = 2.0;

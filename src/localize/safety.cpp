@@ -51,11 +51,16 @@ SafetyVerdict assess_safety(const std::vector<TrackedObject>& objects, const Saf
   const int steps = static_cast<int>(std::ceil(o.horizon_s / o.step_s));
   for (const auto& obj : objects) {
     const Eigen::Vector2d p = obj.cylinder.position(), v = obj.cylinder.velocity();
+    bool ignored = false;
+    for (const auto& z : o.zones) ignored |= z.level == ZoneLevel::kIgnore && z.distance(p) == 0.0;
+    if (ignored) continue;
     for (const auto& z : o.zones) {
+      if (z.level == ZoneLevel::kIgnore) continue;
+      const SafetyState zone_state = z.level == ZoneLevel::kStop ? SafetyState::kStop : SafetyState::kWarn;
       for (int k = 0; k <= steps; ++k) {
         const double t = std::min(o.horizon_s, k * o.step_s);
         if (z.distance(p + t * v) > obj.cylinder.r) continue;
-        const SafetyState level = t <= o.stop_horizon_s ? z.level : SafetyState::kWarn;
+        const SafetyState level = t <= o.stop_horizon_s ? zone_state : SafetyState::kWarn;
         const bool worse = level > verdict.state ||
                            (level == verdict.state && t < verdict.time_to_contact);
         if (worse) {

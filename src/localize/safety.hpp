@@ -16,12 +16,15 @@
 namespace vitruvian::localize {
 
 enum class SafetyState { kOk = 0, kWarn = 1, kStop = 2 };
+/// Level of a zone: entering it means WARN or STOP; an IGNORE zone marks the
+/// robot's own moving parts (objects whose centre lies in it are skipped).
+enum class ZoneLevel { kWarn, kStop, kIgnore };
 const char* to_string(SafetyState state);
 
 /// A zone on the ground plane: a polygon (3+ corners, metres) or a circle.
 struct SafetyZone {
   std::string name;
-  SafetyState level = SafetyState::kWarn;  ///< what entering it means
+  ZoneLevel level = ZoneLevel::kWarn;
   std::vector<Eigen::Vector2d> polygon;
   Eigen::Vector2d centre = Eigen::Vector2d::Zero();
   double radius = 0.0;  ///< > 0: a circle

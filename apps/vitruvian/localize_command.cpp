@@ -1,0 +1,330 @@
+// `vitruvian localize`: persons and moving objects in 3D from a stereo camera,
+// a depth camera or point clouds (chapter 4); `vitruvian disparity`: one
+// disparity map with its bad-pixel shares against ground truth.
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
+#include <sstream>
+
+#include "commands.hpp"
+#include "core/error.hpp"
+#include "depth/block_matcher.hpp"
+#include "depth/disparity.hpp"
+#include "evaluation/localize_metrics.hpp"
+#include "io/atomic_file.hpp"
+#include "io/frame_source.hpp"
+#include "localize/pipeline.hpp"
+#include "progress.hpp"
+
+namespace vitruvian::app {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct LocalizeArgs {
+  std::vector<std::string> stereo;
+  std::string calib, depth, amplitude, camera, cloud, config, out = "vitruvian-out/localize", gt;
+  std::string pattern = "9x6";
+  double square = 0.025;
+  double fps = 0;
+  int max_frames = 0;
+  bool no_velocity = false, no_video = false, no_progress = false;
+};
+
+std::vector<fs::path> files_in(const fs::path& dir, const std::vector<std::string>& exts,
+                               const std::string& option) {
+  if (!fs::is_directory(dir)) throw OptionError(option, "'" + dir.string() + "' is not a folder");
+  std::vector<fs::path> out;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    std::string ext = e.path().extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(), ::tolower);
+    if (std::find(exts.begin(), exts.end(), ext) != exts.end()) out.push_back(e.path());
+  }
+  std::sort(out.begin(), out.end());
+  if (out.empty()) throw OptionError(option, "folder '" + dir.string() + "' holds no input files");
+  return out;
+}
+
+cv::Size parse_pattern(const std::string& s) {
+  int w = 0, h = 0;
+  if (std::sscanf(s.c_str(), "%dx%d", &w, &h) != 2 || w < 2 || h < 2)
+    throw OptionError("--pattern", "must be COLSxROWS inner corners, e.g. 9x6");
+  return {w, h};
+}
+
+/// --calib: a calibration file, or a chessboard image list / folder to calibrate from.
+depth::StereoRig load_rig(const LocalizeArgs& a, const fs::path& out) {
+  if (a.calib.empty()) throw OptionError("--calib", "is required with --stereo");
+  const fs::path p(a.calib);
+  std::string ext = p.extension().string();
+  bool list = fs::is_directory(p);
+  if (!list && (ext == ".xml" || ext == ".yml" || ext == ".yaml") && fs::exists(p)) {
+    cv::FileStorage fsx(p.string(), cv::FileStorage::READ);
+    list = fsx.isOpened() && fsx.getFirstTopLevelNode().isSeq();
+  }
+  if (!list) return depth::StereoRig::load(p);
+  depth::StereoCalibrationReport rep;
+  auto rig = depth::StereoRig::calibrate(depth::read_chessboard_pairs(p), parse_pattern(a.pattern),
+                                         a.square, &rep);
+  rig.save(out / "stereo_calibration.yml");
+  std::printf("Calibrated from %d chessboard pairs (%d rejected): %.3f px RMS, baseline %.3f m -> %s\n",
+              rep.pairs_used, rep.pairs_rejected, rep.rms_px, rig.baseline(),
+              (out / "stereo_calibration.yml").string().c_str());
+  return rig;
+}
+
+int run_localize(const LocalizeArgs& a) {
+  const int inputs = (!a.stereo.empty()) + (!a.depth.empty()) + (!a.cloud.empty());
+  if (inputs != 1) throw OptionError("--stereo", "give exactly one of --stereo, --depth, --cloud");
+  localize::LocalizeConfig cfg = a.config.empty() ? localize::LocalizeConfig{}
+                                                  : localize::load_localize_config(a.config);
+  if (a.no_velocity) cfg.use_velocity = false;
+  const fs::path out(a.out);
+  make_output_dir(out);
+
+  // Sources: all opened and counted before the first frame is processed.
+  std::unique_ptr<io::FrameSource> left, right;
+  std::vector<fs::path> depth_files, amp_files, cloud_files;
+  int total = 0;
+  if (!a.stereo.empty()) {
+    left = io::open_frames(a.stereo[0]);
+    right = io::open_frames(a.stereo[1]);
+    if (left->count() >= 0 && right->count() >= 0 && left->count() != right->count())
+      throw OptionError("--stereo", "left and right inputs have different lengths (" +
+                                        std::to_string(left->count()) + " and " +
+                                        std::to_string(right->count()) + " frames)");
+    if (left->fps() > 0) cfg.fps = left->fps();
+    total = left->count();
+  } else if (!a.depth.empty()) {
+    depth_files = files_in(a.depth, {".png"}, "--depth");
+    if (!a.amplitude.empty()) {
+      amp_files = files_in(a.amplitude, {".png"}, "--amplitude");
+      if (amp_files.size() != depth_files.size())
+        throw OptionError("--amplitude", "has " + std::to_string(amp_files.size()) +
+                                             " images for " + std::to_string(depth_files.size()) +
+                                             " depth images");
+    }
+    if (a.camera.empty()) throw OptionError("--camera", "is required with --depth (the depth camera's intrinsics)");
+    total = static_cast<int>(depth_files.size());
+  } else {
+    cloud_files = files_in(a.cloud, {".pcd", ".ply"}, "--cloud");
+    total = static_cast<int>(cloud_files.size());
+  }
+  if (a.fps > 0) cfg.fps = a.fps;
+  cfg.tracker.fps = cfg.fps;
+  auto pipe = !a.stereo.empty() ? localize::LocalizePipeline::stereo(cfg, load_rig(a, out))
+              : !a.depth.empty()
+                  ? localize::LocalizePipeline::depth_camera(cfg, depth::DepthCamera::load(a.camera))
+                  : localize::LocalizePipeline::clouds(cfg);
+  if (a.max_frames > 0 && (total < 0 || total > a.max_frames)) total = a.max_frames;
+
+  std::optional<std::vector<std::vector<evaluation::GroundObject>>> truth;
+  if (!a.gt.empty()) truth = evaluation::read_localize_truth(a.gt, a.stereo.empty() ? "tof" : "stereo");
+
+  cv::VideoWriter top_video, overlay_video;
+  const fs::path top_tmp = out / ".topview.partial.mp4", overlay_tmp = out / ".overlay.partial.mp4";
+  std::ostringstream jsonl;
+  jsonl << nlohmann::json{{"vitruvian", "localize"},
+                          {"input", !a.stereo.empty() ? a.stereo[0] + " " + a.stereo[1]
+                                    : !a.depth.empty() ? a.depth : a.cloud},
+                          {"config", a.config},
+                          {"fps", cfg.fps},
+                          {"use_velocity", cfg.use_velocity}}
+               .dump()
+        << "\n";
+  std::map<int, std::vector<Eigen::Vector2d>> trails;
+  std::vector<std::vector<evaluation::EstimatedObject>> estimates;
+  Progress progress(!a.no_progress);
+  const cv::Rect2d extent(-4.0, 0.0, 8.0, 8.0);
+  double ms_sum = 0;
+  int n = 0, stops = 0, warns = 0;
+  for (;; ++n) {
+    if (a.max_frames > 0 && n >= a.max_frames) break;
+    localize::LocalizeFrame f;
+    cv::Mat image;
+    if (left) {
+      cv::Mat l, r;
+      const bool okl = left->read(l), okr = right->read(r);
+      if (okl != okr)
+        throw OptionError("--stereo", "left and right inputs have different lengths (one ended at frame " +
+                                          std::to_string(n) + ")");
+      if (!okl) break;
+      f = pipe.process_stereo(l, r);
+      image = l.clone();
+    } else if (!depth_files.empty()) {
+      if (n >= static_cast<int>(depth_files.size())) break;
+      const cv::Mat d = depth::read_depth_png(depth_files[static_cast<std::size_t>(n)]);
+      const cv::Mat amp = amp_files.empty() ? cv::Mat() : depth::read_amplitude(amp_files[static_cast<std::size_t>(n)]);
+      f = pipe.process_depth(d, amp);
+      cv::Mat vis;
+      cv::Mat(d * (255.0 / 8.0)).convertTo(vis, CV_8U);
+      cv::applyColorMap(vis, image, cv::COLORMAP_BONE);
+      cv::resize(image, image, {}, 3.0, 3.0, cv::INTER_NEAREST);
+    } else {
+      if (n >= static_cast<int>(cloud_files.size())) break;
+      f = pipe.process_cloud(depth::read_cloud(cloud_files[static_cast<std::size_t>(n)]));
+    }
+    ms_sum += n > 0 ? f.ms_total : 0.0;
+    stops += f.safety.state == localize::SafetyState::kStop;
+    warns += f.safety.state == localize::SafetyState::kWarn;
+    jsonl << localize::frame_record(f).dump() << "\n";
+    std::vector<evaluation::EstimatedObject> est;
+    for (const auto& o : f.objects) {
+      trails[o.id].push_back(o.cylinder.position());
+      est.push_back({o.id, o.cylinder.position()});
+    }
+    estimates.push_back(std::move(est));
+    if (!a.no_video) {
+      const cv::Mat top = localize::draw_top_view(f, trails, cfg.safety, extent);
+      if (!top_video.isOpened()) {
+        top_video.open(top_tmp.string(), cv::VideoWriter::fourcc('m', 'p', '4', 'v'), cfg.fps, top.size());
+        if (!top_video.isOpened()) throw FileError((out / "topview.mp4").string(), "cannot open an MP4 writer");
+      }
+      top_video.write(top);
+      if (!image.empty()) {
+        if (!depth_files.empty()) {
+          // Overlay drawn at depth-image scale, then shown three times larger.
+          cv::Mat small;
+          cv::resize(image, small, {}, 1.0 / 3.0, 1.0 / 3.0, cv::INTER_AREA);
+          localize::draw_overlay(small, f, pipe);
+          cv::resize(small, image, {}, 3.0, 3.0, cv::INTER_NEAREST);
+        } else {
+          localize::draw_overlay(image, f, pipe);
+        }
+        if (!overlay_video.isOpened()) {
+          overlay_video.open(overlay_tmp.string(), cv::VideoWriter::fourcc('m', 'p', '4', 'v'), cfg.fps, image.size());
+          if (!overlay_video.isOpened()) throw FileError((out / "overlay.mp4").string(), "cannot open an MP4 writer");
+        }
+        overlay_video.write(image);
+      }
+    }
+    progress.update("localize", n + 1, total > 0 ? total : n + 1);
+  }
+  progress.finish();
+  if (n == 0) throw OptionError("input", "holds no frame");
+  io::write_text_file(out / "objects.jsonl", jsonl.str());
+  std::string videos;
+  if (top_video.isOpened()) {
+    top_video.release();
+    fs::rename(top_tmp, out / "topview.mp4");
+    videos += ", " + (out / "topview.mp4").string();
+  }
+  if (overlay_video.isOpened()) {
+    overlay_video.release();
+    fs::rename(overlay_tmp, out / "overlay.mp4");
+    videos += ", " + (out / "overlay.mp4").string();
+  }
+  std::printf("Localized %d frames: %.1f ms per frame, %zu objects seen, safety: %d WARN, %d STOP frames\n", n,
+              n > 1 ? ms_sum / (n - 1) : 0.0, trails.size(), warns, stops);
+  if (truth) {
+    const auto s = evaluation::score_localization(*truth, estimates);
+    std::printf("Against %s: MOTA %.3f, MOTP %.1f cm, %d identity switches\n", a.gt.c_str(), s.mota,
+                s.motp_cm, s.id_switches);
+    for (const auto& [id, o] : s.objects)
+      std::printf("  %-9s %3d: RMSE %6.1f cm, tracked %5.1f %% of %d frames\n", o.kind.c_str(), id,
+                  o.rmse_cm, o.tracked_pct, o.frames);
+  }
+  std::printf("Wrote %s%s\n", (out / "objects.jsonl").string().c_str(), videos.c_str());
+  return 0;
+}
+
+struct DisparityArgs {
+  std::string left, right, out, method = "block", gt;
+  double gt_scale = 4.0;
+  int max_disparity = 64, radius = 3;
+};
+
+int run_disparity(const DisparityArgs& a) {
+  const cv::Mat l = cv::imread(a.left, cv::IMREAD_GRAYSCALE), r = cv::imread(a.right, cv::IMREAD_GRAYSCALE);
+  if (l.empty()) throw FileError(a.left, fs::exists(a.left) ? "is not a readable image" : "does not exist");
+  if (r.empty()) throw FileError(a.right, fs::exists(a.right) ? "is not a readable image" : "does not exist");
+  if (l.size() != r.size())
+    throw FileError(a.right, "is " + std::to_string(r.cols) + "x" + std::to_string(r.rows) + ", the left image " +
+                                 std::to_string(l.cols) + "x" + std::to_string(l.rows));
+  cv::Mat truth;
+  if (!a.gt.empty()) truth = depth::read_disparity_truth(a.gt, a.gt_scale);
+  const auto t0 = std::chrono::steady_clock::now();
+  cv::Mat d;
+  if (a.method == "block") {
+    depth::BlockMatcherOptions o;
+    o.max_disparity = a.max_disparity;
+    o.radius = a.radius;
+    d = depth::block_match(l, r, o);
+  } else {
+    depth::OpenCvMatcherOptions o;
+    o.num_disparities = a.max_disparity;
+    o.block_size = 2 * a.radius + 1;
+    d = depth::opencv_disparity(l, r, a.method == "bm" ? depth::OpenCvMatcher::kBM : depth::OpenCvMatcher::kSGBM, o);
+  }
+  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  depth::write_pfm(a.out, d);
+  fs::path png = fs::path(a.out).replace_extension(".png");
+  io::write_atomically(png, [&](const fs::path& tmp) {
+    if (!cv::imwrite(tmp.string() + ".png", depth::colorize_disparity(d, a.max_disparity)))
+      throw FileError(png.string(), "cannot be written");
+    fs::rename(tmp.string() + ".png", tmp);
+  });
+  std::printf("%s: %dx%d, %.1f ms -> %s, %s\n", a.method.c_str(), d.cols, d.rows, ms, a.out.c_str(),
+              png.string().c_str());
+  if (!truth.empty()) {
+    const auto s = depth::score_disparity(d, truth, a.radius);
+    std::printf("bad1 %.2f %%  bad2 %.2f %%  density %.2f %%  mean |error| %.3f px\n", 100 * s.bad1,
+                100 * s.bad2, 100 * s.density, s.mean_abs_error);
+  }
+  return 0;
+}
+
+}  // namespace
+
+void register_localize(CLI::App& app, Action& action) {
+  auto a = std::make_shared<LocalizeArgs>();
+  auto* cmd = app.add_subcommand(
+      "localize", "Localize and track persons and moving objects in 3D (stereo, depth camera or clouds; chapter 4)");
+  cmd->add_option("--stereo", a->stereo, "LEFT RIGHT: videos or image folders of a stereo camera")
+      ->expected(2);
+  cmd->add_option("--calib", a->calib,
+                  "Stereo calibration (OpenCV YAML/XML), or a chessboard image list/folder to calibrate from");
+  cmd->add_option("--pattern", a->pattern, "Chessboard inner corners for --calib from images")->capture_default_str();
+  cmd->add_option("--square", a->square, "Chessboard square size in metres")->capture_default_str()->check(CLI::PositiveNumber);
+  cmd->add_option("--depth", a->depth, "Folder of 16-bit depth PNGs (millimetres)");
+  cmd->add_option("--amplitude", a->amplitude, "Folder of amplitude/intensity PNGs beside --depth");
+  cmd->add_option("--camera", a->camera, "Depth camera intrinsics (OpenCV YAML/XML: focal, cx, cy, size)")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--cloud", a->cloud, "Folder of PCD/PLY clouds (camera frame, metres)");
+  cmd->add_option("--config", a->config, "Localization config TOML (ground plane, zones, tracker)")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--gt", a->gt, "Ground-truth tracks (gt.jsonl of a rendered scene): print scores")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--fps", a->fps, "Frame rate of image folders (default: config fps)")->check(CLI::PositiveNumber);
+  cmd->add_option("--max-frames", a->max_frames, "Stop after this many frames")->check(CLI::Range(1, 10000000));
+  cmd->add_option("--out", a->out, "Output folder (objects.jsonl, topview.mp4, overlay.mp4)")->capture_default_str();
+  cmd->add_flag("--no-velocity", a->no_velocity, "Cluster and track without velocities (Table 6.1)");
+  cmd->add_flag("--no-video", a->no_video, "Do not write the videos");
+  cmd->add_flag("--no-progress", a->no_progress, "No progress bar");
+  cmd->callback([&action, a] { action = [a] { return run_localize(*a); }; });
+
+  auto d = std::make_shared<DisparityArgs>();
+  auto* dc = app.add_subcommand("disparity", "Disparity map of a rectified pair (PFM), scored against truth");
+  dc->add_option("left", d->left, "Left image")->required();
+  dc->add_option("right", d->right, "Right image")->required();
+  dc->add_option("--out", d->out, "Output PFM (a colour PNG is written beside it)")->required();
+  dc->add_option("--method", d->method, "block (thesis 4.3.1), bm or sgbm (OpenCV)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"block", "bm", "sgbm"}));
+  dc->add_option("--gt", d->gt, "True disparity: PFM, or PNG with --gt-scale");
+  dc->add_option("--gt-scale", d->gt_scale, "PNG truth value per pixel of disparity (Middlebury 2003: 4)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  dc->add_option("--max-disparity", d->max_disparity, "Search range")->capture_default_str()->check(CLI::Range(4, 1024));
+  dc->add_option("--radius", d->radius, "Window radius (window 2r+1)")->capture_default_str()->check(CLI::Range(1, 15));
+  dc->callback([&action, d] { action = [d] { return run_disparity(*d); }; });
+}
+
+}  // namespace vitruvian::app

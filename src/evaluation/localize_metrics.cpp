@@ -1,0 +1,114 @@
+#include "evaluation/localize_metrics.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <set>
+
+#include "core/error.hpp"
+
+namespace vitruvian::evaluation {
+
+std::vector<std::vector<GroundObject>> read_localize_truth(const std::filesystem::path& path,
+                                                           const std::string& sensor) {
+  std::ifstream in(path);
+  if (!in) throw FileError(path.string(), std::filesystem::exists(path) ? "cannot be opened" : "does not exist");
+  std::vector<std::vector<GroundObject>> out;
+  std::string line;
+  int row = 0;
+  while (std::getline(in, line)) {
+    ++row;
+    if (line.empty()) continue;
+    try {
+      const auto j = nlohmann::json::parse(line);
+      std::vector<GroundObject> frame;
+      for (const auto& o : j.at("objects")) {
+        GroundObject g;
+        g.id = o.at("id").get<int>();
+        g.kind = o.value("kind", std::string("object"));
+        g.position = {o.at("x").get<double>(), o.at("y").get<double>()};
+        if (o.contains("visible")) g.visible = o["visible"].value(sensor, true);
+        frame.push_back(g);
+      }
+      out.push_back(std::move(frame));
+    } catch (const nlohmann::json::exception& e) {
+      throw FileError(path.string(), "line " + std::to_string(row) + ": " + e.what());
+    }
+  }
+  return out;
+}
+
+LocalizeScore score_localization(const std::vector<std::vector<GroundObject>>& truth,
+                                 const std::vector<std::vector<EstimatedObject>>& estimates,
+                                 double gate) {
+  LocalizeScore s;
+  std::map<int, double> sq;  // per true id: sum of squared errors
+  std::map<int, int> matched_frames;
+  std::map<int, int> last_match;  // true id -> estimate id
+  double dist_sum = 0;
+  const std::size_t frames = std::min(truth.size(), estimates.size());
+  for (std::size_t f = 0; f < frames; ++f) {
+    std::vector<const GroundObject*> gts;
+    for (const auto& g : truth[f])
+      if (g.visible) gts.push_back(&g);
+    const auto& est = estimates[f];
+    std::set<int> used_gt, used_est;
+    std::vector<std::pair<int, int>> pairs;  // gt index, est index
+    // Keep last frame's correspondences that are still within the gate.
+    for (std::size_t i = 0; i < gts.size(); ++i) {
+      const auto it = last_match.find(gts[i]->id);
+      if (it == last_match.end()) continue;
+      for (std::size_t k = 0; k < est.size(); ++k)
+        if (est[k].id == it->second && !used_est.count(static_cast<int>(k)) &&
+            (est[k].position - gts[i]->position).norm() <= gate) {
+          pairs.emplace_back(static_cast<int>(i), static_cast<int>(k));
+          used_gt.insert(static_cast<int>(i));
+          used_est.insert(static_cast<int>(k));
+        }
+    }
+    // The rest: nearest pairs first.
+    std::vector<std::tuple<double, int, int>> cand;
+    for (std::size_t i = 0; i < gts.size(); ++i)
+      for (std::size_t k = 0; k < est.size(); ++k) {
+        const double d = (est[k].position - gts[i]->position).norm();
+        if (d <= gate) cand.emplace_back(d, static_cast<int>(i), static_cast<int>(k));
+      }
+    std::sort(cand.begin(), cand.end());
+    for (const auto& [d, i, k] : cand) {
+      if (used_gt.count(i) || used_est.count(k)) continue;
+      pairs.emplace_back(i, k);
+      used_gt.insert(i);
+      used_est.insert(k);
+    }
+    s.truths += static_cast<int>(gts.size());
+    for (const auto* g : gts) {
+      auto& o = s.objects[g->id];
+      o.kind = g->kind;
+      ++o.frames;
+    }
+    for (const auto& [i, k] : pairs) {
+      const GroundObject& g = *gts[static_cast<std::size_t>(i)];
+      const double d = (est[static_cast<std::size_t>(k)].position - g.position).norm();
+      sq[g.id] += d * d;
+      ++matched_frames[g.id];
+      dist_sum += d;
+      ++s.matches;
+      const auto it = last_match.find(g.id);
+      if (it != last_match.end() && it->second != est[static_cast<std::size_t>(k)].id) ++s.id_switches;
+      last_match[g.id] = est[static_cast<std::size_t>(k)].id;
+    }
+    s.misses += static_cast<int>(gts.size() - pairs.size());
+    s.false_positives += static_cast<int>(est.size() - pairs.size());
+  }
+  for (auto& [id, o] : s.objects) {
+    const int m = matched_frames[id];
+    o.tracked_pct = o.frames > 0 ? 100.0 * m / o.frames : 0.0;
+    o.rmse_cm = m > 0 ? 100.0 * std::sqrt(sq[id] / m) : 0.0;
+  }
+  s.mota = s.truths > 0 ? 1.0 - static_cast<double>(s.misses + s.false_positives + s.id_switches) / s.truths : 0.0;
+  s.motp_cm = s.matches > 0 ? 100.0 * dist_sum / s.matches : 0.0;
+  return s;
+}
+
+}  // namespace vitruvian::evaluation

@@ -1,0 +1,233 @@
+#include "localize/localize_config.hpp"
+
+#include <functional>
+#include <map>
+#include <sstream>
+#include <toml++/toml.h>
+#include <variant>
+
+#include "core/error.hpp"
+#include "io/atomic_file.hpp"
+
+namespace vitruvian::localize {
+
+void LocalizeConfig::check() const {
+  require(fps > 0, "fps", "must be positive");
+  require(velocity.empty() || velocity == "spacetime" || velocity == "flow" || velocity == "none",
+          "velocity", "must be spacetime, flow or none");
+  if (ground_height) require(*ground_height > 0, "ground.height", "must be positive");
+  if (ground_pitch_deg)
+    require(*ground_pitch_deg > -90 && *ground_pitch_deg <= 90, "ground.pitch_deg",
+            "must be in (-90, 90]");
+  require(ground_height.has_value() == ground_pitch_deg.has_value(), "ground.height",
+          "ground.height and ground.pitch_deg go together");
+  stereo.block.check();
+  stereo.spacetime.check();
+  stereo.merge.check();
+  stereo.scene.check();
+  tof.filter.check();
+  cluster.check();
+  tracker.check();
+  safety.check();
+}
+
+std::optional<depth::GroundPlane> LocalizeConfig::ground() const {
+  if (!ground_height) return std::nullopt;
+  return depth::GroundPlane::from_pose(*ground_height, *ground_pitch_deg, ground_roll_deg);
+}
+
+namespace {
+
+using Slot = std::variant<double*, int*, bool*>;
+
+std::map<std::string, Slot> fields(LocalizeConfig& c) {
+  auto& b = c.stereo.block;
+  auto& st = c.stereo.spacetime;
+  auto& sc = c.stereo.scene;
+  return {
+      {"fps", &c.fps},
+      {"scene.min_height", &sc.min_height},
+      {"scene.max_height", &sc.max_height},
+      {"scene.background", &sc.background},
+      {"scene.background_intensity", &sc.background_intensity},
+      {"scene.background_depth", &sc.background_depth},
+      {"block.min_disparity", &b.min_disparity},
+      {"block.max_disparity", &b.max_disparity},
+      {"block.radius", &b.radius},
+      {"block.min_gradient", &b.min_gradient},
+      {"block.uniqueness", &b.uniqueness},
+      {"block.lr_tolerance", &b.lr_tolerance},
+      {"stereo.stride", &c.stereo.stride},
+      {"spacetime.half_u", &st.half_u},
+      {"spacetime.half_v", &st.half_v},
+      {"spacetime.theta", &st.theta},
+      {"spacetime.k", &st.k},
+      {"spacetime.w", &st.w},
+      {"spacetime.max_residual", &st.max_residual},
+      {"spacetime.min_contrast", &st.min_contrast},
+      {"merge.radius", &c.stereo.merge.radius},
+      {"merge.sigma_z", &c.stereo.merge.sigma_z},
+      {"merge.rho", &c.stereo.merge.rho},
+      {"tof.min_amplitude", &c.tof.filter.min_amplitude},
+      {"tof.median_radius_at_1m", &c.tof.filter.median_radius_at_1m},
+      {"tof.max_median_radius", &c.tof.filter.max_median_radius},
+      {"tof.flying_jump", &c.tof.filter.flying_jump},
+      {"flow.stride", &c.tof.flow.stride},
+      {"flow.window", &c.tof.flow.window},
+      {"flow.levels", &c.tof.flow.levels},
+      {"flow.min_flow", &c.tof.flow.min_flow},
+      {"cluster.voxel", &c.cluster.voxel},
+      {"cluster.velocity_scale", &c.cluster.velocity_scale},
+      {"cluster.height_scale", &c.cluster.height_scale},
+      {"cluster.max_jump", &c.cluster.max_jump},
+      {"cluster.max_height", &c.cluster.max_height},
+      {"cluster.min_points", &c.cluster.min_points},
+      {"cluster.weight_unit", &c.cluster.weight_unit},
+      {"cylinder.h_r_max", &c.tracker.kernels.h_r_max},
+      {"cylinder.h_r_min", &c.tracker.kernels.h_r_min},
+      {"cylinder.h_d", &c.tracker.kernels.h_d},
+      {"cylinder.h_v", &c.tracker.kernels.h_v},
+      {"tracker.particles", &c.tracker.particles},
+      {"tracker.mean_shift_iterations", &c.tracker.mean_shift_iterations},
+      {"tracker.position_noise", &c.tracker.position_noise},
+      {"tracker.velocity_noise", &c.tracker.velocity_noise},
+      {"tracker.radius_noise", &c.tracker.radius_noise},
+      {"tracker.partition_cell", &c.tracker.partition_cell},
+      {"tracker.birth_rho", &c.tracker.birth_rho},
+      {"tracker.keep_rho", &c.tracker.keep_rho},
+      {"tracker.max_misses", &c.tracker.max_misses},
+      {"tracker.confirm_frames", &c.tracker.confirm_frames},
+      {"tracker.merge_distance", &c.tracker.merge_distance},
+      {"tracker.max_speed", &c.tracker.max_speed},
+      {"safety.horizon_s", &c.safety.horizon_s},
+      {"safety.stop_horizon_s", &c.safety.stop_horizon_s},
+      {"use_velocity", &c.use_velocity},
+  };
+}
+
+SafetyZone parse_zone(const toml::table& t, const std::string& origin, std::size_t index) {
+  SafetyZone z;
+  const std::string where = "safety.zone[" + std::to_string(index) + "]";
+  for (const auto& [k, node] : t) {
+    const std::string key(k.str());
+    if (key == "name") {
+      if (!node.is_string()) throw FileError(origin, "key '" + where + ".name' must be a string");
+      z.name = node.as_string()->get();
+    } else if (key == "level") {
+      const std::string l = node.value_or(std::string());
+      if (l == "warn") z.level = ZoneLevel::kWarn;
+      else if (l == "stop") z.level = ZoneLevel::kStop;
+      else if (l == "ignore") z.level = ZoneLevel::kIgnore;
+      else throw FileError(origin, "key '" + where + ".level' must be \"warn\", \"stop\" or \"ignore\"");
+    } else if (key == "circle") {
+      const toml::array* a = node.as_array();
+      if (!a || a->size() != 3) throw FileError(origin, "key '" + where + ".circle' must be [x, y, radius]");
+      std::array<double, 3> v{};
+      for (std::size_t i = 0; i < 3; ++i) {
+        if (!(*a)[i].is_number()) throw FileError(origin, "key '" + where + ".circle' must hold numbers");
+        v[i] = (*a)[i].value<double>().value();
+      }
+      z.centre = {v[0], v[1]};
+      z.radius = v[2];
+    } else if (key == "polygon") {
+      const toml::array* a = node.as_array();
+      if (!a) throw FileError(origin, "key '" + where + ".polygon' must be [[x, y], ...]");
+      for (const auto& p : *a) {
+        const toml::array* q = p.as_array();
+        if (!q || q->size() != 2 || !(*q)[0].is_number() || !(*q)[1].is_number())
+          throw FileError(origin, "key '" + where + ".polygon' must be [[x, y], ...]");
+        z.polygon.emplace_back((*q)[0].value<double>().value(), (*q)[1].value<double>().value());
+      }
+    } else {
+      throw FileError(origin, "unknown key '" + where + "." + key + "'");
+    }
+  }
+  if (z.name.empty()) z.name = "zone" + std::to_string(index);
+  if (!(z.radius > 0) && z.polygon.size() < 3)
+    throw FileError(origin, "key '" + where + "' needs circle = [x, y, r > 0] or a polygon of 3+ corners");
+  return z;
+}
+
+}  // namespace
+
+LocalizeConfig parse_localize_config(std::string_view text, const std::string& origin) {
+  toml::table root;
+  try {
+    root = toml::parse(text, origin);
+  } catch (const toml::parse_error& e) {
+    std::ostringstream s;
+    s << "not valid TOML at line " << e.source().begin.line << ": " << e.description();
+    throw FileError(origin, s.str());
+  }
+  LocalizeConfig c;
+  auto table = fields(c);
+  std::function<void(const toml::table&, const std::string&)> walk = [&](const toml::table& t,
+                                                                         const std::string& prefix) {
+    for (const auto& [k, node] : t) {
+      const std::string key = prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
+      if (key == "safety.zone") {
+        const toml::array* zones = node.as_array();
+        if (!zones) throw FileError(origin, "key 'safety.zone' must be an array of tables ([[safety.zone]])");
+        for (std::size_t i = 0; i < zones->size(); ++i) {
+          const toml::table* z = (*zones)[i].as_table();
+          if (!z) throw FileError(origin, "key 'safety.zone' must be an array of tables");
+          c.safety.zones.push_back(parse_zone(*z, origin, i));
+        }
+        continue;
+      }
+      if (const toml::table* sub = node.as_table()) {
+        walk(*sub, key);
+        continue;
+      }
+      if (key == "velocity") {
+        if (!node.is_string()) throw FileError(origin, "key 'velocity' must be a string");
+        c.velocity = node.as_string()->get();
+        continue;
+      }
+      if (key == "ground.height" || key == "ground.pitch_deg" || key == "ground.roll_deg") {
+        if (!node.is_number()) throw FileError(origin, "key '" + key + "' must be a number");
+        const double v = node.value<double>().value();
+        if (key == "ground.height") c.ground_height = v;
+        else if (key == "ground.pitch_deg") c.ground_pitch_deg = v;
+        else c.ground_roll_deg = v;
+        continue;
+      }
+      const auto it = table.find(key);
+      if (it == table.end()) throw FileError(origin, "unknown key '" + key + "'");
+      std::visit(
+          [&](auto* p) {
+            using T = std::remove_pointer_t<decltype(p)>;
+            if constexpr (std::is_same_v<T, bool>) {
+              if (!node.is_boolean()) throw FileError(origin, "key '" + key + "' must be true or false");
+              *p = node.as_boolean()->get();
+            } else if constexpr (std::is_same_v<T, int>) {
+              if (!node.is_integer()) throw FileError(origin, "key '" + key + "' must be an integer");
+              const auto v = node.as_integer()->get();
+              if (v < -1000000 || v > 1000000) throw FileError(origin, "key '" + key + "' is out of range");
+              *p = static_cast<int>(v);
+            } else {
+              if (!node.is_number()) throw FileError(origin, "key '" + key + "' must be a number");
+              *p = node.value<double>().value();
+            }
+          },
+          it->second);
+    }
+  };
+  walk(root, "");
+  // One scene band and background setting for both sensors.
+  c.tof.scene = c.stereo.scene;
+  c.tracker.fps = c.fps;
+  try {
+    c.check();
+  } catch (const OptionError& e) {
+    const std::string what = e.what();
+    throw FileError(origin, "key '" + e.option() + "' " + what.substr(what.find(": ") + 2));
+  }
+  return c;
+}
+
+LocalizeConfig load_localize_config(const std::filesystem::path& path) {
+  return parse_localize_config(io::read_text_file(path), path.string());
+}
+
+}  // namespace vitruvian::localize

@@ -1,0 +1,241 @@
+#include "localize/pipeline.hpp"
+
+#include <chrono>
+#include <opencv2/imgproc.hpp>
+
+#include "core/error.hpp"
+
+namespace vitruvian::localize {
+
+namespace {
+double ms_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+cv::Scalar id_colour(int id) {
+  static const cv::Scalar palette[] = {{230, 120, 40}, {40, 180, 240}, {80, 200, 80},  {200, 80, 200},
+                                       {60, 60, 230},  {200, 200, 60}, {140, 90, 40}, {120, 120, 255}};
+  return palette[static_cast<std::size_t>(id) % 8];
+}
+}  // namespace
+
+LocalizePipeline::LocalizePipeline(const LocalizeConfig& config) : config_(config) {
+  config_.check();
+  config_.tracker.fps = config_.fps;
+  if (!config_.use_velocity) {
+    config_.cluster.use_velocity = false;
+    config_.tracker.kernels.use_velocity = false;
+  }
+  tracker_ = std::make_shared<ObjectTracker>(config_.tracker);
+}
+
+LocalizePipeline LocalizePipeline::stereo(const LocalizeConfig& config, depth::StereoRig rig) {
+  LocalizePipeline p(config);
+  auto o = p.config_.stereo;
+  o.scene.ground = p.config_.ground();
+  o.velocity = !p.config_.use_velocity || p.config_.velocity == "none" ? depth::VelocitySource::kNone
+                                                                        : depth::VelocitySource::kSpacetime;
+  if (p.config_.velocity == "flow")
+    throw OptionError("velocity", "optical flow is for depth cameras; stereo uses spacetime or none");
+  p.stereo_ = std::make_unique<depth::StereoCloudBuilder>(std::move(rig), o);
+  return p;
+}
+
+LocalizePipeline LocalizePipeline::depth_camera(const LocalizeConfig& config, depth::DepthCamera camera) {
+  LocalizePipeline p(config);
+  auto o = p.config_.tof;
+  o.scene.ground = p.config_.ground();
+  const std::string& v = p.config_.velocity;
+  o.velocity = !p.config_.use_velocity || v == "none" ? depth::VelocitySource::kNone
+               : v == "spacetime"                     ? depth::VelocitySource::kSpacetime
+                                                      : depth::VelocitySource::kFlow;
+  p.tof_ = std::make_unique<depth::TofCloudBuilder>(std::move(camera), o);
+  return p;
+}
+
+LocalizePipeline LocalizePipeline::clouds(const LocalizeConfig& config) {
+  LocalizePipeline p(config);
+  p.cloud_ground_ = p.config_.ground();
+  return p;
+}
+
+std::optional<depth::GroundPlane> LocalizePipeline::ground() const {
+  if (frame_ == 0 && !config_.ground()) return std::nullopt;
+  if (stereo_) return stereo_->ground();
+  if (tof_) return tof_->ground();
+  return cloud_ground_;
+}
+
+std::optional<cv::Point2d> LocalizePipeline::project(const Eigen::Vector3d& world) const {
+  const auto g = ground();
+  if (!g) return std::nullopt;
+  const Eigen::Vector3d cam = g->rotation.transpose() * (world - g->translation);
+  if (cam.z() <= 0.05) return std::nullopt;
+  if (stereo_) {
+    const auto& r = stereo_->rig();
+    return cv::Point2d(r.focal() * cam.x() / cam.z() + r.cx(), r.focal() * cam.y() / cam.z() + r.cy());
+  }
+  if (tof_) {
+    const auto& c = tof_->camera();
+    return cv::Point2d(c.focal * cam.x() / cam.z() + c.cx, c.focal * cam.y() / cam.z() + c.cy);
+  }
+  return std::nullopt;
+}
+
+LocalizeFrame LocalizePipeline::process_stereo(const cv::Mat& left, const cv::Mat& right) {
+  if (!stereo_) throw OptionError("input", "this pipeline was not made for stereo pairs");
+  const auto t0 = std::chrono::steady_clock::now();
+  depth::CloudStats st;
+  auto world = stereo_->build(left, right, config_.fps, &st);
+  return finish(std::move(world), st, ms_since(t0));
+}
+
+LocalizeFrame LocalizePipeline::process_depth(const cv::Mat& d, const cv::Mat& a) {
+  if (!tof_) throw OptionError("input", "this pipeline was not made for depth images");
+  const auto t0 = std::chrono::steady_clock::now();
+  depth::CloudStats st;
+  auto world = tof_->build(d, a, config_.fps, &st);
+  return finish(std::move(world), st, ms_since(t0));
+}
+
+LocalizeFrame LocalizePipeline::process_cloud(const depth::PointCloud& camera_cloud) {
+  const auto t0 = std::chrono::steady_clock::now();
+  if (!cloud_ground_) cloud_ground_ = depth::estimate_ground(camera_cloud, config_.stereo.scene.ransac);
+  depth::CloudStats st;
+  st.dense = static_cast<long>(camera_cloud.size());
+  auto world = depth::to_world(camera_cloud, *cloud_ground_, config_.stereo.scene.min_height,
+                               config_.stereo.scene.max_height);
+  if (!config_.use_velocity)
+    for (auto& p : world) p.has_velocity = false;
+  st.kept = static_cast<long>(world.size());
+  return finish(std::move(world), st, ms_since(t0));
+}
+
+LocalizeFrame LocalizePipeline::finish(depth::PointCloud world, const depth::CloudStats& stats,
+                                       double ms_cloud) {
+  LocalizeFrame f;
+  f.frame = frame_++;
+  f.time = f.frame / config_.fps;
+  f.cloud = stats;
+  f.ms_cloud = ms_cloud;
+  auto t0 = std::chrono::steady_clock::now();
+  f.clustering = cluster_points(world, config_.cluster);
+  f.clusters = static_cast<int>(f.clustering.clusters.size());
+  f.ms_cluster = ms_since(t0);
+  t0 = std::chrono::steady_clock::now();
+  f.objects = tracker_->step(f.clustering, world, &f.tracker);
+  f.safety = assess_safety(f.objects, config_.safety);
+  f.ms_track = ms_since(t0);
+  f.ms_total = f.ms_cloud + f.ms_cluster + f.ms_track;
+  f.world = std::move(world);
+  return f;
+}
+
+nlohmann::json frame_record(const LocalizeFrame& f) {
+  nlohmann::json objects = nlohmann::json::array();
+  for (const auto& o : f.objects) {
+    nlohmann::json hull = nlohmann::json::array();
+    for (const auto& p : o.hull) hull.push_back({p.x(), p.y()});
+    const auto v = o.cylinder.velocity();
+    objects.push_back({{"id", o.id}, {"x", o.cylinder.x}, {"y", o.cylinder.y}, {"vx", v.x()},
+                       {"vy", v.y()}, {"v_theta", o.cylinder.v_theta}, {"v_r", o.cylinder.v_r},
+                       {"radius", o.cylinder.r}, {"height", o.height}, {"rho", o.rho},
+                       {"points", o.points}, {"age", o.age}, {"hull", hull}});
+  }
+  nlohmann::json safety{{"state", to_string(f.safety.state)}};
+  if (f.safety.object_id >= 0) {
+    safety["object"] = f.safety.object_id;
+    safety["zone"] = f.safety.zone;
+    safety["time_to_contact_s"] = f.safety.time_to_contact;
+  }
+  return {{"frame", f.frame},
+          {"time", f.time},
+          {"objects", objects},
+          {"safety", safety},
+          {"points", f.cloud.kept},
+          {"points_with_velocity", f.cloud.with_velocity},
+          {"clusters", f.clusters},
+          {"hypotheses", f.tracker.hypotheses},
+          {"ms", {{"cloud", f.ms_cloud}, {"cluster", f.ms_cluster}, {"track", f.ms_track}, {"total", f.ms_total}}}};
+}
+
+cv::Mat draw_top_view(const LocalizeFrame& f, const std::map<int, std::vector<Eigen::Vector2d>>& trails,
+                      const SafetyOptions& safety, cv::Rect2d ext, int size) {
+  const double scale = size / std::max(ext.width, ext.height);
+  cv::Mat img(static_cast<int>(ext.height * scale), static_cast<int>(ext.width * scale), CV_8UC3,
+              cv::Scalar(250, 250, 250));
+  auto px = [&](const Eigen::Vector2d& p) {
+    return cv::Point(static_cast<int>((p.x() - ext.x) * scale),
+                     static_cast<int>((ext.y + ext.height - p.y()) * scale));
+  };
+  for (double x = std::ceil(ext.x); x <= ext.x + ext.width; x += 1.0)
+    cv::line(img, px({x, ext.y}), px({x, ext.y + ext.height}), cv::Scalar(225, 225, 225));
+  for (double y = std::ceil(ext.y); y <= ext.y + ext.height; y += 1.0)
+    cv::line(img, px({ext.x, y}), px({ext.x + ext.width, y}), cv::Scalar(225, 225, 225));
+  for (const auto& z : safety.zones) {
+    const cv::Scalar c = z.level == ZoneLevel::kStop   ? cv::Scalar(60, 60, 230)
+                         : z.level == ZoneLevel::kWarn ? cv::Scalar(40, 180, 240)
+                                                       : cv::Scalar(170, 170, 170);
+    if (z.radius > 0) cv::circle(img, px(z.centre), static_cast<int>(z.radius * scale), c, 2, cv::LINE_AA);
+    std::vector<cv::Point> poly;
+    for (const auto& p : z.polygon) poly.push_back(px(p));
+    if (!poly.empty()) cv::polylines(img, poly, true, c, 2, cv::LINE_AA);
+  }
+  for (std::size_t i = 0; i < f.world.size(); i += 2) {
+    const int c = f.clustering.point_cluster.empty() ? -1 : f.clustering.point_cluster[i];
+    const cv::Scalar col = c < 0 ? cv::Scalar(190, 190, 190) : id_colour(c + 3) * 0.7;
+    const cv::Point p = px(f.world[i].position.head<2>());
+    if (p.x >= 0 && p.y >= 0 && p.x < img.cols && p.y < img.rows) img.at<cv::Vec3b>(p) = cv::Vec3b(
+        static_cast<uchar>(col[0]), static_cast<uchar>(col[1]), static_cast<uchar>(col[2]));
+  }
+  for (const auto& [id, trail] : trails)
+    for (std::size_t i = 1; i < trail.size(); ++i)
+      cv::line(img, px(trail[i - 1]), px(trail[i]), id_colour(id), 2, cv::LINE_AA);
+  for (const auto& o : f.objects) {
+    const cv::Scalar c = id_colour(o.id);
+    std::vector<cv::Point> hull;
+    for (const auto& p : o.hull) hull.push_back(px(p));
+    if (hull.size() >= 3) cv::polylines(img, hull, true, c, 1, cv::LINE_AA);
+    cv::circle(img, px(o.cylinder.position()), static_cast<int>(o.cylinder.r * scale), c, 2, cv::LINE_AA);
+    cv::arrowedLine(img, px(o.cylinder.position()), px(o.cylinder.position() + o.cylinder.velocity()),
+                    c, 2, cv::LINE_AA, 0, 0.2);
+    cv::putText(img, std::to_string(o.id), px(o.cylinder.position()) + cv::Point(8, -8),
+                cv::FONT_HERSHEY_SIMPLEX, 0.55, c, 2, cv::LINE_AA);
+  }
+  const cv::Scalar sc = f.safety.state == SafetyState::kStop   ? cv::Scalar(40, 40, 220)
+                        : f.safety.state == SafetyState::kWarn ? cv::Scalar(30, 160, 230)
+                                                               : cv::Scalar(60, 160, 60);
+  std::string label = std::string("frame ") + std::to_string(f.frame) + "  " + to_string(f.safety.state);
+  if (f.safety.object_id >= 0) {
+    char ttc[64];
+    std::snprintf(ttc, sizeof ttc, "  object %d, contact in %.2f s", f.safety.object_id, f.safety.time_to_contact);
+    label += ttc;
+  }
+  cv::putText(img, label, {10, 24}, cv::FONT_HERSHEY_SIMPLEX, 0.6, sc, 2, cv::LINE_AA);
+  return img;
+}
+
+void draw_overlay(cv::Mat& image, const LocalizeFrame& f, const LocalizePipeline& pipeline) {
+  for (const auto& o : f.objects) {
+    const cv::Scalar c = id_colour(o.id);
+    // The cylinder's outline: its ground circle and top circle, joined at the sides.
+    std::vector<cv::Point> bottom, top;
+    for (int k = 0; k < 24; ++k) {
+      const double a = 2 * M_PI * k / 24;
+      const Eigen::Vector2d p = o.cylinder.position() + o.cylinder.r * Eigen::Vector2d(std::cos(a), std::sin(a));
+      const auto b = pipeline.project({p.x(), p.y(), 0.0});
+      const auto t = pipeline.project({p.x(), p.y(), std::max(0.3, o.height)});
+      if (b) bottom.emplace_back(*b);
+      if (t) top.emplace_back(*t);
+    }
+    if (bottom.size() > 2) cv::polylines(image, bottom, true, c, 1, cv::LINE_AA);
+    if (top.size() > 2) cv::polylines(image, top, true, c, 2, cv::LINE_AA);
+    if (const auto head = pipeline.project({o.cylinder.x, o.cylinder.y, std::max(0.3, o.height)})) {
+      char text[48];
+      std::snprintf(text, sizeof text, "%d  %.1f m/s", o.id, o.cylinder.v_r);
+      cv::putText(image, text, cv::Point(*head) + cv::Point(6, -6), cv::FONT_HERSHEY_SIMPLEX,
+                  image.cols > 300 ? 0.5 : 0.3, c, 1, cv::LINE_AA);
+    }
+  }
+}
+
+}  // namespace vitruvian::localize

@@ -1,0 +1,71 @@
+// The localization pipeline of Fig. 4.1, one time step at a time: sensor
+// frames -> world 6D cloud -> motion-attributed clusters -> tracked objects ->
+// safety state; with a JSON record per frame and the top-view and image
+// overlay drawings of Fig. 4.11.
+#pragma once
+
+#include <functional>
+#include <map>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+
+#include "localize/localize_config.hpp"
+
+namespace vitruvian::localize {
+
+struct LocalizeFrame {
+  int frame = 0;
+  double time = 0.0;
+  std::vector<TrackedObject> objects;
+  SafetyVerdict safety;
+  depth::CloudStats cloud;
+  TrackerStepReport tracker;
+  int clusters = 0;
+  double ms_cloud = 0, ms_cluster = 0, ms_track = 0, ms_total = 0;
+  depth::PointCloud world;  ///< the frame's world cloud (for drawings)
+  Clustering clustering;
+};
+
+class LocalizePipeline {
+ public:
+  static LocalizePipeline stereo(const LocalizeConfig& config, depth::StereoRig rig);
+  static LocalizePipeline depth_camera(const LocalizeConfig& config, depth::DepthCamera camera);
+  static LocalizePipeline clouds(const LocalizeConfig& config);
+
+  LocalizeFrame process_stereo(const cv::Mat& left, const cv::Mat& right);
+  LocalizeFrame process_depth(const cv::Mat& depth_m, const cv::Mat& amplitude);
+  /// A camera-frame cloud (PCD/PLY); the floor from the config or RANSAC.
+  LocalizeFrame process_cloud(const depth::PointCloud& camera_cloud);
+
+  const LocalizeConfig& config() const { return config_; }
+  /// The ground plane in use (after the first frame when estimated).
+  std::optional<depth::GroundPlane> ground() const;
+  /// Pixel of a world point in the sensor's image (stereo: rectified left; depth: depth image).
+  std::optional<cv::Point2d> project(const Eigen::Vector3d& world) const;
+
+ private:
+  explicit LocalizePipeline(const LocalizeConfig& config);
+  LocalizeFrame finish(depth::PointCloud world, const depth::CloudStats& stats, double ms_cloud);
+  LocalizeConfig config_;
+  std::unique_ptr<depth::StereoCloudBuilder> stereo_;
+  std::unique_ptr<depth::TofCloudBuilder> tof_;
+  std::optional<depth::GroundPlane> cloud_ground_;
+  std::shared_ptr<ObjectTracker> tracker_;
+  int frame_ = 0;
+};
+
+/// The frame as one JSON Lines record: objects (id, position, velocity,
+/// radius, hull, points), safety state, counts and milliseconds.
+nlohmann::json frame_record(const LocalizeFrame& frame);
+
+/// Top view (Fig. 4.11): floor grid, cloud points coloured by cluster, zones,
+/// objects with id, velocity arrow and hull, each object's trajectory so far.
+cv::Mat draw_top_view(const LocalizeFrame& frame,
+                      const std::map<int, std::vector<Eigen::Vector2d>>& trails,
+                      const SafetyOptions& safety, cv::Rect2d extent_m, int size_px = 600);
+
+/// The objects drawn into the sensor image (hull and cylinder outline, id, speed).
+void draw_overlay(cv::Mat& image, const LocalizeFrame& frame, const LocalizePipeline& pipeline);
+
+}  // namespace vitruvian::localize
