@@ -1,4 +1,4 @@
-add_executable(vitruvian main.cpp bench_command.cpp bench_track_command.cpp config_command.cpp evaluate_command.cpp model_command.cpp motion_command.cpp synth_command.cpp track_command.cpp likelihood_command.cpp localize_command.cpp progress.cpp)
+add_executable(vitruvian main.cpp bench_command.cpp bench_track_command.cpp bench_localize_command.cpp config_command.cpp evaluate_command.cpp model_command.cpp motion_command.cpp synth_command.cpp track_command.cpp likelihood_command.cpp localize_command.cpp progress.cpp)
 target_compile_definitions(vitruvian PRIVATE VITRUVIAN_PRESET_DIR="${PROJECT_SOURCE_DIR}/presets")
 target_link_libraries(vitruvian PRIVATE vitruvian::evaluation vitruvian::body vitruvian::synth vitruvian::pose vitruvian::localize vitruvian::io CLI11::CLI11)
 if(VITRUVIAN_BUILD_TESTS)
@@ -75,6 +75,43 @@ if(VITRUVIAN_BUILD_TESTS)
   vitruvian_expect_error(cli.config_unknown_preset "no preset 'fastest'" config --preset fastest)
   add_test(NAME cli.config_presets_load COMMAND vitruvian config --preset thesis-accuracy)
   set_tests_properties(cli.config_presets_load PROPERTIES PASS_REGULAR_EXPRESSION "particles = 1000")
+  # Chapter 4: rendered scenes, localization from stereo and depth, bad inputs.
+  add_test(NAME cli.synth_scenes_short
+           COMMAND vitruvian synth scenes --only industry1,crossing --max-frames 5 --no-progress --out ${cli_out}/scenes)
+  set_tests_properties(cli.synth_scenes_short PROPERTIES PASS_REGULAR_EXPRESSION "scenes.json" FIXTURES_SETUP scenes)
+  add_test(NAME cli.localize_depth_scored
+           COMMAND vitruvian localize --depth ${cli_out}/scenes/crossing/depth --amplitude ${cli_out}/scenes/crossing/amplitude
+                   --camera ${cli_out}/scenes/crossing/tof.yml --config ${cli_out}/scenes/crossing/localize.toml
+                   --gt ${cli_out}/scenes/crossing/gt.jsonl --no-progress --out ${cli_out}/localize-tof)
+  set_tests_properties(cli.localize_depth_scored PROPERTIES FIXTURES_REQUIRED scenes
+                       PASS_REGULAR_EXPRESSION "Localized 5 frames.*MOTA.*objects.jsonl.*topview.mp4")
+  add_test(NAME cli.localize_stereo
+           COMMAND vitruvian localize --stereo ${cli_out}/scenes/industry1/left ${cli_out}/scenes/industry1/right
+                   --calib ${cli_out}/scenes/industry1/stereo.yml --config ${cli_out}/scenes/industry1/localize.toml
+                   --no-progress --out ${cli_out}/localize-stereo)
+  set_tests_properties(cli.localize_stereo PROPERTIES FIXTURES_REQUIRED scenes PASS_REGULAR_EXPRESSION "Localized 5 frames")
+  add_test(NAME cli.disparity_pfm
+           COMMAND vitruvian disparity ${cli_out}/scenes/industry1/left/000000.png ${cli_out}/scenes/industry1/right/000000.png
+                   --out ${cli_out}/disparity/d.pfm)
+  set_tests_properties(cli.disparity_pfm PROPERTIES FIXTURES_REQUIRED scenes PASS_REGULAR_EXPRESSION "d.pfm.*d.png")
+  file(WRITE ${cli_out}/rig320.yml "%YAML:1.0\nimage_width: 320\nimage_height: 240\nfocal: 300.0\ncx: 160.0\ncy: 120.0\nbaseline: 0.1\n")
+  vitruvian_expect_error(cli.localize_calibration_mismatch "calibration is for 320x240"
+    localize --stereo ${cli_out}/scenes/industry1/left ${cli_out}/scenes/industry1/right --calib ${cli_out}/rig320.yml
+    --no-progress --no-video --out ${cli_out}/localize-bad)
+  set_tests_properties(cli.localize_calibration_mismatch PROPERTIES FIXTURES_REQUIRED scenes)
+  vitruvian_expect_error(cli.localize_stereo_lengths_differ "left and right inputs have different lengths \\(5 and 1"
+    localize --stereo ${cli_out}/scenes/industry1/left ${PROJECT_SOURCE_DIR}/tests/data/one-frame
+    --calib ${cli_out}/scenes/industry1/stereo.yml --no-progress --out ${cli_out}/localize-bad)
+  set_tests_properties(cli.localize_stereo_lengths_differ PROPERTIES FIXTURES_REQUIRED scenes)
+  vitruvian_expect_error(cli.localize_depth_8bit "000000.png.*is 8-bit; depth images must be 16-bit"
+    localize --depth ${PROJECT_SOURCE_DIR}/tests/data/one-frame --camera ${cli_out}/rig320.yml --no-progress --out ${cli_out}/localize-bad)
+  file(MAKE_DIRECTORY ${cli_out}/clouds-truncated)
+  file(WRITE ${cli_out}/clouds-truncated/000000.pcd "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 3\nHEIGHT 1\nPOINTS 3\nDATA ascii\n1 2 3\n4 5 6\n7\n")
+  vitruvian_expect_error(cli.localize_truncated_pcd "000000.pcd.*truncated: 2 of 3 points"
+    localize --cloud ${cli_out}/clouds-truncated --no-progress --out ${cli_out}/localize-bad)
+  file(WRITE ${cli_out}/bad-zone.toml "[[safety.zone]]\nname = \"cell\"\nlevel = \"halt\"\ncircle = [0, 0, 1]\n")
+  vitruvian_expect_error(cli.localize_bad_zone "bad-zone.toml.*safety.zone\\[0\\].level"
+    localize --cloud ${cli_out}/clouds-truncated --config ${cli_out}/bad-zone.toml --no-progress --out ${cli_out}/localize-bad)
   add_test(NAME cli.bench_optim_quick_json
            COMMAND vitruvian bench optim --quick --json --runs 3 --seeds 1 --particles 50,100
                    --no-progress --out ${CMAKE_CURRENT_BINARY_DIR}/cli-test-out)

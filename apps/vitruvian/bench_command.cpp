@@ -97,6 +97,7 @@ void register_bench(CLI::App& app, Action& action) {
   optim->add_flag("--no-progress", args->no_progress, "No progress lines on stderr");
   optim->callback([&action, args] { action = [args] { return run_bench_optim(*args); }; });
   register_bench_track(*bench, action);
+  register_bench_localize(*bench, action);
 }
 
 }  // namespace vitruvian::app

@@ -74,17 +74,18 @@ depth::StereoRig load_rig(const LocalizeArgs& a, const fs::path& out) {
   auto rig = depth::StereoRig::calibrate(depth::read_chessboard_pairs(p), parse_pattern(a.pattern),
                                          a.square, &rep);
   rig.save(out / "stereo_calibration.yml");
-  std::printf("Calibrated from %d chessboard pairs (%d rejected): %.3f px RMS, baseline %.3f m -> %s\n",
-              rep.pairs_used, rep.pairs_rejected, rep.rms_px, rig.baseline(),
-              (out / "stereo_calibration.yml").string().c_str());
+  std::printf(
+      "Calibrated from %d chessboard pairs (%d rejected): %.3f px RMS, baseline %.3f m -> %s\n",
+      rep.pairs_used, rep.pairs_rejected, rep.rms_px, rig.baseline(),
+      (out / "stereo_calibration.yml").string().c_str());
   return rig;
 }
 
 int run_localize(const LocalizeArgs& a) {
   const int inputs = (!a.stereo.empty()) + (!a.depth.empty()) + (!a.cloud.empty());
   if (inputs != 1) throw OptionError("--stereo", "give exactly one of --stereo, --depth, --cloud");
-  localize::LocalizeConfig cfg = a.config.empty() ? localize::LocalizeConfig{}
-                                                  : localize::load_localize_config(a.config);
+  localize::LocalizeConfig cfg =
+      a.config.empty() ? localize::LocalizeConfig{} : localize::load_localize_config(a.config);
   if (a.no_velocity) cfg.use_velocity = false;
   const fs::path out(a.out);
   make_output_dir(out);
@@ -111,7 +112,8 @@ int run_localize(const LocalizeArgs& a) {
                                              " images for " + std::to_string(depth_files.size()) +
                                              " depth images");
     }
-    if (a.camera.empty()) throw OptionError("--camera", "is required with --depth (the depth camera's intrinsics)");
+    if (a.camera.empty())
+      throw OptionError("--camera", "is required with --depth (the depth camera's intrinsics)");
     total = static_cast<int>(depth_files.size());
   } else {
     cloud_files = files_in(a.cloud, {".pcd", ".ply"}, "--cloud");
@@ -119,21 +121,23 @@ int run_localize(const LocalizeArgs& a) {
   }
   if (a.fps > 0) cfg.fps = a.fps;
   cfg.tracker.fps = cfg.fps;
-  auto pipe = !a.stereo.empty() ? localize::LocalizePipeline::stereo(cfg, load_rig(a, out))
-              : !a.depth.empty()
-                  ? localize::LocalizePipeline::depth_camera(cfg, depth::DepthCamera::load(a.camera))
-                  : localize::LocalizePipeline::clouds(cfg);
+  auto pipe = !a.stereo.empty()  ? localize::LocalizePipeline::stereo(cfg, load_rig(a, out))
+              : !a.depth.empty() ? localize::LocalizePipeline::depth_camera(
+                                       cfg, depth::DepthCamera::load(a.camera))
+                                 : localize::LocalizePipeline::clouds(cfg);
   if (a.max_frames > 0 && (total < 0 || total > a.max_frames)) total = a.max_frames;
 
   std::optional<std::vector<std::vector<evaluation::GroundObject>>> truth;
-  if (!a.gt.empty()) truth = evaluation::read_localize_truth(a.gt, a.stereo.empty() ? "tof" : "stereo");
+  if (!a.gt.empty())
+    truth = evaluation::read_localize_truth(a.gt, a.stereo.empty() ? "tof" : "stereo");
 
   cv::VideoWriter top_video, overlay_video;
   const fs::path top_tmp = out / ".topview.partial.mp4", overlay_tmp = out / ".overlay.partial.mp4";
   std::ostringstream jsonl;
   jsonl << nlohmann::json{{"vitruvian", "localize"},
-                          {"input", !a.stereo.empty() ? a.stereo[0] + " " + a.stereo[1]
-                                    : !a.depth.empty() ? a.depth : a.cloud},
+                          {"input", !a.stereo.empty()  ? a.stereo[0] + " " + a.stereo[1]
+                                    : !a.depth.empty() ? a.depth
+                                                       : a.cloud},
                           {"config", a.config},
                           {"fps", cfg.fps},
                           {"use_velocity", cfg.use_velocity}}
@@ -153,15 +157,18 @@ int run_localize(const LocalizeArgs& a) {
       cv::Mat l, r;
       const bool okl = left->read(l), okr = right->read(r);
       if (okl != okr)
-        throw OptionError("--stereo", "left and right inputs have different lengths (one ended at frame " +
-                                          std::to_string(n) + ")");
+        throw OptionError("--stereo",
+                          "left and right inputs have different lengths (one ended at frame " +
+                              std::to_string(n) + ")");
       if (!okl) break;
       f = pipe.process_stereo(l, r);
       image = l.clone();
     } else if (!depth_files.empty()) {
       if (n >= static_cast<int>(depth_files.size())) break;
       const cv::Mat d = depth::read_depth_png(depth_files[static_cast<std::size_t>(n)]);
-      const cv::Mat amp = amp_files.empty() ? cv::Mat() : depth::read_amplitude(amp_files[static_cast<std::size_t>(n)]);
+      const cv::Mat amp = amp_files.empty()
+                              ? cv::Mat()
+                              : depth::read_amplitude(amp_files[static_cast<std::size_t>(n)]);
       f = pipe.process_depth(d, amp);
       cv::Mat vis;
       cv::Mat(d * (255.0 / 8.0)).convertTo(vis, CV_8U);
@@ -184,8 +191,10 @@ int run_localize(const LocalizeArgs& a) {
     if (!a.no_video) {
       const cv::Mat top = localize::draw_top_view(f, trails, cfg.safety, extent);
       if (!top_video.isOpened()) {
-        top_video.open(top_tmp.string(), cv::VideoWriter::fourcc('m', 'p', '4', 'v'), cfg.fps, top.size());
-        if (!top_video.isOpened()) throw FileError((out / "topview.mp4").string(), "cannot open an MP4 writer");
+        top_video.open(top_tmp.string(), cv::VideoWriter::fourcc('m', 'p', '4', 'v'), cfg.fps,
+                       top.size());
+        if (!top_video.isOpened())
+          throw FileError((out / "topview.mp4").string(), "cannot open an MP4 writer");
       }
       top_video.write(top);
       if (!image.empty()) {
@@ -199,8 +208,10 @@ int run_localize(const LocalizeArgs& a) {
           localize::draw_overlay(image, f, pipe);
         }
         if (!overlay_video.isOpened()) {
-          overlay_video.open(overlay_tmp.string(), cv::VideoWriter::fourcc('m', 'p', '4', 'v'), cfg.fps, image.size());
-          if (!overlay_video.isOpened()) throw FileError((out / "overlay.mp4").string(), "cannot open an MP4 writer");
+          overlay_video.open(overlay_tmp.string(), cv::VideoWriter::fourcc('m', 'p', '4', 'v'),
+                             cfg.fps, image.size());
+          if (!overlay_video.isOpened())
+            throw FileError((out / "overlay.mp4").string(), "cannot open an MP4 writer");
         }
         overlay_video.write(image);
       }
@@ -221,8 +232,9 @@ int run_localize(const LocalizeArgs& a) {
     fs::rename(overlay_tmp, out / "overlay.mp4");
     videos += ", " + (out / "overlay.mp4").string();
   }
-  std::printf("Localized %d frames: %.1f ms per frame, %zu objects seen, safety: %d WARN, %d STOP frames\n", n,
-              n > 1 ? ms_sum / (n - 1) : 0.0, trails.size(), warns, stops);
+  std::printf(
+      "Localized %d frames: %.1f ms per frame, %zu objects seen, safety: %d WARN, %d STOP frames\n",
+      n, n > 1 ? ms_sum / (n - 1) : 0.0, trails.size(), warns, stops);
   if (truth) {
     const auto s = evaluation::score_localization(*truth, estimates);
     std::printf("Against %s: MOTA %.3f, MOTP %.1f cm, %d identity switches\n", a.gt.c_str(), s.mota,
@@ -242,12 +254,16 @@ struct DisparityArgs {
 };
 
 int run_disparity(const DisparityArgs& a) {
-  const cv::Mat l = cv::imread(a.left, cv::IMREAD_GRAYSCALE), r = cv::imread(a.right, cv::IMREAD_GRAYSCALE);
-  if (l.empty()) throw FileError(a.left, fs::exists(a.left) ? "is not a readable image" : "does not exist");
-  if (r.empty()) throw FileError(a.right, fs::exists(a.right) ? "is not a readable image" : "does not exist");
+  const cv::Mat l = cv::imread(a.left, cv::IMREAD_GRAYSCALE),
+                r = cv::imread(a.right, cv::IMREAD_GRAYSCALE);
+  if (l.empty())
+    throw FileError(a.left, fs::exists(a.left) ? "is not a readable image" : "does not exist");
+  if (r.empty())
+    throw FileError(a.right, fs::exists(a.right) ? "is not a readable image" : "does not exist");
   if (l.size() != r.size())
-    throw FileError(a.right, "is " + std::to_string(r.cols) + "x" + std::to_string(r.rows) + ", the left image " +
-                                 std::to_string(l.cols) + "x" + std::to_string(l.rows));
+    throw FileError(a.right, "is " + std::to_string(r.cols) + "x" + std::to_string(r.rows) +
+                                 ", the left image " + std::to_string(l.cols) + "x" +
+                                 std::to_string(l.rows));
   cv::Mat truth;
   if (!a.gt.empty()) truth = depth::read_disparity_truth(a.gt, a.gt_scale);
   const auto t0 = std::chrono::steady_clock::now();
@@ -261,9 +277,11 @@ int run_disparity(const DisparityArgs& a) {
     depth::OpenCvMatcherOptions o;
     o.num_disparities = a.max_disparity;
     o.block_size = 2 * a.radius + 1;
-    d = depth::opencv_disparity(l, r, a.method == "bm" ? depth::OpenCvMatcher::kBM : depth::OpenCvMatcher::kSGBM, o);
+    d = depth::opencv_disparity(
+        l, r, a.method == "bm" ? depth::OpenCvMatcher::kBM : depth::OpenCvMatcher::kSGBM, o);
   }
-  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  const double ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   depth::write_pfm(a.out, d);
   fs::path png = fs::path(a.out).replace_extension(".png");
   io::write_atomically(png, [&](const fs::path& tmp) {
@@ -285,33 +303,44 @@ int run_disparity(const DisparityArgs& a) {
 
 void register_localize(CLI::App& app, Action& action) {
   auto a = std::make_shared<LocalizeArgs>();
-  auto* cmd = app.add_subcommand(
-      "localize", "Localize and track persons and moving objects in 3D (stereo, depth camera or clouds; chapter 4)");
+  auto* cmd = app.add_subcommand("localize",
+                                 "Localize and track persons and moving objects in 3D (stereo, "
+                                 "depth camera or clouds; chapter 4)");
   cmd->add_option("--stereo", a->stereo, "LEFT RIGHT: videos or image folders of a stereo camera")
       ->expected(2);
-  cmd->add_option("--calib", a->calib,
-                  "Stereo calibration (OpenCV YAML/XML), or a chessboard image list/folder to calibrate from");
-  cmd->add_option("--pattern", a->pattern, "Chessboard inner corners for --calib from images")->capture_default_str();
-  cmd->add_option("--square", a->square, "Chessboard square size in metres")->capture_default_str()->check(CLI::PositiveNumber);
+  cmd->add_option(
+      "--calib", a->calib,
+      "Stereo calibration (OpenCV YAML/XML), or a chessboard image list/folder to calibrate from");
+  cmd->add_option("--pattern", a->pattern, "Chessboard inner corners for --calib from images")
+      ->capture_default_str();
+  cmd->add_option("--square", a->square, "Chessboard square size in metres")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   cmd->add_option("--depth", a->depth, "Folder of 16-bit depth PNGs (millimetres)");
   cmd->add_option("--amplitude", a->amplitude, "Folder of amplitude/intensity PNGs beside --depth");
-  cmd->add_option("--camera", a->camera, "Depth camera intrinsics (OpenCV YAML/XML: focal, cx, cy, size)")
+  cmd->add_option("--camera", a->camera,
+                  "Depth camera intrinsics (OpenCV YAML/XML: focal, cx, cy, size)")
       ->check(CLI::ExistingFile);
   cmd->add_option("--cloud", a->cloud, "Folder of PCD/PLY clouds (camera frame, metres)");
   cmd->add_option("--config", a->config, "Localization config TOML (ground plane, zones, tracker)")
       ->check(CLI::ExistingFile);
   cmd->add_option("--gt", a->gt, "Ground-truth tracks (gt.jsonl of a rendered scene): print scores")
       ->check(CLI::ExistingFile);
-  cmd->add_option("--fps", a->fps, "Frame rate of image folders (default: config fps)")->check(CLI::PositiveNumber);
-  cmd->add_option("--max-frames", a->max_frames, "Stop after this many frames")->check(CLI::Range(1, 10000000));
-  cmd->add_option("--out", a->out, "Output folder (objects.jsonl, topview.mp4, overlay.mp4)")->capture_default_str();
-  cmd->add_flag("--no-velocity", a->no_velocity, "Cluster and track without velocities (Table 6.1)");
+  cmd->add_option("--fps", a->fps, "Frame rate of image folders (default: config fps)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--max-frames", a->max_frames, "Stop after this many frames")
+      ->check(CLI::Range(1, 10000000));
+  cmd->add_option("--out", a->out, "Output folder (objects.jsonl, topview.mp4, overlay.mp4)")
+      ->capture_default_str();
+  cmd->add_flag("--no-velocity", a->no_velocity,
+                "Cluster and track without velocities (Table 6.1)");
   cmd->add_flag("--no-video", a->no_video, "Do not write the videos");
   cmd->add_flag("--no-progress", a->no_progress, "No progress bar");
   cmd->callback([&action, a] { action = [a] { return run_localize(*a); }; });
 
   auto d = std::make_shared<DisparityArgs>();
-  auto* dc = app.add_subcommand("disparity", "Disparity map of a rectified pair (PFM), scored against truth");
+  auto* dc = app.add_subcommand("disparity",
+                                "Disparity map of a rectified pair (PFM), scored against truth");
   dc->add_option("left", d->left, "Left image")->required();
   dc->add_option("right", d->right, "Right image")->required();
   dc->add_option("--out", d->out, "Output PFM (a colour PNG is written beside it)")->required();
@@ -319,11 +348,16 @@ void register_localize(CLI::App& app, Action& action) {
       ->capture_default_str()
       ->check(CLI::IsMember({"block", "bm", "sgbm"}));
   dc->add_option("--gt", d->gt, "True disparity: PFM, or PNG with --gt-scale");
-  dc->add_option("--gt-scale", d->gt_scale, "PNG truth value per pixel of disparity (Middlebury 2003: 4)")
+  dc->add_option("--gt-scale", d->gt_scale,
+                 "PNG truth value per pixel of disparity (Middlebury 2003: 4)")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
-  dc->add_option("--max-disparity", d->max_disparity, "Search range")->capture_default_str()->check(CLI::Range(4, 1024));
-  dc->add_option("--radius", d->radius, "Window radius (window 2r+1)")->capture_default_str()->check(CLI::Range(1, 15));
+  dc->add_option("--max-disparity", d->max_disparity, "Search range")
+      ->capture_default_str()
+      ->check(CLI::Range(4, 1024));
+  dc->add_option("--radius", d->radius, "Window radius (window 2r+1)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 15));
   dc->callback([&action, d] { action = [d] { return run_disparity(*d); }; });
 }
 

@@ -72,7 +72,8 @@ int run_corpus(const SynthArgs& a) {
 int run_scenes(const SynthArgs& a) {
   const std::string data = find_data_dir(a.data);
   if (data.empty())
-    std::fprintf(stderr, "synth: no data folder (--data or VITRUVIAN_DATA): no ETH corridor sequence\n");
+    std::fprintf(stderr,
+                 "synth: no data folder (--data or VITRUVIAN_DATA): no ETH corridor sequence\n");
   auto corpus = synth::standard_localize_corpus(data, a.seed);
   if (!a.only.empty()) {
     std::vector<synth::LocalizeSceneSpec> chosen;
@@ -94,7 +95,8 @@ int run_scenes(const SynthArgs& a) {
     const auto dir = synth::render_localize_scene(spec, a.out, o);
     progress.finish();
     std::printf("%-12s %s\n", spec.name.c_str(), spec.description.c_str());
-    index["scenes"].push_back({{"name", spec.name}, {"description", spec.description}, {"dir", dir.string()}});
+    index["scenes"].push_back(
+        {{"name", spec.name}, {"description", spec.description}, {"dir", dir.string()}});
   }
   io::write_text_file(std::filesystem::path(a.out) / "scenes.json", index.dump(2) + "\n");
   std::printf("Wrote %s\n", (std::filesystem::path(a.out) / "scenes.json").string().c_str());
@@ -128,12 +130,15 @@ void register_synth(CLI::App& app, Action& action) {
   auto sargs = std::make_shared<SynthArgs>();
   sargs->out = "vitruvian-out/scenes";
   auto* scenes = synth->add_subcommand(
-      "scenes", "Localization scenes: robot cell (stereo) and mobile robot (stereo + ToF), with tracks");
+      "scenes",
+      "Localization scenes: robot cell (stereo) and mobile robot (stereo + ToF), with tracks");
   scenes->add_option("--out", sargs->out, "Output folder")->capture_default_str();
-  scenes->add_option("--data", sargs->data, "Data folder (ETH trajectories); default $VITRUVIAN_DATA");
+  scenes->add_option("--data", sargs->data,
+                     "Data folder (ETH trajectories); default $VITRUVIAN_DATA");
   scenes->add_option("--only", sargs->only, "Render only these scenes (e.g. industry1,crossing)")
       ->delimiter(',');
-  scenes->add_option("--seed", sargs->seed, "Seed of the noise and textures")->capture_default_str();
+  scenes->add_option("--seed", sargs->seed, "Seed of the noise and textures")
+      ->capture_default_str();
   scenes->add_option("--max-frames", sargs->max_frames, "Cut every scene to this many frames")
       ->check(CLI::Range(1, 100000));
   scenes->add_flag("--no-progress", sargs->no_progress, "No progress bar");

@@ -80,8 +80,8 @@ PointCloud StereoCloudBuilder::build(const cv::Mat& left_raw, const cv::Mat& rig
     }
   }
   for (const auto& p : dense) st.with_velocity += p.has_velocity;
-  PointCloud world = to_world(dense, *options_.scene.ground, options_.scene.min_height,
-                              options_.scene.max_height);
+  PointCloud world =
+      to_world(dense, *options_.scene.ground, options_.scene.min_height, options_.scene.max_height);
   st.kept = static_cast<long>(world.size());
   st.ms_velocity = ms_since(t0);
   if (stats) *stats = st;
@@ -103,17 +103,18 @@ PointCloud TofCloudBuilder::build(const cv::Mat& depth_raw, const cv::Mat& ampli
   auto t0 = std::chrono::steady_clock::now();
   if (depth_raw.cols != camera_.width || depth_raw.rows != camera_.height)
     throw FileError("depth image", "is " + std::to_string(depth_raw.cols) + "x" +
-                                       std::to_string(depth_raw.rows) + " but the depth camera is " +
-                                       std::to_string(camera_.width) + "x" +
-                                       std::to_string(camera_.height));
+                                       std::to_string(depth_raw.rows) +
+                                       " but the depth camera is " + std::to_string(camera_.width) +
+                                       "x" + std::to_string(camera_.height));
   const cv::Mat depth = filter_depth(depth_raw, amplitude, options_.filter);
   if (!options_.scene.ground)
-    options_.scene.ground = estimate_ground(depth_to_cloud(depth, camera_, 2), options_.scene.ransac);
+    options_.scene.ground =
+        estimate_ground(depth_to_cloud(depth, camera_, 2), options_.scene.ransac);
   const cv::Mat intensity = amplitude.empty() ? depth : amplitude;
   PointCloud cloud;
   if (options_.velocity == VelocitySource::kFlow && !history_.empty())
-    cloud = flow_cloud(history_.back().second, intensity, history_.back().first, depth, camera_, fps,
-                       options_.flow);
+    cloud = flow_cloud(history_.back().second, intensity, history_.back().first, depth, camera_,
+                       fps, options_.flow);
   else
     cloud = depth_to_cloud(depth, camera_, options_.flow.stride);
   st.ms_depth = ms_since(t0);
@@ -121,8 +122,9 @@ PointCloud TofCloudBuilder::build(const cv::Mat& depth_raw, const cv::Mat& ampli
   history_.emplace_back(depth, intensity);
   if (history_.size() > 3) history_.pop_front();
   if (options_.velocity == VelocitySource::kSpacetime && history_.size() == 3) {
-    const PointCloud sparse = spacetime_depth_points(
-        {history_[0].first, history_[1].first, history_[2].first}, camera_, fps, options_.spacetime);
+    const PointCloud sparse =
+        spacetime_depth_points({history_[0].first, history_[1].first, history_[2].first}, camera_,
+                               fps, options_.spacetime);
     st.sparse = static_cast<long>(sparse.size());
     merge_velocities(cloud, sparse, options_.merge);
   }
@@ -137,15 +139,16 @@ PointCloud TofCloudBuilder::build(const cv::Mat& depth_raw, const cv::Mat& ampli
       if (u < 0 || v < 0 || u >= reference_.cols || v >= reference_.rows) continue;
       const float ref = reference_.at<float>(v, u);
       const double range = camera_.radial ? p.position.norm() : p.position.z();
-      if (ref > 0 && std::abs(range - ref) < options_.scene.background_depth + 0.03 * range) continue;
+      if (ref > 0 && std::abs(range - ref) < options_.scene.background_depth + 0.03 * range)
+        continue;
       fg.push_back(p);
     }
     cloud.swap(fg);
   }
   st.dense = static_cast<long>(cloud.size());
   for (const auto& p : cloud) st.with_velocity += p.has_velocity;
-  PointCloud world = to_world(cloud, *options_.scene.ground, options_.scene.min_height,
-                              options_.scene.max_height);
+  PointCloud world =
+      to_world(cloud, *options_.scene.ground, options_.scene.min_height, options_.scene.max_height);
   st.kept = static_cast<long>(world.size());
   st.ms_velocity = ms_since(t0);
   if (stats) *stats = st;

@@ -22,7 +22,7 @@ struct SceneFilterOptions {
   std::optional<GroundPlane> ground;  ///< empty: RANSAC on the first frame
   RansacOptions ransac{};
   double min_height = 0.05, max_height = 2.3;  ///< the band above the floor (m)
-  bool background = true;  ///< mask out what matches the reference (first) frame
+  bool background = true;              ///< mask out what matches the reference (first) frame
   double background_intensity = 15.0;  ///< stereo: grey-level difference to the reference
   double background_depth = 0.12;      ///< depth: metres (plus 3 % of the range)
   void check() const;
@@ -47,7 +47,8 @@ class StereoCloudBuilder {
   StereoCloudBuilder(StereoRig rig, StereoCloudOptions options);
   /// World cloud of a raw (unrectified) pair at `fps`; velocities from the
   /// spacetime fit over the last three frames (none for the first two).
-  PointCloud build(const cv::Mat& left, const cv::Mat& right, double fps, CloudStats* stats = nullptr);
+  PointCloud build(const cv::Mat& left, const cv::Mat& right, double fps,
+                   CloudStats* stats = nullptr);
   const GroundPlane& ground() const { return *options_.scene.ground; }
   const StereoRig& rig() const { return rig_; }
   /// The last rectified left image.

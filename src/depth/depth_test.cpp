@@ -69,7 +69,8 @@ TEST(Disparity, BlockMatcherRecoversSubPixelShiftOfTexture) {
     std::vector<double> err;
     for (int y = 10; y < 110; ++y)
       for (int x = 40; x < 190; ++x)
-        if (vd::has_disparity(d.at<float>(y, x))) err.push_back(std::abs(d.at<float>(y, x) - truth));
+        if (vd::has_disparity(d.at<float>(y, x)))
+          err.push_back(std::abs(d.at<float>(y, x) - truth));
     ASSERT_GT(err.size(), 0.6 * 100 * 150) << "density too low at d = " << truth;
     std::nth_element(err.begin(), err.begin() + err.size() / 2, err.end());
     EXPECT_LT(err[err.size() / 2], 0.15) << "median error at d = " << truth;
@@ -115,9 +116,9 @@ TEST(Disparity, TruthPngScaleAndScores) {
   EXPECT_FLOAT_EQ(truth.at<float>(1, 1), 10.0f);
   EXPECT_FALSE(vd::has_disparity(truth.at<float>(0, 0)));
   cv::Mat est(4, 4, CV_32F, cv::Scalar(10.0f));
-  est.at<float>(1, 0) = 11.5f;                // bad at 1 px, not at 2
-  est.at<float>(1, 1) = 13.0f;                // bad at both
-  est.at<float>(2, 2) = vd::kNoDisparity;     // no estimate
+  est.at<float>(1, 0) = 11.5f;             // bad at 1 px, not at 2
+  est.at<float>(1, 1) = 13.0f;             // bad at both
+  est.at<float>(2, 2) = vd::kNoDisparity;  // no estimate
   const auto s = vd::score_disparity(est, truth);
   EXPECT_EQ(s.known, 15);
   EXPECT_EQ(s.estimated, 14);
@@ -135,7 +136,8 @@ TEST(Spacetime, FitRecoversKnownEdgeVelocity) {
     for (int y = 0; y < 21; ++y)
       for (int x = 0; x < 41; ++x) {
         const double edge = x0 + mu * (t - 1) + slant * (y - 10);
-        f[t].at<float>(y, x) = static_cast<float>(100 + 60 * std::tanh((x - edge) / 1.5) + 0.02 * x);
+        f[t].at<float>(y, x) =
+            static_cast<float>(100 + 60 * std::tanh((x - edge) / 1.5) + 0.02 * x);
       }
   }
   vd::SpacetimeFit fit;
@@ -144,7 +146,8 @@ TEST(Spacetime, FitRecoversKnownEdgeVelocity) {
   EXPECT_NEAR(fit.mu, mu, 0.03);
   EXPECT_NEAR(fit.direction, slant, 0.03);
   // A flat neighbourhood has no edge.
-  std::array<cv::Mat, 3> flat{cv::Mat(21, 41, CV_32F, cv::Scalar(90)), cv::Mat(21, 41, CV_32F, cv::Scalar(90)),
+  std::array<cv::Mat, 3> flat{cv::Mat(21, 41, CV_32F, cv::Scalar(90)),
+                              cv::Mat(21, 41, CV_32F, cv::Scalar(90)),
                               cv::Mat(21, 41, CV_32F, cv::Scalar(90))};
   EXPECT_FALSE(vd::fit_spacetime(flat, 20, 10, {}, fit));
 }
@@ -158,8 +161,10 @@ TEST(Spacetime, StereoMatchGivesDisparityAndRates) {
     r[t] = cv::Mat(15, 60, CV_32F);
     for (int y = 0; y < 15; ++y)
       for (int x = 0; x < 60; ++x) {
-        l[t].at<float>(y, x) = static_cast<float>(120 + 70 * std::tanh((x - 30.2 - 0.5 * (t - 1)) / 1.2));
-        r[t].at<float>(y, x) = static_cast<float>(120 + 70 * std::tanh((x - 23.8 - 0.3 * (t - 1)) / 1.2));
+        l[t].at<float>(y, x) =
+            static_cast<float>(120 + 70 * std::tanh((x - 30.2 - 0.5 * (t - 1)) / 1.2));
+        r[t].at<float>(y, x) =
+            static_cast<float>(120 + 70 * std::tanh((x - 23.8 - 0.3 * (t - 1)) / 1.2));
       }
   }
   vd::SpacetimeOptions o;
@@ -183,7 +188,8 @@ TEST(StereoRig, PointAndVelocityFollowStandardGeometry) {
   const Eigen::Vector3d v = rig.velocity(420.0, 240.0, 10.0, du, dd);
   const Eigen::Vector3d fd = (rig.point(420.0 + du * h, 240.0, 10.0 + dd * h) - p) / h;
   EXPECT_NEAR((v - fd).norm(), 0.0, 1e-3);
-  EXPECT_THROW(rig.rectify(cv::Mat(240, 320, CV_8U), cv::Mat(240, 320, CV_8U)), vitruvian::FileError);
+  EXPECT_THROW(rig.rectify(cv::Mat(240, 320, CV_8U), cv::Mat(240, 320, CV_8U)),
+               vitruvian::FileError);
 }
 
 TEST(StereoRig, SaveLoadRoundTripAndMismatchIsAnError) {
@@ -219,7 +225,8 @@ TEST(StereoRig, CalibratesOpenCvChessboardSamples) {
   ASSERT_TRUE(cv::findChessboardCorners(l, {9, 6}, cl));
   ASSERT_TRUE(cv::findChessboardCorners(r, {9, 6}, cr));
   double worst = 0;
-  for (std::size_t i = 0; i < cl.size(); ++i) worst = std::max(worst, std::abs(double(cl[i].y - cr[i].y)));
+  for (std::size_t i = 0; i < cl.size(); ++i)
+    worst = std::max(worst, std::abs(double(cl[i].y - cr[i].y)));
   EXPECT_LT(worst, 2.0);
   EXPECT_GT(rig.baseline(), 0.0);
 }
@@ -249,9 +256,11 @@ TEST(PointCloud, PlyAndPcdRoundTripsAndTruncation) {
     vd::read_cloud(dir / "b.pcd");
     FAIL();
   } catch (const vitruvian::FileError& e) {
-    EXPECT_NE(std::string(e.what()).find("truncated: 2 of 3 points"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("truncated: 2 of 3 points"), std::string::npos)
+        << e.what();
   }
-  std::ofstream(dir / "a.pcd") << "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nPOINTS 2\nDATA ascii\n1 2 3\n4 5\n";
+  std::ofstream(dir / "a.pcd")
+      << "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nPOINTS 2\nDATA ascii\n1 2 3\n4 5\n";
   EXPECT_THROW(vd::read_cloud(dir / "a.pcd"), vitruvian::FileError);
 }
 

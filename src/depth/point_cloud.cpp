@@ -39,12 +39,28 @@ double read_value(const char* p, const Field& f) {
       }
     case 'I':
       if (f.size == 1) return static_cast<std::int8_t>(*p);
-      if (f.size == 2) { std::int16_t v; std::memcpy(&v, p, 2); return v; }
-      { std::int32_t v; std::memcpy(&v, p, 4); return v; }
+      if (f.size == 2) {
+        std::int16_t v;
+        std::memcpy(&v, p, 2);
+        return v;
+      }
+      {
+        std::int32_t v;
+        std::memcpy(&v, p, 4);
+        return v;
+      }
     default:
       if (f.size == 1) return static_cast<std::uint8_t>(*p);
-      if (f.size == 2) { std::uint16_t v; std::memcpy(&v, p, 2); return v; }
-      { std::uint32_t v; std::memcpy(&v, p, 4); return v; }
+      if (f.size == 2) {
+        std::uint16_t v;
+        std::memcpy(&v, p, 2);
+        return v;
+      }
+      {
+        std::uint32_t v;
+        std::memcpy(&v, p, 4);
+        return v;
+      }
   }
 }
 
@@ -61,7 +77,8 @@ struct Layout {
 
 Point6 make_point(const std::vector<double>& v, const Layout& l) {
   Point6 p;
-  p.position = {v[static_cast<std::size_t>(l.index("x"))], v[static_cast<std::size_t>(l.index("y"))],
+  p.position = {v[static_cast<std::size_t>(l.index("x"))],
+                v[static_cast<std::size_t>(l.index("y"))],
                 v[static_cast<std::size_t>(l.index("z"))]};
   const int vx = l.index("vx"), vy = l.index("vy"), vz = l.index("vz");
   if (vx >= 0 && vy >= 0 && vz >= 0) {
@@ -101,8 +118,8 @@ PointCloud read_body(std::ifstream& in, const Layout& l, long count, bool binary
                                              std::to_string(count) + " points");
         v = std::strtod(token.c_str(), &end);
         if (end == token.c_str() || *end != '\0')
-          throw FileError(path.string(), "point " + std::to_string(i) + " has a bad value '" +
-                                             token + "'");
+          throw FileError(path.string(),
+                          "point " + std::to_string(i) + " has a bad value '" + token + "'");
       }
     }
     Point6 p = make_point(values, l);
@@ -135,9 +152,12 @@ PointCloud read_pcd(const fs::path& path) {
     } else if (key == "COUNT") {
       int c;
       while (ss >> c) counts.push_back(c);
-    } else if (key == "WIDTH") ss >> width;
-    else if (key == "HEIGHT") ss >> height;
-    else if (key == "POINTS") ss >> points;
+    } else if (key == "WIDTH")
+      ss >> width;
+    else if (key == "HEIGHT")
+      ss >> height;
+    else if (key == "POINTS")
+      ss >> points;
     else if (key == "DATA") {
       ss >> data;
       break;
@@ -177,13 +197,15 @@ PointCloud read_ply(const fs::path& path) {
     std::istringstream ss(line);
     std::string key;
     ss >> key;
-    if (key == "format") ss >> format;
+    if (key == "format")
+      ss >> format;
     else if (key == "element") {
       std::string name;
       long n;
       ss >> name >> n;
       in_vertex = name == "vertex";
-      if (in_vertex) vertices = n;
+      if (in_vertex)
+        vertices = n;
       else if (vertices < 0)
         throw FileError(path.string(), "has elements before 'vertex' (not supported)");
     } else if (key == "property" && in_vertex) {
@@ -191,10 +213,10 @@ PointCloud read_ply(const fs::path& path) {
       ss >> type >> name;
       if (type == "list") throw FileError(path.string(), "has a list property in 'vertex'");
       static const std::map<std::string, std::pair<char, int>> kinds = {
-          {"float", {'F', 4}}, {"float32", {'F', 4}}, {"double", {'F', 8}}, {"float64", {'F', 8}},
-          {"uchar", {'U', 1}}, {"uint8", {'U', 1}},   {"char", {'I', 1}},   {"int8", {'I', 1}},
-          {"ushort", {'U', 2}}, {"uint16", {'U', 2}}, {"short", {'I', 2}},  {"int16", {'I', 2}},
-          {"uint", {'U', 4}},  {"uint32", {'U', 4}},  {"int", {'I', 4}},    {"int32", {'I', 4}}};
+          {"float", {'F', 4}},  {"float32", {'F', 4}}, {"double", {'F', 8}}, {"float64", {'F', 8}},
+          {"uchar", {'U', 1}},  {"uint8", {'U', 1}},   {"char", {'I', 1}},   {"int8", {'I', 1}},
+          {"ushort", {'U', 2}}, {"uint16", {'U', 2}},  {"short", {'I', 2}},  {"int16", {'I', 2}},
+          {"uint", {'U', 4}},   {"uint32", {'U', 4}},  {"int", {'I', 4}},    {"int32", {'I', 4}}};
       const auto it = kinds.find(type);
       if (it == kinds.end()) throw FileError(path.string(), "has property type '" + type + "'");
       l.fields.push_back({name, it->second.first, it->second.second, offset});
@@ -205,7 +227,8 @@ PointCloud read_ply(const fs::path& path) {
   }
   if (vertices < 0) throw FileError(path.string(), "has no vertex element");
   if (format != "ascii" && format != "binary_little_endian")
-    throw FileError(path.string(), "has PLY format '" + format + "' (ascii or binary_little_endian)");
+    throw FileError(path.string(),
+                    "has PLY format '" + format + "' (ascii or binary_little_endian)");
   l.stride = offset;
   require_xyz(l, path);
   return read_body(in, l, vertices, format != "ascii", path);
@@ -231,8 +254,8 @@ void write_ply(const fs::path& path, const PointCloud& cloud) {
     for (const auto& p : cloud) {
       const Eigen::Vector3d v =
           p.has_velocity ? p.velocity : Eigen::Vector3d::Constant(std::nan(""));
-      out << p.position.x() << ' ' << p.position.y() << ' ' << p.position.z() << ' ' << v.x()
-          << ' ' << v.y() << ' ' << v.z() << '\n';
+      out << p.position.x() << ' ' << p.position.y() << ' ' << p.position.z() << ' ' << v.x() << ' '
+          << v.y() << ' ' << v.z() << '\n';
     }
   });
 }

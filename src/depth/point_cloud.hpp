@@ -26,9 +26,9 @@ PointCloud read_cloud(const std::filesystem::path& path);
 void write_ply(const std::filesystem::path& path, const PointCloud& cloud);
 
 struct VelocityMergeOptions {
-  double radius = 0.15;   ///< neighbourhood delta_S < 1 of Eq. 4.4, metres
-  double sigma_z = 0.292; ///< Sigma_z: weight of the depth difference (6.1); x, y weigh 1
-  double rho = 1.0;       ///< velocity scale rho of Eq. 4.4
+  double radius = 0.15;    ///< neighbourhood delta_S < 1 of Eq. 4.4, metres
+  double sigma_z = 0.292;  ///< Sigma_z: weight of the depth difference (6.1); x, y weigh 1
+  double rho = 1.0;        ///< velocity scale rho of Eq. 4.4
   void check() const;
 };
 

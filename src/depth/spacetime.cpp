@@ -148,8 +148,13 @@ std::vector<SpacetimeFit> spacetime_edges(const std::array<cv::Mat, 3>& frames_i
   for (int v = o.half_v; v < mid.rows - o.half_v; ++v) {
     const float* row = mid.ptr<float>(v);
     for (int u = o.half_u; u < mid.cols - o.half_u; ++u) {
-      // Cheap pre-test: an edge crosses this pixel only where the row changes.
-      if (std::abs(row[u + 1] - row[u - 1]) < o.min_contrast * 0.5) continue;
+      // Cheap pre-test: an edge crosses this pixel only where the row's gradient
+      // is strong and largest among its two neighbours (non-maximum suppression).
+      const float g = std::abs(row[u + 1] - row[u - 1]);
+      if (g < o.min_contrast) continue;
+      if (u >= 2 && u + 2 < mid.cols &&
+          (g < std::abs(row[u] - row[u - 2]) || g < std::abs(row[u + 2] - row[u])))
+        continue;
       SpacetimeFit f;
       if (fit_spacetime(frames, u, v, o, f)) out.push_back(f);
     }

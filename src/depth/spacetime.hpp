@@ -15,11 +15,11 @@
 namespace vitruvian::depth {
 
 struct SpacetimeOptions {
-  int half_u = 3;           ///< neighbourhood (2 half_u + 1) pixels along the row
-  int half_v = 1;           ///< ... (2 half_v + 1) rows; three frames t-1, t, t+1
-  double theta = 0.9;       ///< samples with |(I - w Ibar) / (k sigma)| > theta are left out
-  double k = 1.0;           ///< amplitude p1 = k sigma_I
-  double w = 1.0;           ///< offset p4 = w Ibar
+  int half_u = 3;              ///< neighbourhood (2 half_u + 1) pixels along the row
+  int half_v = 1;              ///< ... (2 half_v + 1) rows; three frames t-1, t, t+1
+  double theta = 0.9;          ///< samples with |(I - w Ibar) / (k sigma)| > theta are left out
+  double k = 1.0;              ///< amplitude p1 = k sigma_I
+  double w = 1.0;              ///< offset p4 = w Ibar
   double max_residual = 0.35;  ///< RMS residual of the linear fit (artanh units)
   double min_contrast = 8.0;   ///< sigma_I of the neighbourhood at least this (intensity units)
   int min_samples = 10;        ///< samples left after the theta test
@@ -30,11 +30,11 @@ struct SpacetimeOptions {
 
 /// The fitted model of one interest pixel.
 struct SpacetimeFit {
-  int u = 0, v = 0;      ///< integer pixel (the neighbourhood's centre)
-  double u_e = 0.0;      ///< edge position relative to u (pixels)
-  double direction = 0;  ///< delta = du_e/dv
-  double mu = 0.0;       ///< du_e/dt, pixels per frame
-  double p2[3]{}, p3[3]{};  ///< coefficients of p(v, t) = c0 + c1 v + c2 t
+  int u = 0, v = 0;                  ///< integer pixel (the neighbourhood's centre)
+  double u_e = 0.0;                  ///< edge position relative to u (pixels)
+  double direction = 0;              ///< delta = du_e/dv
+  double mu = 0.0;                   ///< du_e/dt, pixels per frame
+  double p2[3]{}, p3[3]{};           ///< coefficients of p(v, t) = c0 + c1 v + c2 t
   double amplitude = 0, offset = 0;  ///< k sigma_I, w Ibar
   double residual = 0.0;
   /// Eq. 4.1 with the fitted polynomials at local (u, v, t).
@@ -52,11 +52,11 @@ std::vector<SpacetimeFit> spacetime_edges(const std::array<cv::Mat, 3>& frames,
                                           const SpacetimeOptions& options);
 
 struct SpacetimeMatch {
-  double u = 0, v = 0;    ///< left edge position (pixels, sub-pixel along the row)
-  double disparity = 0;   ///< d = (u_l + u_e^l) - (u_r + u_e^r)
-  double mu = 0;          ///< mean row velocity (mu_l + mu_r) / 2, pixels per frame
+  double u = 0, v = 0;        ///< left edge position (pixels, sub-pixel along the row)
+  double disparity = 0;       ///< d = (u_l + u_e^l) - (u_r + u_e^r)
+  double mu = 0;              ///< mean row velocity (mu_l + mu_r) / 2, pixels per frame
   double disparity_rate = 0;  ///< dd/dt = mu_l - mu_r, pixels per frame
-  double cost = 0;        ///< Eq. 4.3
+  double cost = 0;            ///< Eq. 4.3
 };
 
 /// Spacetime stereo: edges of both image sequences matched along the rows

@@ -35,8 +35,8 @@ void StereoRig::init_rectification(const cv::Mat& k1, const cv::Mat& d1, const c
   r_ = r.clone();
   t_ = t.clone();
   cv::Mat r1, r2, p1, p2, q;
-  cv::stereoRectify(k1_, d1_, k2_, d2_, size_, r_, t_, r1, r2, p1, p2, q,
-                    cv::CALIB_ZERO_DISPARITY, 0.0, size_);
+  cv::stereoRectify(k1_, d1_, k2_, d2_, size_, r_, t_, r1, r2, p1, p2, q, cv::CALIB_ZERO_DISPARITY,
+                    0.0, size_);
   cv::initUndistortRectifyMap(k1_, d1_, r1, p1, size_, CV_32FC1, map_lx_, map_ly_);
   cv::initUndistortRectifyMap(k2_, d2_, r2, p2, size_, CV_32FC1, map_rx_, map_ry_);
   focal_ = p1.at<double>(0, 0);
@@ -74,7 +74,8 @@ StereoRig StereoRig::load(const fs::path& path) {
   } catch (const cv::Exception&) {
     throw FileError(path.string(), "is not an OpenCV YAML/XML calibration file");
   }
-  if (!store.isOpened()) throw FileError(path.string(), "is not an OpenCV YAML/XML calibration file");
+  if (!store.isOpened())
+    throw FileError(path.string(), "is not an OpenCV YAML/XML calibration file");
   int width = 0, height = 0;
   store["image_width"] >> width;
   store["image_height"] >> height;
@@ -101,7 +102,8 @@ StereoRig StereoRig::load(const fs::path& path) {
   }
   StereoRig rig;
   rig.size_ = {width, height};
-  const cv::Mat k1 = read_matrix(store, "M1", path, 3, 3), k2 = read_matrix(store, "M2", path, 3, 3);
+  const cv::Mat k1 = read_matrix(store, "M1", path, 3, 3),
+                k2 = read_matrix(store, "M2", path, 3, 3);
   cv::Mat d1, d2;
   store["D1"] >> d1;
   store["D2"] >> d2;
@@ -113,7 +115,8 @@ StereoRig StereoRig::load(const fs::path& path) {
   if (r.total() == 3) cv::Rodrigues(r.reshape(1, 3), r);
   std::string unit;
   store["translation_unit"] >> unit;
-  if (unit == "mm") t /= 1000.0;
+  if (unit == "mm")
+    t /= 1000.0;
   else if (!unit.empty() && unit != "m")
     throw FileError(path.string(), "'translation_unit' must be m or mm, not '" + unit + "'");
   try {
@@ -134,7 +137,8 @@ void StereoRig::save(const fs::path& path) const {
     store << "focal" << focal_ << "cx" << cx_ << "cy" << cy_ << "baseline" << baseline_;
   } else {
     store << "M1" << k1_ << "D1" << d1_ << "M2" << k2_ << "D2" << d2_ << "R" << r_ << "T" << t_
-          << "translation_unit" << "m";
+          << "translation_unit"
+          << "m";
   }
 }
 
@@ -171,7 +175,8 @@ Eigen::Vector3d StereoRig::velocity(double u, double v, double d, double du_dt,
 
 StereoRig StereoRig::calibrate(const std::vector<std::pair<cv::Mat, cv::Mat>>& pairs,
                                cv::Size pattern, double square, StereoCalibrationReport* report) {
-  if (pattern.width < 2 || pattern.height < 2) throw OptionError("--pattern", "needs at least 2x2 inner corners");
+  if (pattern.width < 2 || pattern.height < 2)
+    throw OptionError("--pattern", "needs at least 2x2 inner corners");
   if (!(square > 0)) throw OptionError("--square", "must be positive");
   std::vector<cv::Point3f> board;
   for (int y = 0; y < pattern.height; ++y)
@@ -228,7 +233,8 @@ std::vector<std::pair<cv::Mat, cv::Mat>> read_chessboard_pairs(const fs::path& s
     std::sort(lefts.begin(), lefts.end());
     for (const auto& l : lefts) {
       fs::path r = l.parent_path() / ("right" + l.filename().string().substr(4));
-      if (!fs::exists(r)) throw FileError(r.string(), "does not exist (the partner of " + l.string() + ")");
+      if (!fs::exists(r))
+        throw FileError(r.string(), "does not exist (the partner of " + l.string() + ")");
       files.push_back(l);
       files.push_back(r);
     }

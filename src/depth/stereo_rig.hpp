@@ -56,8 +56,7 @@ class StereoRig {
   Eigen::Vector3d point(double u, double v, double disparity) const;
   /// Camera-frame velocity (m/s) from the image velocity along the row du/dt
   /// and the disparity change dd/dt (pixels per second) at (u, v, d).
-  Eigen::Vector3d velocity(double u, double v, double disparity, double du_dt,
-                           double dd_dt) const;
+  Eigen::Vector3d velocity(double u, double v, double disparity, double du_dt, double dd_dt) const;
 
  private:
   void init_rectification(const cv::Mat& k1, const cv::Mat& d1, const cv::Mat& k2,

@@ -73,7 +73,8 @@ cv::Mat read_depth_png(const fs::path& path) {
     throw FileError(path.string(), "has " + std::to_string(raw.channels()) +
                                        " channels; a depth image has one (16-bit, millimetres)");
   if (raw.depth() != CV_16U)
-    throw FileError(path.string(), std::string("is ") + (raw.depth() == CV_8U ? "8-bit" : "not 16-bit") +
+    throw FileError(path.string(), std::string("is ") +
+                                       (raw.depth() == CV_8U ? "8-bit" : "not 16-bit") +
                                        "; depth images must be 16-bit PNG in millimetres");
   cv::Mat m;
   raw.convertTo(m, CV_32F, 1e-3);
@@ -84,7 +85,8 @@ void write_depth_png(const fs::path& path, const cv::Mat& metres) {
   cv::Mat mm;
   metres.convertTo(mm, CV_16U, 1000.0);
   io::write_atomically(path, [&](const fs::path& tmp) {
-    if (!cv::imwrite(tmp.string() + ".png", mm)) throw FileError(path.string(), "cannot be written");
+    if (!cv::imwrite(tmp.string() + ".png", mm))
+      throw FileError(path.string(), "cannot be written");
     fs::rename(tmp.string() + ".png", tmp);
   });
 }
@@ -157,8 +159,8 @@ cv::Mat filter_depth(const cv::Mat& depth, const cv::Mat& amplitude, const TofFi
         const float p = med.at<float>(y + a[1], x + a[0]), q = med.at<float>(y - a[1], x - a[0]);
         if (p <= 0 || q <= 0) continue;
         const double jump = o.flying_jump * z;
-        if (std::abs(p - q) > jump && std::abs(z - p) > 0.3 * jump && std::abs(z - q) > 0.3 * jump &&
-            (z - p) * (z - q) < 0) {
+        if (std::abs(p - q) > jump && std::abs(z - p) > 0.3 * jump &&
+            std::abs(z - q) > 0.3 * jump && (z - p) * (z - q) < 0) {
           out.at<float>(y, x) = 0;
           ++rep.flying;
           break;
@@ -222,12 +224,17 @@ PointCloud flow_cloud(const cv::Mat& prev_i, const cv::Mat& cur_i, const cv::Mat
   std::vector<float> err;
   cv::calcOpticalFlowPyrLK(a, b, pts, back, status, err, {o.window, o.window}, o.levels - 1);
   // Velocities on the subsampled grid, so that the median can look at neighbours.
-  const int gw = (cur_d.cols + o.stride - 1) / o.stride, gh = (cur_d.rows + o.stride - 1) / o.stride;
+  const int gw = (cur_d.cols + o.stride - 1) / o.stride,
+            gh = (cur_d.rows + o.stride - 1) / o.stride;
   cv::Mat vel(gh, gw, CV_32FC3, cv::Scalar::all(std::nanf(""))), pos(gh, gw, CV_32FC3);
   for (std::size_t i = 0; i < pts.size(); ++i) {
-    const int gx = static_cast<int>(pts[i].x) / o.stride, gy = static_cast<int>(pts[i].y) / o.stride;
-    const Eigen::Vector3d p = cam.point(pts[i].x, pts[i].y, cur_d.at<float>(static_cast<int>(pts[i].y), static_cast<int>(pts[i].x)));
-    pos.at<cv::Vec3f>(gy, gx) = cv::Vec3f(static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z()));
+    const int gx = static_cast<int>(pts[i].x) / o.stride,
+              gy = static_cast<int>(pts[i].y) / o.stride;
+    const Eigen::Vector3d p =
+        cam.point(pts[i].x, pts[i].y,
+                  cur_d.at<float>(static_cast<int>(pts[i].y), static_cast<int>(pts[i].x)));
+    pos.at<cv::Vec3f>(gy, gx) =
+        cv::Vec3f(static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z()));
     if (!status[i]) continue;
     const cv::Point2f f = back[i] - pts[i];
     if (std::hypot(f.x, f.y) < o.min_flow) {
@@ -239,10 +246,12 @@ PointCloud flow_cloud(const cv::Mat& prev_i, const cv::Mat& cur_i, const cv::Mat
     const Eigen::Vector3d q = cam.point(back[i].x, back[i].y, m0);
     if (std::abs(q.z() - p.z()) > o.max_depth_jump) continue;  // matched across an edge
     const Eigen::Vector3d v = (p - q) * fps;
-    vel.at<cv::Vec3f>(gy, gx) = cv::Vec3f(static_cast<float>(v.x()), static_cast<float>(v.y()), static_cast<float>(v.z()));
+    vel.at<cv::Vec3f>(gy, gx) =
+        cv::Vec3f(static_cast<float>(v.x()), static_cast<float>(v.y()), static_cast<float>(v.z()));
   }
   for (std::size_t i = 0; i < pts.size(); ++i) {
-    const int gx = static_cast<int>(pts[i].x) / o.stride, gy = static_cast<int>(pts[i].y) / o.stride;
+    const int gx = static_cast<int>(pts[i].x) / o.stride,
+              gy = static_cast<int>(pts[i].y) / o.stride;
     const cv::Vec3f pp = pos.at<cv::Vec3f>(gy, gx);
     Point6 pt;
     pt.position = {pp[0], pp[1], pp[2]};

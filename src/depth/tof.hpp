@@ -63,12 +63,12 @@ cv::Mat filter_depth(const cv::Mat& depth, const cv::Mat& amplitude,
 PointCloud depth_to_cloud(const cv::Mat& depth, const DepthCamera& camera, int stride = 1);
 
 struct FlowOptions {
-  int stride = 2;          ///< flow on every stride-th pixel
-  int window = 15;         ///< Lucas-Kanade window
-  int levels = 3;          ///< pyramid levels
-  double min_flow = 0.15;  ///< pixels; slower points get zero velocity
+  int stride = 2;                ///< flow on every stride-th pixel
+  int window = 15;               ///< Lucas-Kanade window
+  int levels = 3;                ///< pyramid levels
+  double min_flow = 0.15;        ///< pixels; slower points get zero velocity
   double max_depth_jump = 0.15;  ///< metres: a correspondence across an edge is rejected
-  bool median = true;      ///< component-wise 3x3 median of the velocities (Fig. 4.4c)
+  bool median = true;            ///< component-wise 3x3 median of the velocities (Fig. 4.4c)
 };
 
 /// Camera-frame 6D cloud of frame t: the flow of the intensity (amplitude)

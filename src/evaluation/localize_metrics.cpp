@@ -13,7 +13,9 @@ namespace vitruvian::evaluation {
 std::vector<std::vector<GroundObject>> read_localize_truth(const std::filesystem::path& path,
                                                            const std::string& sensor) {
   std::ifstream in(path);
-  if (!in) throw FileError(path.string(), std::filesystem::exists(path) ? "cannot be opened" : "does not exist");
+  if (!in)
+    throw FileError(path.string(),
+                    std::filesystem::exists(path) ? "cannot be opened" : "does not exist");
   std::vector<std::vector<GroundObject>> out;
   std::string line;
   int row = 0;
@@ -95,7 +97,8 @@ LocalizeScore score_localization(const std::vector<std::vector<GroundObject>>& t
       dist_sum += d;
       ++s.matches;
       const auto it = last_match.find(g.id);
-      if (it != last_match.end() && it->second != est[static_cast<std::size_t>(k)].id) ++s.id_switches;
+      if (it != last_match.end() && it->second != est[static_cast<std::size_t>(k)].id)
+        ++s.id_switches;
       last_match[g.id] = est[static_cast<std::size_t>(k)].id;
     }
     s.misses += static_cast<int>(gts.size() - pairs.size());
@@ -106,7 +109,9 @@ LocalizeScore score_localization(const std::vector<std::vector<GroundObject>>& t
     o.tracked_pct = o.frames > 0 ? 100.0 * m / o.frames : 0.0;
     o.rmse_cm = m > 0 ? 100.0 * std::sqrt(sq[id] / m) : 0.0;
   }
-  s.mota = s.truths > 0 ? 1.0 - static_cast<double>(s.misses + s.false_positives + s.id_switches) / s.truths : 0.0;
+  s.mota = s.truths > 0
+               ? 1.0 - static_cast<double>(s.misses + s.false_positives + s.id_switches) / s.truths
+               : 0.0;
   s.motp_cm = s.matches > 0 ? 100.0 * dist_sum / s.matches : 0.0;
   return s;
 }

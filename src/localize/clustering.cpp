@@ -78,7 +78,8 @@ Dendrogram complete_linkage(const Eigen::MatrixXd& x) {
   std::iota(parent.begin(), parent.end(), 0);
   auto find = [&](int i) {
     while (parent[static_cast<std::size_t>(i)] != i)
-      i = parent[static_cast<std::size_t>(i)] = parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(i)])];
+      i = parent[static_cast<std::size_t>(i)] =
+          parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(i)])];
     return i;
   };
   std::vector<int> id_of_root(static_cast<std::size_t>(2 * n - 1));
@@ -106,8 +107,10 @@ std::vector<int> cut_dendrogram(const Dendrogram& tree, double max_jump, double 
     const Merge& g = tree.merges[static_cast<std::size_t>(i)];
     const int id = n + i;
     height[static_cast<std::size_t>(id)] = g.height;
-    const double child = std::max(height[static_cast<std::size_t>(g.a)], height[static_cast<std::size_t>(g.b)]);
-    kept[static_cast<std::size_t>(id)] = kept[static_cast<std::size_t>(g.a)] && kept[static_cast<std::size_t>(g.b)] &&
+    const double child =
+        std::max(height[static_cast<std::size_t>(g.a)], height[static_cast<std::size_t>(g.b)]);
+    kept[static_cast<std::size_t>(id)] = kept[static_cast<std::size_t>(g.a)] &&
+                                         kept[static_cast<std::size_t>(g.b)] &&
                                          g.height <= max_height && g.height - child <= max_jump;
     parent[static_cast<std::size_t>(g.a)] = id;
     parent[static_cast<std::size_t>(g.b)] = id;
@@ -117,7 +120,8 @@ std::vector<int> cut_dendrogram(const Dendrogram& tree, double max_jump, double 
   std::unordered_map<int, int> label_of_root;
   for (int i = 0; i < n; ++i) {
     int r = i;
-    while (parent[static_cast<std::size_t>(r)] >= 0 && kept[static_cast<std::size_t>(parent[static_cast<std::size_t>(r)])])
+    while (parent[static_cast<std::size_t>(r)] >= 0 &&
+           kept[static_cast<std::size_t>(parent[static_cast<std::size_t>(r)])])
       r = parent[static_cast<std::size_t>(r)];
     const auto it = label_of_root.emplace(r, static_cast<int>(label_of_root.size())).first;
     labels[static_cast<std::size_t>(i)] = it->second;
@@ -191,7 +195,8 @@ Clustering cluster_points(const depth::PointCloud& world, const ClusteringOption
     f(i, 2) = o.height_scale * p.z();
     if (o.use_velocity) {
       // A voxel without a measured velocity clusters as if at rest.
-      const Eigen::Vector2d vel = v.nv > 0 ? Eigen::Vector2d(v.vsum / v.nv) : Eigen::Vector2d::Zero();
+      const Eigen::Vector2d vel =
+          v.nv > 0 ? Eigen::Vector2d(v.vsum / v.nv) : Eigen::Vector2d::Zero();
       f(i, 3) = o.velocity_scale * vel.x();
       f(i, 4) = o.velocity_scale * vel.y();
     }
@@ -231,7 +236,8 @@ Clustering cluster_points(const depth::PointCloud& world, const ClusteringOption
     out.clusters.push_back(c);
   }
   for (std::size_t i = 0; i < world.size(); ++i)
-    out.point_cluster[i] = cluster_of_label[static_cast<std::size_t>(labels[static_cast<std::size_t>(voxel_of[i])])];
+    out.point_cluster[i] =
+        cluster_of_label[static_cast<std::size_t>(labels[static_cast<std::size_t>(voxel_of[i])])];
   return out;
 }
 

@@ -45,9 +45,9 @@ struct ClusteringOptions {
   double max_jump = 0.2;      ///< metres
   double max_height = 0.7;    ///< metres: the largest cluster diameter
   bool use_velocity = true;
-  int min_points = 8;      ///< clusters with fewer cloud points are noise
-  int max_voxels = 2500;   ///< the voxel size grows until the cloud fits (memory is O(n^2))
-  double weight_unit = 60; ///< cloud points that make a cluster's weight 1
+  int min_points = 8;       ///< clusters with fewer cloud points are noise
+  int max_voxels = 2500;    ///< the voxel size grows until the cloud fits (memory is O(n^2))
+  double weight_unit = 60;  ///< cloud points that make a cluster's weight 1
   void check() const;
 };
 

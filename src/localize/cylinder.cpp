@@ -39,14 +39,14 @@ inline double k_v(const Eigen::Ref<const Eigen::VectorXd>& s, const Cluster& c,
 }
 }  // namespace
 
-double cylinder_rho(const Eigen::Ref<const Eigen::VectorXd>& s, const std::vector<Cluster>& clusters,
-                    const CylinderKernels& k) {
+double cylinder_rho(const Eigen::Ref<const Eigen::VectorXd>& s,
+                    const std::vector<Cluster>& clusters, const CylinderKernels& k) {
   const double r = s[4];
   if (!(r > 0)) return 0.0;
   const double r2 = r * r;
   // Eq. 4.8: keeps the radius in a realistic range.
-  const double kr = std::exp(-r2 / (2 * k.h_r_max * k.h_r_max)) -
-                    std::exp(-r2 / (2 * k.h_r_min * k.h_r_min));
+  const double kr =
+      std::exp(-r2 / (2 * k.h_r_max * k.h_r_max)) - std::exp(-r2 / (2 * k.h_r_min * k.h_r_min));
   double sum = 0;
   for (const Cluster& c : clusters) {
     const double dx = c.centroid.x() - s[0], dy = c.centroid.y() - s[1];

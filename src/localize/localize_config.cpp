@@ -1,9 +1,10 @@
 #include "localize/localize_config.hpp"
 
+#include <toml++/toml.h>
+
 #include <functional>
 #include <map>
 #include <sstream>
-#include <toml++/toml.h>
 #include <variant>
 
 #include "core/error.hpp"
@@ -115,16 +116,23 @@ SafetyZone parse_zone(const toml::table& t, const std::string& origin, std::size
       z.name = node.as_string()->get();
     } else if (key == "level") {
       const std::string l = node.value_or(std::string());
-      if (l == "warn") z.level = ZoneLevel::kWarn;
-      else if (l == "stop") z.level = ZoneLevel::kStop;
-      else if (l == "ignore") z.level = ZoneLevel::kIgnore;
-      else throw FileError(origin, "key '" + where + ".level' must be \"warn\", \"stop\" or \"ignore\"");
+      if (l == "warn")
+        z.level = ZoneLevel::kWarn;
+      else if (l == "stop")
+        z.level = ZoneLevel::kStop;
+      else if (l == "ignore")
+        z.level = ZoneLevel::kIgnore;
+      else
+        throw FileError(origin,
+                        "key '" + where + ".level' must be \"warn\", \"stop\" or \"ignore\"");
     } else if (key == "circle") {
       const toml::array* a = node.as_array();
-      if (!a || a->size() != 3) throw FileError(origin, "key '" + where + ".circle' must be [x, y, radius]");
+      if (!a || a->size() != 3)
+        throw FileError(origin, "key '" + where + ".circle' must be [x, y, radius]");
       std::array<double, 3> v{};
       for (std::size_t i = 0; i < 3; ++i) {
-        if (!(*a)[i].is_number()) throw FileError(origin, "key '" + where + ".circle' must hold numbers");
+        if (!(*a)[i].is_number())
+          throw FileError(origin, "key '" + where + ".circle' must hold numbers");
         v[i] = (*a)[i].value<double>().value();
       }
       z.centre = {v[0], v[1]};
@@ -144,7 +152,8 @@ SafetyZone parse_zone(const toml::table& t, const std::string& origin, std::size
   }
   if (z.name.empty()) z.name = "zone" + std::to_string(index);
   if (!(z.radius > 0) && z.polygon.size() < 3)
-    throw FileError(origin, "key '" + where + "' needs circle = [x, y, r > 0] or a polygon of 3+ corners");
+    throw FileError(origin,
+                    "key '" + where + "' needs circle = [x, y, r > 0] or a polygon of 3+ corners");
   return z;
 }
 
@@ -161,58 +170,68 @@ LocalizeConfig parse_localize_config(std::string_view text, const std::string& o
   }
   LocalizeConfig c;
   auto table = fields(c);
-  std::function<void(const toml::table&, const std::string&)> walk = [&](const toml::table& t,
-                                                                         const std::string& prefix) {
-    for (const auto& [k, node] : t) {
-      const std::string key = prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
-      if (key == "safety.zone") {
-        const toml::array* zones = node.as_array();
-        if (!zones) throw FileError(origin, "key 'safety.zone' must be an array of tables ([[safety.zone]])");
-        for (std::size_t i = 0; i < zones->size(); ++i) {
-          const toml::table* z = (*zones)[i].as_table();
-          if (!z) throw FileError(origin, "key 'safety.zone' must be an array of tables");
-          c.safety.zones.push_back(parse_zone(*z, origin, i));
-        }
-        continue;
-      }
-      if (const toml::table* sub = node.as_table()) {
-        walk(*sub, key);
-        continue;
-      }
-      if (key == "velocity") {
-        if (!node.is_string()) throw FileError(origin, "key 'velocity' must be a string");
-        c.velocity = node.as_string()->get();
-        continue;
-      }
-      if (key == "ground.height" || key == "ground.pitch_deg" || key == "ground.roll_deg") {
-        if (!node.is_number()) throw FileError(origin, "key '" + key + "' must be a number");
-        const double v = node.value<double>().value();
-        if (key == "ground.height") c.ground_height = v;
-        else if (key == "ground.pitch_deg") c.ground_pitch_deg = v;
-        else c.ground_roll_deg = v;
-        continue;
-      }
-      const auto it = table.find(key);
-      if (it == table.end()) throw FileError(origin, "unknown key '" + key + "'");
-      std::visit(
-          [&](auto* p) {
-            using T = std::remove_pointer_t<decltype(p)>;
-            if constexpr (std::is_same_v<T, bool>) {
-              if (!node.is_boolean()) throw FileError(origin, "key '" + key + "' must be true or false");
-              *p = node.as_boolean()->get();
-            } else if constexpr (std::is_same_v<T, int>) {
-              if (!node.is_integer()) throw FileError(origin, "key '" + key + "' must be an integer");
-              const auto v = node.as_integer()->get();
-              if (v < -1000000 || v > 1000000) throw FileError(origin, "key '" + key + "' is out of range");
-              *p = static_cast<int>(v);
-            } else {
-              if (!node.is_number()) throw FileError(origin, "key '" + key + "' must be a number");
-              *p = node.value<double>().value();
+  std::function<void(const toml::table&, const std::string&)> walk =
+      [&](const toml::table& t, const std::string& prefix) {
+        for (const auto& [k, node] : t) {
+          const std::string key =
+              prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
+          if (key == "safety.zone") {
+            const toml::array* zones = node.as_array();
+            if (!zones)
+              throw FileError(origin,
+                              "key 'safety.zone' must be an array of tables ([[safety.zone]])");
+            for (std::size_t i = 0; i < zones->size(); ++i) {
+              const toml::table* z = (*zones)[i].as_table();
+              if (!z) throw FileError(origin, "key 'safety.zone' must be an array of tables");
+              c.safety.zones.push_back(parse_zone(*z, origin, i));
             }
-          },
-          it->second);
-    }
-  };
+            continue;
+          }
+          if (const toml::table* sub = node.as_table()) {
+            walk(*sub, key);
+            continue;
+          }
+          if (key == "velocity") {
+            if (!node.is_string()) throw FileError(origin, "key 'velocity' must be a string");
+            c.velocity = node.as_string()->get();
+            continue;
+          }
+          if (key == "ground.height" || key == "ground.pitch_deg" || key == "ground.roll_deg") {
+            if (!node.is_number()) throw FileError(origin, "key '" + key + "' must be a number");
+            const double v = node.value<double>().value();
+            if (key == "ground.height")
+              c.ground_height = v;
+            else if (key == "ground.pitch_deg")
+              c.ground_pitch_deg = v;
+            else
+              c.ground_roll_deg = v;
+            continue;
+          }
+          const auto it = table.find(key);
+          if (it == table.end()) throw FileError(origin, "unknown key '" + key + "'");
+          std::visit(
+              [&](auto* p) {
+                using T = std::remove_pointer_t<decltype(p)>;
+                if constexpr (std::is_same_v<T, bool>) {
+                  if (!node.is_boolean())
+                    throw FileError(origin, "key '" + key + "' must be true or false");
+                  *p = node.as_boolean()->get();
+                } else if constexpr (std::is_same_v<T, int>) {
+                  if (!node.is_integer())
+                    throw FileError(origin, "key '" + key + "' must be an integer");
+                  const auto v = node.as_integer()->get();
+                  if (v < -1000000 || v > 1000000)
+                    throw FileError(origin, "key '" + key + "' is out of range");
+                  *p = static_cast<int>(v);
+                } else {
+                  if (!node.is_number())
+                    throw FileError(origin, "key '" + key + "' must be a number");
+                  *p = node.value<double>().value();
+                }
+              },
+              it->second);
+        }
+      };
   walk(root, "");
   // One scene band and background setting for both sensors.
   c.tof.scene = c.stereo.scene;

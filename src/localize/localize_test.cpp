@@ -60,7 +60,8 @@ void add_person(vd::PointCloud& cloud, Eigen::Vector2d centre, Eigen::Vector2d v
   for (int i = 0; i < n; ++i) {
     const double a = ang(rng), r = radius * std::sqrt(rr(rng));
     cloud.push_back({{centre.x() + r * std::cos(a), centre.y() + r * std::sin(a), h(rng)},
-                     {v.x(), v.y(), 0.0}, true});
+                     {v.x(), v.y(), 0.0},
+                     true});
   }
 }
 
@@ -115,7 +116,8 @@ TEST(Clustering, VelocitySeparatesTouchingObjects) {
   for (const auto& cl : c.clusters) EXPECT_NEAR(std::abs(cl.velocity.x()), 1.0, 1e-9);
   for (std::size_t i = 0; i < cloud.size(); ++i)
     if (c.point_cluster[i] >= 0)
-      EXPECT_EQ(c.clusters[static_cast<std::size_t>(c.point_cluster[i])].velocity.x(), cloud[i].velocity.x());
+      EXPECT_EQ(c.clusters[static_cast<std::size_t>(c.point_cluster[i])].velocity.x(),
+                cloud[i].velocity.x());
 }
 
 TEST(Cylinder, RhoPeaksAtTheTrueCylinder) {
@@ -183,7 +185,8 @@ TEST(ObjectTracker, TwoPeopleCrossingKeepTheirIdentities) {
     const auto clustering = vl::cluster_points(cloud, {});
     const auto objects = tracker.step(clustering, cloud);
     for (const auto& obj : objects) {
-      const double da = (obj.cylinder.position() - a).norm(), db = (obj.cylinder.position() - b).norm();
+      const double da = (obj.cylinder.position() - a).norm(),
+                   db = (obj.cylinder.position() - b).norm();
       if (std::min(da, db) > 0.25) continue;
       ids_of_person[da < db ? 0 : 1].push_back(obj.id);
     }

@@ -81,8 +81,8 @@ ObjectTracker::~ObjectTracker() = default;
 ObjectTracker::ObjectTracker(ObjectTracker&&) noexcept = default;
 ObjectTracker& ObjectTracker::operator=(ObjectTracker&&) noexcept = default;
 
-std::vector<CylinderHypothesis> ObjectTracker::scene_hypotheses(const std::vector<Cluster>& clusters,
-                                                                std::size_t* evaluations) const {
+std::vector<CylinderHypothesis> ObjectTracker::scene_hypotheses(
+    const std::vector<Cluster>& clusters, std::size_t* evaluations) const {
   const auto& o = options_;
   // Partition of the scene into cells; one cylinder per occupied cell at its clusters' centroid.
   std::map<std::pair<long, long>, std::vector<int>> cells;
@@ -129,14 +129,15 @@ std::vector<CylinderHypothesis> ObjectTracker::scene_hypotheses(const std::vecto
     if (!o.kernels.use_velocity) {  // the velocity does not change rho: keep it out of the search
       nm.bounds.lower.segment<2>(2) = start.segment<2>(2);
       nm.bounds.upper.segment<2>(2) = start.segment<2>(2);
-      nm.initial_step.segment<2>(2).setZero();
+      nm.initial_step.segment<2>(2).setConstant(1e-3);  // pinned by the bounds
     }
     const auto result = optim::nelder_mead(cost, start, nm);
     evals += result.evaluations;
     found.emplace_back(State(result.x), -result.value);
   }
   // Identical hypotheses merged (the better kept), empty ones dropped.
-  std::sort(found.begin(), found.end(), [](const auto& a, const auto& b) { return a.second > b.second; });
+  std::sort(found.begin(), found.end(),
+            [](const auto& a, const auto& b) { return a.second > b.second; });
   std::vector<CylinderHypothesis> out;
   std::vector<State> kept;
   const double md2 = o.merge_distance * o.merge_distance;
@@ -271,7 +272,8 @@ std::vector<TrackedObject> ObjectTracker::step(const Clustering& clustering,
     for (std::size_t i = 0; i < world.size(); ++i) {
       const int c = clustering.point_cluster[i];
       if (c < 0 || !member[static_cast<std::size_t>(c)]) continue;
-      pts.emplace_back(static_cast<float>(world[i].position.x()), static_cast<float>(world[i].position.y()));
+      pts.emplace_back(static_cast<float>(world[i].position.x()),
+                       static_cast<float>(world[i].position.y()));
       top = std::max(top, world[i].position.z());
     }
     t->object.points = static_cast<int>(pts.size());

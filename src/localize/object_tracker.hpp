@@ -34,10 +34,10 @@ struct ObjectTrackerOptions {
   double min_radius = 0.12, max_radius = 1.0, max_speed = 3.0;
   double partition_cell = 0.8;  ///< side of the cylinder partition's cells (m)
   double initial_radius = 0.3;
-  double birth_rho = 0.25;   ///< a new hypothesis needs at least this rho
-  double keep_rho = 0.08;    ///< a tracked object below this misses the frame
-  int max_misses = 3;        ///< ... and ends after this many misses in a row
-  int confirm_frames = 2;    ///< reported once seen this many frames
+  double birth_rho = 0.25;       ///< a new hypothesis needs at least this rho
+  double keep_rho = 0.08;        ///< a tracked object below this misses the frame
+  int max_misses = 3;            ///< ... and ends after this many misses in a row
+  int confirm_frames = 2;        ///< reported once seen this many frames
   double merge_distance = 0.35;  ///< hypotheses / objects closer than this are one (m)
   std::uint64_t seed = 1;
   void check() const;
@@ -47,16 +47,16 @@ struct TrackedObject {
   int id = 0;
   CylinderHypothesis cylinder;
   double rho = 0.0;
-  int points = 0;        ///< cloud points of the object's clusters
-  double height = 0.0;   ///< top of its points above the floor
+  int points = 0;                     ///< cloud points of the object's clusters
+  double height = 0.0;                ///< top of its points above the floor
   std::vector<Eigen::Vector2d> hull;  ///< convex hull on the ground plane
-  int age = 0;           ///< frames since birth
+  int age = 0;                        ///< frames since birth
   int hits = 0, misses = 0;
   bool confirmed = false;
 };
 
 struct TrackerStepReport {
-  int hypotheses = 0;     ///< after merging and dropping
+  int hypotheses = 0;  ///< after merging and dropping
   int births = 0, deaths = 0;
   std::size_t evaluations = 0;  ///< rho evaluations
 };

@@ -12,8 +12,9 @@ double ms_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
 cv::Scalar id_colour(int id) {
-  static const cv::Scalar palette[] = {{230, 120, 40}, {40, 180, 240}, {80, 200, 80},  {200, 80, 200},
-                                       {60, 60, 230},  {200, 200, 60}, {140, 90, 40}, {120, 120, 255}};
+  static const cv::Scalar palette[] = {{230, 120, 40}, {40, 180, 240}, {80, 200, 80},
+                                       {200, 80, 200}, {60, 60, 230},  {200, 200, 60},
+                                       {140, 90, 40},  {120, 120, 255}};
   return palette[static_cast<std::size_t>(id) % 8];
 }
 }  // namespace
@@ -32,15 +33,18 @@ LocalizePipeline LocalizePipeline::stereo(const LocalizeConfig& config, depth::S
   LocalizePipeline p(config);
   auto o = p.config_.stereo;
   o.scene.ground = p.config_.ground();
-  o.velocity = !p.config_.use_velocity || p.config_.velocity == "none" ? depth::VelocitySource::kNone
-                                                                        : depth::VelocitySource::kSpacetime;
+  o.velocity = !p.config_.use_velocity || p.config_.velocity == "none"
+                   ? depth::VelocitySource::kNone
+                   : depth::VelocitySource::kSpacetime;
   if (p.config_.velocity == "flow")
-    throw OptionError("velocity", "optical flow is for depth cameras; stereo uses spacetime or none");
+    throw OptionError("velocity",
+                      "optical flow is for depth cameras; stereo uses spacetime or none");
   p.stereo_ = std::make_unique<depth::StereoCloudBuilder>(std::move(rig), o);
   return p;
 }
 
-LocalizePipeline LocalizePipeline::depth_camera(const LocalizeConfig& config, depth::DepthCamera camera) {
+LocalizePipeline LocalizePipeline::depth_camera(const LocalizeConfig& config,
+                                                depth::DepthCamera camera) {
   LocalizePipeline p(config);
   auto o = p.config_.tof;
   o.scene.ground = p.config_.ground();
@@ -72,7 +76,8 @@ std::optional<cv::Point2d> LocalizePipeline::project(const Eigen::Vector3d& worl
   if (cam.z() <= 0.05) return std::nullopt;
   if (stereo_) {
     const auto& r = stereo_->rig();
-    return cv::Point2d(r.focal() * cam.x() / cam.z() + r.cx(), r.focal() * cam.y() / cam.z() + r.cy());
+    return cv::Point2d(r.focal() * cam.x() / cam.z() + r.cx(),
+                       r.focal() * cam.y() / cam.z() + r.cy());
   }
   if (tof_) {
     const auto& c = tof_->camera();
@@ -99,7 +104,8 @@ LocalizeFrame LocalizePipeline::process_depth(const cv::Mat& d, const cv::Mat& a
 
 LocalizeFrame LocalizePipeline::process_cloud(const depth::PointCloud& camera_cloud) {
   const auto t0 = std::chrono::steady_clock::now();
-  if (!cloud_ground_) cloud_ground_ = depth::estimate_ground(camera_cloud, config_.stereo.scene.ransac);
+  if (!cloud_ground_)
+    cloud_ground_ = depth::estimate_ground(camera_cloud, config_.stereo.scene.ransac);
   depth::CloudStats st;
   st.dense = static_cast<long>(camera_cloud.size());
   auto world = depth::to_world(camera_cloud, *cloud_ground_, config_.stereo.scene.min_height,
@@ -136,10 +142,19 @@ nlohmann::json frame_record(const LocalizeFrame& f) {
     nlohmann::json hull = nlohmann::json::array();
     for (const auto& p : o.hull) hull.push_back({p.x(), p.y()});
     const auto v = o.cylinder.velocity();
-    objects.push_back({{"id", o.id}, {"x", o.cylinder.x}, {"y", o.cylinder.y}, {"vx", v.x()},
-                       {"vy", v.y()}, {"v_theta", o.cylinder.v_theta}, {"v_r", o.cylinder.v_r},
-                       {"radius", o.cylinder.r}, {"height", o.height}, {"rho", o.rho},
-                       {"points", o.points}, {"age", o.age}, {"hull", hull}});
+    objects.push_back({{"id", o.id},
+                       {"x", o.cylinder.x},
+                       {"y", o.cylinder.y},
+                       {"vx", v.x()},
+                       {"vy", v.y()},
+                       {"v_theta", o.cylinder.v_theta},
+                       {"v_r", o.cylinder.v_r},
+                       {"radius", o.cylinder.r},
+                       {"height", o.height},
+                       {"rho", o.rho},
+                       {"points", o.points},
+                       {"age", o.age},
+                       {"hull", hull}});
   }
   nlohmann::json safety{{"state", to_string(f.safety.state)}};
   if (f.safety.object_id >= 0) {
@@ -155,10 +170,15 @@ nlohmann::json frame_record(const LocalizeFrame& f) {
           {"points_with_velocity", f.cloud.with_velocity},
           {"clusters", f.clusters},
           {"hypotheses", f.tracker.hypotheses},
-          {"ms", {{"cloud", f.ms_cloud}, {"cluster", f.ms_cluster}, {"track", f.ms_track}, {"total", f.ms_total}}}};
+          {"ms",
+           {{"cloud", f.ms_cloud},
+            {"cluster", f.ms_cluster},
+            {"track", f.ms_track},
+            {"total", f.ms_total}}}};
 }
 
-cv::Mat draw_top_view(const LocalizeFrame& f, const std::map<int, std::vector<Eigen::Vector2d>>& trails,
+cv::Mat draw_top_view(const LocalizeFrame& f,
+                      const std::map<int, std::vector<Eigen::Vector2d>>& trails,
                       const SafetyOptions& safety, cv::Rect2d ext, int size) {
   const double scale = size / std::max(ext.width, ext.height);
   cv::Mat img(static_cast<int>(ext.height * scale), static_cast<int>(ext.width * scale), CV_8UC3,
@@ -175,7 +195,8 @@ cv::Mat draw_top_view(const LocalizeFrame& f, const std::map<int, std::vector<Ei
     const cv::Scalar c = z.level == ZoneLevel::kStop   ? cv::Scalar(60, 60, 230)
                          : z.level == ZoneLevel::kWarn ? cv::Scalar(40, 180, 240)
                                                        : cv::Scalar(170, 170, 170);
-    if (z.radius > 0) cv::circle(img, px(z.centre), static_cast<int>(z.radius * scale), c, 2, cv::LINE_AA);
+    if (z.radius > 0)
+      cv::circle(img, px(z.centre), static_cast<int>(z.radius * scale), c, 2, cv::LINE_AA);
     std::vector<cv::Point> poly;
     for (const auto& p : z.polygon) poly.push_back(px(p));
     if (!poly.empty()) cv::polylines(img, poly, true, c, 2, cv::LINE_AA);
@@ -184,8 +205,9 @@ cv::Mat draw_top_view(const LocalizeFrame& f, const std::map<int, std::vector<Ei
     const int c = f.clustering.point_cluster.empty() ? -1 : f.clustering.point_cluster[i];
     const cv::Scalar col = c < 0 ? cv::Scalar(190, 190, 190) : id_colour(c + 3) * 0.7;
     const cv::Point p = px(f.world[i].position.head<2>());
-    if (p.x >= 0 && p.y >= 0 && p.x < img.cols && p.y < img.rows) img.at<cv::Vec3b>(p) = cv::Vec3b(
-        static_cast<uchar>(col[0]), static_cast<uchar>(col[1]), static_cast<uchar>(col[2]));
+    if (p.x >= 0 && p.y >= 0 && p.x < img.cols && p.y < img.rows)
+      img.at<cv::Vec3b>(p) = cv::Vec3b(static_cast<uchar>(col[0]), static_cast<uchar>(col[1]),
+                                       static_cast<uchar>(col[2]));
   }
   for (const auto& [id, trail] : trails)
     for (std::size_t i = 1; i < trail.size(); ++i)
@@ -195,19 +217,22 @@ cv::Mat draw_top_view(const LocalizeFrame& f, const std::map<int, std::vector<Ei
     std::vector<cv::Point> hull;
     for (const auto& p : o.hull) hull.push_back(px(p));
     if (hull.size() >= 3) cv::polylines(img, hull, true, c, 1, cv::LINE_AA);
-    cv::circle(img, px(o.cylinder.position()), static_cast<int>(o.cylinder.r * scale), c, 2, cv::LINE_AA);
-    cv::arrowedLine(img, px(o.cylinder.position()), px(o.cylinder.position() + o.cylinder.velocity()),
-                    c, 2, cv::LINE_AA, 0, 0.2);
+    cv::circle(img, px(o.cylinder.position()), static_cast<int>(o.cylinder.r * scale), c, 2,
+               cv::LINE_AA);
+    cv::arrowedLine(img, px(o.cylinder.position()),
+                    px(o.cylinder.position() + o.cylinder.velocity()), c, 2, cv::LINE_AA, 0, 0.2);
     cv::putText(img, std::to_string(o.id), px(o.cylinder.position()) + cv::Point(8, -8),
                 cv::FONT_HERSHEY_SIMPLEX, 0.55, c, 2, cv::LINE_AA);
   }
   const cv::Scalar sc = f.safety.state == SafetyState::kStop   ? cv::Scalar(40, 40, 220)
                         : f.safety.state == SafetyState::kWarn ? cv::Scalar(30, 160, 230)
                                                                : cv::Scalar(60, 160, 60);
-  std::string label = std::string("frame ") + std::to_string(f.frame) + "  " + to_string(f.safety.state);
+  std::string label =
+      std::string("frame ") + std::to_string(f.frame) + "  " + to_string(f.safety.state);
   if (f.safety.object_id >= 0) {
     char ttc[64];
-    std::snprintf(ttc, sizeof ttc, "  object %d, contact in %.2f s", f.safety.object_id, f.safety.time_to_contact);
+    std::snprintf(ttc, sizeof ttc, "  object %d, contact in %.2f s", f.safety.object_id,
+                  f.safety.time_to_contact);
     label += ttc;
   }
   cv::putText(img, label, {10, 24}, cv::FONT_HERSHEY_SIMPLEX, 0.6, sc, 2, cv::LINE_AA);
@@ -221,7 +246,8 @@ void draw_overlay(cv::Mat& image, const LocalizeFrame& f, const LocalizePipeline
     std::vector<cv::Point> bottom, top;
     for (int k = 0; k < 24; ++k) {
       const double a = 2 * M_PI * k / 24;
-      const Eigen::Vector2d p = o.cylinder.position() + o.cylinder.r * Eigen::Vector2d(std::cos(a), std::sin(a));
+      const Eigen::Vector2d p =
+          o.cylinder.position() + o.cylinder.r * Eigen::Vector2d(std::cos(a), std::sin(a));
       const auto b = pipeline.project({p.x(), p.y(), 0.0});
       const auto t = pipeline.project({p.x(), p.y(), std::max(0.3, o.height)});
       if (b) bottom.emplace_back(*b);

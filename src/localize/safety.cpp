@@ -9,9 +9,12 @@ namespace vitruvian::localize {
 
 const char* to_string(SafetyState s) {
   switch (s) {
-    case SafetyState::kOk: return "OK";
-    case SafetyState::kWarn: return "WARN";
-    case SafetyState::kStop: return "STOP";
+    case SafetyState::kOk:
+      return "OK";
+    case SafetyState::kWarn:
+      return "WARN";
+    case SafetyState::kStop:
+      return "STOP";
   }
   return "?";
 }
@@ -56,13 +59,14 @@ SafetyVerdict assess_safety(const std::vector<TrackedObject>& objects, const Saf
     if (ignored) continue;
     for (const auto& z : o.zones) {
       if (z.level == ZoneLevel::kIgnore) continue;
-      const SafetyState zone_state = z.level == ZoneLevel::kStop ? SafetyState::kStop : SafetyState::kWarn;
+      const SafetyState zone_state =
+          z.level == ZoneLevel::kStop ? SafetyState::kStop : SafetyState::kWarn;
       for (int k = 0; k <= steps; ++k) {
         const double t = std::min(o.horizon_s, k * o.step_s);
         if (z.distance(p + t * v) > obj.cylinder.r) continue;
         const SafetyState level = t <= o.stop_horizon_s ? zone_state : SafetyState::kWarn;
-        const bool worse = level > verdict.state ||
-                           (level == verdict.state && t < verdict.time_to_contact);
+        const bool worse =
+            level > verdict.state || (level == verdict.state && t < verdict.time_to_contact);
         if (worse) {
           verdict.state = level;
           verdict.object_id = obj.id;

@@ -37,7 +37,7 @@ struct SafetyOptions {
   double horizon_s = 2.0;  ///< how far ahead positions are predicted
   /// Reaching a STOP zone within this time is STOP; later within the horizon, WARN.
   double stop_horizon_s = 0.5;
-  double step_s = 0.02;    ///< prediction step
+  double step_s = 0.02;  ///< prediction step
   void check() const;
 };
 
@@ -52,6 +52,7 @@ struct SafetyVerdict {
 /// gives the zone's level when t <= stop_horizon_s (t = 0: inside now), and
 /// WARN for a later contact within the horizon. The frame gets the most
 /// severe level, among equal levels the earliest contact.
-SafetyVerdict assess_safety(const std::vector<TrackedObject>& objects, const SafetyOptions& options);
+SafetyVerdict assess_safety(const std::vector<TrackedObject>& objects,
+                            const SafetyOptions& options);
 
 }  // namespace vitruvian::localize

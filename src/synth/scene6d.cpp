@@ -26,10 +26,14 @@ using Eigen::Vector3d;
 
 const char* to_string(SceneObjectKind k) {
   switch (k) {
-    case SceneObjectKind::kPerson: return "person";
-    case SceneObjectKind::kRobot: return "robot";
-    case SceneObjectKind::kTable: return "table";
-    case SceneObjectKind::kFurniture: return "furniture";
+    case SceneObjectKind::kPerson:
+      return "person";
+    case SceneObjectKind::kRobot:
+      return "robot";
+    case SceneObjectKind::kTable:
+      return "table";
+    case SceneObjectKind::kFurniture:
+      return "furniture";
   }
   return "?";
 }
@@ -52,7 +56,8 @@ Vector2d GroundPath::velocity(double time) const {
 
 std::vector<GroundPath> read_eth_trajectories(const fs::path& obsmat, double fps_video) {
   std::ifstream in(obsmat);
-  if (!in) throw FileError(obsmat.string(), fs::exists(obsmat) ? "cannot be opened" : "does not exist");
+  if (!in)
+    throw FileError(obsmat.string(), fs::exists(obsmat) ? "cannot be opened" : "does not exist");
   std::map<int, GroundPath> by_id;
   double frame, id, x, z, y, vx, vz, vy;
   double first = -1;
@@ -142,11 +147,13 @@ std::vector<LocalizeSceneSpec> standard_localize_corpus(const std::string& data_
   {
     LocalizeSceneSpec s;
     s.name = "industry1";
-    s.description = "robot cell from above: a worker walks through, a table is pushed, the arm swings";
+    s.description =
+        "robot cell from above: a worker walks through, a table is pushed, the arm swings";
     s.frames = 70;
     add_cell(s, {0.4, 4.6}, 0.0);
-    s.objects.push_back(person(1, line_path({{0.0, {-2.8, 2.0}}, {3.0, {0.2, 2.6}}, {5.0, {1.6, 3.4}},
-                                             {7.0, {2.4, 5.2}}}), blue));
+    s.objects.push_back(person(
+        1, line_path({{0.0, {-2.8, 2.0}}, {3.0, {0.2, 2.6}}, {5.0, {1.6, 3.4}}, {7.0, {2.4, 5.2}}}),
+        blue));
     s.objects.push_back(box(2, SceneObjectKind::kTable,
                             line_path({{0.0, {-1.6, 3.6}}, {1.5, {-1.6, 3.6}}, {6.5, {-1.0, 2.2}}}),
                             {0.45, 0.3}, 0.75, {0.55, 0.35, 0.2}));
@@ -158,8 +165,9 @@ std::vector<LocalizeSceneSpec> standard_localize_corpus(const std::string& data_
     s.description = "robot cell: a worker walks up to the robot and away again (safety zones)";
     s.frames = 80;
     add_cell(s, {0.0, 4.4}, 0.7);
-    s.objects.push_back(person(1, line_path({{0.0, {2.8, 1.8}}, {3.5, {0.9, 3.2}}, {4.5, {0.9, 3.2}},
-                                             {8.0, {-2.0, 2.0}}}), red));
+    s.objects.push_back(person(
+        1, line_path({{0.0, {2.8, 1.8}}, {3.5, {0.9, 3.2}}, {4.5, {0.9, 3.2}}, {8.0, {-2.0, 2.0}}}),
+        red));
     s.objects.push_back(box(2, SceneObjectKind::kTable,
                             line_path({{0.0, {1.9, 4.6}}, {4.0, {1.9, 4.6}}, {8.0, {2.4, 2.6}}}),
                             {0.4, 0.3}, 0.75, {0.5, 0.3, 0.25}));
@@ -181,7 +189,8 @@ std::vector<LocalizeSceneSpec> standard_localize_corpus(const std::string& data_
   if (!data_dir.empty() && fs::exists(hotel)) {
     LocalizeSceneSpec s;
     s.name = "corridor";
-    s.description = "mobile robot view: pedestrians walking along real ETH BIWI (hotel) trajectories";
+    s.description =
+        "mobile robot view: pedestrians walking along real ETH BIWI (hotel) trajectories";
     s.frames = 100;
     s.camera_height = 1.0;
     s.camera_pitch_deg = 8.0;
@@ -408,7 +417,9 @@ struct World {
         h.normal = Vector3d::UnitZ();
         h.local = o + t * d;
         const Vector3d p = h.local;
-        const bool tile = (static_cast<long>(std::floor(p.x() / 0.6)) + static_cast<long>(std::floor(p.y() / 0.6))) & 1;
+        const bool tile = (static_cast<long>(std::floor(p.x() / 0.6)) +
+                           static_cast<long>(std::floor(p.y() / 0.6))) &
+                          1;
         h.colour = tile ? Vector3d(0.55, 0.55, 0.5) : Vector3d(0.4, 0.42, 0.45);
         h.reflectivity = 0.1;
         h.tex_seed = seed + 1;
@@ -447,7 +458,8 @@ World build_world(const LocalizeSceneSpec& spec, double t, std::vector<ObjectTru
   w.seed = spec.seed * 7919;
   truth.clear();
   for (const auto& o : spec.objects) {
-    const Surface s{o.colour, o.reflectivity, spec.seed * 131 + static_cast<std::uint64_t>(o.id), 16.0};
+    const Surface s{o.colour, o.reflectivity, spec.seed * 131 + static_cast<std::uint64_t>(o.id),
+                    16.0};
     const Vector2d p = o.path.position(t), v = o.path.velocity(t);
     switch (o.kind) {
       case SceneObjectKind::kPerson: {
@@ -470,13 +482,18 @@ World build_world(const LocalizeSceneSpec& spec, double t, std::vector<ObjectTru
         const Vector2d vel = half * da * Vector2d(-std::sin(a), std::cos(a));
         w.boxes.push_back({{centre.x(), centre.y(), 0.95}, {half, 0.13, 0.1}, a, s});
         w.boxes.push_back({{p.x() + 2 * half * std::cos(a), p.y() + 2 * half * std::sin(a), 0.8},
-                           {0.12, 0.12, 0.25}, a, s});
+                           {0.12, 0.12, 0.25},
+                           a,
+                           s});
         truth.push_back({&o, centre, vel});
         break;
       }
       case SceneObjectKind::kTable:
       case SceneObjectKind::kFurniture: {
-        w.boxes.push_back({{p.x(), p.y(), 0.5 * o.height}, {o.half_size.x(), o.half_size.y(), 0.5 * o.height}, 0.0, s});
+        w.boxes.push_back({{p.x(), p.y(), 0.5 * o.height},
+                           {o.half_size.x(), o.half_size.y(), 0.5 * o.height},
+                           0.0,
+                           s});
         if (o.kind == SceneObjectKind::kTable) truth.push_back({&o, p, v});
         break;
       }
@@ -503,7 +520,8 @@ fs::path render_localize_scene(const LocalizeSceneSpec& spec, const fs::path& ou
   const Vector3d left_c = ground.translation, right_c = left_c + r * Vector3d(spec.baseline, 0, 0);
   const double cx = 0.5 * (spec.width - 1), cy = 0.5 * (spec.height - 1);
   const double tcx = 0.5 * (spec.tof_width - 1), tcy = 0.5 * (spec.tof_height - 1);
-  const auto rig = depth::StereoRig::rectified({spec.width, spec.height}, spec.focal, cx, cy, spec.baseline);
+  const auto rig =
+      depth::StereoRig::rectified({spec.width, spec.height}, spec.focal, cx, cy, spec.baseline);
   rig.save(dir / "stereo.yml");
   depth::DepthCamera tof;
   tof.width = spec.tof_width;
@@ -513,7 +531,8 @@ fs::path render_localize_scene(const LocalizeSceneSpec& spec, const fs::path& ou
   tof.cy = tcy;
   tof.radial = true;
   tof.save(dir / "tof.yml");
-  const int frames = options.max_frames > 0 ? std::min(options.max_frames, spec.frames) : spec.frames;
+  const int frames =
+      options.max_frames > 0 ? std::min(options.max_frames, spec.frames) : spec.frames;
   std::mt19937_64 rng(spec.seed);
   std::normal_distribution<double> unit(0, 1);
   std::string gt;
@@ -532,7 +551,8 @@ fs::path render_localize_scene(const LocalizeSceneSpec& spec, const fs::path& ou
             const double g = std::isfinite(h.t) ? shade(h) : 0.2;
             cv::Vec3b& px = img.at<cv::Vec3b>(v, u);
             for (int ch = 0; ch < 3; ++ch)
-              px[ch] = cv::saturate_cast<uchar>(255.0 * g * h.colour[2 - ch] * 1.4 + 2.0 * unit(rng));
+              px[ch] =
+                  cv::saturate_cast<uchar>(255.0 * g * h.colour[2 - ch] * 1.4 + 2.0 * unit(rng));
           }
         char name[32];
         std::snprintf(name, sizeof name, "%06d.png", f);
@@ -541,7 +561,8 @@ fs::path render_localize_scene(const LocalizeSceneSpec& spec, const fs::path& ou
       }
     }
     if (options.tof) {
-      cv::Mat dist(spec.tof_height, spec.tof_width, CV_32F), amp(spec.tof_height, spec.tof_width, CV_16U);
+      cv::Mat dist(spec.tof_height, spec.tof_width, CV_32F),
+          amp(spec.tof_height, spec.tof_width, CV_16U);
       for (int v = 0; v < spec.tof_height; ++v)
         for (int u = 0; u < spec.tof_width; ++u) {
           // 2x2 sub-rays averaged: a pixel across a depth edge mixes both ranges (flying pixels).
@@ -552,7 +573,8 @@ fs::path render_localize_scene(const LocalizeSceneSpec& spec, const fs::path& ou
             const Vector3d d = r * ray;
             const Hit h = world.cast(left_c, d);
             const double range = std::isfinite(h.t) ? h.t * d.norm() : 50.0;
-            const double cosi = std::isfinite(h.t) ? std::max(0.05, std::abs(h.normal.dot(d.normalized()))) : 0.0;
+            const double cosi =
+                std::isfinite(h.t) ? std::max(0.05, std::abs(h.normal.dot(d.normalized()))) : 0.0;
             dsum += range;
             asum += h.reflectivity * cosi / (range * range);
           }
@@ -580,10 +602,15 @@ fs::path render_localize_scene(const LocalizeSceneSpec& spec, const fs::path& ou
       const bool in_tof = cam.z() > 0.5 && cam.norm() < spec.tof_range - 0.5 &&
                           std::abs(cam.x() / cam.z() * spec.tof_focal) < tcx &&
                           std::abs(cam.y() / cam.z() * spec.tof_focal) < tcy;
-      objs.push_back({{"id", tr.object->id}, {"kind", to_string(tr.object->kind)},
-                      {"x", tr.position.x()}, {"y", tr.position.y()}, {"vx", tr.velocity.x()},
-                      {"vy", tr.velocity.y()}, {"radius", tr.object->kind == SceneObjectKind::kRobot ? 0.65 : tr.object->radius},
-                      {"visible", {{"stereo", in_stereo}, {"tof", in_tof}}}});
+      objs.push_back(
+          {{"id", tr.object->id},
+           {"kind", to_string(tr.object->kind)},
+           {"x", tr.position.x()},
+           {"y", tr.position.y()},
+           {"vx", tr.velocity.x()},
+           {"vy", tr.velocity.y()},
+           {"radius", tr.object->kind == SceneObjectKind::kRobot ? 0.65 : tr.object->radius},
+           {"visible", {{"stereo", in_stereo}, {"tof", in_tof}}}});
     }
     gt += nlohmann::json{{"frame", f}, {"time", t}, {"objects", objs}}.dump() + "\n";
     if (options.progress) options.progress(spec.name, f + 1, frames);
@@ -598,19 +625,25 @@ fs::path render_localize_scene(const LocalizeSceneSpec& spec, const fs::path& ou
     for (const auto& o : spec.objects)
       if (o.kind == SceneObjectKind::kRobot) {
         const Vector2d p = o.path.position(0);
-        toml << "\n[safety]\nhorizon_s = 2.0\nstop_horizon_s = 0.5\n\n[[safety.zone]]\nname = \"robot\"\n"
-             << "level = \"stop\"\ncircle = [" << p.x() << ", " << p.y() << ", " << o.arm_length + 0.3
-             << "]\n\n[[safety.zone]]\nname = \"cell\"\nlevel = \"warn\"\ncircle = [" << p.x() << ", "
-             << p.y() << ", " << o.arm_length + 1.2 << "]\n\n"
+        toml << "\n[safety]\nhorizon_s = 2.0\nstop_horizon_s = 0.5\n\n[[safety.zone]]\nname = "
+                "\"robot\"\n"
+             << "level = \"stop\"\ncircle = [" << p.x() << ", " << p.y() << ", "
+             << o.arm_length + 0.3
+             << "]\n\n[[safety.zone]]\nname = \"cell\"\nlevel = \"warn\"\ncircle = [" << p.x()
+             << ", " << p.y() << ", " << o.arm_length + 1.2 << "]\n\n"
              << "# The arm itself: objects whose centre lies here are the robot's own parts.\n"
              << "[[safety.zone]]\nname = \"arm\"\nlevel = \"ignore\"\ncircle = [" << p.x() << ", "
              << p.y() << ", " << 0.5 * o.arm_length + 0.35 << "]\n";
       }
   }
   io::write_text_file(dir / "localize.toml", toml.str());
-  nlohmann::json meta{{"name", spec.name}, {"description", spec.description}, {"fps", spec.fps},
-                      {"frames", frames}, {"seed", spec.seed},
-                      {"camera", {{"height", spec.camera_height}, {"pitch_deg", spec.camera_pitch_deg}}}};
+  nlohmann::json meta{
+      {"name", spec.name},
+      {"description", spec.description},
+      {"fps", spec.fps},
+      {"frames", frames},
+      {"seed", spec.seed},
+      {"camera", {{"height", spec.camera_height}, {"pitch_deg", spec.camera_pitch_deg}}}};
   io::write_text_file(dir / "scene.json", meta.dump(2) + "\n");
   return dir;
 }

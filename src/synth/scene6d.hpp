@@ -31,8 +31,8 @@ struct GroundPath {
 struct SceneObject {
   int id = 0;
   SceneObjectKind kind = SceneObjectKind::kPerson;
-  GroundPath path;          ///< the object's ground centre over time (static: one point)
-  double radius = 0.22;     ///< person: body radius; table/furniture: half the footprint's diagonal
+  GroundPath path;       ///< the object's ground centre over time (static: one point)
+  double radius = 0.22;  ///< person: body radius; table/furniture: half the footprint's diagonal
   double height = 1.75;
   Eigen::Vector2d half_size{0.4, 0.3};  ///< boxes (table, furniture)
   Eigen::Vector3d colour{0.5, 0.4, 0.3};
@@ -50,8 +50,8 @@ struct LocalizeSceneSpec {
   double camera_height = 4.0;      ///< m above the floor, at the world origin, facing +y
   double camera_pitch_deg = 55.0;  ///< below the horizon
   int width = 640, height = 480;
-  double focal = 540.5;    ///< the thesis' Digiclops: 4 mm lens, 7.4 um pixels
-  double baseline = 0.1;   ///< m
+  double focal = 540.5;   ///< the thesis' Digiclops: 4 mm lens, 7.4 um pixels
+  double baseline = 0.1;  ///< m
   int tof_width = 176, tof_height = 144;
   double tof_focal = 200.0;  ///< about the SR3000's 47.5 degree field
   double tof_noise = 0.012;  ///< m distance noise at 2 m on a good reflector
@@ -71,7 +71,8 @@ std::vector<LocalizeSceneSpec> standard_localize_corpus(const std::string& data_
 
 /// ETH BIWI obsmat.txt trajectories (frame, id, x, z, y, vx, vz, vy at 2.5 Hz)
 /// as ground paths, time 0 at the file's first frame.
-std::vector<GroundPath> read_eth_trajectories(const std::filesystem::path& obsmat, double fps_video);
+std::vector<GroundPath> read_eth_trajectories(const std::filesystem::path& obsmat,
+                                              double fps_video);
 
 struct SceneRenderOptions {
   bool stereo = true;
