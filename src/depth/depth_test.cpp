@@ -265,7 +265,8 @@ TEST(PointCloud, PlyAndPcdRoundTripsAndTruncation) {
 }
 
 TEST(PointCloud, VelocityMergeUsesTheEllipsoidNeighbourhood) {
-  vd::PointCloud dense{{{0, 0, 5}, {}, false}, {{1, 0, 5}, {}, false}};
+  vd::PointCloud dense{{{0, 0, 5}, Eigen::Vector3d::Zero(), false},
+                       {{1, 0, 5}, Eigen::Vector3d::Zero(), false}};
   vd::PointCloud sparse{{{0.05, 0, 5.2}, {1, 0, 0}, true},   // dz 0.2 weighs 0.292: inside
                         {{-0.05, 0, 5.0}, {3, 0, 0}, true},  // inside
                         {{0.0, 0, 5.5}, {9, 0, 0}, true}};   // dz 0.5: outside (0.073 > 0.0225)
@@ -293,11 +294,11 @@ TEST(PointCloud, GroundPlaneFromPoseAndRansac) {
   vd::PointCloud cloud;
   for (int i = 0; i < 800; ++i) {
     const Eigen::Vector3d floor(ux(rng), uy(rng), noise(rng));
-    cloud.push_back({cam_from_world * (floor - g.translation), {}, false});
+    cloud.push_back({cam_from_world * (floor - g.translation), Eigen::Vector3d::Zero(), false});
   }
   for (int i = 0; i < 300; ++i) {
     const Eigen::Vector3d box(0.5 + 0.2 * ux(rng) / 2, 3 + 0.2 * ux(rng) / 2, uh(rng));
-    cloud.push_back({cam_from_world * (box - g.translation), {}, false});
+    cloud.push_back({cam_from_world * (box - g.translation), Eigen::Vector3d::Zero(), false});
   }
   double share = 0;
   const auto est = vd::estimate_ground(cloud, {}, &share);

@@ -114,10 +114,11 @@ TEST(Clustering, VelocitySeparatesTouchingObjects) {
   // No cluster mixes the two (every cluster's velocity is one of theirs).
   ASSERT_GE(c.clusters.size(), 2u);
   for (const auto& cl : c.clusters) EXPECT_NEAR(std::abs(cl.velocity.x()), 1.0, 1e-9);
-  for (std::size_t i = 0; i < cloud.size(); ++i)
-    if (c.point_cluster[i] >= 0)
-      EXPECT_EQ(c.clusters[static_cast<std::size_t>(c.point_cluster[i])].velocity.x(),
-                cloud[i].velocity.x());
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    if (c.point_cluster[i] < 0) continue;
+    EXPECT_EQ(c.clusters[static_cast<std::size_t>(c.point_cluster[i])].velocity.x(),
+              cloud[i].velocity.x());
+  }
 }
 
 TEST(Cylinder, RhoPeaksAtTheTrueCylinder) {
@@ -138,7 +139,7 @@ TEST(Cylinder, RhoPeaksAtTheTrueCylinder) {
   }
   vl::CylinderKernels k;
   double best = -1;
-  Eigen::Matrix<double, 5, 1> arg;
+  Eigen::Matrix<double, 5, 1> arg = Eigen::Matrix<double, 5, 1>::Zero();
   for (double x = 0.0; x <= 4.0; x += 0.05)
     for (double y = 1.0; y <= 3.0; y += 0.05)
       for (double vx : {-0.5, 0.0, 0.5, 1.0})
