@@ -14,10 +14,12 @@
 
 #include "commands.hpp"
 #include "core/error.hpp"
+#include "core/timing.hpp"
 #include "depth/block_matcher.hpp"
 #include "depth/disparity.hpp"
 #include "evaluation/localize_metrics.hpp"
 #include "io/atomic_file.hpp"
+#include "io/cv_storage.hpp"
 #include "io/frame_source.hpp"
 #include "localize/pipeline.hpp"
 #include "progress.hpp"
@@ -38,16 +40,11 @@ struct LocalizeArgs {
   bool no_velocity = false, no_video = false, no_progress = false;
 };
 
+/// The input files of a folder option; OptionError when it is no folder or holds none.
 std::vector<fs::path> files_in(const fs::path& dir, const std::vector<std::string>& exts,
                                const std::string& option) {
   if (!fs::is_directory(dir)) throw OptionError(option, "'" + dir.string() + "' is not a folder");
-  std::vector<fs::path> out;
-  for (const auto& e : fs::directory_iterator(dir)) {
-    std::string ext = e.path().extension().string();
-    std::transform(ext.begin(), ext.end(), ext.begin(), ::tolower);
-    if (std::find(exts.begin(), exts.end(), ext) != exts.end()) out.push_back(e.path());
-  }
-  std::sort(out.begin(), out.end());
+  auto out = io::list_files(dir, exts);
   if (out.empty()) throw OptionError(option, "folder '" + dir.string() + "' holds no input files");
   return out;
 }
@@ -66,8 +63,7 @@ depth::StereoRig load_rig(const LocalizeArgs& a, const fs::path& out) {
   std::string ext = p.extension().string();
   bool list = fs::is_directory(p);
   if (!list && (ext == ".xml" || ext == ".yml" || ext == ".yaml") && fs::exists(p)) {
-    cv::FileStorage fsx(p.string(), cv::FileStorage::READ);
-    list = fsx.isOpened() && fsx.getFirstTopLevelNode().isSeq();
+    list = io::read_storage(p).getFirstTopLevelNode().isSeq();
   }
   if (!list) return depth::StereoRig::load(p);
   depth::StereoCalibrationReport rep;
@@ -280,14 +276,12 @@ int run_disparity(const DisparityArgs& a) {
     d = depth::opencv_disparity(
         l, r, a.method == "bm" ? depth::OpenCvMatcher::kBM : depth::OpenCvMatcher::kSGBM, o);
   }
-  const double ms =
-      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  const double ms = ms_since(t0);
   depth::write_pfm(a.out, d);
   fs::path png = fs::path(a.out).replace_extension(".png");
   io::write_atomically(png, [&](const fs::path& tmp) {
-    if (!cv::imwrite(tmp.string() + ".png", depth::colorize_disparity(d, a.max_disparity)))
+    if (!cv::imwrite(tmp.string(), depth::colorize_disparity(d, a.max_disparity)))
       throw FileError(png.string(), "cannot be written");
-    fs::rename(tmp.string() + ".png", tmp);
   });
   std::printf("%s: %dx%d, %.1f ms -> %s, %s\n", a.method.c_str(), d.cols, d.rows, ms, a.out.c_str(),
               png.string().c_str());

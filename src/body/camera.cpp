@@ -8,7 +8,7 @@
 #include <opencv2/core.hpp>
 
 #include "core/error.hpp"
-#include "io/atomic_file.hpp"
+#include "io/cv_storage.hpp"
 
 namespace vitruvian::body {
 
@@ -139,9 +139,7 @@ Camera Camera::load(const std::filesystem::path& path, int index) {
 }
 
 void Camera::save(const std::filesystem::path& path) const {
-  io::write_atomically(path, [&](const std::filesystem::path& tmp) {
-    cv::FileStorage fs(tmp.string(), cv::FileStorage::WRITE);
-    if (!fs.isOpened()) throw FileError(path.string(), "cannot write");
+  io::write_storage(path, [&](cv::FileStorage& fs) {
     cv::Mat k(3, 3, CV_64F), r(3, 3, CV_64F), t(3, 1, CV_64F);
     for (int i = 0; i < 3; ++i) {
       t.at<double>(i) = translation[i];

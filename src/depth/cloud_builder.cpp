@@ -4,15 +4,10 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/error.hpp"
+#include "core/timing.hpp"
 #include "depth/disparity.hpp"
 
 namespace vitruvian::depth {
-
-namespace {
-double ms_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-}
-}  // namespace
 
 void SceneFilterOptions::check() const {
   require(max_height > min_height, "scene.max_height", "must exceed scene.min_height");

@@ -8,6 +8,7 @@
 
 #include "core/error.hpp"
 #include "depth/disparity.hpp"
+#include "io/cv_storage.hpp"
 
 namespace vitruvian::depth {
 
@@ -67,15 +68,7 @@ cv::Mat read_matrix(const cv::FileStorage& fs, const std::string& key, const fs:
 }  // namespace
 
 StereoRig StereoRig::load(const fs::path& path) {
-  if (!fs::exists(path)) throw FileError(path.string(), "does not exist");
-  cv::FileStorage store;
-  try {
-    store.open(path.string(), cv::FileStorage::READ);
-  } catch (const cv::Exception&) {
-    throw FileError(path.string(), "is not an OpenCV YAML/XML calibration file");
-  }
-  if (!store.isOpened())
-    throw FileError(path.string(), "is not an OpenCV YAML/XML calibration file");
+  cv::FileStorage store = io::read_storage(path);
   int width = 0, height = 0;
   store["image_width"] >> width;
   store["image_height"] >> height;
@@ -130,16 +123,16 @@ StereoRig StereoRig::load(const fs::path& path) {
 }
 
 void StereoRig::save(const fs::path& path) const {
-  cv::FileStorage store(path.string(), cv::FileStorage::WRITE);
-  if (!store.isOpened()) throw FileError(path.string(), "cannot be written");
-  store << "image_width" << size_.width << "image_height" << size_.height;
-  if (k1_.empty()) {
-    store << "focal" << focal_ << "cx" << cx_ << "cy" << cy_ << "baseline" << baseline_;
-  } else {
-    store << "M1" << k1_ << "D1" << d1_ << "M2" << k2_ << "D2" << d2_ << "R" << r_ << "T" << t_
-          << "translation_unit"
-          << "m";
-  }
+  io::write_storage(path, [&](cv::FileStorage& store) {
+    store << "image_width" << size_.width << "image_height" << size_.height;
+    if (k1_.empty()) {
+      store << "focal" << focal_ << "cx" << cx_ << "cy" << cy_ << "baseline" << baseline_;
+    } else {
+      store << "M1" << k1_ << "D1" << d1_ << "M2" << k2_ << "D2" << d2_ << "R" << r_ << "T" << t_
+            << "translation_unit"
+            << "m";
+    }
+  });
 }
 
 void StereoRig::check_image(cv::Size image, const std::string& origin) const {
@@ -239,9 +232,7 @@ std::vector<std::pair<cv::Mat, cv::Mat>> read_chessboard_pairs(const fs::path& s
       files.push_back(r);
     }
   } else {
-    if (!fs::exists(source)) throw FileError(source.string(), "does not exist");
-    cv::FileStorage store(source.string(), cv::FileStorage::READ);
-    if (!store.isOpened()) throw FileError(source.string(), "is not an OpenCV image list");
+    cv::FileStorage store = io::read_storage(source);
     cv::FileNode list = store.getFirstTopLevelNode();
     if (list.type() != cv::FileNode::SEQ) throw FileError(source.string(), "is not an image list");
     for (const auto& n : list) files.push_back(source.parent_path() / static_cast<std::string>(n));

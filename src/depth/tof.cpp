@@ -9,19 +9,14 @@
 
 #include "core/error.hpp"
 #include "io/atomic_file.hpp"
+#include "io/cv_storage.hpp"
 
 namespace vitruvian::depth {
 
 namespace fs = std::filesystem;
 
 DepthCamera DepthCamera::load(const fs::path& path) {
-  if (!fs::exists(path)) throw FileError(path.string(), "does not exist");
-  cv::FileStorage store;
-  try {
-    store.open(path.string(), cv::FileStorage::READ);
-  } catch (const cv::Exception&) {
-  }
-  if (!store.isOpened()) throw FileError(path.string(), "is not an OpenCV YAML/XML file");
+  cv::FileStorage store = io::read_storage(path);
   DepthCamera c;
   store["image_width"] >> c.width;
   store["image_height"] >> c.height;
@@ -49,10 +44,10 @@ DepthCamera DepthCamera::load(const fs::path& path) {
 }
 
 void DepthCamera::save(const fs::path& path) const {
-  cv::FileStorage store(path.string(), cv::FileStorage::WRITE);
-  if (!store.isOpened()) throw FileError(path.string(), "cannot be written");
-  store << "image_width" << width << "image_height" << height << "focal" << focal << "cx" << cx
-        << "cy" << cy << "radial" << (radial ? 1 : 0);
+  io::write_storage(path, [&](cv::FileStorage& store) {
+    store << "image_width" << width << "image_height" << height << "focal" << focal << "cx" << cx
+          << "cy" << cy << "radial" << (radial ? 1 : 0);
+  });
 }
 
 void DepthCamera::check(const std::string& origin) const {
@@ -84,10 +79,9 @@ cv::Mat read_depth_png(const fs::path& path) {
 void write_depth_png(const fs::path& path, const cv::Mat& metres) {
   cv::Mat mm;
   metres.convertTo(mm, CV_16U, 1000.0);
+  // The temporary keeps the .png extension, which is how imwrite picks the format.
   io::write_atomically(path, [&](const fs::path& tmp) {
-    if (!cv::imwrite(tmp.string() + ".png", mm))
-      throw FileError(path.string(), "cannot be written");
-    fs::rename(tmp.string() + ".png", tmp);
+    if (!cv::imwrite(tmp.string(), mm)) throw FileError(path.string(), "cannot be written");
   });
 }
 

@@ -6,8 +6,10 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/error.hpp"
+#include "core/timing.hpp"
 #include "depth/block_matcher.hpp"
 #include "depth/disparity.hpp"
+#include "io/atomic_file.hpp"
 #include "localize/pipeline.hpp"
 
 namespace vitruvian::evaluation {
@@ -16,12 +18,8 @@ namespace fs = std::filesystem;
 
 namespace {
 std::vector<fs::path> pngs(const fs::path& dir) {
-  std::vector<fs::path> out;
   if (!fs::is_directory(dir)) throw FileError(dir.string(), "is not a folder");
-  for (const auto& e : fs::directory_iterator(dir))
-    if (e.path().extension() == ".png") out.push_back(e.path());
-  std::sort(out.begin(), out.end());
-  return out;
+  return io::list_files(dir, {".png"});
 }
 }  // namespace
 
@@ -105,8 +103,7 @@ nlohmann::json stereo_accuracy(const std::vector<StereoPair>& pairs) {
             std::string(method) == "bm" ? depth::OpenCvMatcher::kBM : depth::OpenCvMatcher::kSGBM,
             o);
       }
-      const double ms =
-          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+      const double ms = ms_since(t0);
       const auto s = depth::score_disparity(d, truth, 4);
       out[p.name][method] = {{"bad1", s.bad1},
                              {"bad2", s.bad2},

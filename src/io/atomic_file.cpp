@@ -1,5 +1,7 @@
 #include "io/atomic_file.hpp"
 
+#include <algorithm>
+#include <cctype>
 #include <fstream>
 #include <sstream>
 #include <system_error>
@@ -49,6 +51,19 @@ void write_text_file(const fs::path& path, const std::string& text) {
     out.close();
     if (!out) throw FileError(path.string(), "write failed (disk full?)");
   });
+}
+
+std::vector<fs::path> list_files(const fs::path& dir, const std::vector<std::string>& extensions) {
+  std::vector<fs::path> out;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    std::string ext = e.path().extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(),
+                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    if (std::find(extensions.begin(), extensions.end(), ext) != extensions.end())
+      out.push_back(e.path());
+  }
+  std::sort(out.begin(), out.end());
+  return out;
 }
 
 }  // namespace vitruvian::io

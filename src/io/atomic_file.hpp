@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <functional>
 #include <string>
+#include <vector>
 
 namespace vitruvian::io {
 
@@ -16,6 +17,11 @@ void write_atomically(const std::filesystem::path& path,
 
 /// The whole file as text; FileError "does not exist" / "cannot open".
 std::string read_text_file(const std::filesystem::path& path);
+
+/// The files in `dir` whose extension (lower-cased) is one of `extensions`
+/// (".png", ...), in name order.
+std::vector<std::filesystem::path> list_files(const std::filesystem::path& dir,
+                                              const std::vector<std::string>& extensions);
 
 /// Writes text to `path` atomically.
 void write_text_file(const std::filesystem::path& path, const std::string& text);

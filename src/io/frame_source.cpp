@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "core/error.hpp"
+#include "io/atomic_file.hpp"
 
 namespace vitruvian::io {
 
@@ -16,14 +17,8 @@ namespace {
 
 class FolderSource final : public FrameSource {
  public:
-  explicit FolderSource(const fs::path& dir) : dir_(dir) {
-    for (const auto& e : fs::directory_iterator(dir)) {
-      std::string ext = e.path().extension().string();
-      std::transform(ext.begin(), ext.end(), ext.begin(), ::tolower);
-      if (ext == ".png" || ext == ".jpg" || ext == ".jpeg" || ext == ".bmp")
-        files_.push_back(e.path());
-    }
-    std::sort(files_.begin(), files_.end());
+  explicit FolderSource(const fs::path& dir)
+      : dir_(dir), files_(list_files(dir, {".png", ".jpg", ".jpeg", ".bmp"})) {
     if (files_.empty()) throw FileError(dir.string(), "holds no PNG or JPEG images");
   }
   bool read(cv::Mat& frame) override {

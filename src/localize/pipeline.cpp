@@ -4,13 +4,11 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/error.hpp"
+#include "core/timing.hpp"
 
 namespace vitruvian::localize {
 
 namespace {
-double ms_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-}
 cv::Scalar id_colour(int id) {
   static const cv::Scalar palette[] = {{230, 120, 40}, {40, 180, 240}, {80, 200, 80},
                                        {200, 80, 200}, {60, 60, 230},  {200, 200, 60},
