@@ -4,11 +4,10 @@
 
 #include <functional>
 #include <map>
-#include <sstream>
-#include <variant>
 
 #include "core/error.hpp"
 #include "io/atomic_file.hpp"
+#include "io/toml_fields.hpp"
 
 namespace vitruvian::localize {
 
@@ -39,9 +38,7 @@ std::optional<depth::GroundPlane> LocalizeConfig::ground() const {
 
 namespace {
 
-using Slot = std::variant<double*, int*, bool*>;
-
-std::map<std::string, Slot> fields(LocalizeConfig& c) {
+std::map<std::string, io::TomlSlot> fields(LocalizeConfig& c) {
   auto& b = c.stereo.block;
   auto& st = c.stereo.spacetime;
   auto& sc = c.stereo.scene;
@@ -160,14 +157,7 @@ SafetyZone parse_zone(const toml::table& t, const std::string& origin, std::size
 }  // namespace
 
 LocalizeConfig parse_localize_config(std::string_view text, const std::string& origin) {
-  toml::table root;
-  try {
-    root = toml::parse(text, origin);
-  } catch (const toml::parse_error& e) {
-    std::ostringstream s;
-    s << "not valid TOML at line " << e.source().begin.line << ": " << e.description();
-    throw FileError(origin, s.str());
-  }
+  const toml::table root = io::parse_toml(text, origin);
   LocalizeConfig c;
   auto table = fields(c);
   std::function<void(const toml::table&, const std::string&)> walk =
@@ -209,27 +199,7 @@ LocalizeConfig parse_localize_config(std::string_view text, const std::string& o
           }
           const auto it = table.find(key);
           if (it == table.end()) throw FileError(origin, "unknown key '" + key + "'");
-          std::visit(
-              [&](auto* p) {
-                using T = std::remove_pointer_t<decltype(p)>;
-                if constexpr (std::is_same_v<T, bool>) {
-                  if (!node.is_boolean())
-                    throw FileError(origin, "key '" + key + "' must be true or false");
-                  *p = node.as_boolean()->get();
-                } else if constexpr (std::is_same_v<T, int>) {
-                  if (!node.is_integer())
-                    throw FileError(origin, "key '" + key + "' must be an integer");
-                  const auto v = node.as_integer()->get();
-                  if (v < -1000000 || v > 1000000)
-                    throw FileError(origin, "key '" + key + "' is out of range");
-                  *p = static_cast<int>(v);
-                } else {
-                  if (!node.is_number())
-                    throw FileError(origin, "key '" + key + "' must be a number");
-                  *p = node.value<double>().value();
-                }
-              },
-              it->second);
+          io::assign_toml(node, it->second, origin, key, 1000000);
         }
       };
   walk(root, "");
@@ -239,8 +209,7 @@ LocalizeConfig parse_localize_config(std::string_view text, const std::string& o
   try {
     c.check();
   } catch (const OptionError& e) {
-    const std::string what = e.what();
-    throw FileError(origin, "key '" + e.option() + "' " + what.substr(what.find(": ") + 2));
+    io::throw_as_config_error(e, origin);
   }
   return c;
 }

@@ -9,6 +9,7 @@
 
 #include "core/error.hpp"
 #include "io/atomic_file.hpp"
+#include "io/toml_fields.hpp"
 
 namespace vitruvian::pose {
 
@@ -16,7 +17,7 @@ namespace {
 
 struct Field {
   std::string key;
-  std::variant<int*, double*, bool*> value;
+  io::TomlSlot value;
   std::string doc;
 };
 
@@ -111,46 +112,19 @@ std::string number_text(double v) {
 
 TrackerOptions parse_tracker_config(std::string_view text, const std::string& origin,
                                     const TrackerOptions& base) {
-  toml::table root;
-  try {
-    root = toml::parse(text, origin);
-  } catch (const toml::parse_error& e) {
-    std::ostringstream s;
-    s << "not valid TOML at line " << e.source().begin.line << ": " << e.description();
-    throw FileError(origin, s.str());
-  }
+  const toml::table root = io::parse_toml(text, origin);
   TrackerOptions o = base;
   auto table = fields(o);
   walk(root, "", [&](const std::string& key, const toml::node& node) {
     auto it =
         std::find_if(table.begin(), table.end(), [&](const Field& f) { return f.key == key; });
     if (it == table.end()) throw FileError(origin, "unknown key '" + key + "'");
-    std::visit(
-        [&](auto* p) {
-          using T = std::remove_pointer_t<decltype(p)>;
-          if constexpr (std::is_same_v<T, bool>) {
-            if (!node.is_boolean())
-              throw FileError(origin, "key '" + key + "' must be true or false");
-            *p = node.as_boolean()->get();
-          } else if constexpr (std::is_same_v<T, int>) {
-            if (!node.is_integer()) throw FileError(origin, "key '" + key + "' must be an integer");
-            const auto v = node.as_integer()->get();
-            if (v < -1000000000 || v > 1000000000)
-              throw FileError(origin, "key '" + key + "' is out of range");
-            *p = static_cast<int>(v);
-          } else {
-            if (!node.is_number()) throw FileError(origin, "key '" + key + "' must be a number");
-            *p = node.value<double>().value();
-          }
-        },
-        it->value);
+    io::assign_toml(node, it->value, origin, key);
   });
   try {
     o.check();
   } catch (const OptionError& e) {
-    // The same key names as the file's: "filter.particles: must be >= 2".
-    const std::string what = e.what();
-    throw FileError(origin, "key '" + e.option() + "' " + what.substr(what.find(": ") + 2));
+    io::throw_as_config_error(e, origin);
   }
   return o;
 }
