@@ -51,12 +51,11 @@ cv::Mat block_match(const cv::Mat& left_in, const cv::Mat& right_in, const Block
   gx = cv::abs(gx);
   cv::boxFilter(gx, interest, CV_32F, {win, win});
 
-  // One SSD slice per disparity (box filter of the squared difference); the neighbours of the best
-  // for the parabola, and the best of the right image for the left-right check are kept on the fly
-  // instead of a cost volume. best, the two neighbours of the best for the parabola, the four
-  // lowest costs (the lowest not adjacent to the best is the rival of the uniqueness test) and the
-  // best of the right image for the left-right check are kept on the fly instead of a W x H x D
-  // cost volume.
+  // One SSD slice per disparity (box filter of the squared difference). The two
+  // neighbours of the best for the parabola, the four lowest costs (the lowest
+  // not adjacent to the best is the rival of the uniqueness test) and the best
+  // of the right image for the left-right check are kept on the fly instead of
+  // a W x H x D cost volume.
   const std::size_t n = static_cast<std::size_t>(w) * h;
   std::vector<float> c_minus(n, inf), c_plus(n, inf), right_best(n, inf);
   std::vector<int> right_d(n, -1);

@@ -89,7 +89,6 @@ TofCloudBuilder::TofCloudBuilder(DepthCamera camera, TofCloudOptions options)
   options_.spacetime.check();
   options_.merge.check();
   options_.scene.check();
-  require(options_.stride >= 1, "tof.stride", "must be >= 1");
 }
 
 PointCloud TofCloudBuilder::build(const cv::Mat& depth_raw, const cv::Mat& amplitude, double fps,

@@ -67,7 +67,6 @@ struct TofCloudOptions {
   SpacetimeOptions spacetime{};
   VelocitySource velocity = VelocitySource::kFlow;
   VelocityMergeOptions merge{};  ///< for the spacetime points
-  int stride = 1;
   SceneFilterOptions scene{};
 };
 

@@ -272,22 +272,12 @@ void merge_velocities(PointCloud& dense, const PointCloud& sparse, const Velocit
   // around a point when the cell is as large as its longest half-axis.
   const double half_z = o.radius / std::sqrt(o.sigma_z);
   const double cell = std::max(o.radius, half_z);
-  auto key = [cell](const Eigen::Vector3d& p) {
-    return std::array<long, 3>{static_cast<long>(std::floor(p.x() / cell)),
-                               static_cast<long>(std::floor(p.y() / cell)),
-                               static_cast<long>(std::floor(p.z() / cell))};
-  };
-  struct Hash {
-    std::size_t operator()(const std::array<long, 3>& k) const {
-      return static_cast<std::size_t>(k[0] * 73856093L ^ k[1] * 19349663L ^ k[2] * 83492791L);
-    }
-  };
-  std::unordered_map<std::array<long, 3>, std::vector<const Point6*>, Hash> grid;
+  std::unordered_map<VoxelKey, std::vector<const Point6*>, VoxelKeyHash> grid;
   for (const auto& s : sparse)
-    if (s.has_velocity) grid[key(s.position)].push_back(&s);
+    if (s.has_velocity) grid[voxel_key(s.position, cell)].push_back(&s);
   const double r2 = o.radius * o.radius;
   for (auto& c : dense) {
-    const auto k = key(c.position);
+    const auto k = voxel_key(c.position, cell);
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
     int j = 0;
     for (long dx = -1; dx <= 1; ++dx)

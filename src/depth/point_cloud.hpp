@@ -5,6 +5,8 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
+#include <cmath>
 #include <cstdint>
 #include <filesystem>
 #include <vector>
@@ -17,6 +19,18 @@ struct Point6 {
   bool has_velocity = false;
 };
 using PointCloud = std::vector<Point6>;
+
+/// The cell of a point on a grid of `size` metres (voxel maps), and its hash.
+using VoxelKey = std::array<long, 3>;
+inline VoxelKey voxel_key(const Eigen::Vector3d& p, double size) {
+  return {static_cast<long>(std::floor(p.x() / size)), static_cast<long>(std::floor(p.y() / size)),
+          static_cast<long>(std::floor(p.z() / size))};
+}
+struct VoxelKeyHash {
+  std::size_t operator()(const VoxelKey& k) const {
+    return static_cast<std::size_t>(k[0] * 73856093L ^ k[1] * 19349663L ^ k[2] * 83492791L);
+  }
+};
 
 /// Reads x y z (and vx vy vz when present) from a PCD (ascii or binary) or
 /// PLY (ascii or binary_little_endian) file. FileError on an unknown format,

@@ -2,6 +2,7 @@
 
 #include <Eigen/Dense>
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "core/error.hpp"
@@ -34,10 +35,6 @@ cv::Mat as_float(const cv::Mat& m) {
   return f;
 }
 
-}  // namespace
-
-namespace {
-
 /// One least-squares fit of Eq. 4.2 on the neighbourhood sampled around u + centre
 /// (linear interpolation along the row); the edge position relative to u + centre.
 bool fit_once(const std::array<cv::Mat, 3>& frames, int u, int v, double centre,
@@ -47,8 +44,9 @@ bool fit_once(const std::array<cv::Mat, 3>& frames, int u, int v, double centre,
   const double frac = centre - base;
   const int cols = frames[1].cols, rows = frames[1].rows;
   if (u + base - hu < 0 || u + base + hu + 1 >= cols || v - hv < 0 || v + hv >= rows) return false;
-  const int nu = 2 * hu + 1, nv = 2 * hv + 1;
-  std::vector<double> samples(static_cast<std::size_t>(3 * nv * nu));
+  // On the stack (this runs three times per candidate pixel): check() bounds
+  // half_v <= 5 and half_u <= 10.
+  std::array<double, 3 * 11 * 21> samples;
   double sum = 0, sum2 = 0;
   std::size_t k = 0;
   for (int t = 0; t < 3; ++t)
@@ -62,7 +60,7 @@ bool fit_once(const std::array<cv::Mat, 3>& frames, int u, int v, double centre,
         sum2 += s * s;
       }
     }
-  const double n = static_cast<double>(samples.size());
+  const double n = static_cast<double>(k);  // 3 (2 half_v + 1) (2 half_u + 1) samples
   const double mean = sum / n, sd = std::sqrt(std::max(0.0, sum2 / n - mean * mean));
   if (sd < o.min_contrast) return false;
   const double amp = o.k * sd, off = o.w * mean;
@@ -152,7 +150,7 @@ std::vector<SpacetimeFit> spacetime_edges(const std::array<cv::Mat, 3>& frames_i
       // is strong and largest among its two neighbours (non-maximum suppression).
       const float g = std::abs(row[u + 1] - row[u - 1]);
       if (g < o.min_contrast) continue;
-      if (u >= 2 && u + 2 < mid.cols &&
+      if (u + 2 < mid.cols &&  // u >= half_u >= 2
           (g < std::abs(row[u] - row[u - 2]) || g < std::abs(row[u + 2] - row[u])))
         continue;
       SpacetimeFit f;

@@ -151,13 +151,8 @@ Clustering cluster_points(const depth::PointCloud& world, const ClusteringOption
     Eigen::Vector2d vsum = Eigen::Vector2d::Zero();
     int n = 0, nv = 0;
   };
-  struct Hash {
-    std::size_t operator()(const std::array<long, 3>& k) const {
-      return static_cast<std::size_t>(k[0] * 73856093L ^ k[1] * 19349663L ^ k[2] * 83492791L);
-    }
-  };
   double size = o.voxel;
-  std::unordered_map<std::array<long, 3>, int, Hash> index;
+  std::unordered_map<depth::VoxelKey, int, depth::VoxelKeyHash> index;
   std::vector<Voxel> voxels;
   std::vector<int> voxel_of(world.size());
   for (int attempt = 0; attempt < 12; ++attempt) {
@@ -165,10 +160,7 @@ Clustering cluster_points(const depth::PointCloud& world, const ClusteringOption
     voxels.clear();
     for (std::size_t i = 0; i < world.size(); ++i) {
       const auto& p = world[i].position;
-      const std::array<long, 3> k{static_cast<long>(std::floor(p.x() / size)),
-                                  static_cast<long>(std::floor(p.y() / size)),
-                                  static_cast<long>(std::floor(p.z() / size))};
-      auto [it, fresh] = index.emplace(k, static_cast<int>(voxels.size()));
+      auto [it, fresh] = index.emplace(depth::voxel_key(p, size), static_cast<int>(voxels.size()));
       if (fresh) voxels.emplace_back();
       Voxel& v = voxels[static_cast<std::size_t>(it->second)];
       v.sum += p;

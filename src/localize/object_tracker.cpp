@@ -181,7 +181,7 @@ std::vector<TrackedObject> ObjectTracker::step(const Clustering& clustering,
       const Eigen::Vector2d measured = (s.head<2>() - t->last_position) / dt;
       s.segment<2>(2) = 0.5 * t->state.segment<2>(2) + 0.5 * measured;
       for (int i = 2; i < 4; ++i) s[i] = std::clamp(s[i], -o.max_speed, o.max_speed);
-      auto& states = const_cast<optim::ParticleSet&>(t->filter->particles()).states;
+      auto& states = t->filter->mutable_particles().states;
       states.col(2).setConstant(s[2]);
       states.col(3).setConstant(s[3]);
     }
@@ -260,7 +260,6 @@ std::vector<TrackedObject> ObjectTracker::step(const Clustering& clustering,
 
   // 3. Report: confirmed objects with their clusters' points and hulls.
   std::vector<TrackedObject> out;
-  ++frame_;
   for (auto& t : tracks_) {
     if (t->object.hits >= o.confirm_frames) t->object.confirmed = true;
     t->object.cylinder = CylinderHypothesis::from_state(t->state);

@@ -84,7 +84,6 @@ class ObjectTracker {
   ObjectTrackerOptions options_;
   std::vector<std::unique_ptr<Track>> tracks_;
   int next_id_ = 1;
-  std::uint64_t frame_ = 0;
 };
 
 }  // namespace vitruvian::localize

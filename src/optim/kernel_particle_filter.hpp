@@ -43,6 +43,8 @@ class KernelParticleFilter {
   FilterStepReport step(const BatchObservation& likelihood);
 
   const ParticleSet& particles() const { return filter_.particles(); }
+  /// For callers that overwrite a dimension the observation cannot see.
+  ParticleSet& mutable_particles() { return filter_.mutable_particles(); }
   Estimates estimate() const { return filter_.estimate(); }
   const KernelParticleFilterOptions& options() const { return options_; }
   const ParticleFilter& filter() const { return filter_; }

@@ -278,21 +278,19 @@ double texture(const Vector3d& local, std::uint64_t seed, double freq) {
 }
 
 // ---- primitives ----------------------------------------------------------------------
-struct Hit {
-  double t = std::numeric_limits<double>::infinity();
-  Vector3d normal = Vector3d::UnitZ();
-  Vector3d local = Vector3d::Zero();  ///< texture coordinates (object frame)
+/// What a surface looks like: colour, near-infrared reflectivity, texture.
+struct Surface {
   Vector3d colour = Vector3d::Constant(0.5);
   double reflectivity = 0.5;
   std::uint64_t tex_seed = 0;
   double freq = 12.0;
 };
 
-struct Surface {
-  Vector3d colour;
-  double reflectivity;
-  std::uint64_t tex_seed;
-  double freq;
+struct Hit {
+  double t = std::numeric_limits<double>::infinity();
+  Vector3d normal = Vector3d::UnitZ();
+  Vector3d local = Vector3d::Zero();  ///< texture coordinates (object frame)
+  Surface surface;
 };
 
 struct Cylinder {
@@ -324,10 +322,7 @@ void hit_cylinder(const Cylinder& k, const Vector3d& o, const Vector3d& d, Hit& 
       h.normal = n;
       const Vector3d p = o + t * d;
       h.local = {p.x() - k.c.x(), p.y() - k.c.y(), p.z()};
-      h.colour = k.s.colour;
-      h.reflectivity = k.s.reflectivity;
-      h.tex_seed = k.s.tex_seed;
-      h.freq = k.s.freq;
+      h.surface = k.s;
     }
   };
   if (a > 1e-12 && disc >= 0) {
@@ -356,10 +351,7 @@ void hit_sphere(const Sphere& k, const Vector3d& o, const Vector3d& d, Hit& h) {
     const Vector3d p = o + t * d;
     h.normal = (p - k.c).normalized();
     h.local = p - k.origin;
-    h.colour = k.s.colour;
-    h.reflectivity = k.s.reflectivity;
-    h.tex_seed = k.s.tex_seed;
-    h.freq = k.s.freq;
+    h.surface = k.s;
   }
 }
 
@@ -396,10 +388,7 @@ void hit_box(const Box& k, const Vector3d& o, const Vector3d& d, Hit& h) {
   n[axis] = sign;
   h.normal = Vector3d(cy * n.x() - sy * n.y(), sy * n.x() + cy * n.y(), n.z());
   h.local = lo + tmin * ld;
-  h.colour = k.s.colour;
-  h.reflectivity = k.s.reflectivity;
-  h.tex_seed = k.s.tex_seed;
-  h.freq = k.s.freq;
+  h.surface = k.s;
 }
 
 struct World {
@@ -420,10 +409,8 @@ struct World {
         const bool tile = (static_cast<long>(std::floor(p.x() / 0.6)) +
                            static_cast<long>(std::floor(p.y() / 0.6))) &
                           1;
-        h.colour = tile ? Vector3d(0.55, 0.55, 0.5) : Vector3d(0.4, 0.42, 0.45);
-        h.reflectivity = 0.1;
-        h.tex_seed = seed + 1;
-        h.freq = 14.0;
+        h.surface = {tile ? Vector3d(0.55, 0.55, 0.5) : Vector3d(0.4, 0.42, 0.45), 0.1, seed + 1,
+                     14.0};
       }
     }
     for (const auto& [axis, pos] : {std::pair{1, 11.0}, std::pair{0, -6.5}, std::pair{0, 6.5}}) {
@@ -434,10 +421,7 @@ struct World {
         h.normal = Vector3d::Zero();
         h.normal[axis] = pos > 0 ? -1 : 1;
         h.local = o + t * d;
-        h.colour = {0.7, 0.68, 0.6};
-        h.reflectivity = 0.5;
-        h.tex_seed = seed + 2;
-        h.freq = 6.0;
+        h.surface = {{0.7, 0.68, 0.6}, 0.5, seed + 2, 6.0};
       }
     }
     for (const auto& c : cylinders) hit_cylinder(c, o, d, h);
@@ -505,7 +489,7 @@ World build_world(const LocalizeSceneSpec& spec, double t, std::vector<ObjectTru
 double shade(const Hit& h) {
   const Vector3d light = Vector3d(0.3, -0.5, 0.8).normalized();
   const double lambert = 0.45 + 0.55 * std::max(0.0, h.normal.dot(light));
-  return lambert * (0.55 + 0.45 * texture(h.local, h.tex_seed, h.freq));
+  return lambert * (0.55 + 0.45 * texture(h.local, h.surface.tex_seed, h.surface.freq));
 }
 
 }  // namespace
@@ -551,8 +535,8 @@ fs::path render_localize_scene(const LocalizeSceneSpec& spec, const fs::path& ou
             const double g = std::isfinite(h.t) ? shade(h) : 0.2;
             cv::Vec3b& px = img.at<cv::Vec3b>(v, u);
             for (int ch = 0; ch < 3; ++ch)
-              px[ch] =
-                  cv::saturate_cast<uchar>(255.0 * g * h.colour[2 - ch] * 1.4 + 2.0 * unit(rng));
+              px[ch] = cv::saturate_cast<uchar>(255.0 * g * h.surface.colour[2 - ch] * 1.4 +
+                                                2.0 * unit(rng));
           }
         char name[32];
         std::snprintf(name, sizeof name, "%06d.png", f);
@@ -576,7 +560,7 @@ fs::path render_localize_scene(const LocalizeSceneSpec& spec, const fs::path& ou
             const double cosi =
                 std::isfinite(h.t) ? std::max(0.05, std::abs(h.normal.dot(d.normalized()))) : 0.0;
             dsum += range;
-            asum += h.reflectivity * cosi / (range * range);
+            asum += h.surface.reflectivity * cosi / (range * range);
           }
           const double range = dsum / 4, a = asum / 4;
           // Noise falls with the amplitude: sigma = tof_noise at a 0.6 reflector 2 m away.
