@@ -207,6 +207,22 @@ TEST(StereoRig, SaveLoadRoundTripAndMismatchIsAnError) {
   }
   std::ofstream(dir / "bad.yml") << "%YAML:1.0\nimage_width: 640\n";
   EXPECT_THROW(vd::StereoRig::load(dir / "bad.yml"), vitruvian::FileError);
+  // A rig whose right camera sits to the left: one error naming the file once.
+  {
+    cv::FileStorage f((dir / "swapped.yml").string(), cv::FileStorage::WRITE);
+    const cv::Mat k = (cv::Mat_<double>(3, 3) << 400, 0, 160, 0, 400, 120, 0, 0, 1);
+    f << "image_width" << 320 << "image_height" << 240 << "M1" << k << "M2" << k << "R"
+      << cv::Mat::eye(3, 3, CV_64F) << "T" << (cv::Mat_<double>(3, 1) << 0.1, 0, 0);
+  }
+  try {
+    vd::StereoRig::load(dir / "swapped.yml");
+    FAIL() << "no error";
+  } catch (const vitruvian::FileError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("swapped.yml': the right camera is not to the right"), std::string::npos)
+        << what;
+    EXPECT_EQ(what.find("file '", 1), std::string::npos) << what;
+  }
 }
 
 TEST(StereoRig, CalibratesOpenCvChessboardSamples) {

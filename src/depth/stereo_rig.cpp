@@ -28,7 +28,8 @@ StereoRig StereoRig::rectified(cv::Size size, double f, double cx, double cy, do
 }
 
 void StereoRig::init_rectification(const cv::Mat& k1, const cv::Mat& d1, const cv::Mat& k2,
-                                   const cv::Mat& d2, const cv::Mat& r, const cv::Mat& t) {
+                                   const cv::Mat& d2, const cv::Mat& r, const cv::Mat& t,
+                                   const std::string& origin) {
   k1_ = k1.clone();
   d1_ = d1.clone();
   k2_ = k2.clone();
@@ -45,8 +46,8 @@ void StereoRig::init_rectification(const cv::Mat& k1, const cv::Mat& d1, const c
   cy_ = p1.at<double>(1, 2);
   baseline_ = -p2.at<double>(0, 3) / p2.at<double>(0, 0);
   if (!(baseline_ > 0))
-    throw FileError("calibration", "the right camera is not to the right of the left (baseline " +
-                                       std::to_string(baseline_) + ")");
+    throw FileError(origin, "the right camera is not to the right of the left (baseline " +
+                                std::to_string(baseline_) + ")");
 }
 
 namespace {
@@ -113,11 +114,9 @@ StereoRig StereoRig::load(const fs::path& path) {
   else if (!unit.empty() && unit != "m")
     throw FileError(path.string(), "'translation_unit' must be m or mm, not '" + unit + "'");
   try {
-    rig.init_rectification(k1, d1, k2, d2, r, t.reshape(1, 3));
+    rig.init_rectification(k1, d1, k2, d2, r, t.reshape(1, 3), path.string());
   } catch (const cv::Exception& e) {
     throw FileError(path.string(), std::string("cannot be rectified: ") + e.err);
-  } catch (const FileError& e) {
-    throw FileError(path.string(), e.what());
   }
   return rig;
 }
@@ -212,7 +211,7 @@ StereoRig StereoRig::calibrate(const std::vector<std::pair<cv::Mat, cv::Mat>>& p
       cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 100, 1e-5));
   StereoRig rig;
   rig.size_ = size;
-  rig.init_rectification(k1, d1, k2, d2, r, t);
+  rig.init_rectification(k1, d1, k2, d2, r, t, "chessboard pairs");
   if (report) *report = rep;
   return rig;
 }

@@ -59,8 +59,10 @@ class StereoRig {
   Eigen::Vector3d velocity(double u, double v, double disparity, double du_dt, double dd_dt) const;
 
  private:
+  /// FileError(origin) when the rig is not a left-right pair.
   void init_rectification(const cv::Mat& k1, const cv::Mat& d1, const cv::Mat& k2,
-                          const cv::Mat& d2, const cv::Mat& r, const cv::Mat& t);
+                          const cv::Mat& d2, const cv::Mat& r, const cv::Mat& t,
+                          const std::string& origin);
   cv::Size size_;
   double focal_ = 0, cx_ = 0, cy_ = 0, baseline_ = 0;
   cv::Mat k1_, d1_, k2_, d2_, r_, t_;  ///< raw calibration (empty for a rectified rig)
