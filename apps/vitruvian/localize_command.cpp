@@ -116,7 +116,6 @@ int run_localize(const LocalizeArgs& a) {
     total = static_cast<int>(cloud_files.size());
   }
   if (a.fps > 0) cfg.fps = a.fps;
-  cfg.tracker.fps = cfg.fps;
   auto pipe = !a.stereo.empty()  ? localize::LocalizePipeline::stereo(cfg, load_rig(a, out))
               : !a.depth.empty() ? localize::LocalizePipeline::depth_camera(
                                        cfg, depth::DepthCamera::load(a.camera))

@@ -86,6 +86,7 @@ PointCloud StereoCloudBuilder::build(const cv::Mat& left_raw, const cv::Mat& rig
 TofCloudBuilder::TofCloudBuilder(DepthCamera camera, TofCloudOptions options)
     : camera_(std::move(camera)), options_(std::move(options)) {
   options_.filter.check();
+  options_.flow.check();
   options_.spacetime.check();
   options_.merge.check();
   options_.scene.check();

@@ -102,6 +102,14 @@ void TofFilterOptions::check() const {
   require(flying_jump > 0, "tof.flying_jump", "must be positive");
 }
 
+void FlowOptions::check() const {
+  require(stride >= 1, "flow.stride", "must be >= 1");
+  require(window >= 3, "flow.window", "must be >= 3");
+  require(levels >= 1 && levels <= 8, "flow.levels", "must be in [1, 8]");
+  require(min_flow >= 0, "flow.min_flow", "must be >= 0");
+  require(max_depth_jump > 0, "flow.max_depth_jump", "must be positive");
+}
+
 cv::Mat filter_depth(const cv::Mat& depth, const cv::Mat& amplitude, const TofFilterOptions& o,
                      TofFilterReport* report) {
   o.check();
@@ -205,7 +213,7 @@ PointCloud flow_cloud(const cv::Mat& prev_i, const cv::Mat& cur_i, const cv::Mat
                       const cv::Mat& cur_d, const DepthCamera& cam, double fps,
                       const FlowOptions& o) {
   require(fps > 0, "fps", "must be positive");
-  require(o.stride >= 1, "flow.stride", "must be >= 1");
+  o.check();
   // The flow runs backwards (t -> t-1): every pixel of frame t gets its origin.
   const cv::Mat a = to_8bit(cur_i), b = to_8bit(prev_i);
   std::vector<cv::Point2f> pts, back;

@@ -69,6 +69,7 @@ struct FlowOptions {
   double min_flow = 0.15;        ///< pixels; slower points get zero velocity
   double max_depth_jump = 0.15;  ///< metres: a correspondence across an edge is rejected
   bool median = true;            ///< component-wise 3x3 median of the velocities (Fig. 4.4c)
+  void check() const;
 };
 
 /// Camera-frame 6D cloud of frame t: the flow of the intensity (amplitude)

@@ -21,11 +21,13 @@ void LocalizeConfig::check() const {
             "must be in (-90, 90]");
   require(ground_height.has_value() == ground_pitch_deg.has_value(), "ground.height",
           "ground.height and ground.pitch_deg go together");
-  stereo.block.check();
-  stereo.spacetime.check();
-  stereo.merge.check();
-  stereo.scene.check();
-  tof.filter.check();
+  require(stereo_stride >= 1, "stereo.stride", "must be >= 1");
+  block.check();
+  spacetime.check();
+  merge.check();
+  scene.check();
+  tof.check();
+  flow.check();
   cluster.check();
   tracker.check();
   safety.check();
@@ -39,9 +41,9 @@ std::optional<depth::GroundPlane> LocalizeConfig::ground() const {
 namespace {
 
 std::map<std::string, io::TomlSlot> fields(LocalizeConfig& c) {
-  auto& b = c.stereo.block;
-  auto& st = c.stereo.spacetime;
-  auto& sc = c.stereo.scene;
+  auto& b = c.block;
+  auto& st = c.spacetime;
+  auto& sc = c.scene;
   return {
       {"fps", &c.fps},
       {"scene.min_height", &sc.min_height},
@@ -55,7 +57,7 @@ std::map<std::string, io::TomlSlot> fields(LocalizeConfig& c) {
       {"block.min_gradient", &b.min_gradient},
       {"block.uniqueness", &b.uniqueness},
       {"block.lr_tolerance", &b.lr_tolerance},
-      {"stereo.stride", &c.stereo.stride},
+      {"stereo.stride", &c.stereo_stride},
       {"spacetime.half_u", &st.half_u},
       {"spacetime.half_v", &st.half_v},
       {"spacetime.theta", &st.theta},
@@ -63,17 +65,17 @@ std::map<std::string, io::TomlSlot> fields(LocalizeConfig& c) {
       {"spacetime.w", &st.w},
       {"spacetime.max_residual", &st.max_residual},
       {"spacetime.min_contrast", &st.min_contrast},
-      {"merge.radius", &c.stereo.merge.radius},
-      {"merge.sigma_z", &c.stereo.merge.sigma_z},
-      {"merge.rho", &c.stereo.merge.rho},
-      {"tof.min_amplitude", &c.tof.filter.min_amplitude},
-      {"tof.median_radius_at_1m", &c.tof.filter.median_radius_at_1m},
-      {"tof.max_median_radius", &c.tof.filter.max_median_radius},
-      {"tof.flying_jump", &c.tof.filter.flying_jump},
-      {"flow.stride", &c.tof.flow.stride},
-      {"flow.window", &c.tof.flow.window},
-      {"flow.levels", &c.tof.flow.levels},
-      {"flow.min_flow", &c.tof.flow.min_flow},
+      {"merge.radius", &c.merge.radius},
+      {"merge.sigma_z", &c.merge.sigma_z},
+      {"merge.rho", &c.merge.rho},
+      {"tof.min_amplitude", &c.tof.min_amplitude},
+      {"tof.median_radius_at_1m", &c.tof.median_radius_at_1m},
+      {"tof.max_median_radius", &c.tof.max_median_radius},
+      {"tof.flying_jump", &c.tof.flying_jump},
+      {"flow.stride", &c.flow.stride},
+      {"flow.window", &c.flow.window},
+      {"flow.levels", &c.flow.levels},
+      {"flow.min_flow", &c.flow.min_flow},
       {"cluster.voxel", &c.cluster.voxel},
       {"cluster.velocity_scale", &c.cluster.velocity_scale},
       {"cluster.height_scale", &c.cluster.height_scale},
@@ -203,9 +205,6 @@ LocalizeConfig parse_localize_config(std::string_view text, const std::string& o
         }
       };
   walk(root, "");
-  // One scene band and background setting for both sensors.
-  c.tof.scene = c.stereo.scene;
-  c.tracker.fps = c.fps;
   try {
     c.check();
   } catch (const OptionError& e) {

@@ -20,8 +20,16 @@ struct LocalizeConfig {
   /// Camera pose above the floor; empty: the floor is found by RANSAC.
   std::optional<double> ground_height, ground_pitch_deg;
   double ground_roll_deg = 0.0;
-  depth::StereoCloudOptions stereo{};
-  depth::TofCloudOptions tof{};
+  /// One section each, whichever sensor is used ([scene], [spacetime], [merge]
+  /// serve stereo and depth cameras alike); the pipeline assembles the
+  /// builder options of its sensor from them.
+  depth::SceneFilterOptions scene{};
+  depth::BlockMatcherOptions block{};
+  depth::SpacetimeOptions spacetime{};
+  depth::VelocityMergeOptions merge{};
+  int stereo_stride = depth::StereoCloudOptions{}.stride;
+  depth::TofFilterOptions tof{};
+  depth::FlowOptions flow{};
   ClusteringOptions cluster{};
   ObjectTrackerOptions tracker{};
   SafetyOptions safety{};

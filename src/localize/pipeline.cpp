@@ -29,7 +29,13 @@ LocalizePipeline::LocalizePipeline(const LocalizeConfig& config) : config_(confi
 
 LocalizePipeline LocalizePipeline::stereo(const LocalizeConfig& config, depth::StereoRig rig) {
   LocalizePipeline p(config);
-  auto o = p.config_.stereo;
+  const LocalizeConfig& c = p.config_;
+  depth::StereoCloudOptions o;
+  o.block = c.block;
+  o.spacetime = c.spacetime;
+  o.merge = c.merge;
+  o.stride = c.stereo_stride;
+  o.scene = c.scene;
   o.scene.ground = p.config_.ground();
   o.velocity = !p.config_.use_velocity || p.config_.velocity == "none"
                    ? depth::VelocitySource::kNone
@@ -44,7 +50,13 @@ LocalizePipeline LocalizePipeline::stereo(const LocalizeConfig& config, depth::S
 LocalizePipeline LocalizePipeline::depth_camera(const LocalizeConfig& config,
                                                 depth::DepthCamera camera) {
   LocalizePipeline p(config);
-  auto o = p.config_.tof;
+  const LocalizeConfig& c = p.config_;
+  depth::TofCloudOptions o;
+  o.filter = c.tof;
+  o.flow = c.flow;
+  o.spacetime = c.spacetime;
+  o.merge = c.merge;
+  o.scene = c.scene;
   o.scene.ground = p.config_.ground();
   const std::string& v = p.config_.velocity;
   o.velocity = !p.config_.use_velocity || v == "none" ? depth::VelocitySource::kNone
@@ -102,12 +114,11 @@ LocalizeFrame LocalizePipeline::process_depth(const cv::Mat& d, const cv::Mat& a
 
 LocalizeFrame LocalizePipeline::process_cloud(const depth::PointCloud& camera_cloud) {
   const auto t0 = std::chrono::steady_clock::now();
-  if (!cloud_ground_)
-    cloud_ground_ = depth::estimate_ground(camera_cloud, config_.stereo.scene.ransac);
+  if (!cloud_ground_) cloud_ground_ = depth::estimate_ground(camera_cloud, config_.scene.ransac);
   depth::CloudStats st;
   st.dense = static_cast<long>(camera_cloud.size());
-  auto world = depth::to_world(camera_cloud, *cloud_ground_, config_.stereo.scene.min_height,
-                               config_.stereo.scene.max_height);
+  auto world = depth::to_world(camera_cloud, *cloud_ground_, config_.scene.min_height,
+                               config_.scene.max_height);
   if (!config_.use_velocity)
     for (auto& p : world) p.has_velocity = false;
   st.kept = static_cast<long>(world.size());
