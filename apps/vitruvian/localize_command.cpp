@@ -157,7 +157,7 @@ int run_localize(const LocalizeArgs& a) {
                               std::to_string(n) + ")");
       if (!okl) break;
       f = pipe.process_stereo(l, r);
-      image = l.clone();
+      if (!a.no_video) image = pipe.rectified_left().clone();
     } else if (!depth_files.empty()) {
       if (n >= static_cast<int>(depth_files.size())) break;
       const cv::Mat d = depth::read_depth_png(depth_files[static_cast<std::size_t>(n)]);
@@ -165,10 +165,11 @@ int run_localize(const LocalizeArgs& a) {
                               ? cv::Mat()
                               : depth::read_amplitude(amp_files[static_cast<std::size_t>(n)]);
       f = pipe.process_depth(d, amp);
-      cv::Mat vis;
-      cv::Mat(d * (255.0 / 8.0)).convertTo(vis, CV_8U);
-      cv::applyColorMap(vis, image, cv::COLORMAP_BONE);
-      cv::resize(image, image, {}, 3.0, 3.0, cv::INTER_NEAREST);
+      if (!a.no_video) {
+        cv::Mat vis;
+        cv::Mat(d * (255.0 / 8.0)).convertTo(vis, CV_8U);
+        cv::applyColorMap(vis, image, cv::COLORMAP_BONE);
+      }
     } else {
       if (n >= static_cast<int>(cloud_files.size())) break;
       f = pipe.process_cloud(depth::read_cloud(cloud_files[static_cast<std::size_t>(n)]));
@@ -193,15 +194,9 @@ int run_localize(const LocalizeArgs& a) {
       }
       top_video.write(top);
       if (!image.empty()) {
-        if (!depth_files.empty()) {
-          // Overlay drawn at depth-image scale, then shown three times larger.
-          cv::Mat small;
-          cv::resize(image, small, {}, 1.0 / 3.0, 1.0 / 3.0, cv::INTER_AREA);
-          localize::draw_overlay(small, f, pipe);
-          cv::resize(small, image, {}, 3.0, 3.0, cv::INTER_NEAREST);
-        } else {
-          localize::draw_overlay(image, f, pipe);
-        }
+        localize::draw_overlay(image, f, pipe);
+        // A 176x144 depth image is shown three times larger.
+        if (!depth_files.empty()) cv::resize(image, image, {}, 3.0, 3.0, cv::INTER_NEAREST);
         if (!overlay_video.isOpened()) {
           overlay_video.open(overlay_tmp.string(), cv::VideoWriter::fourcc('m', 'p', '4', 'v'),
                              cfg.fps, image.size());

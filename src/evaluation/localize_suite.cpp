@@ -52,10 +52,7 @@ SceneRun run_localize_scene(const fs::path& dir, const std::string& sensor, bool
   }
   run.frames = static_cast<int>(n);
   run.ms_per_frame = n > 1 ? ms / static_cast<double>(n - 1) : 0.0;
-  run.score = score_localization(
-      std::vector<std::vector<GroundObject>>(
-          truth.begin(), truth.begin() + static_cast<long>(std::min(n, truth.size()))),
-      est);
+  run.score = score_localization(truth, est);  // over the frames both have
   return run;
 }
 

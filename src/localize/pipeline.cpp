@@ -96,6 +96,10 @@ std::optional<cv::Point2d> LocalizePipeline::project(const Eigen::Vector3d& worl
   return std::nullopt;
 }
 
+cv::Mat LocalizePipeline::rectified_left() const {
+  return stereo_ ? stereo_->rectified_left() : cv::Mat();
+}
+
 LocalizeFrame LocalizePipeline::process_stereo(const cv::Mat& left, const cv::Mat& right) {
   if (!stereo_) throw OptionError("input", "this pipeline was not made for stereo pairs");
   const auto t0 = std::chrono::steady_clock::now();

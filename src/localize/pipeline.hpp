@@ -43,6 +43,9 @@ class LocalizePipeline {
   std::optional<depth::GroundPlane> ground() const;
   /// Pixel of a world point in the sensor's image (stereo: rectified left; depth: depth image).
   std::optional<cv::Point2d> project(const Eigen::Vector3d& world) const;
+  /// Stereo: the last frame's rectified left image, the one project() maps
+  /// into (a raw frame of a calibrated rig is not); empty for other sensors.
+  cv::Mat rectified_left() const;
 
  private:
   explicit LocalizePipeline(const LocalizeConfig& config);
