@@ -9,6 +9,22 @@
 
 namespace vitruvian::depth {
 
+namespace {
+
+/// The end of both builders: the camera cloud moved into the world frame and
+/// cut to the band above the floor; the stats of the step completed.
+PointCloud to_band(const PointCloud& camera_cloud, const SceneFilterOptions& scene, CloudStats& st,
+                   std::chrono::steady_clock::time_point t0, CloudStats* stats) {
+  for (const auto& p : camera_cloud) st.with_velocity += p.has_velocity;
+  PointCloud world = to_world(camera_cloud, *scene.ground, scene.min_height, scene.max_height);
+  st.kept = static_cast<long>(world.size());
+  st.ms_velocity = ms_since(t0);
+  if (stats) *stats = st;
+  return world;
+}
+
+}  // namespace
+
 void SceneFilterOptions::check() const {
   require(max_height > min_height, "scene.max_height", "must exceed scene.min_height");
   require(background_intensity > 0, "scene.background_intensity", "must be positive");
@@ -74,13 +90,7 @@ PointCloud StereoCloudBuilder::build(const cv::Mat& left_raw, const cv::Mat& rig
       merge_velocities(dense, sparse, options_.merge);
     }
   }
-  for (const auto& p : dense) st.with_velocity += p.has_velocity;
-  PointCloud world =
-      to_world(dense, *options_.scene.ground, options_.scene.min_height, options_.scene.max_height);
-  st.kept = static_cast<long>(world.size());
-  st.ms_velocity = ms_since(t0);
-  if (stats) *stats = st;
-  return world;
+  return to_band(dense, options_.scene, st, t0, stats);
 }
 
 TofCloudBuilder::TofCloudBuilder(DepthCamera camera, TofCloudOptions options)
@@ -141,13 +151,7 @@ PointCloud TofCloudBuilder::build(const cv::Mat& depth_raw, const cv::Mat& ampli
     cloud.swap(fg);
   }
   st.dense = static_cast<long>(cloud.size());
-  for (const auto& p : cloud) st.with_velocity += p.has_velocity;
-  PointCloud world =
-      to_world(cloud, *options_.scene.ground, options_.scene.min_height, options_.scene.max_height);
-  st.kept = static_cast<long>(world.size());
-  st.ms_velocity = ms_since(t0);
-  if (stats) *stats = st;
-  return world;
+  return to_band(cloud, options_.scene, st, t0, stats);
 }
 
 }  // namespace vitruvian::depth

@@ -27,22 +27,38 @@ LocalizePipeline::LocalizePipeline(const LocalizeConfig& config) : config_(confi
   tracker_ = std::make_shared<ObjectTracker>(config_.tracker);
 }
 
-LocalizePipeline LocalizePipeline::stereo(const LocalizeConfig& config, depth::StereoRig rig) {
-  LocalizePipeline p(config);
-  const LocalizeConfig& c = p.config_;
-  depth::StereoCloudOptions o;
-  o.block = c.block;
+namespace {
+
+/// The velocity source the config asks for; `fallback` when it names none.
+depth::VelocitySource velocity_source(const LocalizeConfig& c, depth::VelocitySource fallback) {
+  if (!c.use_velocity || c.velocity == "none") return depth::VelocitySource::kNone;
+  if (c.velocity == "spacetime") return depth::VelocitySource::kSpacetime;
+  if (c.velocity == "flow") return depth::VelocitySource::kFlow;
+  return fallback;
+}
+
+/// A sensor's cloud-builder options with the sections both sensors share.
+template <class Options>
+Options sensor_options(const LocalizeConfig& c, depth::VelocitySource fallback) {
+  Options o;
   o.spacetime = c.spacetime;
   o.merge = c.merge;
-  o.stride = c.stereo_stride;
   o.scene = c.scene;
-  o.scene.ground = p.config_.ground();
-  o.velocity = !p.config_.use_velocity || p.config_.velocity == "none"
-                   ? depth::VelocitySource::kNone
-                   : depth::VelocitySource::kSpacetime;
+  o.scene.ground = c.ground();
+  o.velocity = velocity_source(c, fallback);
+  return o;
+}
+
+}  // namespace
+
+LocalizePipeline LocalizePipeline::stereo(const LocalizeConfig& config, depth::StereoRig rig) {
+  LocalizePipeline p(config);
   if (p.config_.velocity == "flow")
     throw OptionError("velocity",
                       "optical flow is for depth cameras; stereo uses spacetime or none");
+  auto o = sensor_options<depth::StereoCloudOptions>(p.config_, depth::VelocitySource::kSpacetime);
+  o.block = p.config_.block;
+  o.stride = p.config_.stereo_stride;
   p.stereo_ = std::make_unique<depth::StereoCloudBuilder>(std::move(rig), o);
   return p;
 }
@@ -50,18 +66,9 @@ LocalizePipeline LocalizePipeline::stereo(const LocalizeConfig& config, depth::S
 LocalizePipeline LocalizePipeline::depth_camera(const LocalizeConfig& config,
                                                 depth::DepthCamera camera) {
   LocalizePipeline p(config);
-  const LocalizeConfig& c = p.config_;
-  depth::TofCloudOptions o;
-  o.filter = c.tof;
-  o.flow = c.flow;
-  o.spacetime = c.spacetime;
-  o.merge = c.merge;
-  o.scene = c.scene;
-  o.scene.ground = p.config_.ground();
-  const std::string& v = p.config_.velocity;
-  o.velocity = !p.config_.use_velocity || v == "none" ? depth::VelocitySource::kNone
-               : v == "spacetime"                     ? depth::VelocitySource::kSpacetime
-                                                      : depth::VelocitySource::kFlow;
+  auto o = sensor_options<depth::TofCloudOptions>(p.config_, depth::VelocitySource::kFlow);
+  o.filter = p.config_.tof;
+  o.flow = p.config_.flow;
   p.tof_ = std::make_unique<depth::TofCloudBuilder>(std::move(camera), o);
   return p;
 }
