@@ -3,6 +3,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -207,6 +208,22 @@ TEST(StereoRig, SaveLoadRoundTripAndMismatchIsAnError) {
   }
   std::ofstream(dir / "bad.yml") << "%YAML:1.0\nimage_width: 640\n";
   EXPECT_THROW(vd::StereoRig::load(dir / "bad.yml"), vitruvian::FileError);
+  // A value of the wrong type (a string for a matrix) is a FileError naming the file,
+  // not a cv::Exception, for both camera files.
+  std::ofstream(dir / "typo.yml") << "%YAML:1.0\nimage_width: 640\nimage_height: 480\nM1: \"eye\"\n"
+                                     "camera_matrix: \"eye\"\n";
+  for (const auto& load :
+       {std::function<void()>([&] { vd::StereoRig::load(dir / "typo.yml"); }),
+        std::function<void()>([&] { vd::DepthCamera::load(dir / "typo.yml"); })}) {
+    try {
+      load();
+      FAIL() << "no error";
+    } catch (const vitruvian::FileError& e) {
+      EXPECT_NE(std::string(e.what()).find("typo.yml': holds a value OpenCV cannot read"),
+                std::string::npos)
+          << e.what();
+    }
+  }
   // A rig whose right camera sits to the left: one error naming the file once.
   {
     cv::FileStorage f((dir / "swapped.yml").string(), cv::FileStorage::WRITE);

@@ -69,7 +69,12 @@ cv::Mat read_matrix(const cv::FileStorage& fs, const std::string& key, const fs:
 }  // namespace
 
 StereoRig StereoRig::load(const fs::path& path) {
-  cv::FileStorage store = io::read_storage(path);
+  StereoRig rig;
+  io::read_storage(path, [&](const cv::FileStorage& store) { rig = read_rig(store, path); });
+  return rig;
+}
+
+StereoRig StereoRig::read_rig(const cv::FileStorage& store, const fs::path& path) {
   int width = 0, height = 0;
   store["image_width"] >> width;
   store["image_height"] >> height;

@@ -59,6 +59,7 @@ class StereoRig {
   Eigen::Vector3d velocity(double u, double v, double disparity, double du_dt, double dd_dt) const;
 
  private:
+  static StereoRig read_rig(const cv::FileStorage& store, const std::filesystem::path& path);
   /// FileError(origin) when the rig is not a left-right pair.
   void init_rectification(const cv::Mat& k1, const cv::Mat& d1, const cv::Mat& k2,
                           const cv::Mat& d2, const cv::Mat& r, const cv::Mat& t,

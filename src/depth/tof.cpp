@@ -16,29 +16,30 @@ namespace vitruvian::depth {
 namespace fs = std::filesystem;
 
 DepthCamera DepthCamera::load(const fs::path& path) {
-  cv::FileStorage store = io::read_storage(path);
   DepthCamera c;
-  store["image_width"] >> c.width;
-  store["image_height"] >> c.height;
-  if (!store["focal"].empty()) {
-    store["focal"] >> c.focal;
-    store["cx"] >> c.cx;
-    store["cy"] >> c.cy;
-  } else {
-    cv::Mat k;
-    for (const char* key : {"camera_matrix", "cameraMatrix", "K"})
-      if (k.empty()) store[key] >> k;
-    if (k.total() != 9) throw FileError(path.string(), "has neither 'focal' nor a camera matrix");
-    k.convertTo(k, CV_64F);
-    c.focal = 0.5 * (k.at<double>(0, 0) + k.at<double>(1, 1));
-    c.cx = k.at<double>(0, 2);
-    c.cy = k.at<double>(1, 2);
-  }
-  if (!store["radial"].empty()) {
-    int r = 1;
-    store["radial"] >> r;
-    c.radial = r != 0;
-  }
+  io::read_storage(path, [&](const cv::FileStorage& store) {
+    store["image_width"] >> c.width;
+    store["image_height"] >> c.height;
+    if (!store["focal"].empty()) {
+      store["focal"] >> c.focal;
+      store["cx"] >> c.cx;
+      store["cy"] >> c.cy;
+    } else {
+      cv::Mat k;
+      for (const char* key : {"camera_matrix", "cameraMatrix", "K"})
+        if (k.empty()) store[key] >> k;
+      if (k.total() != 9) throw FileError(path.string(), "has neither 'focal' nor a camera matrix");
+      k.convertTo(k, CV_64F);
+      c.focal = 0.5 * (k.at<double>(0, 0) + k.at<double>(1, 1));
+      c.cx = k.at<double>(0, 2);
+      c.cy = k.at<double>(1, 2);
+    }
+    if (!store["radial"].empty()) {
+      int r = 1;
+      store["radial"] >> r;
+      c.radial = r != 0;
+    }
+  });
   c.check(path.string());
   return c;
 }

@@ -19,6 +19,15 @@ cv::FileStorage read_storage(const fs::path& path) {
   return store;
 }
 
+void read_storage(const fs::path& path, const std::function<void(const cv::FileStorage&)>& read) {
+  const cv::FileStorage store = read_storage(path);
+  try {
+    read(store);
+  } catch (const cv::Exception& e) {
+    throw FileError(path.string(), std::string("holds a value OpenCV cannot read: ") + e.err);
+  }
+}
+
 void write_storage(const fs::path& path, const std::function<void(cv::FileStorage&)>& write) {
   write_atomically(path, [&](const fs::path& tmp) {
     cv::FileStorage store(tmp.string(), cv::FileStorage::WRITE);
