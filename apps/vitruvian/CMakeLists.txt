@@ -90,6 +90,22 @@ if(VITRUVIAN_BUILD_TESTS)
                    --calib ${cli_out}/scenes/industry1/stereo.yml --config ${cli_out}/scenes/industry1/localize.toml
                    --no-progress --out ${cli_out}/localize-stereo)
   set_tests_properties(cli.localize_stereo PROPERTIES FIXTURES_REQUIRED scenes PASS_REGULAR_EXPRESSION "Localized 5 frames")
+  add_test(NAME cli.localize_stereo_reference_clouds
+           COMMAND vitruvian localize --stereo ${cli_out}/scenes/industry1/left ${cli_out}/scenes/industry1/right
+                   --calib ${cli_out}/scenes/industry1/stereo.yml --config ${cli_out}/scenes/industry1/localize.toml
+                   --reference ${cli_out}/scenes/industry1/reference/left.png ${cli_out}/scenes/industry1/reference/right.png
+                   --max-frames 3 --no-video --write-clouds --no-progress --out ${cli_out}/localize-reference)
+  set_tests_properties(cli.localize_stereo_reference_clouds PROPERTIES FIXTURES_REQUIRED scenes
+                       PASS_REGULAR_EXPRESSION "Localized 3 frames")
+  add_test(NAME cli.localize_clouds_written
+           COMMAND ${CMAKE_COMMAND} -E cat ${cli_out}/localize-reference/clouds/000002.ply)
+  set_tests_properties(cli.localize_clouds_written PROPERTIES DEPENDS cli.localize_stereo_reference_clouds
+                       FIXTURES_REQUIRED scenes PASS_REGULAR_EXPRESSION "element vertex [1-9].*property float vx")
+  vitruvian_expect_error(cli.localize_reference_missing "no-such-reference.png.*does not exist"
+    localize --stereo ${cli_out}/scenes/industry1/left ${cli_out}/scenes/industry1/right
+    --calib ${cli_out}/scenes/industry1/stereo.yml --reference ${cli_out}/no-such-reference.png ${cli_out}/no-such-reference.png
+    --no-progress --no-video --out ${cli_out}/localize-bad)
+  set_tests_properties(cli.localize_reference_missing PROPERTIES FIXTURES_REQUIRED scenes)
   add_test(NAME cli.disparity_pfm
            COMMAND vitruvian disparity ${cli_out}/scenes/industry1/left/000000.png ${cli_out}/scenes/industry1/right/000000.png
                    --out ${cli_out}/disparity/d.pfm)

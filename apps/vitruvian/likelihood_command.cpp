@@ -11,6 +11,7 @@
 #include "evaluation/ground_truth.hpp"
 #include "imaging/skin.hpp"
 #include "io/atomic_file.hpp"
+#include "io/frame_source.hpp"
 #include "pose/likelihood.hpp"
 
 namespace vitruvian::app {
@@ -61,8 +62,7 @@ int run_likelihood(const LikelihoodArgs& a) {
   std::vector<int> limbs;
   for (const auto& l : a.limbs) limbs.push_back(limb_index(l));
   const auto model = load_model_or_default(a.model);
-  const cv::Mat img = cv::imread(a.frame, cv::IMREAD_COLOR);
-  if (img.empty()) throw FileError(a.frame, "is not a readable image");
+  const cv::Mat img = io::read_image(a.frame, cv::IMREAD_COLOR);
   body::State center;
   std::optional<body::Camera> cam;
   if (!a.gt.empty()) {

@@ -31,13 +31,13 @@ namespace fs = std::filesystem;
 namespace {
 
 struct LocalizeArgs {
-  std::vector<std::string> stereo;
+  std::vector<std::string> stereo, reference;
   std::string calib, depth, amplitude, camera, cloud, config, out = "vitruvian-out/localize", gt;
   std::string pattern = "9x6";
   double square = 0.025;
   double fps = 0;
   int max_frames = 0;
-  bool no_velocity = false, no_video = false, no_progress = false;
+  bool no_velocity = false, no_video = false, no_progress = false, write_clouds = false;
 };
 
 /// The input files of a folder option; OptionError when it is no folder or holds none.
@@ -85,6 +85,7 @@ int run_localize(const LocalizeArgs& a) {
   if (a.no_velocity) cfg.use_velocity = false;
   const fs::path out(a.out);
   make_output_dir(out);
+  if (a.write_clouds) make_output_dir(out / "clouds");
 
   // Sources: all opened and counted before the first frame is processed.
   std::unique_ptr<io::FrameSource> left, right;
@@ -116,11 +117,25 @@ int run_localize(const LocalizeArgs& a) {
     total = static_cast<int>(cloud_files.size());
   }
   if (a.fps > 0) cfg.fps = a.fps;
+  if (!a.reference.empty() && !cfg.scene.background)
+    throw OptionError("--reference", "needs background masking on ([scene] background = true)");
   auto pipe = !a.stereo.empty()  ? localize::LocalizePipeline::stereo(cfg, load_rig(a, out))
               : !a.depth.empty() ? localize::LocalizePipeline::depth_camera(
                                        cfg, depth::DepthCamera::load(a.camera))
                                  : localize::LocalizePipeline::clouds(cfg);
   if (a.max_frames > 0 && (total < 0 || total > a.max_frames)) total = a.max_frames;
+  if (!a.reference.empty()) {
+    if (!a.cloud.empty()) throw OptionError("--reference", "is for --stereo and --depth input");
+    if (!a.stereo.empty() && a.reference.size() != 2)
+      throw OptionError("--reference", "takes LEFT RIGHT images with --stereo");
+    if (!a.stereo.empty())
+      pipe.set_reference(io::read_image(a.reference[0], cv::IMREAD_COLOR),
+                         io::read_image(a.reference[1], cv::IMREAD_COLOR));
+    else
+      pipe.set_reference(
+          depth::read_depth_png(a.reference[0]),
+          a.reference.size() > 1 ? depth::read_amplitude(a.reference[1]) : cv::Mat());
+  }
 
   std::optional<std::vector<std::vector<evaluation::GroundObject>>> truth;
   if (!a.gt.empty())
@@ -178,10 +193,15 @@ int run_localize(const LocalizeArgs& a) {
     stops += f.safety.state == localize::SafetyState::kStop;
     warns += f.safety.state == localize::SafetyState::kWarn;
     jsonl << localize::frame_record(f).dump() << "\n";
+    if (a.write_clouds) {
+      char name[32];
+      std::snprintf(name, sizeof name, "%06d.ply", n);
+      depth::write_ply(out / "clouds" / name, f.world);
+    }
     std::vector<evaluation::EstimatedObject> est;
     for (const auto& o : f.objects) {
-      trails[o.id].push_back(o.cylinder.position());
-      est.push_back({o.id, o.cylinder.position()});
+      trails[o.id].push_back(o.position);
+      est.push_back({o.id, o.position});
     }
     estimates.push_back(std::move(est));
     if (!a.no_video) {
@@ -244,12 +264,8 @@ struct DisparityArgs {
 };
 
 int run_disparity(const DisparityArgs& a) {
-  const cv::Mat l = cv::imread(a.left, cv::IMREAD_GRAYSCALE),
-                r = cv::imread(a.right, cv::IMREAD_GRAYSCALE);
-  if (l.empty())
-    throw FileError(a.left, fs::exists(a.left) ? "is not a readable image" : "does not exist");
-  if (r.empty())
-    throw FileError(a.right, fs::exists(a.right) ? "is not a readable image" : "does not exist");
+  const cv::Mat l = io::read_image(a.left, cv::IMREAD_GRAYSCALE),
+                r = io::read_image(a.right, cv::IMREAD_GRAYSCALE);
   if (l.size() != r.size())
     throw FileError(a.right, "is " + std::to_string(r.cols) + "x" + std::to_string(r.rows) +
                                  ", the left image " + std::to_string(l.cols) + "x" +
@@ -310,6 +326,10 @@ void register_localize(CLI::App& app, Action& action) {
                   "Depth camera intrinsics (OpenCV YAML/XML: focal, cx, cy, size)")
       ->check(CLI::ExistingFile);
   cmd->add_option("--cloud", a->cloud, "Folder of PCD/PLY clouds (camera frame, metres)");
+  cmd->add_option("--reference", a->reference,
+                  "Background reference of the static scene (no people): LEFT RIGHT images with "
+                  "--stereo, DEPTH [AMPLITUDE] PNGs with --depth; default: the first frame")
+      ->expected(1, 2);
   cmd->add_option("--config", a->config, "Localization config TOML (ground plane, zones, tracker)")
       ->check(CLI::ExistingFile);
   cmd->add_option("--gt", a->gt, "Ground-truth tracks (gt.jsonl of a rendered scene): print scores")
@@ -323,6 +343,9 @@ void register_localize(CLI::App& app, Action& action) {
   cmd->add_flag("--no-velocity", a->no_velocity,
                 "Cluster and track without velocities (Table 6.1)");
   cmd->add_flag("--no-video", a->no_video, "Do not write the videos");
+  cmd->add_flag("--write-clouds", a->write_clouds,
+                "Also write each frame's world cloud (floor frame, with velocities) as "
+                "clouds/NNNNNN.ply");
   cmd->add_flag("--no-progress", a->no_progress, "No progress bar");
   cmd->callback([&action, a] { action = [a] { return run_localize(*a); }; });
 

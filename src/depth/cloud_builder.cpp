@@ -40,24 +40,39 @@ StereoCloudBuilder::StereoCloudBuilder(StereoRig rig, StereoCloudOptions options
   require(options_.stride >= 1, "stereo.stride", "must be >= 1");
 }
 
+cv::Mat StereoCloudBuilder::foreground(const cv::Mat& grey, const cv::Mat& reference) const {
+  cv::Mat diff, fg;
+  cv::absdiff(grey, reference, diff);
+  cv::GaussianBlur(diff, diff, {5, 5}, 0);
+  fg = diff > options_.scene.background_intensity;
+  cv::dilate(fg, fg, cv::getStructuringElement(cv::MORPH_ELLIPSE, {7, 7}));
+  return fg;
+}
+
+void StereoCloudBuilder::set_reference(const cv::Mat& left_raw, const cv::Mat& right_raw) {
+  auto [l, r] = rig_.rectify(left_raw, right_raw);
+  reference_left_ = to_gray8(l, "reference left").clone();
+  reference_right_ = to_gray8(r, "reference right").clone();
+}
+
 PointCloud StereoCloudBuilder::build(const cv::Mat& left_raw, const cv::Mat& right_raw, double fps,
                                      CloudStats* stats) {
   CloudStats st;
   auto t0 = std::chrono::steady_clock::now();
   auto [l, r] = rig_.rectify(left_raw, right_raw);
-  const cv::Mat gl = to_gray8(l, "left").clone(), gr = to_gray8(r, "right").clone();
+  Frame frame{to_gray8(l, "left").clone(), to_gray8(r, "right").clone(), {}, {}};
   last_left_ = l;
-  const cv::Mat disparity = block_match(gl, gr, options_.block);
+  const cv::Mat disparity = block_match(frame.left, frame.right, options_.block);
   // Dense points, all of them for the ground plane, the foreground ones for the objects.
-  cv::Mat foreground;
   if (options_.scene.background) {
-    if (reference_.empty()) reference_ = gl.clone();
-    cv::Mat diff;
-    cv::absdiff(gl, reference_, diff);
-    cv::GaussianBlur(diff, diff, {5, 5}, 0);
-    foreground = diff > options_.scene.background_intensity;
-    cv::dilate(foreground, foreground, cv::getStructuringElement(cv::MORPH_ELLIPSE, {7, 7}));
+    if (reference_left_.empty()) {
+      reference_left_ = frame.left.clone();
+      reference_right_ = frame.right.clone();
+    }
+    frame.left_foreground = foreground(frame.left, reference_left_);
+    frame.right_foreground = foreground(frame.right, reference_right_);
   }
+  const cv::Mat& fg = frame.left_foreground;
   PointCloud all, dense;
   const int s = options_.stride;
   for (int y = 0; y < disparity.rows; y += s)
@@ -66,20 +81,22 @@ PointCloud StereoCloudBuilder::build(const cv::Mat& left_raw, const cv::Mat& rig
       if (!has_disparity(d) || d <= 0.5f) continue;
       Point6 p{rig_.point(x, y, d), Eigen::Vector3d::Zero(), false};
       if (!options_.scene.ground) all.push_back(p);
-      if (foreground.empty() || foreground.at<uchar>(y, x)) dense.push_back(p);
+      if (fg.empty() || fg.at<uchar>(y, x)) dense.push_back(p);
     }
   if (!options_.scene.ground) options_.scene.ground = estimate_ground(all, options_.scene.ransac);
   st.dense = static_cast<long>(dense.size());
   st.ms_depth = ms_since(t0);
   t0 = std::chrono::steady_clock::now();
   if (options_.velocity == VelocitySource::kSpacetime) {
-    history_.emplace_back(gl, gr);
+    history_.push_back(std::move(frame));
     if (history_.size() > 3) history_.pop_front();
     if (history_.size() == 3) {
-      std::array<cv::Mat, 3> ls{history_[0].first, history_[1].first, history_[2].first};
-      std::array<cv::Mat, 3> rs{history_[0].second, history_[1].second, history_[2].second};
+      std::array<cv::Mat, 3> ls{history_[0].left, history_[1].left, history_[2].left};
+      std::array<cv::Mat, 3> rs{history_[0].right, history_[1].right, history_[2].right};
       PointCloud sparse;
-      for (const auto& m : spacetime_stereo(ls, rs, options_.spacetime)) {
+      // Edges are fitted on the foreground only: the static scene has no velocity to give.
+      for (const auto& m : spacetime_stereo(ls, rs, options_.spacetime, history_[1].left_foreground,
+                                            history_[1].right_foreground)) {
         // Fitted at the middle frame; moved on by one frame to the current one.
         const double u = m.u + m.mu, d = m.disparity + m.disparity_rate;
         if (d <= 0.5) continue;
@@ -100,6 +117,15 @@ TofCloudBuilder::TofCloudBuilder(DepthCamera camera, TofCloudOptions options)
   options_.spacetime.check();
   options_.merge.check();
   options_.scene.check();
+}
+
+void TofCloudBuilder::set_reference(const cv::Mat& depth, const cv::Mat& amplitude) {
+  if (depth.cols != camera_.width || depth.rows != camera_.height)
+    throw FileError("reference depth image",
+                    "is " + std::to_string(depth.cols) + "x" + std::to_string(depth.rows) +
+                        " but the depth camera is " + std::to_string(camera_.width) + "x" +
+                        std::to_string(camera_.height));
+  reference_ = filter_depth(depth, amplitude, options_.filter);
 }
 
 PointCloud TofCloudBuilder::build(const cv::Mat& depth_raw, const cv::Mat& amplitude, double fps,
@@ -133,7 +159,7 @@ PointCloud TofCloudBuilder::build(const cv::Mat& depth_raw, const cv::Mat& ampli
     st.sparse = static_cast<long>(sparse.size());
     merge_velocities(cloud, sparse, options_.merge);
   }
-  // Background: what the reference (first) frame already showed at that range.
+  // Background: what the reference (given, else the first frame) showed at that range.
   if (options_.scene.background) {
     if (reference_.empty()) reference_ = depth.clone();
     PointCloud fg;
@@ -144,8 +170,9 @@ PointCloud TofCloudBuilder::build(const cv::Mat& depth_raw, const cv::Mat& ampli
       if (u < 0 || v < 0 || u >= reference_.cols || v >= reference_.rows) continue;
       const float ref = reference_.at<float>(v, u);
       const double range = camera_.radial ? p.position.norm() : p.position.z();
-      if (ref > 0 && std::abs(range - ref) < options_.scene.background_depth + 0.03 * range)
-        continue;
+      // At or behind the reference: the static scene, or what an object that has
+      // since moved away uncovered.
+      if (ref > 0 && range > ref - (options_.scene.background_depth + 0.03 * range)) continue;
       fg.push_back(p);
     }
     cloud.swap(fg);

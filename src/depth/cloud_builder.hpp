@@ -22,7 +22,9 @@ struct SceneFilterOptions {
   std::optional<GroundPlane> ground;  ///< empty: RANSAC on the first frame
   RansacOptions ransac{};
   double min_height = 0.05, max_height = 2.3;  ///< the band above the floor (m)
-  bool background = true;              ///< mask out what matches the reference (first) frame
+  /// Mask out what matches the reference frame: the one given by
+  /// set_reference (e.g. the empty scene), else the first frame.
+  bool background = true;
   double background_intensity = 15.0;  ///< stereo: grey-level difference to the reference
   double background_depth = 0.12;      ///< depth: metres (plus 3 % of the range)
   void check() const;
@@ -49,6 +51,8 @@ class StereoCloudBuilder {
   /// spacetime fit over the last three frames (none for the first two).
   PointCloud build(const cv::Mat& left, const cv::Mat& right, double fps,
                    CloudStats* stats = nullptr);
+  /// The background reference (raw pair of the static scene) instead of the first frame.
+  void set_reference(const cv::Mat& left, const cv::Mat& right);
   const GroundPlane& ground() const { return *options_.scene.ground; }
   const StereoRig& rig() const { return rig_; }
   /// The last rectified left image.
@@ -57,8 +61,13 @@ class StereoCloudBuilder {
  private:
   StereoRig rig_;
   StereoCloudOptions options_;
-  cv::Mat reference_, last_left_;
-  std::deque<std::pair<cv::Mat, cv::Mat>> history_;
+  /// What differs from the reference by more than the threshold (dilated).
+  cv::Mat foreground(const cv::Mat& grey, const cv::Mat& reference) const;
+  struct Frame {
+    cv::Mat left, right, left_foreground, right_foreground;  ///< rectified grey
+  };
+  cv::Mat reference_left_, reference_right_, last_left_;
+  std::deque<Frame> history_;
 };
 
 struct TofCloudOptions {
@@ -77,6 +86,9 @@ class TofCloudBuilder {
   /// the flow then runs on the depth image itself).
   PointCloud build(const cv::Mat& depth, const cv::Mat& amplitude, double fps,
                    CloudStats* stats = nullptr);
+  /// The background reference (a depth image of the static scene, metres,
+  /// filtered like every frame) instead of the first frame.
+  void set_reference(const cv::Mat& depth, const cv::Mat& amplitude);
   const GroundPlane& ground() const { return *options_.scene.ground; }
   const DepthCamera& camera() const { return camera_; }
 

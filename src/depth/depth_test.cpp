@@ -153,6 +153,35 @@ TEST(Spacetime, FitRecoversKnownEdgeVelocity) {
   EXPECT_FALSE(vd::fit_spacetime(flat, 20, 10, {}, fit));
 }
 
+TEST(Spacetime, MotionCompensationRecoversAnEdgeFasterThanTheWindow) {
+  // An edge moving 7.3 px per frame: at t-1 and t+1 it lies outside the plain
+  // method's 7-pixel window; the compensating shift brings it back in.
+  const double mu = 7.3, x0 = 40.2;
+  std::array<cv::Mat, 3> f;
+  for (int t = 0; t < 3; ++t) {
+    f[t] = cv::Mat(11, 81, CV_32F);
+    for (int y = 0; y < 11; ++y)
+      for (int x = 0; x < 81; ++x)
+        f[t].at<float>(y, x) =
+            static_cast<float>(100 + 60 * std::tanh((x - x0 - mu * (t - 1)) / 1.5));
+  }
+  vd::SpacetimeFit fit;
+  ASSERT_TRUE(vd::fit_spacetime(f, 40, 5, {}, fit));
+  EXPECT_EQ(fit.shift, 7);
+  EXPECT_NEAR(fit.u + fit.u_e, x0, 0.1);
+  EXPECT_NEAR(fit.mu, mu, 0.05);
+  // The model, the shift taken out, moves with the edge: at t = +-1 it is the
+  // model of t = 0 moved by mu t.
+  for (int t = -1; t <= 1; t += 2)
+    for (double uu = -3; uu <= 3; uu += 0.5)
+      EXPECT_NEAR(fit.model(fit.u_e + uu + mu * t, 0, t), fit.model(fit.u_e + uu, 0, 0), 2.0);
+  // Without it the fit does not find the velocity.
+  vd::SpacetimeOptions plain;
+  plain.max_shift = 0;
+  vd::SpacetimeFit slow;
+  EXPECT_FALSE(vd::fit_spacetime(f, 40, 5, plain, slow) && std::abs(slow.mu - mu) < 0.5);
+}
+
 TEST(Spacetime, StereoMatchGivesDisparityAndRates) {
   // One edge per row seen by both cameras, 6.4 px apart, moving 0.5 px/frame in the left
   // and 0.3 in the right image (the disparity grows by 0.2 px/frame: coming closer).

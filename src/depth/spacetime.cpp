@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 
 #include "core/error.hpp"
 
@@ -18,11 +19,12 @@ void SpacetimeOptions::check() const {
   require(max_residual > 0, "spacetime.max_residual", "must be positive");
   require(min_samples >= 6, "spacetime.min_samples", "must be >= 6 (the model has 6 coefficients)");
   require(max_disparity > min_disparity, "spacetime.max_disparity", "must exceed min_disparity");
+  require(max_shift >= 0 && max_shift <= 64, "spacetime.max_shift", "must be in [0, 64]");
 }
 
 double SpacetimeFit::model(double uu, double vv, double t) const {
   const double a = p2[0] + p2[1] * vv + p2[2] * t, b = p3[0] + p3[1] * vv + p3[2] * t;
-  return amplitude * std::tanh(a * uu + b) + offset;
+  return amplitude * std::tanh(a * (uu - shift * t) + b) + offset;
 }
 
 namespace {
@@ -37,13 +39,16 @@ cv::Mat as_float(const cv::Mat& m) {
 
 /// One least-squares fit of Eq. 4.2 on the neighbourhood sampled around u + centre
 /// (linear interpolation along the row); the edge position relative to u + centre.
-bool fit_once(const std::array<cv::Mat, 3>& frames, int u, int v, double centre,
+bool fit_once(const std::array<cv::Mat, 3>& frames, int u, int v, double centre, int shift,
               const SpacetimeOptions& o, SpacetimeFit& fit) {
   const int hu = o.half_u, hv = o.half_v;
   const int base = static_cast<int>(std::floor(centre));
   const double frac = centre - base;
   const int cols = frames[1].cols, rows = frames[1].rows;
-  if (u + base - hu < 0 || u + base + hu + 1 >= cols || v - hv < 0 || v + hv >= rows) return false;
+  const int reach = std::abs(shift);
+  if (u + base - hu - reach < 0 || u + base + hu + 1 + reach >= cols || v - hv < 0 ||
+      v + hv >= rows)
+    return false;
   // On the stack (this runs three times per candidate pixel): check() bounds
   // half_v <= 5 and half_u <= 10.
   std::array<double, 3 * 11 * 21> samples;
@@ -53,7 +58,7 @@ bool fit_once(const std::array<cv::Mat, 3>& frames, int u, int v, double centre,
     for (int dv = -hv; dv <= hv; ++dv) {
       const float* row = frames[t].ptr<float>(v + dv);
       for (int du = -hu; du <= hu; ++du, ++k) {
-        const int x = u + base + du;
+        const int x = u + base + du + shift * (t - 1);
         const double s = (1 - frac) * row[x] + frac * row[x + 1];
         samples[k] = s;
         sum += s;
@@ -100,7 +105,8 @@ bool fit_once(const std::array<cv::Mat, 3>& frames, int u, int v, double centre,
   fit.u_e = -b0 / a0;
   // u_e(v, t) = -p3 / p2; its derivatives at the centre (v = t = 0).
   fit.direction = -(c[4] * a0 - b0 * c[1]) / (a0 * a0);
-  fit.mu = -(c[5] * a0 - b0 * c[2]) / (a0 * a0);
+  fit.mu = shift - (c[5] * a0 - b0 * c[2]) / (a0 * a0);
+  fit.shift = shift;
   for (int i = 0; i < 3; ++i) {
     fit.p2[i] = c[i];
     fit.p3[i] = c[3 + i];
@@ -109,6 +115,34 @@ bool fit_once(const std::array<cv::Mat, 3>& frames, int u, int v, double centre,
   fit.offset = off;
   fit.residual = residual;
   return true;
+}
+
+/// The integer shift s of least SSD between the row neighbourhood at t and
+/// those at t - 1 (moved by -s) and t + 1 (moved by +s); a neighbourhood twice
+/// as wide as the fit's for a less ambiguous search. Ties go to the smaller |s|.
+int motion_shift(const std::array<cv::Mat, 3>& frames, int u, int v, const SpacetimeOptions& o) {
+  const int hu = 2 * o.half_u, hv = o.half_v, cols = frames[1].cols;
+  int best = 0;
+  double best_cost = std::numeric_limits<double>::infinity();
+  for (int a = 0; a <= 2 * o.max_shift; ++a) {
+    const int s = (a + 1) / 2 * (a % 2 ? 1 : -1);  // 0, 1, -1, 2, -2, ...
+    if (u - hu - std::abs(s) < 0 || u + hu + std::abs(s) >= cols) continue;
+    double cost = 0;
+    for (int dv = -hv; dv <= hv && cost < best_cost; ++dv) {
+      const float* p = frames[0].ptr<float>(v + dv);
+      const float* c = frames[1].ptr<float>(v + dv);
+      const float* n = frames[2].ptr<float>(v + dv);
+      for (int du = -hu; du <= hu; ++du) {
+        const double e1 = p[u + du - s] - c[u + du], e2 = n[u + du + s] - c[u + du];
+        cost += e1 * e1 + e2 * e2;
+      }
+    }
+    if (cost < best_cost) {
+      best_cost = cost;
+      best = s;
+    }
+  }
+  return best;
 }
 
 }  // namespace
@@ -121,9 +155,11 @@ bool fit_spacetime(const std::array<cv::Mat, 3>& frames, int u, int v, const Spa
   // u_e by a fraction of a pixel when the samples are not symmetric about the
   // edge. Re-fitting on the neighbourhood re-centred (by interpolation along
   // the row) on the last u_e shrinks that bias at each pass.
+  if (v - o.half_v < 0 || v + o.half_v >= frames[1].rows) return false;
+  const int shift = o.max_shift > 0 ? motion_shift(frames, u, v, o) : 0;
   double centre = 0.0;
   for (int pass = 0; pass < 3; ++pass) {
-    if (!fit_once(frames, u, v, centre, o, fit)) return false;
+    if (!fit_once(frames, u, v, centre, shift, o, fit)) return false;
     if (!(std::abs(centre + fit.u_e) <= 1.0)) return false;
     // The model was fitted around u + centre: move p3 to the pixel's frame.
     for (int i = 0; i < 3; ++i) fit.p3[i] -= fit.p2[i] * centre;
@@ -134,18 +170,22 @@ bool fit_spacetime(const std::array<cv::Mat, 3>& frames, int u, int v, const Spa
 }
 
 std::vector<SpacetimeFit> spacetime_edges(const std::array<cv::Mat, 3>& frames_in,
-                                          const SpacetimeOptions& o) {
+                                          const SpacetimeOptions& o, const cv::Mat& mask) {
   o.check();
   std::array<cv::Mat, 3> frames;
   for (int i = 0; i < 3; ++i) frames[i] = as_float(frames_in[i]);
   for (int i = 0; i < 3; ++i)
     if (frames[i].size() != frames[1].size())
       throw OptionError("frames", "the three frames differ in size");
+  if (!mask.empty() && (mask.size() != frames[1].size() || mask.type() != CV_8UC1))
+    throw OptionError("mask", "must be an 8-bit image of the frames' size");
   std::vector<SpacetimeFit> out;
   const cv::Mat& mid = frames[1];
   for (int v = o.half_v; v < mid.rows - o.half_v; ++v) {
     const float* row = mid.ptr<float>(v);
+    const uchar* m = mask.empty() ? nullptr : mask.ptr<uchar>(v);
     for (int u = o.half_u; u < mid.cols - o.half_u; ++u) {
+      if (m && !m[u]) continue;
       // Cheap pre-test: an edge crosses this pixel only where the row's gradient
       // is strong and largest among its two neighbours (non-maximum suppression).
       const float g = std::abs(row[u + 1] - row[u - 1]);
@@ -162,8 +202,9 @@ std::vector<SpacetimeFit> spacetime_edges(const std::array<cv::Mat, 3>& frames_i
 
 std::vector<SpacetimeMatch> spacetime_stereo(const std::array<cv::Mat, 3>& left,
                                              const std::array<cv::Mat, 3>& right,
-                                             const SpacetimeOptions& o) {
-  const auto le = spacetime_edges(left, o), re = spacetime_edges(right, o);
+                                             const SpacetimeOptions& o, const cv::Mat& left_mask,
+                                             const cv::Mat& right_mask) {
+  const auto le = spacetime_edges(left, o, left_mask), re = spacetime_edges(right, o, right_mask);
   // Right edges by row, for the search along the epipolar line.
   const int rows = left[1].rows;
   std::vector<std::vector<const SpacetimeFit*>> by_row(static_cast<std::size_t>(rows));

@@ -25,6 +25,13 @@ struct SpacetimeOptions {
   int min_samples = 10;        ///< samples left after the theta test
   int min_disparity = 0, max_disparity = 64;
   double max_match_cost = 0.5;  ///< Eq. 4.3 per sample, over (k sigma)^2 of the left
+  /// Motion compensation (not in the thesis): the neighbourhoods of t-1 and
+  /// t+1 are sampled shifted by -s and +s pixels along the row, s in
+  /// [-max_shift, max_shift] the integer shift of least SSD, so that an edge
+  /// moving faster than the window is wide still lies inside it at all three
+  /// times; the fit then refines s to sub-pixel. 0: the plain method, which
+  /// needs |du_e/dt| well below half_u.
+  int max_shift = 16;
   void check() const;
 };
 
@@ -33,11 +40,13 @@ struct SpacetimeFit {
   int u = 0, v = 0;                  ///< integer pixel (the neighbourhood's centre)
   double u_e = 0.0;                  ///< edge position relative to u (pixels)
   double direction = 0;              ///< delta = du_e/dv
-  double mu = 0.0;                   ///< du_e/dt, pixels per frame
+  double mu = 0.0;                   ///< du_e/dt, pixels per frame (shift included)
+  int shift = 0;                     ///< the motion compensation's integer shift s
   double p2[3]{}, p3[3]{};           ///< coefficients of p(v, t) = c0 + c1 v + c2 t
   double amplitude = 0, offset = 0;  ///< k sigma_I, w Ibar
   double residual = 0.0;
-  /// Eq. 4.1 with the fitted polynomials at local (u, v, t).
+  /// Eq. 4.1 with the fitted polynomials at local (u, v, t) (u relative to
+  /// the pixel in the frame at t, the compensating shift s t taken out).
   double model(double u, double v, double t) const;
 };
 
@@ -47,9 +56,11 @@ struct SpacetimeFit {
 bool fit_spacetime(const std::array<cv::Mat, 3>& frames, int u, int v,
                    const SpacetimeOptions& options, SpacetimeFit& fit);
 
-/// Every fitted interest pixel of the middle frame (CV_32F images t-1, t, t+1).
+/// Every fitted interest pixel of the middle frame (CV_32F images t-1, t, t+1);
+/// only where `mask` (8-bit, the middle frame's size) is non-zero when given.
 std::vector<SpacetimeFit> spacetime_edges(const std::array<cv::Mat, 3>& frames,
-                                          const SpacetimeOptions& options);
+                                          const SpacetimeOptions& options,
+                                          const cv::Mat& mask = cv::Mat());
 
 struct SpacetimeMatch {
   double u = 0, v = 0;        ///< left edge position (pixels, sub-pixel along the row)
@@ -60,9 +71,12 @@ struct SpacetimeMatch {
 };
 
 /// Spacetime stereo: edges of both image sequences matched along the rows
-/// by Eq. 4.3. Frames are 8-bit or float, three per camera.
+/// by Eq. 4.3. Frames are 8-bit or float, three per camera; optional masks of
+/// the pixels to fit in each middle frame (e.g. the foreground).
 std::vector<SpacetimeMatch> spacetime_stereo(const std::array<cv::Mat, 3>& left,
                                              const std::array<cv::Mat, 3>& right,
-                                             const SpacetimeOptions& options);
+                                             const SpacetimeOptions& options,
+                                             const cv::Mat& left_mask = cv::Mat(),
+                                             const cv::Mat& right_mask = cv::Mat());
 
 }  // namespace vitruvian::depth

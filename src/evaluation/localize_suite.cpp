@@ -10,6 +10,7 @@
 #include "depth/block_matcher.hpp"
 #include "depth/disparity.hpp"
 #include "io/atomic_file.hpp"
+#include "io/frame_source.hpp"
 #include "localize/pipeline.hpp"
 
 namespace vitruvian::evaluation {
@@ -35,6 +36,14 @@ SceneRun run_localize_scene(const fs::path& dir, const std::string& sensor, bool
   const auto a = pngs(dir / (stereo ? "left" : "depth")),
              b = pngs(dir / (stereo ? "right" : "amplitude"));
   if (a.size() != b.size()) throw FileError(dir.string(), "has unequal image folders");
+  // The reference of the empty scene when the scene has one (else the first frame).
+  const fs::path ref = dir / "reference";
+  if (stereo && fs::exists(ref / "left.png"))
+    pipe.set_reference(io::read_image(ref / "left.png", cv::IMREAD_COLOR),
+                       io::read_image(ref / "right.png", cv::IMREAD_COLOR));
+  if (!stereo && fs::exists(ref / "depth.png"))
+    pipe.set_reference(depth::read_depth_png(ref / "depth.png"),
+                       depth::read_amplitude(ref / "amplitude.png"));
   const auto truth = read_localize_truth(dir / "gt.jsonl", sensor);
   std::vector<std::vector<EstimatedObject>> est;
   SceneRun run;
@@ -47,7 +56,7 @@ SceneRun run_localize_scene(const fs::path& dir, const std::string& sensor, bool
                : pipe.process_depth(depth::read_depth_png(a[i]), depth::read_amplitude(b[i]));
     if (i > 0) ms += f.ms_total;
     std::vector<EstimatedObject> e;
-    for (const auto& o : f.objects) e.push_back({o.id, o.cylinder.position()});
+    for (const auto& o : f.objects) e.push_back({o.id, o.position});
     est.push_back(std::move(e));
   }
   run.frames = static_cast<int>(n);

@@ -13,6 +13,13 @@ namespace vitruvian::io {
 
 namespace fs = std::filesystem;
 
+cv::Mat read_image(const fs::path& path, int flags) {
+  const cv::Mat img = cv::imread(path.string(), flags);
+  if (img.empty())
+    throw FileError(path.string(), fs::exists(path) ? "is not a readable image" : "does not exist");
+  return img;
+}
+
 namespace {
 
 class FolderSource final : public FrameSource {
@@ -23,8 +30,7 @@ class FolderSource final : public FrameSource {
   }
   bool read(cv::Mat& frame) override {
     if (next_ >= files_.size()) return false;
-    frame = cv::imread(files_[next_].string(), cv::IMREAD_COLOR);
-    if (frame.empty()) throw FileError(files_[next_].string(), "is not a readable image");
+    frame = read_image(files_[next_], cv::IMREAD_COLOR);
     ++next_;
     return true;
   }

@@ -1,6 +1,7 @@
 // Frames from a video file, a folder of images or a camera, behind one interface.
 #pragma once
 
+#include <filesystem>
 #include <memory>
 #include <opencv2/core.hpp>
 #include <string>
@@ -23,5 +24,9 @@ class FrameSource {
 /// camera, a folder reads its PNG/JPEG images in name order, anything else is
 /// opened as a video. Throws FileError / OptionError with the reason.
 std::unique_ptr<FrameSource> open_frames(const std::string& input);
+
+/// One image file (cv::imread flags); a missing or unreadable file is a
+/// FileError naming it.
+cv::Mat read_image(const std::filesystem::path& path, int flags);
 
 }  // namespace vitruvian::io

@@ -65,6 +65,7 @@ std::map<std::string, io::TomlSlot> fields(LocalizeConfig& c) {
       {"spacetime.w", &st.w},
       {"spacetime.max_residual", &st.max_residual},
       {"spacetime.min_contrast", &st.min_contrast},
+      {"spacetime.max_shift", &st.max_shift},
       {"merge.radius", &c.merge.radius},
       {"merge.sigma_z", &c.merge.sigma_z},
       {"merge.rho", &c.merge.rho},

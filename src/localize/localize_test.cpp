@@ -186,8 +186,7 @@ TEST(ObjectTracker, TwoPeopleCrossingKeepTheirIdentities) {
     const auto clustering = vl::cluster_points(cloud, {});
     const auto objects = tracker.step(clustering, cloud);
     for (const auto& obj : objects) {
-      const double da = (obj.cylinder.position() - a).norm(),
-                   db = (obj.cylinder.position() - b).norm();
+      const double da = (obj.position - a).norm(), db = (obj.position - b).norm();
       if (std::min(da, db) > 0.25) continue;
       ids_of_person[da < db ? 0 : 1].push_back(obj.id);
     }
@@ -206,6 +205,60 @@ TEST(ObjectTracker, TwoPeopleCrossingKeepTheirIdentities) {
   EXPECT_NE(ids_of_person[0].back(), ids_of_person[1].back());
 }
 
+TEST(ObjectTracker, ReportsTheCentreOfTheObjectsPoints) {
+  // A person whose points are denser on one side (more texture there): the
+  // mode of rho sits on the heavy cluster, the reported position is the mean of
+  // the person's points.
+  vl::ObjectTrackerOptions o;
+  o.fps = 10;
+  vl::ObjectTracker tracker(o);
+  std::mt19937 rng(3);
+  int reported = 0;
+  for (int f = 0; f < 20; ++f) {
+    const Eigen::Vector2d c(-1.0 + 0.1 * f, 2.0), v(1.0, 0.0);
+    vd::PointCloud cloud;
+    add_person(cloud, c, v, rng, 0.25, 400);
+    add_person(cloud, c + Eigen::Vector2d(0.14, 0.0), v, rng, 0.06, 300);
+    Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+    for (const auto& p : cloud) mean += p.position.head<2>();
+    mean /= static_cast<double>(cloud.size());
+    const auto objects = tracker.step(vl::cluster_points(cloud, {}), cloud);
+    if (objects.empty()) continue;
+    ASSERT_EQ(objects.size(), 1u) << "frame " << f;
+    ++reported;
+    EXPECT_NEAR((objects[0].position - mean).norm(), 0.0, 0.01) << "frame " << f;
+    EXPECT_EQ(objects[0].points, static_cast<int>(cloud.size()));
+  }
+  EXPECT_GE(reported, 18);
+}
+
+TEST(ObjectTracker, KeepsTheIdentityWhenAStandingPersonStartsToWalk) {
+  // Standing for 8 frames, then walking off at 1.5 m/s: faster than the motion
+  // model lets the old filter follow. The new hypothesis takes over the filter
+  // under the old identity.
+  vl::ObjectTrackerOptions o;
+  o.fps = 10;
+  vl::ObjectTracker tracker(o);
+  std::mt19937 rng(11);
+  std::map<int, int> ids;
+  int tracked = 0;
+  Eigen::Vector2d c(0.0, 3.0);
+  for (int f = 0; f < 30; ++f) {
+    const Eigen::Vector2d v = f < 8 ? Eigen::Vector2d(0, 0) : Eigen::Vector2d(1.5, 0);
+    c += v / 10.0;
+    vd::PointCloud cloud;
+    add_person(cloud, c, v, rng);
+    const auto objects = tracker.step(vl::cluster_points(cloud, {}), cloud);
+    for (const auto& obj : objects) {
+      if ((obj.position - c).norm() > 0.1) continue;
+      ++ids[obj.id];
+      ++tracked;
+    }
+  }
+  EXPECT_GE(tracked, 25);
+  EXPECT_EQ(ids.size(), 1u) << "the person changed identity";
+}
+
 TEST(Safety, ZonesSwitchStateAtTheRightTime) {
   vl::SafetyOptions o;
   o.horizon_s = 2.0;
@@ -222,7 +275,7 @@ TEST(Safety, ZonesSwitchStateAtTheRightTime) {
   person.cylinder.v_theta = M_PI;
   person.cylinder.v_r = 1.0;
   auto at = [&](double x) {
-    person.cylinder.x = x;
+    person.position.x() = x;
     return vl::assess_safety({person}, o);
   };
   // Contact when x - 0.25 = 1: at x = 1.25. WARN once contact is within 2 s (x <= 3.25),
@@ -247,6 +300,15 @@ TEST(Safety, ZonesSwitchStateAtTheRightTime) {
   EXPECT_EQ(at(1.65).state, vl::SafetyState::kStop);
   // Walking away from inside-the-horizon distance: no contact.
   person.cylinder.v_theta = 0.0;
-  person.cylinder.x = 2.0;
+  person.position.x() = 2.0;
   EXPECT_EQ(vl::assess_safety({person}, o).state, vl::SafetyState::kOk);
+  // An object reaches as far as its hull when that is wider than its cylinder:
+  // a table whose hull reaches 0.5 m ahead touches the cell at x = 1.5.
+  vl::TrackedObject table;
+  table.id = 8;
+  table.cylinder.r = 0.25;
+  table.position = {1.45, 0.0};
+  EXPECT_EQ(vl::assess_safety({table}, o).state, vl::SafetyState::kOk);
+  table.hull = {{0.95, -0.3}, {1.95, -0.3}, {1.95, 0.3}, {0.95, 0.3}};
+  EXPECT_EQ(vl::assess_safety({table}, o).state, vl::SafetyState::kStop);
 }

@@ -31,6 +31,8 @@ void ObjectTrackerOptions::check() const {
   require(max_misses >= 0, "tracker.max_misses", "must be >= 0");
   require(confirm_frames >= 1, "tracker.confirm_frames", "must be >= 1");
   require(merge_distance > 0, "tracker.merge_distance", "must be positive");
+  require(birth_min_points >= 0, "tracker.birth_min_points", "must be >= 0");
+  require(merge_overlap > 0 && merge_overlap <= 1, "tracker.merge_overlap", "must be in (0, 1]");
 }
 
 namespace {
@@ -65,6 +67,35 @@ class ConstantVelocityModel final : public optim::PropagationModel {
 
 double dist2(const State& a, const State& b) { return (a.head<2>() - b.head<2>()).squaredNorm(); }
 
+/// The clusters a cylinder groups (inside it, velocity consistent).
+struct Grouping {
+  std::vector<char> member;  ///< per cluster
+  int points = 0;
+  Eigen::Vector2d centroid = Eigen::Vector2d::Zero();  ///< mean of the members' points
+};
+
+Grouping group(const State& s, const std::vector<Cluster>& clusters, const CylinderKernels& k) {
+  Grouping g;
+  g.member.assign(clusters.size(), 0);
+  for (std::size_t c = 0; c < clusters.size(); ++c) {
+    if (!cylinder_contains(s, clusters[c], k)) continue;
+    g.member[c] = 1;
+    g.points += clusters[c].points;
+    g.centroid += clusters[c].points * clusters[c].centroid;
+  }
+  g.centroid = g.points > 0 ? Eigen::Vector2d(g.centroid / g.points) : Eigen::Vector2d(s.head<2>());
+  return g;
+}
+
+/// Points of a's clusters that b groups as well, over a's points.
+double overlap(const Grouping& a, const Grouping& b, const std::vector<Cluster>& clusters) {
+  if (a.points == 0) return 0.0;
+  int shared = 0;
+  for (std::size_t c = 0; c < clusters.size(); ++c)
+    if (a.member[c] && b.member[c]) shared += clusters[c].points;
+  return static_cast<double>(shared) / a.points;
+}
+
 }  // namespace
 
 struct ObjectTracker::Track {
@@ -72,6 +103,7 @@ struct ObjectTracker::Track {
   std::unique_ptr<optim::KernelParticleFilter> filter;
   State state = State::Zero();
   Eigen::Vector2d last_position = Eigen::Vector2d::Zero();
+  Grouping grouping;
 };
 
 ObjectTracker::ObjectTracker(ObjectTrackerOptions options) : options_(std::move(options)) {
@@ -196,18 +228,45 @@ std::vector<TrackedObject> ObjectTracker::step(const Clustering& clustering,
       ++t->object.misses;
     }
   }
-  // Two objects on one mode are one: the older identity stays.
+  // Two objects on one mode, or grouping mostly the same clusters, are one:
+  // the older identity stays.
   const double md2 = o.merge_distance * o.merge_distance;
+  for (auto& t : tracks_) t->grouping = group(t->state, clusters, o.kernels);
+  // Moving alike (always, without velocities); one mode: close and moving alike.
+  const auto alike = [&](const State& a, const State& b) {
+    return !o.kernels.use_velocity ||
+           (a.segment<2>(2) - b.segment<2>(2)).norm() < 2 * o.kernels.h_v;
+  };
+  const auto same_mode = [&](const State& a, const State& b) {
+    return dist2(a, b) < md2 && alike(a, b);
+  };
+  // Two people crossing share clusters for a moment (those without a velocity
+  // of their own fit any cylinder) but not their velocity.
+  const auto same_object = [&](const Track& a, const Track& b) {
+    if (!alike(a.state, b.state)) return false;
+    if (dist2(a.state, b.state) < md2) return true;
+    const Grouping& small = a.grouping.points <= b.grouping.points ? a.grouping : b.grouping;
+    const Grouping& large = &small == &a.grouping ? b.grouping : a.grouping;
+    return small.points > 0 && overlap(small, large, clusters) >= o.merge_overlap;
+  };
+  // The filter that found the object this frame goes on (a track whose velocity
+  // went wrong loses it to a younger one that has it right), under the older
+  // identity.
   for (std::size_t i = 0; i < tracks_.size(); ++i)
     for (std::size_t j = i + 1; j < tracks_.size(); ++j) {
-      if (!tracks_[i] || !tracks_[j]) continue;
-      const double dv = (tracks_[i]->state.segment<2>(2) - tracks_[j]->state.segment<2>(2)).norm();
-      if (dist2(tracks_[i]->state, tracks_[j]->state) < md2 &&
-          (!o.kernels.use_velocity || dv < 2 * o.kernels.h_v)) {
-        const bool i_older = tracks_[i]->object.id < tracks_[j]->object.id;
-        (i_older ? tracks_[j] : tracks_[i]).reset();
-        ++rep.deaths;
+      if (!tracks_[i] || !tracks_[j] || !same_object(*tracks_[i], *tracks_[j])) continue;
+      auto& a = tracks_[i]->object.id < tracks_[j]->object.id ? tracks_[i] : tracks_[j];
+      auto& b = &a == &tracks_[i] ? tracks_[j] : tracks_[i];  // a older than b
+      if (a->object.misses > 0 && b->object.misses == 0) {
+        b->object.id = a->object.id;
+        b->object.age = a->object.age;
+        b->object.hits += a->object.hits;
+        b->object.confirmed |= a->object.confirmed;
+        a.reset();
+      } else {
+        b.reset();
       }
+      ++rep.deaths;
     }
   const auto dead = [&](const std::unique_ptr<Track>& t) {
     if (!t) return true;
@@ -224,20 +283,54 @@ std::vector<TrackedObject> ObjectTracker::step(const Clustering& clustering,
   const auto hypotheses = scene_hypotheses(clusters, &evals);
   rep.evaluations += evals;
   rep.hypotheses = static_cast<int>(hypotheses.size());
+  // Clusters the objects already group: a hypothesis made mostly of them is no new object.
+  Grouping taken;
+  taken.member.assign(clusters.size(), 0);
+  for (const auto& t : tracks_)
+    if (t->object.misses == 0)
+      for (std::size_t c = 0; c < clusters.size(); ++c) taken.member[c] |= t->grouping.member[c];
   for (const auto& h : hypotheses) {
     const State s = h.state();
+    // A track that lost its object this frame (its velocity no longer fits)
+    // explains nothing: the new hypothesis is born and takes it over next frame.
     bool explained = false;
-    for (const auto& t : tracks_) explained |= dist2(s, t->state) < md2;
+    for (const auto& t : tracks_) explained |= t->object.misses == 0 && same_mode(s, t->state);
     if (explained) continue;
+    Grouping g = group(s, clusters, o.kernels);
+    if (g.points < o.birth_min_points || overlap(g, taken, clusters) >= o.merge_overlap) continue;
+    for (std::size_t c = 0; c < clusters.size(); ++c) taken.member[c] |= g.member[c];
     auto t = std::make_unique<Track>();
-    t->object.id = next_id_++;
+    const int serial = next_id_++;
+    t->object.id = serial;
     t->state = s;
     t->last_position = s.head<2>();
     t->object.rho = cylinder_rho(s, clusters, o.kernels);
     t->object.hits = 1;
+    t->grouping = std::move(g);
+    // 4.4.3: an object that moved or turned faster than the motion model
+    // allows ends its trajectory and is found again as a new hypothesis at its
+    // current position with its current velocity. Born inside the cylinder of
+    // a track that lost its object this frame, it carries on that identity.
+    auto heir = tracks_.end();
+    double nearest = 1e300;
+    for (auto it = tracks_.begin(); it != tracks_.end(); ++it) {
+      const double d = ((*it)->state.head<2>() - s.head<2>()).norm();
+      if ((*it)->object.misses > 0 && d < (*it)->state[4] && d < nearest) {
+        nearest = d;
+        heir = it;
+      }
+    }
+    if (heir != tracks_.end()) {
+      const TrackedObject& lost = (*heir)->object;
+      t->object.id = lost.id;
+      t->object.age = lost.age;
+      t->object.hits += lost.hits;
+      t->object.confirmed = lost.confirmed;
+      tracks_.erase(heir);
+    }
     optim::KernelParticleFilterOptions ko;
     ko.filter.particles = o.particles;
-    ko.filter.seed = o.seed * 1000003ULL + static_cast<std::uint64_t>(t->object.id);
+    ko.filter.seed = o.seed * 1000003ULL + static_cast<std::uint64_t>(serial);
     ko.filter.batch.threads = 1;
     ko.filter.mode_window = Eigen::VectorXd(5);
     ko.filter.mode_window << 2 * o.bandwidth_position, 2 * o.bandwidth_position,
@@ -263,9 +356,8 @@ std::vector<TrackedObject> ObjectTracker::step(const Clustering& clustering,
   for (auto& t : tracks_) {
     if (t->object.hits >= o.confirm_frames) t->object.confirmed = true;
     t->object.cylinder = CylinderHypothesis::from_state(t->state);
-    std::vector<char> member(clusters.size(), 0);
-    for (std::size_t c = 0; c < clusters.size(); ++c)
-      member[c] = cylinder_contains(t->state, clusters[c], o.kernels);
+    t->object.position = t->grouping.centroid;
+    const std::vector<char>& member = t->grouping.member;
     std::vector<cv::Point2f> pts;
     double top = 0;
     for (std::size_t i = 0; i < world.size(); ++i) {

@@ -35,17 +35,26 @@ struct ObjectTrackerOptions {
   double partition_cell = 0.8;  ///< side of the cylinder partition's cells (m)
   double initial_radius = 0.3;
   double birth_rho = 0.25;       ///< a new hypothesis needs at least this rho
+  int birth_min_points = 40;     ///< ... and this many cloud points in its clusters
   double keep_rho = 0.08;        ///< a tracked object below this misses the frame
   int max_misses = 3;            ///< ... and ends after this many misses in a row
   int confirm_frames = 2;        ///< reported once seen this many frames
   double merge_distance = 0.35;  ///< hypotheses / objects closer than this are one (m)
+  /// Two objects (or a new hypothesis and an object) that group clusters
+  /// holding this share of the smaller one's points are one.
+  double merge_overlap = 0.5;
   std::uint64_t seed = 1;
   void check() const;
 };
 
 struct TrackedObject {
   int id = 0;
-  CylinderHypothesis cylinder;
+  /// The object's centre on the ground: the mean of the points of the
+  /// clusters its cylinder groups (the cylinder's centre when it groups none).
+  /// The cylinder's own centre is the mode of rho, which sits on the
+  /// heaviest cluster rather than in the middle of the object.
+  Eigen::Vector2d position = Eigen::Vector2d::Zero();
+  CylinderHypothesis cylinder;  ///< the tracked hypothesis (mode, velocity, radius)
   double rho = 0.0;
   int points = 0;                     ///< cloud points of the object's clusters
   double height = 0.0;                ///< top of its points above the floor

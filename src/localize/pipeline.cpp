@@ -107,6 +107,15 @@ cv::Mat LocalizePipeline::rectified_left() const {
   return stereo_ ? stereo_->rectified_left() : cv::Mat();
 }
 
+void LocalizePipeline::set_reference(const cv::Mat& first, const cv::Mat& second) {
+  if (stereo_)
+    stereo_->set_reference(first, second);
+  else if (tof_)
+    tof_->set_reference(first, second);
+  else
+    throw OptionError("--reference", "is for stereo and depth-camera input, not clouds");
+}
+
 LocalizeFrame LocalizePipeline::process_stereo(const cv::Mat& left, const cv::Mat& right) {
   if (!stereo_) throw OptionError("input", "this pipeline was not made for stereo pairs");
   const auto t0 = std::chrono::steady_clock::now();
@@ -163,8 +172,9 @@ nlohmann::json frame_record(const LocalizeFrame& f) {
     for (const auto& p : o.hull) hull.push_back({p.x(), p.y()});
     const auto v = o.cylinder.velocity();
     objects.push_back({{"id", o.id},
-                       {"x", o.cylinder.x},
-                       {"y", o.cylinder.y},
+                       {"x", o.position.x()},
+                       {"y", o.position.y()},
+                       {"mode", {o.cylinder.x, o.cylinder.y}},
                        {"vx", v.x()},
                        {"vy", v.y()},
                        {"v_theta", o.cylinder.v_theta},
@@ -237,11 +247,10 @@ cv::Mat draw_top_view(const LocalizeFrame& f,
     std::vector<cv::Point> hull;
     for (const auto& p : o.hull) hull.push_back(px(p));
     if (hull.size() >= 3) cv::polylines(img, hull, true, c, 1, cv::LINE_AA);
-    cv::circle(img, px(o.cylinder.position()), static_cast<int>(o.cylinder.r * scale), c, 2,
-               cv::LINE_AA);
-    cv::arrowedLine(img, px(o.cylinder.position()),
-                    px(o.cylinder.position() + o.cylinder.velocity()), c, 2, cv::LINE_AA, 0, 0.2);
-    cv::putText(img, std::to_string(o.id), px(o.cylinder.position()) + cv::Point(8, -8),
+    cv::circle(img, px(o.position), static_cast<int>(o.cylinder.r * scale), c, 2, cv::LINE_AA);
+    cv::arrowedLine(img, px(o.position), px(o.position + o.cylinder.velocity()), c, 2, cv::LINE_AA,
+                    0, 0.2);
+    cv::putText(img, std::to_string(o.id), px(o.position) + cv::Point(8, -8),
                 cv::FONT_HERSHEY_SIMPLEX, 0.55, c, 2, cv::LINE_AA);
   }
   const cv::Scalar sc = f.safety.state == SafetyState::kStop   ? cv::Scalar(40, 40, 220)
@@ -267,7 +276,7 @@ void draw_overlay(cv::Mat& image, const LocalizeFrame& f, const LocalizePipeline
     for (int k = 0; k < 24; ++k) {
       const double a = 2 * M_PI * k / 24;
       const Eigen::Vector2d p =
-          o.cylinder.position() + o.cylinder.r * Eigen::Vector2d(std::cos(a), std::sin(a));
+          o.position + o.cylinder.r * Eigen::Vector2d(std::cos(a), std::sin(a));
       const auto b = pipeline.project({p.x(), p.y(), 0.0});
       const auto t = pipeline.project({p.x(), p.y(), std::max(0.3, o.height)});
       if (b) bottom.emplace_back(*b);
@@ -275,7 +284,8 @@ void draw_overlay(cv::Mat& image, const LocalizeFrame& f, const LocalizePipeline
     }
     if (bottom.size() > 2) cv::polylines(image, bottom, true, c, 1, cv::LINE_AA);
     if (top.size() > 2) cv::polylines(image, top, true, c, 2, cv::LINE_AA);
-    if (const auto head = pipeline.project({o.cylinder.x, o.cylinder.y, std::max(0.3, o.height)})) {
+    if (const auto head =
+            pipeline.project({o.position.x(), o.position.y(), std::max(0.3, o.height)})) {
       char text[48];
       std::snprintf(text, sizeof text, "%d  %.1f m/s", o.id, o.cylinder.v_r);
       cv::putText(image, text, cv::Point(*head) + cv::Point(6, -6), cv::FONT_HERSHEY_SIMPLEX,

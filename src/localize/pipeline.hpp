@@ -33,6 +33,11 @@ class LocalizePipeline {
   static LocalizePipeline depth_camera(const LocalizeConfig& config, depth::DepthCamera camera);
   static LocalizePipeline clouds(const LocalizeConfig& config);
 
+  /// The background reference (the static scene, without people) instead of
+  /// the first frame: a raw stereo pair, or a depth image (metres) with its
+  /// amplitude (may be empty).
+  void set_reference(const cv::Mat& first, const cv::Mat& second);
+
   LocalizeFrame process_stereo(const cv::Mat& left, const cv::Mat& right);
   LocalizeFrame process_depth(const cv::Mat& depth_m, const cv::Mat& amplitude);
   /// A camera-frame cloud (PCD/PLY); the floor from the config or RANSAC.

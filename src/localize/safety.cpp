@@ -53,7 +53,10 @@ SafetyVerdict assess_safety(const std::vector<TrackedObject>& objects, const Saf
   SafetyVerdict verdict;
   const int steps = static_cast<int>(std::ceil(o.horizon_s / o.step_s));
   for (const auto& obj : objects) {
-    const Eigen::Vector2d p = obj.cylinder.position(), v = obj.cylinder.velocity();
+    const Eigen::Vector2d p = obj.position, v = obj.cylinder.velocity();
+    // The object's reach: its cylinder, or its hull where that reaches further.
+    double reach = obj.cylinder.r;
+    for (const auto& h : obj.hull) reach = std::max(reach, (h - p).norm());
     bool ignored = false;
     for (const auto& z : o.zones) ignored |= z.level == ZoneLevel::kIgnore && z.distance(p) == 0.0;
     if (ignored) continue;
@@ -63,7 +66,7 @@ SafetyVerdict assess_safety(const std::vector<TrackedObject>& objects, const Saf
           z.level == ZoneLevel::kStop ? SafetyState::kStop : SafetyState::kWarn;
       for (int k = 0; k <= steps; ++k) {
         const double t = std::min(o.horizon_s, k * o.step_s);
-        if (z.distance(p + t * v) > obj.cylinder.r) continue;
+        if (z.distance(p + t * v) > reach) continue;
         const SafetyState level = t <= o.stop_horizon_s ? zone_state : SafetyState::kWarn;
         const bool worse =
             level > verdict.state || (level == verdict.state && t < verdict.time_to_contact);

@@ -437,11 +437,16 @@ struct ObjectTruth {
 };
 
 /// The scene's primitives at time t and the truth of every moving object.
-World build_world(const LocalizeSceneSpec& spec, double t, std::vector<ObjectTruth>& truth) {
+/// The scene at time t; `empty`: the static scene only (the robot at rest, no
+/// people or tables), as a user records a reference of the empty cell.
+World build_world(const LocalizeSceneSpec& spec, double t, std::vector<ObjectTruth>& truth,
+                  bool empty = false) {
   World w;
   w.seed = spec.seed * 7919;
   truth.clear();
   for (const auto& o : spec.objects) {
+    if (empty && (o.kind == SceneObjectKind::kPerson || o.kind == SceneObjectKind::kTable))
+      continue;
     const Surface s{o.colour, o.reflectivity, spec.seed * 131 + static_cast<std::uint64_t>(o.id),
                     16.0};
     const Vector2d p = o.path.position(t), v = o.path.velocity(t);
@@ -519,63 +524,80 @@ fs::path render_localize_scene(const LocalizeSceneSpec& spec, const fs::path& ou
       options.max_frames > 0 ? std::min(options.max_frames, spec.frames) : spec.frames;
   std::mt19937_64 rng(spec.seed);
   std::normal_distribution<double> unit(0, 1);
+  const auto stereo_image = [&](const World& world, const Vector3d& c, std::mt19937_64& noise) {
+    cv::Mat img(spec.height, spec.width, CV_8UC3);
+    for (int v = 0; v < spec.height; ++v)
+      for (int u = 0; u < spec.width; ++u) {
+        const Vector3d d = r * Vector3d((u - cx) / spec.focal, (v - cy) / spec.focal, 1.0);
+        const Hit h = world.cast(c, d);
+        const double g = std::isfinite(h.t) ? shade(h) : 0.2;
+        cv::Vec3b& px = img.at<cv::Vec3b>(v, u);
+        for (int ch = 0; ch < 3; ++ch)
+          px[ch] = cv::saturate_cast<uchar>(255.0 * g * h.surface.colour[2 - ch] * 1.4 +
+                                            2.0 * unit(noise));
+      }
+    return img;
+  };
+  /// Writes the ToF depth and amplitude images of `world`.
+  const auto tof_images = [&](const World& world, std::mt19937_64& noise,
+                              const fs::path& depth_file, const fs::path& amp_file) {
+    cv::Mat dist(spec.tof_height, spec.tof_width, CV_32F),
+        amp(spec.tof_height, spec.tof_width, CV_16U);
+    for (int v = 0; v < spec.tof_height; ++v)
+      for (int u = 0; u < spec.tof_width; ++u) {
+        // 2x2 sub-rays averaged: a pixel across a depth edge mixes both ranges (flying pixels).
+        double dsum = 0, asum = 0;
+        for (int s = 0; s < 4; ++s) {
+          const Vector3d ray((u + (s & 1 ? 0.25 : -0.25) - tcx) / spec.tof_focal,
+                             (v + (s & 2 ? 0.25 : -0.25) - tcy) / spec.tof_focal, 1.0);
+          const Vector3d d = r * ray;
+          const Hit h = world.cast(left_c, d);
+          const double range = std::isfinite(h.t) ? h.t * d.norm() : 50.0;
+          const double cosi =
+              std::isfinite(h.t) ? std::max(0.05, std::abs(h.normal.dot(d.normalized()))) : 0.0;
+          dsum += range;
+          asum += h.surface.reflectivity * cosi / (range * range);
+        }
+        const double range = dsum / 4, a = asum / 4;
+        // Noise falls with the amplitude: sigma = tof_noise at a 0.6 reflector 2 m away.
+        const double sigma = std::min(0.5, spec.tof_noise * 0.15 / std::max(a, 1e-4));
+        double m = range + sigma * unit(noise);
+        if (range > spec.tof_range || m <= 0) m = 0;
+        dist.at<float>(v, u) = static_cast<float>(m);
+        amp.at<std::uint16_t>(v, u) = cv::saturate_cast<std::uint16_t>(a / 0.3 * 65535.0);
+      }
+    depth::write_depth_png(depth_file, dist);
+    if (!cv::imwrite(amp_file.string(), amp))
+      throw FileError(amp_file.string(), "cannot be written");
+  };
+  const auto write_image = [](const fs::path& file, const cv::Mat& img) {
+    if (!cv::imwrite(file.string(), img)) throw FileError(file.string(), "cannot be written");
+  };
   std::string gt;
   std::vector<ObjectTruth> truth;
+  {
+    // The reference of the empty scene (background masking), with noise of its own.
+    fs::create_directories(dir / "reference");
+    std::mt19937_64 noise(spec.seed + 1000);
+    const World empty = build_world(spec, 0.0, truth, true);
+    if (options.stereo) {
+      write_image(dir / "reference" / "left.png", stereo_image(empty, left_c, noise));
+      write_image(dir / "reference" / "right.png", stereo_image(empty, right_c, noise));
+    }
+    if (options.tof)
+      tof_images(empty, noise, dir / "reference" / "depth.png",
+                 dir / "reference" / "amplitude.png");
+  }
   for (int f = 0; f < frames; ++f) {
     const double t = f / spec.fps;
     const World world = build_world(spec, t, truth);
+    char name[32];
+    std::snprintf(name, sizeof name, "%06d.png", f);
     if (options.stereo) {
-      for (int cam = 0; cam < 2; ++cam) {
-        cv::Mat img(spec.height, spec.width, CV_8UC3);
-        const Vector3d& c = cam == 0 ? left_c : right_c;
-        for (int v = 0; v < spec.height; ++v)
-          for (int u = 0; u < spec.width; ++u) {
-            const Vector3d d = r * Vector3d((u - cx) / spec.focal, (v - cy) / spec.focal, 1.0);
-            const Hit h = world.cast(c, d);
-            const double g = std::isfinite(h.t) ? shade(h) : 0.2;
-            cv::Vec3b& px = img.at<cv::Vec3b>(v, u);
-            for (int ch = 0; ch < 3; ++ch)
-              px[ch] = cv::saturate_cast<uchar>(255.0 * g * h.surface.colour[2 - ch] * 1.4 +
-                                                2.0 * unit(rng));
-          }
-        char name[32];
-        std::snprintf(name, sizeof name, "%06d.png", f);
-        const fs::path file = dir / (cam == 0 ? "left" : "right") / name;
-        if (!cv::imwrite(file.string(), img)) throw FileError(file.string(), "cannot be written");
-      }
+      write_image(dir / "left" / name, stereo_image(world, left_c, rng));
+      write_image(dir / "right" / name, stereo_image(world, right_c, rng));
     }
-    if (options.tof) {
-      cv::Mat dist(spec.tof_height, spec.tof_width, CV_32F),
-          amp(spec.tof_height, spec.tof_width, CV_16U);
-      for (int v = 0; v < spec.tof_height; ++v)
-        for (int u = 0; u < spec.tof_width; ++u) {
-          // 2x2 sub-rays averaged: a pixel across a depth edge mixes both ranges (flying pixels).
-          double dsum = 0, asum = 0;
-          for (int s = 0; s < 4; ++s) {
-            const Vector3d ray((u + (s & 1 ? 0.25 : -0.25) - tcx) / spec.tof_focal,
-                               (v + (s & 2 ? 0.25 : -0.25) - tcy) / spec.tof_focal, 1.0);
-            const Vector3d d = r * ray;
-            const Hit h = world.cast(left_c, d);
-            const double range = std::isfinite(h.t) ? h.t * d.norm() : 50.0;
-            const double cosi =
-                std::isfinite(h.t) ? std::max(0.05, std::abs(h.normal.dot(d.normalized()))) : 0.0;
-            dsum += range;
-            asum += h.surface.reflectivity * cosi / (range * range);
-          }
-          const double range = dsum / 4, a = asum / 4;
-          // Noise falls with the amplitude: sigma = tof_noise at a 0.6 reflector 2 m away.
-          const double sigma = std::min(0.5, spec.tof_noise * 0.15 / std::max(a, 1e-4));
-          double m = range + sigma * unit(rng);
-          if (range > spec.tof_range || m <= 0) m = 0;
-          dist.at<float>(v, u) = static_cast<float>(m);
-          amp.at<std::uint16_t>(v, u) = cv::saturate_cast<std::uint16_t>(a / 0.3 * 65535.0);
-        }
-      char name[32];
-      std::snprintf(name, sizeof name, "%06d.png", f);
-      depth::write_depth_png(dir / "depth" / name, dist);
-      const fs::path af = dir / "amplitude" / name;
-      if (!cv::imwrite(af.string(), amp)) throw FileError(af.string(), "cannot be written");
-    }
+    if (options.tof) tof_images(world, rng, dir / "depth" / name, dir / "amplitude" / name);
     // Ground truth: the moving objects, with whether each sensor sees them.
     nlohmann::json objs = nlohmann::json::array();
     for (const auto& tr : truth) {
