@@ -260,7 +260,7 @@ int run_localize(const LocalizeArgs& a) {
 struct DisparityArgs {
   std::string left, right, out, method = "block", gt;
   double gt_scale = 4.0;
-  int max_disparity = 64, radius = 3;
+  int max_disparity = 64, radius = 3, shift = -1;
 };
 
 int run_disparity(const DisparityArgs& a) {
@@ -278,6 +278,8 @@ int run_disparity(const DisparityArgs& a) {
     depth::BlockMatcherOptions o;
     o.max_disparity = a.max_disparity;
     o.radius = a.radius;
+    if (a.shift > a.radius) throw OptionError("--shift", "must be at most --radius");
+    if (a.shift >= 0) o.shift = a.shift;
     d = depth::block_match(l, r, o);
   } else {
     depth::OpenCvMatcherOptions o;
@@ -366,6 +368,9 @@ void register_localize(CLI::App& app, Action& action) {
   dc->add_option("--max-disparity", d->max_disparity, "Search range")
       ->capture_default_str()
       ->check(CLI::Range(4, 1024));
+  dc->add_option("--shift", d->shift,
+                 "block: shiftable windows, shifted by up to this many pixels (0 to radius)")
+      ->check(CLI::NonNegativeNumber);
   dc->add_option("--radius", d->radius, "Window radius (window 2r+1)")
       ->capture_default_str()
       ->check(CLI::Range(1, 15));

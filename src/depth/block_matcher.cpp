@@ -1,7 +1,9 @@
 #include "depth/block_matcher.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
+#include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
 #include <vector>
 
@@ -16,6 +18,11 @@ struct Lowest {
   float cost[4] = {kNoDisparity, kNoDisparity, kNoDisparity, kNoDisparity};
   int d[4] = {-1, -1, -1, -1};
 };
+struct Workspace {
+  std::vector<float> c_minus, c_plus, right_best;
+  std::vector<int> right_d;
+  std::vector<Lowest> low;
+};
 }  // namespace
 
 void BlockMatcherOptions::check() const {
@@ -25,6 +32,7 @@ void BlockMatcherOptions::check() const {
   require(radius >= 1 && radius <= 15, "block.radius", "must be in [1, 15]");
   require(min_gradient >= 0, "block.min_gradient", "must be >= 0");
   require(uniqueness >= 0 && uniqueness < 1, "block.uniqueness", "must be in [0, 1)");
+  require(shift >= 0 && shift <= radius, "block.shift", "must be in [0, radius]");
 }
 
 double parabola_offset(double cm, double c0, double cp) {
@@ -55,54 +63,77 @@ cv::Mat block_match(const cv::Mat& left_in, const cv::Mat& right_in, const Block
   // neighbours of the best for the parabola, the four lowest costs (the lowest
   // not adjacent to the best is the rival of the uniqueness test) and the best
   // of the right image for the left-right check are kept on the fly instead of
-  // a W x H x D cost volume.
+  // a W x H x D cost volume. Bands of rows run in parallel; their boundaries
+  // depend on the image only, so the result does not depend on the threads.
   const std::size_t n = static_cast<std::size_t>(w) * h;
-  std::vector<float> c_minus(n, inf), c_plus(n, inf), right_best(n, inf);
-  std::vector<int> right_d(n, -1);
-  std::vector<Lowest> low(n);
-  cv::Mat prev, diff(h, w, CV_32F), ssd;
-  for (int k = 0; k < nd; ++k) {
-    const int d = d0 + k;
-    diff.setTo(1e6f);  // columns without a partner in the right image
-    if (d < w) {
-      cv::Mat dl = diff.colRange(d, w);
-      cv::subtract(left.colRange(d, w), right.colRange(0, w - d), dl);
-      cv::multiply(dl, dl, dl);
-    }
-    cv::boxFilter(diff, ssd, CV_32F, {win, win}, {-1, -1}, false, cv::BORDER_REPLICATE);
-    for (int y = 0; y < h; ++y) {
-      const float* c = ssd.ptr<float>(y);
-      const float* p = k > 0 ? prev.ptr<float>(y) : nullptr;
-      const std::size_t row = static_cast<std::size_t>(y) * w;
-      for (int x = 0; x < w; ++x) {
-        const std::size_t i = row + x;
-        const float v = c[x];
-        Lowest& l = low[i];
-        if (l.d[0] == d - 1) c_plus[i] = v;  // the slice after the current best
-        if (v < l.cost[3]) {
-          int j = 3;
-          for (; j > 0 && v < l.cost[j - 1]; --j) {
-            l.cost[j] = l.cost[j - 1];
-            l.d[j] = l.d[j - 1];
-          }
-          l.cost[j] = v;
-          l.d[j] = d;
-          if (j == 0) {
-            c_minus[i] = p ? p[x] : inf;
-            c_plus[i] = inf;
+  // Kept from call to call: fresh buffers of this size (~16 MB at 640x480)
+  // cost a page fault per 4 KiB every frame.
+  static thread_local Workspace ws;
+  ws.c_minus.assign(n, inf);
+  ws.c_plus.assign(n, inf);
+  ws.right_best.assign(n, inf);
+  ws.right_d.assign(n, -1);
+  ws.low.assign(n, Lowest{});
+  auto &c_minus = ws.c_minus, &c_plus = ws.c_plus, &right_best = ws.right_best;
+  auto& right_d = ws.right_d;
+  auto& low = ws.low;
+  constexpr int kBand = 48;
+  const int bands = (h + kBand - 1) / kBand;
+  cv::parallel_for_(cv::Range(0, bands), [&](const cv::Range& range) {
+    for (int band = range.start; band < range.end; ++band) {
+      const int y0 = band * kBand, y1 = std::min(h, y0 + kBand);
+      // The band's rows and r rows either side, for the box filter.
+      const int reach = r + o.shift;
+      const int m0 = std::max(0, y0 - reach), m1 = std::min(h, y1 + reach);
+      const cv::Mat bl = left.rowRange(m0, m1), br = right.rowRange(m0, m1);
+      cv::Mat prev, diff(m1 - m0, w, CV_32F), ssd;
+      const cv::Mat shifts =
+          cv::getStructuringElement(cv::MORPH_RECT, {2 * o.shift + 1, 2 * o.shift + 1});
+      for (int k = 0; k < nd; ++k) {
+        const int d = d0 + k;
+        diff.setTo(1e6f);  // columns without a partner in the right image
+        if (d < w) {
+          cv::Mat dl = diff.colRange(d, w);
+          cv::subtract(bl.colRange(d, w), br.colRange(0, w - d), dl);
+          cv::multiply(dl, dl, dl);
+        }
+        cv::boxFilter(diff, ssd, CV_32F, {win, win}, {-1, -1}, false, cv::BORDER_REPLICATE);
+        if (o.shift > 0) cv::erode(ssd, ssd, shifts, {-1, -1}, 1, cv::BORDER_REPLICATE);
+        for (int y = y0; y < y1; ++y) {
+          const float* c = ssd.ptr<float>(y - m0);
+          const float* p = k > 0 ? prev.ptr<float>(y - m0) : nullptr;
+          const std::size_t row = static_cast<std::size_t>(y) * w;
+          for (int x = 0; x < w; ++x) {
+            const std::size_t i = row + x;
+            const float v = c[x];
+            Lowest& l = low[i];
+            if (l.d[0] == d - 1) c_plus[i] = v;  // the slice after the current best
+            if (v < l.cost[3]) {
+              int j = 3;
+              for (; j > 0 && v < l.cost[j - 1]; --j) {
+                l.cost[j] = l.cost[j - 1];
+                l.d[j] = l.d[j - 1];
+              }
+              l.cost[j] = v;
+              l.d[j] = d;
+              if (j == 0) {
+                c_minus[i] = p ? p[x] : inf;
+                c_plus[i] = inf;
+              }
+            }
+            if (x >= d) {  // right pixel x - d matched by left pixel x
+              const std::size_t jr = row + (x - d);
+              if (v < right_best[jr]) {
+                right_best[jr] = v;
+                right_d[jr] = d;
+              }
+            }
           }
         }
-        if (x >= d) {  // right pixel x - d matched by left pixel x
-          const std::size_t jr = row + (x - d);
-          if (v < right_best[jr]) {
-            right_best[jr] = v;
-            right_d[jr] = d;
-          }
-        }
+        std::swap(prev, ssd);
       }
     }
-    std::swap(prev, ssd);
-  }
+  });
 
   cv::Mat out(h, w, CV_32F, cv::Scalar(kNoDisparity));
   BlockMatchReport rep;

@@ -18,6 +18,12 @@ struct BlockMatcherOptions {
   double uniqueness = 0.05;
   /// Left-right check: |d_L(x) - d_R(x - d_L)| at most this (negative: off).
   double lr_tolerance = 1.0;
+  /// Shiftable windows (Scharstein & Szeliski's min-filter, not in the thesis):
+  /// each pixel's cost is the least over the windows that contain it, shifted
+  /// by up to this many pixels, so that near an object's border some window
+  /// lies on one surface only; this curbs "foreground fattening", the object's
+  /// disparity spread into the background (0: centred windows only).
+  int shift = 2;
   void check() const;
 };
 

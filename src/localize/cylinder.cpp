@@ -58,9 +58,9 @@ double cylinder_rho(const Eigen::Ref<const Eigen::VectorXd>& s,
 }
 
 bool cylinder_contains(const Eigen::Ref<const Eigen::VectorXd>& s, const Cluster& c,
-                       const CylinderKernels& k) {
+                       const CylinderKernels& k, double min_kv) {
   const double dx = c.centroid.x() - s[0], dy = c.centroid.y() - s[1];
-  return dx * dx + dy * dy <= s[4] * s[4] && k_v(s, c, k) >= 0.5;
+  return dx * dx + dy * dy <= s[4] * s[4] && k_v(s, c, k) >= min_kv;
 }
 
 }  // namespace vitruvian::localize

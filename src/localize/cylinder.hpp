@@ -37,9 +37,9 @@ struct CylinderKernels {
 double cylinder_rho(const Eigen::Ref<const Eigen::VectorXd>& state,
                     const std::vector<Cluster>& clusters, const CylinderKernels& kernels);
 
-/// Whether cluster c belongs to the cylinder (inside it and, with
-/// velocities, K_v >= 0.5).
+/// Whether cluster c belongs to the cylinder: inside it and, with
+/// velocities, K_v >= min_kv (Eq. 4.10).
 bool cylinder_contains(const Eigen::Ref<const Eigen::VectorXd>& state, const Cluster& c,
-                       const CylinderKernels& kernels);
+                       const CylinderKernels& kernels, double min_kv = 0.5);
 
 }  // namespace vitruvian::localize

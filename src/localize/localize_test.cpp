@@ -8,6 +8,7 @@
 
 #include "localize/clustering.hpp"
 #include "localize/cylinder.hpp"
+#include "localize/footprint.hpp"
 #include "localize/object_tracker.hpp"
 #include "localize/safety.hpp"
 
@@ -311,4 +312,41 @@ TEST(Safety, ZonesSwitchStateAtTheRightTime) {
   EXPECT_EQ(vl::assess_safety({table}, o).state, vl::SafetyState::kOk);
   table.hull = {{0.95, -0.3}, {1.95, -0.3}, {1.95, 0.3}, {0.95, 0.3}};
   EXPECT_EQ(vl::assess_safety({table}, o).state, vl::SafetyState::kStop);
+}
+
+TEST(Footprint, CentreOfAnObjectSeenFromTheSideOrFromAbove) {
+  // An upright cylinder (r = 0.25 at (1, 4)) seen by a sensor at the origin:
+  // from the side only its near half-surface, from above its whole disc. The
+  // mean of the near half lies pi/4 r in front of the axis; the footprint's
+  // centre must be on the axis in both cases.
+  std::mt19937 rng(2);
+  std::uniform_real_distribution<double> uni(-1, 1);
+  std::normal_distribution<double> noise(0, 0.01);
+  const Eigen::Vector2d axis(1.0, 4.0), sensor(0.0, 0.0);
+  const double r = 0.25;
+  const Eigen::Vector2d u = (axis - sensor).normalized(), n(-u.y(), u.x());
+  std::vector<Eigen::Vector2d> side, top;
+  for (int i = 0; i < 600; ++i) {
+    // Uniform in the image across the silhouette: s uniform in [-r, r].
+    const double s = r * uni(rng), a = -std::sqrt(r * r - s * s);
+    side.push_back(axis + s * n + a * u + Eigen::Vector2d(noise(rng), noise(rng)));
+    double x, y;
+    do {
+      x = uni(rng);
+      y = uni(rng);
+    } while (x * x + y * y > 1);
+    top.push_back(axis + r * Eigen::Vector2d(x, y));
+  }
+  Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+  for (const auto& p : side) mean += p / static_cast<double>(side.size());
+  EXPECT_NEAR((mean - axis).norm(), M_PI / 4 * r, 0.02);  // the bias it removes
+  // Within 4 cm (0.16 r): the quantiles that make it robust bias it slightly.
+  EXPECT_LT((vl::footprint_centre(side, sensor) - axis).norm(), 0.04);
+  EXPECT_LT((vl::footprint_centre(top, sensor) - axis).norm(), 0.04);
+  // Too few points, or the sensor straight above: the mean.
+  const std::vector<Eigen::Vector2d> few(side.begin(), side.begin() + 5);
+  Eigen::Vector2d few_mean = Eigen::Vector2d::Zero();
+  for (const auto& p : few) few_mean += p / 5.0;
+  EXPECT_NEAR((vl::footprint_centre(few, sensor) - few_mean).norm(), 0.0, 1e-12);
+  EXPECT_NEAR((vl::footprint_centre(side, axis) - mean).norm(), 0.0, 1e-12);
 }

@@ -33,6 +33,7 @@ void ObjectTrackerOptions::check() const {
   require(merge_distance > 0, "tracker.merge_distance", "must be positive");
   require(birth_min_points >= 0, "tracker.birth_min_points", "must be >= 0");
   require(merge_overlap > 0 && merge_overlap <= 1, "tracker.merge_overlap", "must be in (0, 1]");
+  require(group_min_kv > 0 && group_min_kv <= 1, "tracker.group_min_kv", "must be in (0, 1]");
 }
 
 namespace {
@@ -74,11 +75,12 @@ struct Grouping {
   Eigen::Vector2d centroid = Eigen::Vector2d::Zero();  ///< mean of the members' points
 };
 
-Grouping group(const State& s, const std::vector<Cluster>& clusters, const CylinderKernels& k) {
+Grouping group(const State& s, const std::vector<Cluster>& clusters, const CylinderKernels& k,
+               double min_kv) {
   Grouping g;
   g.member.assign(clusters.size(), 0);
   for (std::size_t c = 0; c < clusters.size(); ++c) {
-    if (!cylinder_contains(s, clusters[c], k)) continue;
+    if (!cylinder_contains(s, clusters[c], k, min_kv)) continue;
     g.member[c] = 1;
     g.points += clusters[c].points;
     g.centroid += clusters[c].points * clusters[c].centroid;
@@ -231,7 +233,7 @@ std::vector<TrackedObject> ObjectTracker::step(const Clustering& clustering,
   // Two objects on one mode, or grouping mostly the same clusters, are one:
   // the older identity stays.
   const double md2 = o.merge_distance * o.merge_distance;
-  for (auto& t : tracks_) t->grouping = group(t->state, clusters, o.kernels);
+  for (auto& t : tracks_) t->grouping = group(t->state, clusters, o.kernels, o.group_min_kv);
   // Moving alike (always, without velocities); one mode: close and moving alike.
   const auto alike = [&](const State& a, const State& b) {
     return !o.kernels.use_velocity ||
@@ -296,7 +298,7 @@ std::vector<TrackedObject> ObjectTracker::step(const Clustering& clustering,
     bool explained = false;
     for (const auto& t : tracks_) explained |= t->object.misses == 0 && same_mode(s, t->state);
     if (explained) continue;
-    Grouping g = group(s, clusters, o.kernels);
+    Grouping g = group(s, clusters, o.kernels, o.group_min_kv);
     if (g.points < o.birth_min_points || overlap(g, taken, clusters) >= o.merge_overlap) continue;
     for (std::size_t c = 0; c < clusters.size(); ++c) taken.member[c] |= g.member[c];
     auto t = std::make_unique<Track>();
@@ -356,17 +358,21 @@ std::vector<TrackedObject> ObjectTracker::step(const Clustering& clustering,
   for (auto& t : tracks_) {
     if (t->object.hits >= o.confirm_frames) t->object.confirmed = true;
     t->object.cylinder = CylinderHypothesis::from_state(t->state);
-    t->object.position = t->grouping.centroid;
     const std::vector<char>& member = t->grouping.member;
     std::vector<cv::Point2f> pts;
+    std::vector<Eigen::Vector2d> ground;
     double top = 0;
     for (std::size_t i = 0; i < world.size(); ++i) {
       const int c = clustering.point_cluster[i];
       if (c < 0 || !member[static_cast<std::size_t>(c)]) continue;
       pts.emplace_back(static_cast<float>(world[i].position.x()),
                        static_cast<float>(world[i].position.y()));
+      ground.push_back(world[i].position.head<2>());
       top = std::max(top, world[i].position.z());
     }
+    t->object.position = ground.empty() || !sensor_
+                             ? t->grouping.centroid
+                             : footprint_centre(ground, *sensor_, o.footprint);
     t->object.points = static_cast<int>(pts.size());
     t->object.height = top;
     t->object.hull.clear();

@@ -10,11 +10,13 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "depth/point_cloud.hpp"
 #include "localize/clustering.hpp"
 #include "localize/cylinder.hpp"
+#include "localize/footprint.hpp"
 
 namespace vitruvian::optim {
 class KernelParticleFilter;
@@ -43,16 +45,22 @@ struct ObjectTrackerOptions {
   /// Two objects (or a new hypothesis and an object) that group clusters
   /// holding this share of the smaller one's points are one.
   double merge_overlap = 0.5;
+  /// An object groups the clusters inside its cylinder whose K_v (Eq. 4.10)
+  /// is at least this: a cluster's mean velocity is noisy (stereo: mostly in
+  /// depth), so a looser gate than rho's own keeps the object whole.
+  double group_min_kv = 0.5;
+  FootprintOptions footprint{};
   std::uint64_t seed = 1;
   void check() const;
 };
 
 struct TrackedObject {
   int id = 0;
-  /// The object's centre on the ground: the mean of the points of the
-  /// clusters its cylinder groups (the cylinder's centre when it groups none).
-  /// The cylinder's own centre is the mode of rho, which sits on the
-  /// heaviest cluster rather than in the middle of the object.
+  /// The object's centre on the ground: the centre of the footprint of the
+  /// points of the clusters its cylinder groups (footprint_centre; their mean
+  /// when the sensor's position is not known; the cylinder's centre when it
+  /// groups none). The cylinder's own centre is the mode of rho, which sits on
+  /// the heaviest cluster rather than in the middle of the object.
   Eigen::Vector2d position = Eigen::Vector2d::Zero();
   CylinderHypothesis cylinder;  ///< the tracked hypothesis (mode, velocity, radius)
   double rho = 0.0;
@@ -82,6 +90,9 @@ class ObjectTracker {
   std::vector<TrackedObject> step(const Clustering& clustering, const depth::PointCloud& world,
                                   TrackerStepReport* report = nullptr);
   const ObjectTrackerOptions& options() const { return options_; }
+  /// Where the sensor stands on the ground (world frame): the objects'
+  /// centres then allow for its seeing only their near sides.
+  void set_sensor_position(const Eigen::Vector2d& ground_xy) { sensor_ = ground_xy; }
 
   /// Hypotheses from the partition of the scene, refined by Nelder-Mead,
   /// merged and pruned (public for tests and the likelihood plot).
@@ -93,6 +104,7 @@ class ObjectTracker {
   ObjectTrackerOptions options_;
   std::vector<std::unique_ptr<Track>> tracks_;
   int next_id_ = 1;
+  std::optional<Eigen::Vector2d> sensor_;
 };
 
 }  // namespace vitruvian::localize

@@ -157,6 +157,7 @@ LocalizeFrame LocalizePipeline::finish(depth::PointCloud world, const depth::Clo
   f.clusters = static_cast<int>(f.clustering.clusters.size());
   f.ms_cluster = ms_since(t0);
   t0 = std::chrono::steady_clock::now();
+  if (const auto g = ground()) tracker_->set_sensor_position(g->translation.head<2>());
   f.objects = tracker_->step(f.clustering, world, &f.tracker);
   f.safety = assess_safety(f.objects, config_.safety);
   f.ms_track = ms_since(t0);
