@@ -284,6 +284,7 @@ struct Surface {
   double reflectivity = 0.5;
   std::uint64_t tex_seed = 0;
   double freq = 12.0;
+  int object = -1;  ///< id of the scene object it belongs to (-1: floor, walls)
 };
 
 struct Hit {
@@ -448,14 +449,14 @@ World build_world(const LocalizeSceneSpec& spec, double t, std::vector<ObjectTru
     if (empty && (o.kind == SceneObjectKind::kPerson || o.kind == SceneObjectKind::kTable))
       continue;
     const Surface s{o.colour, o.reflectivity, spec.seed * 131 + static_cast<std::uint64_t>(o.id),
-                    16.0};
+                    16.0, o.id};
     const Vector2d p = o.path.position(t), v = o.path.velocity(t);
     switch (o.kind) {
       case SceneObjectKind::kPerson: {
         if (!o.path.defined_at(t)) break;
         const double body = o.height - 0.27;
         w.cylinders.push_back({p, o.radius, 0.0, body, s});
-        Surface skin{{0.8, 0.6, 0.5}, 0.6, s.tex_seed + 5, 10.0};
+        Surface skin{{0.8, 0.6, 0.5}, 0.6, s.tex_seed + 5, 10.0, o.id};
         w.spheres.push_back({{p.x(), p.y(), o.height - 0.12}, 0.12, {p.x(), p.y(), 0}, skin});
         truth.push_back({&o, p, v});
         break;
@@ -524,12 +525,16 @@ fs::path render_localize_scene(const LocalizeSceneSpec& spec, const fs::path& ou
       options.max_frames > 0 ? std::min(options.max_frames, spec.frames) : spec.frames;
   std::mt19937_64 rng(spec.seed);
   std::normal_distribution<double> unit(0, 1);
-  const auto stereo_image = [&](const World& world, const Vector3d& c, std::mt19937_64& noise) {
+  // Pixels of each object in an image (the ground truth's visibility).
+  using PixelCounts = std::map<int, int>;
+  const auto stereo_image = [&](const World& world, const Vector3d& c, std::mt19937_64& noise,
+                                PixelCounts* seen) {
     cv::Mat img(spec.height, spec.width, CV_8UC3);
     for (int v = 0; v < spec.height; ++v)
       for (int u = 0; u < spec.width; ++u) {
         const Vector3d d = r * Vector3d((u - cx) / spec.focal, (v - cy) / spec.focal, 1.0);
         const Hit h = world.cast(c, d);
+        if (seen && h.surface.object >= 0) ++(*seen)[h.surface.object];
         const double g = std::isfinite(h.t) ? shade(h) : 0.2;
         cv::Vec3b& px = img.at<cv::Vec3b>(v, u);
         for (int ch = 0; ch < 3; ++ch)
@@ -540,18 +545,21 @@ fs::path render_localize_scene(const LocalizeSceneSpec& spec, const fs::path& ou
   };
   /// Writes the ToF depth and amplitude images of `world`.
   const auto tof_images = [&](const World& world, std::mt19937_64& noise,
-                              const fs::path& depth_file, const fs::path& amp_file) {
+                              const fs::path& depth_file, const fs::path& amp_file,
+                              PixelCounts* seen) {
     cv::Mat dist(spec.tof_height, spec.tof_width, CV_32F),
         amp(spec.tof_height, spec.tof_width, CV_16U);
     for (int v = 0; v < spec.tof_height; ++v)
       for (int u = 0; u < spec.tof_width; ++u) {
         // 2x2 sub-rays averaged: a pixel across a depth edge mixes both ranges (flying pixels).
         double dsum = 0, asum = 0;
+        std::map<int, int> hits;  // sub-rays per object
         for (int s = 0; s < 4; ++s) {
           const Vector3d ray((u + (s & 1 ? 0.25 : -0.25) - tcx) / spec.tof_focal,
                              (v + (s & 2 ? 0.25 : -0.25) - tcy) / spec.tof_focal, 1.0);
           const Vector3d d = r * ray;
           const Hit h = world.cast(left_c, d);
+          if (h.surface.object >= 0) ++hits[h.surface.object];
           const double range = std::isfinite(h.t) ? h.t * d.norm() : 50.0;
           const double cosi =
               std::isfinite(h.t) ? std::max(0.05, std::abs(h.normal.dot(d.normalized()))) : 0.0;
@@ -565,6 +573,9 @@ fs::path render_localize_scene(const LocalizeSceneSpec& spec, const fs::path& ou
         if (range > spec.tof_range || m <= 0) m = 0;
         dist.at<float>(v, u) = static_cast<float>(m);
         amp.at<std::uint16_t>(v, u) = cv::saturate_cast<std::uint16_t>(a / 0.3 * 65535.0);
+        if (seen && m > 0 && amp.at<std::uint16_t>(v, u) >= spec.tof_min_amplitude)
+          for (const auto& [object, n] : hits)
+            if (n >= 2) ++(*seen)[object];
       }
     depth::write_depth_png(depth_file, dist);
     if (!cv::imwrite(amp_file.string(), amp))
@@ -581,33 +592,43 @@ fs::path render_localize_scene(const LocalizeSceneSpec& spec, const fs::path& ou
     std::mt19937_64 noise(spec.seed + 1000);
     const World empty = build_world(spec, 0.0, truth, true);
     if (options.stereo) {
-      write_image(dir / "reference" / "left.png", stereo_image(empty, left_c, noise));
-      write_image(dir / "reference" / "right.png", stereo_image(empty, right_c, noise));
+      write_image(dir / "reference" / "left.png", stereo_image(empty, left_c, noise, nullptr));
+      write_image(dir / "reference" / "right.png", stereo_image(empty, right_c, noise, nullptr));
     }
     if (options.tof)
-      tof_images(empty, noise, dir / "reference" / "depth.png",
-                 dir / "reference" / "amplitude.png");
+      tof_images(empty, noise, dir / "reference" / "depth.png", dir / "reference" / "amplitude.png",
+                 nullptr);
   }
   for (int f = 0; f < frames; ++f) {
     const double t = f / spec.fps;
     const World world = build_world(spec, t, truth);
     char name[32];
     std::snprintf(name, sizeof name, "%06d.png", f);
+    PixelCounts left_pixels, tof_pixels;
     if (options.stereo) {
-      write_image(dir / "left" / name, stereo_image(world, left_c, rng));
-      write_image(dir / "right" / name, stereo_image(world, right_c, rng));
+      write_image(dir / "left" / name, stereo_image(world, left_c, rng, &left_pixels));
+      write_image(dir / "right" / name, stereo_image(world, right_c, rng, nullptr));
     }
-    if (options.tof) tof_images(world, rng, dir / "depth" / name, dir / "amplitude" / name);
-    // Ground truth: the moving objects, with whether each sensor sees them.
+    if (options.tof)
+      tof_images(world, rng, dir / "depth" / name, dir / "amplitude" / name, &tof_pixels);
+    // Ground truth: the moving objects, with whether each sensor sees them:
+    // enough pixels of the object in the left image, enough pixels of it that
+    // return the scene's amplitude threshold in the ToF image (occlusion, the
+    // image border, range and a poor return all count). Without the image
+    // (that sensor not rendered), the centre's projection decides.
     nlohmann::json objs = nlohmann::json::array();
     for (const auto& tr : truth) {
       const Vector3d centre(tr.position.x(), tr.position.y(), 0.5 * tr.object->height);
       const Vector3d cam = r.transpose() * (centre - left_c);
-      const bool in_stereo = cam.z() > 0.5 && std::abs(cam.x() / cam.z() * spec.focal) < cx &&
-                             std::abs(cam.y() / cam.z() * spec.focal) < cy;
-      const bool in_tof = cam.z() > 0.5 && cam.norm() < spec.tof_range - 0.5 &&
-                          std::abs(cam.x() / cam.z() * spec.tof_focal) < tcx &&
-                          std::abs(cam.y() / cam.z() * spec.tof_focal) < tcy;
+      const int id = tr.object->id;
+      const bool in_stereo = options.stereo
+                                 ? left_pixels[id] >= spec.stereo_min_pixels
+                                 : cam.z() > 0.5 && std::abs(cam.x() / cam.z() * spec.focal) < cx &&
+                                       std::abs(cam.y() / cam.z() * spec.focal) < cy;
+      const bool in_tof = options.tof ? tof_pixels[id] >= spec.tof_min_pixels
+                                      : cam.z() > 0.5 && cam.norm() < spec.tof_range - 0.5 &&
+                                            std::abs(cam.x() / cam.z() * spec.tof_focal) < tcx &&
+                                            std::abs(cam.y() / cam.z() * spec.tof_focal) < tcy;
       objs.push_back(
           {{"id", tr.object->id},
            {"kind", to_string(tr.object->kind)},
@@ -626,7 +647,8 @@ fs::path render_localize_scene(const LocalizeSceneSpec& spec, const fs::path& ou
   std::ostringstream toml;
   toml << "# Localization settings of the rendered scene '" << spec.name << "'.\n"
        << "fps = " << spec.fps << "\n\n[ground]\nheight = " << spec.camera_height
-       << "\npitch_deg = " << spec.camera_pitch_deg << "\n\n[tof]\nmin_amplitude = 1500\n";
+       << "\npitch_deg = " << spec.camera_pitch_deg
+       << "\n\n[tof]\nmin_amplitude = " << spec.tof_min_amplitude << "\n";
   if (spec.robot_cell) {
     for (const auto& o : spec.objects)
       if (o.kind == SceneObjectKind::kRobot) {

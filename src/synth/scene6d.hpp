@@ -56,6 +56,12 @@ struct LocalizeSceneSpec {
   double tof_focal = 200.0;  ///< about the SR3000's 47.5 degree field
   double tof_noise = 0.012;  ///< m distance noise at 2 m on a good reflector
   double tof_range = 7.5;    ///< non-ambiguity range (m): further surfaces read 0
+  /// The scene's amplitude threshold (its localize.toml's tof.min_amplitude);
+  /// ground truth counts an object as seen by the ToF camera when this many
+  /// of its pixels return at least that amplitude, and by the stereo camera
+  /// when it covers this many pixels of the left image.
+  int tof_min_amplitude = 1500;
+  int tof_min_pixels = 30, stereo_min_pixels = 300;
   std::vector<SceneObject> objects;
   /// Safety zones that belong to the scene (robot cell), written to its config.
   bool robot_cell = false;
@@ -82,9 +88,11 @@ struct SceneRenderOptions {
 };
 
 /// Renders into out_dir/<name>/: left/, right/ (PNG), depth/ (16-bit PNG mm),
-/// amplitude/ (16-bit PNG), stereo.yml, tof.yml, localize.toml (the scene's
-/// ground plane and zones), gt.jsonl (per frame: the moving objects in view
-/// with id, kind, x, y, vx, vy, radius), scene.json.
+/// amplitude/ (16-bit PNG), reference/ (left, right, depth and amplitude of the
+/// empty scene: the robot at rest, no people or tables), stereo.yml, tof.yml,
+/// localize.toml (the scene's ground plane and zones), gt.jsonl (per frame: the
+/// moving objects with id, kind, x, y, vx, vy, radius and whether each sensor
+/// sees them), scene.json.
 std::filesystem::path render_localize_scene(const LocalizeSceneSpec& spec,
                                             const std::filesystem::path& out_dir,
                                             const SceneRenderOptions& options);

@@ -2,7 +2,9 @@
 
 #include <cmath>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
+#include <string>
 
 #include "body/kinematics.hpp"
 #include "evaluation/ground_truth.hpp"
@@ -11,6 +13,7 @@
 #include "synth/figure.hpp"
 #include "synth/gestures.hpp"
 #include "synth/renderer.hpp"
+#include "synth/scene6d.hpp"
 
 namespace vitruvian::synth {
 namespace {
@@ -152,6 +155,38 @@ TEST(Corpus, TheSameSeedGivesTheSameImages) {
   render_sequence(spec, c, o);
   EXPECT_NE(bytes(a / "twice" / "frames" / "000001.png"),
             bytes(c / "twice" / "frames" / "000001.png"));
+}
+
+TEST(Scene6d, GroundTruthVisibilityFollowsWhatTheSensorSees) {
+  // Two people cross in front of the ToF camera (frames 0-25, every 5th
+  // rendered): both are seen from the side until the nearer one hides the
+  // other at frame 25 (both at x = 0, 4.15 and 4.4 m away).
+  LocalizeSceneSpec spec;
+  for (auto& s : standard_localize_corpus("", 1))
+    if (s.name == "crossing") spec = s;
+  ASSERT_EQ(spec.name, "crossing");
+  spec.fps = 2.0;  // frame 5 is t = 2.5 s
+  SceneRenderOptions o;
+  o.stereo = false;
+  o.max_frames = 6;
+  const fs::path out = fs::temp_directory_path() / "vitruvian_scene6d_test";
+  fs::remove_all(out);
+  const fs::path dir = render_localize_scene(spec, out, o);
+  std::ifstream in(dir / "gt.jsonl");
+  std::vector<nlohmann::json> frames;
+  for (std::string line; std::getline(in, line);) frames.push_back(nlohmann::json::parse(line));
+  ASSERT_EQ(frames.size(), 6u);
+  const auto visible = [&](int f, int id) {
+    for (const auto& obj : frames[static_cast<std::size_t>(f)]["objects"])
+      if (obj["id"] == id) return obj["visible"]["tof"].get<bool>();
+    return false;
+  };
+  EXPECT_TRUE(visible(3, 1));
+  EXPECT_TRUE(visible(3, 2));
+  EXPECT_TRUE(visible(5, 1));
+  EXPECT_FALSE(visible(5, 2)) << "the person behind is hidden";
+  EXPECT_TRUE(fs::exists(dir / "reference" / "depth.png"));
+  fs::remove_all(out);
 }
 
 TEST(Gestures, MinimumJerkIsBellShaped) {
