@@ -23,6 +23,11 @@ if(VITRUVIAN_NATIVE)
   add_compile_options(-march=native)
 endif()
 add_compile_options(-Wall -Wextra -Wpedantic)
+# GCC 12's -Wrestrict misfires inside libstdc++'s std::string at -O2 (GCC bug
+# 105329): a warning about code that is not ours hides the ones that are.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  add_compile_options(-Wno-restrict)
+endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(NLopt REQUIRED)

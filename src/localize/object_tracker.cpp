@@ -230,8 +230,8 @@ std::vector<TrackedObject> ObjectTracker::step(const Clustering& clustering,
       ++t->object.misses;
     }
   }
-  // Two objects on one mode, or grouping mostly the same clusters, are one:
-  // the older identity stays.
+  // Two objects on one mode, or grouping mostly the same clusters while moving
+  // alike, are one.
   const double md2 = o.merge_distance * o.merge_distance;
   for (auto& t : tracks_) t->grouping = group(t->state, clusters, o.kernels, o.group_min_kv);
   // Moving alike (always, without velocities); one mode: close and moving alike.
@@ -294,7 +294,7 @@ std::vector<TrackedObject> ObjectTracker::step(const Clustering& clustering,
   for (const auto& h : hypotheses) {
     const State s = h.state();
     // A track that lost its object this frame (its velocity no longer fits)
-    // explains nothing: the new hypothesis is born and takes it over next frame.
+    // explains nothing: the new hypothesis is born (and inherits its identity, below).
     bool explained = false;
     for (const auto& t : tracks_) explained |= t->object.misses == 0 && same_mode(s, t->state);
     if (explained) continue;
