@@ -245,8 +245,12 @@ std::vector<TrackedObject> ObjectTracker::step(const Clustering& clustering,
   // Two people crossing share clusters for a moment (those without a velocity
   // of their own fit any cylinder) but not their velocity.
   const auto same_object = [&](const Track& a, const Track& b) {
-    if (!alike(a.state, b.state)) return false;
-    if (dist2(a.state, b.state) < md2) return true;
+    if (same_mode(a.state, b.state)) return true;
+    // Grouping the same clusters, velocities within twice the gate (one of
+    // the two may lag behind the object's change of pace).
+    if (o.kernels.use_velocity &&
+        (a.state.segment<2>(2) - b.state.segment<2>(2)).norm() >= 4 * o.kernels.h_v)
+      return false;
     const Grouping& small = a.grouping.points <= b.grouping.points ? a.grouping : b.grouping;
     const Grouping& large = &small == &a.grouping ? b.grouping : a.grouping;
     return small.points > 0 && overlap(small, large, clusters) >= o.merge_overlap;
