@@ -42,10 +42,12 @@ double parabola_offset(double cm, double c0, double cp) {
 }
 
 cv::Mat block_match(const cv::Mat& left_in, const cv::Mat& right_in, const BlockMatcherOptions& o,
-                    BlockMatchReport* report) {
+                    BlockMatchReport* report, const cv::Mat& mask) {
   o.check();
   if (left_in.size() != right_in.size())
     throw OptionError("right", "image size differs from the left image's");
+  if (!mask.empty() && (mask.size() != left_in.size() || mask.type() != CV_8UC1))
+    throw OptionError("mask", "must be an 8-bit image of the left image's size");
   cv::Mat left, right;
   to_gray8(left_in, "left").convertTo(left, CV_32F);
   to_gray8(right_in, "right").convertTo(right, CV_32F);
@@ -82,30 +84,51 @@ cv::Mat block_match(const cv::Mat& left_in, const cv::Mat& right_in, const Block
   cv::parallel_for_(cv::Range(0, bands), [&](const cv::Range& range) {
     for (int band = range.start; band < range.end; ++band) {
       const int y0 = band * kBand, y1 = std::min(h, y0 + kBand);
-      // The band's rows and r rows either side, for the box filter.
+      // Columns whose costs are needed: the masked pixels' and, for their
+      // left-right checks, those of every left pixel that competes for the
+      // same right pixels (a search range either side).
+      int c0 = 0, c1 = w;
+      if (!mask.empty()) {
+        int lo = w, hi = -1;
+        for (int y = y0; y < y1; ++y) {
+          const uchar* m = mask.ptr<uchar>(y);
+          for (int x = 0; x < w; ++x)
+            if (m[x]) {
+              lo = std::min(lo, x);
+              hi = std::max(hi, x);
+            }
+        }
+        if (hi < 0) continue;  // nothing wanted in this band
+        c0 = std::max(0, lo - o.max_disparity);
+        c1 = std::min(w, hi + 1 + o.max_disparity);
+      }
+      // The band's rows and columns and the windows' reach around them.
       const int reach = r + o.shift;
       const int m0 = std::max(0, y0 - reach), m1 = std::min(h, y1 + reach);
-      const cv::Mat bl = left.rowRange(m0, m1), br = right.rowRange(m0, m1);
-      cv::Mat prev, diff(m1 - m0, w, CV_32F), ssd;
+      const int e0 = std::max(0, c0 - reach), e1 = std::min(w, c1 + reach);
+      const cv::Mat bl = left(cv::Range(m0, m1), cv::Range(e0, e1));
+      cv::Mat prev, diff(m1 - m0, e1 - e0, CV_32F), ssd;
       const cv::Mat shifts =
           cv::getStructuringElement(cv::MORPH_RECT, {2 * o.shift + 1, 2 * o.shift + 1});
       for (int k = 0; k < nd; ++k) {
         const int d = d0 + k;
         diff.setTo(1e6f);  // columns without a partner in the right image
-        if (d < w) {
-          cv::Mat dl = diff.colRange(d, w);
-          cv::subtract(bl.colRange(d, w), br.colRange(0, w - d), dl);
+        const int x0 = std::max(e0, d);  // the first left column with a partner
+        if (x0 < e1) {
+          cv::Mat dl = diff.colRange(x0 - e0, e1 - e0);
+          cv::subtract(bl.colRange(x0 - e0, e1 - e0),
+                       right(cv::Range(m0, m1), cv::Range(x0 - d, e1 - d)), dl);
           cv::multiply(dl, dl, dl);
         }
         cv::boxFilter(diff, ssd, CV_32F, {win, win}, {-1, -1}, false, cv::BORDER_REPLICATE);
         if (o.shift > 0) cv::erode(ssd, ssd, shifts, {-1, -1}, 1, cv::BORDER_REPLICATE);
         for (int y = y0; y < y1; ++y) {
-          const float* c = ssd.ptr<float>(y - m0);
+          const float* c = ssd.ptr<float>(y - m0);  // column x at c[x - e0]
           const float* p = k > 0 ? prev.ptr<float>(y - m0) : nullptr;
           const std::size_t row = static_cast<std::size_t>(y) * w;
-          for (int x = 0; x < w; ++x) {
+          for (int x = c0; x < c1; ++x) {
             const std::size_t i = row + x;
-            const float v = c[x];
+            const float v = c[x - e0];
             Lowest& l = low[i];
             if (l.d[0] == d - 1) c_plus[i] = v;  // the slice after the current best
             if (v < l.cost[3]) {
@@ -117,7 +140,7 @@ cv::Mat block_match(const cv::Mat& left_in, const cv::Mat& right_in, const Block
               l.cost[j] = v;
               l.d[j] = d;
               if (j == 0) {
-                c_minus[i] = p ? p[x] : inf;
+                c_minus[i] = p ? p[x - e0] : inf;
                 c_plus[i] = inf;
               }
             }
@@ -139,10 +162,11 @@ cv::Mat block_match(const cv::Mat& left_in, const cv::Mat& right_in, const Block
   BlockMatchReport rep;
   for (int y = r; y < h - r; ++y) {
     const float* g = interest.ptr<float>(y);
+    const uchar* m = mask.empty() ? nullptr : mask.ptr<uchar>(y);
     float* dst = out.ptr<float>(y);
     const std::size_t row = static_cast<std::size_t>(y) * w;
     for (int x = r + d0; x < w - r; ++x) {
-      if (g[x] < o.min_gradient) continue;
+      if (g[x] < o.min_gradient || (m && !m[x])) continue;
       ++rep.interest_pixels;
       const std::size_t i = row + x;
       const Lowest& l = low[i];

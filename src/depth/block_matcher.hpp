@@ -33,9 +33,12 @@ struct BlockMatchReport {
 };
 
 /// Disparity of every left pixel (CV_32F, kNoDisparity where none) of a
-/// rectified pair of 8-bit images of equal size.
+/// rectified pair of 8-bit images of equal size. With a mask (8-bit, the
+/// images' size) only the masked pixels get one: the others' costs are
+/// computed only as far as the masked pixels' windows and left-right checks
+/// need them (rows without a masked pixel not at all).
 cv::Mat block_match(const cv::Mat& left, const cv::Mat& right, const BlockMatcherOptions& options,
-                    BlockMatchReport* report = nullptr);
+                    BlockMatchReport* report = nullptr, const cv::Mat& mask = cv::Mat());
 
 /// Sub-pixel offset of the parabola through (-1, c_minus), (0, c0), (1, c_plus),
 /// in [-0.5, 0.5] for a proper minimum; NaN when the three are not convex.

@@ -62,8 +62,6 @@ PointCloud StereoCloudBuilder::build(const cv::Mat& left_raw, const cv::Mat& rig
   auto [l, r] = rig_.rectify(left_raw, right_raw);
   Frame frame{to_gray8(l, "left").clone(), to_gray8(r, "right").clone(), {}, {}};
   last_left_ = l;
-  const cv::Mat disparity = block_match(frame.left, frame.right, options_.block);
-  // Dense points, all of them for the ground plane, the foreground ones for the objects.
   if (options_.scene.background) {
     if (reference_left_.empty()) {
       reference_left_ = frame.left.clone();
@@ -72,6 +70,11 @@ PointCloud StereoCloudBuilder::build(const cv::Mat& left_raw, const cv::Mat& rig
     frame.left_foreground = foreground(frame.left, reference_left_);
     frame.right_foreground = foreground(frame.right, reference_right_);
   }
+  // Dense points, all of them for the ground plane, the foreground ones for the
+  // objects: once the floor is known only the foreground needs a disparity.
+  const cv::Mat disparity =
+      block_match(frame.left, frame.right, options_.block, nullptr,
+                  options_.scene.ground ? frame.left_foreground : cv::Mat());
   const cv::Mat& fg = frame.left_foreground;
   PointCloud all, dense;
   const int s = options_.stride;

@@ -79,6 +79,33 @@ TEST(Disparity, BlockMatcherRecoversSubPixelShiftOfTexture) {
   }
 }
 
+TEST(Disparity, MaskedBlockMatchingEqualsTheFullOneInsideTheMask) {
+  const cv::Mat left = texture(200, 120, 9), right = shifted(left, 8.4);
+  vd::BlockMatcherOptions o;
+  o.max_disparity = 24;
+  const cv::Mat full = vd::block_match(left, right, o);
+  cv::Mat mask(left.size(), CV_8U, cv::Scalar(0));
+  mask(cv::Rect(120, 30, 40, 20)).setTo(255);  // one band of rows, a few columns
+  vd::BlockMatchReport rep;
+  const cv::Mat part = vd::block_match(left, right, o, &rep, mask);
+  int inside = 0;
+  for (int y = 0; y < left.rows; ++y)
+    for (int x = 0; x < left.cols; ++x) {
+      const float a = full.at<float>(y, x), b = part.at<float>(y, x);
+      if (!mask.at<uchar>(y, x)) {
+        EXPECT_FALSE(vd::has_disparity(b)) << x << "," << y;
+        continue;
+      }
+      ++inside;
+      ASSERT_EQ(vd::has_disparity(a), vd::has_disparity(b)) << x << "," << y;
+      if (vd::has_disparity(a)) {
+        EXPECT_NEAR(a, b, 1e-3) << x << "," << y;
+      }
+    }
+  EXPECT_EQ(inside, 800);
+  EXPECT_GT(rep.matched, 600);
+}
+
 TEST(Disparity, BlockMatcherRejectsUniformRegions) {
   const cv::Mat flat(60, 100, CV_8U, cv::Scalar(128));
   const cv::Mat d = vd::block_match(flat, flat, {});
