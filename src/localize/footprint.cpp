@@ -15,14 +15,17 @@ double quantile(std::vector<double>& v, double q) {
 }
 }  // namespace
 
-Eigen::Vector2d footprint_centre(const std::vector<Eigen::Vector2d>& points,
-                                 const Eigen::Vector2d& sensor, const FootprintOptions& o) {
-  if (points.empty()) return Eigen::Vector2d::Zero();
+Footprint footprint(const std::vector<Eigen::Vector2d>& points, const Eigen::Vector2d& sensor,
+                    const FootprintOptions& o) {
+  if (points.empty()) return {};
   Eigen::Vector2d mean = Eigen::Vector2d::Zero();
   for (const auto& p : points) mean += p;
   mean /= static_cast<double>(points.size());
+  double spread = 0;
+  for (const auto& p : points) spread += (p - mean).squaredNorm();
+  const Footprint fallback{mean, std::sqrt(2.0 * spread / static_cast<double>(points.size()))};
   const Eigen::Vector2d sight = mean - sensor;
-  if (static_cast<int>(points.size()) < o.min_points || sight.norm() < o.min_range) return mean;
+  if (static_cast<int>(points.size()) < o.min_points || sight.norm() < o.min_range) return fallback;
   // a: along the line of sight (away from the sensor), s: across it.
   const Eigen::Vector2d u = sight.normalized(), n(-u.y(), u.x());
   std::vector<double> a, s;
@@ -39,7 +42,7 @@ Eigen::Vector2d footprint_centre(const std::vector<Eigen::Vector2d>& points,
   // uniform in the image across the silhouette).
   const double r = 0.5 * (s_hi - s_lo) / (1.0 - 2.0 * o.width_quantile),
                s_mid = 0.5 * (s_lo + s_hi);
-  if (!(r > 0)) return mean;
+  if (!(r > 0)) return fallback;
   std::vector<double> centres;
   std::vector<double> slice;
   for (int k = 0; k < o.slices; ++k) {
@@ -54,9 +57,9 @@ Eigen::Vector2d footprint_centre(const std::vector<Eigen::Vector2d>& points,
     const double ds = sk - s_mid;
     centres.push_back(quantile(slice, o.near_quantile) + std::sqrt(r * r - ds * ds));
   }
-  if (centres.empty()) return mean;
+  if (centres.empty()) return fallback;
   const double along = quantile(centres, 0.5);
-  return mean + along * u + s_mid * n;
+  return {mean + along * u + s_mid * n, r};
 }
 
 }  // namespace vitruvian::localize

@@ -27,11 +27,17 @@ struct FootprintOptions {
   double min_range = 0.5;        ///< sensor this close above the object (m): the mean
 };
 
-/// The footprint's centre from the object's ground points and the sensor's
-/// position on the ground. Falls back to the mean of the points when there are
-/// too few, or the sensor looks straight down onto the object.
-Eigen::Vector2d footprint_centre(const std::vector<Eigen::Vector2d>& points,
-                                 const Eigen::Vector2d& sensor,
-                                 const FootprintOptions& options = {});
+struct Footprint {
+  Eigen::Vector2d centre = Eigen::Vector2d::Zero();
+  /// Half the object's width across the line of sight (the mean's fallback:
+  /// the radius of a disc with the points' spread, sqrt(2 mean d^2)).
+  double radius = 0.0;
+};
+
+/// The footprint from the object's ground points and the sensor's position
+/// on the ground. Falls back to the mean of the points when there are too
+/// few, or the sensor looks straight down onto the object.
+Footprint footprint(const std::vector<Eigen::Vector2d>& points, const Eigen::Vector2d& sensor,
+                    const FootprintOptions& options = {});
 
 }  // namespace vitruvian::localize

@@ -341,12 +341,15 @@ TEST(Footprint, CentreOfAnObjectSeenFromTheSideOrFromAbove) {
   for (const auto& p : side) mean += p / static_cast<double>(side.size());
   EXPECT_NEAR((mean - axis).norm(), M_PI / 4 * r, 0.02);  // the bias it removes
   // Within 4 cm (0.16 r): the quantiles that make it robust bias it slightly.
-  EXPECT_LT((vl::footprint_centre(side, sensor) - axis).norm(), 0.04);
-  EXPECT_LT((vl::footprint_centre(top, sensor) - axis).norm(), 0.04);
+  const auto fs = vl::footprint(side, sensor), ft = vl::footprint(top, sensor);
+  EXPECT_LT((fs.centre - axis).norm(), 0.04);
+  EXPECT_LT((ft.centre - axis).norm(), 0.04);
+  EXPECT_NEAR(fs.radius, r, 0.03);
+  EXPECT_NEAR(ft.radius, r, 0.05);  // a disc's points thin out towards its sides
   // Too few points, or the sensor straight above: the mean.
   const std::vector<Eigen::Vector2d> few(side.begin(), side.begin() + 5);
   Eigen::Vector2d few_mean = Eigen::Vector2d::Zero();
   for (const auto& p : few) few_mean += p / 5.0;
-  EXPECT_NEAR((vl::footprint_centre(few, sensor) - few_mean).norm(), 0.0, 1e-12);
-  EXPECT_NEAR((vl::footprint_centre(side, axis) - mean).norm(), 0.0, 1e-12);
+  EXPECT_NEAR((vl::footprint(few, sensor).centre - few_mean).norm(), 0.0, 1e-12);
+  EXPECT_NEAR((vl::footprint(side, axis).centre - mean).norm(), 0.0, 1e-12);
 }

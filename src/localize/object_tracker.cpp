@@ -374,9 +374,11 @@ std::vector<TrackedObject> ObjectTracker::step(const Clustering& clustering,
       ground.push_back(world[i].position.head<2>());
       top = std::max(top, world[i].position.z());
     }
-    t->object.position = ground.empty() || !sensor_
-                             ? t->grouping.centroid
-                             : footprint_centre(ground, *sensor_, o.footprint);
+    // Without the sensor's position, the mean: footprint() falls back to it for a
+    // sensor at the points' own centre.
+    const Footprint fp = footprint(ground, sensor_ ? *sensor_ : t->grouping.centroid, o.footprint);
+    t->object.position = ground.empty() ? t->grouping.centroid : fp.centre;
+    t->object.size = fp.radius;
     t->object.points = static_cast<int>(pts.size());
     t->object.height = top;
     t->object.hull.clear();

@@ -57,12 +57,13 @@ struct ObjectTrackerOptions {
 struct TrackedObject {
   int id = 0;
   /// The object's centre on the ground: the centre of the footprint of the
-  /// points of the clusters its cylinder groups (footprint_centre; their mean
+  /// points of the clusters its cylinder groups (footprint(); their mean
   /// when the sensor's position is not known; the cylinder's centre when it
   /// groups none). The cylinder's own centre is the mode of rho, which sits on
   /// the heaviest cluster rather than in the middle of the object.
   Eigen::Vector2d position = Eigen::Vector2d::Zero();
   CylinderHypothesis cylinder;  ///< the tracked hypothesis (mode, velocity, radius)
+  double size = 0.0;            ///< the footprint's radius: half the object's width (0: no points)
   double rho = 0.0;
   int points = 0;                     ///< cloud points of the object's clusters
   double height = 0.0;                ///< top of its points above the floor

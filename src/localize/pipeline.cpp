@@ -181,6 +181,7 @@ nlohmann::json frame_record(const LocalizeFrame& f) {
                        {"v_theta", o.cylinder.v_theta},
                        {"v_r", o.cylinder.v_r},
                        {"radius", o.cylinder.r},
+                       {"size", o.size},
                        {"height", o.height},
                        {"rho", o.rho},
                        {"points", o.points},
