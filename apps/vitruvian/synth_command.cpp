@@ -71,7 +71,7 @@ int run_corpus(const SynthArgs& a) {
 
 int run_scenes(const SynthArgs& a) {
   const std::string data = find_data_dir(a.data);
-  if (data.empty())
+  if (data.empty() && a.only.empty())
     std::fprintf(stderr,
                  "synth: no data folder (--data or VITRUVIAN_DATA): no ETH corridor sequence\n");
   auto corpus = synth::standard_localize_corpus(data, a.seed);
@@ -81,6 +81,10 @@ int run_scenes(const SynthArgs& a) {
       bool found = false;
       for (const auto& s : corpus)
         if (s.name == name) chosen.push_back(s), found = true;
+      if (!found && name == "corridor")
+        throw OptionError("--only",
+                          "scene 'corridor' needs the ETH trajectories of the data "
+                          "folder (--data or VITRUVIAN_DATA)");
       if (!found) throw OptionError("--only", "no scene '" + name + "' in the localization set");
     }
     corpus = chosen;
