@@ -9,6 +9,10 @@
 namespace vitruvian::localize {
 
 namespace {
+/// An object is drawn as large as it was measured (its cylinder's radius is
+/// what Eq. 4.8 prefers, not its size).
+double drawn_radius(const TrackedObject& o) { return o.size > 0 ? o.size : o.cylinder.r; }
+
 cv::Scalar id_colour(int id) {
   static const cv::Scalar palette[] = {{230, 120, 40}, {40, 180, 240}, {80, 200, 80},
                                        {200, 80, 200}, {60, 60, 230},  {200, 200, 60},
@@ -249,7 +253,7 @@ cv::Mat draw_top_view(const LocalizeFrame& f,
     std::vector<cv::Point> hull;
     for (const auto& p : o.hull) hull.push_back(px(p));
     if (hull.size() >= 3) cv::polylines(img, hull, true, c, 1, cv::LINE_AA);
-    cv::circle(img, px(o.position), static_cast<int>(o.cylinder.r * scale), c, 2, cv::LINE_AA);
+    cv::circle(img, px(o.position), static_cast<int>(drawn_radius(o) * scale), c, 2, cv::LINE_AA);
     cv::arrowedLine(img, px(o.position), px(o.position + o.cylinder.velocity()), c, 2, cv::LINE_AA,
                     0, 0.2);
     cv::putText(img, std::to_string(o.id), px(o.position) + cv::Point(8, -8),
@@ -278,7 +282,7 @@ void draw_overlay(cv::Mat& image, const LocalizeFrame& f, const LocalizePipeline
     for (int k = 0; k < 24; ++k) {
       const double a = 2 * M_PI * k / 24;
       const Eigen::Vector2d p =
-          o.position + o.cylinder.r * Eigen::Vector2d(std::cos(a), std::sin(a));
+          o.position + drawn_radius(o) * Eigen::Vector2d(std::cos(a), std::sin(a));
       const auto b = pipeline.project({p.x(), p.y(), 0.0});
       const auto t = pipeline.project({p.x(), p.y(), std::max(0.3, o.height)});
       if (b) bottom.emplace_back(*b);
