@@ -68,13 +68,14 @@ PointCloud StereoCloudBuilder::build(const cv::Mat& left_raw, const cv::Mat& rig
       reference_right_ = frame.right.clone();
     }
     frame.left_foreground = foreground(frame.left, reference_left_);
-    frame.right_foreground = foreground(frame.right, reference_right_);
+    // The right image's foreground serves the spacetime fit only.
+    if (options_.velocity == VelocitySource::kSpacetime)
+      frame.right_foreground = foreground(frame.right, reference_right_);
   }
   // Dense points, all of them for the ground plane, the foreground ones for the
   // objects: once the floor is known only the foreground needs a disparity.
-  const cv::Mat disparity =
-      block_match(frame.left, frame.right, options_.block, nullptr,
-                  options_.scene.ground ? frame.left_foreground : cv::Mat());
+  const cv::Mat disparity = block_match(frame.left, frame.right, options_.block, nullptr,
+                                        options_.scene.ground ? frame.left_foreground : cv::Mat());
   const cv::Mat& fg = frame.left_foreground;
   PointCloud all, dense;
   const int s = options_.stride;

@@ -15,8 +15,8 @@ double quantile(std::vector<double>& v, double q) {
 }
 }  // namespace
 
-Footprint footprint(const std::vector<Eigen::Vector2d>& points, const Eigen::Vector2d& sensor,
-                    const FootprintOptions& o) {
+Footprint footprint(const std::vector<Eigen::Vector2d>& points,
+                    const std::optional<Eigen::Vector2d>& sensor, const FootprintOptions& o) {
   if (points.empty()) return {};
   Eigen::Vector2d mean = Eigen::Vector2d::Zero();
   for (const auto& p : points) mean += p;
@@ -24,8 +24,9 @@ Footprint footprint(const std::vector<Eigen::Vector2d>& points, const Eigen::Vec
   double spread = 0;
   for (const auto& p : points) spread += (p - mean).squaredNorm();
   const Footprint fallback{mean, std::sqrt(2.0 * spread / static_cast<double>(points.size()))};
-  const Eigen::Vector2d sight = mean - sensor;
-  if (static_cast<int>(points.size()) < o.min_points || sight.norm() < o.min_range) return fallback;
+  if (!sensor || static_cast<int>(points.size()) < o.min_points) return fallback;
+  const Eigen::Vector2d sight = mean - *sensor;
+  if (sight.norm() < o.min_range) return fallback;
   // a: along the line of sight (away from the sensor), s: across it.
   const Eigen::Vector2d u = sight.normalized(), n(-u.y(), u.x());
   std::vector<double> a, s;

@@ -35,9 +35,11 @@ struct Footprint {
 };
 
 /// The footprint from the object's ground points and the sensor's position
-/// on the ground. Falls back to the mean of the points when there are too
-/// few, or the sensor looks straight down onto the object.
-Footprint footprint(const std::vector<Eigen::Vector2d>& points, const Eigen::Vector2d& sensor,
+/// on the ground. Falls back to the mean of the points when the sensor's
+/// position is not known, there are too few points, or the sensor looks
+/// straight down onto the object.
+Footprint footprint(const std::vector<Eigen::Vector2d>& points,
+                    const std::optional<Eigen::Vector2d>& sensor,
                     const FootprintOptions& options = {});
 
 }  // namespace vitruvian::localize

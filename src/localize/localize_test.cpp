@@ -352,4 +352,5 @@ TEST(Footprint, CentreOfAnObjectSeenFromTheSideOrFromAbove) {
   for (const auto& p : few) few_mean += p / 5.0;
   EXPECT_NEAR((vl::footprint(few, sensor).centre - few_mean).norm(), 0.0, 1e-12);
   EXPECT_NEAR((vl::footprint(side, axis).centre - mean).norm(), 0.0, 1e-12);
+  EXPECT_NEAR((vl::footprint(side, std::nullopt).centre - mean).norm(), 0.0, 1e-12);
 }

@@ -98,6 +98,15 @@ double overlap(const Grouping& a, const Grouping& b, const std::vector<Cluster>&
   return static_cast<double>(shared) / a.points;
 }
 
+/// The track that found the object goes on under the identity of the one
+/// that lost it: its id, age, hits and confirmation.
+void inherit_identity(TrackedObject& heir, const TrackedObject& lost) {
+  heir.id = lost.id;
+  heir.age = lost.age;
+  heir.hits += lost.hits;
+  heir.confirmed |= lost.confirmed;
+}
+
 }  // namespace
 
 struct ObjectTracker::Track {
@@ -264,10 +273,7 @@ std::vector<TrackedObject> ObjectTracker::step(const Clustering& clustering,
       auto& a = tracks_[i]->object.id < tracks_[j]->object.id ? tracks_[i] : tracks_[j];
       auto& b = &a == &tracks_[i] ? tracks_[j] : tracks_[i];  // a older than b
       if (a->object.misses > 0 && b->object.misses == 0) {
-        b->object.id = a->object.id;
-        b->object.age = a->object.age;
-        b->object.hits += a->object.hits;
-        b->object.confirmed |= a->object.confirmed;
+        inherit_identity(b->object, a->object);
         a.reset();
       } else {
         b.reset();
@@ -327,11 +333,7 @@ std::vector<TrackedObject> ObjectTracker::step(const Clustering& clustering,
       }
     }
     if (heir != tracks_.end()) {
-      const TrackedObject& lost = (*heir)->object;
-      t->object.id = lost.id;
-      t->object.age = lost.age;
-      t->object.hits += lost.hits;
-      t->object.confirmed = lost.confirmed;
+      inherit_identity(t->object, (*heir)->object);
       tracks_.erase(heir);
     }
     optim::KernelParticleFilterOptions ko;
@@ -374,9 +376,7 @@ std::vector<TrackedObject> ObjectTracker::step(const Clustering& clustering,
       ground.push_back(world[i].position.head<2>());
       top = std::max(top, world[i].position.z());
     }
-    // Without the sensor's position, the mean: footprint() falls back to it for a
-    // sensor at the points' own centre.
-    const Footprint fp = footprint(ground, sensor_ ? *sensor_ : t->grouping.centroid, o.footprint);
+    const Footprint fp = footprint(ground, sensor_, o.footprint);
     t->object.position = ground.empty() ? t->grouping.centroid : fp.centre;
     t->object.size = fp.radius;
     t->object.points = static_cast<int>(pts.size());

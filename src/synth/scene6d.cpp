@@ -525,6 +525,9 @@ fs::path render_localize_scene(const LocalizeSceneSpec& spec, const fs::path& ou
       options.max_frames > 0 ? std::min(options.max_frames, spec.frames) : spec.frames;
   std::mt19937_64 rng(spec.seed);
   std::normal_distribution<double> unit(0, 1);
+  const auto write_image = [](const fs::path& file, const cv::Mat& img) {
+    if (!cv::imwrite(file.string(), img)) throw FileError(file.string(), "cannot be written");
+  };
   // Pixels of each object in an image (the ground truth's visibility).
   using PixelCounts = std::map<int, int>;
   const auto stereo_image = [&](const World& world, const Vector3d& c, std::mt19937_64& noise,
@@ -578,11 +581,7 @@ fs::path render_localize_scene(const LocalizeSceneSpec& spec, const fs::path& ou
             if (n >= 2) ++(*seen)[object];
       }
     depth::write_depth_png(depth_file, dist);
-    if (!cv::imwrite(amp_file.string(), amp))
-      throw FileError(amp_file.string(), "cannot be written");
-  };
-  const auto write_image = [](const fs::path& file, const cv::Mat& img) {
-    if (!cv::imwrite(file.string(), img)) throw FileError(file.string(), "cannot be written");
+    write_image(amp_file, amp);
   };
   std::string gt;
   std::vector<ObjectTruth> truth;
