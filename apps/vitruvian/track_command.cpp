@@ -182,7 +182,9 @@ int run_track(const TrackArgs& a) {
     j["ms"] = {{"features", r.ms_features},
                {"recovery", r.ms_recovery},
                {"filter", r.ms_filter},
+               {"refine", r.ms_refine},
                {"total", r.ms_total}};
+    j["mirrored_arms"] = r.mirrored_arms;
     for (int k = 0; k < pose::kMotionStrategyCount; ++k)
       j["motion_shares"][pose::motion_strategy_name(static_cast<pose::MotionStrategy>(k))] =
           r.motion_shares[static_cast<std::size_t>(k)];

@@ -52,6 +52,7 @@ SequenceRun track_sequence(const std::filesystem::path& dir, const pose::Tracker
       run.ms_features += r.ms_features;
       run.ms_recovery += r.ms_recovery;
       run.ms_filter += r.ms_filter;
+      run.ms_refine += r.ms_refine;
       run.evaluations_per_frame += double(r.evaluations);
     }
     poses.frames.push_back(f);
@@ -60,7 +61,8 @@ SequenceRun track_sequence(const std::filesystem::path& dir, const pose::Tracker
   run.frames = n;
   if (n > 1) {
     const double k = 1.0 / (n - 1);
-    run.ms_per_frame *= k, run.ms_features *= k, run.ms_recovery *= k, run.ms_filter *= k;
+    run.ms_per_frame *= k, run.ms_features *= k, run.ms_recovery *= k, run.ms_filter *= k,
+        run.ms_refine *= k;
     run.evaluations_per_frame *= k;
   }
   PoseErrorOptions eo;
@@ -128,6 +130,7 @@ nlohmann::ordered_json run_track_suite(const TrackSuiteOptions& o) {
                           {"ms_features", r.ms_features},
                           {"ms_recovery", r.ms_recovery},
                           {"ms_filter", r.ms_filter},
+                          {"ms_refine", r.ms_refine},
                           {"particles", t.particles},
                           {"mean_shift_iterations", t.mean_shift_iterations},
                           {"mu_seq_mm", r.mu_seq_mm}};
@@ -169,11 +172,11 @@ std::string summarize_track_suite(const nlohmann::ordered_json& r) {
     for (const auto& [name, v] : r["speed"].items()) {
       std::snprintf(line, sizeof line,
                     "  %-16s %5.1f fps %7.0f evals/s  ms: features %5.1f recovery %4.1f filter "
-                    "%6.1f  (%d x %d)\n",
+                    "%6.1f refine %5.1f  (%d x %d)\n",
                     name.c_str(), v["fps"].get<double>(), v["evals_per_s"].get<double>(),
                     v["ms_features"].get<double>(), v["ms_recovery"].get<double>(),
-                    v["ms_filter"].get<double>(), v["particles"].get<int>(),
-                    v["mean_shift_iterations"].get<int>());
+                    v["ms_filter"].get<double>(), v.value("ms_refine", 0.0),
+                    v["particles"].get<int>(), v["mean_shift_iterations"].get<int>());
       s << line;
     }
   }

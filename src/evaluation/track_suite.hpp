@@ -22,7 +22,7 @@ namespace vitruvian::evaluation {
 struct SequenceRun {
   double mu_seq_mm = 0.0;
   int frames = 0;
-  double ms_per_frame = 0.0, ms_features = 0.0, ms_recovery = 0.0, ms_filter = 0.0;
+  double ms_per_frame = 0.0, ms_features = 0.0, ms_recovery = 0.0, ms_filter = 0.0, ms_refine = 0.0;
   double evaluations_per_frame = 0.0;
 };
 
@@ -51,7 +51,7 @@ struct TrackSuiteOptions {
 
 /// One JSON object: `sequences` (name -> mean_mm, sd_mm, runs), `particle_study`
 /// (sequence -> particles -> mean_mm, sd_mm), `speed` (preset -> fps,
-/// evals_per_s, ms_features, ms_filter), and `config`.
+/// evals_per_s, ms_features, ms_filter, ms_refine), and `config`.
 nlohmann::ordered_json run_track_suite(const TrackSuiteOptions& options);
 /// A human-readable summary of run_track_suite's result, with the thesis' figures.
 std::string summarize_track_suite(const nlohmann::ordered_json& result);

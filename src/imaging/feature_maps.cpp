@@ -149,15 +149,10 @@ cv::Vec3d FeatureMaps::mean_color(int x0, int y0, int x1, int y1) const {
   return sum / n;
 }
 
-int FeatureMaps::level_for_width(double width_px, double target_px) const {
-  int best = 0;
-  double err = 1e300;
-  for (int l = 0; l < levels(); ++l) {
-    const double e = std::abs(std::log(
-        std::max(width_px * levels_[static_cast<std::size_t>(l)].scale, 1e-6) / target_px));
-    if (e < err) err = e, best = l;
-  }
-  return best;
+double FeatureMaps::level_position(double width_px, double target_px) const {
+  // Each level halves the resolution (scale 0.5^level).
+  const double l = std::log2(std::max(width_px, 1e-6) / target_px);
+  return std::clamp(l, 0.0, static_cast<double>(levels() - 1));
 }
 
 }  // namespace vitruvian::imaging

@@ -47,9 +47,10 @@ class FeatureMaps {
   /// Sum of a single-channel mask (e.g. skin) over a box, through its integral image.
   static double box_sum(const cv::Mat& integral, int x0, int y0, int x1, int y1);
 
-  /// The level whose resolution makes a structure `width_px` wide (at full
-  /// resolution) about `target_px` wide (the ridge cue's pyramid level, 5.3.3).
-  int level_for_width(double width_px, double target_px = 6.0) const;
+  /// The level, fractional in [0, levels() - 1], at whose resolution a
+  /// structure `width_px` wide (at full resolution) is about `target_px`
+  /// wide: log2(width / target) (the ridge cue's pyramid level, 5.3.3).
+  double level_position(double width_px, double target_px = 6.0) const;
 
  private:
   cv::Mat color_;

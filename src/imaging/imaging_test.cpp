@@ -73,7 +73,9 @@ TEST(FeatureMaps, DerivativesFindAVerticalEdgeAndABar) {
   // Region means through the integral image.
   const cv::Vec3d m = f.mean_color(70, 10, 90, 30);  // half dark, half bright
   EXPECT_NEAR(m[0], 120.0, 1e-9);
-  EXPECT_EQ(f.level_for_width(24, 6), 2);  // 24 px wide is 6 px at level 2
+  EXPECT_DOUBLE_EQ(f.level_position(24, 6), 2.0);  // 24 px wide is 6 px at level 2
+  EXPECT_DOUBLE_EQ(f.level_position(12 * std::sqrt(2.0), 6), 1.5);
+  EXPECT_DOUBLE_EQ(f.level_position(3, 6), 0.0);  // clamped to the levels there are
 }
 
 }  // namespace

@@ -1,8 +1,10 @@
 #include "imaging/skin.hpp"
 
 #include <Eigen/LU>
+#include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <opencv2/imgproc.hpp>
 
 #include "core/error.hpp"
 #include "optim/random.hpp"
@@ -50,6 +52,70 @@ double SkinModel::likelihood(const Eigen::Vector2d& rg) const {
   double s = 0;
   for (const auto& c : components_) s += gaussian(c, rg);
   return std::min(1.0, s / peak_);
+}
+
+double SkinModel::density(const Eigen::Vector2d& rg) const {
+  double s = 0;
+  for (const auto& c : components_) s += gaussian(c, rg);
+  return s;
+}
+
+SkinPosterior::SkinPosterior(const SkinModel& skin, const std::vector<cv::Vec3b>& background)
+    : min_brightness_(skin.min_brightness) {
+  constexpr int n = kBins;
+  // Background density: a histogram of the usable background chromaticities,
+  // smoothed over 1.5 bins, plus a floor (colours never seen are not skin
+  // for certain), per unit area like the mixture's density.
+  cv::Mat hist(n, n, CV_64F, cv::Scalar(0));
+  int count = 0;
+  for (const auto& c : background) {
+    if (int(c[0]) + c[1] + c[2] < min_brightness_) continue;
+    const Eigen::Vector2d rg = rg_chromaticity(c);
+    const int i = std::clamp(int(rg.x() * n), 0, n - 1), j = std::clamp(int(rg.y() * n), 0, n - 1);
+    hist.at<double>(j, i) += 1.0;
+    ++count;
+  }
+  cv::GaussianBlur(hist, hist, cv::Size(), 1.5);
+  const double per_area = count > 0 ? double(n) * n / count : 0.0, floor = 0.05;
+  table_.assign(static_cast<std::size_t>(n) * n, 0.0f);
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      const Eigen::Vector2d rg((i + 0.5) / n, (j + 0.5) / n);
+      if (!in_skin_locus(rg.x(), rg.y())) continue;
+      const double ps = skin.density(rg), pb = hist.at<double>(j, i) * per_area + floor;
+      table_[static_cast<std::size_t>(j * n + i)] = static_cast<float>(ps / (ps + pb));
+    }
+}
+
+double SkinPosterior::at(const Eigen::Vector2d& rg) const {
+  if (table_.empty()) return 0.0;
+  const int i = std::clamp(int(rg.x() * kBins), 0, kBins - 1),
+            j = std::clamp(int(rg.y() * kBins), 0, kBins - 1);
+  return table_[static_cast<std::size_t>(j * kBins + i)];
+}
+
+cv::Mat SkinPosterior::probability(const cv::Mat& bgr) const {
+  if (table_.empty()) return {};
+  require(bgr.type() == CV_8UC3, "image", "needs an 8-bit BGR image for skin probabilities");
+  cv::Mat out(bgr.size(), CV_32F);
+  cv::parallel_for_(cv::Range(0, bgr.rows), [&](const cv::Range& rows) {
+    for (int y = rows.start; y < rows.end; ++y) {
+      const auto* p = bgr.ptr<cv::Vec3b>(y);
+      auto* o = out.ptr<float>(y);
+      for (int x = 0; x < bgr.cols; ++x) {
+        const int sum = int(p[x][0]) + p[x][1] + p[x][2];
+        if (sum < min_brightness_) {
+          o[x] = 0.0f;
+          continue;
+        }
+        // r = R / sum, g = G / sum, binned as in the table.
+        const int i = std::min(kBins - 1, p[x][2] * kBins / sum),
+                  j = std::min(kBins - 1, p[x][1] * kBins / sum);
+        o[x] = table_[static_cast<std::size_t>(j * kBins + i)];
+      }
+    }
+  });
+  return out;
 }
 
 SkinModel SkinModel::default_model() {

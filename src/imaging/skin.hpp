@@ -34,6 +34,8 @@ class SkinModel {
 
   /// Mixture density at (r, g) relative to its peak value: in ]0, 1].
   double likelihood(const Eigen::Vector2d& rg) const;
+  /// Mixture density at (r, g), per unit area of the rg plane.
+  double density(const Eigen::Vector2d& rg) const;
   /// Skin mask (CV_8U, 1 = skin): in the locus and likelihood >= threshold.
   /// The decision is tabulated over (r, g) in steps of 1/1024 (far below the
   /// spread of any skin component) on the first call after the threshold
@@ -51,6 +53,28 @@ class SkinModel {
   double peak_ = 1.0;
   mutable std::vector<unsigned char> table_;  ///< skin decision per (r, g) bin
   mutable double table_threshold_ = -1.0;
+};
+
+/// P(skin | colour) by Bayes' rule from the skin mixture and a histogram of
+/// the background's chromaticities (Jones and Rehg's classifier, with the
+/// mixture as the skin density), equal priors. Soft where skin and background
+/// look alike: a pink curtain behind a hand lowers the hand's probability
+/// instead of cutting half of it away, which a hard threshold that keeps the
+/// curtain out must do.
+class SkinPosterior {
+ public:
+  SkinPosterior() = default;  ///< untrained: probability() is empty
+  SkinPosterior(const SkinModel& skin, const std::vector<cv::Vec3b>& background);
+  bool trained() const { return !table_.empty(); }
+  /// CV_32F map in [0, 1] (0 outside the skin locus and for dark pixels).
+  cv::Mat probability(const cv::Mat& bgr) const;
+  /// P(skin | (r, g)) from the table.
+  double at(const Eigen::Vector2d& rg) const;
+
+ private:
+  static constexpr int kBins = 128;  ///< per axis over [0, 1]
+  std::vector<float> table_;
+  int min_brightness_ = 60;
 };
 
 }  // namespace vitruvian::imaging

@@ -1,6 +1,8 @@
 #include "pose/cues.hpp"
 
 #include <cmath>
+#include <limits>
+#include <opencv2/imgproc.hpp>
 
 #include "core/error.hpp"
 
@@ -47,7 +49,8 @@ void CueParameters::check() const {
   require(ridge_points >= 1, "cues.ridge_points", "must be >= 1");
   require(color_regions >= 1, "cues.color_regions", "must be >= 1");
   require(beta >= 0 && beta <= 1, "cues.beta", "must lie in [0, 1]");
-  require(extension_sigma >= 0, "prior.shoulder_extension_sigma", "must be >= 0 (0: off)");
+  require(behind_body_sigma >= 0, "prior.behind_body_sigma", "must be >= 0 (0: off)");
+  require(upright_sigma >= 0, "prior.upright_sigma", "must be >= 0 (0: off)");
 }
 
 namespace {
@@ -68,102 +71,194 @@ void axis_frame(const body::LimbPolygon& p, double& s, double& c) {
 
 }  // namespace
 
-double edge_error(const body::LimbPolygon& poly, const imaging::FeatureMaps& maps, int points) {
+Occluders::Occluders(const std::array<body::LimbPolygon, body::kLimbCount>& polygons, int limb) {
+  const auto& self = polygons[static_cast<std::size_t>(limb)];
+  auto box = [](const body::LimbPolygon& p, Eigen::Vector2d& lo, Eigen::Vector2d& hi) {
+    lo = hi = p.corners[0];
+    for (const auto& c : p.corners) lo = lo.cwiseMin(c), hi = hi.cwiseMax(c);
+  };
+  Eigen::Vector2d slo, shi;
+  box(self, slo, shi);
+  for (int k = 0; k < body::kLimbCount; ++k) {
+    const auto& p = polygons[static_cast<std::size_t>(k)];
+    if (k == limb || !(p.depth < self.depth)) continue;
+    Quad& q = quads_[static_cast<std::size_t>(count_)];
+    box(p, q.lo, q.hi);
+    if ((q.lo.array() > shi.array()).any() || (q.hi.array() < slo.array()).any()) continue;
+    q.ring = {p.corners[0], p.corners[1], p.corners[3], p.corners[2]};
+    ++count_;
+  }
+}
+
+bool Occluders::hides(const Eigen::Vector2d& z) const {
+  for (int k = 0; k < count_; ++k) {
+    const Quad& q = quads_[static_cast<std::size_t>(k)];
+    if ((z.array() < q.lo.array()).any() || (z.array() > q.hi.array()).any()) continue;
+    // Inside a convex quadrilateral: on the same side of all four edges.
+    int positive = 0, negative = 0;
+    for (int e = 0; e < 4; ++e) {
+      const Eigen::Vector2d& a = q.ring[static_cast<std::size_t>(e)];
+      const Eigen::Vector2d& b = q.ring[static_cast<std::size_t>((e + 1) % 4)];
+      const double cross = (b.x() - a.x()) * (z.y() - a.y()) - (b.y() - a.y()) * (z.x() - a.x());
+      positive += cross > 0;
+      negative += cross < 0;
+    }
+    if (positive == 0 || negative == 0) return true;
+  }
+  return false;
+}
+
+CueError edge_error(const body::LimbPolygon& poly, const imaging::FeatureMaps& maps, int points,
+                    const Occluders& occluders) {
   double s, c;
   axis_frame(poly, s, c);
   const auto& l0 = maps.level(0);
   double total = 0.0;
+  int shown = 0;
   const int per_border = std::max(1, points / 2);
   for (double a : {0.0, 1.0}) {
     double border = 0.0;
+    int n = 0;
     for (int m = 0; m < per_border; ++m) {
       const double b = (m + 0.5) / per_border;
       const Eigen::Vector2d z = poly.point(a, b);
+      if (occluders.hides(z)) continue;
       const double dx = imaging::FeatureMaps::sample(l0.dx, z.x(), z.y());
       const double dy = imaging::FeatureMaps::sample(l0.dy, z.x(), z.y());
       border += dy * c - dx * s;  // Eq. 5.15: the gradient across the limb's border
+      ++n;
     }
     // One border goes dark-to-bright, the other bright-to-dark, depending on
     // the background: each border's mean counts by its magnitude.
-    total += std::abs(border / per_border);
+    if (n > 0) total += std::abs(border / n) * n;
+    shown += n;
   }
-  return 1.0 - total / 2.0;  // Eq. 5.16, as an error
+  if (shown == 0) return {0.0, 0.0};
+  return {1.0 - total / shown, shown / (2.0 * per_border)};  // Eq. 5.16, as an error
 }
 
-double ridge_error(const body::LimbPolygon& poly, const imaging::FeatureMaps& maps, int points) {
+/// The limb width, in pixels of a pyramid level, at which the ridge filter
+/// (3x3 second derivatives after the pyramid's Gaussian, sigma ~1.2 px)
+/// answers best: a bar is found at its centre when it is about 2 sqrt(3)
+/// sigma wide. At 6 px the filter answered at the two borders and the
+/// ridge surface dipped at the true pose (measured on a rendered arm).
+constexpr double kRidgeWidthPx = 4.0;
+
+CueError ridge_error(const body::LimbPolygon& poly, const imaging::FeatureMaps& maps, int points,
+                     const Occluders& occluders) {
   double s, c;
   axis_frame(poly, s, c);
   const double width = 0.5 * (poly.width_start + poly.width_end);
-  const int mu = maps.level_for_width(width);
-  const auto& lv = maps.level(mu);
-  double sum = 0.0;
-  for (int m = 0; m < points; ++m) {
-    const Eigen::Vector2d z = poly.point(0.5, (m + 0.5) / points) * lv.scale;
+  // The ideal pyramid level is fractional; the responses of the two levels
+  // around it are blended by it, so the cue changes smoothly with the limb's
+  // distance (one level, switched at a threshold, made the likelihood jump
+  // by 0.6 in log at one depth and pulled the torso there).
+  const double mu = maps.level_position(width, kRidgeWidthPx);
+  const int lo = static_cast<int>(std::floor(mu)), hi = std::min(lo + 1, maps.levels() - 1);
+  const double t = mu - lo;
+  auto response = [&](int level, const Eigen::Vector2d& p) {
+    const auto& lv = maps.level(level);
+    const Eigen::Vector2d z = p * lv.scale;
     const double xx = imaging::FeatureMaps::sample(lv.dxx, z.x(), z.y());
     const double xy = imaging::FeatureMaps::sample(lv.dxy, z.x(), z.y());
     const double yy = imaging::FeatureMaps::sample(lv.dyy, z.x(), z.y());
     // Eq. 5.18: curvature across the limb minus curvature along it.
-    sum += std::abs(s * s * xx + c * c * yy - 2 * s * c * xy) -
+    return std::abs(s * s * xx + c * c * yy - 2 * s * c * xy) -
            std::abs(c * c * xx + s * s * yy + 2 * s * c * xy);
+  };
+  double sum = 0.0;
+  int shown = 0;
+  for (int m = 0; m < points; ++m) {
+    const Eigen::Vector2d p = poly.point(0.5, (m + 0.5) / points);
+    if (occluders.hides(p)) continue;
+    sum += hi != lo ? (1 - t) * response(lo, p) + t * response(hi, p) : response(lo, p);
+    ++shown;
   }
-  return 1.0 - sum / points;  // Eq. 5.19, as an error
+  if (shown == 0) return {0.0, 0.0};
+  // Eq. 5.19, as an error. The response of normalised second derivatives can
+  // pass 1 (up to 2); a stronger ridge than that must not count as a worse
+  // one, which Eq. 5.17 of a negative error would do: the error stops at 0.
+  return {std::max(0.0, 1.0 - sum / shown), static_cast<double>(shown) / points};
 }
 
 std::vector<cv::Vec3d> region_colors(const body::LimbPolygon& poly,
-                                     const imaging::FeatureMaps& maps, int regions) {
+                                     const imaging::FeatureMaps& maps, int regions,
+                                     const Occluders& occluders) {
   std::vector<cv::Vec3d> out;
   const double width = 0.5 * (poly.width_start + poly.width_end);
   const int half = std::max(1, static_cast<int>(0.25 * width));  // squares of half the limb's width
+  const double nan = std::numeric_limits<double>::quiet_NaN();
   for (int b = 0; b < regions; ++b) {
     const Eigen::Vector2d z = poly.point(0.5, (b + 0.5) / regions);
+    if (occluders.hides(z)) {
+      out.emplace_back(nan, nan, nan);
+      continue;
+    }
     const int x = static_cast<int>(std::lround(z.x())), y = static_cast<int>(std::lround(z.y()));
     out.push_back(maps.mean_color(x - half, y - half, x + half + 1, y + half + 1));
   }
   return out;
 }
 
-double color_error(const std::vector<cv::Vec3d>& observed, const std::vector<cv::Vec3d>& learned,
-                   double rho_m) {
-  if (observed.size() != learned.size() || observed.empty()) return 0.0;
+CueError color_error(const std::vector<cv::Vec3d>& observed, const std::vector<cv::Vec3d>& learned,
+                     double rho_m) {
+  if (observed.size() != learned.size() || observed.empty()) return {0.0, 0.0};
   double sum = 0.0;
+  int shown = 0;
   for (std::size_t b = 0; b < observed.size(); ++b) {
+    if (std::isnan(observed[b][0]) || std::isnan(learned[b][0])) continue;
     const double d = cv::norm(observed[b] - learned[b]);
     sum += d > rho_m ? d - rho_m : 0.0;  // Eq. 5.20
+    ++shown;
   }
-  return sum / static_cast<double>(observed.size());  // Eq. 5.21
+  if (shown == 0) return {0.0, 0.0};
+  return {sum / shown, static_cast<double>(shown) / observed.size()};  // Eq. 5.21
 }
 
-double skin_error(const body::LimbPolygon& poly, const cv::Mat& mask, const cv::Mat& integral) {
-  int skin = 0, total = 0;
+body::LimbPolygon face_region(const body::LimbPolygon& head) {
+  // The head's cone runs from the neck (b = 0) over the crown (b = 1), a
+  // across it; the face, the part that is skin, spans its lower two thirds
+  // and, at the cheeks, nearly its whole width.
+  body::LimbPolygon f = head;
+  f.corners = {head.point(0.1, 0.1), head.point(0.9, 0.1), head.point(0.1, 0.7),
+               head.point(0.9, 0.7)};
+  return f;
+}
+
+cv::Mat soft_skin_map(const cv::Mat& skin_mask, double sigma_px) {
+  cv::Mat soft;
+  cv::Mat(skin_mask != 0).convertTo(soft, CV_32F, 1.0 / 255.0);
+  if (sigma_px > 0) cv::GaussianBlur(soft, soft, cv::Size(), sigma_px);
+  return soft;
+}
+
+CueError skin_error(const body::LimbPolygon& region, const cv::Mat& skin_map,
+                    const body::LimbPolygon* outline, const Occluders& occluders) {
+  double skin = 0.0;
+  int shown = 0;
+  // Bilinear samples of the soft map: the cue changes smoothly with the pose
+  // (nearest pixels of the binary mask made it jump by 0.04 per grid point).
+  auto look = [&](const Eigen::Vector2d& z) {
+    if (occluders.hides(z)) return;
+    skin += imaging::FeatureMaps::sample(skin_map, z.x(), z.y());
+    ++shown;
+  };
+  // The share is taken over the polygon's core (a in [0.2, 0.8] across): its
+  // rim is where segmentation fails first (shading, blur), and sampling it
+  // rewarded polygons smaller than the hand, i.e. a body too far away.
   for (int i = 0; i < 5; ++i)
-    for (int j = 0; j < 5; ++j) {
-      const Eigen::Vector2d z = poly.point(0.1 + 0.2 * i, 0.1 + 0.2 * j);
-      const int x = static_cast<int>(std::lround(z.x())), y = static_cast<int>(std::lround(z.y()));
-      ++total;
-      if (x >= 0 && y >= 0 && x < mask.cols && y < mask.rows) skin += mask.at<uchar>(y, x) != 0;
-    }
-  const double share = static_cast<double>(skin) / total;
-  if (integral.empty()) return 1.0 - share;  // Eq. 5.23, as an error
-  // Polygon area (shoelace over corners 0, 1, 3, 2) and the skin it covers.
-  const auto& c = poly.corners;
-  const int order[4] = {0, 1, 3, 2};
-  double area = 0.0;
-  Eigen::Vector2d lo = c[0], hi = c[0];
-  for (int k = 0; k < 4; ++k) {
-    const auto& a = c[static_cast<std::size_t>(order[k])];
-    const auto& b = c[static_cast<std::size_t>(order[(k + 1) % 4])];
-    area += a.x() * b.y() - b.x() * a.y();
-    lo = lo.cwiseMin(a), hi = hi.cwiseMax(a);
-  }
-  area = std::max(std::abs(area) / 2, 1.0);
-  const double covered = share * area;
-  // Skin in the polygon's bounding box grown by half its size on every side.
-  const Eigen::Vector2d grow = 0.5 * (hi - lo);
-  const double box = imaging::FeatureMaps::box_sum(
-      integral, int(std::floor(lo.x() - grow.x())), int(std::floor(lo.y() - grow.y())),
-      int(std::ceil(hi.x() + grow.x())) + 1, int(std::ceil(hi.y() + grow.y())) + 1);
-  const double uni = std::max(area + box - covered, area);
-  return 1.0 - std::clamp(covered / uni, 0.0, 1.0);
+    for (int j = 0; j < 5; ++j) look(region.point(0.2 + 0.15 * i, 0.1 + 0.2 * j));
+  if (shown == 0) return {0.0, 0.0};
+  const double share = skin / shown, visible = shown / 25.0;
+  if (!outline) return {1.0 - share, visible};  // Eq. 5.23, as an error
+  // Two strips beside the outline, across the axis: skin there means the limb
+  // is too narrow in the image, i.e. too far from the camera.
+  skin = 0.0;
+  shown = 0;
+  for (double a : {-0.35, -0.15, 1.15, 1.35})
+    for (int j = 0; j < 5; ++j) look(outline->point(a, 0.1 + 0.2 * j));
+  const double beside = shown > 0 ? skin / shown : 0.0;
+  return {1.0 - share * (1.0 - beside), visible};
 }
 
 }  // namespace vitruvian::pose

@@ -29,14 +29,28 @@ struct CueParameters {
   int ridge_points = 20;                            ///< M_R
   int color_regions = 3;                            ///< B_l
   double beta = 0.02;                               ///< colour adaptation of Eq. 5.22
-  /// A soft prior against shoulder extension (the arm behind the body): log p
-  /// loses (phi / sigma)^2 / 2 for phi > 0. One view cannot tell an arm
-  /// pointing at the camera from its mirror image behind the body (the two
-  /// project alike); people interacting point and reach forward. Radians;
-  /// 0: off (the joint limits alone, as in the thesis), the default: at 0.3
-  /// and 0.6 the mirror flip on the rendered A stayed (mean error unchanged
-  /// within the seeds' spread).
-  double extension_sigma = 0.0;
+  /// A soft prior against arms behind the body: log p loses (d / sigma)^2 / 2
+  /// for each elbow and wrist lying d mm behind its shoulder, measured along
+  /// the torso's facing direction. One view cannot tell an arm pointing at
+  /// the camera from its mirror image behind the body (the two project
+  /// alike); people who interact point and reach forward. A prior on the
+  /// joint angle alone leaks (abduction and rotation reach the same mirror
+  /// pose), the positions do not. Millimetres; 0: off (the joint limits
+  /// alone, as in the thesis).
+  double behind_body_sigma = 150.0;
+  /// A soft prior for an upright torso: log p loses (a / sigma)^2 / 2 for the
+  /// torso's lean towards or away from the camera (phi) and sideways (psi).
+  /// The torso's rectangle barely changes when it leans towards the camera, so
+  /// an arm that fits badly can tilt it by 40 degrees (measured on the rendered
+  /// A); people who interact with a robot or a screen stand or sit upright
+  /// (the thesis' scenario, 5.5). Radians; 0: off. Turning (theta) is free.
+  double upright_sigma = 0.25;
+  /// Self-occlusion: a limb's cue points inside the polygon of a limb nearer
+  /// to the camera show that limb and are left out; the share of its points a
+  /// limb does not show counts with the neutral error sigma_c (no evidence
+  /// either way). The thesis ignores occlusion and fails where it is large
+  /// (6.2.3); an arm pointing at the camera hides behind its own hand.
+  bool self_occlusion = true;
   /// Per-limb activation delta_c^(l) (Eq. 5.26): arms edge, ridge, colour;
   /// hands and head skin; torso edge and colour.
   std::array<std::array<bool, kCueCount>, body::kLimbCount> active = default_activation();
@@ -44,27 +58,66 @@ struct CueParameters {
   void check() const;
 };
 
+/// The limbs in front of one limb in the image: its cue points inside their
+/// polygons show them, not it (self-occlusion).
+class Occluders {
+ public:
+  Occluders() = default;
+  /// The polygons nearer to the camera than polygons[limb] (by the depth of
+  /// the axis midpoint) whose bounding boxes overlap its own.
+  Occluders(const std::array<body::LimbPolygon, body::kLimbCount>& polygons, int limb);
+  bool hides(const Eigen::Vector2d& z) const;
+  bool empty() const { return count_ == 0; }
+
+ private:
+  struct Quad {
+    std::array<Eigen::Vector2d, 4> ring;  ///< corners in order around the polygon
+    Eigen::Vector2d lo, hi;               ///< bounding box
+  };
+  std::array<Quad, body::kLimbCount> quads_{};
+  int count_ = 0;
+};
+
+/// A cue's error over the points a limb shows, and the share of its points it shows.
+struct CueError {
+  double error = 0.0;
+  double visible = 1.0;
+};
+
 /// Eq. 5.15-5.16 as an error: 1 - mean response of the steerable edge filter at
 /// M_E points on both borders (the sign of each border chosen by its contrast).
-double edge_error(const body::LimbPolygon& poly, const imaging::FeatureMaps& maps, int points);
+CueError edge_error(const body::LimbPolygon& poly, const imaging::FeatureMaps& maps, int points,
+                    const Occluders& occluders = {});
 /// Eq. 5.18-5.19 as an error: 1 - mean ridge response at M_R points on the axis,
 /// on the pyramid level where the limb is about 6 px wide.
-double ridge_error(const body::LimbPolygon& poly, const imaging::FeatureMaps& maps, int points);
-/// Mean BGR colour of the B_l regions along the limb axis.
+CueError ridge_error(const body::LimbPolygon& poly, const imaging::FeatureMaps& maps, int points,
+                     const Occluders& occluders = {});
+/// Mean BGR colour of the B_l regions along the limb axis; a region whose
+/// centre a nearer limb hides gets NaN.
 std::vector<cv::Vec3d> region_colors(const body::LimbPolygon& poly,
-                                     const imaging::FeatureMaps& maps, int regions);
-/// Eq. 5.20-5.21: mean plateau distance of the regions' colours to the learned ones.
-double color_error(const std::vector<cv::Vec3d>& observed, const std::vector<cv::Vec3d>& learned,
-                   double rho_m);
-/// Eq. 5.23 as an error: 1 - share of skin pixels at a grid inside the polygon.
-/// With the skin mask's integral image (CV_64F), the share becomes two-sided:
-/// skin covered / (polygon + skin in the surrounding box - skin covered), an
-/// overlap ratio. The one-sided share of Eq. 5.23 is perfect for any polygon
-/// inside the skin blob, so it rewards a hand or head that is too small, i.e. a
-/// body drifting away from the camera (measured: +300 mm of torso depth over
-/// sequence A); the overlap ratio penalises both too small and too large.
-double skin_error(const body::LimbPolygon& poly, const cv::Mat& skin_mask,
-                  const cv::Mat& skin_integral = cv::Mat());
+                                     const imaging::FeatureMaps& maps, int regions,
+                                     const Occluders& occluders = {});
+/// Eq. 5.20-5.21: mean plateau distance of the regions' colours to the learned
+/// ones, over the regions seen in both (not NaN).
+CueError color_error(const std::vector<cv::Vec3d>& observed, const std::vector<cv::Vec3d>& learned,
+                     double rho_m);
+/// The binary skin mask as a CV_32F map in [0, 1], blurred by sigma_px: the
+/// skin cue samples it bilinearly, so its value changes smoothly with the pose.
+cv::Mat soft_skin_map(const cv::Mat& skin_mask, double sigma_px = 1.5);
+/// The part of the head polygon the skin cue looks at: the face, not the hair.
+body::LimbPolygon face_region(const body::LimbPolygon& head);
+/// Eq. 5.23 as an error: 1 - share of skin pixels at a 5x5 grid inside `region`.
+/// With the limb's `outline` (the polygon itself for a hand, the whole head for
+/// the face region) the cue becomes two-sided: the share is multiplied by the
+/// share of non-skin in two strips beside the outline, across its axis. The
+/// one-sided share of Eq. 5.23 is perfect for any region inside the skin blob,
+/// so it rewards a hand or head that is too small, i.e. a body drifting away
+/// from the camera (measured: +300 mm of torso depth over sequence A). The
+/// strips are beside, not beyond the ends: below a face is the neck, beyond a
+/// wrist may be a bare forearm, both skin.
+/// skin_map: CV_32F skin probability in [0, 1] (soft_skin_map), sampled bilinearly.
+CueError skin_error(const body::LimbPolygon& region, const cv::Mat& skin_map,
+                    const body::LimbPolygon* outline = nullptr, const Occluders& occluders = {});
 
 /// Eq. 5.17.
 inline double transfer(double f, double sigma) { return std::exp(-f * f / (2 * sigma * sigma)); }

@@ -16,21 +16,47 @@ PoseLikelihood::PoseLikelihood(body::BodyModel model, body::Camera camera, CuePa
   params_.check();
 }
 
-void PoseLikelihood::set_frame(const imaging::FeatureMaps* maps, const cv::Mat* skin_mask) {
+void PoseLikelihood::set_frame(const imaging::FeatureMaps* maps, const cv::Mat* skin_mask,
+                               const cv::Mat* skin_probability) {
   maps_ = maps;
   skin_ = skin_mask;
-  if (skin_mask && !skin_mask->empty())
-    cv::integral(*skin_mask, skin_integral_, CV_64F);  // the two-sided skin cue's box sums
+  if (skin_probability && !skin_probability->empty())
+    cv::GaussianBlur(*skin_probability, skin_soft_, cv::Size(), 1.5);
+  else if (skin_mask && !skin_mask->empty())
+    skin_soft_ = soft_skin_map(*skin_mask);
   else
-    skin_integral_.release();
+    skin_soft_.release();
+}
+
+double log_behind_body_prior(const body::BodyModel& model, const body::PosedBody& posed,
+                             double sigma_mm) {
+  using body::LimbId;
+  // The torso faces -z of its own frame (the camera's -z at the rest pose).
+  const Eigen::Vector3d back = posed.frame(LimbId::kTorso).linear().col(2);
+  double log_p = 0.0;
+  for (auto [upper, lower] : {std::pair{LimbId::kUpperArmRight, LimbId::kLowerArmRight},
+                              std::pair{LimbId::kUpperArmLeft, LimbId::kLowerArmLeft}}) {
+    const auto [shoulder, elbow] = body::limb_axis(model, posed, upper);
+    const Eigen::Vector3d wrist = body::limb_axis(model, posed, lower).second;
+    for (const Eigen::Vector3d& p : {elbow, wrist}) {
+      const double d = std::max(0.0, back.dot(p - shoulder)) / sigma_mm;
+      log_p -= 0.5 * d * d;
+    }
+  }
+  return log_p;
+}
+
+Occluders PoseLikelihood::occluders(const std::array<body::LimbPolygon, body::kLimbCount>& polys,
+                                    int limb) const {
+  return params_.self_occlusion ? Occluders(polys, limb) : Occluders();
 }
 
 void PoseLikelihood::learn_colors(const body::State& pose) {
   if (!maps_) throw std::logic_error("PoseLikelihood: set_frame() before learn_colors()");
   const auto polys = body::project_limbs(model_, body::forward_kinematics(model_, pose), camera_);
   for (int l = 0; l < body::kLimbCount; ++l)
-    colors_[static_cast<std::size_t>(l)] =
-        region_colors(polys[static_cast<std::size_t>(l)], *maps_, params_.color_regions);
+    colors_[static_cast<std::size_t>(l)] = region_colors(
+        polys[static_cast<std::size_t>(l)], *maps_, params_.color_regions, occluders(polys, l));
 }
 
 void PoseLikelihood::adapt_colors(const body::State& best) {
@@ -38,35 +64,33 @@ void PoseLikelihood::adapt_colors(const body::State& best) {
   const auto polys = body::project_limbs(model_, body::forward_kinematics(model_, best), camera_);
   for (int l = 0; l < body::kLimbCount; ++l) {
     auto& learned = colors_[static_cast<std::size_t>(l)];
-    const auto now =
-        region_colors(polys[static_cast<std::size_t>(l)], *maps_, params_.color_regions);
+    const auto now = region_colors(polys[static_cast<std::size_t>(l)], *maps_,
+                                   params_.color_regions, occluders(polys, l));
     if (learned.size() != now.size()) {
       learned = now;
       continue;
     }
+    // A region hidden now keeps its colour; one hidden until now learns it.
     for (std::size_t b = 0; b < now.size(); ++b)
-      learned[b] = params_.beta * now[b] + (1 - params_.beta) * learned[b];
+      if (std::isnan(learned[b][0]))
+        learned[b] = now[b];
+      else if (!std::isnan(now[b][0]))
+        learned[b] = params_.beta * now[b] + (1 - params_.beta) * learned[b];
   }
-}
-
-body::LimbPolygon face_region(const body::LimbPolygon& head) {
-  // The head's cone runs from the neck (a = 0) over the crown (a = 1); the
-  // face, the part that is skin, spans its lower two thirds and middle width.
-  body::LimbPolygon f = head;
-  f.corners = {head.point(0.1, 0.15), head.point(0.7, 0.15), head.point(0.1, 0.85),
-               head.point(0.7, 0.85)};
-  return f;
 }
 
 double PoseLikelihood::log_likelihood(const body::State& s, CueTable* table) const {
   if (!maps_) throw std::logic_error("PoseLikelihood: set_frame() first");
   const double minus_inf = -std::numeric_limits<double>::infinity();
   if (body::violated_limit(model_, s) >= 0) return minus_inf;
-  const auto polys = body::project_limbs(model_, body::forward_kinematics(model_, s), camera_);
-  double log_p = 0.0;
-  if (params_.extension_sigma > 0)
-    for (int d : {body::dof::kShoulderRightPhi, body::dof::kShoulderLeftPhi})
-      if (s[d] > 0) log_p -= 0.5 * std::pow(s[d] / params_.extension_sigma, 2);
+  const body::PosedBody posed = body::forward_kinematics(model_, s);
+  const auto polys = body::project_limbs(model_, posed, camera_);
+  double log_p = params_.behind_body_sigma > 0
+                     ? log_behind_body_prior(model_, posed, params_.behind_body_sigma)
+                     : 0.0;
+  if (params_.upright_sigma > 0)
+    for (int d : {body::dof::kTorsoPhi, body::dof::kTorsoPsi})
+      log_p -= 0.5 * std::pow(s[d] / params_.upright_sigma, 2);
   for (int l = 0; l < body::kLimbCount; ++l) {
     const auto& poly = polys[static_cast<std::size_t>(l)];
     if (!poly.in_front) return minus_inf;
@@ -74,29 +98,30 @@ double PoseLikelihood::log_likelihood(const body::State& s, CueTable* table) con
     int n_l = 0;
     for (bool a : active) n_l += a;
     if (n_l == 0) continue;
+    const Occluders occ = occluders(polys, l);
     for (int c = 0; c < kCueCount; ++c) {
       if (!active[static_cast<std::size_t>(c)]) continue;
-      double f = 0.0;
+      CueError e{0.0, 1.0};
       switch (static_cast<Cue>(c)) {
         case Cue::kEdge:
-          f = edge_error(poly, *maps_, params_.edge_points);
+          e = edge_error(poly, *maps_, params_.edge_points, occ);
           break;
         case Cue::kRidge:
-          f = ridge_error(poly, *maps_, params_.ridge_points);
+          e = ridge_error(poly, *maps_, params_.ridge_points, occ);
           break;
         case Cue::kColor:
-          f = colors_[static_cast<std::size_t>(l)].empty()
-                  ? 0.0
-                  : color_error(region_colors(poly, *maps_, params_.color_regions),
-                                colors_[static_cast<std::size_t>(l)], params_.rho_m);
+          if (!colors_[static_cast<std::size_t>(l)].empty())
+            e = color_error(region_colors(poly, *maps_, params_.color_regions, occ),
+                            colors_[static_cast<std::size_t>(l)], params_.rho_m);
           break;
         case Cue::kSkin:
-          f = skin_ ? skin_error(
-                          l == static_cast<int>(body::LimbId::kHead) ? face_region(poly) : poly,
-                          *skin_, skin_integral_)
-                    : 0.0;
+          if (skin_ && !skin_soft_.empty())
+            e = skin_error(l == static_cast<int>(body::LimbId::kHead) ? face_region(poly) : poly,
+                           skin_soft_, &poly, occ);
           break;
       }
+      // What the limb does not show counts with the neutral error sigma_c.
+      const double f = e.visible * e.error + (1 - e.visible) * params_.sigma[c];
       const double p = transfer(f, params_.sigma[c]);  // Eq. 5.17
       if (table) (*table)[static_cast<std::size_t>(l)][static_cast<std::size_t>(c)] = p;
       // Eq. 5.24-5.25: each limb's cues weigh 1 / (lambda_c N_l), so every limb counts once.

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "body/camera.hpp"
+#include "body/kinematics.hpp"
 #include "body/model.hpp"
 #include "optim/types.hpp"
 #include "pose/cues.hpp"
@@ -16,15 +17,19 @@ namespace vitruvian::pose {
 /// The per-limb, per-cue likelihoods of one pose (for diagnostics and plots).
 using CueTable = std::array<std::array<double, kCueCount>, body::kLimbCount>;
 
-/// The part of the head polygon the skin cue looks at: the face, not the hair.
-body::LimbPolygon face_region(const body::LimbPolygon& head);
+/// The soft prior against arms behind the body (CueParameters::behind_body_sigma).
+double log_behind_body_prior(const body::BodyModel& model, const body::PosedBody& posed,
+                             double sigma_mm);
 
 class PoseLikelihood {
  public:
   PoseLikelihood(body::BodyModel model, body::Camera camera, CueParameters params);
 
-  /// The current frame's features (kept by pointer: they must outlive the calls).
-  void set_frame(const imaging::FeatureMaps* maps, const cv::Mat* skin_mask);
+  /// The current frame's features (kept by pointer: they must outlive the
+  /// calls). The skin cue reads `skin_probability` (CV_32F in [0, 1]) when
+  /// given, else the binary mask.
+  void set_frame(const imaging::FeatureMaps* maps, const cv::Mat* skin_mask,
+                 const cv::Mat* skin_probability = nullptr);
   /// Learns the mean colours of every limb's regions from `pose` in the current frame.
   void learn_colors(const body::State& pose);
   /// Eq. 5.22: C <- beta C(best) + (1 - beta) C.
@@ -41,12 +46,15 @@ class PoseLikelihood {
   const body::Camera& camera() const { return camera_; }
 
  private:
+  /// The limbs hiding parts of `limb` (none when self-occlusion is off).
+  Occluders occluders(const std::array<body::LimbPolygon, body::kLimbCount>& polys, int limb) const;
+
   body::BodyModel model_;
   body::Camera camera_;
   CueParameters params_;
   const imaging::FeatureMaps* maps_ = nullptr;
   const cv::Mat* skin_ = nullptr;
-  cv::Mat skin_integral_;
+  cv::Mat skin_soft_;  ///< the skin mask as a soft map (soft_skin_map)
   std::array<std::vector<cv::Vec3d>, body::kLimbCount> colors_;
 };
 

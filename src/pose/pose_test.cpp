@@ -47,25 +47,26 @@ body::State truth_pose() {
   return s;
 }
 
-TEST(Cues, TwoSidedSkinCuePenalisesTooSmallAndTooLarge) {
+TEST(Cues, TwoSidedSkinCuePenalisesTooNarrowAndTooWide) {
   cv::Mat mask(200, 200, CV_8U, cv::Scalar(0));
   cv::rectangle(mask, cv::Rect(80, 60, 40, 80), cv::Scalar(1), cv::FILLED);  // a hand blob
-  cv::Mat integral;
-  cv::integral(mask, integral, CV_64F);
+  mask = soft_skin_map(mask, 0.0);
+  // A limb polygon over [x0, x1] x [y0, y1] whose axis (b) runs down the image.
   auto rect = [](double x0, double y0, double x1, double y1) {
     body::LimbPolygon p;
-    p.corners = {Eigen::Vector2d(x0, y0), Eigen::Vector2d(x0, y1), Eigen::Vector2d(x1, y0),
-                 Eigen::Vector2d(x1, y1)};  // a along y, b along x
+    p.corners = {Eigen::Vector2d(x0, y0), Eigen::Vector2d(x1, y0), Eigen::Vector2d(x0, y1),
+                 Eigen::Vector2d(x1, y1)};
     return p;
   };
-  const auto exact = rect(80, 60, 120, 140), small = rect(90, 80, 110, 120),
-             large = rect(60, 20, 140, 180);
-  EXPECT_LT(skin_error(exact, mask, integral), 0.1);
-  EXPECT_GT(skin_error(small, mask, integral), 0.5);  // a quarter of the blob covered
-  EXPECT_GT(skin_error(large, mask, integral), 0.5);  // a quarter of the polygon is skin
-  // Eq. 5.23 alone cannot tell the small polygon from the exact one.
-  EXPECT_EQ(skin_error(small, mask), 0.0);
-  EXPECT_EQ(skin_error(exact, mask), 0.0);
+  const auto exact = rect(80, 60, 120, 140), narrow = rect(90, 60, 110, 140),
+             wide = rect(60, 60, 140, 140), shifted = rect(95, 60, 135, 140);
+  EXPECT_LT(skin_error(exact, mask, &exact).error, 0.05);
+  EXPECT_GT(skin_error(narrow, mask, &narrow).error, 0.5);  // the strips beside it lie on skin
+  EXPECT_GT(skin_error(wide, mask, &wide).error, 0.3);      // half the polygon is background
+  EXPECT_GT(skin_error(shifted, mask, &shifted).error, 0.3);
+  // Eq. 5.23 alone cannot tell the narrow polygon from the exact one.
+  EXPECT_EQ(skin_error(narrow, mask).error, 0.0);
+  EXPECT_EQ(skin_error(exact, mask).error, 0.0);
 }
 
 TEST(SkinLearning, PersonalisedModelSeparatesSkinFromBackground) {
@@ -92,7 +93,7 @@ TEST(Cues, EachSurfacePeaksNextToTheTruePose) {
   const int lower = static_cast<int>(body::LimbId::kLowerArmRight),
             hand = static_cast<int>(body::LimbId::kHandRight);
   // Sweep the shoulder's psi (arm up and down, as Fig. 5.10-5.15).
-  double best[kCueCount + 1], at[kCueCount + 1];
+  double best[kCueCount + 1], at[kCueCount + 1], ridge_truth = 0, ridge_far = 0;
   for (int c = 0; c <= kCueCount; ++c) best[c] = -1, at[c] = 0;
   for (int k = -14; k <= 14; ++k) {
     body::State s = truth;
@@ -101,11 +102,16 @@ TEST(Cues, EachSurfacePeaksNextToTheTruePose) {
     const double fused = lik.log_likelihood(s, &t);
     const double values[kCueCount + 1] = {t[lower][0], t[lower][1], t[lower][2], t[hand][3],
                                           std::exp(fused)};
+    if (k == 0) ridge_truth = values[1];
+    if (std::abs(k) == 12) ridge_far = std::max(ridge_far, values[1]);
     for (int c = 0; c <= kCueCount; ++c)
       if (values[c] > best[c]) best[c] = values[c], at[c] = 0.04 * k;
   }
   EXPECT_LE(std::abs(at[0]), 0.08) << "edge";
-  EXPECT_LE(std::abs(at[1]), 0.12) << "ridge";
+  // The ridge answers over the whole width of the arm: a plateau +-0.2 rad
+  // wide around the truth, not a peak.
+  EXPECT_GE(ridge_truth, 0.9 * best[1]) << "ridge";
+  EXPECT_LT(ridge_far, 0.5 * best[1]) << "ridge, 0.48 rad away";
   EXPECT_LE(std::abs(at[2]), 0.08) << "color";
   EXPECT_LE(std::abs(at[3]), 0.12) << "skin";
   EXPECT_LE(std::abs(at[4]), 0.04) << "fused";

@@ -6,6 +6,7 @@
 #include "body/kinematics.hpp"
 #include "body/projection.hpp"
 #include "core/error.hpp"
+#include "pose/cues.hpp"
 
 namespace vitruvian::pose {
 
@@ -35,15 +36,16 @@ double quantile(std::vector<double> v, double q) {
 imaging::SkinModel learn_skin_model(const body::BodyModel& model, const body::Camera& camera,
                                     const cv::Mat& frame, const body::State& pose,
                                     const imaging::SkinModel& fallback, SkinLearningReport* report,
-                                    double background_share) {
+                                    double background_share, imaging::SkinPosterior* posterior) {
   require(frame.type() == CV_8UC3, "frame", "needs an 8-bit BGR image");
   const auto polys = body::project_limbs(model, body::forward_kinematics(model, pose), camera);
   cv::Mat skin_mask(frame.size(), CV_8U, cv::Scalar(0)),
       body_mask(frame.size(), CV_8U, cv::Scalar(0));
   for (const auto& p : polys) {
     cv::fillConvexPoly(body_mask, corners(p, 0.0), cv::Scalar(1));
-    if (p.limb == body::LimbId::kHead || p.limb == body::LimbId::kHandLeft ||
-        p.limb == body::LimbId::kHandRight)
+    if (p.limb == body::LimbId::kHead)
+      cv::fillConvexPoly(skin_mask, corners(face_region(p), 0.2), cv::Scalar(1));
+    else if (p.limb == body::LimbId::kHandLeft || p.limb == body::LimbId::kHandRight)
       cv::fillConvexPoly(skin_mask, corners(p, 0.3), cv::Scalar(1));
   }
   // Background: everything farther than a head's width from the body.
@@ -99,6 +101,7 @@ imaging::SkinModel learn_skin_model(const body::BodyModel& model, const body::Ca
   r.skin_pass = pass(s_skin);
   r.background_pass = pass(s_bg);
   if (report) *report = r;
+  if (posterior) *posterior = imaging::SkinPosterior(m, background);
   return m;
 }
 

@@ -23,11 +23,13 @@ struct SkinLearningReport {
 
 /// Trains on the head and hands of `pose` in `frame`; the threshold lets at
 /// most `background_share` of the pixels outside the body pass, but at
-/// least half of the skin pixels.
+/// least half of the skin pixels. `posterior`, when given, receives the soft
+/// classifier of the learned model against this frame's background.
 imaging::SkinModel learn_skin_model(const body::BodyModel& model, const body::Camera& camera,
                                     const cv::Mat& frame, const body::State& pose,
                                     const imaging::SkinModel& fallback,
                                     SkinLearningReport* report = nullptr,
-                                    double background_share = 0.02);
+                                    double background_share = 0.02,
+                                    imaging::SkinPosterior* posterior = nullptr);
 
 }  // namespace vitruvian::pose

@@ -24,6 +24,7 @@ void TrackerOptions::check() const {
           "must lie in ]0, 0.5[");
   motion.check();
   recovery.check();
+  refine.check();
   cues.check();
   features.check();
 }
@@ -36,6 +37,7 @@ PoseTracker::PoseTracker(body::BodyModel model, body::Camera camera, TrackerOpti
 
 void PoseTracker::segment_skin(const cv::Mat& frame) {
   skin_mask_ = skin_.segment(frame);
+  if (skin_posterior_.trained()) skin_probability_ = skin_posterior_.probability(frame);
   // An opening removes isolated noise pixels of skin colour (a hand is wider).
   if (options_.skin_opening)
     cv::morphologyEx(skin_mask_, skin_mask_, cv::MORPH_OPEN,
@@ -47,9 +49,10 @@ void PoseTracker::initialize(const body::State& pose, const cv::Mat& frame) {
   maps_ = imaging::FeatureMaps(frame, options_.features);
   if (options_.learn_skin)
     skin_ = learn_skin_model(m, likelihood_.camera(), frame, pose, skin_, &skin_report_,
-                             options_.skin_background_share);
+                             options_.skin_background_share,
+                             options_.skin_posterior ? &skin_posterior_ : nullptr);
   segment_skin(frame);
-  likelihood_.set_frame(&maps_, &skin_mask_);
+  likelihood_.set_frame(&maps_, &skin_mask_, &skin_probability_);
   likelihood_.learn_colors(pose);
   last_ = pose;
 
@@ -86,27 +89,42 @@ TrackedFrame PoseTracker::track(const cv::Mat& frame) {
   const auto t0 = Clock::now();
   maps_.compute(frame, options_.features);  // once per frame, shared by all particles
   segment_skin(frame);
-  likelihood_.set_frame(&maps_, &skin_mask_);
+  likelihood_.set_frame(&maps_, &skin_mask_, &skin_probability_);
   const auto t1 = Clock::now();
-  if (options_.motion.skin_recovery)
-    mixed_->set_recovery_drifts(skin_recovery_drifts(likelihood_.model(), likelihood_.camera(),
-                                                     skin_mask_, last_, options_.recovery));
+  if (options_.motion.skin_recovery) {
+    auto drifts = skin_recovery_drifts(likelihood_.model(), likelihood_.camera(), skin_mask_, last_,
+                                       options_.recovery);
+    if (refine_drift_.size() > 0) drifts.push_back(refine_drift_);
+    mixed_->set_recovery_drifts(std::move(drifts));
+  }
   const auto tr = Clock::now();
   const auto report = filter_->step(likelihood_.batch());
   const auto t2 = Clock::now();
   out.pose = filter_->estimate().mode;
+  out.evaluations = report.evaluations;
+  refine_drift_.resize(0);
+  if (options_.refine.enabled) {
+    const RefinedMode r = refine_mode(likelihood_, out.pose, options_.refine);
+    out.evaluations += r.evaluations;
+    out.mirrored_arms = r.mirrored_arms;
+    if (r.pose != out.pose) refine_drift_ = r.pose - out.pose;
+    out.pose = r.pose;
+    out.log_likelihood = r.log_likelihood;
+  } else {
+    out.log_likelihood = likelihood_.log_likelihood(out.pose);
+  }
+  const auto t3 = Clock::now();
   last_ = out.pose;
-  out.log_likelihood = likelihood_.log_likelihood(out.pose);
   likelihood_.adapt_colors(out.pose);  // Eq. 5.22
   mixed_->update_shares(filter_->particles().weights);
   mixed_->update_velocity(out.pose);
   for (int k = 0; k < kMotionStrategyCount; ++k)
     out.motion_shares[static_cast<std::size_t>(k)] = mixed_->share(static_cast<MotionStrategy>(k));
-  out.evaluations = report.evaluations;
   out.particles = options_.particles;
   out.ms_features = std::chrono::duration<double, std::milli>(t1 - t0).count();
   out.ms_recovery = std::chrono::duration<double, std::milli>(tr - t1).count();
   out.ms_filter = std::chrono::duration<double, std::milli>(t2 - tr).count();
+  out.ms_refine = std::chrono::duration<double, std::milli>(t3 - t2).count();
   out.ms_total = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
   return out;
 }

@@ -11,6 +11,7 @@
 #include "imaging/skin.hpp"
 #include "optim/kernel_particle_filter.hpp"
 #include "pose/likelihood.hpp"
+#include "pose/mode_refinement.hpp"
 #include "pose/motion_models.hpp"
 #include "pose/recovery.hpp"
 #include "pose/skin_learning.hpp"
@@ -29,10 +30,16 @@ struct TrackerOptions {
   /// the first rendered sequence better than B (82 vs 116 mm over 30 frames).
   MotionOptions motion{};
   SkinRecoveryOptions recovery{};
+  /// Polishing of the dominant mode, with each arm's mirror pose (pose/mode_refinement).
+  ModeRefinementOptions refine{};
   /// Train the skin model on the initial pose's head and hands (5.5).
   bool learn_skin = true;
   /// Share of the background the learned threshold lets pass as skin.
   double skin_background_share = 0.02;
+  /// The skin cue reads P(skin | colour) against the first frame's
+  /// background (imaging::SkinPosterior) instead of the binary mask; the
+  /// mask still finds the blobs for recovery.
+  bool skin_posterior = true;
   /// Open the skin mask (3x3): removes isolated noise pixels. Off: on the
   /// rendered A and B at 640x480 (5 seeds) it cost 16 and 71 mm, though it
   /// helped at 320x240.
@@ -49,8 +56,10 @@ struct TrackedFrame {
   double log_likelihood = 0.0;
   std::size_t evaluations = 0;
   int particles = 0;
-  /// Milliseconds: feature maps and skin mask, skin-blob recovery, the filter, all.
-  double ms_features = 0.0, ms_recovery = 0.0, ms_filter = 0.0, ms_total = 0.0;
+  /// Milliseconds: feature maps and skin mask, skin-blob recovery, the filter,
+  /// the mode refinement, all.
+  double ms_features = 0.0, ms_recovery = 0.0, ms_filter = 0.0, ms_refine = 0.0, ms_total = 0.0;
+  int mirrored_arms = 0;  ///< arms the refinement moved to their mirror pose
   /// Share of particles each motion strategy draws for the next frame.
   std::array<double, kMotionStrategyCount> motion_shares{};
 };
@@ -79,8 +88,13 @@ class PoseTracker {
   std::shared_ptr<MixedMotionModel> mixed_;
   imaging::FeatureMaps maps_;
   cv::Mat skin_mask_;
+  imaging::SkinPosterior skin_posterior_;  ///< soft skin, learned with the skin model
+  cv::Mat skin_probability_;
   SkinLearningReport skin_report_;
   body::State last_ = body::State::Zero();  ///< the last estimate
+  /// The refinement's move of the last estimate: the next frame's recovery
+  /// strategy carries particles along it, so the filter follows.
+  Eigen::VectorXd refine_drift_;
 };
 
 }  // namespace vitruvian::pose

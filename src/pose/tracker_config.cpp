@@ -70,8 +70,19 @@ std::vector<Field> fields(TrackerOptions& o) {
   f.push_back({"cues.ridge_points", &o.cues.ridge_points, "M_R"});
   f.push_back({"cues.color_regions", &o.cues.color_regions, "B_l"});
   f.push_back({"cues.beta", &o.cues.beta, "colour adaptation beta of Eq. 5.22"});
-  f.push_back({"prior.shoulder_extension_sigma", &o.cues.extension_sigma,
-               "soft prior against arms behind the body, rad (0: off)"});
+  f.push_back({"cues.self_occlusion", &o.cues.self_occlusion,
+               "leave out cue points that nearer limbs hide"});
+  f.push_back({"prior.behind_body_sigma", &o.cues.behind_body_sigma,
+               "soft prior against elbows and wrists behind the shoulders, mm (0: off)"});
+  f.push_back({"prior.upright_sigma", &o.cues.upright_sigma,
+               "soft prior for an upright torso (lean, not turn), rad (0: off)"});
+  f.push_back({"refine.enabled", &o.refine.enabled,
+               "polish the dominant mode by Nelder-Mead (arms, then torso)"});
+  f.push_back({"refine.mirror", &o.refine.mirror, "also try each arm's mirror pose"});
+  f.push_back(
+      {"refine.arm_evaluations", &o.refine.arm_evaluations, "evaluations per arm and start"});
+  f.push_back({"refine.torso_evaluations", &o.refine.torso_evaluations,
+               "evaluations for the torso (0: off)"});
   f.push_back(
       {"recovery.min_blob_area", &o.recovery.min_blob_area, "smallest hand blob, of the image"});
   f.push_back({"recovery.explained_hands", &o.recovery.explained_hands,
@@ -81,6 +92,8 @@ std::vector<Field> fields(TrackerOptions& o) {
       {"skin.learn", &o.learn_skin, "train the skin model on the start pose's head and hands"});
   f.push_back({"skin.background_share", &o.skin_background_share,
                "background share the learned threshold passes"});
+  f.push_back({"skin.posterior", &o.skin_posterior,
+               "skin cue on P(skin | colour) against the background, not the binary mask"});
   f.push_back({"skin.opening", &o.skin_opening, "open the skin mask (removes noise pixels)"});
   f.push_back({"features.levels", &o.features.levels, "pyramid levels"});
   f.push_back(

@@ -24,7 +24,7 @@ TEST(TrackerConfig, FormatThenParseIsTheIdentity) {
   o.motion.templates.window = 9;
   o.cues.sigma[2] = 362.43;
   o.cues.lambda[0] = 6.16;
-  o.cues.extension_sigma = 0.25;
+  o.cues.behind_body_sigma = 90.0;
   o.learn_skin = false;
   o.features.levels = 3;
   const std::string text = format_tracker_config(o, "round trip");
@@ -36,7 +36,7 @@ TEST(TrackerConfig, FormatThenParseIsTheIdentity) {
   EXPECT_EQ(back.motion.templates.window, 9);
   EXPECT_EQ(back.cues.sigma[2], 362.43);
   EXPECT_EQ(back.cues.lambda[0], 6.16);
-  EXPECT_EQ(back.cues.extension_sigma, 0.25);
+  EXPECT_EQ(back.cues.behind_body_sigma, 90.0);
   EXPECT_FALSE(back.learn_skin);
   EXPECT_EQ(back.features.levels, 3);
 }
