@@ -78,5 +78,26 @@ TEST(FeatureMaps, DerivativesFindAVerticalEdgeAndABar) {
   EXPECT_DOUBLE_EQ(f.level_position(3, 6), 0.0);  // clamped to the levels there are
 }
 
+TEST(SkinPosterior, SoftWhereBackgroundLooksLikeSkin) {
+  const SkinModel skin = SkinModel::default_model();
+  const cv::Vec3b face(120, 150, 210), curtain(170, 160, 215), wall(60, 150, 60);
+  // A background of a pinkish curtain and a green wall.
+  std::vector<cv::Vec3b> background(4000, curtain);
+  background.insert(background.end(), 4000, wall);
+  const SkinPosterior p(skin, background);
+  ASSERT_TRUE(p.trained());
+  EXPECT_GT(p.at(rg_chromaticity(face)), 0.8);
+  EXPECT_LT(p.at(rg_chromaticity(wall)), 0.05);  // outside the skin locus
+  EXPECT_LT(p.at(rg_chromaticity(curtain)), p.at(rg_chromaticity(face)));
+  cv::Mat img(2, 2, CV_8UC3, cv::Scalar(face[0], face[1], face[2]));
+  img.at<cv::Vec3b>(1, 1) = cv::Vec3b(10, 10, 10);  // too dark for a chromaticity
+  const cv::Mat m = p.probability(img);
+  ASSERT_EQ(m.type(), CV_32F);
+  EXPECT_NEAR(m.at<float>(0, 0), p.at(rg_chromaticity(face)), 0.02);
+  EXPECT_EQ(m.at<float>(1, 1), 0.0f);
+  EXPECT_TRUE(SkinPosterior().probability(img).empty());
+}
+
 }  // namespace
+
 }  // namespace vitruvian::imaging

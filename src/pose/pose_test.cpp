@@ -6,6 +6,7 @@
 
 #include "body/kinematics.hpp"
 #include "evaluation/pose_errors.hpp"
+#include "pose/mode_refinement.hpp"
 #include "pose/skin_learning.hpp"
 #include "pose/tracker.hpp"
 #include "synth/corpus.hpp"
@@ -67,6 +68,111 @@ TEST(Cues, TwoSidedSkinCuePenalisesTooNarrowAndTooWide) {
   // Eq. 5.23 alone cannot tell the narrow polygon from the exact one.
   EXPECT_EQ(skin_error(narrow, mask).error, 0.0);
   EXPECT_EQ(skin_error(exact, mask).error, 0.0);
+}
+
+body::LimbPolygon rectangle(double x0, double y0, double x1, double y1, double depth) {
+  body::LimbPolygon p;  // axis (b) down the image, a across
+  p.corners = {Eigen::Vector2d(x0, y0), Eigen::Vector2d(x1, y0), Eigen::Vector2d(x0, y1),
+               Eigen::Vector2d(x1, y1)};
+  p.depth = depth;
+  p.width_start = p.width_end = x1 - x0;
+  return p;
+}
+
+TEST(Cues, NearerLimbsHideCuePoints) {
+  std::array<body::LimbPolygon, body::kLimbCount> polys;
+  for (auto& p : polys) p = rectangle(500, 500, 510, 510, 3000);  // far off, out of the way
+  const int arm = static_cast<int>(body::LimbId::kLowerArmRight),
+            hand = static_cast<int>(body::LimbId::kHandRight),
+            torso = static_cast<int>(body::LimbId::kTorso);
+  polys[arm] = rectangle(100, 100, 120, 200, 2500);
+  polys[hand] = rectangle(90, 150, 130, 210, 2400);   // in front, over the arm's lower half
+  polys[torso] = rectangle(110, 80, 200, 300, 2600);  // behind
+  const Occluders occ(polys, arm);
+  EXPECT_TRUE(occ.hides({110, 180}));                      // under the hand
+  EXPECT_FALSE(occ.hides({115, 120}));                     // over the torso, which lies behind
+  EXPECT_FALSE(Occluders(polys, hand).hides({110, 180}));  // nothing is in front of the hand
+  // The edge cue sees the arm's upper half only.
+  cv::Mat gray(300, 300, CV_8U, cv::Scalar(0));
+  const imaging::FeatureMaps maps(cv::Mat(gray.size(), CV_8UC3, cv::Scalar(90, 90, 90)));
+  const CueError e = edge_error(polys[arm], maps, 20, occ);
+  EXPECT_NEAR(e.visible, 0.5, 0.11);
+  EXPECT_DOUBLE_EQ(edge_error(polys[arm], maps, 20).visible, 1.0);
+}
+
+TEST(Cues, RidgeChangesSmoothlyAcrossPyramidLevels) {
+  // A bright bar 9 px wide; a polygon of growing width over it crosses the
+  // widths at which the ideal pyramid level passes a whole number.
+  cv::Mat img(240, 320, CV_8UC3, cv::Scalar(40, 40, 40));
+  cv::rectangle(img, cv::Rect(156, 20, 9, 200), cv::Scalar(200, 200, 200), cv::FILLED);
+  const imaging::FeatureMaps maps(img);
+  double last = -1, largest_step = 0;
+  for (double w = 4; w <= 20; w += 0.02) {
+    const double e =
+        ridge_error(rectangle(160.5 - w / 2, 30, 160.5 + w / 2, 210, 2000), maps, 20).error;
+    if (last >= 0) largest_step = std::max(largest_step, std::abs(e - last));
+    last = e;
+  }
+  // The cue is steep (it saturates within a few pixels) but continuous: the
+  // largest change per 0.02 px stays far below a jump between levels.
+  EXPECT_LT(largest_step, 0.02);
+}
+
+TEST(Priors, ArmsBehindTheBodyCostAndInFrontDoNot) {
+  const body::BodyModel model = synth::find_subject("anna").model();
+  body::State forward = synth::rest_pose(), behind = forward;
+  forward[d::kShoulderRightPhi] = -1.2;  // pointing towards the camera
+  behind[d::kShoulderRightPhi] = 1.0;    // the arm swung back
+  EXPECT_EQ(log_behind_body_prior(model, body::forward_kinematics(model, forward), 150), 0.0);
+  EXPECT_LT(log_behind_body_prior(model, body::forward_kinematics(model, behind), 150), -3.0);
+  EXPECT_NEAR(
+      log_behind_body_prior(model, body::forward_kinematics(model, synth::rest_pose()), 150), 0.0,
+      0.05);
+}
+
+TEST(ModeRefinement, MirrorArmReflectsElbowAndWristThroughTheFrontalPlane) {
+  const body::BodyModel model = synth::find_subject("anna").model();
+  body::State s = synth::rest_pose();
+  s[d::kShoulderRightPhi] = -1.0, s[d::kShoulderRightPsi] = 0.6, s[d::kElbowRight] = -0.5;
+  const body::State m = mirror_arm(model, s, d::kShoulderRightPhi);
+  const auto a = body::forward_kinematics(model, s), b = body::forward_kinematics(model, m);
+  const auto [shoulder, elbow] = body::limb_axis(model, a, body::LimbId::kUpperArmRight);
+  const Eigen::Vector3d wrist = body::limb_axis(model, a, body::LimbId::kLowerArmRight).second;
+  const Eigen::Vector3d elbow_m = body::limb_axis(model, b, body::LimbId::kUpperArmRight).second,
+                        wrist_m = body::limb_axis(model, b, body::LimbId::kLowerArmRight).second;
+  const Eigen::Vector3d back = a.frame(body::LimbId::kTorso).linear().col(2);
+  auto reflect = [&](const Eigen::Vector3d& p) {
+    return Eigen::Vector3d(p - 2 * back.dot(p - shoulder) * back);
+  };
+  EXPECT_LT((elbow_m - reflect(elbow)).norm(), 20.0);
+  // The exact mirror would bend the elbow backwards; within the joint limits
+  // the wrist gets most of the way (from ~800 mm off to under a fifth of it).
+  EXPECT_LT((wrist_m - reflect(wrist)).norm(), 0.2 * (wrist - reflect(wrist)).norm());
+  EXPECT_GT(back.dot(elbow_m - shoulder), 100.0);  // now behind the shoulder
+  for (int k = 0; k < body::kDofCount; ++k)
+    if (k < d::kShoulderRightPhi || k > d::kElbowRight) EXPECT_EQ(m[k], s[k]);
+}
+
+TEST(ModeRefinement, PolishesAnArmTowardsTheTruePose) {
+  const body::State truth = truth_pose();
+  const Frame f = render(truth);
+  const imaging::FeatureMaps maps(f.image);
+  const cv::Mat skin = imaging::SkinModel::default_model().segment(f.image);
+  PoseLikelihood lik(f.model, f.camera, CueParameters{});
+  lik.set_frame(&maps, &skin);
+  lik.learn_colors(truth);
+  body::State off = truth;
+  off[d::kShoulderRightPsi] += 0.35, off[d::kShoulderRightPhi] -= 0.2, off[d::kElbowRight] -= 0.45;
+  const RefinedMode r = refine_mode(lik, off, ModeRefinementOptions{});
+  EXPECT_GT(r.log_likelihood, lik.log_likelihood(off));
+  const auto error = [&](const body::State& s) {
+    const auto mt = body::marker_positions(f.model, body::forward_kinematics(f.model, truth));
+    const auto ms = body::marker_positions(f.model, body::forward_kinematics(f.model, s));
+    return evaluation::marker_distance(mt, ms, std::vector<bool>(mt.size(), true));
+  };
+  EXPECT_GT(error(off), 50.0);
+  EXPECT_LT(error(r.pose), 0.6 * error(off)) << error(off) << " mm before";
+  EXPECT_GT(r.evaluations, 100u);
 }
 
 TEST(SkinLearning, PersonalisedModelSeparatesSkinFromBackground) {
