@@ -1,5 +1,6 @@
 #include "pose/cues.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <opencv2/imgproc.hpp>
@@ -45,6 +46,7 @@ void CueParameters::check() const {
     require(lambda[c] > 0, ("cues.lambda." + name).c_str(), "must be > 0");
   }
   require(rho_m >= 0, "cues.rho_m", "must be >= 0");
+  require(color_gain >= 1, "cues.color_gain", "must be >= 1 (1: off)");
   require(edge_points >= 2, "cues.edge_points", "must be >= 2");
   require(ridge_points >= 1, "cues.ridge_points", "must be >= 1");
   require(color_regions >= 1, "cues.color_regions", "must be >= 1");
@@ -200,14 +202,26 @@ std::vector<cv::Vec3d> region_colors(const body::LimbPolygon& poly,
   return out;
 }
 
+double shaded_color_distance(const cv::Vec3d& observed, const cv::Vec3d& learned, double max_gain) {
+  if (max_gain <= 1.0) return cv::norm(observed - learned);
+  // The brightness gain k that brings the learned colour closest, within
+  // [1 / max_gain, max_gain]; a gain away from 1 costs a third of what the
+  // same brightness change would cost unexplained.
+  const double ll = learned.dot(learned);
+  const double k = ll > 0 ? std::clamp(observed.dot(learned) / ll, 1.0 / max_gain, max_gain) : 1.0;
+  const double residual = cv::norm(observed - k * learned);
+  const double gain_cost = (k - 1.0) * std::sqrt(ll) / 3.0;
+  return std::sqrt(residual * residual + gain_cost * gain_cost);
+}
+
 CueError color_error(const std::vector<cv::Vec3d>& observed, const std::vector<cv::Vec3d>& learned,
-                     double rho_m) {
+                     double rho_m, double max_gain) {
   if (observed.size() != learned.size() || observed.empty()) return {0.0, 0.0};
   double sum = 0.0;
   int shown = 0;
   for (std::size_t b = 0; b < observed.size(); ++b) {
     if (std::isnan(observed[b][0]) || std::isnan(learned[b][0])) continue;
-    const double d = cv::norm(observed[b] - learned[b]);
+    const double d = shaded_color_distance(observed[b], learned[b], max_gain);
     sum += d > rho_m ? d - rho_m : 0.0;  // Eq. 5.20
     ++shown;
   }

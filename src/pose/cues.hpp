@@ -25,10 +25,15 @@ struct CueParameters {
                              0.3};  ///< sigma_E, sigma_R, sigma_M, sigma_S of Eq. 5.17
   double lambda[kCueCount] = {1.0, 1.0, 1.0, 1.0};  ///< importance factors of Eq. 5.25
   double rho_m = 0.0;                               ///< mean plateau rho_M of Eq. 5.20
-  int edge_points = 20;                             ///< M_E
-  int ridge_points = 20;                            ///< M_R
-  int color_regions = 3;                            ///< B_l
-  double beta = 0.02;                               ///< colour adaptation of Eq. 5.22
+  /// Brightness gain the colour cue tolerates (shaded_color_distance); 1: off.
+  /// A forearm pointing at the camera is lit from the side and shows its cloth
+  /// at half the brightness it had hanging down: the plain distance rated the
+  /// true pose at 0.00 on the rendered B.
+  double color_gain = 2.0;
+  int edge_points = 20;   ///< M_E
+  int ridge_points = 20;  ///< M_R
+  int color_regions = 3;  ///< B_l
+  double beta = 0.02;     ///< colour adaptation of Eq. 5.22
   /// A soft prior against arms behind the body: log p loses (d / sigma)^2 / 2
   /// for each elbow and wrist lying d mm behind its shoulder, measured along
   /// the torso's facing direction. One view cannot tell an arm pointing at
@@ -97,10 +102,16 @@ CueError ridge_error(const body::LimbPolygon& poly, const imaging::FeatureMaps& 
 std::vector<cv::Vec3d> region_colors(const body::LimbPolygon& poly,
                                      const imaging::FeatureMaps& maps, int regions,
                                      const Occluders& occluders = {});
+/// The colour distance of Eq. 5.20, tolerant to shading: the learned colour may
+/// be scaled by a brightness gain in [1 / max_gain, max_gain] (a limb turned
+/// away from the light is the same cloth, darker), the gain itself costing a
+/// third of the brightness difference it explains. max_gain <= 1: the plain
+/// RGB distance of the thesis.
+double shaded_color_distance(const cv::Vec3d& observed, const cv::Vec3d& learned, double max_gain);
 /// Eq. 5.20-5.21: mean plateau distance of the regions' colours to the learned
 /// ones, over the regions seen in both (not NaN).
 CueError color_error(const std::vector<cv::Vec3d>& observed, const std::vector<cv::Vec3d>& learned,
-                     double rho_m);
+                     double rho_m, double max_gain = 1.0);
 /// The binary skin mask as a CV_32F map in [0, 1], blurred by sigma_px: the
 /// skin cue samples it bilinearly, so its value changes smoothly with the pose.
 cv::Mat soft_skin_map(const cv::Mat& skin_mask, double sigma_px = 1.5);

@@ -112,7 +112,8 @@ double PoseLikelihood::log_likelihood(const body::State& s, CueTable* table) con
         case Cue::kColor:
           if (!colors_[static_cast<std::size_t>(l)].empty())
             e = color_error(region_colors(poly, *maps_, params_.color_regions, occ),
-                            colors_[static_cast<std::size_t>(l)], params_.rho_m);
+                            colors_[static_cast<std::size_t>(l)], params_.rho_m,
+                            params_.color_gain);
           break;
         case Cue::kSkin:
           if (skin_ && !skin_soft_.empty())

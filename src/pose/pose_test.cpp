@@ -100,6 +100,17 @@ TEST(Cues, NearerLimbsHideCuePoints) {
   EXPECT_DOUBLE_EQ(edge_error(polys[arm], maps, 20).visible, 1.0);
 }
 
+TEST(Cues, ColourDistanceToleratesShadingNotOtherColours) {
+  const cv::Vec3d red(40, 40, 200), shaded_red(20, 20, 100), green(40, 200, 40);
+  const double plain = cv::norm(shaded_red - red);
+  EXPECT_DOUBLE_EQ(shaded_color_distance(shaded_red, red, 1.0), plain);  // the thesis' distance
+  EXPECT_NEAR(shaded_color_distance(shaded_red, red, 2.0), plain / 3, 1e-9);  // the gain's cost
+  EXPECT_GT(shaded_color_distance(green, red, 2.0), 0.8 * cv::norm(green - red));
+  EXPECT_EQ(shaded_color_distance(red, red, 2.0), 0.0);
+  // Beyond the tolerated gain the rest is unexplained.
+  EXPECT_GT(shaded_color_distance(red / 4, red, 2.0), shaded_color_distance(red / 2, red, 2.0));
+}
+
 TEST(Cues, RidgeChangesSmoothlyAcrossPyramidLevels) {
   // A bright bar 9 px wide; a polygon of growing width over it crosses the
   // widths at which the ideal pyramid level passes a whole number.

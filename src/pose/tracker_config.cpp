@@ -66,6 +66,8 @@ std::vector<Field> fields(TrackerOptions& o) {
     f.push_back({"cues.lambda." + n, &o.cues.lambda[c], "importance lambda of Eq. 5.25"});
   }
   f.push_back({"cues.rho_m", &o.cues.rho_m, "colour plateau rho_M of Eq. 5.20"});
+  f.push_back({"cues.color_gain", &o.cues.color_gain,
+               "brightness gain the colour cue tolerates (shading), 1: off"});
   f.push_back({"cues.edge_points", &o.cues.edge_points, "M_E"});
   f.push_back({"cues.ridge_points", &o.cues.ridge_points, "M_R"});
   f.push_back({"cues.color_regions", &o.cues.color_regions, "B_l"});
