@@ -48,6 +48,23 @@ body::State truth_pose() {
   return s;
 }
 
+/// A rendered frame of `truth`, its features and default skin mask, and a
+/// likelihood that learned its colours there.
+struct RenderedLikelihood {
+  explicit RenderedLikelihood(const body::State& truth)
+      : f(render(truth)),
+        maps(f.image),
+        skin(imaging::SkinModel::default_model().segment(f.image)),
+        lik(f.model, f.camera, CueParameters{}) {
+    lik.set_frame(&maps, &skin);
+    lik.learn_colors(truth);
+  }
+  Frame f;
+  imaging::FeatureMaps maps;
+  cv::Mat skin;
+  PoseLikelihood lik;
+};
+
 TEST(Cues, TwoSidedSkinCuePenalisesTooNarrowAndTooWide) {
   cv::Mat mask(200, 200, CV_8U, cv::Scalar(0));
   cv::rectangle(mask, cv::Rect(80, 60, 40, 80), cv::Scalar(1), cv::FILLED);  // a hand blob
@@ -166,12 +183,9 @@ TEST(ModeRefinement, MirrorArmReflectsElbowAndWristThroughTheFrontalPlane) {
 
 TEST(ModeRefinement, PolishesAnArmTowardsTheTruePose) {
   const body::State truth = truth_pose();
-  const Frame f = render(truth);
-  const imaging::FeatureMaps maps(f.image);
-  const cv::Mat skin = imaging::SkinModel::default_model().segment(f.image);
-  PoseLikelihood lik(f.model, f.camera, CueParameters{});
-  lik.set_frame(&maps, &skin);
-  lik.learn_colors(truth);
+  const RenderedLikelihood scene(truth);
+  const Frame& f = scene.f;
+  const PoseLikelihood& lik = scene.lik;
   body::State off = truth;
   off[d::kShoulderRightPsi] += 0.35, off[d::kShoulderRightPhi] -= 0.2, off[d::kElbowRight] -= 0.45;
   const RefinedMode r = refine_mode(lik, off, ModeRefinementOptions{});
@@ -201,12 +215,9 @@ TEST(SkinLearning, PersonalisedModelSeparatesSkinFromBackground) {
 
 TEST(Cues, EachSurfacePeaksNextToTheTruePose) {
   const body::State truth = truth_pose();
-  const Frame f = render(truth);
-  const imaging::FeatureMaps maps(f.image);
-  const cv::Mat skin = imaging::SkinModel::default_model().segment(f.image);
-  PoseLikelihood lik(f.model, f.camera, CueParameters{});
-  lik.set_frame(&maps, &skin);
-  lik.learn_colors(truth);
+  const RenderedLikelihood scene(truth);
+  const Frame& f = scene.f;
+  const PoseLikelihood& lik = scene.lik;
   const int lower = static_cast<int>(body::LimbId::kLowerArmRight),
             hand = static_cast<int>(body::LimbId::kHandRight);
   // Sweep the shoulder's psi (arm up and down, as Fig. 5.10-5.15).
