@@ -25,11 +25,14 @@ struct CueParameters {
                              0.3};  ///< sigma_E, sigma_R, sigma_M, sigma_S of Eq. 5.17
   double lambda[kCueCount] = {1.0, 1.0, 1.0, 1.0};  ///< importance factors of Eq. 5.25
   double rho_m = 0.0;                               ///< mean plateau rho_M of Eq. 5.20
-  /// Brightness gain the colour cue tolerates (shaded_color_distance); 1: off.
-  /// A forearm pointing at the camera is lit from the side and shows its cloth
-  /// at half the brightness it had hanging down: the plain distance rated the
-  /// true pose at 0.00 on the rendered B.
-  double color_gain = 2.0;
+  /// Brightness gain the colour cue tolerates (shaded_color_distance); 1: off,
+  /// the default. A forearm pointing at the camera shows its sleeve at half
+  /// the brightness it had hanging down, which the plain distance rates 0.00
+  /// (rendered B); a gain of 2 raised the true pose's log-likelihood there
+  /// from -8.5 to -4.7 but left A, B, C unchanged (4 seeds) and cost 48 mm on
+  /// A_clutter, where dark and bright background things of the cloth's hue
+  /// start to match.
+  double color_gain = 1.0;
   int edge_points = 20;   ///< M_E
   int ridge_points = 20;  ///< M_R
   int color_regions = 3;  ///< B_l
