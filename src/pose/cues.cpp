@@ -239,9 +239,12 @@ body::LimbPolygon face_region(const body::LimbPolygon& head) {
   return f;
 }
 
-cv::Mat soft_skin_map(const cv::Mat& skin_mask, double sigma_px) {
+cv::Mat soft_skin_map(const cv::Mat& skin, double sigma_px) {
   cv::Mat soft;
-  cv::Mat(skin_mask != 0).convertTo(soft, CV_32F, 1.0 / 255.0);
+  if (skin.type() == CV_32F)
+    soft = skin.clone();
+  else
+    cv::Mat(skin != 0).convertTo(soft, CV_32F, 1.0 / 255.0);
   if (sigma_px > 0) cv::GaussianBlur(soft, soft, cv::Size(), sigma_px);
   return soft;
 }

@@ -115,9 +115,10 @@ double shaded_color_distance(const cv::Vec3d& observed, const cv::Vec3d& learned
 /// ones, over the regions seen in both (not NaN).
 CueError color_error(const std::vector<cv::Vec3d>& observed, const std::vector<cv::Vec3d>& learned,
                      double rho_m, double max_gain = 1.0);
-/// The binary skin mask as a CV_32F map in [0, 1], blurred by sigma_px: the
-/// skin cue samples it bilinearly, so its value changes smoothly with the pose.
-cv::Mat soft_skin_map(const cv::Mat& skin_mask, double sigma_px = 1.5);
+/// A skin mask (CV_8U, non-zero = skin) or skin probability (CV_32F) as a
+/// CV_32F map in [0, 1], blurred by sigma_px: the skin cue samples it
+/// bilinearly, so its value changes smoothly with the pose.
+cv::Mat soft_skin_map(const cv::Mat& skin, double sigma_px = 1.5);
 /// The part of the head polygon the skin cue looks at: the face, not the hair.
 body::LimbPolygon face_region(const body::LimbPolygon& head);
 /// Eq. 5.23 as an error: 1 - share of skin pixels at a 5x5 grid inside `region`.

@@ -21,7 +21,7 @@ void PoseLikelihood::set_frame(const imaging::FeatureMaps* maps, const cv::Mat* 
   maps_ = maps;
   skin_ = skin_mask;
   if (skin_probability && !skin_probability->empty())
-    cv::GaussianBlur(*skin_probability, skin_soft_, cv::Size(), 1.5);
+    skin_soft_ = soft_skin_map(*skin_probability);
   else if (skin_mask && !skin_mask->empty())
     skin_soft_ = soft_skin_map(*skin_mask);
   else

@@ -94,6 +94,8 @@ TrackedFrame PoseTracker::track(const cv::Mat& frame) {
   if (options_.motion.skin_recovery) {
     auto drifts = skin_recovery_drifts(likelihood_.model(), likelihood_.camera(), skin_mask_, last_,
                                        options_.recovery);
+    // The last refinement's move rides on the recovery strategy, so without
+    // skin recovery the filter does not follow the refined estimate.
     if (refine_drift_.size() > 0) drifts.push_back(refine_drift_);
     mixed_->set_recovery_drifts(std::move(drifts));
   }
