@@ -177,8 +177,9 @@ TEST(ModeRefinement, MirrorArmReflectsElbowAndWristThroughTheFrontalPlane) {
   // the wrist gets most of the way (from ~800 mm off to under a fifth of it).
   EXPECT_LT((wrist_m - reflect(wrist)).norm(), 0.2 * (wrist - reflect(wrist)).norm());
   EXPECT_GT(back.dot(elbow_m - shoulder), 100.0);  // now behind the shoulder
-  for (int k = 0; k < body::kDofCount; ++k)
+  for (int k = 0; k < body::kDofCount; ++k) {
     if (k < d::kShoulderRightPhi || k > d::kElbowRight) EXPECT_EQ(m[k], s[k]);
+  }
 }
 
 TEST(ModeRefinement, PolishesAnArmTowardsTheTruePose) {
@@ -216,7 +217,6 @@ TEST(SkinLearning, PersonalisedModelSeparatesSkinFromBackground) {
 TEST(Cues, EachSurfacePeaksNextToTheTruePose) {
   const body::State truth = truth_pose();
   const RenderedLikelihood scene(truth);
-  const Frame& f = scene.f;
   const PoseLikelihood& lik = scene.lik;
   const int lower = static_cast<int>(body::LimbId::kLowerArmRight),
             hand = static_cast<int>(body::LimbId::kHandRight);
