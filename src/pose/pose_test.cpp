@@ -178,7 +178,9 @@ TEST(ModeRefinement, MirrorArmReflectsElbowAndWristThroughTheFrontalPlane) {
   EXPECT_LT((wrist_m - reflect(wrist)).norm(), 0.2 * (wrist - reflect(wrist)).norm());
   EXPECT_GT(back.dot(elbow_m - shoulder), 100.0);  // now behind the shoulder
   for (int k = 0; k < body::kDofCount; ++k) {
-    if (k < d::kShoulderRightPhi || k > d::kElbowRight) EXPECT_EQ(m[k], s[k]);
+    if (k < d::kShoulderRightPhi || k > d::kElbowRight) {
+      EXPECT_EQ(m[k], s[k]);
+    }
   }
 }
 
