@@ -122,16 +122,6 @@ float FeatureMaps::sample(const cv::Mat& map, double x, double y) {
          ay * ((1 - ax) * r1[x0] + ax * r1[x0 + 1]);
 }
 
-double FeatureMaps::box_sum(const cv::Mat& integral, int x0, int y0, int x1, int y1) {
-  x0 = std::clamp(x0, 0, integral.cols - 1);
-  x1 = std::clamp(x1, 0, integral.cols - 1);
-  y0 = std::clamp(y0, 0, integral.rows - 1);
-  y1 = std::clamp(y1, 0, integral.rows - 1);
-  if (x1 <= x0 || y1 <= y0) return 0.0;
-  return integral.at<double>(y1, x1) - integral.at<double>(y0, x1) - integral.at<double>(y1, x0) +
-         integral.at<double>(y0, x0);
-}
-
 cv::Vec3d FeatureMaps::mean_color(int x0, int y0, int x1, int y1) const {
   const cv::Mat& s = color_integral_;
   x0 = std::clamp(x0, 0, s.cols - 1);

@@ -44,8 +44,6 @@ class FeatureMaps {
   static float sample(const cv::Mat& map, double x, double y);
   /// Mean BGR colour of the axis-aligned box [x0, x1) x [y0, y1) (full resolution).
   cv::Vec3d mean_color(int x0, int y0, int x1, int y1) const;
-  /// Sum of a single-channel mask (e.g. skin) over a box, through its integral image.
-  static double box_sum(const cv::Mat& integral, int x0, int y0, int x1, int y1);
 
   /// The level, fractional in [0, levels() - 1], at whose resolution a
   /// structure `width_px` wide (at full resolution) is about `target_px`

@@ -49,9 +49,7 @@ void SkinModel::update_peak() {
 }
 
 double SkinModel::likelihood(const Eigen::Vector2d& rg) const {
-  double s = 0;
-  for (const auto& c : components_) s += gaussian(c, rg);
-  return std::min(1.0, s / peak_);
+  return std::min(1.0, density(rg) / peak_);
 }
 
 double SkinModel::density(const Eigen::Vector2d& rg) const {
