@@ -86,7 +86,8 @@ body::State mirror_arm(const body::BodyModel& model, const body::State& pose, in
 }
 
 RefinedMode refine_mode(const PoseLikelihood& likelihood, const body::State& estimate,
-                        const ModeRefinementOptions& options) {
+                        const ModeRefinementOptions& options,
+                        const std::vector<Eigen::VectorXd>& arm_moves) {
   const body::BodyModel& model = likelihood.model();
   auto minus_log = [&](const body::State& s) {
     const double v = likelihood.log_likelihood(s);
@@ -105,6 +106,14 @@ RefinedMode refine_mode(const PoseLikelihood& likelihood, const body::State& est
       auto [alt, alt_value] =
           polish(model, m, first, 4, options.arm_evaluations, 0.5, minus_log, out.evaluations);
       if (alt_value < value) best = alt, value = alt_value, mirrored = true;
+    }
+    for (const Eigen::VectorXd& move : arm_moves) {
+      if (move.segment<4>(first).isZero()) continue;  // another arm's move
+      body::State start = out.pose;
+      start.segment<4>(first) += move.segment<4>(first);
+      auto [alt, alt_value] =
+          polish(model, start, first, 4, options.arm_evaluations, 0.5, minus_log, out.evaluations);
+      if (alt_value < value) best = alt, value = alt_value, mirrored = false;
     }
     if (-value > out.log_likelihood) {
       out.pose = best;

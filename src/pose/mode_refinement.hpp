@@ -12,6 +12,8 @@
 // torso as well gave 271/197/286 (its lean drifts where the arms fit badly).
 #pragma once
 
+#include <vector>
+
 #include "body/model.hpp"
 #include "pose/likelihood.hpp"
 
@@ -22,6 +24,9 @@ struct ModeRefinementOptions {
   bool mirror = true;         ///< also try each arm's mirror pose
   int arm_evaluations = 60;   ///< Nelder-Mead evaluations per arm and start
   int torso_evaluations = 0;  ///< Nelder-Mead evaluations for the torso (0: off)
+  /// Also start from the arm poses that put a hand onto a skin blob no
+  /// tracked hand explains (pose/recovery.hpp), polished the same way.
+  bool skin_starts = true;
   void check() const;
 };
 
@@ -38,7 +43,10 @@ struct RefinedMode {
 /// first_dof: body::dof::kShoulderRightPhi or kShoulderLeftPhi.
 body::State mirror_arm(const body::BodyModel& model, const body::State& pose, int first_dof);
 
+/// `arm_moves`: further starts for the arms, each a move of one arm's four
+/// joints (zero elsewhere) such as skin_recovery_drifts returns.
 RefinedMode refine_mode(const PoseLikelihood& likelihood, const body::State& estimate,
-                        const ModeRefinementOptions& options);
+                        const ModeRefinementOptions& options,
+                        const std::vector<Eigen::VectorXd>& arm_moves = {});
 
 }  // namespace vitruvian::pose

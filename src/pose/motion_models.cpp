@@ -35,6 +35,7 @@ void MotionOptions::check() const {
   require(noise_scale > 0, "motion.noise_scale", "must be > 0");
   require(alpha > 0 && alpha <= 1, "motion.alpha", "must lie in ]0, 1]");
   require(velocity_sigma > 0, "motion.velocity_sigma", "must be > 0");
+  require(torso_scale > 0 && torso_scale <= 1, "motion.torso_scale", "must lie in ]0, 1]");
   const int active = 1 + int(linear_velocity) + int(velocity_templates) + int(skin_recovery);
   require(min_share >= 0 && min_share * active <= 1.0, "motion.min_share",
           "must lie in [0, 1 / number of active strategies]");

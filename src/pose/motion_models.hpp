@@ -29,6 +29,13 @@ const char* motion_strategy_name(MotionStrategy s);
 struct MotionOptions {
   bool uniform_noise = true;  ///< Eq. 5.28 (the thesis' choice for the KPF), else Eq. 5.27
   double noise_scale = 0.5;   ///< the noise's half-width (uniform) or sd (Gaussian), times B
+  /// The torso's B for the motion model relative to the arms' (the tracker
+  /// scales the torso's six degrees of freedom before it builds the model): a
+  /// person facing the camera moves the arms much faster than the torso.
+  /// Measured (4-8 seeds, A/B/C/turn_step): 1.0 gave 188/169/243/178 mm, 0.5
+  /// 133/113/200/154, 0.25 122/103/177 but 208 on turn_step (too stiff to
+  /// follow a turning, stepping person).
+  double torso_scale = 0.5;
   bool linear_velocity = true;
   double alpha = 0.7;            ///< smoothing of Eq. 5.29
   double velocity_sigma = 0.25;  ///< spread around the predicted pose, times B

@@ -7,6 +7,7 @@
 #include "body/kinematics.hpp"
 #include "evaluation/pose_errors.hpp"
 #include "pose/mode_refinement.hpp"
+#include "pose/recovery.hpp"
 #include "pose/skin_learning.hpp"
 #include "pose/tracker.hpp"
 #include "synth/corpus.hpp"
@@ -201,6 +202,29 @@ TEST(ModeRefinement, PolishesAnArmTowardsTheTruePose) {
   EXPECT_GT(error(off), 50.0);
   EXPECT_LT(error(r.pose), 0.6 * error(off)) << error(off) << " mm before";
   EXPECT_GT(r.evaluations, 100u);
+}
+
+TEST(ModeRefinement, SkinBlobStartsRecoverALostArm) {
+  // The right arm points sideways; the estimate has it hanging, a distance
+  // local polishing cannot cross. The skin blob of the right hand, which no
+  // tracked hand explains, gives a start from which it can.
+  body::State truth = synth::rest_pose();
+  truth[d::kShoulderRightPsi] = 1.35, truth[d::kElbowRight] = -0.2;
+  const RenderedLikelihood scene(truth);
+  const Frame& f = scene.f;
+  const body::State lost = synth::rest_pose();
+  const auto error = [&](const body::State& s) {
+    const auto mt = body::marker_positions(f.model, body::forward_kinematics(f.model, truth));
+    const auto ms = body::marker_positions(f.model, body::forward_kinematics(f.model, s));
+    return evaluation::marker_distance(mt, ms, std::vector<bool>(mt.size(), true));
+  };
+  const RefinedMode local = refine_mode(scene.lik, lost, ModeRefinementOptions{});
+  const auto moves = skin_recovery_drifts(f.model, f.camera, scene.skin, lost);
+  ASSERT_FALSE(moves.empty());
+  const RefinedMode recovered = refine_mode(scene.lik, lost, ModeRefinementOptions{}, moves);
+  EXPECT_GT(error(local.pose), 100.0);
+  EXPECT_LT(error(recovered.pose), 0.35 * error(local.pose)) << error(local.pose) << " mm locally";
+  EXPECT_GT(recovered.log_likelihood, local.log_likelihood);
 }
 
 TEST(SkinLearning, PersonalisedModelSeparatesSkinFromBackground) {

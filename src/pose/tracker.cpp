@@ -71,7 +71,9 @@ void PoseTracker::initialize(const body::State& pose, const cv::Mat& frame) {
   for (int d = body::dof::kShoulderRightPhi; d <= body::dof::kElbowLeft; ++d) arms.push_back(d);
   MotionOptions motion = options_.motion;
   motion.templates.seed = options_.seed;
-  mixed_ = std::make_shared<MixedMotionModel>(b, motion, arms);
+  Eigen::VectorXd motion_b = b;
+  motion_b.segment<6>(body::dof::kTorsoPhi) *= motion.torso_scale;  // phi, theta, psi, x, y, z
+  mixed_ = std::make_shared<MixedMotionModel>(motion_b, motion, arms);
   mixed_->reserve(static_cast<std::size_t>(options_.particles));
   mixed_->update_velocity(pose);
   filter_ = std::make_unique<optim::KernelParticleFilter>(body::kDofCount, k, mixed_,
@@ -106,7 +108,11 @@ TrackedFrame PoseTracker::track(const cv::Mat& frame) {
   out.evaluations = report.evaluations;
   refine_drift_.resize(0);
   if (options_.refine.enabled) {
-    const RefinedMode r = refine_mode(likelihood_, out.pose, options_.refine);
+    std::vector<Eigen::VectorXd> moves;
+    if (options_.refine.skin_starts)
+      moves = skin_recovery_drifts(likelihood_.model(), likelihood_.camera(), skin_mask_, out.pose,
+                                   options_.recovery);
+    const RefinedMode r = refine_mode(likelihood_, out.pose, options_.refine, moves);
     out.evaluations += r.evaluations;
     out.mirrored_arms = r.mirrored_arms;
     if (r.pose != out.pose) refine_drift_ = r.pose - out.pose;

@@ -34,6 +34,8 @@ std::vector<Field> fields(TrackerOptions& o) {
       {"motion.uniform_noise", &o.motion.uniform_noise,
        "uniform noise (Eq. 5.28), else Gaussian (5.27)"},
       {"motion.noise_scale", &o.motion.noise_scale, "noise half-width or sd, times B"},
+      {"motion.torso_scale", &o.motion.torso_scale,
+       "the torso's noise and velocity spread relative to the arms' (]0, 1])"},
       {"motion.linear_velocity", &o.motion.linear_velocity, "linear velocity model (Eq. 5.29)"},
       {"motion.alpha", &o.motion.alpha, "velocity smoothing alpha of Eq. 5.29"},
       {"motion.velocity_sigma", &o.motion.velocity_sigma,
@@ -83,6 +85,8 @@ std::vector<Field> fields(TrackerOptions& o) {
   f.push_back({"refine.mirror", &o.refine.mirror, "also try each arm's mirror pose"});
   f.push_back(
       {"refine.arm_evaluations", &o.refine.arm_evaluations, "evaluations per arm and start"});
+  f.push_back({"refine.skin_starts", &o.refine.skin_starts,
+               "also polish from arm poses that put a hand onto an unexplained skin blob"});
   f.push_back({"refine.torso_evaluations", &o.refine.torso_evaluations,
                "evaluations for the torso (0: off)"});
   f.push_back(

@@ -57,6 +57,7 @@ TEST(TrackerConfig, BadFilesNameFileAndKey) {
   EXPECT_NE(message("[filter]\nparticles = 2.5\n").find("must be an integer"), std::string::npos);
   EXPECT_NE(message("[motion]\nlinear_velocity = 1\n").find("true or false"), std::string::npos);
   EXPECT_NE(message("[cues.sigma]\nedge = -1.0\n").find("cues.sigma.edge"), std::string::npos);
+  EXPECT_NE(message("[motion]\ntorso_scale = 1.5\n").find("motion.torso_scale"), std::string::npos);
   EXPECT_NE(message("[filter\n").find("not valid TOML at line 1"), std::string::npos);
   EXPECT_NE(message("[filter]\nparticles = 1\n").find("test.toml"), std::string::npos);
 }

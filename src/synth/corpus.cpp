@@ -72,6 +72,12 @@ std::vector<SequenceSpec> standard_corpus(const std::string& data_dir, std::uint
   light.scene.changing_light = true;
   light.effects.lens_distortion = true;
   add(light);
+  SequenceSpec moving;
+  moving.name = "turn_step";
+  moving.description = "the torso turns by 30 deg and steps aside and closer while pointing";
+  moving.subject = "dara";
+  moving.motion = "turn_and_step";
+  add(moving);
   const fs::path mocap = fs::path(data_dir) / "mocap" / "bandai";
   // One take per built-in subject, so each body performs real human motion.
   const std::pair<const char*, const char*> takes[] = {

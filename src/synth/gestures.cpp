@@ -119,9 +119,22 @@ std::vector<KeyPose> script(const std::string& name, const body::State& rest) {
             {left_arm(right_arm(rest, -5, 0, 165, -15), -5, 0, -165, -15), 1.4, 0.8},
             {rest, 1.4, 0.6}};
   }
-  throw OptionError(
-      "motion", "unknown script '" + name +
-                    "' (point_right_three, point_left_camera, wide_and_cross, wave, raise_both)");
+  if (name == "turn_and_step") {  // the torso moves: turns, a step aside, a step closer
+    body::State turned = rest, stepped = rest;
+    turned[d::kTorsoTheta] = 30 * kDeg;
+    turned[d::kTorsoX] = rest[d::kTorsoX] + 250;
+    stepped[d::kTorsoTheta] = -25 * kDeg;
+    stepped[d::kTorsoZ] = rest[d::kTorsoZ] - 350;
+    stepped[d::kTorsoX] = rest[d::kTorsoX] - 150;
+    return {{rest, 0, 0.5},
+            {right_arm(turned, -60, 0, 40, -15), 1.5, 0.6},
+            {rest, 1.3, 0.4},
+            {left_arm(stepped, -70, 0, -30, -20), 1.5, 0.6},
+            {rest, 1.3, 0.5}};
+  }
+  throw OptionError("motion", "unknown script '" + name +
+                                  "' (point_right_three, point_left_camera, wide_and_cross, "
+                                  "wave, raise_both, turn_and_step)");
 }
 
 }  // namespace vitruvian::synth
