@@ -47,6 +47,7 @@ void CueParameters::check() const {
   }
   require(rho_m >= 0, "cues.rho_m", "must be >= 0");
   require(color_gain >= 1, "cues.color_gain", "must be >= 1 (1: off)");
+  require(hidden_error > 0, "cues.hidden_error", "must be > 0");
   require(edge_points >= 2, "cues.edge_points", "must be >= 2");
   require(ridge_points >= 1, "cues.ridge_points", "must be >= 1");
   require(color_regions >= 1, "cues.color_regions", "must be >= 1");

@@ -59,6 +59,10 @@ struct CueParameters {
   /// either way). The thesis ignores occlusion and fails where it is large
   /// (6.2.3); an arm pointing at the camera hides behind its own hand.
   bool self_occlusion = true;
+  /// The error the hidden share counts with, in units of sigma_c (1: the
+  /// neutral error). Above 1, a limb that hides costs more than one that
+  /// shows with mediocre evidence.
+  double hidden_error = 2.0;
   /// Per-limb activation delta_c^(l) (Eq. 5.26): arms edge, ridge, colour;
   /// hands and head skin; torso edge and colour.
   std::array<std::array<bool, kCueCount>, body::kLimbCount> active = default_activation();

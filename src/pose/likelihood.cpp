@@ -122,7 +122,8 @@ double PoseLikelihood::log_likelihood(const body::State& s, CueTable* table) con
           break;
       }
       // What the limb does not show counts with the neutral error sigma_c.
-      const double f = e.visible * e.error + (1 - e.visible) * params_.sigma[c];
+      const double f =
+          e.visible * e.error + (1 - e.visible) * params_.hidden_error * params_.sigma[c];
       const double p = transfer(f, params_.sigma[c]);  // Eq. 5.17
       if (table) (*table)[static_cast<std::size_t>(l)][static_cast<std::size_t>(c)] = p;
       // Eq. 5.24-5.25: each limb's cues weigh 1 / (lambda_c N_l), so every limb counts once.

@@ -147,6 +147,41 @@ TEST(Cues, RidgeChangesSmoothlyAcrossPyramidLevels) {
   EXPECT_LT(largest_step, 0.02);
 }
 
+TEST(Cues, TheHiddenShareCountsWithTheHiddenError) {
+  // The right forearm across the chest hides part of the torso: the torso's
+  // edge likelihood is Eq. 5.17 of v e + (1 - v) k sigma_E (v: the share it
+  // shows), so a larger k costs; the head, which nothing hides, is unchanged.
+  body::State s = synth::rest_pose();
+  s[d::kShoulderRightPhi] = -0.9, s[d::kShoulderRightPsi] = -0.5, s[d::kElbowRight] = -1.6;
+  const RenderedLikelihood scene(s);
+  const Frame& f = scene.f;
+  const int torso = static_cast<int>(body::LimbId::kTorso),
+            head = static_cast<int>(body::LimbId::kHead), edge = static_cast<int>(Cue::kEdge),
+            skin = static_cast<int>(Cue::kSkin);
+  auto table = [&](double k) {
+    CueParameters p;
+    p.hidden_error = k;
+    PoseLikelihood lik(f.model, f.camera, p);
+    lik.set_frame(&scene.maps, &scene.skin);
+    lik.learn_colors(s);
+    CueTable t{};
+    lik.log_likelihood(s, &t);
+    return t;
+  };
+  const CueTable neutral = table(1.0), costly = table(2.0);
+  const CueParameters p;
+  const auto polys = body::project_limbs(f.model, body::forward_kinematics(f.model, s), f.camera);
+  const CueError e = edge_error(polys[torso], scene.maps, p.edge_points, Occluders(polys, torso));
+  ASSERT_LT(e.visible, 0.95);  // the forearm does hide part of the torso
+  const double sigma = p.sigma[edge];
+  EXPECT_NEAR(costly[torso][edge],
+              transfer(e.visible * e.error + (1 - e.visible) * 2 * sigma, sigma), 1e-12);
+  EXPECT_NEAR(neutral[torso][edge], transfer(e.visible * e.error + (1 - e.visible) * sigma, sigma),
+              1e-12);
+  EXPECT_LT(costly[torso][edge], neutral[torso][edge]);
+  EXPECT_DOUBLE_EQ(costly[head][skin], neutral[head][skin]);
+}
+
 TEST(Priors, ArmsBehindTheBodyCostAndInFrontDoNot) {
   const body::BodyModel model = synth::find_subject("anna").model();
   body::State forward = synth::rest_pose(), behind = forward;

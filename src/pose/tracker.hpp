@@ -77,6 +77,9 @@ class PoseTracker {
   const PoseLikelihood& likelihood() const { return likelihood_; }
   const imaging::SkinModel& skin_model() const { return skin_; }
   const SkinLearningReport& skin_learning() const { return skin_report_; }
+  /// The current frame's skin mask and P(skin | colour) (empty without a posterior).
+  const cv::Mat& skin_mask() const { return skin_mask_; }
+  const cv::Mat& skin_probability() const { return skin_probability_; }
 
  private:
   void segment_skin(const cv::Mat& frame);

@@ -76,6 +76,8 @@ std::vector<Field> fields(TrackerOptions& o) {
   f.push_back({"cues.beta", &o.cues.beta, "colour adaptation beta of Eq. 5.22"});
   f.push_back({"cues.self_occlusion", &o.cues.self_occlusion,
                "leave out cue points that nearer limbs hide"});
+  f.push_back({"cues.hidden_error", &o.cues.hidden_error,
+               "error of the hidden share, times sigma_c (1: neutral)"});
   f.push_back({"prior.behind_body_sigma", &o.cues.behind_body_sigma,
                "soft prior against elbows and wrists behind the shoulders, mm (0: off)"});
   f.push_back({"prior.upright_sigma", &o.cues.upright_sigma,
