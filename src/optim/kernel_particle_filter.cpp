@@ -1,8 +1,10 @@
 #include "optim/kernel_particle_filter.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "core/error.hpp"
+#include "optim/resampling.hpp"
 
 namespace vitruvian::optim {
 
@@ -19,6 +21,7 @@ void KernelParticleFilterOptions::check(int dims) const {
   if (!kernel.has_shadow())
     throw OptionError("kernel", "the unity kernel has no usable shadow; use epanechnikov");
   require(mode_distance >= 0.0, "mode_distance", "must be >= 0");
+  require(prior_samples >= 0, "prior_samples", "must be >= 0 (0: every predecessor)");
 }
 
 KernelParticleFilter::KernelParticleFilter(int dims, KernelParticleFilterOptions options,
@@ -27,10 +30,34 @@ KernelParticleFilter::KernelParticleFilter(int dims, KernelParticleFilterOptions
     : options_((options.check(dims), std::move(options))),
       filter_(dims, options_.filter, std::move(model), std::move(bounds)) {}
 
+void KernelParticleFilter::subsample_predecessors(StateMatrix& states,
+                                                  Eigen::VectorXd& weights) const {
+  Rng rng(options_.filter.seed, Purpose::kSelect, filter_.steps(), std::uint64_t{1} << 32);
+  const std::vector<int> picked =
+      resample(weights, options_.prior_samples, ResamplingScheme::kSystematic, rng);
+  // Each distinct predecessor once, weighted by the number of draws it got.
+  std::vector<int> draws(static_cast<std::size_t>(states.rows()), 0);
+  for (int i : picked) ++draws[static_cast<std::size_t>(i)];
+  const auto distinct = std::count_if(draws.begin(), draws.end(), [](int c) { return c > 0; });
+  StateMatrix s(static_cast<Eigen::Index>(distinct), states.cols());
+  Eigen::VectorXd w(s.rows());
+  Eigen::Index k = 0;
+  for (Eigen::Index i = 0; i < states.rows(); ++i) {
+    const int c = draws[static_cast<std::size_t>(i)];
+    if (c == 0) continue;
+    s.row(k) = states.row(i);
+    w[k++] = double(c) / double(picked.size());
+  }
+  states.swap(s);
+  weights.swap(w);
+}
+
 FilterStepReport KernelParticleFilter::step(const BatchObservation& likelihood) {
   // The set of the last step, for the sample-based prior of Eq. 3.31.
-  const StateMatrix previous = filter_.particles().states;
-  const Eigen::VectorXd previous_w = filter_.particles().weights;
+  StateMatrix previous = filter_.particles().states;
+  Eigen::VectorXd previous_w = filter_.particles().weights;
+  if (options_.prior_samples > 0 && options_.prior_samples < previous.rows())
+    subsample_predecessors(previous, previous_w);
 
   FilterStepReport report = filter_.select_and_predict();
   const StateMatrix predicted = filter_.particles().states;

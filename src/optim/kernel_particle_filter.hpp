@@ -24,6 +24,11 @@ struct KernelParticleFilterOptions {
   double mode_distance = 0.0;
   /// Reweight after each shift (Eq. 3.29-3.31); off: plain likelihood weights.
   bool reweight = true;
+  /// Predecessors the prior of Eq. 3.31 sums over: 0 all, else this many
+  /// drawn by systematic resampling of the last set (copies merged, their
+  /// weights added), a Monte-Carlo estimate of the same sum. The prior costs
+  /// O(N M) instead of O(N^2), most of a 1000-particle step.
+  int prior_samples = 0;
   void check(int dims) const;
 };
 
@@ -50,6 +55,9 @@ class KernelParticleFilter {
   const ParticleFilter& filter() const { return filter_; }
 
  private:
+  /// prior_samples predecessors of `states` by systematic resampling.
+  void subsample_predecessors(StateMatrix& states, Eigen::VectorXd& weights) const;
+
   KernelParticleFilterOptions options_;
   ParticleFilter filter_;
 };

@@ -30,12 +30,14 @@ struct TrackRun {
   Eigen::VectorXd weights;
 };
 
-TrackRun track(int iterations, int particles, int threads, bool uniform_model = true) {
+TrackRun track(int iterations, int particles, int threads, bool uniform_model = true,
+               int prior_samples = 0) {
   KernelParticleFilterOptions o;
   o.filter.particles = particles;
   o.filter.seed = 21;
   o.filter.batch.threads = threads;
   o.mean_shift_iterations = iterations;
+  o.prior_samples = prior_samples;
   o.bandwidth = Eigen::VectorXd::Constant(kDims, 0.4);
   std::shared_ptr<PropagationModel> model;
   if (uniform_model)
@@ -118,6 +120,20 @@ TEST(KernelParticleFilter, OneIterationMatchesEquations328To331ByHand) {
     EXPECT_NEAR(set.states(n, 0), x[n], 1e-12);
     EXPECT_NEAR(set.weights[n], expected[n] / total, 1e-12);
   }
+}
+
+TEST(KernelParticleFilter, SubsampledPriorTracksAndIsThreadInvariant) {
+  // Eq. 3.31 over a quarter of the predecessors (a Monte-Carlo estimate of the sum).
+  for (bool uniform : {true, false}) {
+    const TrackRun a = track(3, 120, 1, uniform, 30), b = track(3, 120, 2, uniform, 30);
+    EXPECT_LT(a.rmse, 0.08) << (uniform ? "uniform" : "gaussian");
+    EXPECT_EQ(a.states, b.states);
+    EXPECT_EQ(a.weights, b.weights);
+    // It is a different estimate of the prior, so the run differs from the full sum...
+    EXPECT_NE(a.weights, track(3, 120, 1, uniform).weights);
+  }
+  // ...unless it asks for every predecessor.
+  EXPECT_EQ(track(3, 120, 1, true, 120).weights, track(3, 120, 1, true).weights);
 }
 
 TEST(KernelParticleFilter, IdenticalForOneAndTwoThreads) {

@@ -261,13 +261,21 @@ CueError skin_error(const body::LimbPolygon& region, const cv::Mat& skin_map,
     skin += imaging::FeatureMaps::sample(skin_map, z.x(), z.y());
     ++shown;
   };
-  // The share is taken over the polygon's core (a in [0.2, 0.8] across): its
-  // rim is where segmentation fails first (shading, blur), and sampling it
-  // rewarded polygons smaller than the hand, i.e. a body too far away.
+  // The share is taken over the polygon's core (a in [0.2, 0.8] across) and
+  // within its inscribed ellipse: the rim is where segmentation fails first
+  // (shading, blur), and hands and faces are round at both ends, so the
+  // corners of the polygon miss them; sampling either rewarded polygons
+  // smaller than the hand, i.e. a body too far away.
+  int grid = 0;
   for (int i = 0; i < 5; ++i)
-    for (int j = 0; j < 5; ++j) look(region.point(0.2 + 0.15 * i, 0.1 + 0.2 * j));
+    for (int j = 0; j < 5; ++j) {
+      const double a = 0.2 + 0.15 * i, b = 0.1 + 0.2 * j;
+      if (std::pow((a - 0.5) / 0.5, 2) + std::pow((b - 0.5) / 0.5, 2) > 0.75) continue;
+      ++grid;
+      look(region.point(a, b));
+    }
   if (shown == 0) return {0.0, 0.0};
-  const double share = skin / shown, visible = shown / 25.0;
+  const double share = skin / shown, visible = shown / double(grid);
   if (!outline) return {1.0 - share, visible};  // Eq. 5.23, as an error
   // Two strips beside the outline, across the axis: skin there means the limb
   // is too narrow in the image, i.e. too far from the camera.

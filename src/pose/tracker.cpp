@@ -19,6 +19,7 @@ void TrackerOptions::check() const {
   require(window_scale > 0, "filter.window_scale", "must be > 0");
   require(recovery_fraction >= 0 && recovery_fraction < 1, "filter.recovery_fraction",
           "must lie in [0, 1[");
+  require(prior_samples >= 0, "filter.prior_samples", "must be >= 0 (0: all)");
   require(threads >= 0, "threads", "must be >= 0");
   require(skin_background_share > 0 && skin_background_share < 0.5, "skin.background_share",
           "must lie in ]0, 0.5[");
@@ -63,6 +64,7 @@ void PoseTracker::initialize(const body::State& pose, const cv::Mat& frame) {
   k.filter.batch.threads = options_.threads;
   k.filter.batch.rows_per_call = 8;
   k.filter.recovery_fraction = options_.recovery_fraction;
+  k.prior_samples = options_.prior_samples;
   k.filter.mode_window = options_.window_scale * b;  // the dominant mode's window (5.4.2)
   k.mean_shift_iterations = options_.mean_shift_iterations;
   k.bandwidth = options_.bandwidth_scale * b;

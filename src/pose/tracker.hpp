@@ -26,6 +26,8 @@ struct TrackerOptions {
   /// best one (5.4.2); in 14-D a window of B alone holds little but the peak.
   double window_scale = 3.0;
   double recovery_fraction = 0.0;
+  /// Predecessors in the KPF's prior (Eq. 3.31), 0: all (optim::KernelParticleFilterOptions).
+  int prior_samples = 0;
   /// The mixed motion model (5.4.3-5.4.4); its noise half-width 0.5 B tracked
   /// the first rendered sequence better than B (82 vs 116 mm over 30 frames).
   MotionOptions motion{};

@@ -31,6 +31,8 @@ std::vector<Field> fields(TrackerOptions& o) {
       {"filter.bandwidth_scale", &o.bandwidth_scale, "H_h: mean-shift bandwidth H = H_h B (5.4.1)"},
       {"filter.window_scale", &o.window_scale, "dominant-mode window, times B (5.4.2)"},
       {"filter.recovery_fraction", &o.recovery_fraction, "share of particles drawn afresh"},
+      {"filter.prior_samples", &o.prior_samples,
+       "predecessors the prior of Eq. 3.31 sums over (0: all; else drawn by resampling)"},
       {"motion.uniform_noise", &o.motion.uniform_noise,
        "uniform noise (Eq. 5.28), else Gaussian (5.27)"},
       {"motion.noise_scale", &o.motion.noise_scale, "noise half-width or sd, times B"},
