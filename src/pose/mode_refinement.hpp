@@ -10,6 +10,9 @@
 // Measured on the rendered A, B, C (6 seeds each, 300 particles): mu_seq
 // 223/227/254 mm without, 181/170/254 with the arms polished; polishing the
 // torso as well gave 271/197/286 (its lean drifts where the arms fit badly).
+// Starting each arm also from the skin blobs no tracked hand explains (the
+// recovery's inverse kinematics) gave A/B/C/turn_step 133/113/200/154 mm
+// against 131/126/212/166 without (8 seeds, torso_scale 0.5).
 #pragma once
 
 #include <vector>

@@ -27,25 +27,27 @@ std::vector<SequenceSpec> standard_corpus(const std::string& data_dir, std::uint
     s.seed = seed + c.size();
     c.push_back(std::move(s));
   };
-  SequenceSpec a;
-  a.name = "A";
-  a.description = "three pointing gestures of the right arm (thesis 6.2.3, sequence A)";
-  a.subject = "anna";
-  a.motion = "point_right_three";
+  // A scripted motion (synth/gestures) of one subject before the default scene.
+  auto scripted = [](std::string name, std::string description, std::string subject,
+                     std::string motion) {
+    SequenceSpec s;
+    s.name = std::move(name);
+    s.description = std::move(description);
+    s.subject = std::move(subject);
+    s.motion = std::move(motion);
+    return s;
+  };
+  const SequenceSpec a =
+      scripted("A", "three pointing gestures of the right arm (thesis 6.2.3, sequence A)", "anna",
+               "point_right_three");
   add(a);
-  SequenceSpec b;
-  b.name = "B";
-  b.description =
-      "two pointing gestures of the left arm towards the camera, self-occlusion (sequence B)";
-  b.subject = "anna";
-  b.motion = "point_left_camera";
-  add(b);
-  SequenceSpec cc;
-  cc.name = "C";
-  cc.description =
-      "wide movements, one arm crossing the other, a box passing in front (sequence C)";
-  cc.subject = "ben";
-  cc.motion = "wide_and_cross";
+  add(scripted("B",
+               "two pointing gestures of the left arm towards the camera, self-occlusion "
+               "(sequence B)",
+               "anna", "point_left_camera"));
+  SequenceSpec cc = scripted(
+      "C", "wide movements, one arm crossing the other, a box passing in front (sequence C)", "ben",
+      "wide_and_cross");
   cc.scene.occluder = true;
   add(cc);
   SequenceSpec clutter = a;
@@ -56,28 +58,17 @@ std::vector<SequenceSpec> standard_corpus(const std::string& data_dir, std::uint
   clutter.scene.photo = "home.jpg";
   clutter.scene.wooden_furniture = true;
   add(clutter);
-  for (const char* who : {"ben", "chen", "dara"}) {
-    SequenceSpec s;
-    s.name = std::string("wave_") + who;
-    s.description = std::string("waving, subject ") + who + " (other body, skin tone and clothing)";
-    s.subject = who;
-    s.motion = "wave";
-    add(s);
-  }
-  SequenceSpec light;
-  light.name = "raise_light";
-  light.description = "both arms raised while the light changes";
-  light.subject = "chen";
-  light.motion = "raise_both";
+  for (const char* who : {"ben", "chen", "dara"})
+    add(scripted(std::string("wave_") + who,
+                 std::string("waving, subject ") + who + " (other body, skin tone and clothing)",
+                 who, "wave"));
+  SequenceSpec light =
+      scripted("raise_light", "both arms raised while the light changes", "chen", "raise_both");
   light.scene.changing_light = true;
   light.effects.lens_distortion = true;
   add(light);
-  SequenceSpec moving;
-  moving.name = "turn_step";
-  moving.description = "the torso turns by 30 deg and steps aside and closer while pointing";
-  moving.subject = "dara";
-  moving.motion = "turn_and_step";
-  add(moving);
+  add(scripted("turn_step", "the torso turns by 30 deg and steps aside and closer while pointing",
+               "dara", "turn_and_step"));
   const fs::path mocap = fs::path(data_dir) / "mocap" / "bandai";
   // One take per built-in subject, so each body performs real human motion.
   const std::pair<const char*, const char*> takes[] = {
