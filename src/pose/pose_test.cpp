@@ -352,13 +352,14 @@ TEST(Tracker, FollowsARenderedSequenceAndIsThreadInvariant) {
 #ifdef NDEBUG
   // A regression bound on the mean over three seeds, not the goal (issue 4
   // aims at 60 mm on all of A): these 30 frames hold the first pointing
-  // gesture, the hardest part (measured 175 mm); a tracker that loses the arm
-  // and the torso's depth is off by 300 mm and more.
+  // gesture (measured 36 mm; 175 before the torso's slower noise, the costlier
+  // hidden share and the elliptic skin core); a tracker that loses the arm and
+  // the torso's depth is off by 300 mm and more.
   double mean = evaluation::evaluate_poses(gt, one, model).mu_seq_mm;
   for (std::uint64_t seed : {2, 3})
     mean += evaluation::evaluate_poses(gt, run(2, seed), model).mu_seq_mm;
   mean /= 3;
-  EXPECT_LT(mean, 220.0);
+  EXPECT_LT(mean, 90.0);
   std::printf("tracker on 30 frames of A (640x480, 300 particles): mu_seq %.1f mm (3 seeds)\n",
               mean);
 #endif
