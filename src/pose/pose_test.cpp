@@ -81,8 +81,8 @@ TEST(Cues, TwoSidedSkinCuePenalisesTooNarrowAndTooWide) {
              wide = rect(60, 60, 140, 140), shifted = rect(95, 60, 135, 140);
   EXPECT_LT(skin_error(exact, mask, &exact).error, 0.05);
   EXPECT_GT(skin_error(narrow, mask, &narrow).error, 0.5);  // the strips beside it lie on skin
-  EXPECT_GT(skin_error(wide, mask, &wide).error,
-            0.25);  // its core's outer columns lie off the blob
+  // The wide polygon's core has its outer columns off the blob.
+  EXPECT_GT(skin_error(wide, mask, &wide).error, 0.25);
   EXPECT_GT(skin_error(shifted, mask, &shifted).error, 0.3);
   // Eq. 5.23 alone cannot tell the narrow polygon from the exact one.
   EXPECT_EQ(skin_error(narrow, mask).error, 0.0);

@@ -49,11 +49,19 @@ std::vector<Eigen::VectorXd> skin_recovery_drifts(const body::BodyModel& model,
                                                   const body::Camera& camera, const cv::Mat& mask,
                                                   const body::State& estimate,
                                                   const SkinRecoveryOptions& o) {
+  if (mask.empty()) return {};
+  return skin_recovery_drifts(
+      model, camera, skin_blobs(mask, o.min_blob_area * double(mask.total())), estimate, o);
+}
+
+std::vector<Eigen::VectorXd> skin_recovery_drifts(const body::BodyModel& model,
+                                                  const body::Camera& camera,
+                                                  const std::vector<SkinBlob>& blobs,
+                                                  const body::State& estimate,
+                                                  const SkinRecoveryOptions& o) {
   std::vector<Eigen::VectorXd> drifts;
-  if (mask.empty()) return drifts;
-  const auto posed = body::forward_kinematics(model, estimate);
-  const auto blobs = skin_blobs(mask, o.min_blob_area * double(mask.total()));
   if (blobs.empty()) return drifts;
+  const auto posed = body::forward_kinematics(model, estimate);
   // Pixel scale of a hand at the body's distance, and where the hands and the head are now.
   const Eigen::Vector2d head = camera.project(posed.to_world(LimbId::kHead, {0, -150, 0}));
   Eigen::Vector2d hand_px[2];

@@ -39,5 +39,12 @@ std::vector<Eigen::VectorXd> skin_recovery_drifts(const body::BodyModel& model,
                                                   const cv::Mat& skin_mask,
                                                   const body::State& estimate,
                                                   const SkinRecoveryOptions& options = {});
+/// The same from blobs found already (skin_blobs with options.min_blob_area
+/// of the image), for a caller that asks for several estimates per frame.
+std::vector<Eigen::VectorXd> skin_recovery_drifts(const body::BodyModel& model,
+                                                  const body::Camera& camera,
+                                                  const std::vector<SkinBlob>& blobs,
+                                                  const body::State& estimate,
+                                                  const SkinRecoveryOptions& options = {});
 
 }  // namespace vitruvian::pose

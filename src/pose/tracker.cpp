@@ -95,8 +95,12 @@ TrackedFrame PoseTracker::track(const cv::Mat& frame) {
   segment_skin(frame);
   likelihood_.set_frame(&maps_, &skin_mask_, &skin_probability_);
   const auto t1 = Clock::now();
+  // The skin blobs, once per frame, for the recovery strategy and the refinement's starts.
+  std::vector<SkinBlob> blobs;
+  if (!skin_mask_.empty() && (options_.motion.skin_recovery || options_.refine.skin_starts))
+    blobs = skin_blobs(skin_mask_, options_.recovery.min_blob_area * double(skin_mask_.total()));
   if (options_.motion.skin_recovery) {
-    auto drifts = skin_recovery_drifts(likelihood_.model(), likelihood_.camera(), skin_mask_, last_,
+    auto drifts = skin_recovery_drifts(likelihood_.model(), likelihood_.camera(), blobs, last_,
                                        options_.recovery);
     // The last refinement's move rides on the recovery strategy, so without
     // skin recovery the filter does not follow the refined estimate.
@@ -112,7 +116,7 @@ TrackedFrame PoseTracker::track(const cv::Mat& frame) {
   if (options_.refine.enabled) {
     std::vector<Eigen::VectorXd> moves;
     if (options_.refine.skin_starts)
-      moves = skin_recovery_drifts(likelihood_.model(), likelihood_.camera(), skin_mask_, out.pose,
+      moves = skin_recovery_drifts(likelihood_.model(), likelihood_.camera(), blobs, out.pose,
                                    options_.recovery);
     const RefinedMode r = refine_mode(likelihood_, out.pose, options_.refine, moves);
     out.evaluations += r.evaluations;
