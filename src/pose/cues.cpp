@@ -266,16 +266,19 @@ CueError skin_error(const body::LimbPolygon& region, const cv::Mat& skin_map,
   // (shading, blur), and hands and faces are round at both ends, so the
   // corners of the polygon miss them; sampling either rewarded polygons
   // smaller than the hand, i.e. a body too far away.
-  int grid = 0;
-  for (int i = 0; i < 5; ++i)
-    for (int j = 0; j < 5; ++j) {
-      const double a = 0.2 + 0.15 * i, b = 0.1 + 0.2 * j;
-      if (std::pow((a - 0.5) / 0.5, 2) + std::pow((b - 0.5) / 0.5, 2) > 0.75) continue;
-      ++grid;
-      look(region.point(a, b));
-    }
+  static const std::vector<Eigen::Vector2d> core = [] {
+    std::vector<Eigen::Vector2d> points;  // (a, b) of the 5 x 5 grid inside the ellipse
+    for (int i = 0; i < 5; ++i)
+      for (int j = 0; j < 5; ++j) {
+        const double a = 0.2 + 0.15 * i, b = 0.1 + 0.2 * j;
+        if (std::pow((a - 0.5) / 0.5, 2) + std::pow((b - 0.5) / 0.5, 2) <= 0.75)
+          points.emplace_back(a, b);
+      }
+    return points;
+  }();
+  for (const Eigen::Vector2d& p : core) look(region.point(p.x(), p.y()));
   if (shown == 0) return {0.0, 0.0};
-  const double share = skin / shown, visible = shown / double(grid);
+  const double share = skin / shown, visible = shown / double(core.size());
   if (!outline) return {1.0 - share, visible};  // Eq. 5.23, as an error
   // Two strips beside the outline, across the axis: skin there means the limb
   // is too narrow in the image, i.e. too far from the camera.
