@@ -183,7 +183,13 @@ int run_track(const TrackArgs& a) {
                {"recovery", r.ms_recovery},
                {"filter", r.ms_filter},
                {"refine", r.ms_refine},
-               {"total", r.ms_total}};
+               {"total", r.ms_total},
+               {"filter_stages",
+                {{"predict", r.ms_filter_stages.predict},
+                 {"likelihood", r.ms_filter_stages.likelihood},
+                 {"mean_shift", r.ms_filter_stages.mean_shift},
+                 {"prior", r.ms_filter_stages.prior},
+                 {"proposal", r.ms_filter_stages.proposal}}}};
     j["mirrored_arms"] = r.mirrored_arms;
     for (int k = 0; k < pose::kMotionStrategyCount; ++k)
       j["motion_shares"][pose::motion_strategy_name(static_cast<pose::MotionStrategy>(k))] =

@@ -53,6 +53,10 @@ SequenceRun track_sequence(const std::filesystem::path& dir, const pose::Tracker
       run.ms_recovery += r.ms_recovery;
       run.ms_filter += r.ms_filter;
       run.ms_refine += r.ms_refine;
+      auto& fs = run.ms_filter_stages;
+      fs.predict += r.ms_filter_stages.predict, fs.likelihood += r.ms_filter_stages.likelihood;
+      fs.mean_shift += r.ms_filter_stages.mean_shift, fs.prior += r.ms_filter_stages.prior;
+      fs.proposal += r.ms_filter_stages.proposal;
       run.evaluations_per_frame += double(r.evaluations);
     }
     poses.frames.push_back(f);
@@ -63,6 +67,8 @@ SequenceRun track_sequence(const std::filesystem::path& dir, const pose::Tracker
     const double k = 1.0 / (n - 1);
     run.ms_per_frame *= k, run.ms_features *= k, run.ms_recovery *= k, run.ms_filter *= k,
         run.ms_refine *= k;
+    auto& fs = run.ms_filter_stages;
+    fs.predict *= k, fs.likelihood *= k, fs.mean_shift *= k, fs.prior *= k, fs.proposal *= k;
     run.evaluations_per_frame *= k;
   }
   PoseErrorOptions eo;
@@ -131,6 +137,12 @@ nlohmann::ordered_json run_track_suite(const TrackSuiteOptions& o) {
                           {"ms_recovery", r.ms_recovery},
                           {"ms_filter", r.ms_filter},
                           {"ms_refine", r.ms_refine},
+                          {"ms_filter_stages",
+                           {{"predict", r.ms_filter_stages.predict},
+                            {"likelihood", r.ms_filter_stages.likelihood},
+                            {"mean_shift", r.ms_filter_stages.mean_shift},
+                            {"prior", r.ms_filter_stages.prior},
+                            {"proposal", r.ms_filter_stages.proposal}}},
                           {"particles", t.particles},
                           {"mean_shift_iterations", t.mean_shift_iterations},
                           {"mu_seq_mm", r.mu_seq_mm}};
@@ -178,6 +190,16 @@ std::string summarize_track_suite(const nlohmann::ordered_json& r) {
                     v["ms_filter"].get<double>(), v.value("ms_refine", 0.0),
                     v["particles"].get<int>(), v["mean_shift_iterations"].get<int>());
       s << line;
+      if (v.contains("ms_filter_stages")) {
+        const auto& f = v["ms_filter_stages"];
+        std::snprintf(line, sizeof line,
+                      "  %-16s filter ms: predict %4.1f likelihood %5.1f mean shift %4.1f prior "
+                      "%4.1f proposal %4.1f\n",
+                      "", f["predict"].get<double>(), f["likelihood"].get<double>(),
+                      f["mean_shift"].get<double>(), f["prior"].get<double>(),
+                      f["proposal"].get<double>());
+        s << line;
+      }
     }
   }
   return s.str();

@@ -23,6 +23,7 @@ struct SequenceRun {
   double mu_seq_mm = 0.0;
   int frames = 0;
   double ms_per_frame = 0.0, ms_features = 0.0, ms_recovery = 0.0, ms_filter = 0.0, ms_refine = 0.0;
+  optim::FilterStageTimes ms_filter_stages;  ///< the filter's time by part
   double evaluations_per_frame = 0.0;
 };
 

@@ -47,12 +47,14 @@ inline float fast_tanh(float x, const std::array<float, kTanhSteps + 2>& t) {
 }  // namespace
 
 cv::Mat normalize_derivative(const cv::Mat& d, double edge_scale) {
-  cv::Mat out;
-  normalize_derivative(d, edge_scale, out);
+  cv::Mat out(d.size(), CV_32F);
+  normalize_derivative(d, edge_scale, out, 0);
   return out;
 }
 
-void normalize_derivative(const cv::Mat& d, double edge_scale, cv::Mat& out) {
+void normalize_derivative(const cv::Mat& d, double edge_scale, cv::Mat& out, int channel) {
+  if (out.size() != d.size() || out.depth() != CV_32F || channel < 0 || channel >= out.channels())
+    throw Error("normalize_derivative: the output must be a float map of the input's size");
   // Median of |d| from a subsample: a robust scale of the level's texture.
   std::vector<float> v;
   v.reserve(static_cast<std::size_t>(d.total() / 7 + 1));
@@ -64,14 +66,20 @@ void normalize_derivative(const cv::Mat& d, double edge_scale, cv::Mat& out) {
     median = v[v.size() / 2];
   }
   const double s = std::max(edge_scale * median, 1e-3);
-  out.create(d.size(), CV_32F);
   const auto& table = tanh_table();
   const float inv = static_cast<float>(1.0 / s);
+  const int stride = out.channels();
   for (int y = 0; y < d.rows; ++y) {
     const float* src = d.ptr<float>(y);
-    float* dst = out.ptr<float>(y);
-    for (int x = 0; x < d.cols; ++x) dst[x] = fast_tanh(src[x] * inv, table);
+    float* dst = out.ptr<float>(y) + channel;
+    for (int x = 0; x < d.cols; ++x) dst[x * stride] = fast_tanh(src[x] * inv, table);
   }
+}
+
+cv::Mat PyramidLevel::channel(const cv::Mat& m, int c) {
+  cv::Mat out;
+  cv::extractChannel(m, out, c);
+  return out;
 }
 
 FeatureMaps::FeatureMaps(const cv::Mat& bgr, const FeatureOptions& o) { compute(bgr, o); }
@@ -96,30 +104,22 @@ void FeatureMaps::compute(const cv::Mat& bgr, const FeatureOptions& o) {
     }
     if (lv.gray.cols < 8 || lv.gray.rows < 8) break;
     // Eq. 5.14, central differences; each raw derivative is normalised at once.
+    lv.gradient.create(lv.gray.size(), CV_32FC2);
+    lv.curvature.create(lv.gray.size(), CV_32FC4);
     cv::Sobel(lv.gray, raw_, CV_32F, 1, 0, 3, 1.0 / 8);
-    normalize_derivative(raw_, o.edge_scale, lv.dx);
+    normalize_derivative(raw_, o.edge_scale, lv.gradient, kDx);
     cv::Sobel(lv.gray, raw_, CV_32F, 0, 1, 3, 1.0 / 8);
-    normalize_derivative(raw_, o.edge_scale, lv.dy);
+    normalize_derivative(raw_, o.edge_scale, lv.gradient, kDy);
     cv::Sobel(lv.gray, raw_, CV_32F, 2, 0, 3, 1.0 / 4);
-    normalize_derivative(raw_, o.edge_scale, lv.dxx);
+    normalize_derivative(raw_, o.edge_scale, lv.curvature, kDxx);
     cv::Sobel(lv.gray, raw_, CV_32F, 1, 1, 3, 1.0 / 4);
-    normalize_derivative(raw_, o.edge_scale, lv.dxy);
+    normalize_derivative(raw_, o.edge_scale, lv.curvature, kDxy);
     cv::Sobel(lv.gray, raw_, CV_32F, 0, 2, 3, 1.0 / 4);
-    normalize_derivative(raw_, o.edge_scale, lv.dyy);
+    normalize_derivative(raw_, o.edge_scale, lv.curvature, kDyy);
+    lv.curvature.forEach<cv::Vec4f>([](cv::Vec4f& v, const int*) { v[3] = 0.0f; });
     ++n;
   }
   levels_.resize(n);
-}
-
-float FeatureMaps::sample(const cv::Mat& map, double x, double y) {
-  // x, y at the map's own resolution; clamped to the border.
-  const double fx = std::clamp(x, 0.0, map.cols - 1.001), fy = std::clamp(y, 0.0, map.rows - 1.001);
-  const int x0 = static_cast<int>(fx), y0 = static_cast<int>(fy);
-  const float ax = static_cast<float>(fx - x0), ay = static_cast<float>(fy - y0);
-  const float* r0 = map.ptr<float>(y0);
-  const float* r1 = map.ptr<float>(y0 + 1);
-  return (1 - ay) * ((1 - ax) * r0[x0] + ax * r0[x0 + 1]) +
-         ay * ((1 - ax) * r1[x0] + ax * r1[x0 + 1]);
 }
 
 cv::Vec3d FeatureMaps::mean_color(int x0, int y0, int x1, int y1) const {

@@ -4,6 +4,8 @@
 // summed-area tables that make region means O(1).
 #pragma once
 
+#include <algorithm>
+#include <array>
 #include <opencv2/core.hpp>
 #include <vector>
 
@@ -18,11 +20,27 @@ struct FeatureOptions {
   void check() const;
 };
 
+/// Channels of PyramidLevel::gradient and PyramidLevel::curvature.
+enum GradientChannel { kDx = 0, kDy = 1 };
+enum CurvatureChannel { kDxx = 0, kDxy = 1, kDyy = 2 };
+
 struct PyramidLevel {
-  double scale = 1.0;     ///< level size / image size (0.5^level)
-  cv::Mat gray;           ///< CV_32F, [0, 1]
-  cv::Mat dx, dy;         ///< normalised first derivatives, CV_32F in ]-1, 1[
-  cv::Mat dxx, dxy, dyy;  ///< normalised second derivatives
+  double scale = 1.0;  ///< level size / image size (0.5^level)
+  cv::Mat gray;        ///< CV_32F, [0, 1]
+  /// Normalised first derivatives (dx, dy), CV_32FC2 in ]-1, 1[, and second
+  /// derivatives (dxx, dxy, dyy, unused), CV_32FC4: interleaved, so that a
+  /// cue's bilinear sample reads every derivative from the same cache lines
+  /// (separate planes cost one cache miss per map and sample).
+  cv::Mat gradient, curvature;
+  /// One derivative as its own plane (for tests and figures).
+  cv::Mat dx() const { return channel(gradient, kDx); }
+  cv::Mat dy() const { return channel(gradient, kDy); }
+  cv::Mat dxx() const { return channel(curvature, kDxx); }
+  cv::Mat dxy() const { return channel(curvature, kDxy); }
+  cv::Mat dyy() const { return channel(curvature, kDyy); }
+
+ private:
+  static cv::Mat channel(const cv::Mat& m, int c);
 };
 
 class FeatureMaps {
@@ -40,8 +58,26 @@ class FeatureMaps {
   int width() const { return color_.cols; }
   int height() const { return color_.rows; }
 
-  /// Bilinear sample of a level's map at full-resolution pixel coordinates.
-  static float sample(const cv::Mat& map, double x, double y);
+  /// Bilinear sample of a CV_32F map at (x, y) in the map's own pixels,
+  /// clamped to the border.
+  static float sample(const cv::Mat& map, double x, double y) {
+    return sample_channels<1>(map, x, y)[0];
+  }
+  /// The same for every channel of a CV_32FC(N) map.
+  template <int N>
+  static std::array<float, N> sample_channels(const cv::Mat& map, double x, double y) {
+    const double fx = std::clamp(x, 0.0, map.cols - 1.001);
+    const double fy = std::clamp(y, 0.0, map.rows - 1.001);
+    const int x0 = static_cast<int>(fx), y0 = static_cast<int>(fy);
+    const float ax = static_cast<float>(fx - x0), ay = static_cast<float>(fy - y0);
+    const float* r0 = map.ptr<float>(y0) + N * x0;
+    const float* r1 = map.ptr<float>(y0 + 1) + N * x0;
+    std::array<float, N> out;
+    for (int c = 0; c < N; ++c)
+      out[static_cast<std::size_t>(c)] =
+          (1 - ay) * ((1 - ax) * r0[c] + ax * r0[N + c]) + ay * ((1 - ax) * r1[c] + ax * r1[N + c]);
+    return out;
+  }
   /// Mean BGR colour of the axis-aligned box [x0, x1) x [y0, y1) (full resolution).
   cv::Vec3d mean_color(int x0, int y0, int x1, int y1) const;
 
@@ -59,7 +95,7 @@ class FeatureMaps {
 
 /// tanh(d / s) with s from the median absolute value of d (see FeatureOptions).
 cv::Mat normalize_derivative(const cv::Mat& d, double edge_scale);
-/// The same into `out` (reallocated only when its size or type differ).
-void normalize_derivative(const cv::Mat& d, double edge_scale, cv::Mat& out);
+/// The same into channel `channel` of `out`, a CV_32FC(n) map of d's size.
+void normalize_derivative(const cv::Mat& d, double edge_scale, cv::Mat& out, int channel);
 
 }  // namespace vitruvian::imaging

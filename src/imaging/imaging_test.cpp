@@ -64,9 +64,22 @@ TEST(FeatureMaps, DerivativesFindAVerticalEdgeAndABar) {
   img(cv::Rect(80, 0, 80, 120)).setTo(cv::Scalar(200, 200, 200));
   const FeatureMaps f(img);
   const auto& l0 = f.level(0);
-  EXPECT_GT(FeatureMaps::sample(l0.dx, 79.5, 60), 0.9f);
-  EXPECT_LT(std::abs(FeatureMaps::sample(l0.dy, 79.5, 60)), 0.05f);
-  EXPECT_LT(std::abs(FeatureMaps::sample(l0.dx, 30, 60)), 0.05f);
+  EXPECT_GT(FeatureMaps::sample(l0.dx(), 79.5, 60), 0.9f);
+  EXPECT_LT(std::abs(FeatureMaps::sample(l0.dy(), 79.5, 60)), 0.05f);
+  EXPECT_LT(std::abs(FeatureMaps::sample(l0.dx(), 30, 60)), 0.05f);
+  // The interleaved maps' samples are those of the planes.
+  const auto g = FeatureMaps::sample_channels<2>(l0.gradient, 79.3, 60.6);
+  EXPECT_EQ(g[kDx], FeatureMaps::sample(l0.dx(), 79.3, 60.6));
+  EXPECT_EQ(g[kDy], FeatureMaps::sample(l0.dy(), 79.3, 60.6));
+  // A bar: the second derivative across it is strong, along it flat.
+  cv::Mat bar(120, 160, CV_8UC3, cv::Scalar(40, 40, 40));
+  bar(cv::Rect(78, 0, 4, 120)).setTo(cv::Scalar(200, 200, 200));
+  const FeatureMaps fb(bar);
+  const auto h = FeatureMaps::sample_channels<4>(fb.level(0).curvature, 79.5, 60);
+  EXPECT_LT(h[kDxx], -0.5f);
+  EXPECT_LT(std::abs(h[kDyy]), 0.05f);
+  EXPECT_EQ(h[kDxy], FeatureMaps::sample(fb.level(0).dxy(), 79.5, 60));
+  EXPECT_EQ(h[3], 0.0f);
   // Pyramid halves the resolution.
   EXPECT_EQ(f.level(1).gray.cols, 80);
   EXPECT_NEAR(f.level(2).scale, 0.25, 1e-12);

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "core/error.hpp"
+#include "core/timing.hpp"
 #include "optim/resampling.hpp"
 
 namespace vitruvian::optim {
@@ -72,27 +73,35 @@ FilterStepReport KernelParticleFilter::step(const BatchObservation& likelihood) 
 
   for (int i = 0; i < options_.mean_shift_iterations; ++i) {
     const Eigen::VectorXd h = options_.bandwidth * options_.schedule.scale(i);  // H_i = 0.8^i H_0
+    auto t = std::chrono::steady_clock::now();
     const double moved =
         mean_shift_step(options_.kernel, set.states, set.weights, h, set.states, shifted, pool);
     set.states.swap(shifted);
+    report.ms.mean_shift += ms_since(t);
     report.mean_shift_iterations = i + 1;
     report.last_max_shift = moved;
 
+    t = std::chrono::steady_clock::now();
     set.likelihoods.resize(set.size());
     evaluate_batch(pool, likelihood, set.states, set.likelihoods,
                    filter_.options().batch.rows_per_call, true);
     report.evaluations += n;
+    report.ms.likelihood += ms_since(t);
 
     if (options_.reweight) {
       // Eq. 3.31: prior at the new position, sum_l p(x | s_{t-1}^l) w_{t-1}^l; without a
       // model density, the kernel density of the predicted set (a sample of that prior).
+      t = std::chrono::steady_clock::now();
       if (model.has_density()) {
         model.prior_density(set.states, previous, previous_w, prior, pool);
       } else {
         kernel_density(options_.kernel, predicted, Eigen::VectorXd(), h, set.states, prior, pool);
       }
+      report.ms.prior += ms_since(t);
       // Eq. 3.30: proposal density of the shifted set.
+      t = std::chrono::steady_clock::now();
       kernel_density(options_.kernel, set.states, Eigen::VectorXd(), h, set.states, proposal, pool);
+      report.ms.proposal += ms_since(t);
       for (Eigen::Index k = 0; k < set.weights.size(); ++k)  // Eq. 3.29
         set.weights[k] = proposal[k] > 0.0 ? set.likelihoods[k] * prior[k] / proposal[k] : 0.0;
     } else {

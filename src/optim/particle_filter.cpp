@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "core/error.hpp"
+#include "core/timing.hpp"
 
 namespace vitruvian::optim {
 
@@ -90,6 +91,7 @@ void ParticleFilter::check_initialized() const {
 
 FilterStepReport ParticleFilter::select_and_predict() {
   check_initialized();
+  const auto t0 = std::chrono::steady_clock::now();
   ++step_;
   FilterStepReport report;
   report.step = step_;
@@ -158,15 +160,18 @@ FilterStepReport ParticleFilter::select_and_predict() {
   set_.weights = prior;
   set_.likelihoods = Eigen::VectorXd::Zero(n);
   prior_weights_ = prior;
+  report.ms.predict = ms_since(t0);
   return report;
 }
 
 void ParticleFilter::update(const BatchObservation& likelihood, FilterStepReport& report) {
+  const auto t0 = std::chrono::steady_clock::now();
   const int n = set_.size();
   set_.likelihoods.resize(n);
   evaluate_batch(*pool_, likelihood, set_.states, set_.likelihoods, options_.batch.rows_per_call,
                  true);
   report.evaluations += static_cast<std::size_t>(n);
+  report.ms.likelihood += ms_since(t0);
   set_.weights = prior_weights_.cwiseProduct(set_.likelihoods);  // Eq. 3.24
   if (!normalize_weights(set_.weights)) report.degenerate = true;
 }

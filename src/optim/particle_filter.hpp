@@ -40,6 +40,14 @@ struct ParticleSet {
   int size() const { return static_cast<int>(states.rows()); }
 };
 
+/// Milliseconds a step spent in each of its parts (the per-frame records and
+/// the speed benchmark report them): selection and prediction, the
+/// observations, and for the KPF the mean shift (Eq. 3.28) and the reweighting's
+/// prior (Eq. 3.31) and proposal density (Eq. 3.30).
+struct FilterStageTimes {
+  double predict = 0.0, likelihood = 0.0, mean_shift = 0.0, prior = 0.0, proposal = 0.0;
+};
+
 struct FilterStepReport {
   std::uint64_t step = 0;
   std::size_t evaluations = 0;  ///< observation calls this step (states rated)
@@ -50,6 +58,7 @@ struct FilterStepReport {
   bool degenerate = false;        ///< every likelihood was zero; weights set uniform
   int mean_shift_iterations = 0;  ///< KPF only
   double last_max_shift = 0.0;    ///< KPF only, bandwidth units
+  FilterStageTimes ms;
 };
 
 class ParticleFilter {

@@ -126,9 +126,9 @@ CueError edge_error(const body::LimbPolygon& poly, const imaging::FeatureMaps& m
       const double b = (m + 0.5) / per_border;
       const Eigen::Vector2d z = poly.point(a, b);
       if (occluders.hides(z)) continue;
-      const double dx = imaging::FeatureMaps::sample(l0.dx, z.x(), z.y());
-      const double dy = imaging::FeatureMaps::sample(l0.dy, z.x(), z.y());
-      border += dy * c - dx * s;  // Eq. 5.15: the gradient across the limb's border
+      const auto g = imaging::FeatureMaps::sample_channels<2>(l0.gradient, z.x(), z.y());
+      border += g[imaging::kDy] * c -
+                g[imaging::kDx] * s;  // Eq. 5.15: the gradient across the limb's border
       ++n;
     }
     // One border goes dark-to-bright, the other bright-to-dark, depending on
@@ -162,9 +162,8 @@ CueError ridge_error(const body::LimbPolygon& poly, const imaging::FeatureMaps& 
   auto response = [&](int level, const Eigen::Vector2d& p) {
     const auto& lv = maps.level(level);
     const Eigen::Vector2d z = p * lv.scale;
-    const double xx = imaging::FeatureMaps::sample(lv.dxx, z.x(), z.y());
-    const double xy = imaging::FeatureMaps::sample(lv.dxy, z.x(), z.y());
-    const double yy = imaging::FeatureMaps::sample(lv.dyy, z.x(), z.y());
+    const auto h = imaging::FeatureMaps::sample_channels<4>(lv.curvature, z.x(), z.y());
+    const double xx = h[imaging::kDxx], xy = h[imaging::kDxy], yy = h[imaging::kDyy];
     // Eq. 5.18: curvature across the limb minus curvature along it.
     return std::abs(s * s * xx + c * c * yy - 2 * s * c * xy) -
            std::abs(c * c * xx + s * s * yy + 2 * s * c * xy);

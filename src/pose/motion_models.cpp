@@ -6,6 +6,7 @@
 #include "core/error.hpp"
 #include "optim/kernels.hpp"
 #include "optim/mean_shift.hpp"
+#include "optim/point_blocks.hpp"
 
 namespace vitruvian::pose {
 
@@ -103,82 +104,121 @@ double MixedMotionModel::density(optim::ConstStateRef x, optim::ConstStateRef pr
 void MixedMotionModel::prior_density(optim::ConstStatesRef x, optim::ConstStatesRef prev,
                                      optim::ConstVectorRef w, optim::VectorRef out,
                                      optim::ThreadPool& pool) const {
-  const optim::Kernel gaussian(optim::KernelType::kGaussian);
-  Eigen::VectorXd part(x.rows());
-  out.setZero();
+  // Eq. 3.31 over every pair (particle, predecessor), block by block: both
+  // sets are grouped into blocks of near neighbours (in units of sigma, the
+  // drifts' width) and a pair of blocks is skipped when its bounding boxes lie
+  // beyond the kernel's reach (optim/point_blocks.hpp).
+  // Blocks of at most 64: the prior of a 1000 x 3 step took 16.1 / 14.7 /
+  // 12.6 / 16.8 ms per frame with 16 / 32 / 64 / 128 (the dense loop: 21).
+  constexpr Eigen::Index kBlock = 64;
+  const optim::PointBlocks xb(x, sigma_, kBlock), pb(prev, sigma_, kBlock);
+  const Eigen::VectorXd pw = pb.reorder(w);
+  const optim::StateMatrix& xp = xb.points();
+  const optim::StateMatrix& pp = pb.points();
+  const Eigen::Index dims = x.cols(), rows = x.rows();
+  Eigen::VectorXd acc = Eigen::VectorXd::Zero(rows);  // in xb's order
+
   if (options_.uniform_noise) {
-    // Box test against every predecessor; most pairs fail in the first
-    // dimension or two, so the test stops at the first one outside.
-    const double box = 1.0 / (2 * noise_).prod();
-    const Eigen::Index dims = x.cols();
-    pool.parallel_for(static_cast<std::size_t>(x.rows()), 32, [&](std::size_t b, std::size_t e) {
-      for (std::size_t i = b; i < e; ++i) {
-        const auto r = static_cast<Eigen::Index>(i);
-        const double* xr = x.row(r).data();
-        double sum = 0.0;
-        for (Eigen::Index l = 0; l < prev.rows(); ++l) {
-          const double* pl = prev.row(l).data();
-          Eigen::Index j = 0;
-          while (j < dims && std::abs(xr[j] - pl[j]) <= noise_[j]) ++j;
-          if (j == dims) sum += w[l];
+    // Eq. 5.28's box: no pair of two blocks inside when they lie apart in one
+    // dimension, every pair when their union fits; else pair by pair, the
+    // test stopping at the first dimension outside.
+    const double box = share_[kNoise] / (2 * noise_).prod();
+    Eigen::VectorXd block_w(pb.count());
+    for (Eigen::Index s = 0; s < pb.count(); ++s)
+      block_w[s] = pw.segment(pb.begin(s), pb.end(s) - pb.begin(s)).sum();
+    pool.parallel_for(static_cast<std::size_t>(xb.count()), 1, [&](std::size_t b0, std::size_t b1) {
+      for (auto t = static_cast<Eigen::Index>(b0); t < static_cast<Eigen::Index>(b1); ++t) {
+        for (Eigen::Index s = 0; s < pb.count(); ++s) {
+          bool apart = false, inside = true;
+          for (Eigen::Index j = 0; j < dims && !apart; ++j) {
+            const double tl = xb.lower(t)[j], tu = xb.upper(t)[j];
+            const double sl = pb.lower(s)[j], su = pb.upper(s)[j];
+            apart = std::max(tl - su, sl - tu) > noise_[j];
+            inside = inside && std::max(tu - sl, su - tl) <= noise_[j];
+          }
+          if (apart) continue;
+          for (Eigen::Index i = xb.begin(t); i < xb.end(t); ++i) {
+            if (inside) {
+              acc[i] += box * block_w[s];
+              continue;
+            }
+            const double* xr = xp.row(i).data();
+            double sum = 0.0;
+            for (Eigen::Index l = pb.begin(s); l < pb.end(s); ++l) {
+              const double* pl = pp.row(l).data();
+              Eigen::Index j = 0;
+              while (j < dims && std::abs(xr[j] - pl[j]) <= noise_[j]) ++j;
+              if (j == dims) sum += pw[l];
+            }
+            acc[i] += box * sum;
+          }
         }
-        part[r] = box * sum;
       }
     });
   } else {
-    optim::kernel_density(gaussian, prev, w, noise_, x, part, pool);
+    Eigen::VectorXd part(rows);
+    optim::kernel_density(optim::Kernel(optim::KernelType::kGaussian), pp, pw, noise_, xp, part,
+                          pool);  // Eq. 5.27
+    acc += share_[kNoise] * part;
   }
-  out += share_[0] * part;
-  // Drift strategies: Gaussian densities around the moved predecessors, all of
-  // width sigma. One distance matrix serves every drift v:
-  // |x - p - v|^2 = |x - p|^2 - 2 x.v + 2 p.v + |v|^2 (scaled by sigma), and
-  // pairs farther than kFar (in sigma units) are skipped: in 14-D nearly all
-  // are, which saves the exponentials that dominated the KPF step.
-  std::vector<std::pair<Eigen::VectorXd, double>> drifts;  // scaled drift, its weight
+
+  // Drift strategies: Gaussians of width sigma around the moved predecessors.
+  // One distance matrix per block of particles serves every drift v:
+  // |x - p - v|^2 = |x - p|^2 - 2 x.v + 2 p.v + |v|^2 (in units of sigma).
+  struct Drift {
+    Eigen::VectorXd v;  // in state units
+    double share;
+    Eigen::VectorXd xv, pv;
+    double vv;
+  };
+  std::vector<Drift> drifts;
   for (int k = kLinear; k < kMotionStrategyCount; ++k) {
     if (!active(k)) continue;
     const std::size_t n = drift_count(k);
     for (std::size_t c = 0; c < n; ++c)
-      drifts.emplace_back(drift_of(k, c).cwiseQuotient(sigma_),
-                          share_[static_cast<std::size_t>(k)] / double(n));
+      drifts.push_back(
+          {drift_of(k, c), share_[static_cast<std::size_t>(k)] / double(n), {}, {}, 0});
   }
-  if (drifts.empty()) return;
-  constexpr double kFar = 60.0;  // exp(-30) < 1e-13
-  const double norm = 1.0 / (std::sqrt(2 * std::numbers::pi) * sigma_.array()).prod();
-  const Eigen::MatrixXd xs = x * sigma_.cwiseInverse().asDiagonal();
-  const Eigen::MatrixXd ps = prev * sigma_.cwiseInverse().asDiagonal();
-  const Eigen::VectorXd xn = xs.rowwise().squaredNorm(), pn = ps.rowwise().squaredNorm();
-  std::vector<Eigen::VectorXd> xv, pv;
-  std::vector<double> vv;
-  for (const auto& [v, share] : drifts) {
-    xv.push_back(xs * v);
-    pv.push_back(ps * v);
-    vv.push_back(v.squaredNorm());
-  }
-  const Eigen::Index rows = x.rows(), block = 64;
-  pool.parallel_for(
-      static_cast<std::size_t>((rows + block - 1) / block), 1, [&](std::size_t b0, std::size_t b1) {
-        Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> d2;
-        for (std::size_t b = b0; b < b1; ++b) {
-          const Eigen::Index r0 = Eigen::Index(b) * block, nr = std::min(block, rows - r0);
-          d2.noalias() = -2.0 * xs.middleRows(r0, nr) * ps.transpose();
-          d2.colwise() += xn.segment(r0, nr);
-          d2.rowwise() += pn.transpose();
-          for (Eigen::Index i = 0; i < nr; ++i) {
-            double total = 0.0;
-            for (std::size_t k = 0; k < drifts.size(); ++k) {
-              const double a = vv[k] - 2.0 * xv[k][r0 + i];
-              double sum = 0.0;
-              for (Eigen::Index l = 0; l < d2.cols(); ++l) {
-                const double q = d2(i, l) + a + 2.0 * pv[k][l];
-                if (q < kFar) sum += w[l] * std::exp(-0.5 * q);
-              }
-              total += drifts[k].second * sum;
+  if (!drifts.empty()) {
+    constexpr double kFar = 60.0;  // exp(-30) < 1e-13
+    const double norm = 1.0 / (std::sqrt(2 * std::numbers::pi) * sigma_.array()).prod();
+    const Eigen::MatrixXd xs = xp * sigma_.cwiseInverse().asDiagonal();
+    const Eigen::MatrixXd ps = pp * sigma_.cwiseInverse().asDiagonal();
+    const Eigen::VectorXd xn = xs.rowwise().squaredNorm(), pn = ps.rowwise().squaredNorm();
+    for (Drift& d : drifts) {
+      const Eigen::VectorXd vs = d.v.cwiseQuotient(sigma_);
+      d.xv = xs * vs;
+      d.pv = ps * vs;
+      d.vv = vs.squaredNorm();
+    }
+    pool.parallel_for(static_cast<std::size_t>(xb.count()), 1, [&](std::size_t b0, std::size_t b1) {
+      Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> d2;
+      Eigen::Array<double, 1, Eigen::Dynamic> q;
+      for (auto t = static_cast<Eigen::Index>(b0); t < static_cast<Eigen::Index>(b1); ++t) {
+        const Eigen::Index r0 = xb.begin(t), nr = xb.end(t) - r0;
+        d2.noalias() = -2.0 * xs.middleRows(r0, nr) * ps.transpose();
+        d2.colwise() += xn.segment(r0, nr);
+        d2.rowwise() += pn.transpose();
+        for (const Drift& d : drifts) {
+          for (Eigen::Index s = 0; s < pb.count(); ++s) {
+            if (optim::box_gap_squared(xb.lower(t), xb.upper(t), pb.lower(s), pb.upper(s), d.v,
+                                       sigma_) >= kFar)
+              continue;
+            const Eigen::Index s0 = pb.begin(s), ns = pb.end(s) - s0;
+            const auto pv2 = (2.0 * d.pv.segment(s0, ns)).transpose().array();
+            const auto ws = pw.segment(s0, ns).transpose().array();
+            for (Eigen::Index i = 0; i < nr; ++i) {
+              // Vectorised over the block (Eigen's exp), pairs beyond kFar masked.
+              q = d2.row(i).segment(s0, ns).array() + pv2 + (d.vv - 2.0 * d.xv[r0 + i]);
+              const double sum = ((q < kFar).select((-0.5 * q).exp(), 0.0) * ws).sum();
+              acc[r0 + i] += norm * d.share * sum;
             }
-            out[r0 + i] += norm * total;
           }
         }
-      });
+      }
+    });
+  }
+  for (Eigen::Index r = 0; r < rows; ++r) out[xb.index(r)] = acc[r];
 }
 
 void MixedMotionModel::update_velocity(const Eigen::VectorXd& estimate) {

@@ -340,9 +340,8 @@ TEST(Tracker, FollowsARenderedSequenceAndIsThreadInvariant) {
       std::snprintf(name, sizeof name, "%06d.png", f);
       const cv::Mat img = cv::imread((dir / "track" / "frames" / name).string());
       if (f == 0) t.initialize(*gt.frames[0].state, img);
-      const auto r = f == 0 ? TrackedFrame{*gt.frames[0].state} : t.track(img);
       out.frames.push_back(f);
-      out.states.push_back(r.pose);
+      out.states.push_back(f == 0 ? *gt.frames[0].state : t.track(img).pose);
     }
     return out;
   };

@@ -112,6 +112,7 @@ TrackedFrame PoseTracker::track(const cv::Mat& frame) {
   const auto t2 = Clock::now();
   out.pose = filter_->estimate().mode;
   out.evaluations = report.evaluations;
+  out.ms_filter_stages = report.ms;
   refine_drift_.resize(0);
   if (options_.refine.enabled) {
     std::vector<Eigen::VectorXd> moves;

@@ -61,6 +61,8 @@ struct TrackedFrame {
   /// Milliseconds: feature maps and skin mask, skin-blob recovery, the filter,
   /// the mode refinement, all.
   double ms_features = 0.0, ms_recovery = 0.0, ms_filter = 0.0, ms_refine = 0.0, ms_total = 0.0;
+  /// The filter's time by part (prediction, likelihood, mean shift, prior, proposal).
+  optim::FilterStageTimes ms_filter_stages;
   int mirrored_arms = 0;  ///< arms the refinement moved to their mirror pose
   /// Share of particles each motion strategy draws for the next frame.
   std::array<double, kMotionStrategyCount> motion_shares{};

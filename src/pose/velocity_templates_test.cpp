@@ -140,6 +140,44 @@ TEST(MixedMotion, VectorisedPriorEqualsTheSumOfDensities) {
   }
 }
 
+TEST(MixedMotion, BlockwisePriorOfClusteredSetsEqualsTheSumOfDensities) {
+  // Sets concentrated at a few modes, as after mean shift: most block pairs
+  // are skipped or counted whole, and the sum must not change.
+  const int dims = 6, n = 400, l = 300;
+  const Eigen::VectorXd b = Eigen::VectorXd::LinSpaced(dims, 0.1, 0.3);
+  MotionOptions o;
+  MixedMotionModel m(b, o, {0, 1});
+  Eigen::VectorXd e = Eigen::VectorXd::Zero(dims);
+  for (int t = 0; t < 4; ++t) {
+    e[0] += 0.02, e[3] -= 0.03;
+    m.update_velocity(e);
+  }
+  Eigen::VectorXd rec = Eigen::VectorXd::Zero(dims);
+  rec[1] = 0.4;  // a recovery drift from one mode onto another
+  m.set_recovery_drifts({rec});
+  const auto cluster = [&](int count, std::uint64_t seed, double spread) {
+    optim::StateMatrix s(count, dims);
+    for (int i = 0; i < count; ++i) {
+      optim::Rng rng(seed, optim::Purpose::kUser, 0, static_cast<std::uint64_t>(i));
+      for (int j = 0; j < dims; ++j)
+        s(i, j) = (j == 1 ? 0.4 * (i % 3) : 0.0) + spread * b[j] * rng.normal();
+    }
+    return s;
+  };
+  const optim::StateMatrix x = cluster(n, 5, 0.3), prev = cluster(l, 6, 0.2);
+  Eigen::VectorXd w(l);
+  for (int i = 0; i < l; ++i) w[i] = 1.0 + (i % 7);
+  w /= w.sum();
+  optim::ThreadPool pool(2);
+  Eigen::VectorXd out(n);
+  m.prior_density(x, prev, w, out, pool);
+  for (int i = 0; i < n; ++i) {
+    double ref = 0.0;
+    for (int k = 0; k < l; ++k) ref += m.density(x.row(i), prev.row(k)) * w[k];
+    EXPECT_NEAR(out[i], ref, 1e-9 * std::max(1.0, ref)) << i;
+  }
+}
+
 TEST(MixedMotion, DensityIntegratesToOne) {
   // One dimension: integrate the mixed density numerically.
   const Eigen::VectorXd b = Eigen::VectorXd::Constant(1, 0.2);
