@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "core/error.hpp"
+#include "optim/point_blocks.hpp"
 
 namespace vitruvian::optim {
 
@@ -40,8 +41,6 @@ void MeanShiftOptions::check() const {
 
 namespace {
 
-constexpr std::size_t kRowsPerChunk = 32;
-
 void check_shapes(ConstStatesRef samples, ConstVectorRef weights, ConstVectorRef bandwidth,
                   ConstStatesRef points) {
   if (samples.cols() != points.cols() || bandwidth.size() != samples.cols())
@@ -52,35 +51,67 @@ void check_shapes(ConstStatesRef samples, ConstVectorRef weights, ConstVectorRef
     if (!(bandwidth[j] > 0.0)) throw OptionError("bandwidth", "must be > 0 in every dimension");
 }
 
-/// Calls visit(first, w) for consecutive blocks of kRowsPerChunk points, with
+/// Points and samples in bandwidth units, centred at the samples' mean (so
+/// that the distances' cancellation, |x|^2 + |s|^2 - 2 x.s, stays far below
+/// the kernels' scale), grouped into blocks of near neighbours.
+struct ScaledSets {
+  ScaledSets(ConstStatesRef samples, ConstVectorRef bandwidth, ConstStatesRef points)
+      : inv_h(bandwidth.cwiseInverse().transpose()),
+        center(samples.colwise().mean()),
+        s((samples.rowwise() - center).array().rowwise() * inv_h.array()),
+        p((points.rowwise() - center).array().rowwise() * inv_h.array()),
+        sb(s, {}, kBlock),
+        pb(p, {}, kBlock) {}
+  static constexpr Eigen::Index kBlock = 64;
+  Eigen::RowVectorXd inv_h, center;
+  StateMatrix s, p;
+  PointBlocks sb, pb;
+};
+
+/// Calls visit(block, rows, w, picked) for each block of points, with `rows`
+/// the points' indices, `picked` the samples within the kernel's reach of the
+/// block (all of them for a Gaussian; for a kernel of finite support the
+/// samples of every block whose bounding box comes that close) and
 /// w(r, i) the kernel profile (or, with `shadow`, the shadow profile) of
-/// ||(x_{first+r} - s_i) ./ h||^2 over all samples, in parallel over blocks.
-/// Distances come from one matrix product per block, |x|^2 + |s|^2 - 2 x.s,
-/// on coordinates centred at the samples' mean (so cancellation stays far
-/// below the kernels' scale). Block boundaries depend only on the sizes, so
-/// results do not depend on the thread count; each thread reuses its buffer.
+/// ||(x_{rows[r]} - s_{picked[i]}) ./ h||^2. Distances from one matrix product
+/// per block. Blocks depend only on the sets, so results do not depend on the
+/// thread count; each thread reuses its buffers.
 template <class Visit>
 void for_each_block(const Kernel& kernel, bool shadow, ConstStatesRef samples,
                     ConstVectorRef bandwidth, ConstStatesRef points, ThreadPool& pool,
                     Visit&& visit) {
-  const Eigen::RowVectorXd inv_h = bandwidth.cwiseInverse().transpose();
-  const Eigen::RowVectorXd center = samples.colwise().mean();
-  const Eigen::MatrixXd s = (samples.rowwise() - center).array().rowwise() * inv_h.array();
-  const Eigen::RowVectorXd s_sq = s.rowwise().squaredNorm().transpose();
-  pool.parallel_for(static_cast<std::size_t>(points.rows()), kRowsPerChunk,
-                    [&](std::size_t begin, std::size_t end) {
-                      thread_local Eigen::MatrixXd p, w;
-                      const auto first = static_cast<Eigen::Index>(begin);
-                      const auto rows = static_cast<Eigen::Index>(end - begin);
-                      p = (points.middleRows(first, rows).rowwise() - center).array().rowwise() *
-                          inv_h.array();
-                      w.resize(rows, s.rows());
-                      w.noalias() = -2.0 * p * s.transpose();
-                      w.colwise() += p.rowwise().squaredNorm();
-                      w.rowwise() += s_sq;
-                      kernel.apply_profile(w.array(), shadow);
-                      visit(first, w);
-                    });
+  const ScaledSets sets(samples, bandwidth, points);
+  const double reach = (shadow ? kernel.shadow() : kernel).support_sq();
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(samples.cols());
+  const Eigen::VectorXd unit = Eigen::VectorXd::Ones(samples.cols());
+  pool.parallel_for(static_cast<std::size_t>(sets.pb.count()), 1, [&](std::size_t b0,
+                                                                      std::size_t b1) {
+    thread_local Eigen::MatrixXd s, w;
+    thread_local std::vector<Eigen::Index> rows, picked;
+    for (auto t = static_cast<Eigen::Index>(b0); t < static_cast<Eigen::Index>(b1); ++t) {
+      const PointBlocks& pb = sets.pb;
+      const PointBlocks& sb = sets.sb;
+      picked.clear();
+      for (Eigen::Index b = 0; b < sb.count(); ++b) {
+        if (std::isfinite(reach) && box_gap_squared(pb.lower(t), pb.upper(t), sb.lower(b),
+                                                    sb.upper(b), zero, unit) > reach)
+          continue;
+        for (Eigen::Index r = sb.begin(b); r < sb.end(b); ++r) picked.push_back(sb.index(r));
+      }
+      rows.clear();
+      for (Eigen::Index r = pb.begin(t); r < pb.end(t); ++r) rows.push_back(pb.index(r));
+      const auto n = static_cast<Eigen::Index>(picked.size());
+      s.resize(n, samples.cols());
+      for (Eigen::Index i = 0; i < n; ++i) s.row(i) = sets.s.row(picked[std::size_t(i)]);
+      const auto p = pb.points().middleRows(pb.begin(t), pb.end(t) - pb.begin(t));
+      w.resize(p.rows(), n);
+      w.noalias() = -2.0 * p * s.transpose();
+      w.colwise() += p.rowwise().squaredNorm();
+      w.rowwise() += s.rowwise().squaredNorm().transpose();
+      kernel.apply_profile(w.array(), shadow);
+      visit(rows, w, picked);
+    }
+  });
 }
 
 }  // namespace
@@ -92,12 +123,19 @@ double mean_shift_step(const Kernel& kernel, ConstStatesRef samples, ConstVector
   const Eigen::RowVectorXd inv_h = bandwidth.cwiseInverse().transpose();
   std::vector<double> max_shift(static_cast<std::size_t>(points.rows()), 0.0);
   for_each_block(kernel, true, samples, bandwidth, points, pool,
-                 [&](Eigen::Index first, Eigen::MatrixXd& g) {
-                   if (weights.size()) g.array().rowwise() *= weights.transpose().array();
+                 [&](const std::vector<Eigen::Index>& rows, Eigen::MatrixXd& g,
+                     const std::vector<Eigen::Index>& picked) {
+                   thread_local Eigen::MatrixXd s;
+                   s.resize(g.cols(), samples.cols());
+                   for (Eigen::Index i = 0; i < g.cols(); ++i) {
+                     const Eigen::Index k = picked[std::size_t(i)];
+                     s.row(i) = samples.row(k);
+                     if (weights.size()) g.col(i) *= weights[k];
+                   }
                    thread_local Eigen::MatrixXd num;
-                   num.noalias() = g * samples;  // Eq. 3.12 / 3.28, numerators
+                   num.noalias() = g * s;  // Eq. 3.12 / 3.28, numerators
                    for (Eigen::Index r = 0; r < g.rows(); ++r) {
-                     const Eigen::Index row = first + r;
+                     const Eigen::Index row = rows[std::size_t(r)];
                      const double denom = g.row(r).sum();
                      if (denom > 0.0)
                        shifted.row(row) = num.row(r) / denom;
@@ -115,13 +153,16 @@ void kernel_density(const Kernel& kernel, ConstStatesRef samples, ConstVectorRef
                     ThreadPool& pool) {
   check_shapes(samples, weights, bandwidth, points);
   const double c = kernel.normalization(static_cast<int>(samples.cols())) / bandwidth.prod();
-  for_each_block(
-      kernel, false, samples, bandwidth, points, pool, [&](Eigen::Index first, Eigen::MatrixXd& k) {
-        if (weights.size())
-          density.segment(first, k.rows()).noalias() = c * (k * weights);  // Eq. 3.4, K_H
-        else
-          density.segment(first, k.rows()) = c * k.rowwise().sum();
-      });
+  for_each_block(kernel, false, samples, bandwidth, points, pool,
+                 [&](const std::vector<Eigen::Index>& rows, Eigen::MatrixXd& k,
+                     const std::vector<Eigen::Index>& picked) {
+                   for (Eigen::Index r = 0; r < k.rows(); ++r) {
+                     double sum = 0.0;
+                     for (Eigen::Index i = 0; i < k.cols(); ++i)  // Eq. 3.4, K_H
+                       sum += k(r, i) * (weights.size() ? weights[picked[std::size_t(i)]] : 1.0);
+                     density[rows[std::size_t(r)]] = c * sum;
+                   }
+                 });
 }
 
 std::vector<Mode> group_modes(ConstStatesRef points, ConstVectorRef weights,
