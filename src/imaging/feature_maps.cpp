@@ -52,9 +52,7 @@ cv::Mat normalize_derivative(const cv::Mat& d, double edge_scale) {
   return out;
 }
 
-void normalize_derivative(const cv::Mat& d, double edge_scale, cv::Mat& out, int channel) {
-  if (out.size() != d.size() || out.depth() != CV_32F || channel < 0 || channel >= out.channels())
-    throw Error("normalize_derivative: the output must be a float map of the input's size");
+double derivative_scale(const cv::Mat& d, double edge_scale) {
   // Median of |d| from a subsample: a robust scale of the level's texture.
   std::vector<float> v;
   v.reserve(static_cast<std::size_t>(d.total() / 7 + 1));
@@ -65,15 +63,33 @@ void normalize_derivative(const cv::Mat& d, double edge_scale, cv::Mat& out, int
     std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
     median = v[v.size() / 2];
   }
-  const double s = std::max(edge_scale * median, 1e-3);
+  return std::max(edge_scale * median, 1e-3);
+}
+
+namespace {
+
+void check_output(const cv::Mat& d, const cv::Mat& out, int channel) {
+  if (out.size() != d.size() || out.depth() != CV_32F || channel < 0 || channel >= out.channels())
+    throw Error("normalize_derivative: the output must be a float map of the input's size");
+}
+
+/// tanh(d / s) of rows [y0, y1) into channel `channel` of `out`.
+void normalize_rows(const cv::Mat& d, double s, cv::Mat& out, int channel, int y0, int y1) {
   const auto& table = tanh_table();
   const float inv = static_cast<float>(1.0 / s);
   const int stride = out.channels();
-  for (int y = 0; y < d.rows; ++y) {
+  for (int y = y0; y < y1; ++y) {
     const float* src = d.ptr<float>(y);
     float* dst = out.ptr<float>(y) + channel;
     for (int x = 0; x < d.cols; ++x) dst[x * stride] = fast_tanh(src[x] * inv, table);
   }
+}
+
+}  // namespace
+
+void normalize_derivative(const cv::Mat& d, double edge_scale, cv::Mat& out, int channel) {
+  check_output(d, out, channel);
+  normalize_rows(d, derivative_scale(d, edge_scale), out, channel, 0, d.rows);
 }
 
 cv::Mat PyramidLevel::channel(const cv::Mat& m, int c) {
@@ -103,20 +119,43 @@ void FeatureMaps::compute(const cv::Mat& bgr, const FeatureOptions& o) {
       cv::pyrDown(levels_[n - 1].gray, lv.gray);
     }
     if (lv.gray.cols < 8 || lv.gray.rows < 8) break;
-    // Eq. 5.14, central differences; each raw derivative is normalised at once.
+    // Eq. 5.14, central differences: the five raw derivatives and their
+    // scales in parallel, then normalised in parallel stripes of rows into
+    // the interleaved maps (one thread writes a row of both).
     lv.gradient.create(lv.gray.size(), CV_32FC2);
     lv.curvature.create(lv.gray.size(), CV_32FC4);
-    cv::Sobel(lv.gray, raw_, CV_32F, 1, 0, 3, 1.0 / 8);
-    normalize_derivative(raw_, o.edge_scale, lv.gradient, kDx);
-    cv::Sobel(lv.gray, raw_, CV_32F, 0, 1, 3, 1.0 / 8);
-    normalize_derivative(raw_, o.edge_scale, lv.gradient, kDy);
-    cv::Sobel(lv.gray, raw_, CV_32F, 2, 0, 3, 1.0 / 4);
-    normalize_derivative(raw_, o.edge_scale, lv.curvature, kDxx);
-    cv::Sobel(lv.gray, raw_, CV_32F, 1, 1, 3, 1.0 / 4);
-    normalize_derivative(raw_, o.edge_scale, lv.curvature, kDxy);
-    cv::Sobel(lv.gray, raw_, CV_32F, 0, 2, 3, 1.0 / 4);
-    normalize_derivative(raw_, o.edge_scale, lv.curvature, kDyy);
-    lv.curvature.forEach<cv::Vec4f>([](cv::Vec4f& v, const int*) { v[3] = 0.0f; });
+    struct Derivative {
+      int dx, dy;
+      double kernel_scale;
+      cv::Mat* out;
+      int channel;
+    };
+    const std::array<Derivative, 5> derivatives{{{1, 0, 1.0 / 8, &lv.gradient, kDx},
+                                                 {0, 1, 1.0 / 8, &lv.gradient, kDy},
+                                                 {2, 0, 1.0 / 4, &lv.curvature, kDxx},
+                                                 {1, 1, 1.0 / 4, &lv.curvature, kDxy},
+                                                 {0, 2, 1.0 / 4, &lv.curvature, kDyy}}};
+    std::array<double, 5> scale{};
+    if (raw_.size() <= n) raw_.resize(n + 1);
+    std::array<cv::Mat, 5>& raw = raw_[n];
+    cv::parallel_for_(cv::Range(0, 5), [&](const cv::Range& r) {
+      for (int k = r.start; k < r.end; ++k) {
+        const Derivative& d = derivatives[static_cast<std::size_t>(k)];
+        cv::Sobel(lv.gray, raw[static_cast<std::size_t>(k)], CV_32F, d.dx, d.dy, 3, d.kernel_scale);
+        scale[static_cast<std::size_t>(k)] =
+            derivative_scale(raw[static_cast<std::size_t>(k)], o.edge_scale);
+      }
+    });
+    cv::parallel_for_(cv::Range(0, lv.gray.rows), [&](const cv::Range& r) {
+      for (std::size_t k = 0; k < derivatives.size(); ++k)
+        normalize_rows(raw[k], scale[k], *derivatives[k].out, derivatives[k].channel, r.start,
+                       r.end);
+      float* v = nullptr;
+      for (int y = r.start; y < r.end; ++y) {  // the curvature map's unused channel
+        v = lv.curvature.ptr<float>(y);
+        for (int x = 0; x < lv.curvature.cols; ++x) v[4 * x + 3] = 0.0f;
+      }
+    });
     ++n;
   }
   levels_.resize(n);

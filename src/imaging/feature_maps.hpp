@@ -90,9 +90,14 @@ class FeatureMaps {
   cv::Mat color_;
   cv::Mat color_integral_;  ///< CV_64FC3
   std::vector<PyramidLevel> levels_;
-  cv::Mat gray_u8_, gray_, raw_;  ///< scratch, kept between frames
+  cv::Mat gray_u8_, gray_;  ///< scratch, kept between frames
+  /// Raw derivatives per level, kept between frames (new buffers of a
+  /// megabyte cost page faults that took longer than the filtering).
+  std::vector<std::array<cv::Mat, 5>> raw_;
 };
 
+/// s = edge_scale times the median absolute value of d (at least 1e-3).
+double derivative_scale(const cv::Mat& d, double edge_scale);
 /// tanh(d / s) with s from the median absolute value of d (see FeatureOptions).
 cv::Mat normalize_derivative(const cv::Mat& d, double edge_scale);
 /// The same into channel `channel` of `out`, a CV_32FC(n) map of d's size.

@@ -84,34 +84,34 @@ void for_each_block(const Kernel& kernel, bool shadow, ConstStatesRef samples,
   const double reach = (shadow ? kernel.shadow() : kernel).support_sq();
   const Eigen::VectorXd zero = Eigen::VectorXd::Zero(samples.cols());
   const Eigen::VectorXd unit = Eigen::VectorXd::Ones(samples.cols());
-  pool.parallel_for(static_cast<std::size_t>(sets.pb.count()), 1, [&](std::size_t b0,
-                                                                      std::size_t b1) {
-    thread_local Eigen::MatrixXd s, w;
-    thread_local std::vector<Eigen::Index> rows, picked;
-    for (auto t = static_cast<Eigen::Index>(b0); t < static_cast<Eigen::Index>(b1); ++t) {
-      const PointBlocks& pb = sets.pb;
-      const PointBlocks& sb = sets.sb;
-      picked.clear();
-      for (Eigen::Index b = 0; b < sb.count(); ++b) {
-        if (std::isfinite(reach) && box_gap_squared(pb.lower(t), pb.upper(t), sb.lower(b),
-                                                    sb.upper(b), zero, unit) > reach)
-          continue;
-        for (Eigen::Index r = sb.begin(b); r < sb.end(b); ++r) picked.push_back(sb.index(r));
-      }
-      rows.clear();
-      for (Eigen::Index r = pb.begin(t); r < pb.end(t); ++r) rows.push_back(pb.index(r));
-      const auto n = static_cast<Eigen::Index>(picked.size());
-      s.resize(n, samples.cols());
-      for (Eigen::Index i = 0; i < n; ++i) s.row(i) = sets.s.row(picked[std::size_t(i)]);
-      const auto p = pb.points().middleRows(pb.begin(t), pb.end(t) - pb.begin(t));
-      w.resize(p.rows(), n);
-      w.noalias() = -2.0 * p * s.transpose();
-      w.colwise() += p.rowwise().squaredNorm();
-      w.rowwise() += s.rowwise().squaredNorm().transpose();
-      kernel.apply_profile(w.array(), shadow);
-      visit(rows, w, picked);
-    }
-  });
+  pool.parallel_for(
+      static_cast<std::size_t>(sets.pb.count()), 1, [&](std::size_t b0, std::size_t b1) {
+        thread_local Eigen::MatrixXd s, w;
+        thread_local std::vector<Eigen::Index> rows, picked;
+        for (auto t = static_cast<Eigen::Index>(b0); t < static_cast<Eigen::Index>(b1); ++t) {
+          const PointBlocks& pb = sets.pb;
+          const PointBlocks& sb = sets.sb;
+          picked.clear();
+          for (Eigen::Index b = 0; b < sb.count(); ++b) {
+            if (std::isfinite(reach) && box_gap_squared(pb.lower(t), pb.upper(t), sb.lower(b),
+                                                        sb.upper(b), zero, unit) > reach)
+              continue;
+            for (Eigen::Index r = sb.begin(b); r < sb.end(b); ++r) picked.push_back(sb.index(r));
+          }
+          rows.clear();
+          for (Eigen::Index r = pb.begin(t); r < pb.end(t); ++r) rows.push_back(pb.index(r));
+          const auto n = static_cast<Eigen::Index>(picked.size());
+          s.resize(n, samples.cols());
+          for (Eigen::Index i = 0; i < n; ++i) s.row(i) = sets.s.row(picked[std::size_t(i)]);
+          const auto p = pb.points().middleRows(pb.begin(t), pb.end(t) - pb.begin(t));
+          w.resize(p.rows(), n);
+          w.noalias() = -2.0 * p * s.transpose();
+          w.colwise() += p.rowwise().squaredNorm();
+          w.rowwise() += s.rowwise().squaredNorm().transpose();
+          kernel.apply_profile(w.array(), shadow);
+          visit(rows, w, picked);
+        }
+      });
 }
 
 }  // namespace

@@ -208,7 +208,7 @@ void MixedMotionModel::prior_density(optim::ConstStatesRef x, optim::ConstStates
             const auto pv2 = (2.0 * d.pv.segment(s0, ns)).transpose().array();
             const auto ws = pw.segment(s0, ns).transpose().array();
             for (Eigen::Index i = 0; i < nr; ++i) {
-              // Vectorised over the block (Eigen's exp), pairs beyond kFar masked.
+              // Over the block: pairs beyond kFar skip the exponential.
               q = d2.row(i).segment(s0, ns).array() + pv2 + (d.vv - 2.0 * d.xv[r0 + i]);
               const double sum = ((q < kFar).select((-0.5 * q).exp(), 0.0) * ws).sum();
               acc[r0 + i] += norm * d.share * sum;
