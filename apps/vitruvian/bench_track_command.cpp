@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <opencv2/core/utility.hpp>
 
 #include "commands.hpp"
 #include "core/data_dir.hpp"
@@ -59,6 +60,7 @@ int run_bench_track(BenchTrackArgs a) {
   o.out_dir = out;
   o.tracker = tracker_options(a.config, a.preset);
   o.tracker.threads = a.threads;
+  if (a.threads > 0) cv::setNumThreads(a.threads);  // the feature maps' OpenCV threads too
   for (const auto& p : a.presets) {
     pose::TrackerOptions t = p == "default" ? pose::TrackerOptions{} : tracker_options("", p);
     t.threads = a.threads;

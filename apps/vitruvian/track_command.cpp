@@ -2,6 +2,7 @@
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <opencv2/core/utility.hpp>
 #include <opencv2/highgui.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
@@ -76,6 +77,7 @@ int run_track(const TrackArgs& a) {
   if (a.particles) o.particles = *a.particles;
   if (a.iterations) o.mean_shift_iterations = *a.iterations;
   o.threads = a.threads;
+  if (a.threads > 0) cv::setNumThreads(a.threads);  // the feature maps' OpenCV threads too
   o.seed = a.seed;
   o.check();
   if ((!a.init_gt.empty()) + (!a.init_pose.empty()) + (!a.init_keypoints.empty()) != 1)
