@@ -49,6 +49,7 @@ void CueParameters::check() const {
   require(color_gain >= 1, "cues.color_gain", "must be >= 1 (1: off)");
   require(hidden_error > 0, "cues.hidden_error", "must be > 0");
   require(edge_points >= 2, "cues.edge_points", "must be >= 2");
+  require(torso_top_points >= 0, "cues.torso_top_points", "must be >= 0 (0: off)");
   require(ridge_points >= 1, "cues.ridge_points", "must be >= 1");
   require(color_regions >= 1, "cues.color_regions", "must be >= 1");
   require(beta >= 0 && beta <= 1, "cues.beta", "must lie in [0, 1]");
@@ -112,7 +113,7 @@ bool Occluders::hides(const Eigen::Vector2d& z) const {
 }
 
 CueError edge_error(const body::LimbPolygon& poly, const imaging::FeatureMaps& maps, int points,
-                    const Occluders& occluders) {
+                    const Occluders& occluders, int end_points) {
   double s, c;
   axis_frame(poly, s, c);
   const auto& l0 = maps.level(0);
@@ -136,8 +137,22 @@ CueError edge_error(const body::LimbPolygon& poly, const imaging::FeatureMaps& m
     if (n > 0) total += std::abs(border / n) * n;
     shown += n;
   }
+  int ends = 0;
+  if (end_points > 0) {
+    // The end border: the gradient along the axis.
+    double border = 0.0;
+    for (int m = 0; m < end_points; ++m) {
+      const Eigen::Vector2d z = poly.point((m + 0.5) / end_points, 1.0);
+      if (occluders.hides(z)) continue;
+      const auto g = imaging::FeatureMaps::sample_channels<2>(l0.gradient, z.x(), z.y());
+      border += g[imaging::kDx] * c + g[imaging::kDy] * s;
+      ++ends;
+    }
+    if (ends > 0) total += std::abs(border / ends) * ends;
+    shown += ends;
+  }
   if (shown == 0) return {0.0, 0.0};
-  return {1.0 - total / shown, shown / (2.0 * per_border)};  // Eq. 5.16, as an error
+  return {1.0 - total / shown, shown / (2.0 * per_border + std::max(0, end_points))};  // Eq. 5.16
 }
 
 /// The limb width, in pixels of a pyramid level, at which the ridge filter

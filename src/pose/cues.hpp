@@ -33,7 +33,18 @@ struct CueParameters {
   /// A_clutter, where dark and bright background things of the cloth's hue
   /// start to match.
   double color_gain = 1.0;
-  int edge_points = 20;   ///< M_E
+  int edge_points = 20;  ///< M_E
+  /// Edge points on the torso's top border (the shoulder line, b = 1), on top
+  /// of the M_E on its sides; 0: the sides only, as in the thesis. Hanging
+  /// arms cover the torso's sides, and its height in the image, the only
+  /// other measure of its distance, was seen by no cue: the tracker took a
+  /// torso 400 mm too far (and turned) as well as the truth (rendered
+  /// turn_step). The shirt's hem (b = 0) is left out: clothes do not end at
+  /// the model's waist. Measured with 10 (8 seeds; 4 on A_clutter): A/B/C/
+  /// turn_step 107/73/151/146 -> 103/70/162/144 mm, A_clutter 137 -> 119:
+  /// within the runs' spread, so off; turn_step's failure is the search (the
+  /// filter does not follow the turn), not the likelihood.
+  int torso_top_points = 0;
   int ridge_points = 20;  ///< M_R
   int color_regions = 3;  ///< B_l
   double beta = 0.02;     ///< colour adaptation of Eq. 5.22
@@ -98,8 +109,10 @@ struct CueError {
 
 /// Eq. 5.15-5.16 as an error: 1 - mean response of the steerable edge filter at
 /// M_E points on both borders (the sign of each border chosen by its contrast).
+/// `end_points` > 0 also samples the end border (b = 1) with the gradient
+/// along the axis.
 CueError edge_error(const body::LimbPolygon& poly, const imaging::FeatureMaps& maps, int points,
-                    const Occluders& occluders = {});
+                    const Occluders& occluders = {}, int end_points = 0);
 /// Eq. 5.18-5.19 as an error: 1 - mean ridge response at M_R points on the axis,
 /// on the pyramid level where the limb is about 6 px wide.
 CueError ridge_error(const body::LimbPolygon& poly, const imaging::FeatureMaps& maps, int points,

@@ -104,7 +104,9 @@ double PoseLikelihood::log_likelihood(const body::State& s, CueTable* table) con
       CueError e{0.0, 1.0};
       switch (static_cast<Cue>(c)) {
         case Cue::kEdge:
-          e = edge_error(poly, *maps_, params_.edge_points, occ);
+          e = edge_error(
+              poly, *maps_, params_.edge_points, occ,
+              l == static_cast<int>(body::LimbId::kTorso) ? params_.torso_top_points : 0);
           break;
         case Cue::kRidge:
           e = ridge_error(poly, *maps_, params_.ridge_points, occ);

@@ -183,6 +183,26 @@ TEST(Cues, TheHiddenShareCountsWithTheHiddenError) {
   EXPECT_DOUBLE_EQ(costly[head][skin], neutral[head][skin]);
 }
 
+TEST(Cues, TheTorsoTopBorderFindsTheShoulderLine) {
+  // Moving the torso down slides its side borders along themselves: the side
+  // points alone do not see it (measured: 0.40 at the truth, 0.36 for 80 mm
+  // down, 0.65 for 80 mm up); the top border leaves the shoulder line (0.28 at
+  // the truth, 0.52 down, 0.64 up).
+  const body::State s = synth::rest_pose();
+  const RenderedLikelihood scene(s);
+  const Frame& f = scene.f;
+  const int torso = static_cast<int>(body::LimbId::kTorso);
+  auto error = [&](double dy_mm, int end_points) {
+    body::State moved = s;
+    moved[d::kTorsoY] += dy_mm;
+    const auto polys =
+        body::project_limbs(f.model, body::forward_kinematics(f.model, moved), f.camera);
+    return edge_error(polys[torso], scene.maps, 20, Occluders(polys, torso), end_points).error;
+  };
+  EXPECT_GE(error(0, 0) + 0.02, error(80, 0));  // sides only: no better at the truth
+  for (double dy : {-80.0, 80.0}) EXPECT_LT(error(0, 10) + 0.15, error(dy, 10)) << dy;
+}
+
 TEST(Priors, ArmsBehindTheBodyCostAndInFrontDoNot) {
   const body::BodyModel model = synth::find_subject("anna").model();
   body::State forward = synth::rest_pose(), behind = forward;

@@ -73,6 +73,8 @@ std::vector<Field> fields(TrackerOptions& o) {
   f.push_back({"cues.color_gain", &o.cues.color_gain,
                "brightness gain the colour cue tolerates (shading), 1: off"});
   f.push_back({"cues.edge_points", &o.cues.edge_points, "M_E"});
+  f.push_back({"cues.torso_top_points", &o.cues.torso_top_points,
+               "edge points on the torso's top border (shoulder line), 0: off"});
   f.push_back({"cues.ridge_points", &o.cues.ridge_points, "M_R"});
   f.push_back({"cues.color_regions", &o.cues.color_regions, "B_l"});
   f.push_back({"cues.beta", &o.cues.beta, "colour adaptation beta of Eq. 5.22"});
