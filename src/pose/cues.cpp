@@ -123,9 +123,11 @@ CueError edge_error(const body::LimbPolygon& poly, const imaging::FeatureMaps& m
   for (double a : {0.0, 1.0}) {
     double border = 0.0;
     int n = 0;
+    // A border is a straight line: p(b) = p0 + b (p1 - p0).
+    const Eigen::Vector2d p0 = poly.point(a, 0.0), step = poly.point(a, 1.0) - p0;
     for (int m = 0; m < per_border; ++m) {
       const double b = (m + 0.5) / per_border;
-      const Eigen::Vector2d z = poly.point(a, b);
+      const Eigen::Vector2d z = p0 + b * step;
       if (occluders.hides(z)) continue;
       const auto g = imaging::FeatureMaps::sample_channels<2>(l0.gradient, z.x(), z.y());
       border += g[imaging::kDy] * c -
@@ -174,8 +176,9 @@ CueError ridge_error(const body::LimbPolygon& poly, const imaging::FeatureMaps& 
   const double mu = maps.level_position(width, kRidgeWidthPx);
   const int lo = static_cast<int>(std::floor(mu)), hi = std::min(lo + 1, maps.levels() - 1);
   const double t = mu - lo;
-  auto response = [&](int level, const Eigen::Vector2d& p) {
-    const auto& lv = maps.level(level);
+  const imaging::PyramidLevel* levels[2] = {&maps.level(lo), &maps.level(hi)};
+  auto response = [&](int which, const Eigen::Vector2d& p) {
+    const auto& lv = *levels[which];
     const Eigen::Vector2d z = p * lv.scale;
     const auto h = imaging::FeatureMaps::sample_channels<4>(lv.curvature, z.x(), z.y());
     const double xx = h[imaging::kDxx], xy = h[imaging::kDxy], yy = h[imaging::kDyy];
@@ -185,10 +188,12 @@ CueError ridge_error(const body::LimbPolygon& poly, const imaging::FeatureMaps& 
   };
   double sum = 0.0;
   int shown = 0;
+  // The axis (a = 0.5) is a straight line in the image: p(b) = p0 + b (p1 - p0).
+  const Eigen::Vector2d p0 = poly.point(0.5, 0.0), step = poly.point(0.5, 1.0) - p0;
   for (int m = 0; m < points; ++m) {
-    const Eigen::Vector2d p = poly.point(0.5, (m + 0.5) / points);
+    const Eigen::Vector2d p = p0 + ((m + 0.5) / points) * step;
     if (occluders.hides(p)) continue;
-    sum += hi != lo ? (1 - t) * response(lo, p) + t * response(hi, p) : response(lo, p);
+    sum += hi != lo ? (1 - t) * response(0, p) + t * response(1, p) : response(0, p);
     ++shown;
   }
   if (shown == 0) return {0.0, 0.0};
