@@ -129,11 +129,14 @@ TEST(KernelParticleFilter, SubsampledPriorTracksAndIsThreadInvariant) {
     EXPECT_LT(a.rmse, 0.08) << (uniform ? "uniform" : "gaussian");
     EXPECT_EQ(a.states, b.states);
     EXPECT_EQ(a.weights, b.weights);
-    // It is a different estimate of the prior, so the run differs from the full sum...
-    EXPECT_NE(a.weights, track(3, 120, 1, uniform).weights);
+    // It is a different estimate of the prior, so the run differs from the full
+    // sum (the particles end elsewhere; the weights of a set gathered at one
+    // mode can be uniform in both)...
+    EXPECT_NE(a.states, track(3, 120, 1, uniform).states) << (uniform ? "uniform" : "gaussian");
   }
   // ...unless it asks for every predecessor.
   EXPECT_EQ(track(3, 120, 1, true, 120).weights, track(3, 120, 1, true).weights);
+  EXPECT_EQ(track(3, 120, 1, true, 120).states, track(3, 120, 1, true).states);
 }
 
 TEST(KernelParticleFilter, IdenticalForOneAndTwoThreads) {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numeric>
 #include <stdexcept>
 
 #include "core/error.hpp"
@@ -55,20 +56,20 @@ void check_shapes(ConstStatesRef samples, ConstVectorRef weights, ConstVectorRef
 /// that the distances' cancellation, |x|^2 + |s|^2 - 2 x.s, stays far below
 /// the kernels' scale), grouped into blocks of near neighbours.
 struct ScaledSets {
-  ScaledSets(ConstStatesRef samples, ConstVectorRef bandwidth, ConstStatesRef points)
+  ScaledSets(ConstStatesRef samples, ConstVectorRef bandwidth, ConstStatesRef points, bool spatial)
       : inv_h(bandwidth.cwiseInverse().transpose()),
         center(samples.colwise().mean()),
         s((samples.rowwise() - center).array().rowwise() * inv_h.array()),
         p((points.rowwise() - center).array().rowwise() * inv_h.array()),
-        sb(s, {}, kBlock),
-        pb(p, {}, kBlock) {}
+        sb(s, {}, kBlock, spatial),
+        pb(p, {}, kBlock, spatial) {}
   static constexpr Eigen::Index kBlock = 64;
   Eigen::RowVectorXd inv_h, center;
   StateMatrix s, p;
   PointBlocks sb, pb;
 };
 
-/// Calls visit(block, rows, w, picked) for each block of points, with `rows`
+/// Calls visit(rows, w, picked) for each block of points, with `rows`
 /// the points' indices, `picked` the samples within the kernel's reach of the
 /// block (all of them for a Gaussian; for a kernel of finite support the
 /// samples of every block whose bounding box comes that close) and
@@ -80,10 +81,13 @@ template <class Visit>
 void for_each_block(const Kernel& kernel, bool shadow, ConstStatesRef samples,
                     ConstVectorRef bandwidth, ConstStatesRef points, ThreadPool& pool,
                     Visit&& visit) {
-  const ScaledSets sets(samples, bandwidth, points);
   const double reach = (shadow ? kernel.shadow() : kernel).support_sq();
+  const ScaledSets sets(samples, bandwidth, points, std::isfinite(reach));
   const Eigen::VectorXd zero = Eigen::VectorXd::Zero(samples.cols());
   const Eigen::VectorXd unit = Eigen::VectorXd::Ones(samples.cols());
+  std::vector<Eigen::Index> every(static_cast<std::size_t>(samples.rows()));
+  std::iota(every.begin(), every.end(), Eigen::Index{0});
+  const Eigen::RowVectorXd every_sq = sets.s.rowwise().squaredNorm().transpose();
   pool.parallel_for(
       static_cast<std::size_t>(sets.pb.count()), 1, [&](std::size_t b0, std::size_t b1) {
         thread_local Eigen::MatrixXd s, w;
@@ -100,16 +104,23 @@ void for_each_block(const Kernel& kernel, bool shadow, ConstStatesRef samples,
           }
           rows.clear();
           for (Eigen::Index r = pb.begin(t); r < pb.end(t); ++r) rows.push_back(pb.index(r));
-          const auto n = static_cast<Eigen::Index>(picked.size());
-          s.resize(n, samples.cols());
-          for (Eigen::Index i = 0; i < n; ++i) s.row(i) = sets.s.row(picked[std::size_t(i)]);
           const auto p = pb.points().middleRows(pb.begin(t), pb.end(t) - pb.begin(t));
+          // Every sample within reach (a Gaussian, a spread set): no copy.
+          const bool all = picked.size() == every.size();
+          const auto n = static_cast<Eigen::Index>(picked.size());
           w.resize(p.rows(), n);
-          w.noalias() = -2.0 * p * s.transpose();
+          if (all) {
+            w.noalias() = -2.0 * p * sets.s.transpose();
+            w.rowwise() += every_sq;
+          } else {
+            s.resize(n, samples.cols());
+            for (Eigen::Index i = 0; i < n; ++i) s.row(i) = sets.s.row(picked[std::size_t(i)]);
+            w.noalias() = -2.0 * p * s.transpose();
+            w.rowwise() += s.rowwise().squaredNorm().transpose();
+          }
           w.colwise() += p.rowwise().squaredNorm();
-          w.rowwise() += s.rowwise().squaredNorm().transpose();
           kernel.apply_profile(w.array(), shadow);
-          visit(rows, w, picked);
+          visit(rows, w, all ? every : picked);
         }
       });
 }
@@ -125,15 +136,19 @@ double mean_shift_step(const Kernel& kernel, ConstStatesRef samples, ConstVector
   for_each_block(kernel, true, samples, bandwidth, points, pool,
                  [&](const std::vector<Eigen::Index>& rows, Eigen::MatrixXd& g,
                      const std::vector<Eigen::Index>& picked) {
-                   thread_local Eigen::MatrixXd s;
-                   s.resize(g.cols(), samples.cols());
-                   for (Eigen::Index i = 0; i < g.cols(); ++i) {
-                     const Eigen::Index k = picked[std::size_t(i)];
-                     s.row(i) = samples.row(k);
-                     if (weights.size()) g.col(i) *= weights[k];
+                   thread_local Eigen::MatrixXd s, num;
+                   if (g.cols() == samples.rows()) {  // every sample, in order
+                     if (weights.size()) g.array().rowwise() *= weights.transpose().array();
+                     num.noalias() = g * samples;  // Eq. 3.12 / 3.28, numerators
+                   } else {
+                     s.resize(g.cols(), samples.cols());
+                     for (Eigen::Index i = 0; i < g.cols(); ++i) {
+                       const Eigen::Index k = picked[std::size_t(i)];
+                       s.row(i) = samples.row(k);
+                       if (weights.size()) g.col(i) *= weights[k];
+                     }
+                     num.noalias() = g * s;
                    }
-                   thread_local Eigen::MatrixXd num;
-                   num.noalias() = g * s;  // Eq. 3.12 / 3.28, numerators
                    for (Eigen::Index r = 0; r < g.rows(); ++r) {
                      const Eigen::Index row = rows[std::size_t(r)];
                      const double denom = g.row(r).sum();
@@ -156,12 +171,19 @@ void kernel_density(const Kernel& kernel, ConstStatesRef samples, ConstVectorRef
   for_each_block(kernel, false, samples, bandwidth, points, pool,
                  [&](const std::vector<Eigen::Index>& rows, Eigen::MatrixXd& k,
                      const std::vector<Eigen::Index>& picked) {
-                   for (Eigen::Index r = 0; r < k.rows(); ++r) {
-                     double sum = 0.0;
-                     for (Eigen::Index i = 0; i < k.cols(); ++i)  // Eq. 3.4, K_H
-                       sum += k(r, i) * (weights.size() ? weights[picked[std::size_t(i)]] : 1.0);
-                     density[rows[std::size_t(r)]] = c * sum;
+                   thread_local Eigen::VectorXd sums, w;
+                   if (!weights.size()) {
+                     sums = k.rowwise().sum();
+                   } else if (k.cols() == samples.rows()) {  // every sample, in order
+                     sums.noalias() = k * weights;           // Eq. 3.4, K_H
+                   } else {
+                     w.resize(k.cols());
+                     for (Eigen::Index i = 0; i < k.cols(); ++i)
+                       w[i] = weights[picked[std::size_t(i)]];
+                     sums.noalias() = k * w;
                    }
+                   for (Eigen::Index r = 0; r < k.rows(); ++r)
+                     density[rows[std::size_t(r)]] = c * sums[r];
                  });
 }
 

@@ -1,20 +1,23 @@
 #include "optim/point_blocks.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <numeric>
 
 #include "core/error.hpp"
 
 namespace vitruvian::optim {
 
-PointBlocks::PointBlocks(ConstStatesRef points, const Eigen::VectorXd& scale, Eigen::Index leaf) {
+PointBlocks::PointBlocks(ConstStatesRef points, const Eigen::VectorXd& scale, Eigen::Index leaf,
+                         bool spatial) {
   require(leaf >= 1, "leaf", "must be >= 1");
   const Eigen::Index n = points.rows(), dims = points.cols();
   const Eigen::VectorXd unit = scale.size() == dims ? scale : Eigen::VectorXd::Ones(dims);
   order_.resize(static_cast<std::size_t>(n));
   std::iota(order_.begin(), order_.end(), Eigen::Index{0});
   begin_.push_back(0);
-  if (n > 0) split(0, n, unit, leaf, points);
+  if (n > 0 && spatial) split(0, n, unit, leaf, points);
+  for (Eigen::Index b = leaf; !spatial && b < n + leaf; b += leaf) begin_.push_back(std::min(b, n));
 
   points_.resize(n, dims);
   for (Eigen::Index r = 0; r < n; ++r) points_.row(r) = points.row(index(r));
@@ -36,17 +39,23 @@ void PointBlocks::split(Eigen::Index from, Eigen::Index to, const Eigen::VectorX
   // The widest dimension of this range, in units of `scale`, is cut at the
   // middle of its extent (not at the median: a cut through the middle keeps
   // clusters, the modes of a particle set, out of each other's blocks).
+  const Eigen::Index dims = points.cols();
+  lo_.resize(dims);
+  hi_.resize(dims);
+  lo_ = points.row(order_[static_cast<std::size_t>(from)]).transpose();
+  hi_ = lo_;
+  for (Eigen::Index r = from + 1; r < to; ++r) {  // row by row: the rows are contiguous
+    const double* p = points.row(order_[static_cast<std::size_t>(r)]).data();
+    for (Eigen::Index j = 0; j < dims; ++j) {
+      lo_[j] = std::min(lo_[j], p[j]);
+      hi_[j] = std::max(hi_[j], p[j]);
+    }
+  }
   Eigen::Index widest = 0;
   double width = -1.0, middle = 0.0;
-  for (Eigen::Index j = 0; j < points.cols(); ++j) {
-    double lo = points(order_[static_cast<std::size_t>(from)], j), hi = lo;
-    for (Eigen::Index r = from + 1; r < to; ++r) {
-      const double v = points(order_[static_cast<std::size_t>(r)], j);
-      lo = std::min(lo, v);
-      hi = std::max(hi, v);
-    }
-    const double w = (hi - lo) / scale[j];
-    if (w > width) width = w, widest = j, middle = 0.5 * (lo + hi);
+  for (Eigen::Index j = 0; j < dims; ++j) {
+    const double w = (hi_[j] - lo_[j]) / scale[j];
+    if (w > width) width = w, widest = j, middle = 0.5 * (lo_[j] + hi_[j]);
   }
   const auto first = order_.begin() + from, last = order_.begin() + to;
   Eigen::Index mid = std::stable_partition(
@@ -61,6 +70,46 @@ Eigen::VectorXd PointBlocks::reorder(ConstVectorRef values) const {
   Eigen::VectorXd out(points_.rows());
   for (Eigen::Index r = 0; r < out.size(); ++r) out[r] = values[index(r)];
   return out;
+}
+
+void add_box_sums(const PointBlocks& xb, const PointBlocks& pb, ConstVectorRef pw,
+                  const Eigen::VectorXd& half, VectorRef acc, ThreadPool& pool) {
+  const Eigen::Index dims = xb.points().cols();
+  const StateMatrix& xp = xb.points();
+  const StateMatrix& pp = pb.points();
+  Eigen::VectorXd block_w(pb.count());
+  for (Eigen::Index s = 0; s < pb.count(); ++s)
+    block_w[s] = pw.segment(pb.begin(s), pb.end(s) - pb.begin(s)).sum();
+  // Column-major D x L copy: one branch-free test of a point against a block.
+  const Eigen::MatrixXd pt = pp.transpose();
+  const Eigen::ArrayXd h = half.array();
+  pool.parallel_for(static_cast<std::size_t>(xb.count()), 1, [&](std::size_t b0, std::size_t b1) {
+    for (auto t = static_cast<Eigen::Index>(b0); t < static_cast<Eigen::Index>(b1); ++t) {
+      for (Eigen::Index s = 0; s < pb.count(); ++s) {
+        bool apart = false, inside = true;
+        for (Eigen::Index j = 0; j < dims && !apart; ++j) {
+          const double tl = xb.lower(t)[j], tu = xb.upper(t)[j];
+          const double sl = pb.lower(s)[j], su = pb.upper(s)[j];
+          apart = std::max(tl - su, sl - tu) > half[j];
+          inside = inside && std::max(tu - sl, su - tl) <= half[j];
+        }
+        if (apart) continue;
+        for (Eigen::Index i = xb.begin(t); i < xb.end(t); ++i) {
+          if (inside) {
+            acc[i] += block_w[s];
+            continue;
+          }
+          const Eigen::Index s0 = pb.begin(s), ns = pb.end(s) - s0;
+          const Eigen::VectorXd xr = xp.row(i).transpose();
+          const auto excess = (pt.middleCols(s0, ns).colwise() - xr).array().abs().colwise() - h;
+          acc[i] += (excess.colwise().maxCoeff() <= 0.0)
+                        .cast<double>()
+                        .matrix()
+                        .dot(pw.segment(s0, ns).transpose());
+        }
+      }
+    }
+  });
 }
 
 double box_gap_squared(ConstStateRef a_lo, ConstStateRef a_hi, ConstStateRef b_lo,

@@ -10,6 +10,7 @@
 
 #include <vector>
 
+#include "optim/parallel.hpp"
 #include "optim/types.hpp"
 
 namespace vitruvian::optim {
@@ -18,8 +19,10 @@ class PointBlocks {
  public:
   /// `scale`: the unit of each dimension for choosing the widest one (the
   /// kernel's width; empty: all 1). `leaf`: the most points in a block.
+  /// `spatial` false: blocks of consecutive rows instead (for a kernel that
+  /// reaches every pair, where grouping would cost and save nothing).
   explicit PointBlocks(ConstStatesRef points, const Eigen::VectorXd& scale = {},
-                       Eigen::Index leaf = 32);
+                       Eigen::Index leaf = 32, bool spatial = true);
 
   Eigen::Index count() const { return static_cast<Eigen::Index>(begin_.size()) - 1; }
   /// Block b holds rows begin(b) .. end(b) - 1 of points().
@@ -40,6 +43,7 @@ class PointBlocks {
 
   std::vector<Eigen::Index> order_, begin_;
   StateMatrix points_, lower_, upper_;
+  Eigen::VectorXd lo_, hi_;  ///< scratch of split()
 };
 
 /// Smallest squared distance between a point of box a and one of box b moved
@@ -47,5 +51,14 @@ class PointBlocks {
 double box_gap_squared(ConstStateRef a_lo, ConstStateRef a_hi, ConstStateRef b_lo,
                        ConstStateRef b_hi, const Eigen::VectorXd& shift,
                        const Eigen::VectorXd& scale);
+
+/// The box kernel's pair sum: acc[i] += sum of the weights w[l] of the
+/// samples within `half_width` of point i in every dimension (the prior of a
+/// uniform random walk, Eq. 5.28, up to its constant). Points, samples,
+/// weights and acc all in their blocks' order. A pair of blocks apart in one
+/// dimension adds nothing, one whose union fits adds its whole weight; the
+/// rest is tested pair by pair, stopping at the first dimension outside.
+void add_box_sums(const PointBlocks& points, const PointBlocks& samples, ConstVectorRef w,
+                  const Eigen::VectorXd& half_width, VectorRef acc, ThreadPool& pool);
 
 }  // namespace vitruvian::optim

@@ -115,46 +115,13 @@ void MixedMotionModel::prior_density(optim::ConstStatesRef x, optim::ConstStates
   const Eigen::VectorXd pw = pb.reorder(w);
   const optim::StateMatrix& xp = xb.points();
   const optim::StateMatrix& pp = pb.points();
-  const Eigen::Index dims = x.cols(), rows = x.rows();
+  const Eigen::Index rows = x.rows();
   Eigen::VectorXd acc = Eigen::VectorXd::Zero(rows);  // in xb's order
 
   if (options_.uniform_noise) {
-    // Eq. 5.28's box: no pair of two blocks inside when they lie apart in one
-    // dimension, every pair when their union fits; else pair by pair, the
-    // test stopping at the first dimension outside.
-    const double box = share_[kNoise] / (2 * noise_).prod();
-    Eigen::VectorXd block_w(pb.count());
-    for (Eigen::Index s = 0; s < pb.count(); ++s)
-      block_w[s] = pw.segment(pb.begin(s), pb.end(s) - pb.begin(s)).sum();
-    pool.parallel_for(static_cast<std::size_t>(xb.count()), 1, [&](std::size_t b0, std::size_t b1) {
-      for (auto t = static_cast<Eigen::Index>(b0); t < static_cast<Eigen::Index>(b1); ++t) {
-        for (Eigen::Index s = 0; s < pb.count(); ++s) {
-          bool apart = false, inside = true;
-          for (Eigen::Index j = 0; j < dims && !apart; ++j) {
-            const double tl = xb.lower(t)[j], tu = xb.upper(t)[j];
-            const double sl = pb.lower(s)[j], su = pb.upper(s)[j];
-            apart = std::max(tl - su, sl - tu) > noise_[j];
-            inside = inside && std::max(tu - sl, su - tl) <= noise_[j];
-          }
-          if (apart) continue;
-          for (Eigen::Index i = xb.begin(t); i < xb.end(t); ++i) {
-            if (inside) {
-              acc[i] += box * block_w[s];
-              continue;
-            }
-            const double* xr = xp.row(i).data();
-            double sum = 0.0;
-            for (Eigen::Index l = pb.begin(s); l < pb.end(s); ++l) {
-              const double* pl = pp.row(l).data();
-              Eigen::Index j = 0;
-              while (j < dims && std::abs(xr[j] - pl[j]) <= noise_[j]) ++j;
-              if (j == dims) sum += pw[l];
-            }
-            acc[i] += box * sum;
-          }
-        }
-      }
-    });
+    Eigen::VectorXd box = Eigen::VectorXd::Zero(rows);
+    optim::add_box_sums(xb, pb, pw, noise_, box, pool);
+    acc += (share_[kNoise] / (2 * noise_).prod()) * box;  // Eq. 5.28
   } else {
     Eigen::VectorXd part(rows);
     optim::kernel_density(optim::Kernel(optim::KernelType::kGaussian), pp, pw, noise_, xp, part,
