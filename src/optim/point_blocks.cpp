@@ -80,9 +80,6 @@ void add_box_sums(const PointBlocks& xb, const PointBlocks& pb, ConstVectorRef p
   Eigen::VectorXd block_w(pb.count());
   for (Eigen::Index s = 0; s < pb.count(); ++s)
     block_w[s] = pw.segment(pb.begin(s), pb.end(s) - pb.begin(s)).sum();
-  // Column-major D x L copy: one branch-free test of a point against a block.
-  const Eigen::MatrixXd pt = pp.transpose();
-  const Eigen::ArrayXd h = half.array();
   pool.parallel_for(static_cast<std::size_t>(xb.count()), 1, [&](std::size_t b0, std::size_t b1) {
     for (auto t = static_cast<Eigen::Index>(b0); t < static_cast<Eigen::Index>(b1); ++t) {
       for (Eigen::Index s = 0; s < pb.count(); ++s) {
@@ -99,13 +96,15 @@ void add_box_sums(const PointBlocks& xb, const PointBlocks& pb, ConstVectorRef p
             acc[i] += block_w[s];
             continue;
           }
-          const Eigen::Index s0 = pb.begin(s), ns = pb.end(s) - s0;
-          const Eigen::VectorXd xr = xp.row(i).transpose();
-          const auto excess = (pt.middleCols(s0, ns).colwise() - xr).array().abs().colwise() - h;
-          acc[i] += (excess.colwise().maxCoeff() <= 0.0)
-                        .cast<double>()
-                        .matrix()
-                        .dot(pw.segment(s0, ns).transpose());
+          const double* xr = xp.row(i).data();
+          double sum = 0.0;
+          for (Eigen::Index l = pb.begin(s); l < pb.end(s); ++l) {
+            const double* pl = pp.row(l).data();
+            Eigen::Index j = 0;
+            while (j < dims && std::abs(xr[j] - pl[j]) <= half[j]) ++j;
+            if (j == dims) sum += pw[l];
+          }
+          acc[i] += sum;
         }
       }
     }

@@ -68,5 +68,29 @@ TEST(PointBlocks, BoxGapIsALowerBoundOfEveryPairsDistance) {
   EXPECT_TRUE(some_positive);
 }
 
+TEST(PointBlocks, BoxSumsEqualTheSumOverEveryPair) {
+  // Clusters far apart (blocks apart), tight ones inside a wide box (blocks
+  // counted whole) and the pairs in between (tested one by one).
+  const StateMatrix x = clustered_points(300, 4, 4), p = clustered_points(250, 4, 5);
+  Eigen::VectorXd w(250);
+  for (int i = 0; i < 250; ++i) w[i] = 1.0 + i % 5;
+  ThreadPool pool(2);
+  for (double half : {0.4, 2.5}) {
+    const Eigen::VectorXd h = Eigen::VectorXd::Constant(4, half);
+    const PointBlocks xb(x, h, 16), pb(p, h, 16);
+    Eigen::VectorXd acc = Eigen::VectorXd::Zero(300);
+    add_box_sums(xb, pb, pb.reorder(w), h, acc, pool);
+    double total = 0.0;
+    for (Eigen::Index r = 0; r < 300; ++r) {
+      double ref = 0.0;
+      for (int l = 0; l < 250; ++l)
+        if (((x.row(xb.index(r)) - p.row(l)).array().abs() <= half).all()) ref += w[l];
+      EXPECT_DOUBLE_EQ(acc[r], ref) << r << " half " << half;
+      total += ref;
+    }
+    EXPECT_GT(total, 0.0);
+  }
+}
+
 }  // namespace
 }  // namespace vitruvian::optim
