@@ -14,6 +14,7 @@
 #include "commands.hpp"
 #include "core/error.hpp"
 #include "evaluation/ground_truth.hpp"
+#include "evaluation/track_suite.hpp"
 #include "io/atomic_file.hpp"
 #include "io/frame_source.hpp"
 #include "pose/keypoint_init.hpp"
@@ -186,12 +187,7 @@ int run_track(const TrackArgs& a) {
                {"filter", r.ms_filter},
                {"refine", r.ms_refine},
                {"total", r.ms_total},
-               {"filter_stages",
-                {{"predict", r.ms_filter_stages.predict},
-                 {"likelihood", r.ms_filter_stages.likelihood},
-                 {"mean_shift", r.ms_filter_stages.mean_shift},
-                 {"prior", r.ms_filter_stages.prior},
-                 {"proposal", r.ms_filter_stages.proposal}}}};
+               {"filter_stages", evaluation::stage_times_json(r.ms_filter_stages)}};
     j["mirrored_arms"] = r.mirrored_arms;
     for (int k = 0; k < pose::kMotionStrategyCount; ++k)
       j["motion_shares"][pose::motion_strategy_name(static_cast<pose::MotionStrategy>(k))] =

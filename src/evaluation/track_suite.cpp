@@ -53,10 +53,7 @@ SequenceRun track_sequence(const std::filesystem::path& dir, const pose::Tracker
       run.ms_recovery += r.ms_recovery;
       run.ms_filter += r.ms_filter;
       run.ms_refine += r.ms_refine;
-      auto& fs = run.ms_filter_stages;
-      fs.predict += r.ms_filter_stages.predict, fs.likelihood += r.ms_filter_stages.likelihood;
-      fs.mean_shift += r.ms_filter_stages.mean_shift, fs.prior += r.ms_filter_stages.prior;
-      fs.proposal += r.ms_filter_stages.proposal;
+      run.ms_filter_stages += r.ms_filter_stages;
       run.evaluations_per_frame += double(r.evaluations);
     }
     poses.frames.push_back(f);
@@ -67,8 +64,7 @@ SequenceRun track_sequence(const std::filesystem::path& dir, const pose::Tracker
     const double k = 1.0 / (n - 1);
     run.ms_per_frame *= k, run.ms_features *= k, run.ms_recovery *= k, run.ms_filter *= k,
         run.ms_refine *= k;
-    auto& fs = run.ms_filter_stages;
-    fs.predict *= k, fs.likelihood *= k, fs.mean_shift *= k, fs.prior *= k, fs.proposal *= k;
+    run.ms_filter_stages *= k;
     run.evaluations_per_frame *= k;
   }
   PoseErrorOptions eo;
@@ -137,12 +133,7 @@ nlohmann::ordered_json run_track_suite(const TrackSuiteOptions& o) {
                           {"ms_recovery", r.ms_recovery},
                           {"ms_filter", r.ms_filter},
                           {"ms_refine", r.ms_refine},
-                          {"ms_filter_stages",
-                           {{"predict", r.ms_filter_stages.predict},
-                            {"likelihood", r.ms_filter_stages.likelihood},
-                            {"mean_shift", r.ms_filter_stages.mean_shift},
-                            {"prior", r.ms_filter_stages.prior},
-                            {"proposal", r.ms_filter_stages.proposal}}},
+                          {"ms_filter_stages", stage_times_json(r.ms_filter_stages)},
                           {"particles", t.particles},
                           {"mean_shift_iterations", t.mean_shift_iterations},
                           {"mu_seq_mm", r.mu_seq_mm}};
@@ -155,6 +146,14 @@ nlohmann::ordered_json run_track_suite(const TrackSuiteOptions& o) {
                    {"seed", o.seed},
                    {"tracker", nlohmann::json::parse(pose::tracker_config_json(o.tracker))}};
   return out;
+}
+
+nlohmann::ordered_json stage_times_json(const optim::FilterStageTimes& t) {
+  return {{"predict", t.predict},
+          {"likelihood", t.likelihood},
+          {"mean_shift", t.mean_shift},
+          {"prior", t.prior},
+          {"proposal", t.proposal}};
 }
 
 std::string summarize_track_suite(const nlohmann::ordered_json& r) {

@@ -16,18 +16,22 @@ StateMatrix random_states(int n, int d) {
   return s;
 }
 
-void BM_MeanShiftStep(benchmark::State& state) {
-  const int n = static_cast<int>(state.range(0)), d = 14;
-  const StateMatrix s = random_states(n, d);
+/// One Epanechnikov mean-shift step of the set onto itself, bandwidth h.
+void time_mean_shift(benchmark::State& state, const StateMatrix& s, double h) {
+  const Eigen::Index n = s.rows();
   const Eigen::VectorXd w = Eigen::VectorXd::Ones(n);
-  StateMatrix out(n, d);
+  StateMatrix out(n, s.cols());
   ThreadPool pool(static_cast<int>(state.range(1)));
   for (auto _ : state) {
-    mean_shift_step(Kernel(KernelType::kEpanechnikov), s, w, Eigen::VectorXd::Constant(d, 3.0), s,
-                    out, pool);
+    mean_shift_step(Kernel(KernelType::kEpanechnikov), s, w, Eigen::VectorXd::Constant(s.cols(), h),
+                    s, out, pool);
     benchmark::DoNotOptimize(out.data());
   }
   state.SetItemsProcessed(state.iterations() * n * n);
+}
+
+void BM_MeanShiftStep(benchmark::State& state) {
+  time_mean_shift(state, random_states(static_cast<int>(state.range(0)), 14), 3.0);
 }
 BENCHMARK(BM_MeanShiftStep)
     ->Args({250, 1})
@@ -39,18 +43,10 @@ BENCHMARK(BM_MeanShiftStep)
 // modes, a bandwidth of the order of their spread; the point blocks skip the
 // pairs of blocks beyond the kernel's reach.
 void BM_MeanShiftStepClustered(benchmark::State& state) {
-  const int n = static_cast<int>(state.range(0)), d = 14;
-  StateMatrix s = random_states(n, d);
+  const int n = static_cast<int>(state.range(0));
+  StateMatrix s = random_states(n, 14);
   for (int i = 0; i < n; ++i) s.row(i) = 0.5 * s.row(i).array() + 6.0 * (i % 4);
-  const Eigen::VectorXd w = Eigen::VectorXd::Ones(n);
-  StateMatrix out(n, d);
-  ThreadPool pool(static_cast<int>(state.range(1)));
-  for (auto _ : state) {
-    mean_shift_step(Kernel(KernelType::kEpanechnikov), s, w, Eigen::VectorXd::Constant(d, 1.0), s,
-                    out, pool);
-    benchmark::DoNotOptimize(out.data());
-  }
-  state.SetItemsProcessed(state.iterations() * n * n);
+  time_mean_shift(state, s, 1.0);
 }
 BENCHMARK(BM_MeanShiftStepClustered)
     ->Args({1000, 1})

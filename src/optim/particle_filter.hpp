@@ -46,6 +46,15 @@ struct ParticleSet {
 /// prior (Eq. 3.31) and proposal density (Eq. 3.30).
 struct FilterStageTimes {
   double predict = 0.0, likelihood = 0.0, mean_shift = 0.0, prior = 0.0, proposal = 0.0;
+  FilterStageTimes& operator+=(const FilterStageTimes& o) {
+    predict += o.predict, likelihood += o.likelihood, mean_shift += o.mean_shift;
+    prior += o.prior, proposal += o.proposal;
+    return *this;
+  }
+  FilterStageTimes& operator*=(double k) {
+    predict *= k, likelihood *= k, mean_shift *= k, prior *= k, proposal *= k;
+    return *this;
+  }
 };
 
 struct FilterStepReport {
