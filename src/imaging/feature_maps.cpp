@@ -123,7 +123,8 @@ void FeatureMaps::compute(const cv::Mat& bgr, const FeatureOptions& o) {
     // scales in parallel, then normalised in parallel stripes of rows into
     // the interleaved maps (one thread writes a row of both).
     lv.gradient.create(lv.gray.size(), CV_32FC2);
-    lv.curvature.create(lv.gray.size(), CV_32FC4);
+    if (lv.curvature.size() != lv.gray.size() || lv.curvature.type() != CV_32FC4)
+      lv.curvature = cv::Mat::zeros(lv.gray.size(), CV_32FC4);  // the fourth channel stays 0
     struct Derivative {
       int dx, dy;
       double kernel_scale;
@@ -150,11 +151,6 @@ void FeatureMaps::compute(const cv::Mat& bgr, const FeatureOptions& o) {
       for (std::size_t k = 0; k < derivatives.size(); ++k)
         normalize_rows(raw[k], scale[k], *derivatives[k].out, derivatives[k].channel, r.start,
                        r.end);
-      float* v = nullptr;
-      for (int y = r.start; y < r.end; ++y) {  // the curvature map's unused channel
-        v = lv.curvature.ptr<float>(y);
-        for (int x = 0; x < lv.curvature.cols; ++x) v[4 * x + 3] = 0.0f;
-      }
     });
     ++n;
   }
