@@ -11,6 +11,10 @@
 
 namespace vitruvian::pose {
 
+namespace {
+const double kLogFloor = std::log(1e-300);  // a cue's likelihood never counts below 1e-300
+}  // namespace
+
 PoseLikelihood::PoseLikelihood(body::BodyModel model, body::Camera camera, CueParameters params)
     : model_(std::move(model)), camera_(std::move(camera)), params_(params) {
   params_.check();
@@ -126,10 +130,14 @@ double PoseLikelihood::log_likelihood(const body::State& s, CueTable* table) con
       // What the limb does not show counts with the neutral error sigma_c.
       const double f =
           e.visible * e.error + (1 - e.visible) * params_.hidden_error * params_.sigma[c];
-      const double p = transfer(f, params_.sigma[c]);  // Eq. 5.17
-      if (table) (*table)[static_cast<std::size_t>(l)][static_cast<std::size_t>(c)] = p;
+      // Eq. 5.17 in log form (as log of p = transfer(f, sigma_c), floored at 1e-300).
+      const double log_cue =
+          std::max(-f * f / (2 * params_.sigma[c] * params_.sigma[c]), kLogFloor);
+      if (table)
+        (*table)[static_cast<std::size_t>(l)][static_cast<std::size_t>(c)] =
+            transfer(f, params_.sigma[c]);
       // Eq. 5.24-5.25: each limb's cues weigh 1 / (lambda_c N_l), so every limb counts once.
-      log_p += std::log(std::max(p, 1e-300)) / (params_.lambda[c] * n_l);
+      log_p += log_cue / (params_.lambda[c] * n_l);
     }
   }
   return log_p;
