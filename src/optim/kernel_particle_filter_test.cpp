@@ -2,7 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
+#include <thread>
 
 #include "core/error.hpp"
 
@@ -143,6 +145,38 @@ TEST(KernelParticleFilter, IdenticalForOneAndTwoThreads) {
   const TrackRun a = track(2, 120, 1), b = track(2, 120, 2);
   EXPECT_EQ(a.states, b.states);
   EXPECT_EQ(a.weights, b.weights);
+}
+
+TEST(KernelParticleFilter, ReportsTheTimeOfEachStage) {
+  KernelParticleFilterOptions o;
+  o.filter.particles = 400;
+  o.filter.seed = 3;
+  o.mean_shift_iterations = 2;
+  o.bandwidth = Eigen::VectorXd::Constant(kDims, 0.4);
+  KernelParticleFilter kpf(
+      kDims, o, std::make_shared<UniformNoiseModel>(Eigen::VectorXd::Constant(kDims, 0.15)),
+      Bounds::uniform(kDims, -3, 3));
+  kpf.initialize();
+  // A likelihood that takes measurable time: the stage it runs in must show it.
+  const BatchObservation slow = [&](ConstStatesRef st, VectorRef w) {
+    peak(target_at(1), 0.3)(st, w);
+    const auto t0 = std::chrono::steady_clock::now();
+    while (std::chrono::steady_clock::now() - t0 < std::chrono::microseconds(20 * st.rows())) {
+    }
+  };
+  const auto t0 = std::chrono::steady_clock::now();
+  const FilterStepReport r = kpf.step(slow);
+  const double wall =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  const FilterStageTimes& ms = r.ms;
+  for (double v : {ms.predict, ms.likelihood, ms.mean_shift, ms.prior, ms.proposal}) {
+    EXPECT_GE(v, 0.0);
+  }
+  // 3 x 400 evaluations of at least 20 us each, on at most all threads.
+  EXPECT_GE(ms.likelihood, 3 * 400 * 0.020 / std::max(1u, std::thread::hardware_concurrency()));
+  EXPECT_GT(ms.mean_shift, 0.0);
+  EXPECT_GT(ms.prior, 0.0);
+  EXPECT_LE(ms.predict + ms.likelihood + ms.mean_shift + ms.prior + ms.proposal, wall + 1e-6);
 }
 
 TEST(KernelParticleFilter, BandwidthIsRequiredPerDimension) {
