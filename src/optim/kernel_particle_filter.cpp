@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "core/error.hpp"
 #include "core/timing.hpp"
@@ -76,6 +77,11 @@ FilterStepReport KernelParticleFilter::step(const BatchObservation& likelihood) 
     auto t = std::chrono::steady_clock::now();
     const double moved =
         mean_shift_step(options_.kernel, set.states, set.weights, h, set.states, shifted, pool);
+    // A particle the shift left where it was (alone in its window) keeps its
+    // likelihood: the observation is a function of the state.
+    std::vector<Eigen::Index> rated;
+    for (Eigen::Index r = 0; r < shifted.rows(); ++r)
+      if (shifted.row(r) != set.states.row(r)) rated.push_back(r);
     set.states.swap(shifted);
     report.ms.mean_shift += ms_since(t);
     report.mean_shift_iterations = i + 1;
@@ -83,9 +89,19 @@ FilterStepReport KernelParticleFilter::step(const BatchObservation& likelihood) 
 
     t = std::chrono::steady_clock::now();
     set.likelihoods.resize(set.size());
-    evaluate_batch(pool, likelihood, set.states, set.likelihoods,
-                   filter_.options().batch.rows_per_call, true);
-    report.evaluations += n;
+    if (rated.size() == n) {
+      evaluate_batch(pool, likelihood, set.states, set.likelihoods,
+                     filter_.options().batch.rows_per_call, true);
+    } else if (!rated.empty()) {
+      StateMatrix states(static_cast<Eigen::Index>(rated.size()), set.states.cols());
+      for (std::size_t k = 0; k < rated.size(); ++k)
+        states.row(static_cast<Eigen::Index>(k)) = set.states.row(rated[k]);
+      Eigen::VectorXd values(states.rows());
+      evaluate_batch(pool, likelihood, states, values, filter_.options().batch.rows_per_call, true);
+      for (std::size_t k = 0; k < rated.size(); ++k)
+        set.likelihoods[rated[k]] = values[static_cast<Eigen::Index>(k)];
+    }
+    report.evaluations += rated.size();
     report.ms.likelihood += ms_since(t);
 
     if (options_.reweight) {

@@ -96,9 +96,11 @@ TEST(KernelParticleFilter, OneIterationMatchesEquations328To331ByHand) {
   StateMatrix start(3, 1);
   start << s[0], s[1], s[2];
   kpf.initialize(start);
-  kpf.step([&](ConstStatesRef st, VectorRef w) {
+  const FilterStepReport report = kpf.step([&](ConstStatesRef st, VectorRef w) {
     for (Eigen::Index i = 0; i < st.rows(); ++i) w[i] = lik(st(i, 0));
   });
+  // s2, alone in its window, stays where it is and keeps its likelihood: 3 + 2 evaluations.
+  EXPECT_EQ(report.evaluations, 5u);
 
   // By hand. Weights after the CONDENSATION update: w ~ L(s).
   const double w0 = lik(s[0]), w1 = lik(s[1]);
@@ -172,8 +174,10 @@ TEST(KernelParticleFilter, ReportsTheTimeOfEachStage) {
   for (double v : {ms.predict, ms.likelihood, ms.mean_shift, ms.prior, ms.proposal}) {
     EXPECT_GE(v, 0.0);
   }
-  // 3 x 400 evaluations of at least 20 us each, on at most all threads.
-  EXPECT_GE(ms.likelihood, 3 * 400 * 0.020 / std::max(1u, std::thread::hardware_concurrency()));
+  // Evaluations of at least 20 us each, on at most all threads.
+  EXPECT_GE(r.evaluations, 400u);
+  EXPECT_GE(ms.likelihood,
+            double(r.evaluations) * 0.020 / std::max(1u, std::thread::hardware_concurrency()));
   EXPECT_GT(ms.mean_shift, 0.0);
   EXPECT_GT(ms.prior, 0.0);
   EXPECT_LE(ms.predict + ms.likelihood + ms.mean_shift + ms.prior + ms.proposal, wall + 1e-6);
