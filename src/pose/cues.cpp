@@ -119,40 +119,30 @@ CueError edge_error(const body::LimbPolygon& poly, const imaging::FeatureMaps& m
   const auto& l0 = maps.level(0);
   double total = 0.0;
   int shown = 0;
-  const int per_border = std::max(1, points / 2);
-  for (double a : {0.0, 1.0}) {
-    double border = 0.0;
+  // One border, the straight line from p0 to p1, at `count` points: the
+  // gradient along (ux, uy), the border's normal. One border goes
+  // dark-to-bright, the other bright-to-dark, depending on the background:
+  // each border's mean counts by its magnitude.
+  const auto border = [&](const Eigen::Vector2d& p0, const Eigen::Vector2d& p1, int count,
+                          double ux, double uy) {
+    const Eigen::Vector2d step = p1 - p0;
+    double sum = 0.0;
     int n = 0;
-    // A border is a straight line: p(b) = p0 + b (p1 - p0).
-    const Eigen::Vector2d p0 = poly.point(a, 0.0), step = poly.point(a, 1.0) - p0;
-    for (int m = 0; m < per_border; ++m) {
-      const double b = (m + 0.5) / per_border;
-      const Eigen::Vector2d z = p0 + b * step;
+    for (int m = 0; m < count; ++m) {
+      const Eigen::Vector2d z = p0 + ((m + 0.5) / count) * step;
       if (occluders.hides(z)) continue;
       const auto g = imaging::FeatureMaps::sample_channels<2>(l0.gradient, z.x(), z.y());
-      border += g[imaging::kDy] * c -
-                g[imaging::kDx] * s;  // Eq. 5.15: the gradient across the limb's border
+      sum += g[imaging::kDx] * ux + g[imaging::kDy] * uy;  // Eq. 5.15
       ++n;
     }
-    // One border goes dark-to-bright, the other bright-to-dark, depending on
-    // the background: each border's mean counts by its magnitude.
-    if (n > 0) total += std::abs(border / n) * n;
+    if (n > 0) total += std::abs(sum / n) * n;
     shown += n;
-  }
-  int ends = 0;
-  if (end_points > 0) {
-    // The end border: the gradient along the axis.
-    double border = 0.0;
-    for (int m = 0; m < end_points; ++m) {
-      const Eigen::Vector2d z = poly.point((m + 0.5) / end_points, 1.0);
-      if (occluders.hides(z)) continue;
-      const auto g = imaging::FeatureMaps::sample_channels<2>(l0.gradient, z.x(), z.y());
-      border += g[imaging::kDx] * c + g[imaging::kDy] * s;
-      ++ends;
-    }
-    if (ends > 0) total += std::abs(border / ends) * ends;
-    shown += ends;
-  }
+  };
+  const int per_border = std::max(1, points / 2);
+  border(poly.corners[0], poly.corners[2], per_border, -s, c);  // a = 0
+  border(poly.corners[1], poly.corners[3], per_border, -s, c);  // a = 1
+  // The end border (b = 1): the gradient along the axis.
+  if (end_points > 0) border(poly.corners[2], poly.corners[3], end_points, c, s);
   if (shown == 0) return {0.0, 0.0};
   return {1.0 - total / shown, shown / (2.0 * per_border + std::max(0, end_points))};  // Eq. 5.16
 }
