@@ -16,7 +16,10 @@ PointBlocks::PointBlocks(ConstStatesRef points, const Eigen::VectorXd& scale, Ei
   order_.resize(static_cast<std::size_t>(n));
   std::iota(order_.begin(), order_.end(), Eigen::Index{0});
   begin_.push_back(0);
-  if (n > 0 && spatial) split(0, n, unit, leaf, points);
+  if (n > 0 && spatial) {
+    Eigen::VectorXd lo(dims), hi(dims);
+    split(0, n, unit, leaf, points, lo, hi);
+  }
   for (Eigen::Index b = leaf; !spatial && b < n + leaf; b += leaf) begin_.push_back(std::min(b, n));
 
   points_.resize(n, dims);
@@ -31,7 +34,8 @@ PointBlocks::PointBlocks(ConstStatesRef points, const Eigen::VectorXd& scale, Ei
 }
 
 void PointBlocks::split(Eigen::Index from, Eigen::Index to, const Eigen::VectorXd& scale,
-                        Eigen::Index leaf, ConstStatesRef points) {
+                        Eigen::Index leaf, ConstStatesRef points, Eigen::VectorXd& lo,
+                        Eigen::VectorXd& hi) {
   if (to - from <= leaf) {
     begin_.push_back(to);
     return;
@@ -40,30 +44,28 @@ void PointBlocks::split(Eigen::Index from, Eigen::Index to, const Eigen::VectorX
   // middle of its extent (not at the median: a cut through the middle keeps
   // clusters, the modes of a particle set, out of each other's blocks).
   const Eigen::Index dims = points.cols();
-  lo_.resize(dims);
-  hi_.resize(dims);
-  lo_ = points.row(order_[static_cast<std::size_t>(from)]).transpose();
-  hi_ = lo_;
+  lo = points.row(order_[static_cast<std::size_t>(from)]).transpose();
+  hi = lo;
   for (Eigen::Index r = from + 1; r < to; ++r) {  // row by row: the rows are contiguous
     const double* p = points.row(order_[static_cast<std::size_t>(r)]).data();
     for (Eigen::Index j = 0; j < dims; ++j) {
-      lo_[j] = std::min(lo_[j], p[j]);
-      hi_[j] = std::max(hi_[j], p[j]);
+      lo[j] = std::min(lo[j], p[j]);
+      hi[j] = std::max(hi[j], p[j]);
     }
   }
   Eigen::Index widest = 0;
   double width = -1.0, middle = 0.0;
   for (Eigen::Index j = 0; j < dims; ++j) {
-    const double w = (hi_[j] - lo_[j]) / scale[j];
-    if (w > width) width = w, widest = j, middle = 0.5 * (lo_[j] + hi_[j]);
+    const double w = (hi[j] - lo[j]) / scale[j];
+    if (w > width) width = w, widest = j, middle = 0.5 * (lo[j] + hi[j]);
   }
   const auto first = order_.begin() + from, last = order_.begin() + to;
   Eigen::Index mid = std::stable_partition(
                          first, last, [&](Eigen::Index i) { return points(i, widest) < middle; }) -
                      order_.begin();
   if (mid == from || mid == to) mid = from + (to - from) / 2;  // all equal: cut by count
-  split(from, mid, scale, leaf, points);
-  split(mid, to, scale, leaf, points);
+  split(from, mid, scale, leaf, points, lo, hi);
+  split(mid, to, scale, leaf, points, lo, hi);
 }
 
 Eigen::VectorXd PointBlocks::reorder(ConstVectorRef values) const {

@@ -38,12 +38,12 @@ class PointBlocks {
   Eigen::VectorXd reorder(ConstVectorRef values) const;
 
  private:
+  /// lo, hi: scratch for the range's bounding box (allocated once).
   void split(Eigen::Index from, Eigen::Index to, const Eigen::VectorXd& scale, Eigen::Index leaf,
-             ConstStatesRef points);
+             ConstStatesRef points, Eigen::VectorXd& lo, Eigen::VectorXd& hi);
 
   std::vector<Eigen::Index> order_, begin_;
   StateMatrix points_, lower_, upper_;
-  Eigen::VectorXd lo_, hi_;  ///< scratch of split()
 };
 
 /// Smallest squared distance between a point of box a and one of box b moved
