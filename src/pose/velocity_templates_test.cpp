@@ -105,6 +105,20 @@ TEST(MixedMotion, SharesFollowThePosteriorMassAboveTheMinimum) {
   EXPECT_EQ(m.share(MotionStrategy::kVelocityTemplates), 0.0);
 }
 
+/// Eq. 3.31's prior through prior_density() against sum_l density(x, prev_l) w_l.
+void expect_prior_is_sum_of_densities(const MixedMotionModel& m, const optim::StateMatrix& x,
+                                      const optim::StateMatrix& prev, const Eigen::VectorXd& w,
+                                      const char* tag) {
+  optim::ThreadPool pool(2);
+  Eigen::VectorXd out(x.rows());
+  m.prior_density(x, prev, w, out, pool);
+  for (Eigen::Index i = 0; i < x.rows(); ++i) {
+    double ref = 0.0;
+    for (Eigen::Index k = 0; k < prev.rows(); ++k) ref += m.density(x.row(i), prev.row(k)) * w[k];
+    EXPECT_NEAR(out[i], ref, 1e-9 * std::max(1.0, ref)) << i << " " << tag;
+  }
+}
+
 TEST(MixedMotion, VectorisedPriorEqualsTheSumOfDensities) {
   // Eq. 3.31's prior through prior_density() must equal sum_l density(x, prev_l) w_l,
   // with every strategy active: noise, linear velocity, templates, recovery drifts.
@@ -128,15 +142,8 @@ TEST(MixedMotion, VectorisedPriorEqualsTheSumOfDensities) {
       for (int j = 0; j < dims; ++j) x(i, j) = rng.uniform(-0.15, 0.15);
     for (int i = 0; i < l; ++i)
       for (int j = 0; j < dims; ++j) prev(i, j) = rng.uniform(-0.1, 0.1);
-    Eigen::VectorXd w = Eigen::VectorXd::Constant(l, 1.0 / l), out(n);
-    optim::ThreadPool pool(2);
-    m.prior_density(x, prev, w, out, pool);
-    for (int i = 0; i < n; ++i) {
-      double ref = 0.0;
-      for (int k = 0; k < l; ++k) ref += m.density(x.row(i), prev.row(k)) * w[k];
-      EXPECT_NEAR(out[i], ref, 1e-9 * std::max(1.0, ref))
-          << i << (uniform ? " uniform" : " gaussian");
-    }
+    expect_prior_is_sum_of_densities(m, x, prev, Eigen::VectorXd::Constant(l, 1.0 / l),
+                                     uniform ? "uniform" : "gaussian");
   }
 }
 
@@ -168,14 +175,7 @@ TEST(MixedMotion, BlockwisePriorOfClusteredSetsEqualsTheSumOfDensities) {
   Eigen::VectorXd w(l);
   for (int i = 0; i < l; ++i) w[i] = 1.0 + (i % 7);
   w /= w.sum();
-  optim::ThreadPool pool(2);
-  Eigen::VectorXd out(n);
-  m.prior_density(x, prev, w, out, pool);
-  for (int i = 0; i < n; ++i) {
-    double ref = 0.0;
-    for (int k = 0; k < l; ++k) ref += m.density(x.row(i), prev.row(k)) * w[k];
-    EXPECT_NEAR(out[i], ref, 1e-9 * std::max(1.0, ref)) << i;
-  }
+  expect_prior_is_sum_of_densities(m, x, prev, w, "clustered");
 }
 
 TEST(MixedMotion, DensityIntegratesToOne) {
