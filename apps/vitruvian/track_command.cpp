@@ -188,7 +188,7 @@ int run_track(const TrackArgs& a) {
                {"refine", r.ms_refine},
                {"total", r.ms_total},
                {"filter_stages", evaluation::stage_times_json(r.ms_filter_stages)}};
-    j["mirrored_arms"] = r.mirrored_arms;
+    j["flipped_arms"] = r.flipped_arms;
     for (int k = 0; k < pose::kMotionStrategyCount; ++k)
       j["motion_shares"][pose::motion_strategy_name(static_cast<pose::MotionStrategy>(k))] =
           r.motion_shares[static_cast<std::size_t>(k)];

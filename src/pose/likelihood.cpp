@@ -32,21 +32,24 @@ void PoseLikelihood::set_frame(const imaging::FeatureMaps* maps, const cv::Mat* 
     skin_soft_.release();
 }
 
-double log_behind_body_prior(const body::BodyModel& model, const body::PosedBody& posed,
-                             double sigma_mm) {
+std::array<double, 2> behind_body_depths(const body::BodyModel& model,
+                                         const body::PosedBody& posed, int first_dof) {
   using body::LimbId;
+  const bool right = first_dof == body::dof::kShoulderRightPhi;
+  const LimbId upper = right ? LimbId::kUpperArmRight : LimbId::kUpperArmLeft;
+  const LimbId lower = right ? LimbId::kLowerArmRight : LimbId::kLowerArmLeft;
   // The torso faces -z of its own frame (the camera's -z at the rest pose).
   const Eigen::Vector3d back = posed.frame(LimbId::kTorso).linear().col(2);
+  const auto [shoulder, elbow] = body::limb_axis(model, posed, upper);
+  const Eigen::Vector3d wrist = body::limb_axis(model, posed, lower).second;
+  return {std::max(0.0, back.dot(elbow - shoulder)), std::max(0.0, back.dot(wrist - shoulder))};
+}
+
+double log_behind_body_prior(const body::BodyModel& model, const body::PosedBody& posed,
+                             double sigma_mm) {
   double log_p = 0.0;
-  for (auto [upper, lower] : {std::pair{LimbId::kUpperArmRight, LimbId::kLowerArmRight},
-                              std::pair{LimbId::kUpperArmLeft, LimbId::kLowerArmLeft}}) {
-    const auto [shoulder, elbow] = body::limb_axis(model, posed, upper);
-    const Eigen::Vector3d wrist = body::limb_axis(model, posed, lower).second;
-    for (const Eigen::Vector3d& p : {elbow, wrist}) {
-      const double d = std::max(0.0, back.dot(p - shoulder)) / sigma_mm;
-      log_p -= 0.5 * d * d;
-    }
-  }
+  for (int arm : {body::dof::kShoulderRightPhi, body::dof::kShoulderLeftPhi})
+    for (double d : behind_body_depths(model, posed, arm)) log_p -= 0.5 * (d / sigma_mm) * (d / sigma_mm);
   return log_p;
 }
 

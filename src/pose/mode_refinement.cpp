@@ -15,6 +15,7 @@ using body::LimbId;
 void ModeRefinementOptions::check() const {
   require(arm_evaluations >= 0, "refine.arm_evaluations", "must be >= 0");
   require(torso_evaluations >= 0, "refine.torso_evaluations", "must be >= 0");
+  require(flip_behind_mm >= 0, "refine.flip_behind_mm", "must be >= 0");
 }
 
 namespace {
@@ -59,30 +60,71 @@ std::pair<body::State, double> polish(const body::BodyModel& model, const body::
 
 }  // namespace
 
-body::State mirror_arm(const body::BodyModel& model, const body::State& pose, int first_dof) {
+namespace {
+
+/// The two points of the ray c + t u (|u| = 1, t > 0 ahead) at distance r
+/// from p, the nearer to the camera first; where the ray passes farther than r
+/// from p, its point nearest to p, twice.
+std::pair<Eigen::Vector3d, Eigen::Vector3d> ray_sphere(const Eigen::Vector3d& c,
+                                                       const Eigen::Vector3d& u,
+                                                       const Eigen::Vector3d& p, double r) {
+  const double m = u.dot(p - c);
+  const double h = std::sqrt(std::max(r * r - ((p - c) - m * u).squaredNorm(), 0.0));
+  return {c + (m - h) * u, c + (m + h) * u};
+}
+
+}  // namespace
+
+std::vector<body::State> depth_flips(const body::BodyModel& model, const body::Camera& camera,
+                                     const body::State& pose, int first_dof) {
   const ArmLimbs limbs = arm_limbs(first_dof);
   const body::PosedBody posed = body::forward_kinematics(model, pose);
-  const Eigen::Vector3d back = posed.frame(LimbId::kTorso).linear().col(2);
   const auto [shoulder, elbow] = body::limb_axis(model, posed, limbs.upper);
   const Eigen::Vector3d wrist = body::limb_axis(model, posed, limbs.lower).second;
-  auto reflect = [&](const Eigen::Vector3d& p) {
-    return Eigen::Vector3d(p - 2.0 * back.dot(p - shoulder) * back);
-  };
-  const Eigen::Vector3d elbow_m = reflect(elbow), wrist_m = reflect(wrist);
-  // Mirroring the rotation through the frontal plane flips phi and theta
-  // (Rx and Ry), keeps psi; the elbow cannot bend backwards, so inverse
-  // kinematics finishes the job from there.
-  body::State start = pose;
-  start[first_dof] = -pose[first_dof];
-  start[first_dof + 1] = -pose[first_dof + 1];
-  auto distance = [&](const body::State& s) {
-    if (body::violated_limit(model, s) >= 0) return 1e12;
-    const body::PosedBody p = body::forward_kinematics(model, s);
-    return (body::limb_axis(model, p, limbs.upper).second - elbow_m).squaredNorm() +
-           (body::limb_axis(model, p, limbs.lower).second - wrist_m).squaredNorm();
-  };
-  std::size_t used = 0;
-  return polish(model, start, first_dof, 4, 300, 2.0, distance, used).first;
+  const Eigen::Vector3d c = camera.center();
+  const Eigen::Vector3d ue = (elbow - c).normalized(), uw = (wrist - c).normalized();
+  const double upper = (elbow - shoulder).norm(), lower = (wrist - elbow).norm();
+  // Which of the two points of its ray each joint takes now.
+  const auto [e_near, e_far] = ray_sphere(c, ue, shoulder, upper);
+  const bool elbow_near = (elbow - e_near).norm() <= (elbow - e_far).norm();
+  const auto [w_near, w_far] = ray_sphere(c, uw, elbow, lower);
+  const bool wrist_near = (wrist - w_near).norm() <= (wrist - w_far).norm();
+
+  std::vector<body::State> out;
+  for (auto [flip_upper, flip_lower] : {std::pair{true, false}, {false, true}, {true, true}}) {
+    const Eigen::Vector3d e = flip_upper ? (elbow_near ? e_far : e_near) : elbow;
+    const auto [wn, wf] = ray_sphere(c, uw, e, lower);
+    const Eigen::Vector3d w = (wrist_near != flip_lower) ? wn : wf;
+    // A ray that grazes its sphere has one point: no second pose to try.
+    if ((e - elbow).norm() + (w - wrist).norm() < 0.05 * (upper + lower)) continue;
+    // Inverse kinematics onto the flipped elbow and wrist. Swinging the upper
+    // arm through the frontal plane flips phi and theta (Rx and Ry) and keeps
+    // psi: a start from which the elbow's limits let the fit finish the job.
+    body::State start = pose;
+    if (flip_upper) {
+      start[first_dof] = -pose[first_dof];
+      start[first_dof + 1] = -pose[first_dof + 1];
+    }
+    auto distance = [&](const body::State& s) {
+      if (body::violated_limit(model, s) >= 0) return 1e12;
+      const body::PosedBody p = body::forward_kinematics(model, s);
+      return (body::limb_axis(model, p, limbs.upper).second - e).squaredNorm() +
+             (body::limb_axis(model, p, limbs.lower).second - w).squaredNorm();
+    };
+    // The forearm's flip needs the upper arm turned about its axis (psi),
+    // across ridges of the distance that trap a single start.
+    std::size_t used = 0;
+    auto best = polish(model, start, first_dof, 4, 300, 2.0, distance, used);
+    if (flip_lower)
+      for (double turn : {-1.2, 1.2}) {
+        body::State turned = start;
+        turned[first_dof + 2] += turn;
+        auto alt = polish(model, turned, first_dof, 4, 300, 2.0, distance, used);
+        if (alt.second < best.second) best = alt;
+      }
+    out.push_back(best.first);
+  }
+  return out;
 }
 
 RefinedMode refine_mode(const PoseLikelihood& likelihood, const body::State& estimate,
@@ -100,25 +142,26 @@ RefinedMode refine_mode(const PoseLikelihood& likelihood, const body::State& est
   for (int first : {d::kShoulderRightPhi, d::kShoulderLeftPhi}) {
     auto [best, value] =
         polish(model, out.pose, first, 4, options.arm_evaluations, 0.5, minus_log, out.evaluations);
-    bool mirrored = false;
-    if (options.mirror) {
-      const body::State m = mirror_arm(model, out.pose, first);
-      auto [alt, alt_value] =
-          polish(model, m, first, 4, options.arm_evaluations, 0.5, minus_log, out.evaluations);
-      if (alt_value < value) best = alt, value = alt_value, mirrored = true;
-    }
+    bool flipped = false;
+    const auto behind = behind_body_depths(model, body::forward_kinematics(model, out.pose), first);
+    if (options.depth_flips && std::max(behind[0], behind[1]) > options.flip_behind_mm)
+      for (const body::State& m : depth_flips(model, likelihood.camera(), out.pose, first)) {
+        auto [alt, alt_value] =
+            polish(model, m, first, 4, options.arm_evaluations, 0.5, minus_log, out.evaluations);
+        if (alt_value < value) best = alt, value = alt_value, flipped = true;
+      }
     for (const Eigen::VectorXd& move : arm_moves) {
       if (move.segment<4>(first).isZero()) continue;  // another arm's move
       body::State start = out.pose;
       start.segment<4>(first) += move.segment<4>(first);
       auto [alt, alt_value] =
           polish(model, start, first, 4, options.arm_evaluations, 0.5, minus_log, out.evaluations);
-      if (alt_value < value) best = alt, value = alt_value, mirrored = false;
+      if (alt_value < value) best = alt, value = alt_value, flipped = false;
     }
     if (-value > out.log_likelihood) {
       out.pose = best;
       out.log_likelihood = -value;
-      out.mirrored_arms += mirrored;
+      out.flipped_arms += flipped;
     }
   }
   if (options.torso_evaluations > 0) {

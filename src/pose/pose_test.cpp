@@ -52,8 +52,8 @@ body::State truth_pose() {
 /// A rendered frame of `truth`, its features and default skin mask, and a
 /// likelihood that learned its colours there.
 struct RenderedLikelihood {
-  explicit RenderedLikelihood(const body::State& truth)
-      : f(render(truth)),
+  explicit RenderedLikelihood(const body::State& truth, int w = 320, int h = 240)
+      : f(render(truth, w, h)),
         maps(f.image),
         skin(imaging::SkinModel::default_model().segment(f.image)),
         lik(f.model, f.camera, CueParameters{}) {
@@ -215,30 +215,35 @@ TEST(Priors, ArmsBehindTheBodyCostAndInFrontDoNot) {
       0.05);
 }
 
-TEST(ModeRefinement, MirrorArmReflectsElbowAndWristThroughTheFrontalPlane) {
+TEST(ModeRefinement, DepthFlipsProjectLikeThePoseWithAJointAtItsOtherDepth) {
   const body::BodyModel model = synth::find_subject("anna").model();
+  const body::Camera camera = body::Camera::from_fov(640, 480, 58);
   body::State s = synth::rest_pose();
   s[d::kShoulderRightPhi] = -1.0, s[d::kShoulderRightPsi] = 0.6, s[d::kElbowRight] = -0.5;
-  const body::State m = mirror_arm(model, s, d::kShoulderRightPhi);
-  const auto a = body::forward_kinematics(model, s), b = body::forward_kinematics(model, m);
-  const auto [shoulder, elbow] = body::limb_axis(model, a, body::LimbId::kUpperArmRight);
-  const Eigen::Vector3d wrist = body::limb_axis(model, a, body::LimbId::kLowerArmRight).second;
-  const Eigen::Vector3d elbow_m = body::limb_axis(model, b, body::LimbId::kUpperArmRight).second,
-                        wrist_m = body::limb_axis(model, b, body::LimbId::kLowerArmRight).second;
-  const Eigen::Vector3d back = a.frame(body::LimbId::kTorso).linear().col(2);
-  auto reflect = [&](const Eigen::Vector3d& p) {
-    return Eigen::Vector3d(p - 2 * back.dot(p - shoulder) * back);
+  auto joints = [&](const body::State& x) {
+    const auto p = body::forward_kinematics(model, x);
+    return std::pair{body::limb_axis(model, p, body::LimbId::kUpperArmRight).second,
+                     body::limb_axis(model, p, body::LimbId::kLowerArmRight).second};
   };
-  EXPECT_LT((elbow_m - reflect(elbow)).norm(), 20.0);
-  // The exact mirror would bend the elbow backwards; within the joint limits
-  // the wrist gets most of the way (from ~800 mm off to under a fifth of it).
-  EXPECT_LT((wrist_m - reflect(wrist)).norm(), 0.2 * (wrist - reflect(wrist)).norm());
-  EXPECT_GT(back.dot(elbow_m - shoulder), 100.0);  // now behind the shoulder
-  for (int k = 0; k < body::kDofCount; ++k) {
-    if (k < d::kShoulderRightPhi || k > d::kElbowRight) {
-      EXPECT_EQ(m[k], s[k]);
+  const auto [elbow, wrist] = joints(s);
+  const std::vector<body::State> flips = depth_flips(model, camera, s, d::kShoulderRightPhi);
+  ASSERT_EQ(flips.size(), 3u);
+  // The joint limits may keep a flip from its target; the whole arm's flip
+  // (the elbow at its ray's other point, the forearm along) is reachable here.
+  int exact = 0;
+  for (const body::State& m : flips) {
+    const auto [e, w] = joints(m);
+    const double off_px = std::max((camera.project(e) - camera.project(elbow)).norm(),
+                                   (camera.project(w) - camera.project(wrist)).norm());
+    if (off_px < 1.0 && std::abs(e.z() - elbow.z()) > 100.0) ++exact;
+    EXPECT_GT((e - elbow).norm() + (w - wrist).norm(), 100.0);  // a different pose
+    for (int k = 0; k < body::kDofCount; ++k) {
+      if (k < d::kShoulderRightPhi || k > d::kElbowRight) {
+        EXPECT_EQ(m[k], s[k]);
+      }
     }
   }
+  EXPECT_GE(exact, 1);
 }
 
 TEST(ModeRefinement, PolishesAnArmTowardsTheTruePose) {
@@ -258,6 +263,44 @@ TEST(ModeRefinement, PolishesAnArmTowardsTheTruePose) {
   EXPECT_GT(error(off), 50.0);
   EXPECT_LT(error(r.pose), 0.6 * error(off)) << error(off) << " mm before";
   EXPECT_GT(r.evaluations, 100u);
+}
+
+TEST(ModeRefinement, DepthFlipBringsAnArmBehindTheBodyBackInFront) {
+  // The right arm points towards the camera; the estimate holds its image
+  // twin behind the body (the elbow and wrist at the other points of their
+  // camera rays), a jump of the arm's length that polishing cannot make.
+  body::State truth = synth::rest_pose();
+  truth[d::kShoulderRightPhi] = -1.1, truth[d::kShoulderRightPsi] = 0.5,
+  truth[d::kElbowRight] = -0.3;
+  const RenderedLikelihood scene(truth, 640, 480);
+  const Frame& f = scene.f;
+  body::State behind;
+  double deepest = 0;
+  for (const body::State& m : depth_flips(f.model, f.camera, truth, d::kShoulderRightPhi)) {
+    const auto depth = behind_body_depths(f.model, body::forward_kinematics(f.model, m),
+                                          d::kShoulderRightPhi);
+    if (depth[1] > deepest) deepest = depth[1], behind = m;
+  }
+  ASSERT_GT(deepest, 200.0);
+  const auto error = [&](const body::State& s) {
+    const auto mt = body::marker_positions(f.model, body::forward_kinematics(f.model, truth));
+    const auto ms = body::marker_positions(f.model, body::forward_kinematics(f.model, s));
+    return evaluation::marker_distance(mt, ms, std::vector<bool>(mt.size(), true));
+  };
+  ModeRefinementOptions without;
+  without.depth_flips = false;
+  const RefinedMode stays = refine_mode(scene.lik, behind, without);
+  const RefinedMode flips = refine_mode(scene.lik, behind, ModeRefinementOptions{});
+  // Measured (640x480): behind -11.5 (318 mm), flipped -2.6 (11 mm), the
+  // truth -2.5. At 320x240 a forward arm with a more bent elbow fitted as
+  // well as the truth (191 mm): the image's resolution limits the flips.
+  EXPECT_GT(error(stays.pose), 250.0);
+  EXPECT_GT(flips.log_likelihood, stays.log_likelihood + 5.0);
+  EXPECT_LT(error(flips.pose), 30.0) << error(behind) << " mm before";
+  const auto depth = behind_body_depths(f.model, body::forward_kinematics(f.model, flips.pose),
+                                        d::kShoulderRightPhi);
+  EXPECT_LT(std::max(depth[0], depth[1]), 50.0);
+  EXPECT_EQ(flips.flipped_arms, 1);
 }
 
 TEST(ModeRefinement, SkinBlobStartsRecoverALostArm) {

@@ -121,7 +121,7 @@ TrackedFrame PoseTracker::track(const cv::Mat& frame) {
                                    options_.recovery);
     const RefinedMode r = refine_mode(likelihood_, out.pose, options_.refine, moves);
     out.evaluations += r.evaluations;
-    out.mirrored_arms = r.mirrored_arms;
+    out.flipped_arms = r.flipped_arms;
     if (r.pose != out.pose) refine_drift_ = r.pose - out.pose;
     out.pose = r.pose;
     out.log_likelihood = r.log_likelihood;

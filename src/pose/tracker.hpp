@@ -32,7 +32,7 @@ struct TrackerOptions {
   /// the first rendered sequence better than B (82 vs 116 mm over 30 frames).
   MotionOptions motion{};
   SkinRecoveryOptions recovery{};
-  /// Polishing of the dominant mode, with each arm's mirror pose (pose/mode_refinement).
+  /// Polishing of the dominant mode, with the depth flips of arms behind the body (pose/mode_refinement).
   ModeRefinementOptions refine{};
   /// Train the skin model on the initial pose's head and hands (5.5).
   bool learn_skin = true;
@@ -63,7 +63,7 @@ struct TrackedFrame {
   double ms_features = 0.0, ms_recovery = 0.0, ms_filter = 0.0, ms_refine = 0.0, ms_total = 0.0;
   /// The filter's time by part (prediction, likelihood, mean shift, prior, proposal).
   optim::FilterStageTimes ms_filter_stages;
-  int mirrored_arms = 0;  ///< arms the refinement moved to their mirror pose
+  int flipped_arms = 0;  ///< arms the refinement moved to a depth flip
   /// Share of particles each motion strategy draws for the next frame.
   std::array<double, kMotionStrategyCount> motion_shares{};
 };

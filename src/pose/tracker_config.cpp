@@ -88,7 +88,10 @@ std::vector<Field> fields(TrackerOptions& o) {
                "soft prior for an upright torso (lean, not turn), rad (0: off)"});
   f.push_back({"refine.enabled", &o.refine.enabled,
                "polish the dominant mode by Nelder-Mead (arms, then torso)"});
-  f.push_back({"refine.mirror", &o.refine.mirror, "also try each arm's mirror pose"});
+  f.push_back({"refine.depth_flips", &o.refine.depth_flips,
+               "also try the depth flips of an arm behind the body"});
+  f.push_back({"refine.flip_behind_mm", &o.refine.flip_behind_mm,
+               "depth flips only for an arm this far behind its shoulder (mm)"});
   f.push_back(
       {"refine.arm_evaluations", &o.refine.arm_evaluations, "evaluations per arm and start"});
   f.push_back({"refine.skin_starts", &o.refine.skin_starts,
