@@ -189,6 +189,7 @@ int run_track(const TrackArgs& a) {
                {"total", r.ms_total},
                {"filter_stages", evaluation::stage_times_json(r.ms_filter_stages)}};
     j["flipped_arms"] = r.flipped_arms;
+    j["color_gains"] = {r.color_gains[0], r.color_gains[1], r.color_gains[2]};
     for (int k = 0; k < pose::kMotionStrategyCount; ++k)
       j["motion_shares"][pose::motion_strategy_name(static_cast<pose::MotionStrategy>(k))] =
           r.motion_shares[static_cast<std::size_t>(k)];

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 
+#include "core/error.hpp"
+#include "imaging/color_constancy.hpp"
 #include "imaging/feature_maps.hpp"
 #include "imaging/skin.hpp"
 #include "optim/random.hpp"
@@ -111,6 +113,67 @@ TEST(SkinPosterior, SoftWhereBackgroundLooksLikeSkin) {
   EXPECT_TRUE(SkinPosterior().probability(img).empty());
 }
 
-}  // namespace
+/// A textured scene: a gradient background with noise and a "person" in the middle.
+cv::Mat constancy_scene(std::uint64_t seed) {
+  cv::Mat img(240, 320, CV_8UC3);
+  optim::Rng rng(seed, 7);
+  for (int y = 0; y < img.rows; ++y)
+    for (int x = 0; x < img.cols; ++x)
+      img.at<cv::Vec3b>(y, x) = cv::Vec3b(cv::saturate_cast<uchar>(60 + x / 4 + 20 * rng.uniform()),
+                                          cv::saturate_cast<uchar>(90 + y / 4 + 20 * rng.uniform()),
+                                          cv::saturate_cast<uchar>(120 + 30 * rng.uniform()));
+  return img;
+}
 
+TEST(ColorConstancy, GainsUndoAChangeOfExposureAndWhiteBalance) {
+  const cv::Mat ref = constancy_scene(1);
+  ColorConstancy cc;
+  cc.set_reference(ref);
+  cv::Mat dim;
+  cv::multiply(ref, cv::Scalar(0.6, 0.8, 1.25), dim);  // darker, warmer
+  const cv::Vec3d g = cc.gains(dim);
+  EXPECT_NEAR(g[0], 1 / 0.6, 0.02);
+  EXPECT_NEAR(g[1], 1 / 0.8, 0.02);
+  EXPECT_NEAR(g[2], 1 / 1.25, 0.02);
+  cv::Vec3d used;
+  const cv::Mat back = cc.apply(dim, &used);
+  EXPECT_EQ(used, g);
+  cv::Mat diff;
+  cv::absdiff(back, ref, diff);
+  EXPECT_LE(cv::norm(diff, cv::NORM_INF), 3.0);  // rounding of the dimmed 8-bit values
+  // The reference frame itself passes unchanged (the same buffer).
+  EXPECT_EQ(cc.apply(ref).data, ref.data);
+}
+
+TEST(ColorConstancy, APersonMovingInsideTheBorderChangesNothing) {
+  const cv::Mat ref = constancy_scene(2);
+  ColorConstancy cc;
+  cc.set_reference(ref);
+  cv::Mat moved = ref.clone();
+  cv::rectangle(moved, cv::Rect(100, 40, 120, 170), cv::Scalar(20, 30, 200), cv::FILLED);
+  EXPECT_EQ(cc.gains(moved), cv::Vec3d(1, 1, 1));
+  // Without a reference, or disabled, the gains are one.
+  EXPECT_EQ(ColorConstancy().gains(moved), cv::Vec3d(1, 1, 1));
+  ColorConstancyOptions off;
+  off.enabled = false;
+  ColorConstancy disabled(off);
+  disabled.set_reference(ref);
+  cv::Mat dim;
+  cv::multiply(ref, cv::Scalar(0.5, 0.5, 0.5), dim);
+  EXPECT_EQ(disabled.gains(dim), cv::Vec3d(1, 1, 1));
+  // A change beyond max_gain is clamped.
+  cv::multiply(ref, cv::Scalar(0.1, 0.1, 0.1), dim);
+  EXPECT_NEAR(cc.gains(dim)[0], ColorConstancyOptions{}.max_gain, 1e-12);
+}
+
+TEST(ColorConstancy, OptionsOutOfRangeAreErrors) {
+  ColorConstancyOptions o;
+  o.border = 0.5;
+  EXPECT_THROW(ColorConstancy{o}, OptionError);
+  o = {};
+  o.max_gain = 0.5;
+  EXPECT_THROW(ColorConstancy{o}, OptionError);
+}
+
+}  // namespace
 }  // namespace vitruvian::imaging

@@ -32,8 +32,8 @@ void PoseLikelihood::set_frame(const imaging::FeatureMaps* maps, const cv::Mat* 
     skin_soft_.release();
 }
 
-std::array<double, 2> behind_body_depths(const body::BodyModel& model,
-                                         const body::PosedBody& posed, int first_dof) {
+std::array<double, 2> behind_body_depths(const body::BodyModel& model, const body::PosedBody& posed,
+                                         int first_dof) {
   using body::LimbId;
   const bool right = first_dof == body::dof::kShoulderRightPhi;
   const LimbId upper = right ? LimbId::kUpperArmRight : LimbId::kUpperArmLeft;
@@ -49,7 +49,8 @@ double log_behind_body_prior(const body::BodyModel& model, const body::PosedBody
                              double sigma_mm) {
   double log_p = 0.0;
   for (int arm : {body::dof::kShoulderRightPhi, body::dof::kShoulderLeftPhi})
-    for (double d : behind_body_depths(model, posed, arm)) log_p -= 0.5 * (d / sigma_mm) * (d / sigma_mm);
+    for (double d : behind_body_depths(model, posed, arm))
+      log_p -= 0.5 * (d / sigma_mm) * (d / sigma_mm);
   return log_p;
 }
 

@@ -20,8 +20,8 @@ using CueTable = std::array<std::array<double, kCueCount>, body::kLimbCount>;
 /// How far one arm's elbow and wrist lie behind its shoulder, along the
 /// torso's facing direction (mm; 0 in front). first_dof: the arm's
 /// body::dof::kShoulderRightPhi or kShoulderLeftPhi.
-std::array<double, 2> behind_body_depths(const body::BodyModel& model,
-                                         const body::PosedBody& posed, int first_dof);
+std::array<double, 2> behind_body_depths(const body::BodyModel& model, const body::PosedBody& posed,
+                                         int first_dof);
 /// The soft prior against arms behind the body (CueParameters::behind_body_sigma).
 double log_behind_body_prior(const body::BodyModel& model, const body::PosedBody& posed,
                              double sigma_mm);

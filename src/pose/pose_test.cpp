@@ -277,8 +277,8 @@ TEST(ModeRefinement, DepthFlipBringsAnArmBehindTheBodyBackInFront) {
   body::State behind;
   double deepest = 0;
   for (const body::State& m : depth_flips(f.model, f.camera, truth, d::kShoulderRightPhi)) {
-    const auto depth = behind_body_depths(f.model, body::forward_kinematics(f.model, m),
-                                          d::kShoulderRightPhi);
+    const auto depth =
+        behind_body_depths(f.model, body::forward_kinematics(f.model, m), d::kShoulderRightPhi);
     if (depth[1] > deepest) deepest = depth[1], behind = m;
   }
   ASSERT_GT(deepest, 200.0);

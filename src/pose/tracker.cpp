@@ -28,13 +28,15 @@ void TrackerOptions::check() const {
   refine.check();
   cues.check();
   features.check();
+  constancy.check();
 }
 
 PoseTracker::PoseTracker(body::BodyModel model, body::Camera camera, TrackerOptions options,
                          imaging::SkinModel skin)
     : options_((options.check(), options)),
       likelihood_(std::move(model), std::move(camera), options.cues),
-      skin_(std::move(skin)) {}
+      skin_(std::move(skin)),
+      constancy_(options.constancy) {}
 
 void PoseTracker::segment_skin(const cv::Mat& frame) {
   skin_mask_ = skin_.segment(frame);
@@ -47,6 +49,7 @@ void PoseTracker::segment_skin(const cv::Mat& frame) {
 
 void PoseTracker::initialize(const body::State& pose, const cv::Mat& frame) {
   const body::BodyModel& m = likelihood_.model();
+  constancy_.set_reference(frame);
   maps_ = imaging::FeatureMaps(frame, options_.features);
   if (options_.learn_skin)
     skin_ = learn_skin_model(m, likelihood_.camera(), frame, pose, skin_, &skin_report_,
@@ -87,10 +90,11 @@ void PoseTracker::initialize(const body::State& pose, const cv::Mat& frame) {
   filter_->initialize(start);
 }
 
-TrackedFrame PoseTracker::track(const cv::Mat& frame) {
+TrackedFrame PoseTracker::track(const cv::Mat& input) {
   if (!filter_) throw std::logic_error("PoseTracker: initialize() first");
   TrackedFrame out;
   const auto t0 = Clock::now();
+  const cv::Mat frame = constancy_.apply(input, &out.color_gains);  // the first frame's light
   maps_.compute(frame, options_.features);  // once per frame, shared by all particles
   segment_skin(frame);
   likelihood_.set_frame(&maps_, &skin_mask_, &skin_probability_);

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <memory>
 
+#include "imaging/color_constancy.hpp"
 #include "imaging/feature_maps.hpp"
 #include "imaging/skin.hpp"
 #include "optim/kernel_particle_filter.hpp"
@@ -32,7 +33,8 @@ struct TrackerOptions {
   /// the first rendered sequence better than B (82 vs 116 mm over 30 frames).
   MotionOptions motion{};
   SkinRecoveryOptions recovery{};
-  /// Polishing of the dominant mode, with the depth flips of arms behind the body (pose/mode_refinement).
+  /// Polishing of the dominant mode, with the depth flips of arms behind the body
+  /// (pose/mode_refinement).
   ModeRefinementOptions refine{};
   /// Train the skin model on the initial pose's head and hands (5.5).
   bool learn_skin = true;
@@ -50,6 +52,10 @@ struct TrackerOptions {
   int threads = 0;
   CueParameters cues{};
   imaging::FeatureOptions features{};
+  /// Colour constancy against the first frame (imaging/color_constancy.hpp):
+  /// every frame's channels scaled so that its border keeps the first
+  /// frame's mean colour, before features and skin.
+  imaging::ColorConstancyOptions constancy{};
   void check() const;
 };
 
@@ -64,6 +70,8 @@ struct TrackedFrame {
   /// The filter's time by part (prediction, likelihood, mean shift, prior, proposal).
   optim::FilterStageTimes ms_filter_stages;
   int flipped_arms = 0;  ///< arms the refinement moved to a depth flip
+  /// The colour-constancy gains (B, G, R) that mapped this frame onto the first one's light.
+  cv::Vec3d color_gains{1, 1, 1};
   /// Share of particles each motion strategy draws for the next frame.
   std::array<double, kMotionStrategyCount> motion_shares{};
 };
@@ -93,6 +101,7 @@ class PoseTracker {
   imaging::SkinModel skin_;
   std::unique_ptr<optim::KernelParticleFilter> filter_;
   std::shared_ptr<MixedMotionModel> mixed_;
+  imaging::ColorConstancy constancy_;
   imaging::FeatureMaps maps_;
   cv::Mat skin_mask_;
   imaging::SkinPosterior skin_posterior_;  ///< soft skin, learned with the skin model

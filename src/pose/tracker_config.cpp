@@ -113,6 +113,12 @@ std::vector<Field> fields(TrackerOptions& o) {
   f.push_back({"features.levels", &o.features.levels, "pyramid levels"});
   f.push_back(
       {"features.edge_scale", &o.features.edge_scale, "derivative normalisation scale (5.3.3)"});
+  f.push_back({"features.color_constancy", &o.constancy.enabled,
+               "scale each frame's channels so its border keeps the first frame's mean colour"});
+  f.push_back({"features.constancy_border", &o.constancy.border,
+               "border band for the colour constancy, share of width and height"});
+  f.push_back({"features.constancy_max_gain", &o.constancy.max_gain,
+               "largest colour-constancy gain per channel"});
   return f;
 }
 
