@@ -414,7 +414,7 @@ TEST(Tracker, FollowsARenderedSequenceAndIsThreadInvariant) {
 #ifdef NDEBUG
   // A regression bound on the mean over three seeds, not the goal (issue 4
   // aims at 60 mm on all of A): these 30 frames hold the first pointing
-  // gesture (measured 36 mm; 175 before the torso's slower noise, the costlier
+  // gesture (measured 39 mm; 175 before the torso's slower noise, the costlier
   // hidden share and the elliptic skin core); a tracker that loses the arm and
   // the torso's depth is off by 300 mm and more.
   double mean = evaluation::evaluate_poses(gt, one, model).mu_seq_mm;
