@@ -75,7 +75,13 @@ void axis_frame(const body::LimbPolygon& p, double& s, double& c) {
 
 }  // namespace
 
-Occluders::Occluders(const std::array<body::LimbPolygon, body::kLimbCount>& polygons, int limb) {
+Occluders::Occluders(cv::Size frame) {
+  if (frame.width > 0 && frame.height > 0) frame_ = {frame.width - 1.0, frame.height - 1.0};
+}
+
+Occluders::Occluders(const std::array<body::LimbPolygon, body::kLimbCount>& polygons, int limb,
+                     cv::Size frame)
+    : Occluders(frame) {
   const auto& self = polygons[static_cast<std::size_t>(limb)];
   auto box = [](const body::LimbPolygon& p, Eigen::Vector2d& lo, Eigen::Vector2d& hi) {
     lo = hi = p.corners[0];
@@ -95,6 +101,8 @@ Occluders::Occluders(const std::array<body::LimbPolygon, body::kLimbCount>& poly
 }
 
 bool Occluders::hides(const Eigen::Vector2d& z) const {
+  if (frame_.x() > 0 && !(z.x() >= 0 && z.y() >= 0 && z.x() <= frame_.x() && z.y() <= frame_.y()))
+    return true;
   for (int k = 0; k < count_; ++k) {
     const Quad& q = quads_[static_cast<std::size_t>(k)];
     if ((z.array() < q.lo.array()).any() || (z.array() > q.hi.array()).any()) continue;

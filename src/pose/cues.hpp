@@ -81,16 +81,22 @@ struct CueParameters {
   void check() const;
 };
 
-/// The limbs in front of one limb in the image: its cue points inside their
-/// polygons show them, not it (self-occlusion).
+/// What keeps a limb's cue points from showing it: the limbs in front of it
+/// in the image (self-occlusion: points inside their polygons show them) and
+/// the frame's border (a point outside the image shows nothing; sampled, it
+/// would read the border's pixels as evidence about a hand above the frame).
 class Occluders {
  public:
   Occluders() = default;
+  /// Only the frame: points outside [0, width - 1] x [0, height - 1] are
+  /// hidden (an empty size: none).
+  explicit Occluders(cv::Size frame);
   /// The polygons nearer to the camera than polygons[limb] (by the depth of
-  /// the axis midpoint) whose bounding boxes overlap its own.
-  Occluders(const std::array<body::LimbPolygon, body::kLimbCount>& polygons, int limb);
+  /// the axis midpoint) whose bounding boxes overlap its own, and the frame.
+  Occluders(const std::array<body::LimbPolygon, body::kLimbCount>& polygons, int limb,
+            cv::Size frame = {});
   bool hides(const Eigen::Vector2d& z) const;
-  bool empty() const { return count_ == 0; }
+  bool empty() const { return count_ == 0 && frame_.x() <= 0; }
 
  private:
   struct Quad {
@@ -99,6 +105,7 @@ class Occluders {
   };
   std::array<Quad, body::kLimbCount> quads_{};
   int count_ = 0;
+  Eigen::Vector2d frame_{0, 0};  ///< largest x and y inside the frame; 0: no frame
 };
 
 /// A cue's error over the points a limb shows, and the share of its points it shows.

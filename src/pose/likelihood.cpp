@@ -56,7 +56,8 @@ double log_behind_body_prior(const body::BodyModel& model, const body::PosedBody
 
 Occluders PoseLikelihood::occluders(const std::array<body::LimbPolygon, body::kLimbCount>& polys,
                                     int limb) const {
-  return params_.self_occlusion ? Occluders(polys, limb) : Occluders();
+  const cv::Size frame = maps_ ? cv::Size(maps_->width(), maps_->height()) : cv::Size();
+  return params_.self_occlusion ? Occluders(polys, limb, frame) : Occluders(frame);
 }
 
 void PoseLikelihood::learn_colors(const body::State& pose) {

@@ -119,6 +119,26 @@ TEST(Cues, NearerLimbsHideCuePoints) {
   EXPECT_DOUBLE_EQ(edge_error(polys[arm], maps, 20).visible, 1.0);
 }
 
+TEST(Cues, PointsOutsideTheFrameShowNothing) {
+  const Occluders frame(cv::Size(200, 100));
+  EXPECT_TRUE(frame.hides({-0.5, 50}));
+  EXPECT_TRUE(frame.hides({100, 100.5}));  // beyond the last row
+  EXPECT_FALSE(frame.hides({199, 99}));
+  EXPECT_FALSE(frame.hides({100, 50}));
+  EXPECT_FALSE(Occluders().hides({-50, -50}));  // no frame: nothing hidden
+  // A hand raised half out of the top of the frame, the part inside on skin,
+  // the frame's first rows not: sampled, the outside half would read them
+  // (the sampler clamps to the border) as evidence against the hand.
+  cv::Mat mask(200, 200, CV_8U, cv::Scalar(0));
+  cv::rectangle(mask, cv::Rect(80, 2, 40, 44), cv::Scalar(1), cv::FILLED);
+  mask = soft_skin_map(mask, 0.0);
+  const body::LimbPolygon hand = rectangle(80, -40, 120, 50, 2500);
+  const CueError inside = skin_error(hand, mask, nullptr, Occluders(mask.size()));
+  EXPECT_NEAR(inside.visible, 0.5, 0.15);
+  EXPECT_LT(inside.error, 0.05);
+  EXPECT_GT(skin_error(hand, mask).error, 0.3);
+}
+
 TEST(Cues, ColourDistanceToleratesShadingNotOtherColours) {
   const cv::Vec3d red(40, 40, 200), shaded_red(20, 20, 100), green(40, 200, 40);
   const double plain = cv::norm(shaded_red - red);
