@@ -58,10 +58,6 @@ std::pair<body::State, double> polish(const body::BodyModel& model, const body::
   return {s, r.value};
 }
 
-}  // namespace
-
-namespace {
-
 /// The two points of the ray c + t u (|u| = 1, t > 0 ahead) at distance r
 /// from p, the nearer to the camera first; where the ray passes farther than r
 /// from p, its point nearest to p, twice.
