@@ -3,7 +3,10 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <opencv2/imgproc.hpp>
+#include <vector>
 
 #include "core/error.hpp"
 
@@ -54,14 +57,36 @@ cv::Mat normalize_derivative(const cv::Mat& d, double edge_scale) {
 
 double derivative_scale(const cv::Mat& d, double edge_scale) {
   // Median of |d| from a subsample: a robust scale of the level's texture.
-  std::vector<float> v;
-  v.reserve(static_cast<std::size_t>(d.total() / 7 + 1));
+  // Found exactly by a radix select: the bit patterns of non-negative floats
+  // order like their values, so a histogram of their top bits picks the bin
+  // that holds the median and nth_element finishes within that bin (a
+  // nth_element over all the samples took a fifth of the feature maps' time).
+  std::vector<std::uint32_t> bits;
+  bits.reserve(static_cast<std::size_t>(d.total() / 7 + 1));
   for (int y = 0; y < d.rows; y += 3)
-    for (int x = y % 2; x < d.cols; x += 3) v.push_back(std::abs(d.at<float>(y, x)));
+    for (int x = y % 2; x < d.cols; x += 3) {
+      const float a = std::abs(d.at<float>(y, x));
+      std::uint32_t u;
+      std::memcpy(&u, &a, sizeof u);
+      bits.push_back(u);
+    }
   double median = 0.0;
-  if (!v.empty()) {
-    std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
-    median = v[v.size() / 2];
+  if (!bits.empty()) {
+    constexpr int kShift = 18;  // 14 bits: the exponent and 5 of the mantissa (1/32 octave)
+    std::vector<std::uint32_t> histogram(std::size_t{1} << (32 - kShift), 0);
+    for (std::uint32_t u : bits) ++histogram[u >> kShift];
+    const std::size_t k = bits.size() / 2;  // the median's rank
+    std::size_t below = 0, bin = 0;
+    while (below + histogram[bin] <= k) below += histogram[bin++];
+    std::vector<std::uint32_t> in_bin;
+    in_bin.reserve(histogram[bin]);
+    for (std::uint32_t u : bits)
+      if ((u >> kShift) == bin) in_bin.push_back(u);
+    const auto nth = in_bin.begin() + static_cast<long>(k - below);
+    std::nth_element(in_bin.begin(), nth, in_bin.end());
+    float m;
+    std::memcpy(&m, &*nth, sizeof m);
+    median = m;
   }
   return std::max(edge_scale * median, 1e-3);
 }

@@ -175,5 +175,29 @@ TEST(ColorConstancy, OptionsOutOfRangeAreErrors) {
   EXPECT_THROW(ColorConstancy{o}, OptionError);
 }
 
+TEST(FeatureMaps, DerivativeScaleIsTheExactMedianOfItsSubsample) {
+  // The radix select against nth_element over the same subsample (every
+  // third row, every third column, staggered), on heavy-tailed values with
+  // zeros and ties.
+  optim::Rng rng(11, 3);
+  for (int trial = 0; trial < 4; ++trial) {
+    cv::Mat d(97 + trial, 131, CV_32F);
+    for (int y = 0; y < d.rows; ++y)
+      for (int x = 0; x < d.cols; ++x) {
+        const double u = rng.uniform();
+        d.at<float>(y, x) = u < 0.2 ? 0.0f
+                            : u < 0.3
+                                ? -0.125f
+                                : static_cast<float>(rng.normal() * std::exp(4 * rng.uniform()));
+      }
+    std::vector<float> v;
+    for (int y = 0; y < d.rows; y += 3)
+      for (int x = y % 2; x < d.cols; x += 3) v.push_back(std::abs(d.at<float>(y, x)));
+    std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
+    EXPECT_EQ(derivative_scale(d, 4.0), std::max(4.0 * v[v.size() / 2], 1e-3)) << trial;
+  }
+  EXPECT_EQ(derivative_scale(cv::Mat::zeros(30, 30, CV_32F), 4.0), 1e-3);  // the floor
+}
+
 }  // namespace
 }  // namespace vitruvian::imaging
