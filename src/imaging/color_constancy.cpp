@@ -7,15 +7,10 @@
 
 namespace vitruvian::imaging {
 
-void ColorConstancyOptions::check() const {
-  require(border > 0 && border < 0.5, "features.constancy_border", "must lie in ]0, 0.5[");
-  require(max_gain >= 1, "features.constancy_max_gain", "must be >= 1");
-}
+namespace {
 
-ColorConstancy::ColorConstancy(ColorConstancyOptions options)
-    : options_((options.check(), options)) {}
-
-cv::Vec3d ColorConstancy::border_mean(const cv::Mat& frame, double border) {
+/// Mean colour (B, G, R) of the border band of width `border` (share of the size).
+cv::Vec3d border_mean(const cv::Mat& frame, double border) {
   const int bw = std::max(1, static_cast<int>(std::lround(border * frame.cols)));
   const int bh = std::max(1, static_cast<int>(std::lround(border * frame.rows)));
   // Top and bottom bands over the full width, left and right between them.
@@ -33,6 +28,16 @@ cv::Vec3d ColorConstancy::border_mean(const cv::Mat& frame, double border) {
   }
   return pixels > 0 ? sum / pixels : cv::Vec3d(0, 0, 0);
 }
+
+}  // namespace
+
+void ColorConstancyOptions::check() const {
+  require(border > 0 && border < 0.5, "features.constancy_border", "must lie in ]0, 0.5[");
+  require(max_gain >= 1, "features.constancy_max_gain", "must be >= 1");
+}
+
+ColorConstancy::ColorConstancy(ColorConstancyOptions options)
+    : options_((options.check(), options)) {}
 
 void ColorConstancy::set_reference(const cv::Mat& frame) {
   if (!options_.enabled || frame.empty() || frame.type() != CV_8UC3) return;

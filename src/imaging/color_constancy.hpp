@@ -28,7 +28,6 @@ class ColorConstancy {
 
   /// The frame whose illumination the cues learned their colours under.
   void set_reference(const cv::Mat& frame);
-  bool has_reference() const { return has_reference_; }
   /// Per-channel gains (B, G, R) that map `frame`'s border mean onto the
   /// reference's; (1, 1, 1) without a reference or when disabled.
   cv::Vec3d gains(const cv::Mat& frame) const;
@@ -36,9 +35,6 @@ class ColorConstancy {
   /// [0, 255]; the frame itself when the gains are all within 0.5 % of 1.
   /// `used`, if given, receives the gains.
   cv::Mat apply(const cv::Mat& frame, cv::Vec3d* used = nullptr) const;
-
-  /// Mean colour (B, G, R) of the border band of width `border` (share of the size).
-  static cv::Vec3d border_mean(const cv::Mat& frame, double border);
 
  private:
   ColorConstancyOptions options_;
