@@ -76,31 +76,6 @@ double Kernel::shadow_profile(double r) const {
   return 0.0;
 }
 
-void Kernel::apply_profile(Eigen::Ref<Eigen::ArrayXXd> r, bool shadow) const {
-  const double support = support_sq();
-  r = r.max(0.0);
-  switch (type_) {
-    case KernelType::kEpanechnikov:
-      if (shadow)
-        r = (r <= 1.0).cast<double>();
-      else
-        r = (r <= 1.0).select(1.0 - r, 0.0);
-      return;
-    case KernelType::kGaussian:
-      r = (shadow ? 0.5 : 1.0) * (-0.5 * r).exp();
-      return;
-    case KernelType::kTruncatedGaussian:
-      r = (r <= support).select((shadow ? 0.5 : 1.0) * (-0.5 * r).exp(), 0.0);
-      return;
-    case KernelType::kUnity:
-      if (shadow)
-        r.setZero();
-      else
-        r = (r <= 1.0).cast<double>();
-      return;
-  }
-}
-
 Kernel Kernel::shadow() const {
   switch (type_) {
     case KernelType::kEpanechnikov:

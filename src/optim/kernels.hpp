@@ -36,9 +36,6 @@ class Kernel {
   double profile(double r) const;
   /// Shadow profile g(r) = -k'(r) (Eq. 3.14/3.15); zero outside the support.
   double shadow_profile(double r) const;
-  /// In place, element-wise: r <- k(r), or g(r) with `shadow` (the
-  /// vectorised form of the two above, for the engines' inner loops).
-  void apply_profile(Eigen::Ref<Eigen::ArrayXXd> r, bool shadow) const;
   /// Squared radius beyond which the profile is zero (infinity for Gaussian).
   double support_sq() const;
   /// Whether mean shift can use this kernel (its shadow is not a Dirac shell).

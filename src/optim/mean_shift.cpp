@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "core/error.hpp"
+#include "optim/pair_sums.hpp"
 #include "optim/point_blocks.hpp"
 
 namespace vitruvian::optim {
@@ -52,77 +53,74 @@ void check_shapes(ConstStatesRef samples, ConstVectorRef weights, ConstVectorRef
     if (!(bandwidth[j] > 0.0)) throw OptionError("bandwidth", "must be > 0 in every dimension");
 }
 
-/// Points and samples in bandwidth units, centred at the samples' mean (so
-/// that the distances' cancellation, |x|^2 + |s|^2 - 2 x.s, stays far below
-/// the kernels' scale), grouped into blocks of near neighbours.
-struct ScaledSets {
-  ScaledSets(ConstStatesRef samples, ConstVectorRef bandwidth, ConstStatesRef points, bool spatial)
-      : inv_h(bandwidth.cwiseInverse().transpose()),
-        center(samples.colwise().mean()),
-        s((samples.rowwise() - center).array().rowwise() * inv_h.array()),
-        p((points.rowwise() - center).array().rowwise() * inv_h.array()),
-        sb(s, {}, kBlock, spatial),
-        pb(p, {}, kBlock, spatial) {}
-  static constexpr Eigen::Index kBlock = 64;
-  Eigen::RowVectorXd inv_h, center;
-  StateMatrix s, p;
-  PointBlocks sb, pb;
+/// The pair-sum profile of a kernel (or of its shadow) and the factor that
+/// makes it the kernel's profile k (or g): the Gaussian's shadow is exp(-r/2) / 2.
+struct PairKernel {
+  PairProfile profile;
+  double support, factor;
 };
 
-/// Calls visit(rows, w, picked) for each block of points, with `rows`
-/// the points' indices, `picked` the samples within the kernel's reach of the
-/// block (all of them for a Gaussian; for a kernel of finite support the
-/// samples of every block whose bounding box comes that close) and
-/// w(r, i) the kernel profile (or, with `shadow`, the shadow profile) of
-/// ||(x_{rows[r]} - s_{picked[i]}) ./ h||^2. Distances from one matrix product
-/// per block. Blocks depend only on the sets, so results do not depend on the
-/// thread count; each thread reuses its buffers.
-template <class Visit>
-void for_each_block(const Kernel& kernel, bool shadow, ConstStatesRef samples,
-                    ConstVectorRef bandwidth, ConstStatesRef points, ThreadPool& pool,
-                    Visit&& visit) {
-  const double reach = (shadow ? kernel.shadow() : kernel).support_sq();
-  const ScaledSets sets(samples, bandwidth, points, std::isfinite(reach));
-  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(samples.cols());
-  const Eigen::VectorXd unit = Eigen::VectorXd::Ones(samples.cols());
-  std::vector<Eigen::Index> every(static_cast<std::size_t>(samples.rows()));
-  std::iota(every.begin(), every.end(), Eigen::Index{0});
-  const Eigen::RowVectorXd every_sq = sets.s.rowwise().squaredNorm().transpose();
-  pool.parallel_for(
-      static_cast<std::size_t>(sets.pb.count()), 1, [&](std::size_t b0, std::size_t b1) {
-        thread_local Eigen::MatrixXd s, w;
-        thread_local std::vector<Eigen::Index> rows, picked;
-        for (auto t = static_cast<Eigen::Index>(b0); t < static_cast<Eigen::Index>(b1); ++t) {
-          const PointBlocks& pb = sets.pb;
-          const PointBlocks& sb = sets.sb;
-          picked.clear();
-          for (Eigen::Index b = 0; b < sb.count(); ++b) {
-            if (std::isfinite(reach) && box_gap_squared(pb.lower(t), pb.upper(t), sb.lower(b),
-                                                        sb.upper(b), zero, unit) > reach)
-              continue;
-            for (Eigen::Index r = sb.begin(b); r < sb.end(b); ++r) picked.push_back(sb.index(r));
-          }
-          rows.clear();
-          for (Eigen::Index r = pb.begin(t); r < pb.end(t); ++r) rows.push_back(pb.index(r));
-          const auto p = pb.points().middleRows(pb.begin(t), pb.end(t) - pb.begin(t));
-          // Every sample within reach (a Gaussian, a spread set): no copy.
-          const bool all = picked.size() == every.size();
-          const auto n = static_cast<Eigen::Index>(picked.size());
-          w.resize(p.rows(), n);
-          if (all) {
-            w.noalias() = -2.0 * p * sets.s.transpose();
-            w.rowwise() += every_sq;
-          } else {
-            s.resize(n, samples.cols());
-            for (Eigen::Index i = 0; i < n; ++i) s.row(i) = sets.s.row(picked[std::size_t(i)]);
-            w.noalias() = -2.0 * p * s.transpose();
-            w.rowwise() += s.rowwise().squaredNorm().transpose();
-          }
-          w.colwise() += p.rowwise().squaredNorm();
-          kernel.apply_profile(w.array(), shadow);
-          visit(rows, w, all ? every : picked);
-        }
-      });
+PairKernel pair_kernel(const Kernel& kernel, bool shadow) {
+  const Kernel k = shadow ? kernel.shadow() : kernel;
+  const double support = k.support_sq();
+  switch (k.type()) {
+    case KernelType::kEpanechnikov:
+      return {PairProfile::kEpanechnikov, support, 1.0};
+    case KernelType::kGaussian:
+    case KernelType::kTruncatedGaussian:
+      return {PairProfile::kGaussian, support, shadow ? 0.5 : 1.0};
+    case KernelType::kUnity:
+      break;
+  }
+  return {PairProfile::kFlat, support, 1.0};
+}
+
+/// sums(f, n) = sum_i k(||(x_n - s_i) ./ h||^2) u(i, f) (with `shadow`, the
+/// shadow profile g) for every point x_n (a column of the result, in the
+/// points' order) over the samples s_i with their weight rows u(i, .).
+/// Points and samples in bandwidth units, centred at the samples' mean, are
+/// grouped into blocks of near neighbours; for a kernel of finite support,
+/// only the pairs of blocks whose bounding boxes come within its reach are
+/// summed (optim/point_blocks.hpp). Blocks depend only on the sets, so the
+/// result does not depend on the thread count.
+RowMajorMatrix kernel_pair_sums(const Kernel& kernel, bool shadow, ConstStatesRef samples,
+                                ConstVectorRef bandwidth, ConstStatesRef points,
+                                const RowMajorMatrix& u, ThreadPool& pool) {
+  constexpr Eigen::Index kBlock = 64;
+  const PairKernel pk = pair_kernel(kernel, shadow);
+  const bool finite = std::isfinite(pk.support);
+  const Eigen::RowVectorXd inv_h = bandwidth.cwiseInverse().transpose();
+  const Eigen::RowVectorXd centre = samples.colwise().mean();
+  const StateMatrix s = (samples.rowwise() - centre).array().rowwise() * inv_h.array();
+  const StateMatrix p = (points.rowwise() - centre).array().rowwise() * inv_h.array();
+  const PointBlocks sb(s, {}, kBlock, finite), pb(p, {}, kBlock, finite);
+  // Operands in the layouts of optim/pair_sums.hpp: the points dimension-major
+  // with room for the loop's 8 points past the last, samples and weights row
+  // by row in block order.
+  const Eigen::Index dims = samples.cols(), n = points.rows(), nf = u.cols(), ld = n + 8;
+  RowMajorMatrix xt = RowMajorMatrix::Zero(dims, ld);
+  xt.leftCols(n) = pb.points().transpose();
+  RowMajorMatrix ub(u.rows(), nf);
+  for (Eigen::Index r = 0; r < u.rows(); ++r) ub.row(r) = u.row(sb.index(r));
+  RowMajorMatrix sums = RowMajorMatrix::Zero(nf, ld);
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(dims), unit = Eigen::VectorXd::Ones(dims);
+  pool.parallel_for(static_cast<std::size_t>(pb.count()), 1, [&](std::size_t b0, std::size_t b1) {
+    for (auto t = static_cast<Eigen::Index>(b0); t < static_cast<Eigen::Index>(b1); ++t) {
+      const Eigen::Index r0 = pb.begin(t), nr = pb.end(t) - r0;
+      for (Eigen::Index b = 0; b < sb.count(); ++b) {
+        if (finite && box_gap_squared(pb.lower(t), pb.upper(t), sb.lower(b), sb.upper(b), zero,
+                                      unit) > pk.support)
+          continue;
+        const Eigen::Index s0 = sb.begin(b), ns = sb.end(b) - s0;
+        add_pair_sums(pk.profile, pk.support,
+                      {xt.data() + r0, ld, nr, dims, sb.points().data() + s0 * dims, ns,
+                       ub.data() + s0 * nf, nf, sums.data() + r0, ld});
+      }
+    }
+  });
+  RowMajorMatrix out(nf, n);
+  for (Eigen::Index r = 0; r < n; ++r) out.col(pb.index(r)) = pk.factor * sums.col(r);
+  return out;
 }
 
 }  // namespace
@@ -131,36 +129,26 @@ double mean_shift_step(const Kernel& kernel, ConstStatesRef samples, ConstVector
                        ConstVectorRef bandwidth, ConstStatesRef points, StatesRef shifted,
                        ThreadPool& pool) {
   check_shapes(samples, weights, bandwidth, points);
+  // Eq. 3.12 / 3.28: one weight row per sample, w_i s_i (numerators) and w_i.
+  const Eigen::Index dims = samples.cols();
+  RowMajorMatrix u(samples.rows(), dims + 1);
+  for (Eigen::Index i = 0; i < samples.rows(); ++i) {
+    const double w = weights.size() ? weights[i] : 1.0;
+    u.row(i).head(dims) = w * samples.row(i);
+    u(i, dims) = w;
+  }
+  const RowMajorMatrix sums = kernel_pair_sums(kernel, true, samples, bandwidth, points, u, pool);
   const Eigen::RowVectorXd inv_h = bandwidth.cwiseInverse().transpose();
-  std::vector<double> max_shift(static_cast<std::size_t>(points.rows()), 0.0);
-  for_each_block(kernel, true, samples, bandwidth, points, pool,
-                 [&](const std::vector<Eigen::Index>& rows, Eigen::MatrixXd& g,
-                     const std::vector<Eigen::Index>& picked) {
-                   thread_local Eigen::MatrixXd s, num;
-                   if (g.cols() == samples.rows()) {  // every sample, in order
-                     if (weights.size()) g.array().rowwise() *= weights.transpose().array();
-                     num.noalias() = g * samples;  // Eq. 3.12 / 3.28, numerators
-                   } else {
-                     s.resize(g.cols(), samples.cols());
-                     for (Eigen::Index i = 0; i < g.cols(); ++i) {
-                       const Eigen::Index k = picked[std::size_t(i)];
-                       s.row(i) = samples.row(k);
-                       if (weights.size()) g.col(i) *= weights[k];
-                     }
-                     num.noalias() = g * s;
-                   }
-                   for (Eigen::Index r = 0; r < g.rows(); ++r) {
-                     const Eigen::Index row = rows[std::size_t(r)];
-                     const double denom = g.row(r).sum();
-                     if (denom > 0.0)
-                       shifted.row(row) = num.row(r) / denom;
-                     else
-                       shifted.row(row) = points.row(row);  // no sample in the window: stay
-                     max_shift[static_cast<std::size_t>(row)] =
-                         (shifted.row(row) - points.row(row)).cwiseProduct(inv_h).norm();
-                   }
-                 });
-  return max_shift.empty() ? 0.0 : *std::max_element(max_shift.begin(), max_shift.end());
+  double max_shift = 0.0;
+  for (Eigen::Index r = 0; r < points.rows(); ++r) {
+    const double denom = sums(dims, r);
+    if (denom > 0.0)
+      shifted.row(r) = sums.col(r).head(dims).transpose() / denom;
+    else
+      shifted.row(r) = points.row(r);  // no sample in the window: stay
+    max_shift = std::max(max_shift, (shifted.row(r) - points.row(r)).cwiseProduct(inv_h).norm());
+  }
+  return max_shift;
 }
 
 void kernel_density(const Kernel& kernel, ConstStatesRef samples, ConstVectorRef weights,
@@ -168,23 +156,13 @@ void kernel_density(const Kernel& kernel, ConstStatesRef samples, ConstVectorRef
                     ThreadPool& pool) {
   check_shapes(samples, weights, bandwidth, points);
   const double c = kernel.normalization(static_cast<int>(samples.cols())) / bandwidth.prod();
-  for_each_block(kernel, false, samples, bandwidth, points, pool,
-                 [&](const std::vector<Eigen::Index>& rows, Eigen::MatrixXd& k,
-                     const std::vector<Eigen::Index>& picked) {
-                   thread_local Eigen::VectorXd sums, w;
-                   if (!weights.size()) {
-                     sums = k.rowwise().sum();
-                   } else if (k.cols() == samples.rows()) {  // every sample, in order
-                     sums.noalias() = k * weights;           // Eq. 3.4, K_H
-                   } else {
-                     w.resize(k.cols());
-                     for (Eigen::Index i = 0; i < k.cols(); ++i)
-                       w[i] = weights[picked[std::size_t(i)]];
-                     sums.noalias() = k * w;
-                   }
-                   for (Eigen::Index r = 0; r < k.rows(); ++r)
-                     density[rows[std::size_t(r)]] = c * sums[r];
-                 });
+  RowMajorMatrix u(samples.rows(), 1);
+  if (weights.size())
+    u.col(0) = weights;  // Eq. 3.4, K_H
+  else
+    u.setOnes();
+  density =
+      c * kernel_pair_sums(kernel, false, samples, bandwidth, points, u, pool).row(0).transpose();
 }
 
 std::vector<Mode> group_modes(ConstStatesRef points, ConstVectorRef weights,

@@ -1,11 +1,14 @@
 #include "pose/motion_models.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include "core/error.hpp"
 #include "optim/kernels.hpp"
 #include "optim/mean_shift.hpp"
+#include "optim/pair_sums.hpp"
 #include "optim/point_blocks.hpp"
 
 namespace vitruvian::pose {
@@ -129,14 +132,24 @@ void MixedMotionModel::prior_density(optim::ConstStatesRef x, optim::ConstStates
     acc += share_[kNoise] * part;
   }
 
-  // Drift strategies: Gaussians of width sigma around the moved predecessors.
-  // One distance matrix per block of particles serves every drift v:
-  // |x - p - v|^2 = |x - p|^2 - 2 x.v + 2 p.v + |v|^2 (in units of sigma).
+  // Drift strategies: Gaussians of width sigma around the moved predecessors,
+  // sum_l w_l N(x; p_l + v, sigma). In units of sigma, with both sets centred
+  // on the predecessors' mean:
+  //   exp(-|x - p - v|^2 / 2) = exp(-|x - p|^2 / 2) * exp(x.v - |v|^2 / 2) * exp(-p.v),
+  // so one exponential per pair, exp(-|x - p|^2 / 2), serves every drift whose
+  // factors stay within the range of a double ("shared" drifts: the linear
+  // velocity and the templates, a few sigma): each one's pair sum weighs the
+  // predecessors by w exp(-p.v) and is scaled by exp(x.v - |v|^2 / 2) after.
+  // A long drift (a recovery drift moves a hand by some 30 sigma, whose
+  // factors would reach exp(1000)) sums against the moved predecessors p + v
+  // instead. The pair sums (optim/pair_sums.hpp) skip every pair of blocks
+  // beyond the reach of the drifts they serve.
   struct Drift {
-    Eigen::VectorXd v;  // in state units
     double share;
-    Eigen::VectorXd xv, pv;
-    double vv;
+    Eigen::VectorXd v;      // in state units
+    Eigen::RowVectorXd vs;  // in units of sigma
+    Eigen::VectorXd xv;     // x.v - |v|^2 / 2 (in units of sigma, centred)
+    Eigen::VectorXd pv;     // p.v
   };
   std::vector<Drift> drifts;
   for (int k = kLinear; k < kMotionStrategyCount; ++k) {
@@ -144,46 +157,78 @@ void MixedMotionModel::prior_density(optim::ConstStatesRef x, optim::ConstStates
     const std::size_t n = drift_count(k);
     for (std::size_t c = 0; c < n; ++c)
       drifts.push_back(
-          {drift_of(k, c), share_[static_cast<std::size_t>(k)] / double(n), {}, {}, 0});
+          {share_[static_cast<std::size_t>(k)] / double(n), drift_of(k, c), {}, {}, {}});
   }
   if (!drifts.empty()) {
-    constexpr double kFar = 60.0;  // exp(-30) < 1e-13
+    using RowMajor = optim::RowMajorMatrix;
+    constexpr double kFar = 60.0;     // a block pair farther than exp(-30) apart adds nothing
+    constexpr double kRange = 300.0;  // |exponent| of a shared drift's factors; exp(300) ~ 1e130
+    constexpr double kLongDrift =
+        20;  // |v| / sigma; pairs that count: exp(-|x - p|^2/2) > exp(-400)
     const double norm = 1.0 / (std::sqrt(2 * std::numbers::pi) * sigma_.array()).prod();
-    const Eigen::MatrixXd xs = xp * sigma_.cwiseInverse().asDiagonal();
-    const Eigen::MatrixXd ps = pp * sigma_.cwiseInverse().asDiagonal();
-    const Eigen::VectorXd xn = xs.rowwise().squaredNorm(), pn = ps.rowwise().squaredNorm();
+    RowMajor xs = xp * sigma_.cwiseInverse().asDiagonal();
+    RowMajor ps = pp * sigma_.cwiseInverse().asDiagonal();
+    const Eigen::RowVectorXd centre = ps.colwise().mean();
+    xs.rowwise() -= centre;
+    ps.rowwise() -= centre;
+    std::vector<Drift> shared, single;
     for (Drift& d : drifts) {
-      const Eigen::VectorXd vs = d.v.cwiseQuotient(sigma_);
-      d.xv = xs * vs;
-      d.pv = ps * vs;
-      d.vv = vs.squaredNorm();
+      d.vs = d.v.cwiseQuotient(sigma_).transpose();
+      d.xv = (xs * d.vs.transpose()).array() - 0.5 * d.vs.squaredNorm();
+      d.pv = ps * d.vs.transpose();
+      const bool in_range = d.vs.norm() <= kLongDrift && d.xv.cwiseAbs().maxCoeff() <= kRange &&
+                            d.pv.cwiseAbs().maxCoeff() <= kRange;
+      (in_range ? shared : single).push_back(std::move(d));
     }
+    // Operands in optim/pair_sums.hpp's layouts: the particles dimension-major
+    // with room for the loop's 8 points past the last; one row of sums per
+    // shared drift, then one per single drift.
+    const auto ns_shared = static_cast<Eigen::Index>(shared.size());
+    const auto n_single = static_cast<Eigen::Index>(single.size());
+    const Eigen::Index dims = xs.cols(), ld = rows + 8;
+    RowMajor xt = RowMajor::Zero(dims, ld);
+    xt.leftCols(rows) = xs.transpose();
+    RowMajor u(pp.rows(), ns_shared), sums = RowMajor::Zero(ns_shared + n_single, ld);
+    Eigen::MatrixXd scale(rows, ns_shared + n_single);
+    for (Eigen::Index f = 0; f < ns_shared; ++f) {
+      const Drift& d = shared[static_cast<std::size_t>(f)];
+      u.col(f) = pw.array() * (-d.pv.array()).exp();
+      scale.col(f) = (norm * d.share) * d.xv.array().exp();
+    }
+    std::vector<RowMajor> moved;  // p + v of each single drift
+    for (Eigen::Index f = 0; f < n_single; ++f) {
+      const Drift& d = single[static_cast<std::size_t>(f)];
+      moved.push_back(ps.rowwise() + d.vs);
+      scale.col(ns_shared + f).setConstant(norm * d.share);
+    }
+    constexpr auto kGauss = optim::PairProfile::kGaussian;
+    constexpr double kNoSupport = std::numeric_limits<double>::infinity();
+    const auto reaches = [&](const Drift& d, Eigen::Index t, Eigen::Index s) {
+      return optim::box_gap_squared(xb.lower(t), xb.upper(t), pb.lower(s), pb.upper(s), d.v,
+                                    sigma_) < kFar;
+    };
     pool.parallel_for(static_cast<std::size_t>(xb.count()), 1, [&](std::size_t b0, std::size_t b1) {
-      Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> d2;
-      Eigen::Array<double, 1, Eigen::Dynamic> q;
       for (auto t = static_cast<Eigen::Index>(b0); t < static_cast<Eigen::Index>(b1); ++t) {
         const Eigen::Index r0 = xb.begin(t), nr = xb.end(t) - r0;
-        d2.noalias() = -2.0 * xs.middleRows(r0, nr) * ps.transpose();
-        d2.colwise() += xn.segment(r0, nr);
-        d2.rowwise() += pn.transpose();
-        for (const Drift& d : drifts) {
-          for (Eigen::Index s = 0; s < pb.count(); ++s) {
-            if (optim::box_gap_squared(xb.lower(t), xb.upper(t), pb.lower(s), pb.upper(s), d.v,
-                                       sigma_) >= kFar)
-              continue;
-            const Eigen::Index s0 = pb.begin(s), ns = pb.end(s) - s0;
-            const auto pv2 = (2.0 * d.pv.segment(s0, ns)).transpose().array();
-            const auto ws = pw.segment(s0, ns).transpose().array();
-            for (Eigen::Index i = 0; i < nr; ++i) {
-              // Over the block: pairs beyond kFar skip the exponential.
-              q = d2.row(i).segment(s0, ns).array() + pv2 + (d.vv - 2.0 * d.xv[r0 + i]);
-              const double sum = ((q < kFar).select((-0.5 * q).exp(), 0.0) * ws).sum();
-              acc[r0 + i] += norm * d.share * sum;
-            }
-          }
+        for (Eigen::Index s = 0; s < pb.count(); ++s) {
+          const Eigen::Index s0 = pb.begin(s), ns = pb.end(s) - s0;
+          // A block pair within the reach of one shared drift is summed for all
+          // of them: the extra pairs are exact too, merely small.
+          if (std::any_of(shared.begin(), shared.end(),
+                          [&](const Drift& d) { return reaches(d, t, s); }))
+            optim::add_pair_sums(kGauss, kNoSupport,
+                                 {xt.data() + r0, ld, nr, dims, ps.data() + s0 * dims, ns,
+                                  u.data() + s0 * ns_shared, ns_shared, sums.data() + r0, ld});
+          for (Eigen::Index f = 0; f < n_single; ++f)
+            if (reaches(single[static_cast<std::size_t>(f)], t, s))
+              optim::add_pair_sums(kGauss, kNoSupport,
+                                   {xt.data() + r0, ld, nr, dims,
+                                    moved[static_cast<std::size_t>(f)].data() + s0 * dims, ns,
+                                    pw.data() + s0, 1, sums.row(ns_shared + f).data() + r0, ld});
         }
       }
     });
+    acc += (sums.leftCols(rows).transpose().array() * scale.array()).rowwise().sum().matrix();
   }
   for (Eigen::Index r = 0; r < rows; ++r) out[xb.index(r)] = acc[r];
 }

@@ -178,6 +178,36 @@ TEST(MixedMotion, BlockwisePriorOfClusteredSetsEqualsTheSumOfDensities) {
   expect_prior_is_sum_of_densities(m, x, prev, w, "clustered");
 }
 
+TEST(MixedMotion, PriorWithALongRecoveryDriftEqualsTheSumOfDensities) {
+  // A recovery drift of some 50 sigma (a hand moved onto a skin blob far
+  // away) cannot share the other drifts' exponentials (its factors would
+  // overflow) and is summed against the moved predecessors instead; half the
+  // particles sit where it leads.
+  const int dims = 5, n = 200, l = 150;
+  const Eigen::VectorXd b = Eigen::VectorXd::Constant(dims, 0.2);  // sigma = 0.05
+  MotionOptions o;
+  MixedMotionModel m(b, o, {0, 1});
+  Eigen::VectorXd e = Eigen::VectorXd::Zero(dims);
+  for (int t = 0; t < 4; ++t) {
+    e[0] += 0.02;
+    m.update_velocity(e);
+  }
+  Eigen::VectorXd far = Eigen::VectorXd::Zero(dims), near = far;
+  far[2] = 2.5;   // 50 sigma
+  near[3] = 0.3;  // 6 sigma, shared
+  m.set_recovery_drifts({far, near});
+  optim::StateMatrix x(n, dims), prev(l, dims);
+  optim::Rng rng(8, 9);
+  for (int i = 0; i < l; ++i)
+    for (int j = 0; j < dims; ++j) prev(i, j) = rng.uniform(-0.1, 0.1);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < dims; ++j)
+      x(i, j) = prev(i % l, j) + (i % 2 ? far[j] : 0.0) + rng.uniform(-0.05, 0.05);
+  Eigen::VectorXd w(l);
+  for (int i = 0; i < l; ++i) w[i] = 1.0 + (i % 5);
+  expect_prior_is_sum_of_densities(m, x, prev, w / w.sum(), "long drift");
+}
+
 TEST(MixedMotion, DensityIntegratesToOne) {
   // One dimension: integrate the mixed density numerically.
   const Eigen::VectorXd b = Eigen::VectorXd::Constant(1, 0.2);

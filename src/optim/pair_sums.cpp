@@ -1,0 +1,195 @@
+#include "optim/pair_sums.hpp"
+
+#include <algorithm>
+#include <cstdint>
+#include <cstring>
+#include <stdexcept>
+#include <string>
+
+// The 256-bit vectors pass between always-inlined helpers only, inside the
+// AVX2 build: no call crosses the ABI GCC warns about.
+#pragma GCC diagnostic ignored "-Wpsabi"
+
+namespace vitruvian::optim {
+
+namespace {
+
+// GCC/Clang vector extensions: W doubles per vector (4: one AVX register, or
+// two SSE2/NEON ones; 2: one SSE2/NEON register).
+template <int W>
+struct Vec {
+  typedef double D __attribute__((vector_size(8 * W)));
+  typedef std::int64_t I __attribute__((vector_size(8 * W)));
+};
+
+template <typename V>
+inline __attribute__((always_inline)) V load(const double* p) {
+  V v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+
+// exp(x) for x <= 0: x = k ln 2 + r with |r| <= ln 2 / 2 (Cody-Waite, ln 2 in
+// two parts), exp(r) by its Taylor polynomial of degree 13 (truncation below
+// 2e-16), times 2^k put into the exponent bits. Below -708 (where 2^k would
+// leave the normal doubles) the result is 0: far below any term that counts.
+template <typename V, typename VI>
+inline __attribute__((always_inline)) V exp_nonpos(V x) {
+  constexpr double kLog2e = 1.4426950408889634;
+  constexpr double kLn2Hi = 6.93147180369123816490e-01, kLn2Lo = 1.90821492927058770002e-10;
+  constexpr double kShift = 6755399441055744.0;  // 1.5 * 2^52: rounds to an integer in the low bits
+  const V zero{};
+  const V lowest = zero - 708.0;
+  const VI inside = x >= lowest;
+  const V v = inside ? x : lowest;
+  const V t = v * kLog2e + kShift;
+  const V k = t - kShift;
+  const V r = (v - k * kLn2Hi) - k * kLn2Lo;
+  V p = r * (1.0 / 6227020800.0) + 1.0 / 479001600.0;
+  p = p * r + 1.0 / 39916800.0;
+  p = p * r + 1.0 / 3628800.0;
+  p = p * r + 1.0 / 362880.0;
+  p = p * r + 1.0 / 40320.0;
+  p = p * r + 1.0 / 5040.0;
+  p = p * r + 1.0 / 720.0;
+  p = p * r + 1.0 / 120.0;
+  p = p * r + 1.0 / 24.0;
+  p = p * r + 1.0 / 6.0;
+  p = p * r + 0.5;
+  p = p * r + 1.0;
+  p = p * r + 1.0;
+  // t's low bits hold k + 2^51 + 2^52 (as an integer); the exponent field of 2^k is k + 1023.
+  VI bits;
+  std::memcpy(&bits, &t, sizeof bits);
+  bits = (bits - std::int64_t{0x4338000000000000} + 1023) << 52;
+  V scale;
+  std::memcpy(&scale, &bits, sizeof scale);
+  return inside ? p * scale : zero;
+}
+
+template <PairProfile P, typename V, typename VI>
+inline __attribute__((always_inline)) V profile(V r, double support) {
+  const V zero{};
+  const VI inside = r <= zero + support;
+  if constexpr (P == PairProfile::kGaussian) {
+    return inside ? exp_nonpos<V, VI>(r * -0.5) : zero;
+  } else if constexpr (P == PairProfile::kEpanechnikov) {
+    return inside ? 1.0 - r : zero;
+  } else {
+    return inside ? zero + 1.0 : zero;
+  }
+}
+
+// 8 points per pass (two vectors of W = 4, or four of W = 2), up to 16
+// weight columns at once (the mean shift's numerators and denominator in 14
+// dimensions fit).
+template <int W, PairProfile P>
+inline __attribute__((always_inline)) void pair_sums(double support, const PairBlock& b) {
+  using V = typename Vec<W>::D;
+  using VI = typename Vec<W>::I;
+  constexpr int kLanes = 8, kVectors = kLanes / W, kColumns = 16;
+  for (Eigen::Index f0 = 0; f0 < b.nf; f0 += kColumns) {
+    const Eigen::Index nc = std::min<Eigen::Index>(kColumns, b.nf - f0);
+    for (Eigen::Index i0 = 0; i0 < b.nx; i0 += kLanes) {
+      V acc[kColumns][kVectors] = {};
+      for (Eigen::Index j = 0; j < b.np; ++j) {
+        const double* pj = b.p + j * b.dims;
+        V r[kVectors] = {};
+        for (Eigen::Index d = 0; d < b.dims; ++d) {
+          const double c = pj[d];
+          const double* row = b.x_t + d * b.ld_x + i0;
+          for (int v = 0; v < kVectors; ++v) {
+            const V t = load<V>(row + v * W) - c;
+            r[v] += t * t;
+          }
+        }
+        V k[kVectors];
+        for (int v = 0; v < kVectors; ++v) k[v] = profile<P, V, VI>(r[v], support);
+        const double* uj = b.u + j * b.nf + f0;
+        for (Eigen::Index f = 0; f < nc; ++f)
+          for (int v = 0; v < kVectors; ++v) acc[f][v] += k[v] * uj[f];
+      }
+      const Eigen::Index lanes = std::min<Eigen::Index>(kLanes, b.nx - i0);
+      for (Eigen::Index f = 0; f < nc; ++f) {
+        double out[kLanes];
+        std::memcpy(out, acc[f], sizeof out);
+        double* s = b.sums + (f0 + f) * b.ld_sums + i0;
+        for (Eigen::Index l = 0; l < lanes; ++l) s[l] += out[l];
+      }
+    }
+  }
+}
+
+template <int W>
+inline __attribute__((always_inline)) void dispatch(PairProfile profile, double support,
+                                                    const PairBlock& b) {
+  switch (profile) {
+    case PairProfile::kGaussian:
+      return pair_sums<W, PairProfile::kGaussian>(support, b);
+    case PairProfile::kEpanechnikov:  // 1 - r is a density up to r = 1
+      return pair_sums<W, PairProfile::kEpanechnikov>(std::min(support, 1.0), b);
+    case PairProfile::kFlat:
+      return pair_sums<W, PairProfile::kFlat>(support, b);
+  }
+}
+
+void pair_sums_portable(PairProfile profile, double support, const PairBlock& b) {
+  dispatch<2>(profile, support, b);
+}
+
+#if defined(__x86_64__) && defined(__GNUC__)
+#define VITRUVIAN_HAS_AVX2_BUILD 1
+__attribute__((target("avx2,fma"))) void pair_sums_avx2(PairProfile profile, double support,
+                                                        const PairBlock& b) {
+  dispatch<4>(profile, support, b);
+}
+#endif
+
+using PairSums = void (*)(PairProfile, double, const PairBlock&);
+
+bool has_avx2() {
+#ifdef VITRUVIAN_HAS_AVX2_BUILD
+  static const bool avx2 = (__builtin_cpu_init(), __builtin_cpu_supports("avx2") != 0 &&
+                                                      __builtin_cpu_supports("fma") != 0);
+  return avx2;
+#else
+  return false;
+#endif
+}
+
+PairSums build_of(SimdBuild build) {
+#ifdef VITRUVIAN_HAS_AVX2_BUILD
+  if (build == SimdBuild::kAvx2 && has_avx2()) return pair_sums_avx2;
+#endif
+  if (build != SimdBuild::kPortable)
+    throw std::invalid_argument(std::string("add_pair_sums: no ") + to_string(build) +
+                                " build on this processor");
+  return pair_sums_portable;
+}
+
+}  // namespace
+
+std::vector<SimdBuild> available_simd_builds() {
+  std::vector<SimdBuild> builds{SimdBuild::kPortable};
+  if (has_avx2()) builds.push_back(SimdBuild::kAvx2);
+  return builds;
+}
+
+const char* to_string(SimdBuild build) { return build == SimdBuild::kAvx2 ? "avx2" : "portable"; }
+
+void add_pair_sums(SimdBuild build, PairProfile profile, double support, const PairBlock& block) {
+  build_of(build)(profile, support, block);
+}
+
+void add_pair_sums(PairProfile profile, double support, const PairBlock& block) {
+  static const PairSums run = build_of(available_simd_builds().back());
+  run(profile, support, block);
+}
+
+double exp_nonpositive(double v) {
+  using V = Vec<2>::D;
+  const V r = exp_nonpos<V, Vec<2>::I>(V{v, v});
+  return r[0];
+}
+
+}  // namespace vitruvian::optim

@@ -1,0 +1,63 @@
+// Kernel pair sums, the inner loop of the kernel particle filter (thesis
+// 3.3.2): its prior (Eq. 3.31), the mean shift (Eq. 3.28) and the kernel
+// densities (Eq. 3.26, 3.30) all sum a kernel profile over pairs of points
+// and samples, with one or several weights per sample:
+//
+//   sums(f, i) += sum_j k(|x_i - p_j|^2) u(j, f)
+//
+// for a block of points x and a block of samples p, both already in units of
+// the kernel's bandwidth. The profiles are those of optim/kernels.hpp: the
+// Gaussian's exp(-r / 2) (its exponential a polynomial evaluated on whole
+// vectors of pairs, within 1e-15 of std::exp), the Epanechnikov's 1 - r and
+// the flat one, each zero beyond a support. On x86-64 processors with AVX2
+// and FMA a build of the loop for 256-bit vectors with fused multiply-adds is
+// chosen at run time (the FMAs alone save a quarter); the default build keeps
+// to the x86-64 baseline (SSE2) or the target's own vectors. The two agree to
+// rounding (1e-13), not to the bit.
+#pragma once
+
+#include <Eigen/Core>
+#include <limits>
+#include <vector>
+
+namespace vitruvian::optim {
+
+/// Row-major, the layout of the pair sums' samples, weights and sums.
+using RowMajorMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+enum class PairProfile {
+  kGaussian,      ///< exp(-r / 2)
+  kEpanechnikov,  ///< 1 - r (zero beyond r = 1)
+  kFlat,          ///< 1
+};
+
+/// The operands: points dimension-major, `x_t[d * ld_x + i]`, readable up to
+/// column nx + 7 of each dimension (the loop reads 8 points at a time and
+/// drops the extra columns' sums); samples `p[j * dims + d]` and weights
+/// `u[j * nf + f]` row-major; sums `sums[f * ld_sums + i]`.
+struct PairBlock {
+  const double* x_t;
+  Eigen::Index ld_x, nx, dims;
+  const double* p;
+  Eigen::Index np;
+  const double* u;
+  Eigen::Index nf;
+  double* sums;
+  Eigen::Index ld_sums;
+};
+
+/// Adds k(r) u over the pairs with r = |x_i - p_j|^2 <= support.
+void add_pair_sums(PairProfile profile, double support, const PairBlock& block);
+
+/// exp(v) for v <= 0 by the loop's polynomial (0 below -708), for tests.
+double exp_nonpositive(double v);
+
+/// The builds of the loop: the portable one and, where the processor has it,
+/// the AVX2 + FMA one; add_pair_sums runs the last of them.
+enum class SimdBuild { kPortable, kAvx2 };
+std::vector<SimdBuild> available_simd_builds();
+const char* to_string(SimdBuild build);
+/// add_pair_sums with a given build (one of available_simd_builds()).
+void add_pair_sums(SimdBuild build, PairProfile profile, double support, const PairBlock& block);
+
+}  // namespace vitruvian::optim
