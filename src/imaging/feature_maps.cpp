@@ -8,7 +8,12 @@
 #include <opencv2/imgproc.hpp>
 #include <vector>
 
+#include "core/cpu.hpp"
 #include "core/error.hpp"
+
+// The 256-bit vectors pass between always-inlined helpers only, inside the
+// AVX2 build: no call crosses the ABI GCC warns about.
+#pragma GCC diagnostic ignored "-Wpsabi"
 
 namespace vitruvian::imaging {
 
@@ -19,35 +24,98 @@ void FeatureOptions::check() const {
 
 namespace {
 
-/// tanh on [0, kTanhRange] tabulated for linear interpolation: the
-/// normalisation runs over every pixel of five maps per level, where the
-/// library tanh cost more than all the particles together (2 M calls, ~45 ms
-/// of a 640x480 frame). Interpolation error < 5e-7.
-constexpr int kTanhSteps = 4096;
-constexpr float kTanhRange = 9.0f;
+// tanh(x) = sign(x) (1 - e) / (1 + e) with e = exp(-2 |x|), on whole vectors
+// of floats (GCC/Clang vector extensions: W floats, 8 for AVX2, else 4): the
+// normalisation runs over every pixel of five maps per level (2 M values for
+// 640x480), where the library tanh cost more than all the particles together
+// (45 ms) and a table with linear interpolation 4 ms. exp of v <= 0 as
+// 2^k exp(r), |r| <= ln 2 / 2, exp(r) by its Taylor polynomial of degree 7
+// (1e-8): within 2e-7 of tanh (a float's resolution near 1 is 6e-8).
+template <int W>
+struct FloatVec {
+  typedef float F __attribute__((vector_size(4 * W)));
+  typedef std::int32_t I __attribute__((vector_size(4 * W)));
+};
 
-const std::array<float, kTanhSteps + 2>& tanh_table() {
-  static const auto table = [] {
-    std::array<float, kTanhSteps + 2> t{};
-    for (int i = 0; i < kTanhSteps + 2; ++i)
-      t[static_cast<std::size_t>(i)] =
-          static_cast<float>(std::tanh(double(i) * kTanhRange / kTanhSteps));
-    return t;
-  }();
-  return table;
+template <int W>
+inline __attribute__((always_inline)) typename FloatVec<W>::F tanh_vec(typename FloatVec<W>::F x) {
+  using F = typename FloatVec<W>::F;
+  using I = typename FloatVec<W>::I;
+  const F zero{};
+  const I negative = x < zero;
+  const F a = negative ? -x : x;
+  // e = exp(v), v = -2|x| clamped to -40 (where e is 4e-18 and tanh 1 in float).
+  const I far = a > zero + 20.0f;
+  const F v = far ? zero - 40.0f : -2.0f * a;
+  constexpr float kLog2e = 1.44269504f, kLn2Hi = 0.693359375f, kLn2Lo = -2.12194440e-4f;
+  constexpr float kShift = 12582912.0f;  // 1.5 * 2^23: rounds to an integer in the low bits
+  const F t = v * kLog2e + kShift;
+  const F k = t - kShift;
+  const F r = (v - k * kLn2Hi) - k * kLn2Lo;
+  F p = r * (1.0f / 5040.0f) + 1.0f / 720.0f;
+  p = p * r + 1.0f / 120.0f;
+  p = p * r + 1.0f / 24.0f;
+  p = p * r + 1.0f / 6.0f;
+  p = p * r + 0.5f;
+  p = p * r + 1.0f;
+  p = p * r + 1.0f;
+  I bits;
+  std::memcpy(&bits, &t, sizeof bits);
+  bits = (bits - std::int32_t{0x4B400000} + 127) << 23;  // 2^k: exponent field k + 127
+  F scale;
+  std::memcpy(&scale, &bits, sizeof scale);
+  const F e = p * scale;
+  const F th = (1.0f - e) / (1.0f + e);
+  return negative ? -th : th;
 }
 
-inline float fast_tanh(float x, const std::array<float, kTanhSteps + 2>& t) {
-  const float a = std::abs(x) * (kTanhSteps / kTanhRange);
-  if (a >= float(kTanhSteps)) return std::copysign(1.0f, x);
-  const int i = static_cast<int>(a);
-  const float f = a - float(i);
-  const float v = t[static_cast<std::size_t>(i)] +
-                  f * (t[static_cast<std::size_t>(i) + 1] - t[static_cast<std::size_t>(i)]);
-  return std::copysign(v, x);
+/// dst[x * stride] = tanh(src[x] * inv) for x < n.
+template <int W>
+inline __attribute__((always_inline)) void tanh_row(const float* src, float inv, int n, float* dst,
+                                                    int stride) {
+  using F = typename FloatVec<W>::F;
+  int x = 0;
+  for (; x + W <= n; x += W) {
+    F v;
+    std::memcpy(&v, src + x, sizeof v);
+    const F th = tanh_vec<W>(v * inv);
+    for (int l = 0; l < W; ++l) dst[(x + l) * stride] = th[l];
+  }
+  if (x < n) {  // the last few, through a padded vector
+    F v{};
+    for (int l = 0; x + l < n; ++l) v[l] = src[x + l];
+    const F th = tanh_vec<W>(v * inv);
+    for (int l = 0; x + l < n; ++l) dst[(x + l) * stride] = th[l];
+  }
+}
+
+void tanh_row_portable(const float* src, float inv, int n, float* dst, int stride) {
+  tanh_row<4>(src, inv, n, dst, stride);
+}
+
+#if defined(__x86_64__) && defined(__GNUC__)
+__attribute__((target("avx2,fma"))) void tanh_row_avx2(const float* src, float inv, int n,
+                                                       float* dst, int stride) {
+  tanh_row<8>(src, inv, n, dst, stride);
+}
+#endif
+
+using TanhRow = void (*)(const float*, float, int, float*, int);
+
+TanhRow tanh_row_build(bool fast) {
+#if defined(__x86_64__) && defined(__GNUC__)
+  if (fast && cpu_has_avx2_fma()) return tanh_row_avx2;
+#endif
+  (void)fast;
+  return tanh_row_portable;
 }
 
 }  // namespace
+
+void tanh_scaled(const float* src, float inv, int n, float* dst, int stride, bool vectors_256) {
+  static const TanhRow fastest = tanh_row_build(true);
+  (vectors_256 ? fastest : tanh_row_portable)(src, inv, n, dst, stride);
+}
 
 cv::Mat normalize_derivative(const cv::Mat& d, double edge_scale) {
   cv::Mat out(d.size(), CV_32F);
@@ -100,14 +168,9 @@ void check_output(const cv::Mat& d, const cv::Mat& out, int channel) {
 
 /// tanh(d / s) of rows [y0, y1) into channel `channel` of `out`.
 void normalize_rows(const cv::Mat& d, double s, cv::Mat& out, int channel, int y0, int y1) {
-  const auto& table = tanh_table();
   const float inv = static_cast<float>(1.0 / s);
-  const int stride = out.channels();
-  for (int y = y0; y < y1; ++y) {
-    const float* src = d.ptr<float>(y);
-    float* dst = out.ptr<float>(y) + channel;
-    for (int x = 0; x < d.cols; ++x) dst[x * stride] = fast_tanh(src[x] * inv, table);
-  }
+  for (int y = y0; y < y1; ++y)
+    tanh_scaled(d.ptr<float>(y), inv, d.cols, out.ptr<float>(y) + channel, out.channels());
 }
 
 }  // namespace

@@ -102,5 +102,10 @@ double derivative_scale(const cv::Mat& d, double edge_scale);
 cv::Mat normalize_derivative(const cv::Mat& d, double edge_scale);
 /// The same into channel `channel` of `out`, a CV_32FC(n) map of d's size.
 void normalize_derivative(const cv::Mat& d, double edge_scale, cv::Mat& out, int channel);
+/// dst[x * stride] = tanh(src[x] * inv) for x < n, on vectors of floats
+/// (within 2e-7 of tanh): with `vectors_256` the AVX2 + FMA build where the
+/// processor has it (core/cpu.hpp), else the portable one.
+void tanh_scaled(const float* src, float inv, int n, float* dst, int stride,
+                 bool vectors_256 = true);
 
 }  // namespace vitruvian::imaging

@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 
@@ -197,6 +199,33 @@ TEST(FeatureMaps, DerivativeScaleIsTheExactMedianOfItsSubsample) {
     EXPECT_EQ(derivative_scale(d, 4.0), std::max(4.0 * v[v.size() / 2], 1e-3)) << trial;
   }
   EXPECT_EQ(derivative_scale(cv::Mat::zeros(30, 30, CV_32F), 4.0), 1e-3);  // the floor
+}
+
+TEST(FeatureMaps, NormalisationIsTanhInEveryBuildAndStride) {
+  // Values over the whole range (0, tiny, around 1, saturated, huge, signs),
+  // row lengths around the vectors' 4 and 8 lanes, interleaved outputs.
+  std::vector<float> src;
+  for (int i = -3000; i <= 3000; ++i) src.push_back(static_cast<float>(i) / 250.0f);
+  for (float v : {0.0f, -0.0f, 1e-30f, -1e-7f, 1e3f, -1e30f, 3.4e38f}) src.push_back(v);
+  for (bool avx : {false, true})
+    for (int stride : {1, 2, 4})
+      for (int n : {1, 3, 4, 7, 8, 9, static_cast<int>(src.size())}) {
+        std::vector<float> dst(static_cast<std::size_t>(n * stride), 7.0f);
+        tanh_scaled(src.data(), 0.5f, n, dst.data(), stride, avx);
+        for (int x = 0; x < n; ++x) {
+          const double ref = std::tanh(0.5 * double(src[static_cast<std::size_t>(x)]));
+          ASSERT_NEAR(dst[static_cast<std::size_t>(x * stride)], ref, 2e-7)
+              << "x " << src[static_cast<std::size_t>(x)] << " avx " << avx;
+          for (int c = 1; c < stride; ++c)
+            ASSERT_EQ(dst[static_cast<std::size_t>(x * stride + c)], 7.0f) << "other channels";
+        }
+      }
+  const float inf = std::numeric_limits<float>::infinity(), one = 1.0f;
+  float out[2];
+  tanh_scaled(&inf, 1.0f, 1, out, 1);
+  tanh_scaled(&one, -inf, 1, out + 1, 1);
+  EXPECT_EQ(out[0], 1.0f);
+  EXPECT_EQ(out[1], -1.0f);
 }
 
 }  // namespace

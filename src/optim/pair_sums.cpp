@@ -6,6 +6,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "core/cpu.hpp"
+
 // The 256-bit vectors pass between always-inlined helpers only, inside the
 // AVX2 build: no call crosses the ABI GCC warns about.
 #pragma GCC diagnostic ignored "-Wpsabi"
@@ -147,15 +149,7 @@ __attribute__((target("avx2,fma"))) void pair_sums_avx2(PairProfile profile, dou
 
 using PairSums = void (*)(PairProfile, double, const PairBlock&);
 
-bool has_avx2() {
-#ifdef VITRUVIAN_HAS_AVX2_BUILD
-  static const bool avx2 = (__builtin_cpu_init(), __builtin_cpu_supports("avx2") != 0 &&
-                                                      __builtin_cpu_supports("fma") != 0);
-  return avx2;
-#else
-  return false;
-#endif
-}
+bool has_avx2() { return cpu_has_avx2_fma(); }
 
 PairSums build_of(SimdBuild build) {
 #ifdef VITRUVIAN_HAS_AVX2_BUILD
