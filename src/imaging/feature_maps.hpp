@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cstring>
 #include <opencv2/core.hpp>
 #include <vector>
 
@@ -73,9 +74,22 @@ class FeatureMaps {
     const float* r0 = map.ptr<float>(y0) + N * x0;
     const float* r1 = map.ptr<float>(y0 + 1) + N * x0;
     std::array<float, N> out;
-    for (int c = 0; c < N; ++c)
-      out[static_cast<std::size_t>(c)] =
-          (1 - ay) * ((1 - ax) * r0[c] + ax * r0[N + c]) + ay * ((1 - ax) * r1[c] + ax * r1[N + c]);
+    if constexpr (N == 4) {
+      // The four channels as one vector (SSE2 / NEON): the ridge cue's
+      // curvature samples, the likelihood's most frequent read.
+      typedef float V __attribute__((vector_size(16)));
+      V a, b, c, d;
+      std::memcpy(&a, r0, sizeof a);
+      std::memcpy(&b, r0 + N, sizeof b);
+      std::memcpy(&c, r1, sizeof c);
+      std::memcpy(&d, r1 + N, sizeof d);
+      const V v = (1 - ay) * ((1 - ax) * a + ax * b) + ay * ((1 - ax) * c + ax * d);
+      std::memcpy(out.data(), &v, sizeof v);
+    } else {
+      for (int c = 0; c < N; ++c)
+        out[static_cast<std::size_t>(c)] = (1 - ay) * ((1 - ax) * r0[c] + ax * r0[N + c]) +
+                                           ay * ((1 - ax) * r1[c] + ax * r1[N + c]);
+    }
     return out;
   }
   /// Mean BGR colour of the axis-aligned box [x0, x1) x [y0, y1) (full resolution).
