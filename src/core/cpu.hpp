@@ -10,7 +10,7 @@ namespace vitruvian {
 inline bool cpu_has_avx2_fma() {
 #if defined(__x86_64__) && defined(__GNUC__)
   static const bool yes = (__builtin_cpu_init(), __builtin_cpu_supports("avx2") != 0 &&
-                                                      __builtin_cpu_supports("fma") != 0);
+                                                     __builtin_cpu_supports("fma") != 0);
   return yes;
 #else
   return false;

@@ -129,9 +129,10 @@ double mean_shift_step(const Kernel& kernel, ConstStatesRef samples, ConstVector
                        ConstVectorRef bandwidth, ConstStatesRef points, StatesRef shifted,
                        ThreadPool& pool) {
   check_shapes(samples, weights, bandwidth, points);
-  // Eq. 3.12 / 3.28: one weight row per sample, w_i s_i (numerators) and w_i.
+  // Eq. 3.12 / 3.28: one weight row per sample, w_i s_i (numerators) and w_i,
+  // padded with zeros to whole vectors of 4 columns for the pair sums.
   const Eigen::Index dims = samples.cols();
-  RowMajorMatrix u(samples.rows(), dims + 1);
+  RowMajorMatrix u = RowMajorMatrix::Zero(samples.rows(), (dims + 4) / 4 * 4);
   for (Eigen::Index i = 0; i < samples.rows(); ++i) {
     const double w = weights.size() ? weights[i] : 1.0;
     u.row(i).head(dims) = w * samples.row(i);

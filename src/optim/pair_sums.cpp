@@ -82,31 +82,39 @@ inline __attribute__((always_inline)) V profile(V r, double support) {
   }
 }
 
-// 8 points per pass (two vectors of W = 4, or four of W = 2), up to 16
-// weight columns at once (the mean shift's numerators and denominator in 14
-// dimensions fit).
-template <int W, PairProfile P>
-inline __attribute__((always_inline)) void pair_sums(double support, const PairBlock& b) {
+// The profile k(|x_i - p_j|^2) of 8 points (i0 .. i0 + 7) and sample j, as
+// two vectors of W = 4 or four of W = 2.
+template <int W, PairProfile P, int kVectors>
+inline __attribute__((always_inline)) void profiles(const PairBlock& b, Eigen::Index i0,
+                                                    Eigen::Index j, double support,
+                                                    typename Vec<W>::D (&k)[kVectors]) {
   using V = typename Vec<W>::D;
-  using VI = typename Vec<W>::I;
-  constexpr int kLanes = 8, kVectors = kLanes / W, kColumns = 16;
+  const double* pj = b.p + j * b.dims;
+  V r[kVectors] = {};
+  for (Eigen::Index d = 0; d < b.dims; ++d) {
+    const double c = pj[d];
+    const double* row = b.x_t + d * b.ld_x + i0;
+    for (int v = 0; v < kVectors; ++v) {
+      const V t = load<V>(row + v * W) - c;
+      r[v] += t * t;
+    }
+  }
+  for (int v = 0; v < kVectors; ++v) k[v] = profile<P, V, typename Vec<W>::I>(r[v], support);
+}
+
+// Up to 4 weight columns (the prior's drifts, a density): 8 points per pass,
+// the columns' sums in registers.
+template <int W, PairProfile P>
+inline __attribute__((always_inline)) void pair_sums_few(double support, const PairBlock& b) {
+  using V = typename Vec<W>::D;
+  constexpr int kLanes = 8, kVectors = kLanes / W, kColumns = 4;
   for (Eigen::Index f0 = 0; f0 < b.nf; f0 += kColumns) {
     const Eigen::Index nc = std::min<Eigen::Index>(kColumns, b.nf - f0);
     for (Eigen::Index i0 = 0; i0 < b.nx; i0 += kLanes) {
       V acc[kColumns][kVectors] = {};
       for (Eigen::Index j = 0; j < b.np; ++j) {
-        const double* pj = b.p + j * b.dims;
-        V r[kVectors] = {};
-        for (Eigen::Index d = 0; d < b.dims; ++d) {
-          const double c = pj[d];
-          const double* row = b.x_t + d * b.ld_x + i0;
-          for (int v = 0; v < kVectors; ++v) {
-            const V t = load<V>(row + v * W) - c;
-            r[v] += t * t;
-          }
-        }
         V k[kVectors];
-        for (int v = 0; v < kVectors; ++v) k[v] = profile<P, V, VI>(r[v], support);
+        profiles<W, P, kVectors>(b, i0, j, support, k);
         const double* uj = b.u + j * b.nf + f0;
         for (Eigen::Index f = 0; f < nc; ++f)
           for (int v = 0; v < kVectors; ++v) acc[f][v] += k[v] * uj[f];
@@ -120,6 +128,95 @@ inline __attribute__((always_inline)) void pair_sums(double support, const PairB
       }
     }
   }
+}
+
+// sums(f0 + c, i0 + l) over the profiles k of nj samples for lanes l < lanes,
+// two points at a time, NV whole vectors of columns (a constant, so that the
+// sums stay in registers) and the rest of the nc columns one by one.
+template <int W, int NV, int kVectors>
+inline __attribute__((always_inline)) void accumulate_columns(
+    const PairBlock& b, const typename Vec<W>::D (*k)[kVectors], Eigen::Index j0, Eigen::Index nj,
+    Eigen::Index i0, Eigen::Index lanes, Eigen::Index f0, Eigen::Index nc) {
+  using V = typename Vec<W>::D;
+  for (Eigen::Index l = 0; l < lanes; l += 2) {
+    V acc[2][NV > 0 ? NV : 1] = {};
+    double rest[2][W] = {};
+    for (Eigen::Index j = 0; j < nj; ++j) {
+      const double* uj = b.u + (j0 + j) * b.nf + f0;
+      const double ka = k[j][l / W][l % W], kb = k[j][(l + 1) / W][(l + 1) % W];
+      for (int c = 0; c < NV; ++c) {
+        const V u = load<V>(uj + c * W);
+        acc[0][c] += ka * u;
+        acc[1][c] += kb * u;
+      }
+      for (Eigen::Index c = NV * W; c < nc; ++c) {
+        rest[0][c - NV * W] += ka * uj[c];
+        rest[1][c - NV * W] += kb * uj[c];
+      }
+    }
+    for (int q = 0; q < 2 && l + q < lanes; ++q) {
+      double* s = b.sums + f0 * b.ld_sums + i0 + l + q;
+      for (int c = 0; c < NV; ++c)
+        for (int w = 0; w < W; ++w) s[(c * W + w) * b.ld_sums] += acc[q][c][w];
+      for (Eigen::Index c = NV * W; c < nc; ++c) s[c * b.ld_sums] += rest[q][c - NV * W];
+    }
+  }
+}
+
+// Many weight columns (the mean shift's numerators and denominator): the
+// profiles of 8 points and up to 64 samples first, then for two points at a
+// time the columns as vectors, each sample's weight row loaded once for both
+// (the columns' sums of 8 points would not fit in the registers).
+template <int W, PairProfile P>
+inline __attribute__((always_inline)) void pair_sums_many(double support, const PairBlock& b) {
+  using V = typename Vec<W>::D;
+  constexpr int kLanes = 8, kVectors = kLanes / W, kSamples = 64, kColumns = 16;
+  V k[kSamples][kVectors];
+  for (Eigen::Index f0 = 0; f0 < b.nf; f0 += kColumns) {
+    const Eigen::Index nc = std::min<Eigen::Index>(kColumns, b.nf - f0);
+    for (Eigen::Index i0 = 0; i0 < b.nx; i0 += kLanes) {
+      const Eigen::Index lanes = std::min<Eigen::Index>(kLanes, b.nx - i0);
+      for (Eigen::Index j0 = 0; j0 < b.np; j0 += kSamples) {
+        const Eigen::Index nj = std::min<Eigen::Index>(kSamples, b.np - j0);
+        for (Eigen::Index j = 0; j < nj; ++j)
+          profiles<W, P, kVectors>(b, i0, j0 + j, support, k[j]);
+          // Whole vectors of columns, 0 .. 16 / W, as a constant (no lambda
+          // here: it would leave the AVX2 build's target).
+#define VITRUVIAN_COLUMNS(n)                                           \
+  accumulate_columns<W, n, kVectors>(b, k, j0, nj, i0, lanes, f0, nc); \
+  break
+        switch (nc / W) {
+          case 0:
+            VITRUVIAN_COLUMNS(0);
+          case 1:
+            VITRUVIAN_COLUMNS(1);
+          case 2:
+            VITRUVIAN_COLUMNS(2);
+          case 3:
+            VITRUVIAN_COLUMNS(3);
+          case 4:
+            VITRUVIAN_COLUMNS(4);
+          case 5:
+            VITRUVIAN_COLUMNS(5);
+          case 6:
+            VITRUVIAN_COLUMNS(6);
+          case 7:
+            VITRUVIAN_COLUMNS(7);
+          default:
+            VITRUVIAN_COLUMNS(kColumns / W);
+        }
+#undef VITRUVIAN_COLUMNS
+      }
+    }
+  }
+}
+
+template <int W, PairProfile P>
+inline __attribute__((always_inline)) void pair_sums(double support, const PairBlock& b) {
+  if (b.nf <= 4)
+    pair_sums_few<W, P>(support, b);
+  else
+    pair_sums_many<W, P>(support, b);
 }
 
 template <int W>

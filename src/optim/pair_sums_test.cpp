@@ -59,7 +59,8 @@ TEST(PairSums, EveryBuildAndProfileGivesThePlainSumsOverEveryShape) {
        {PairProfile::kEpanechnikov, 1.0},
        {PairProfile::kEpanechnikov, kAll},  // zero beyond 1 all the same
        {PairProfile::kFlat, 1.0}}};
-  // Point counts around the loop's 8 lanes, weight columns around its 16.
+  // Point counts around the loop's 8 lanes, weight columns around its 4
+  // (registers) and 16 (vectors of columns), samples past its 64 at a time.
   for (const auto& [nx, np, nf, dims] : {std::array<int, 4>{1, 1, 1, 1},
                                          {7, 5, 3, 14},
                                          {8, 9, 15, 14},
