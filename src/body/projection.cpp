@@ -43,7 +43,8 @@ std::array<LimbPolygon, kLimbCount> project_limbs(const BodyModel& model, const 
       if (p.norm() < 1e-9) p = u;  // looking straight down the axis
       p.normalize();
       // Support function of the ellipse (major along u, minor along v) in direction p.
-      const double half = std::hypot(major * u.dot(p), minor * v.dot(p));
+      const double a = major * u.dot(p), b = minor * v.dot(p);
+      const double half = std::sqrt(a * a + b * b);  // millimetres: no overflow to guard
       left = camera.project(c - half * p);
       right = camera.project(c + half * p);
       return (right - left).norm();

@@ -193,7 +193,9 @@ void FeatureMaps::compute(const cv::Mat& bgr, const FeatureOptions& o) {
   if (bgr.empty() || bgr.type() != CV_8UC3)
     throw Error("FeatureMaps: need a non-empty 8-bit BGR image");
   color_ = bgr;
-  cv::integral(bgr, color_integral_, CV_64F);
+  // 32-bit sums are exact (at most 255 x 2^23 pixels) and half the size of
+  // doubles: the colour cue reads four random corners per region.
+  cv::integral(bgr, color_integral_, CV_32S);
   cv::cvtColor(bgr, gray_u8_, cv::COLOR_BGR2GRAY);
   gray_u8_.convertTo(gray_, CV_32F, 1.0 / 255.0);
   std::size_t n = 0;
@@ -257,9 +259,9 @@ cv::Vec3d FeatureMaps::mean_color(int x0, int y0, int x1, int y1) const {
         color_.at<cv::Vec3b>(std::min(y0, color_.rows - 1), std::min(x0, color_.cols - 1));
     return {double(c[0]), double(c[1]), double(c[2])};
   }
-  const cv::Vec3d sum = s.at<cv::Vec3d>(y1, x1) - s.at<cv::Vec3d>(y0, x1) -
-                        s.at<cv::Vec3d>(y1, x0) + s.at<cv::Vec3d>(y0, x0);
-  return sum / n;
+  const cv::Vec3i sum = s.at<cv::Vec3i>(y1, x1) - s.at<cv::Vec3i>(y0, x1) -
+                        s.at<cv::Vec3i>(y1, x0) + s.at<cv::Vec3i>(y0, x0);
+  return cv::Vec3d(sum[0], sum[1], sum[2]) / n;
 }
 
 double FeatureMaps::level_position(double width_px, double target_px) const {

@@ -102,7 +102,7 @@ class FeatureMaps {
 
  private:
   cv::Mat color_;
-  cv::Mat color_integral_;  ///< CV_64FC3
+  cv::Mat color_integral_;  ///< CV_32SC3
   std::vector<PyramidLevel> levels_;
   cv::Mat gray_u8_, gray_;  ///< scratch, kept between frames
   /// Raw derivatives per level, kept between frames (new buffers of a
