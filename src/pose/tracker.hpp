@@ -20,7 +20,12 @@
 namespace vitruvian::pose {
 
 struct TrackerOptions {
-  int particles = 300;  // provisional defaults, to be settled by the presets and GA tuning
+  /// N. 1000 (Table 6.5's count) since the pair sums became vector loops
+  /// (about 25 frames per second at 640x480 on two cores); 16 seeds of A / B:
+  /// 59 / 58 mm against 71 / 66 at 300 (8 seeds; C / turn_step 150 / 136
+  /// against 172 / 138), 750 particles 59 / 65, 1000 with two mean-shift
+  /// iterations 64 / 67. `presets/realtime.toml` trades accuracy for speed.
+  int particles = 1000;
   int mean_shift_iterations = 3;  ///< I
   double bandwidth_scale = 1.0;   ///< h of H = h B (5.4.1)
   /// The dominant mode averages the particles within window_scale * B of the
