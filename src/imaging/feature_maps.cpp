@@ -10,6 +10,7 @@
 
 #include "core/cpu.hpp"
 #include "core/error.hpp"
+#include "core/vector_math.hpp"
 
 // The 256-bit vectors pass between always-inlined helpers only, inside the
 // AVX2 build: no call crosses the ABI GCC warns about.
@@ -32,39 +33,14 @@ namespace {
 // 2^k exp(r), |r| <= ln 2 / 2, exp(r) by its Taylor polynomial of degree 7
 // (1e-8): within 2e-7 of tanh (a float's resolution near 1 is 6e-8).
 template <int W>
-struct FloatVec {
-  typedef float F __attribute__((vector_size(4 * W)));
-  typedef std::int32_t I __attribute__((vector_size(4 * W)));
-};
-
-template <int W>
-inline __attribute__((always_inline)) typename FloatVec<W>::F tanh_vec(typename FloatVec<W>::F x) {
-  using F = typename FloatVec<W>::F;
-  using I = typename FloatVec<W>::I;
+inline __attribute__((always_inline)) typename simd::Vec<float, W>::V tanh_vec(
+    typename simd::Vec<float, W>::V x) {
+  using F = typename simd::Vec<float, W>::V;
+  using I = typename simd::Vec<float, W>::I;
   const F zero{};
   const I negative = x < zero;
   const F a = negative ? -x : x;
-  // e = exp(v), v = -2|x| clamped to -40 (where e is 4e-18 and tanh 1 in float).
-  const I far = a > zero + 20.0f;
-  const F v = far ? zero - 40.0f : -2.0f * a;
-  constexpr float kLog2e = 1.44269504f, kLn2Hi = 0.693359375f, kLn2Lo = -2.12194440e-4f;
-  constexpr float kShift = 12582912.0f;  // 1.5 * 2^23: rounds to an integer in the low bits
-  const F t = v * kLog2e + kShift;
-  const F k = t - kShift;
-  const F r = (v - k * kLn2Hi) - k * kLn2Lo;
-  F p = r * (1.0f / 5040.0f) + 1.0f / 720.0f;
-  p = p * r + 1.0f / 120.0f;
-  p = p * r + 1.0f / 24.0f;
-  p = p * r + 1.0f / 6.0f;
-  p = p * r + 0.5f;
-  p = p * r + 1.0f;
-  p = p * r + 1.0f;
-  I bits;
-  std::memcpy(&bits, &t, sizeof bits);
-  bits = (bits - std::int32_t{0x4B400000} + 127) << 23;  // 2^k: exponent field k + 127
-  F scale;
-  std::memcpy(&scale, &bits, sizeof scale);
-  const F e = p * scale;
+  const F e = simd::exp_nonpositive<float, W>(-2.0f * a);  // 0 beyond |x| = 43: tanh is 1
   const F th = (1.0f - e) / (1.0f + e);
   return negative ? -th : th;
 }
@@ -73,7 +49,7 @@ inline __attribute__((always_inline)) typename FloatVec<W>::F tanh_vec(typename 
 template <int W>
 inline __attribute__((always_inline)) void tanh_row(const float* src, float inv, int n, float* dst,
                                                     int stride) {
-  using F = typename FloatVec<W>::F;
+  using F = typename simd::Vec<float, W>::V;
   int x = 0;
   for (; x + W <= n; x += W) {
     F v;

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "core/cpu.hpp"
+#include "core/vector_math.hpp"
 
 // The 256-bit vectors pass between always-inlined helpers only, inside the
 // AVX2 build: no call crosses the ABI GCC warns about.
@@ -16,57 +17,17 @@ namespace vitruvian::optim {
 
 namespace {
 
-// GCC/Clang vector extensions: W doubles per vector (4: one AVX register, or
-// two SSE2/NEON ones; 2: one SSE2/NEON register).
+// W doubles per vector (4: one AVX register, or two SSE2/NEON ones; 2: one
+// SSE2/NEON register).
 template <int W>
 struct Vec {
-  typedef double D __attribute__((vector_size(8 * W)));
-  typedef std::int64_t I __attribute__((vector_size(8 * W)));
+  using D = typename simd::Vec<double, W>::V;
+  using I = typename simd::Vec<double, W>::I;
 };
 
 template <typename V>
 inline __attribute__((always_inline)) V load(const double* p) {
-  V v;
-  std::memcpy(&v, p, sizeof v);
-  return v;
-}
-
-// exp(x) for x <= 0: x = k ln 2 + r with |r| <= ln 2 / 2 (Cody-Waite, ln 2 in
-// two parts), exp(r) by its Taylor polynomial of degree 13 (truncation below
-// 2e-16), times 2^k put into the exponent bits. Below -708 (where 2^k would
-// leave the normal doubles) the result is 0: far below any term that counts.
-template <typename V, typename VI>
-inline __attribute__((always_inline)) V exp_nonpos(V x) {
-  constexpr double kLog2e = 1.4426950408889634;
-  constexpr double kLn2Hi = 6.93147180369123816490e-01, kLn2Lo = 1.90821492927058770002e-10;
-  constexpr double kShift = 6755399441055744.0;  // 1.5 * 2^52: rounds to an integer in the low bits
-  const V zero{};
-  const V lowest = zero - 708.0;
-  const VI inside = x >= lowest;
-  const V v = inside ? x : lowest;
-  const V t = v * kLog2e + kShift;
-  const V k = t - kShift;
-  const V r = (v - k * kLn2Hi) - k * kLn2Lo;
-  V p = r * (1.0 / 6227020800.0) + 1.0 / 479001600.0;
-  p = p * r + 1.0 / 39916800.0;
-  p = p * r + 1.0 / 3628800.0;
-  p = p * r + 1.0 / 362880.0;
-  p = p * r + 1.0 / 40320.0;
-  p = p * r + 1.0 / 5040.0;
-  p = p * r + 1.0 / 720.0;
-  p = p * r + 1.0 / 120.0;
-  p = p * r + 1.0 / 24.0;
-  p = p * r + 1.0 / 6.0;
-  p = p * r + 0.5;
-  p = p * r + 1.0;
-  p = p * r + 1.0;
-  // t's low bits hold k + 2^51 + 2^52 (as an integer); the exponent field of 2^k is k + 1023.
-  VI bits;
-  std::memcpy(&bits, &t, sizeof bits);
-  bits = (bits - std::int64_t{0x4338000000000000} + 1023) << 52;
-  V scale;
-  std::memcpy(&scale, &bits, sizeof scale);
-  return inside ? p * scale : zero;
+  return simd::load<V>(p);
 }
 
 template <PairProfile P, typename V, typename VI>
@@ -74,7 +35,7 @@ inline __attribute__((always_inline)) V profile(V r, double support) {
   const V zero{};
   const VI inside = r <= zero + support;
   if constexpr (P == PairProfile::kGaussian) {
-    return inside ? exp_nonpos<V, VI>(r * -0.5) : zero;
+    return inside ? simd::exp_nonpositive<double, sizeof(V) / 8>(r * -0.5) : zero;
   } else if constexpr (P == PairProfile::kEpanechnikov) {
     return inside ? 1.0 - r : zero;
   } else {
@@ -279,8 +240,7 @@ void add_pair_sums(PairProfile profile, double support, const PairBlock& block) 
 
 double exp_nonpositive(double v) {
   using V = Vec<2>::D;
-  const V r = exp_nonpos<V, Vec<2>::I>(V{v, v});
-  return r[0];
+  return simd::exp_nonpositive<double, 2>(V{v, v})[0];
 }
 
 }  // namespace vitruvian::optim
