@@ -63,30 +63,49 @@ inline __attribute__((always_inline)) void profiles(const PairBlock& b, Eigen::I
   for (int v = 0; v < kVectors; ++v) k[v] = profile<P, V, typename Vec<W>::I>(r[v], support);
 }
 
-// Up to 4 weight columns (the prior's drifts, a density): 8 points per pass,
-// the columns' sums in registers.
+// NC (1 .. 4, a constant, so that the sums stay in registers) weight columns
+// from f0 on (the prior's drifts, a density): 8 points per pass.
+template <int W, PairProfile P, int NC>
+inline __attribute__((always_inline)) void pair_sums_columns(double support, const PairBlock& b,
+                                                             Eigen::Index f0) {
+  using V = typename Vec<W>::D;
+  constexpr int kLanes = 8, kVectors = kLanes / W;
+  for (Eigen::Index i0 = 0; i0 < b.nx; i0 += kLanes) {
+    V acc[NC][kVectors] = {};
+    for (Eigen::Index j = 0; j < b.np; ++j) {
+      V k[kVectors];
+      profiles<W, P, kVectors>(b, i0, j, support, k);
+      const double* uj = b.u + j * b.nf + f0;
+      for (int f = 0; f < NC; ++f)
+        for (int v = 0; v < kVectors; ++v) acc[f][v] += k[v] * uj[f];
+    }
+    const Eigen::Index lanes = std::min<Eigen::Index>(kLanes, b.nx - i0);
+    for (int f = 0; f < NC; ++f) {
+      double out[kLanes];
+      std::memcpy(out, acc[f], sizeof out);
+      double* s = b.sums + (f0 + f) * b.ld_sums + i0;
+      for (Eigen::Index l = 0; l < lanes; ++l) s[l] += out[l];
+    }
+  }
+}
+
+// Up to 4 weight columns at a time.
 template <int W, PairProfile P>
 inline __attribute__((always_inline)) void pair_sums_few(double support, const PairBlock& b) {
-  using V = typename Vec<W>::D;
-  constexpr int kLanes = 8, kVectors = kLanes / W, kColumns = 4;
-  for (Eigen::Index f0 = 0; f0 < b.nf; f0 += kColumns) {
-    const Eigen::Index nc = std::min<Eigen::Index>(kColumns, b.nf - f0);
-    for (Eigen::Index i0 = 0; i0 < b.nx; i0 += kLanes) {
-      V acc[kColumns][kVectors] = {};
-      for (Eigen::Index j = 0; j < b.np; ++j) {
-        V k[kVectors];
-        profiles<W, P, kVectors>(b, i0, j, support, k);
-        const double* uj = b.u + j * b.nf + f0;
-        for (Eigen::Index f = 0; f < nc; ++f)
-          for (int v = 0; v < kVectors; ++v) acc[f][v] += k[v] * uj[f];
-      }
-      const Eigen::Index lanes = std::min<Eigen::Index>(kLanes, b.nx - i0);
-      for (Eigen::Index f = 0; f < nc; ++f) {
-        double out[kLanes];
-        std::memcpy(out, acc[f], sizeof out);
-        double* s = b.sums + (f0 + f) * b.ld_sums + i0;
-        for (Eigen::Index l = 0; l < lanes; ++l) s[l] += out[l];
-      }
+  for (Eigen::Index f0 = 0; f0 < b.nf; f0 += 4) {
+    switch (std::min<Eigen::Index>(4, b.nf - f0)) {
+      case 1:
+        pair_sums_columns<W, P, 1>(support, b, f0);
+        break;
+      case 2:
+        pair_sums_columns<W, P, 2>(support, b, f0);
+        break;
+      case 3:
+        pair_sums_columns<W, P, 3>(support, b, f0);
+        break;
+      default:
+        pair_sums_columns<W, P, 4>(support, b, f0);
+        break;
     }
   }
 }
