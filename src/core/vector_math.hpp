@@ -13,8 +13,10 @@
 // Vectors wider than the baseline's registers pass between always-inlined
 // helpers only, inside a build for the wider registers: no call crosses the
 // ABI GCC warns about.
+#if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wpsabi"
+#endif
 
 namespace vitruvian::simd {
 
@@ -83,4 +85,6 @@ inline __attribute__((always_inline)) typename Vec<T, W>::V exp_nonpositive(
 
 }  // namespace vitruvian::simd
 
+#if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic pop
+#endif

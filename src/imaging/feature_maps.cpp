@@ -14,7 +14,9 @@
 
 // The 256-bit vectors pass between always-inlined helpers only, inside the
 // AVX2 build: no call crosses the ABI GCC warns about.
+#if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic ignored "-Wpsabi"
+#endif
 
 namespace vitruvian::imaging {
 
