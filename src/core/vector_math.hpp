@@ -43,7 +43,7 @@ inline __attribute__((always_inline)) V load(const void* p) {
 /// double, -87 for float) the result is 0.
 template <typename T, int W>
 inline __attribute__((always_inline)) typename Vec<T, W>::V exp_nonpositive(
-    typename Vec<T, W>::V x) {
+    const typename Vec<T, W>::V& x) {
   using V = typename Vec<T, W>::V;
   using I = typename Vec<T, W>::I;
   using Int = typename Vec<T, W>::Int;

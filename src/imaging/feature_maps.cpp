@@ -36,7 +36,7 @@ namespace {
 // (1e-8): within 2e-7 of tanh (a float's resolution near 1 is 6e-8).
 template <int W>
 inline __attribute__((always_inline)) typename simd::Vec<float, W>::V tanh_vec(
-    typename simd::Vec<float, W>::V x) {
+    const typename simd::Vec<float, W>::V& x) {
   using F = typename simd::Vec<float, W>::V;
   using I = typename simd::Vec<float, W>::I;
   const F zero{};

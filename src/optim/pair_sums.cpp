@@ -33,7 +33,7 @@ inline __attribute__((always_inline)) V load(const double* p) {
 }
 
 template <PairProfile P, typename V, typename VI>
-inline __attribute__((always_inline)) V profile(V r, double support) {
+inline __attribute__((always_inline)) V profile(const V& r, double support) {
   const V zero{};
   const VI inside = r <= zero + support;
   if constexpr (P == PairProfile::kGaussian) {
