@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <optional>
 #include <stdexcept>
 
 #include "core/error.hpp"
@@ -92,8 +93,16 @@ RowMajorMatrix kernel_pair_sums(const Kernel& kernel, bool shadow, ConstStatesRe
   const Eigen::RowVectorXd inv_h = bandwidth.cwiseInverse().transpose();
   const Eigen::RowVectorXd centre = samples.colwise().mean();
   const StateMatrix s = (samples.rowwise() - centre).array().rowwise() * inv_h.array();
-  const StateMatrix p = (points.rowwise() - centre).array().rowwise() * inv_h.array();
-  const PointBlocks sb(s, {}, kBlock, finite), pb(p, {}, kBlock, finite);
+  const PointBlocks sb(s, {}, kBlock, finite);
+  // The kernel particle filter shifts and rates a set against itself: one
+  // set of blocks serves both sides then.
+  const bool itself = points.data() == samples.data() && points.rows() == samples.rows() &&
+                      points.outerStride() == samples.outerStride();
+  std::optional<PointBlocks> own;
+  if (!itself)
+    own.emplace(StateMatrix((points.rowwise() - centre).array().rowwise() * inv_h.array()),
+                Eigen::VectorXd{}, kBlock, finite);
+  const PointBlocks& pb = itself ? sb : *own;
   // Operands in the layouts of optim/pair_sums.hpp: the points dimension-major
   // with room for the loop's 8 points past the last, samples and weights row
   // by row in block order.
