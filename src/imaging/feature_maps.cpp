@@ -54,9 +54,7 @@ inline __attribute__((always_inline)) void tanh_row(const float* src, float inv,
   using F = typename simd::Vec<float, W>::V;
   int x = 0;
   for (; x + W <= n; x += W) {
-    F v;
-    std::memcpy(&v, src + x, sizeof v);
-    const F th = tanh_vec<W>(v * inv);
+    const F th = tanh_vec<W>(simd::load<F>(src + x) * inv);
     for (int l = 0; l < W; ++l) dst[(x + l) * stride] = th[l];
   }
   if (x < n) {  // the last few, through a padded vector
@@ -71,7 +69,7 @@ void tanh_row_portable(const float* src, float inv, int n, float* dst, int strid
   tanh_row<4>(src, inv, n, dst, stride);
 }
 
-#if defined(__x86_64__) && defined(__GNUC__)
+#ifdef VITRUVIAN_AVX2_BUILD
 __attribute__((target("avx2,fma"))) void tanh_row_avx2(const float* src, float inv, int n,
                                                        float* dst, int stride) {
   tanh_row<8>(src, inv, n, dst, stride);
@@ -80,18 +78,17 @@ __attribute__((target("avx2,fma"))) void tanh_row_avx2(const float* src, float i
 
 using TanhRow = void (*)(const float*, float, int, float*, int);
 
-TanhRow tanh_row_build(bool fast) {
-#if defined(__x86_64__) && defined(__GNUC__)
-  if (fast && cpu_has_avx2_fma()) return tanh_row_avx2;
+TanhRow fastest_tanh_row() {
+#ifdef VITRUVIAN_AVX2_BUILD
+  if (cpu_has_avx2_fma()) return tanh_row_avx2;
 #endif
-  (void)fast;
   return tanh_row_portable;
 }
 
 }  // namespace
 
 void tanh_scaled(const float* src, float inv, int n, float* dst, int stride, bool vectors_256) {
-  static const TanhRow fastest = tanh_row_build(true);
+  static const TanhRow fastest = fastest_tanh_row();
   (vectors_256 ? fastest : tanh_row_portable)(src, inv, n, dst, stride);
 }
 

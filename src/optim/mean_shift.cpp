@@ -103,12 +103,10 @@ RowMajorMatrix kernel_pair_sums(const Kernel& kernel, bool shadow, ConstStatesRe
     own.emplace(StateMatrix((points.rowwise() - centre).array().rowwise() * inv_h.array()),
                 Eigen::VectorXd{}, kBlock, finite);
   const PointBlocks& pb = itself ? sb : *own;
-  // Operands in the layouts of optim/pair_sums.hpp: the points dimension-major
-  // with room for the loop's 8 points past the last, samples and weights row
-  // by row in block order.
-  const Eigen::Index dims = samples.cols(), n = points.rows(), nf = u.cols(), ld = n + 8;
-  RowMajorMatrix xt = RowMajorMatrix::Zero(dims, ld);
-  xt.leftCols(n) = pb.points().transpose();
+  // Operands in the layouts of optim/pair_sums.hpp: samples and weights row by
+  // row in block order.
+  const RowMajorMatrix xt = dimension_major(pb.points());
+  const Eigen::Index dims = samples.cols(), n = points.rows(), nf = u.cols(), ld = xt.cols();
   RowMajorMatrix ub(u.rows(), nf);
   for (Eigen::Index r = 0; r < u.rows(); ++r) ub.row(r) = u.row(sb.index(r));
   RowMajorMatrix sums = RowMajorMatrix::Zero(nf, ld);

@@ -71,7 +71,7 @@ template <int W, PairProfile P, int NC>
 inline __attribute__((always_inline)) void pair_sums_columns(double support, const PairBlock& b,
                                                              Eigen::Index f0) {
   using V = typename Vec<W>::D;
-  constexpr int kLanes = 8, kVectors = kLanes / W;
+  constexpr int kLanes = kPairLanes, kVectors = kLanes / W;
   for (Eigen::Index i0 = 0; i0 < b.nx; i0 += kLanes) {
     V acc[NC][kVectors] = {};
     for (Eigen::Index j = 0; j < b.np; ++j) {
@@ -152,7 +152,7 @@ inline __attribute__((always_inline)) void accumulate_columns(
 template <int W, PairProfile P>
 inline __attribute__((always_inline)) void pair_sums_many(double support, const PairBlock& b) {
   using V = typename Vec<W>::D;
-  constexpr int kLanes = 8, kVectors = kLanes / W, kSamples = 64, kColumns = 16;
+  constexpr int kLanes = kPairLanes, kVectors = kLanes / W, kSamples = 64, kColumns = 16;
   V k[kSamples][kVectors];
   for (Eigen::Index f0 = 0; f0 < b.nf; f0 += kColumns) {
     const Eigen::Index nc = std::min<Eigen::Index>(kColumns, b.nf - f0);
@@ -218,8 +218,7 @@ void pair_sums_portable(PairProfile profile, double support, const PairBlock& b)
   dispatch<2>(profile, support, b);
 }
 
-#if defined(__x86_64__) && defined(__GNUC__)
-#define VITRUVIAN_HAS_AVX2_BUILD 1
+#ifdef VITRUVIAN_AVX2_BUILD
 __attribute__((target("avx2,fma"))) void pair_sums_avx2(PairProfile profile, double support,
                                                         const PairBlock& b) {
   dispatch<4>(profile, support, b);
@@ -228,11 +227,9 @@ __attribute__((target("avx2,fma"))) void pair_sums_avx2(PairProfile profile, dou
 
 using PairSums = void (*)(PairProfile, double, const PairBlock&);
 
-bool has_avx2() { return cpu_has_avx2_fma(); }
-
 PairSums build_of(SimdBuild build) {
-#ifdef VITRUVIAN_HAS_AVX2_BUILD
-  if (build == SimdBuild::kAvx2 && has_avx2()) return pair_sums_avx2;
+#ifdef VITRUVIAN_AVX2_BUILD
+  if (build == SimdBuild::kAvx2 && cpu_has_avx2_fma()) return pair_sums_avx2;
 #endif
   if (build != SimdBuild::kPortable)
     throw std::invalid_argument(std::string("add_pair_sums: no ") + to_string(build) +
@@ -242,9 +239,15 @@ PairSums build_of(SimdBuild build) {
 
 }  // namespace
 
+RowMajorMatrix dimension_major(const Eigen::Ref<const RowMajorMatrix>& points) {
+  RowMajorMatrix x_t = RowMajorMatrix::Zero(points.cols(), points.rows() + kPairLanes);
+  x_t.leftCols(points.rows()) = points.transpose();
+  return x_t;
+}
+
 std::vector<SimdBuild> available_simd_builds() {
   std::vector<SimdBuild> builds{SimdBuild::kPortable};
-  if (has_avx2()) builds.push_back(SimdBuild::kAvx2);
+  if (cpu_has_avx2_fma()) builds.push_back(SimdBuild::kAvx2);
   return builds;
 }
 

@@ -31,10 +31,14 @@ enum class PairProfile {
   kFlat,          ///< 1
 };
 
+/// The points the loop reads at a time.
+constexpr int kPairLanes = 8;
+
 /// The operands: points dimension-major, `x_t[d * ld_x + i]`, readable up to
-/// column nx + 7 of each dimension (the loop reads 8 points at a time and
-/// drops the extra columns' sums); samples `p[j * dims + d]` and weights
-/// `u[j * nf + f]` row-major; sums `sums[f * ld_sums + i]`.
+/// column nx + kPairLanes - 1 of each dimension (the loop drops the extra
+/// columns' sums; dimension_major() makes such a copy); samples
+/// `p[j * dims + d]` and weights `u[j * nf + f]` row-major; sums
+/// `sums[f * ld_sums + i]`.
 struct PairBlock {
   const double* x_t;
   Eigen::Index ld_x, nx, dims;
@@ -45,6 +49,10 @@ struct PairBlock {
   double* sums;
   Eigen::Index ld_sums;
 };
+
+/// The points (one per row) dimension-major with kPairLanes zero columns
+/// after the last point: the `x_t` of a PairBlock, `ld_x` its cols().
+RowMajorMatrix dimension_major(const Eigen::Ref<const RowMajorMatrix>& points);
 
 /// Adds k(r) u over the pairs with r = |x_i - p_j|^2 <= support.
 void add_pair_sums(PairProfile profile, double support, const PairBlock& block);

@@ -180,14 +180,12 @@ void MixedMotionModel::prior_density(optim::ConstStatesRef x, optim::ConstStates
                             d.pv.cwiseAbs().maxCoeff() <= kRange;
       (in_range ? shared : single).push_back(std::move(d));
     }
-    // Operands in optim/pair_sums.hpp's layouts: the particles dimension-major
-    // with room for the loop's 8 points past the last; one row of sums per
-    // shared drift, then one per single drift.
+    // Operands in optim/pair_sums.hpp's layouts; one row of sums per shared
+    // drift, then one per single drift.
     const auto ns_shared = static_cast<Eigen::Index>(shared.size());
     const auto n_single = static_cast<Eigen::Index>(single.size());
-    const Eigen::Index dims = xs.cols(), ld = rows + 8;
-    RowMajor xt = RowMajor::Zero(dims, ld);
-    xt.leftCols(rows) = xs.transpose();
+    const RowMajor xt = optim::dimension_major(xs);
+    const Eigen::Index dims = xs.cols(), ld = xt.cols();
     RowMajor u(pp.rows(), ns_shared), sums = RowMajor::Zero(ns_shared + n_single, ld);
     Eigen::MatrixXd scale(rows, ns_shared + n_single);
     for (Eigen::Index f = 0; f < ns_shared; ++f) {
