@@ -105,7 +105,7 @@ RowMajorMatrix kernel_pair_sums(const Kernel& kernel, bool shadow, ConstStatesRe
   const PointBlocks& pb = itself ? sb : *own;
   // Operands in the layouts of optim/pair_sums.hpp: samples and weights row by
   // row in block order.
-  const RowMajorMatrix xt = dimension_major(pb.points());
+  const FloatRows xt = dimension_major(pb.points()), sp = sample_rows(sb.points());
   const Eigen::Index dims = samples.cols(), n = points.rows(), nf = u.cols(), ld = xt.cols();
   RowMajorMatrix ub(u.rows(), nf);
   for (Eigen::Index r = 0; r < u.rows(); ++r) ub.row(r) = u.row(sb.index(r));
@@ -120,8 +120,8 @@ RowMajorMatrix kernel_pair_sums(const Kernel& kernel, bool shadow, ConstStatesRe
           continue;
         const Eigen::Index s0 = sb.begin(b), ns = sb.end(b) - s0;
         add_pair_sums(pk.profile, pk.support,
-                      {xt.data() + r0, ld, nr, dims, sb.points().data() + s0 * dims, ns,
-                       ub.data() + s0 * nf, nf, sums.data() + r0, ld});
+                      {xt.data() + r0, ld, nr, dims, sp.data() + s0 * dims, ns, ub.data() + s0 * nf,
+                       nf, sums.data() + r0, ld});
       }
     }
   });

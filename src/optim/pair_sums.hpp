@@ -8,12 +8,19 @@
 // for a block of points x and a block of samples p, both already in units of
 // the kernel's bandwidth. The profiles are those of optim/kernels.hpp: the
 // Gaussian's exp(-r / 2) (its exponential a polynomial evaluated on whole
-// vectors of pairs, within 1e-15 of std::exp), the Epanechnikov's 1 - r and
-// the flat one, each zero beyond a support. On x86-64 processors with AVX2
-// and FMA a build of the loop for 256-bit vectors with fused multiply-adds is
-// chosen at run time (the FMAs alone save a quarter); the default build keeps
-// to the x86-64 baseline (SSE2) or the target's own vectors. The two agree to
-// rounding (1e-13), not to the bit.
+// vectors of pairs), the Epanechnikov's 1 - r and the flat one, each zero
+// beyond a support.
+//
+// Distances and profiles are single precision, weights and sums double: the
+// points are centred and in bandwidth units, where float's 24 bits put r
+// within 1e-6 of its value and the profile within 1e-5 relative (the
+// densities weigh particles; the mean shift's positions are sums of the
+// double weights), and 8 pairs go through one AVX register instead of two.
+// The Gaussian is 0 below exp(-87) (r > 174), far below the exp(-30) beyond
+// which the callers skip whole blocks of pairs. On x86-64 processors with
+// AVX2 and FMA a build of the loop for 256-bit vectors with fused
+// multiply-adds is chosen at run time; the default build keeps to the x86-64
+// baseline (SSE2) or the target's own vectors. The two agree to rounding.
 #pragma once
 
 #include <Eigen/Core>
@@ -22,8 +29,10 @@
 
 namespace vitruvian::optim {
 
-/// Row-major, the layout of the pair sums' samples, weights and sums.
+/// Row-major, the layout of the pair sums' weights and sums.
 using RowMajorMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+/// Row-major floats, the layout of the pair sums' points and samples.
+using FloatRows = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
 enum class PairProfile {
   kGaussian,      ///< exp(-r / 2)
@@ -37,12 +46,12 @@ constexpr int kPairLanes = 8;
 /// The operands: points dimension-major, `x_t[d * ld_x + i]`, readable up to
 /// column nx + kPairLanes - 1 of each dimension (the loop drops the extra
 /// columns' sums; dimension_major() makes such a copy); samples
-/// `p[j * dims + d]` and weights `u[j * nf + f]` row-major; sums
-/// `sums[f * ld_sums + i]`.
+/// `p[j * dims + d]` (sample_rows()) and weights `u[j * nf + f]` row-major;
+/// sums `sums[f * ld_sums + i]`.
 struct PairBlock {
-  const double* x_t;
+  const float* x_t;
   Eigen::Index ld_x, nx, dims;
-  const double* p;
+  const float* p;
   Eigen::Index np;
   const double* u;
   Eigen::Index nf;
@@ -50,15 +59,17 @@ struct PairBlock {
   Eigen::Index ld_sums;
 };
 
-/// The points (one per row) dimension-major with kPairLanes zero columns
-/// after the last point: the `x_t` of a PairBlock, `ld_x` its cols().
-RowMajorMatrix dimension_major(const Eigen::Ref<const RowMajorMatrix>& points);
+/// The points (one per row) dimension-major in floats with kPairLanes zero
+/// columns after the last point: the `x_t` of a PairBlock, `ld_x` its cols().
+FloatRows dimension_major(const Eigen::Ref<const RowMajorMatrix>& points);
+/// The samples (one per row) in floats: the `p` of a PairBlock.
+FloatRows sample_rows(const Eigen::Ref<const RowMajorMatrix>& samples);
 
 /// Adds k(r) u over the pairs with r = |x_i - p_j|^2 <= support.
 void add_pair_sums(PairProfile profile, double support, const PairBlock& block);
 
-/// exp(v) for v <= 0 by the loop's polynomial (0 below -708), for tests.
-double exp_nonpositive(double v);
+/// exp(v) for v <= 0 by the loop's polynomial (0 below -87), for tests.
+float exp_nonpositive(float v);
 
 /// The builds of the loop: the portable one and, where the processor has it,
 /// the AVX2 + FMA one; add_pair_sums runs the last of them.

@@ -13,18 +13,18 @@ namespace {
 
 using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
-TEST(PairSums, ExponentialAgreesWithTheLibraryToTheLastBits) {
+TEST(PairSums, ExponentialAgreesWithTheLibraryToFloatPrecision) {
   double worst = 0.0;
   for (int i = 0; i <= 200000; ++i) {
-    const double v = -708.0 * i / 200000.0;
-    const double ref = std::exp(v);
+    const float v = -87.0f * static_cast<float>(i) / 200000.0f;
+    const double ref = std::exp(double(v));
     worst = std::max(worst, std::abs(exp_nonpositive(v) - ref) / ref);
   }
-  EXPECT_LT(worst, 1e-15);
-  EXPECT_EQ(exp_nonpositive(0.0), 1.0);
-  EXPECT_EQ(exp_nonpositive(-709.0), 0.0);  // below the normal doubles: nothing
-  EXPECT_EQ(exp_nonpositive(-1e300), 0.0);
-  EXPECT_EQ(exp_nonpositive(-std::numeric_limits<double>::infinity()), 0.0);
+  EXPECT_LT(worst, 3e-7);  // 2.5 float epsilons
+  EXPECT_EQ(exp_nonpositive(0.0f), 1.0f);
+  EXPECT_EQ(exp_nonpositive(-88.0f), 0.0f);  // below the normal floats: nothing
+  EXPECT_EQ(exp_nonpositive(-1e30f), 0.0f);
+  EXPECT_EQ(exp_nonpositive(-std::numeric_limits<float>::infinity()), 0.0f);
 }
 
 double plain_profile(PairProfile profile, double support, double r) {
@@ -73,9 +73,10 @@ TEST(PairSums, EveryBuildAndProfileGivesThePlainSumsOverEveryShape) {
     for (Eigen::Index i = 0; i < x.size(); ++i) x.data()[i] = spread * rng.normal();
     for (Eigen::Index i = 0; i < p.size(); ++i) p.data()[i] = spread * rng.normal();
     for (Eigen::Index i = 0; i < u.size(); ++i) u.data()[i] = rng.uniform();
-    RowMajor xt = RowMajor::Zero(dims, nx + 8);  // dimension-major, 8 spare columns
-    xt.leftCols(nx) = x.transpose();
-    const RowMajor pr = p, ur = u;
+    FloatRows xt = FloatRows::Zero(dims, nx + 8);  // dimension-major, 8 spare columns
+    xt.leftCols(nx) = x.transpose().cast<float>();
+    const FloatRows pr = p.cast<float>();
+    const RowMajor ur = u;
     for (const auto& [profile, support] : profiles) {
       const Eigen::MatrixXd ref = reference(profile, support, x, p, u);
       std::vector<RowMajor> results;
@@ -84,18 +85,19 @@ TEST(PairSums, EveryBuildAndProfileGivesThePlainSumsOverEveryShape) {
         add_pair_sums(build, profile, support,
                       {xt.data(), xt.cols(), nx, dims, pr.data(), np, ur.data(), nf, sums.data(),
                        sums.cols()});
+        // Distances in floats: r within 1e-6, the profiles within 1e-5 relative.
         for (int f = 0; f < nf; ++f) {
           for (int i = 0; i < nx; ++i)
-            EXPECT_NEAR(sums(f, i) - 1.0, ref(f, i), 1e-13 * (1.0 + ref(f, i)))
+            EXPECT_NEAR(sums(f, i) - 1.0, ref(f, i), 1e-5 * (1.0 + ref(f, i)))
                 << to_string(build) << " profile " << int(profile) << " nx " << nx << " f " << f;
           for (int i = nx; i < nx + 3; ++i) EXPECT_EQ(sums(f, i), 1.0) << "past the last point";
         }
         results.push_back(sums);
       }
-      // The builds agree to rounding (the AVX2 one fuses multiply-adds).
+      // The builds agree to float rounding (the AVX2 one fuses multiply-adds).
       for (const RowMajor& r : results)
         EXPECT_LT((r - results.front()).cwiseAbs().maxCoeff(),
-                  1e-13 * results.front().cwiseAbs().maxCoeff());
+                  1e-6 * results.front().cwiseAbs().maxCoeff());
     }
   }
 }
@@ -109,11 +111,12 @@ TEST(PairSums, TheDefaultBuildIsTheFastestAvailable) {
     EXPECT_EQ(builds.back(), SimdBuild::kAvx2);
   }
 #endif
-  const double x[9] = {0.5}, p[1] = {0.0}, u[1] = {2.0};
+  const float x[9] = {0.5f}, p[1] = {0.0f};
+  const double u[1] = {2.0};
   double s[1] = {0.0};
   add_pair_sums(PairProfile::kGaussian, std::numeric_limits<double>::infinity(),
                 {x, 9, 1, 1, p, 1, u, 1, s, 1});
-  EXPECT_NEAR(s[0], 2.0 * std::exp(-0.125), 1e-15);
+  EXPECT_NEAR(s[0], 2.0 * std::exp(-0.125), 1e-7);
 }
 
 }  // namespace

@@ -204,10 +204,11 @@ TEST(PropagationModel, VectorisedPriorDensitiesMatchTheGenericLoop) {
     Eigen::VectorXd fast(n), slow(n);
     m->prior_density(x, prev, w, fast, pool);
     Reference(*m).prior_density(x, prev, w, slow, pool);
-    // Up to one constant factor (densities are defined up to a constant).
+    // Up to one constant factor (densities are defined up to a constant), and
+    // to the pair sums' float distances (optim/pair_sums.hpp).
     const double scale = slow.sum() / fast.sum();
     EXPECT_GT(slow.maxCoeff(), 0.0);
-    EXPECT_LT(((fast * scale) - slow).cwiseAbs().maxCoeff(), 1e-9 * slow.maxCoeff());
+    EXPECT_LT(((fast * scale) - slow).cwiseAbs().maxCoeff(), 1e-6 * slow.maxCoeff());
   }
 }
 

@@ -140,10 +140,12 @@ void MixedMotionModel::prior_density(optim::ConstStatesRef x, optim::ConstStates
   // factors stay within the range of a double ("shared" drifts: the linear
   // velocity and the templates, a few sigma): each one's pair sum weighs the
   // predecessors by w exp(-p.v) and is scaled by exp(x.v - |v|^2 / 2) after.
-  // A long drift (a recovery drift moves a hand by some 30 sigma, whose
-  // factors would reach exp(1000)) sums against the moved predecessors p + v
-  // instead. The pair sums (optim/pair_sums.hpp) skip every pair of blocks
-  // beyond the reach of the drifts they serve.
+  // A long drift (a fast motion's velocity, or a recovery drift that moves a
+  // hand by some 30 sigma and whose factors would reach exp(1000)) sums the
+  // points moved back, x - v, against the predecessors instead (the pairs
+  // that count then lie near the centre, where the floats of the distances
+  // are finest). The pair sums (optim/pair_sums.hpp) skip every pair of
+  // blocks beyond the reach of the drifts they serve.
   struct Drift {
     double share;
     Eigen::VectorXd v;      // in state units
@@ -163,8 +165,10 @@ void MixedMotionModel::prior_density(optim::ConstStatesRef x, optim::ConstStates
     using RowMajor = optim::RowMajorMatrix;
     constexpr double kFar = 60.0;     // a block pair farther than exp(-30) apart adds nothing
     constexpr double kRange = 300.0;  // |exponent| of a shared drift's factors; exp(300) ~ 1e130
-    constexpr double kLongDrift =
-        20;  // |v| / sigma; pairs that count: exp(-|x - p|^2/2) > exp(-400)
+    // |v| / sigma of a shared drift: the shared profile is 0 beyond |x - p|^2 =
+    // 174 (optim/pair_sums.hpp), so the pairs a drift of 5 sigma loses lie
+    // farther than sqrt(60) from it, beyond kFar too.
+    constexpr double kLongDrift = 5.0;
     const double norm = 1.0 / (std::sqrt(2 * std::numbers::pi) * sigma_.array()).prod();
     RowMajor xs = xp * sigma_.cwiseInverse().asDiagonal();
     RowMajor ps = pp * sigma_.cwiseInverse().asDiagonal();
@@ -184,7 +188,7 @@ void MixedMotionModel::prior_density(optim::ConstStatesRef x, optim::ConstStates
     // drift, then one per single drift.
     const auto ns_shared = static_cast<Eigen::Index>(shared.size());
     const auto n_single = static_cast<Eigen::Index>(single.size());
-    const RowMajor xt = optim::dimension_major(xs);
+    const optim::FloatRows xt = optim::dimension_major(xs), psf = optim::sample_rows(ps);
     const Eigen::Index dims = xs.cols(), ld = xt.cols();
     RowMajor u(pp.rows(), ns_shared), sums = RowMajor::Zero(ns_shared + n_single, ld);
     Eigen::MatrixXd scale(rows, ns_shared + n_single);
@@ -193,10 +197,10 @@ void MixedMotionModel::prior_density(optim::ConstStatesRef x, optim::ConstStates
       u.col(f) = pw.array() * (-d.pv.array()).exp();
       scale.col(f) = (norm * d.share) * d.xv.array().exp();
     }
-    std::vector<RowMajor> moved;  // p + v of each single drift
+    std::vector<optim::FloatRows> moved;  // x - v of each single drift, dimension-major
     for (Eigen::Index f = 0; f < n_single; ++f) {
       const Drift& d = single[static_cast<std::size_t>(f)];
-      moved.push_back(ps.rowwise() + d.vs);
+      moved.push_back(optim::dimension_major(xs.rowwise() - d.vs));
       scale.col(ns_shared + f).setConstant(norm * d.share);
     }
     constexpr auto kGauss = optim::PairProfile::kGaussian;
@@ -215,14 +219,14 @@ void MixedMotionModel::prior_density(optim::ConstStatesRef x, optim::ConstStates
           if (std::any_of(shared.begin(), shared.end(),
                           [&](const Drift& d) { return reaches(d, t, s); }))
             optim::add_pair_sums(kGauss, kNoSupport,
-                                 {xt.data() + r0, ld, nr, dims, ps.data() + s0 * dims, ns,
+                                 {xt.data() + r0, ld, nr, dims, psf.data() + s0 * dims, ns,
                                   u.data() + s0 * ns_shared, ns_shared, sums.data() + r0, ld});
           for (Eigen::Index f = 0; f < n_single; ++f)
             if (reaches(single[static_cast<std::size_t>(f)], t, s))
               optim::add_pair_sums(kGauss, kNoSupport,
-                                   {xt.data() + r0, ld, nr, dims,
-                                    moved[static_cast<std::size_t>(f)].data() + s0 * dims, ns,
-                                    pw.data() + s0, 1, sums.row(ns_shared + f).data() + r0, ld});
+                                   {moved[static_cast<std::size_t>(f)].data() + r0, ld, nr, dims,
+                                    psf.data() + s0 * dims, ns, pw.data() + s0, 1,
+                                    sums.row(ns_shared + f).data() + r0, ld});
         }
       }
     });
