@@ -6,7 +6,7 @@ vitruvian_module(optim
     kernel_particle_filter.cpp genome.cpp genetic_algorithm.cpp nelder_mead.cpp
   DEPS vitruvian::core Eigen3::Eigen ${VITRUVIAN_NLOPT} Threads::Threads
   TESTS
-    random_test.cpp parallel_test.cpp kernels_test.cpp mean_shift_test.cpp
+    types_test.cpp random_test.cpp parallel_test.cpp kernels_test.cpp mean_shift_test.cpp
     resampling_test.cpp pair_sums_test.cpp particle_filter_test.cpp kernel_particle_filter_test.cpp point_blocks_test.cpp
     genetic_algorithm_test.cpp nelder_mead_test.cpp
   BENCHMARKS

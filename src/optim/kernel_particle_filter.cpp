@@ -68,58 +68,89 @@ FilterStepReport KernelParticleFilter::step(const BatchObservation& likelihood) 
   ParticleSet& set = filter_.mutable_particles();
   ThreadPool& pool = filter_.pool();
   const PropagationModel& model = filter_.model();
-  const auto n = static_cast<std::size_t>(set.size());
-  StateMatrix shifted(set.states.rows(), set.states.cols());
-  Eigen::VectorXd prior(set.size()), proposal(set.size());
+  StateMatrix before(set.states.rows(), set.states.cols());
+  Eigen::VectorXd before_likelihoods;
 
+  // The set collapses onto the modes as the windows shrink: of 1000 particles
+  // of a pose-tracking frame some 700 distinct states are left after the
+  // second shift and 250 after the third. Identical particles share their
+  // shift, likelihood, prior and proposal, so each is computed once per
+  // distinct state, with the samples of the kernel sums weighted by the
+  // number of particles that hold them (the same sums).
   for (int i = 0; i < options_.mean_shift_iterations; ++i) {
     const Eigen::VectorXd h = options_.bandwidth * options_.schedule.scale(i);  // H_i = 0.8^i H_0
     auto t = std::chrono::steady_clock::now();
-    const double moved =
-        mean_shift_step(options_.kernel, set.states, set.weights, h, set.states, shifted, pool);
-    // A particle the shift left where it was (alone in its window) keeps its
-    // likelihood: the observation is a function of the state.
-    std::vector<Eigen::Index> rated;
-    for (Eigen::Index r = 0; r < shifted.rows(); ++r)
-      if (shifted.row(r) != set.states.row(r)) rated.push_back(r);
-    set.states.swap(shifted);
+    const DistinctRows from = distinct_rows(set.states);
+    const StateMatrix at = gather_rows(set.states, from.first);
+    Eigen::VectorXd mass = Eigen::VectorXd::Zero(from.count());
+    for (Eigen::Index r = 0; r < set.size(); ++r)
+      mass[from.group[static_cast<std::size_t>(r)]] += set.weights[r];
+    StateMatrix to(at.rows(), at.cols());
+    const double moved = mean_shift_step(options_.kernel, at, mass, h, at, to, pool);
+    before.swap(set.states);
+    for (Eigen::Index r = 0; r < set.size(); ++r)
+      set.states.row(r) = to.row(from.group[static_cast<std::size_t>(r)]);
     report.ms.mean_shift += ms_since(t);
     report.mean_shift_iterations = i + 1;
     report.last_max_shift = moved;
 
+    // Each distinct new state's likelihood: that of a particle the shift left
+    // where it was (alone in its window; the observation is a function of the
+    // state), else one evaluation.
     t = std::chrono::steady_clock::now();
-    set.likelihoods.resize(set.size());
-    if (rated.size() == n) {
-      evaluate_batch(pool, likelihood, set.states, set.likelihoods,
-                     filter_.options().batch.rows_per_call, true);
-    } else if (!rated.empty()) {
-      StateMatrix states(static_cast<Eigen::Index>(rated.size()), set.states.cols());
-      for (std::size_t k = 0; k < rated.size(); ++k)
-        states.row(static_cast<Eigen::Index>(k)) = set.states.row(rated[k]);
+    const DistinctRows now = distinct_rows(set.states);
+    before_likelihoods.swap(set.likelihoods);
+    Eigen::VectorXd likelihood_of(now.count());
+    std::vector<bool> known(static_cast<std::size_t>(now.count()), false);
+    for (Eigen::Index r = 0; r < set.size(); ++r) {
+      const auto g = static_cast<std::size_t>(now.group[static_cast<std::size_t>(r)]);
+      if (!known[g] && set.states.row(r) == before.row(r)) {
+        likelihood_of[static_cast<Eigen::Index>(g)] = before_likelihoods[r];
+        known[g] = true;
+      }
+    }
+    std::vector<Eigen::Index> rated, rated_groups;
+    for (Eigen::Index g = 0; g < now.count(); ++g)
+      if (!known[static_cast<std::size_t>(g)]) {
+        rated.push_back(now.first[static_cast<std::size_t>(g)]);
+        rated_groups.push_back(g);
+      }
+    if (!rated.empty()) {
+      const StateMatrix states = gather_rows(set.states, rated);
       Eigen::VectorXd values(states.rows());
       evaluate_batch(pool, likelihood, states, values, filter_.options().batch.rows_per_call, true);
       for (std::size_t k = 0; k < rated.size(); ++k)
-        set.likelihoods[rated[k]] = values[static_cast<Eigen::Index>(k)];
+        likelihood_of[rated_groups[k]] = values[static_cast<Eigen::Index>(k)];
     }
+    set.likelihoods.resize(set.size());
+    for (Eigen::Index r = 0; r < set.size(); ++r)
+      set.likelihoods[r] = likelihood_of[now.group[static_cast<std::size_t>(r)]];
     report.evaluations += rated.size();
     report.ms.likelihood += ms_since(t);
 
     if (options_.reweight) {
+      const StateMatrix states = gather_rows(set.states, now.first);
+      Eigen::VectorXd count = Eigen::VectorXd::Zero(now.count());
+      for (Eigen::Index g : now.group) count[g] += 1.0;
+      Eigen::VectorXd prior(now.count()), proposal(now.count());
       // Eq. 3.31: prior at the new position, sum_l p(x | s_{t-1}^l) w_{t-1}^l; without a
       // model density, the kernel density of the predicted set (a sample of that prior).
       t = std::chrono::steady_clock::now();
       if (model.has_density()) {
-        model.prior_density(set.states, previous, previous_w, prior, pool);
+        model.prior_density(states, previous, previous_w, prior, pool);
       } else {
-        kernel_density(options_.kernel, predicted, Eigen::VectorXd(), h, set.states, prior, pool);
+        kernel_density(options_.kernel, predicted, Eigen::VectorXd(), h, states, prior, pool);
       }
       report.ms.prior += ms_since(t);
-      // Eq. 3.30: proposal density of the shifted set.
+      // Eq. 3.30: proposal density of the shifted set, each distinct state a
+      // sample as often as particles hold it.
       t = std::chrono::steady_clock::now();
-      kernel_density(options_.kernel, set.states, Eigen::VectorXd(), h, set.states, proposal, pool);
+      kernel_density(options_.kernel, states, count, h, states, proposal, pool);
       report.ms.proposal += ms_since(t);
-      for (Eigen::Index k = 0; k < set.weights.size(); ++k)  // Eq. 3.29
-        set.weights[k] = proposal[k] > 0.0 ? set.likelihoods[k] * prior[k] / proposal[k] : 0.0;
+      for (Eigen::Index r = 0; r < set.size(); ++r) {  // Eq. 3.29
+        const Eigen::Index g = now.group[static_cast<std::size_t>(r)];
+        set.weights[r] = proposal[g] > 0.0 ? set.likelihoods[r] * prior[g] / proposal[g] : 0.0;
+      }
     } else {
       set.weights = set.likelihoods;
     }

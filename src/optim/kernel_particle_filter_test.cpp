@@ -2,9 +2,12 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <mutex>
 #include <thread>
+#include <vector>
 
 #include "core/error.hpp"
 
@@ -53,11 +56,30 @@ TrackRun track(int iterations, int particles, int threads, bool uniform_model = 
   double se = 0.0;
   int counted = 0;
   for (int t = 1; t <= 40; ++t) {
-    const auto report = kpf.step(peak(target_at(t), 0.1));
+    // The filter rates each distinct state once a step (the set collapses
+    // onto the peak), and every particle keeps the likelihood of its state.
+    const BatchObservation lik = peak(target_at(t), 0.1);
+    std::mutex m;
+    std::vector<std::vector<double>> rated;
+    const auto report = kpf.step([&](ConstStatesRef st, VectorRef w) {
+      lik(st, w);
+      std::lock_guard lock(m);
+      for (Eigen::Index i = 0; i < st.rows(); ++i)
+        rated.emplace_back(st.row(i).data(), st.row(i).data() + st.cols());
+    });
     const auto& set = kpf.particles();
     EXPECT_NEAR(set.weights.sum(), 1.0, 1e-9);
     EXPECT_GE(set.weights.minCoeff(), 0.0);
-    EXPECT_EQ(report.evaluations, static_cast<std::size_t>(particles * (1 + iterations)));
+    EXPECT_EQ(report.evaluations, rated.size());
+    EXPECT_GE(report.evaluations, static_cast<std::size_t>(particles));
+    EXPECT_LE(report.evaluations, static_cast<std::size_t>(particles * (1 + iterations)));
+    // No state twice after the CONDENSATION update's N.
+    std::vector<std::vector<double>> shifted(rated.begin() + particles, rated.end());
+    std::sort(shifted.begin(), shifted.end());
+    EXPECT_EQ(std::adjacent_find(shifted.begin(), shifted.end()), shifted.end());
+    Eigen::VectorXd expected(set.size());
+    lik(set.states, expected);
+    EXPECT_EQ(set.likelihoods, expected);
     if (t > 5) {
       se += (kpf.estimate().mode - target_at(t)).squaredNorm();
       ++counted;
@@ -99,8 +121,9 @@ TEST(KernelParticleFilter, OneIterationMatchesEquations328To331ByHand) {
   const FilterStepReport report = kpf.step([&](ConstStatesRef st, VectorRef w) {
     for (Eigen::Index i = 0; i < st.rows(); ++i) w[i] = lik(st(i, 0));
   });
-  // s2, alone in its window, stays where it is and keeps its likelihood: 3 + 2 evaluations.
-  EXPECT_EQ(report.evaluations, 5u);
+  // s0 and s1 shift to the same point (rated once); s2, alone in its window,
+  // stays where it is and keeps its likelihood: 3 + 1 evaluations.
+  EXPECT_EQ(report.evaluations, 4u);
 
   // By hand. Weights after the CONDENSATION update: w ~ L(s).
   const double w0 = lik(s[0]), w1 = lik(s[1]);

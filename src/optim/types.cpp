@@ -1,10 +1,36 @@
 #include "optim/types.hpp"
 
 #include <cmath>
+#include <cstring>
+#include <string_view>
+#include <unordered_map>
 
 #include "core/error.hpp"
 
 namespace vitruvian::optim {
+
+DistinctRows distinct_rows(ConstStatesRef states) {
+  DistinctRows d;
+  d.group.resize(static_cast<std::size_t>(states.rows()));
+  // Rows as byte strings: a row-major row is contiguous.
+  const auto bytes = static_cast<std::size_t>(states.cols()) * sizeof(double);
+  std::unordered_map<std::string_view, Eigen::Index> seen;
+  seen.reserve(static_cast<std::size_t>(states.rows()));
+  for (Eigen::Index r = 0; r < states.rows(); ++r) {
+    const std::string_view key(reinterpret_cast<const char*>(states.row(r).data()), bytes);
+    const auto [it, fresh] = seen.try_emplace(key, d.count());
+    if (fresh) d.first.push_back(r);
+    d.group[static_cast<std::size_t>(r)] = it->second;
+  }
+  return d;
+}
+
+StateMatrix gather_rows(ConstStatesRef states, const std::vector<Eigen::Index>& rows) {
+  StateMatrix out(static_cast<Eigen::Index>(rows.size()), states.cols());
+  for (std::size_t k = 0; k < rows.size(); ++k)
+    out.row(static_cast<Eigen::Index>(k)) = states.row(rows[k]);
+  return out;
+}
 
 bool Bounds::contains(ConstStateRef x) const {
   for (Eigen::Index j = 0; j < x.size(); ++j)

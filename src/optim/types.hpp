@@ -7,6 +7,7 @@
 #include <functional>
 #include <limits>
 #include <string>
+#include <vector>
 
 namespace vitruvian::optim {
 
@@ -46,6 +47,19 @@ struct Bounds {
   /// of `dims` dimensions when dims > 0).
   void check(const std::string& name, int dims = 0) const;
 };
+
+/// The distinct rows of a batch (equal bit for bit), in the order in which
+/// they first occur: row first[g] is group g's first, group[r] the group of
+/// row r. Identical states have identical likelihoods and densities, which
+/// the kernel particle filter computes once per group.
+struct DistinctRows {
+  std::vector<Eigen::Index> first;
+  std::vector<Eigen::Index> group;
+  Eigen::Index count() const { return static_cast<Eigen::Index>(first.size()); }
+};
+DistinctRows distinct_rows(ConstStatesRef states);
+/// The rows `rows` of `states`, in that order.
+StateMatrix gather_rows(ConstStatesRef states, const std::vector<Eigen::Index>& rows);
 
 /// Why an iterative engine stopped.
 enum class StopReason {
