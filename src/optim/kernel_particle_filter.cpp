@@ -37,29 +37,27 @@ void KernelParticleFilter::subsample_predecessors(StateMatrix& states,
   Rng rng(options_.filter.seed, Purpose::kSelect, filter_.steps(), std::uint64_t{1} << 32);
   const std::vector<int> picked =
       resample(weights, options_.prior_samples, ResamplingScheme::kSystematic, rng);
-  // Each distinct predecessor once, weighted by the number of draws it got.
-  std::vector<int> draws(static_cast<std::size_t>(states.rows()), 0);
-  for (int i : picked) ++draws[static_cast<std::size_t>(i)];
-  const auto distinct = std::count_if(draws.begin(), draws.end(), [](int c) { return c > 0; });
-  StateMatrix s(static_cast<Eigen::Index>(distinct), states.cols());
-  Eigen::VectorXd w(s.rows());
-  Eigen::Index k = 0;
-  for (Eigen::Index i = 0; i < states.rows(); ++i) {
-    const int c = draws[static_cast<std::size_t>(i)];
-    if (c == 0) continue;
-    s.row(k) = states.row(i);
-    w[k++] = double(c) / double(picked.size());
-  }
+  // Each draw with weight 1 / M; step() merges the copies of a predecessor.
+  StateMatrix s(static_cast<Eigen::Index>(picked.size()), states.cols());
+  for (std::size_t k = 0; k < picked.size(); ++k)
+    s.row(static_cast<Eigen::Index>(k)) = states.row(picked[k]);
   states.swap(s);
-  weights.swap(w);
+  weights = Eigen::VectorXd::Constant(states.rows(), 1.0 / double(states.rows()));
 }
 
 FilterStepReport KernelParticleFilter::step(const BatchObservation& likelihood) {
-  // The set of the last step, for the sample-based prior of Eq. 3.31.
+  // The set of the last step, for the sample-based prior of Eq. 3.31: each
+  // distinct state once with the weight of all its particles (the last
+  // step's mean shift left some 250 distinct states of 1000 particles).
   StateMatrix previous = filter_.particles().states;
   Eigen::VectorXd previous_w = filter_.particles().weights;
   if (options_.prior_samples > 0 && options_.prior_samples < previous.rows())
     subsample_predecessors(previous, previous_w);
+  {
+    const DistinctRows d = distinct_rows(previous);
+    previous_w = group_sums(d, previous_w);
+    previous = gather_rows(previous, d.first);
+  }
 
   FilterStepReport report = filter_.select_and_predict();
   const StateMatrix predicted = filter_.particles().states;
@@ -82,9 +80,7 @@ FilterStepReport KernelParticleFilter::step(const BatchObservation& likelihood) 
     auto t = std::chrono::steady_clock::now();
     const DistinctRows from = distinct_rows(set.states);
     const StateMatrix at = gather_rows(set.states, from.first);
-    Eigen::VectorXd mass = Eigen::VectorXd::Zero(from.count());
-    for (Eigen::Index r = 0; r < set.size(); ++r)
-      mass[from.group[static_cast<std::size_t>(r)]] += set.weights[r];
+    const Eigen::VectorXd mass = group_sums(from, set.weights);
     StateMatrix to(at.rows(), at.cols());
     const double moved = mean_shift_step(options_.kernel, at, mass, h, at, to, pool);
     before.swap(set.states);
@@ -130,8 +126,7 @@ FilterStepReport KernelParticleFilter::step(const BatchObservation& likelihood) 
 
     if (options_.reweight) {
       const StateMatrix states = gather_rows(set.states, now.first);
-      Eigen::VectorXd count = Eigen::VectorXd::Zero(now.count());
-      for (Eigen::Index g : now.group) count[g] += 1.0;
+      const Eigen::VectorXd count = group_sums(now, Eigen::VectorXd());
       Eigen::VectorXd prior(now.count()), proposal(now.count());
       // Eq. 3.31: prior at the new position, sum_l p(x | s_{t-1}^l) w_{t-1}^l; without a
       // model density, the kernel density of the predicted set (a sample of that prior).

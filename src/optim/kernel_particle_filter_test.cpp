@@ -106,47 +106,66 @@ class StillModel final : public PropagationModel {
   }
 };
 
-TEST(KernelParticleFilter, OneIterationMatchesEquations328To331ByHand) {
-  const std::vector<double> s{0.0, 0.1, 1.0};
+/// One step of one iteration from the set s (no resampling: the predicted set
+/// is s), its states and weights recomputed from Eq. 3.28-3.31 by hand. The
+/// first two particles see each other in their windows (h = 0.5), the others
+/// lie at 1.0, away from them; the evaluations expected of the step.
+void expect_one_iteration_by_hand(const std::vector<double>& s, std::size_t evaluations) {
   auto lik = [](double x) { return std::exp(-x * x); };
+  const auto n = static_cast<int>(s.size());
   KernelParticleFilterOptions o;
-  o.filter.particles = 3;
+  o.filter.particles = n;
   o.filter.ess_threshold = 0.0;  // no resampling: the predicted set is the previous one
   o.mean_shift_iterations = 1;
   o.bandwidth = Eigen::VectorXd::Constant(1, 0.5);
   KernelParticleFilter kpf(1, o, std::make_shared<StillModel>());
-  StateMatrix start(3, 1);
-  start << s[0], s[1], s[2];
+  StateMatrix start(n, 1);
+  for (int i = 0; i < n; ++i) start(i, 0) = s[static_cast<std::size_t>(i)];
   kpf.initialize(start);
   const FilterStepReport report = kpf.step([&](ConstStatesRef st, VectorRef w) {
     for (Eigen::Index i = 0; i < st.rows(); ++i) w[i] = lik(st(i, 0));
   });
-  // s0 and s1 shift to the same point (rated once); s2, alone in its window,
-  // stays where it is and keeps its likelihood: 3 + 1 evaluations.
-  EXPECT_EQ(report.evaluations, 4u);
+  EXPECT_EQ(report.evaluations, evaluations);
 
   // By hand. Weights after the CONDENSATION update: w ~ L(s).
   const double w0 = lik(s[0]), w1 = lik(s[1]);
-  // Eq. 3.28 with the unity shadow of Epanechnikov, h = 0.5: s0 and s1 see each other, s2 is alone.
+  // Eq. 3.28 with the unity shadow of Epanechnikov, h = 0.5: s0 and s1 see
+  // each other, the others only themselves.
   const double m01 = (w0 * s[0] + w1 * s[1]) / (w0 + w1);
-  const std::vector<double> x{m01, m01, s[2]};
+  std::vector<double> x = s;
+  x[0] = x[1] = m01;
   Kernel k(KernelType::kEpanechnikov);
-  std::vector<double> expected(3);
-  for (int n = 0; n < 3; ++n) {
+  std::vector<double> expected(s.size());
+  double total = 0.0;
+  for (std::size_t i = 0; i < s.size(); ++i) {
     double prior = 0.0, q = 0.0;
-    for (int l = 0; l < 3; ++l) {
-      prior += std::exp(-0.5 * std::pow((x[n] - s[l]) / 0.5, 2)) / 3.0;  // Eq. 3.31
-      q += k.evaluate(Eigen::VectorXd::Constant(1, x[n] - x[l]),
+    for (std::size_t l = 0; l < s.size(); ++l) {
+      prior += std::exp(-0.5 * std::pow((x[i] - s[l]) / 0.5, 2)) / n;  // Eq. 3.31
+      q += k.evaluate(Eigen::VectorXd::Constant(1, x[i] - x[l]),
                       Eigen::VectorXd::Constant(1, 0.5));  // Eq. 3.30
     }
-    expected[n] = lik(x[n]) * prior / q;  // Eq. 3.29
+    expected[i] = lik(x[i]) * prior / q;  // Eq. 3.29
+    total += expected[i];
   }
-  const double total = expected[0] + expected[1] + expected[2];
   const auto& set = kpf.particles();
-  for (int n = 0; n < 3; ++n) {
-    EXPECT_NEAR(set.states(n, 0), x[n], 1e-12);
-    EXPECT_NEAR(set.weights[n], expected[n] / total, 1e-12);
+  for (int i = 0; i < n; ++i) {
+    EXPECT_NEAR(set.states(i, 0), x[static_cast<std::size_t>(i)], 1e-12) << i;
+    EXPECT_NEAR(set.weights[i], expected[static_cast<std::size_t>(i)] / total, 1e-12) << i;
   }
+}
+
+TEST(KernelParticleFilter, OneIterationMatchesEquations328To331ByHand) {
+  // s0 and s1 shift to the same point (rated once); s2, alone in its window,
+  // stays where it is and keeps its likelihood: 3 + 1 evaluations.
+  expect_one_iteration_by_hand({0.0, 0.1, 1.0}, 4);
+}
+
+TEST(KernelParticleFilter, CopiesOfAStateCountAsOftenInEveryDensity) {
+  // Two particles at 1.0: each a predecessor of the prior and a sample of the
+  // mean shift and of the proposal, as often as there are copies (the filter
+  // computes each distinct state once); they stay (4 + 1 evaluations).
+  expect_one_iteration_by_hand({0.0, 0.1, 1.0, 1.0}, 5);
+  expect_one_iteration_by_hand({0.0, 0.1, 1.0, 1.0, 1.0}, 6);
 }
 
 TEST(KernelParticleFilter, SubsampledPriorTracksAndIsThreadInvariant) {

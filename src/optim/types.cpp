@@ -25,6 +25,13 @@ DistinctRows distinct_rows(ConstStatesRef states) {
   return d;
 }
 
+Vector group_sums(const DistinctRows& d, ConstVectorRef weights) {
+  Vector sums = Vector::Zero(d.count());
+  for (std::size_t r = 0; r < d.group.size(); ++r)
+    sums[d.group[r]] += weights.size() ? weights[static_cast<Eigen::Index>(r)] : 1.0;
+  return sums;
+}
+
 StateMatrix gather_rows(ConstStatesRef states, const std::vector<Eigen::Index>& rows) {
   StateMatrix out(static_cast<Eigen::Index>(rows.size()), states.cols());
   for (std::size_t k = 0; k < rows.size(); ++k)

@@ -58,6 +58,8 @@ struct DistinctRows {
   Eigen::Index count() const { return static_cast<Eigen::Index>(first.size()); }
 };
 DistinctRows distinct_rows(ConstStatesRef states);
+/// Per group, the sum of its rows' weights (empty weights: 1 each, the row counts).
+Vector group_sums(const DistinctRows& d, ConstVectorRef weights);
 /// The rows `rows` of `states`, in that order.
 StateMatrix gather_rows(ConstStatesRef states, const std::vector<Eigen::Index>& rows);
 
