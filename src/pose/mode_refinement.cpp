@@ -6,6 +6,7 @@
 #include "body/validity.hpp"
 #include "core/error.hpp"
 #include "optim/nelder_mead.hpp"
+#include "optim/parallel.hpp"
 
 namespace vitruvian::pose {
 
@@ -125,7 +126,7 @@ std::vector<body::State> depth_flips(const body::BodyModel& model, const body::C
 
 RefinedMode refine_mode(const PoseLikelihood& likelihood, const body::State& estimate,
                         const ModeRefinementOptions& options,
-                        const std::vector<Eigen::VectorXd>& arm_moves) {
+                        const std::vector<Eigen::VectorXd>& arm_moves, optim::ThreadPool* pool) {
   const body::BodyModel& model = likelihood.model();
   auto minus_log = [&](const body::State& s) {
     const double v = likelihood.log_likelihood(s);
@@ -136,24 +137,41 @@ RefinedMode refine_mode(const PoseLikelihood& likelihood, const body::State& est
   out.log_likelihood = likelihood.log_likelihood(estimate);
   ++out.evaluations;
   for (int first : {d::kShoulderRightPhi, d::kShoulderLeftPhi}) {
-    auto [best, value] =
-        polish(model, out.pose, first, 4, options.arm_evaluations, 0.5, minus_log, out.evaluations);
-    bool flipped = false;
+    // The arm's starts: the mode itself, the depth flips of an arm behind the
+    // body, the moves onto unexplained skin.
+    std::vector<body::State> starts{out.pose};
+    std::vector<bool> flips{false};
     const auto behind = behind_body_depths(model, body::forward_kinematics(model, out.pose), first);
     if (options.depth_flips && std::max(behind[0], behind[1]) > options.flip_behind_mm)
       for (const body::State& m : depth_flips(model, likelihood.camera(), out.pose, first)) {
-        auto [alt, alt_value] =
-            polish(model, m, first, 4, options.arm_evaluations, 0.5, minus_log, out.evaluations);
-        if (alt_value < value) best = alt, value = alt_value, flipped = true;
+        starts.push_back(m);
+        flips.push_back(true);
       }
     for (const Eigen::VectorXd& move : arm_moves) {
       if (move.segment<4>(first).isZero()) continue;  // another arm's move
-      body::State start = out.pose;
-      start.segment<4>(first) += move.segment<4>(first);
-      auto [alt, alt_value] =
-          polish(model, start, first, 4, options.arm_evaluations, 0.5, minus_log, out.evaluations);
-      if (alt_value < value) best = alt, value = alt_value, flipped = false;
+      starts.push_back(out.pose);
+      starts.back().segment<4>(first) += move.segment<4>(first);
+      flips.push_back(false);
     }
+    // Each start polished on its own (side by side on the pool), the best
+    // taken in their order: the same as one after the other.
+    std::vector<std::pair<body::State, double>> polished(starts.size());
+    std::vector<std::size_t> used(starts.size(), 0);
+    const auto run = [&](std::size_t b, std::size_t e) {
+      for (std::size_t k = b; k < e; ++k)
+        polished[k] =
+            polish(model, starts[k], first, 4, options.arm_evaluations, 0.5, minus_log, used[k]);
+    };
+    if (pool)
+      pool->parallel_for(starts.size(), 1, run);
+    else
+      run(0, starts.size());
+    auto [best, value] = polished[0];
+    bool flipped = false;
+    for (std::size_t k = 1; k < starts.size(); ++k)
+      if (polished[k].second < value)
+        best = polished[k].first, value = polished[k].second, flipped = flips[k];
+    for (std::size_t u : used) out.evaluations += u;
     if (-value > out.log_likelihood) {
       out.pose = best;
       out.log_likelihood = -value;

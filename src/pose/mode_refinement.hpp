@@ -29,6 +29,10 @@
 #include "body/model.hpp"
 #include "pose/likelihood.hpp"
 
+namespace vitruvian::optim {
+class ThreadPool;
+}
+
 namespace vitruvian::pose {
 
 struct ModeRefinementOptions {
@@ -64,9 +68,11 @@ std::vector<body::State> depth_flips(const body::BodyModel& model, const body::C
                                      const body::State& pose, int first_dof);
 
 /// `arm_moves`: further starts for the arms, each a move of one arm's four
-/// joints (zero elsewhere) such as skin_recovery_drifts returns.
+/// joints (zero elsewhere) such as skin_recovery_drifts returns. With a
+/// `pool`, an arm's starts are polished side by side (the same result).
 RefinedMode refine_mode(const PoseLikelihood& likelihood, const body::State& estimate,
                         const ModeRefinementOptions& options,
-                        const std::vector<Eigen::VectorXd>& arm_moves = {});
+                        const std::vector<Eigen::VectorXd>& arm_moves = {},
+                        optim::ThreadPool* pool = nullptr);
 
 }  // namespace vitruvian::pose

@@ -6,6 +6,7 @@
 
 #include "body/kinematics.hpp"
 #include "evaluation/pose_errors.hpp"
+#include "optim/parallel.hpp"
 #include "pose/mode_refinement.hpp"
 #include "pose/recovery.hpp"
 #include "pose/skin_learning.hpp"
@@ -344,6 +345,13 @@ TEST(ModeRefinement, SkinBlobStartsRecoverALostArm) {
   EXPECT_GT(error(local.pose), 100.0);
   EXPECT_LT(error(recovered.pose), 0.35 * error(local.pose)) << error(local.pose) << " mm locally";
   EXPECT_GT(recovered.log_likelihood, local.log_likelihood);
+  // The starts polished side by side on two threads: the same result.
+  optim::ThreadPool pool(2);
+  const RefinedMode side_by_side =
+      refine_mode(scene.lik, lost, ModeRefinementOptions{}, moves, &pool);
+  EXPECT_EQ(side_by_side.pose, recovered.pose);
+  EXPECT_EQ(side_by_side.log_likelihood, recovered.log_likelihood);
+  EXPECT_EQ(side_by_side.evaluations, recovered.evaluations);
 }
 
 TEST(SkinLearning, PersonalisedModelSeparatesSkinFromBackground) {

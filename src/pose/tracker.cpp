@@ -95,8 +95,15 @@ TrackedFrame PoseTracker::track(const cv::Mat& input) {
   TrackedFrame out;
   const auto t0 = Clock::now();
   const cv::Mat frame = constancy_.apply(input, &out.color_gains);  // the first frame's light
-  maps_.compute(frame, options_.features);  // once per frame, shared by all particles
-  segment_skin(frame);
+  // Once per frame, shared by all particles: the feature maps and, beside
+  // them, the skin segmentation (both read the frame only; the maps' steps
+  // leave a core idle part of the time).
+  filter_->filter().pool().parallel_for(2, 1, [&](std::size_t task, std::size_t) {
+    if (task == 0)
+      maps_.compute(frame, options_.features);
+    else
+      segment_skin(frame);
+  });
   likelihood_.set_frame(&maps_, &skin_mask_, &skin_probability_);
   const auto t1 = Clock::now();
   // The skin blobs, once per frame, for the recovery strategy and the refinement's starts.
@@ -123,7 +130,8 @@ TrackedFrame PoseTracker::track(const cv::Mat& input) {
     if (options_.refine.skin_starts)
       moves = skin_recovery_drifts(likelihood_.model(), likelihood_.camera(), blobs, out.pose,
                                    options_.recovery);
-    const RefinedMode r = refine_mode(likelihood_, out.pose, options_.refine, moves);
+    const RefinedMode r =
+        refine_mode(likelihood_, out.pose, options_.refine, moves, &filter_->filter().pool());
     out.evaluations += r.evaluations;
     out.flipped_arms = r.flipped_arms;
     if (r.pose != out.pose) refine_drift_ = r.pose - out.pose;
