@@ -13,27 +13,52 @@ Eigen::Vector2d LimbPolygon::point(double a, double b) const {
 
 double LimbPolygon::axis_length() const { return (point(0.5, 1.0) - point(0.5, 0.0)).norm(); }
 
-std::pair<Eigen::Vector3d, Eigen::Vector3d> cross_section_axes(const BodyModel& model,
-                                                               const PosedBody& posed, LimbId id) {
-  const Eigen::Vector3d axis = model.limb(id).shape.axis;
+namespace {
+
+/// A limb's cross-section axes in its own frame.
+std::pair<Eigen::Vector3d, Eigen::Vector3d> local_cross_section(const LimbShape& shape) {
+  const Eigen::Vector3d axis = shape.axis;
   // Major axis: the limb frame's x, orthogonalised against the limb axis.
   Eigen::Vector3d u = Eigen::Vector3d::UnitX() - axis.dot(Eigen::Vector3d::UnitX()) * axis;
   if (u.norm() < 1e-6) u = Eigen::Vector3d::UnitZ() - axis.dot(Eigen::Vector3d::UnitZ()) * axis;
   u.normalize();
-  const Eigen::Vector3d v = axis.cross(u);
+  return {u, axis.cross(u)};
+}
+
+}  // namespace
+
+std::pair<Eigen::Vector3d, Eigen::Vector3d> cross_section_axes(const BodyModel& model,
+                                                               const PosedBody& posed, LimbId id) {
+  const auto [u, v] = local_cross_section(model.limb(id).shape);
   const Eigen::Matrix3d r = posed.frame(id).linear();
   return {r * u, r * v};
 }
 
+CrossSections cross_sections(const BodyModel& model) {
+  CrossSections out;
+  for (int i = 0; i < kLimbCount; ++i)
+    out[static_cast<std::size_t>(i)] =
+        local_cross_section(model.limb(static_cast<LimbId>(i)).shape);
+  return out;
+}
+
 std::array<LimbPolygon, kLimbCount> project_limbs(const BodyModel& model, const PosedBody& posed,
                                                   const Camera& camera) {
+  return project_limbs(model, posed, camera, cross_sections(model));
+}
+
+std::array<LimbPolygon, kLimbCount> project_limbs(const BodyModel& model, const PosedBody& posed,
+                                                  const Camera& camera,
+                                                  const CrossSections& sections) {
   std::array<LimbPolygon, kLimbCount> out;
   const Eigen::Vector3d eye = camera.center();
   for (int i = 0; i < kLimbCount; ++i) {
     const auto id = static_cast<LimbId>(i);
     const LimbShape& s = model.limb(id).shape;
     const auto [c0, c1] = limb_axis(model, posed, id);
-    const auto [u, v] = cross_section_axes(model, posed, id);
+    const Eigen::Matrix3d r = posed.frame(id).linear();
+    const Eigen::Vector3d u = r * sections[static_cast<std::size_t>(i)].first,
+                          v = r * sections[static_cast<std::size_t>(i)].second;
     const Eigen::Vector3d d = (c1 - c0).normalized();
     LimbPolygon& poly = out[static_cast<std::size_t>(i)];
     poly.limb = id;

@@ -33,6 +33,15 @@ struct LimbPolygon {
 std::array<LimbPolygon, kLimbCount> project_limbs(const BodyModel& model, const PosedBody& posed,
                                                   const Camera& camera);
 
+/// Every limb's cross-section axes (major, minor) in its own frame: constants
+/// of a model, which a caller that projects many poses computes once.
+using CrossSections = std::array<std::pair<Eigen::Vector3d, Eigen::Vector3d>, kLimbCount>;
+CrossSections cross_sections(const BodyModel& model);
+/// project_limbs with the model's cross_sections().
+std::array<LimbPolygon, kLimbCount> project_limbs(const BodyModel& model, const PosedBody& posed,
+                                                  const Camera& camera,
+                                                  const CrossSections& sections);
+
 /// Limb indices from the farthest to the nearest (painter's order).
 std::vector<int> depth_order(const std::array<LimbPolygon, kLimbCount>& polygons);
 

@@ -16,7 +16,10 @@ const double kLogFloor = std::log(1e-300);  // a cue's likelihood never counts b
 }  // namespace
 
 PoseLikelihood::PoseLikelihood(body::BodyModel model, body::Camera camera, CueParameters params)
-    : model_(std::move(model)), camera_(std::move(camera)), params_(params) {
+    : model_(std::move(model)),
+      camera_(std::move(camera)),
+      sections_(body::cross_sections(model_)),
+      params_(params) {
   params_.check();
 }
 
@@ -93,7 +96,7 @@ double PoseLikelihood::log_likelihood(const body::State& s, CueTable* table) con
   const double minus_inf = -std::numeric_limits<double>::infinity();
   if (body::violated_limit(model_, s) >= 0) return minus_inf;
   const body::PosedBody posed = body::forward_kinematics(model_, s);
-  const auto polys = body::project_limbs(model_, posed, camera_);
+  const auto polys = body::project_limbs(model_, posed, camera_, sections_);
   double log_p = params_.behind_body_sigma > 0
                      ? log_behind_body_prior(model_, posed, params_.behind_body_sigma)
                      : 0.0;

@@ -56,6 +56,7 @@ class PoseLikelihood {
 
   body::BodyModel model_;
   body::Camera camera_;
+  body::CrossSections sections_;  ///< the model's, for every projection
   CueParameters params_;
   const imaging::FeatureMaps* maps_ = nullptr;
   const cv::Mat* skin_ = nullptr;
