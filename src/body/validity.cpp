@@ -4,11 +4,12 @@
 
 namespace vitruvian::body {
 
-bool inside_limb(const BodyModel& model, const PosedBody& posed, LimbId id,
-                 const Eigen::Vector3d& world) {
-  const LimbShape& s = model.limb(id).shape;
-  const auto [c0, c1] = limb_axis(model, posed, id);
-  const auto [u, v] = cross_section_axes(model, posed, id);
+namespace {
+
+/// Whether `world` lies inside the elliptic cone of `s` from c0 to c1 with
+/// the cross-section axes u (major) and v (minor).
+bool inside_cone(const LimbShape& s, const Eigen::Vector3d& c0, const Eigen::Vector3d& c1,
+                 const Eigen::Vector3d& u, const Eigen::Vector3d& v, const Eigen::Vector3d& world) {
   const Eigen::Vector3d d = c1 - c0;
   const double t = (world - c0).dot(d) / d.squaredNorm();
   if (t < 0.0 || t > 1.0) return false;
@@ -17,6 +18,15 @@ bool inside_limb(const BodyModel& model, const PosedBody& posed, LimbId id,
   const double minor = s.minor_start + t * (s.minor_end - s.minor_start);
   const double pu = radial.dot(u) / major, pv = radial.dot(v) / minor;
   return pu * pu + pv * pv <= 1.0;
+}
+
+}  // namespace
+
+bool inside_limb(const BodyModel& model, const PosedBody& posed, LimbId id,
+                 const Eigen::Vector3d& world) {
+  const auto [c0, c1] = limb_axis(model, posed, id);
+  const auto [u, v] = cross_section_axes(model, posed, id);
+  return inside_cone(model.limb(id).shape, c0, c1, u, v, world);
 }
 
 int violated_limit(const BodyModel& model, const State& state) {
@@ -32,12 +42,16 @@ Validity check_pose(const BodyModel& model, const State& state) {
   v.violated_dof = violated_limit(model, state);
   v.within_limits = v.violated_dof < 0;
   const PosedBody posed = forward_kinematics(model, state);
-  // Points along the lower arms and hands must stay out of the torso.
+  // Points along the lower arms and hands must stay out of the torso (its
+  // cone and axes once for all 16).
+  const auto [t0, t1] = limb_axis(model, posed, LimbId::kTorso);
+  const auto [tu, tv] = cross_section_axes(model, posed, LimbId::kTorso);
+  const LimbShape& torso = model.limb(LimbId::kTorso).shape;
   for (LimbId id :
        {LimbId::kLowerArmRight, LimbId::kHandRight, LimbId::kLowerArmLeft, LimbId::kHandLeft}) {
     const auto [c0, c1] = limb_axis(model, posed, id);
     for (double t : {0.25, 0.5, 0.75, 1.0})
-      if (inside_limb(model, posed, LimbId::kTorso, c0 + t * (c1 - c0))) v.self_intersecting = true;
+      if (inside_cone(torso, t0, t1, tu, tv, c0 + t * (c1 - c0))) v.self_intersecting = true;
   }
   return v;
 }

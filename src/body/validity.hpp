@@ -21,8 +21,9 @@ struct Validity {
 int violated_limit(const BodyModel& model, const State& state);
 
 Validity check_pose(const BodyModel& model, const State& state);
+/// check_pose().ok(), without the kinematics for a state outside the limits.
 inline bool is_valid(const BodyModel& model, const State& state) {
-  return check_pose(model, state).ok();
+  return violated_limit(model, state) < 0 && check_pose(model, state).ok();
 }
 
 }  // namespace vitruvian::body
