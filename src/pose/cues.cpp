@@ -79,22 +79,33 @@ Occluders::Occluders(cv::Size frame) {
   if (frame.width > 0 && frame.height > 0) frame_ = {frame.width - 1.0, frame.height - 1.0};
 }
 
+Occluders::Boxes Occluders::boxes(const std::array<body::LimbPolygon, body::kLimbCount>& polygons) {
+  Boxes out;
+  for (std::size_t k = 0; k < polygons.size(); ++k) {
+    auto& [lo, hi] = out[k];
+    lo = hi = polygons[k].corners[0];
+    for (const auto& c : polygons[k].corners) lo = lo.cwiseMin(c), hi = hi.cwiseMax(c);
+  }
+  return out;
+}
+
 Occluders::Occluders(const std::array<body::LimbPolygon, body::kLimbCount>& polygons, int limb,
                      cv::Size frame)
+    : Occluders(polygons, boxes(polygons), limb, frame) {}
+
+Occluders::Occluders(const std::array<body::LimbPolygon, body::kLimbCount>& polygons,
+                     const Boxes& boxes, int limb, cv::Size frame)
     : Occluders(frame) {
   const auto& self = polygons[static_cast<std::size_t>(limb)];
-  auto box = [](const body::LimbPolygon& p, Eigen::Vector2d& lo, Eigen::Vector2d& hi) {
-    lo = hi = p.corners[0];
-    for (const auto& c : p.corners) lo = lo.cwiseMin(c), hi = hi.cwiseMax(c);
-  };
-  Eigen::Vector2d slo, shi;
-  box(self, slo, shi);
+  const auto& [slo, shi] = boxes[static_cast<std::size_t>(limb)];
   for (int k = 0; k < body::kLimbCount; ++k) {
     const auto& p = polygons[static_cast<std::size_t>(k)];
     if (k == limb || !(p.depth < self.depth)) continue;
+    const auto& [lo, hi] = boxes[static_cast<std::size_t>(k)];
+    if ((lo.array() > shi.array()).any() || (hi.array() < slo.array()).any()) continue;
     Quad& q = quads_[static_cast<std::size_t>(count_)];
-    box(p, q.lo, q.hi);
-    if ((q.lo.array() > shi.array()).any() || (q.hi.array() < slo.array()).any()) continue;
+    q.lo = lo;
+    q.hi = hi;
     q.ring = {p.corners[0], p.corners[1], p.corners[3], p.corners[2]};
     ++count_;
   }
@@ -205,6 +216,13 @@ std::vector<cv::Vec3d> region_colors(const body::LimbPolygon& poly,
                                      const imaging::FeatureMaps& maps, int regions,
                                      const Occluders& occluders) {
   std::vector<cv::Vec3d> out;
+  region_colors(poly, maps, regions, occluders, out);
+  return out;
+}
+
+void region_colors(const body::LimbPolygon& poly, const imaging::FeatureMaps& maps, int regions,
+                   const Occluders& occluders, std::vector<cv::Vec3d>& out) {
+  out.clear();
   const double width = 0.5 * (poly.width_start + poly.width_end);
   const int half = std::max(1, static_cast<int>(0.25 * width));  // squares of half the limb's width
   const double nan = std::numeric_limits<double>::quiet_NaN();
@@ -217,7 +235,6 @@ std::vector<cv::Vec3d> region_colors(const body::LimbPolygon& poly,
     const int x = static_cast<int>(std::lround(z.x())), y = static_cast<int>(std::lround(z.y()));
     out.push_back(maps.mean_color(x - half, y - half, x + half + 1, y + half + 1));
   }
-  return out;
 }
 
 double shaded_color_distance(const cv::Vec3d& observed, const cv::Vec3d& learned, double max_gain) {

@@ -95,6 +95,12 @@ class Occluders {
   /// the axis midpoint) whose bounding boxes overlap its own, and the frame.
   Occluders(const std::array<body::LimbPolygon, body::kLimbCount>& polygons, int limb,
             cv::Size frame = {});
+  /// Every polygon's bounding box (lower, upper corner).
+  using Boxes = std::array<std::pair<Eigen::Vector2d, Eigen::Vector2d>, body::kLimbCount>;
+  static Boxes boxes(const std::array<body::LimbPolygon, body::kLimbCount>& polygons);
+  /// The same with the polygons' boxes() (computed once for all limbs of a pose).
+  Occluders(const std::array<body::LimbPolygon, body::kLimbCount>& polygons, const Boxes& boxes,
+            int limb, cv::Size frame = {});
   bool hides(const Eigen::Vector2d& z) const;
   bool empty() const { return count_ == 0 && frame_.x() <= 0; }
 
@@ -129,6 +135,9 @@ CueError ridge_error(const body::LimbPolygon& poly, const imaging::FeatureMaps& 
 std::vector<cv::Vec3d> region_colors(const body::LimbPolygon& poly,
                                      const imaging::FeatureMaps& maps, int regions,
                                      const Occluders& occluders = {});
+/// The same into `out` (its storage reused: the likelihood's hot path).
+void region_colors(const body::LimbPolygon& poly, const imaging::FeatureMaps& maps, int regions,
+                   const Occluders& occluders, std::vector<cv::Vec3d>& out);
 /// The colour distance of Eq. 5.20, tolerant to shading: the learned colour may
 /// be scaled by a brightness gain in [1 / max_gain, max_gain] (a limb turned
 /// away from the light is the same cloth, darker), the gain itself costing a

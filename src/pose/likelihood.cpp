@@ -58,9 +58,10 @@ double log_behind_body_prior(const body::BodyModel& model, const body::PosedBody
 }
 
 Occluders PoseLikelihood::occluders(const std::array<body::LimbPolygon, body::kLimbCount>& polys,
-                                    int limb) const {
+                                    int limb, const Occluders::Boxes* boxes) const {
   const cv::Size frame = maps_ ? cv::Size(maps_->width(), maps_->height()) : cv::Size();
-  return params_.self_occlusion ? Occluders(polys, limb, frame) : Occluders(frame);
+  if (!params_.self_occlusion) return Occluders(frame);
+  return boxes ? Occluders(polys, *boxes, limb, frame) : Occluders(polys, limb, frame);
 }
 
 void PoseLikelihood::learn_colors(const body::State& pose) {
@@ -103,6 +104,7 @@ double PoseLikelihood::log_likelihood(const body::State& s, CueTable* table) con
   if (params_.upright_sigma > 0)
     for (int d : {body::dof::kTorsoPhi, body::dof::kTorsoPsi})
       log_p -= 0.5 * std::pow(s[d] / params_.upright_sigma, 2);
+  const Occluders::Boxes boxes = Occluders::boxes(polys);
   for (int l = 0; l < body::kLimbCount; ++l) {
     const auto& poly = polys[static_cast<std::size_t>(l)];
     if (!poly.in_front) return minus_inf;
@@ -110,7 +112,7 @@ double PoseLikelihood::log_likelihood(const body::State& s, CueTable* table) con
     int n_l = 0;
     for (bool a : active) n_l += a;
     if (n_l == 0) continue;
-    const Occluders occ = occluders(polys, l);
+    const Occluders occ = occluders(polys, l, &boxes);
     for (int c = 0; c < kCueCount; ++c) {
       if (!active[static_cast<std::size_t>(c)]) continue;
       CueError e{0.0, 1.0};
@@ -124,10 +126,12 @@ double PoseLikelihood::log_likelihood(const body::State& s, CueTable* table) con
           e = ridge_error(poly, *maps_, params_.ridge_points, occ);
           break;
         case Cue::kColor:
-          if (!colors_[static_cast<std::size_t>(l)].empty())
-            e = color_error(region_colors(poly, *maps_, params_.color_regions, occ),
-                            colors_[static_cast<std::size_t>(l)], params_.rho_m,
+          if (!colors_[static_cast<std::size_t>(l)].empty()) {
+            thread_local std::vector<cv::Vec3d> observed;  // no allocation per evaluation
+            region_colors(poly, *maps_, params_.color_regions, occ, observed);
+            e = color_error(observed, colors_[static_cast<std::size_t>(l)], params_.rho_m,
                             params_.color_gain);
+          }
           break;
         case Cue::kSkin:
           if (skin_ && !skin_soft_.empty())

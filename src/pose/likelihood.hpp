@@ -52,7 +52,8 @@ class PoseLikelihood {
 
  private:
   /// The limbs hiding parts of `limb` (none when self-occlusion is off).
-  Occluders occluders(const std::array<body::LimbPolygon, body::kLimbCount>& polys, int limb) const;
+  Occluders occluders(const std::array<body::LimbPolygon, body::kLimbCount>& polys, int limb,
+                      const Occluders::Boxes* boxes = nullptr) const;
 
   body::BodyModel model_;
   body::Camera camera_;
