@@ -10,6 +10,42 @@
 
 namespace vitruvian::optim {
 
+namespace {
+
+/// The likelihood of each group of `now` (the distinct rows of `states`) into
+/// `out`: that of a particle the shift left where it was (its row in `before`
+/// equal to its row now; the observation is a function of the state), else
+/// one evaluation of the group's first row. Returns the evaluations made.
+std::size_t rate_groups(const DistinctRows& now, ConstStatesRef states, ConstStatesRef before,
+                        ConstVectorRef before_likelihoods, const BatchObservation& likelihood,
+                        ThreadPool& pool, std::size_t rows_per_call, Eigen::VectorXd& out) {
+  out.resize(now.count());
+  std::vector<bool> known(static_cast<std::size_t>(now.count()), false);
+  for (Eigen::Index r = 0; r < states.rows(); ++r) {
+    const auto g = static_cast<std::size_t>(now.group[static_cast<std::size_t>(r)]);
+    if (!known[g] && states.row(r) == before.row(r)) {
+      out[static_cast<Eigen::Index>(g)] = before_likelihoods[r];
+      known[g] = true;
+    }
+  }
+  std::vector<Eigen::Index> rated, rated_groups;
+  for (Eigen::Index g = 0; g < now.count(); ++g)
+    if (!known[static_cast<std::size_t>(g)]) {
+      rated.push_back(now.first[static_cast<std::size_t>(g)]);
+      rated_groups.push_back(g);
+    }
+  if (!rated.empty()) {
+    const StateMatrix rows = gather_rows(states, rated);
+    Eigen::VectorXd values(rows.rows());
+    evaluate_batch(pool, likelihood, rows, values, rows_per_call, true);
+    for (std::size_t k = 0; k < rated.size(); ++k)
+      out[rated_groups[k]] = values[static_cast<Eigen::Index>(k)];
+  }
+  return rated.size();
+}
+
+}  // namespace
+
 void KernelParticleFilterOptions::check(int dims) const {
   filter.check();
   require(mean_shift_iterations >= 0, "mean_shift_iterations", "must be >= 0");
@@ -90,38 +126,17 @@ FilterStepReport KernelParticleFilter::step(const BatchObservation& likelihood) 
     report.mean_shift_iterations = i + 1;
     report.last_max_shift = moved;
 
-    // Each distinct new state's likelihood: that of a particle the shift left
-    // where it was (alone in its window; the observation is a function of the
-    // state), else one evaluation.
+    // Each distinct new state's likelihood, once (a particle alone in its
+    // window keeps its own).
     t = std::chrono::steady_clock::now();
     const DistinctRows now = distinct_rows(set.states);
     before_likelihoods.swap(set.likelihoods);
-    Eigen::VectorXd likelihood_of(now.count());
-    std::vector<bool> known(static_cast<std::size_t>(now.count()), false);
-    for (Eigen::Index r = 0; r < set.size(); ++r) {
-      const auto g = static_cast<std::size_t>(now.group[static_cast<std::size_t>(r)]);
-      if (!known[g] && set.states.row(r) == before.row(r)) {
-        likelihood_of[static_cast<Eigen::Index>(g)] = before_likelihoods[r];
-        known[g] = true;
-      }
-    }
-    std::vector<Eigen::Index> rated, rated_groups;
-    for (Eigen::Index g = 0; g < now.count(); ++g)
-      if (!known[static_cast<std::size_t>(g)]) {
-        rated.push_back(now.first[static_cast<std::size_t>(g)]);
-        rated_groups.push_back(g);
-      }
-    if (!rated.empty()) {
-      const StateMatrix states = gather_rows(set.states, rated);
-      Eigen::VectorXd values(states.rows());
-      evaluate_batch(pool, likelihood, states, values, filter_.options().batch.rows_per_call, true);
-      for (std::size_t k = 0; k < rated.size(); ++k)
-        likelihood_of[rated_groups[k]] = values[static_cast<Eigen::Index>(k)];
-    }
+    Eigen::VectorXd likelihood_of;
+    report.evaluations += rate_groups(now, set.states, before, before_likelihoods, likelihood, pool,
+                                      filter_.options().batch.rows_per_call, likelihood_of);
     set.likelihoods.resize(set.size());
     for (Eigen::Index r = 0; r < set.size(); ++r)
       set.likelihoods[r] = likelihood_of[now.group[static_cast<std::size_t>(r)]];
-    report.evaluations += rated.size();
     report.ms.likelihood += ms_since(t);
 
     if (options_.reweight) {
