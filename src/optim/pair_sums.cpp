@@ -1,7 +1,6 @@
 #include "optim/pair_sums.hpp"
 
 #include <algorithm>
-#include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <limits>
@@ -234,16 +233,18 @@ inline __attribute__((always_inline)) void pair_sums(float support, const PairBl
 template <int WD>
 inline __attribute__((always_inline)) void dispatch(PairProfile profile, double support,
                                                     const PairBlock& b) {
-  // An infinite support stays infinite in float; a finite one above float's
-  // range is as good as infinite.
-  const auto s = static_cast<float>(std::min<double>(support, std::numeric_limits<float>::max()));
+  // A support beyond float's range is as good as infinite (and converting it
+  // as it is would be undefined).
+  const float s = support < std::numeric_limits<float>::max()
+                      ? static_cast<float>(support)
+                      : std::numeric_limits<float>::infinity();
   switch (profile) {
     case PairProfile::kGaussian:
-      return pair_sums<WD, PairProfile::kGaussian>(std::isinf(support) ? INFINITY : s, b);
+      return pair_sums<WD, PairProfile::kGaussian>(s, b);
     case PairProfile::kEpanechnikov:  // 1 - r is a density up to r = 1
       return pair_sums<WD, PairProfile::kEpanechnikov>(std::min(s, 1.0f), b);
     case PairProfile::kFlat:
-      return pair_sums<WD, PairProfile::kFlat>(std::isinf(support) ? INFINITY : s, b);
+      return pair_sums<WD, PairProfile::kFlat>(s, b);
   }
 }
 

@@ -1,7 +1,6 @@
 #include "optim/types.hpp"
 
 #include <cmath>
-#include <cstring>
 #include <string_view>
 #include <unordered_map>
 
