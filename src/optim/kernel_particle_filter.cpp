@@ -104,6 +104,7 @@ FilterStepReport KernelParticleFilter::step(const BatchObservation& likelihood) 
   const PropagationModel& model = filter_.model();
   StateMatrix before(set.states.rows(), set.states.cols());
   Eigen::VectorXd before_likelihoods;
+  DistinctRows groups = distinct_rows(set.states);  // of the set as it is now
 
   // The set collapses onto the modes as the windows shrink: of 1000 particles
   // of a pose-tracking frame some 700 distinct states are left after the
@@ -114,7 +115,7 @@ FilterStepReport KernelParticleFilter::step(const BatchObservation& likelihood) 
   for (int i = 0; i < options_.mean_shift_iterations; ++i) {
     const Eigen::VectorXd h = options_.bandwidth * options_.schedule.scale(i);  // H_i = 0.8^i H_0
     auto t = std::chrono::steady_clock::now();
-    const DistinctRows from = distinct_rows(set.states);
+    const DistinctRows from = std::move(groups);
     const StateMatrix at = gather_rows(set.states, from.first);
     const Eigen::VectorXd mass = group_sums(from, set.weights);
     StateMatrix to(at.rows(), at.cols());
@@ -129,7 +130,8 @@ FilterStepReport KernelParticleFilter::step(const BatchObservation& likelihood) 
     // Each distinct new state's likelihood, once (a particle alone in its
     // window keeps its own).
     t = std::chrono::steady_clock::now();
-    const DistinctRows now = distinct_rows(set.states);
+    groups = distinct_rows(set.states);
+    const DistinctRows& now = groups;  // also the next shift's
     before_likelihoods.swap(set.likelihoods);
     Eigen::VectorXd likelihood_of;
     report.evaluations += rate_groups(now, set.states, before, before_likelihoods, likelihood, pool,
