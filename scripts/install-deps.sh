@@ -9,6 +9,7 @@ packages=(
   libeigen3-dev            # optim: linear algebra
   libnlopt-cxx-dev         # optim: Nelder-Mead (3.2.1)
   libopencv-dev            # imaging, io: images, video, drawing, plots
+  opencv-data              # pose: the face and eye cascades of the automatic start (5.5.2)
   libosmesa6-dev           # synth: off-screen OpenGL rendering on the CPU (llvmpipe)
   nlohmann-json3-dev       # results as JSON / JSON Lines
   libtomlplusplus-dev      # configuration files

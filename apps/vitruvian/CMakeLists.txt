@@ -57,6 +57,22 @@ if(VITRUVIAN_BUILD_TESTS)
   file(WRITE ${cli_out}/kp-few.json "{\"points\": {\"nose\": [320, 100]}}\n")
   vitruvian_expect_error(cli.track_unreadable_video "not-a-video.mp4"
     track ${cli_out}/not-a-video.mp4 --init-pose ${cli_out}/pose14.jsonl)
+  # Real-footage inputs: the automatic start's cascades, reference keypoints.
+  vitruvian_expect_error(cli.track_missing_cascades "haarcascade_frontalface_alt2.xml.*opencv-data"
+    track ${cli_out}/corpus/A/frames --cascades ${cli_out}/no-cascades --no-progress --out ${cli_out}/track-nocasc)
+  set_tests_properties(cli.track_missing_cascades PROPERTIES FIXTURES_REQUIRED corpus)
+  file(WRITE ${cli_out}/ref-body25.jsonl "{\"type\": \"keypoints\", \"format\": \"body-25\"}\n")
+  vitruvian_expect_error(cli.evaluate_keypoints_not_coco "ref-body25.jsonl.*coco-17"
+    evaluate --keypoints ${cli_out}/ref-body25.jsonl --poses ${cli_out}/pose14.jsonl)
+  vitruvian_expect_error(cli.track_keypoints_frame_missing "kp-seq.jsonl.*no frame 2"
+    track ${cli_out}/corpus/A/frames --init-keypoints ${cli_out}/kp-seq.jsonl --start-frame 2 --no-progress --out ${cli_out}/track-kp-seq)
+  file(WRITE ${cli_out}/kp-seq.jsonl "{\"frame\": 0, \"keypoints\": null}\n{\"frame\": 1, \"keypoints\": null}\n")
+  set_tests_properties(cli.track_keypoints_frame_missing PROPERTIES FIXTURES_REQUIRED corpus)
+  add_test(NAME cli.track_automatic_start
+           COMMAND vitruvian track ${cli_out}/corpus/A/frames --camera ${cli_out}/corpus/A/camera.yml
+                   --particles 60 --no-progress --out ${cli_out}/track-auto)
+  set_tests_properties(cli.track_automatic_start PROPERTIES FIXTURES_REQUIRED corpus
+                       PASS_REGULAR_EXPRESSION "Tracked 3 frames.*(tracking|searching)")
   vitruvian_expect_error(cli.track_camera_does_not_open "camera 57"
     track 57 --init-pose ${cli_out}/pose14.jsonl)
   vitruvian_expect_error(cli.track_pose_of_wrong_dimension "pose13.jsonl.*13 values, expected 14"

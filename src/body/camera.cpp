@@ -41,6 +41,20 @@ Eigen::Vector2d Camera::project_camera(const Eigen::Vector3d& p) const {
   return {a(0, 0) * xd + a(0, 1) * yd + a(0, 2), a(1, 1) * yd + a(1, 2)};  // Eq. 5.2-5.3
 }
 
+Camera Camera::resized(int new_width, int new_height) const {
+  if (new_width <= 0 || new_height <= 0)
+    throw std::invalid_argument("Camera::resized: the size must be positive");
+  Camera c = *this;
+  const double sx = double(new_width) / width, sy = double(new_height) / height;
+  c.width = new_width;
+  c.height = new_height;
+  c.intrinsics.row(0) *= sx;
+  c.intrinsics.row(1) *= sy;
+  c.intrinsics(0, 2) = (intrinsics(0, 2) + 0.5) * sx - 0.5;
+  c.intrinsics(1, 2) = (intrinsics(1, 2) + 0.5) * sy - 0.5;
+  return c;
+}
+
 Eigen::Vector2d Camera::project(const Eigen::Vector3d& world) const {
   return project_camera(to_camera(world));
 }

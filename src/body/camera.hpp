@@ -37,6 +37,11 @@ class Camera {
   /// the size is positive and the rotation is orthonormal.
   void check(const std::string& origin) const;
 
+  /// The same camera for its images resized to new_width x new_height
+  /// (cv::resize's pixel-centre convention: x' = (x + 0.5) s - 0.5); the
+  /// distortion acts on normalised coordinates and is unchanged.
+  Camera resized(int new_width, int new_height) const;
+
   double fx() const { return intrinsics(0, 0); }
   double fy() const { return intrinsics(1, 1); }
   Eigen::Vector3d to_camera(const Eigen::Vector3d& world) const {

@@ -98,3 +98,27 @@ TEST(Camera, BadFilesNameTheFileAndTheField) {
 
 }  // namespace
 }  // namespace vitruvian::body
+
+namespace vitruvian::body {
+namespace {
+
+TEST(Camera, ResizedProjectsToTheResizedImagesPixels) {
+  Camera c = Camera::from_fov(1920, 1080, 60);
+  c.intrinsics(0, 2) = 950.3;  // an off-centre principal point
+  c.distortion = Eigen::VectorXd::Zero(5);
+  c.distortion[0] = -0.1;
+  c.rotation = Eigen::AngleAxisd(0.2, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  c.translation = {30, -20, 100};
+  const Camera s = c.resized(640, 360);
+  EXPECT_EQ(s.width, 640);
+  EXPECT_EQ(s.height, 360);
+  // cv::resize maps pixel centres: x' = (x + 0.5) * 640 / 1920 - 0.5.
+  for (const Eigen::Vector3d p : {Eigen::Vector3d(100, 200, 2500), Eigen::Vector3d(-600, 50, 1800)}) {
+    const Eigen::Vector2d a = c.project(p), b = s.project(p);
+    EXPECT_NEAR(b.x(), (a.x() + 0.5) / 3.0 - 0.5, 1e-9);
+    EXPECT_NEAR(b.y(), (a.y() + 0.5) / 3.0 - 0.5, 1e-9);
+  }
+}
+
+}  // namespace
+}  // namespace vitruvian::body

@@ -336,4 +336,15 @@ BodyModel BodyModel::scaled_to_height(double h) const {
   return m;
 }
 
+State rest_pose(double distance, double waist_y) {
+  State s = State::Zero();
+  s[dof::kTorsoY] = waist_y;
+  s[dof::kTorsoZ] = distance;
+  s[dof::kShoulderRightPsi] = 0.12;  // arms slightly away from the body
+  s[dof::kShoulderLeftPsi] = -0.12;
+  s[dof::kElbowRight] = -0.25;
+  s[dof::kElbowLeft] = -0.25;
+  return s;
+}
+
 }  // namespace vitruvian::body

@@ -110,4 +110,11 @@ class BodyModel {
   void check(const std::string& origin) const;
 };
 
+/// A neutral start: standing `distance_mm` in front of the camera (on its
+/// optical axis), waist `waist_y_mm` below it, facing the camera, arms
+/// relaxed beside the body. The rendered corpus starts here, and a tracker
+/// without evidence for the arms assumes them so (thesis 5.5.3: "arms
+/// assumed to be close to the torso").
+State rest_pose(double distance_mm = 2600, double waist_y_mm = 150);
+
 }  // namespace vitruvian::body

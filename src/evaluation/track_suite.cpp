@@ -1,5 +1,7 @@
 #include "evaluation/track_suite.hpp"
 
+#include "pose/frame_record.hpp"
+
 #include <cmath>
 #include <cstdio>
 #include <opencv2/imgcodecs.hpp>
@@ -133,7 +135,7 @@ nlohmann::ordered_json run_track_suite(const TrackSuiteOptions& o) {
                           {"ms_recovery", r.ms_recovery},
                           {"ms_filter", r.ms_filter},
                           {"ms_refine", r.ms_refine},
-                          {"ms_filter_stages", stage_times_json(r.ms_filter_stages)},
+                          {"ms_filter_stages", pose::stage_times_json(r.ms_filter_stages)},
                           {"particles", t.particles},
                           {"mean_shift_iterations", t.mean_shift_iterations},
                           {"mu_seq_mm", r.mu_seq_mm}};
@@ -146,14 +148,6 @@ nlohmann::ordered_json run_track_suite(const TrackSuiteOptions& o) {
                    {"seed", o.seed},
                    {"tracker", nlohmann::json::parse(pose::tracker_config_json(o.tracker))}};
   return out;
-}
-
-nlohmann::ordered_json stage_times_json(const optim::FilterStageTimes& t) {
-  return {{"predict", t.predict},
-          {"likelihood", t.likelihood},
-          {"mean_shift", t.mean_shift},
-          {"prior", t.prior},
-          {"proposal", t.proposal}};
 }
 
 std::string summarize_track_suite(const nlohmann::ordered_json& r) {

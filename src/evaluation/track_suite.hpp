@@ -54,8 +54,6 @@ struct TrackSuiteOptions {
 /// (sequence -> particles -> mean_mm, sd_mm), `speed` (preset -> fps,
 /// evals_per_s, ms_features, ms_filter, ms_refine), and `config`.
 nlohmann::ordered_json run_track_suite(const TrackSuiteOptions& options);
-/// {"predict": ms, "likelihood": ..., "mean_shift", "prior", "proposal"}.
-nlohmann::ordered_json stage_times_json(const optim::FilterStageTimes& t);
 /// A human-readable summary of run_track_suite's result, with the thesis' figures.
 std::string summarize_track_suite(const nlohmann::ordered_json& result);
 

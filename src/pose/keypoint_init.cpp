@@ -11,137 +11,11 @@
 
 namespace vitruvian::pose {
 
-namespace {
-
-constexpr const char* kNames[kCocoKeypointCount] = {
-    "nose",           "left_eye",   "right_eye",   "left_ear",   "right_ear",   "left_shoulder",
-    "right_shoulder", "left_elbow", "right_elbow", "left_wrist", "right_wrist", "left_hip",
-    "right_hip",      "left_knee",  "right_knee",  "left_ankle", "right_ankle"};
-
-struct Anchor {
-  body::LimbId limb;
-  Eigen::Vector3d local;  // mm in the limb's frame; the person's right is -x, the front -z
-  bool torso;             // used by the torso stage
-};
-
-/// Where each COCO keypoint sits on the model (knees and ankles: nowhere).
-std::optional<Anchor> anchor(int k) {
-  using L = body::LimbId;
-  switch (k) {
-    case 0:
-      return Anchor{L::kHead, {0, -120, -90}, true};
-    case 1:
-      return Anchor{L::kHead, {32, -150, -75}, true};
-    case 2:
-      return Anchor{L::kHead, {-32, -150, -75}, true};
-    case 3:
-      return Anchor{L::kHead, {75, -140, 0}, true};
-    case 4:
-      return Anchor{L::kHead, {-75, -140, 0}, true};
-    case 5:
-      return Anchor{L::kUpperArmLeft, {0, 0, 0}, true};
-    case 6:
-      return Anchor{L::kUpperArmRight, {0, 0, 0}, true};
-    case 7:
-      return Anchor{L::kLowerArmLeft, {0, 0, 0}, false};
-    case 8:
-      return Anchor{L::kLowerArmRight, {0, 0, 0}, false};
-    case 9:
-      return Anchor{L::kHandLeft, {0, 0, 0}, false};
-    case 10:
-      return Anchor{L::kHandRight, {0, 0, 0}, false};
-    case 11:
-      return Anchor{L::kTorso, {95, 0, 0}, true};
-    case 12:
-      return Anchor{L::kTorso, {-95, 0, 0}, true};
-    default:
-      return std::nullopt;
-  }
-}
-
-Keypoints2D from_triplets(const nlohmann::json& a, const std::string& origin) {
-  if (!a.is_array() || a.size() != 3 * kCocoKeypointCount)
-    throw FileError(origin,
-                    "needs 17 COCO keypoints as 51 numbers [x y v ...], found " +
-                        std::to_string(a.is_array() ? a.size() : 0) + " values" +
-                        (a.is_array() && a.size() == 75 ? " (BODY_25; only COCO-17 is read)" : ""));
-  Keypoints2D k;
-  for (int i = 0; i < kCocoKeypointCount; ++i) {
-    const auto& x = a[3 * i];
-    const auto& y = a[3 * i + 1];
-    const auto& v = a[3 * i + 2];
-    if (!x.is_number() || !y.is_number() || !v.is_number())
-      throw FileError(origin, std::string("keypoint ") + kNames[i] + " is not three numbers");
-    k.px[i] = {x.get<double>(), y.get<double>()};
-    // COCO's v is 0 (absent), 1 (occluded), 2 (visible); estimators write a confidence in [0, 1].
-    const double c = v.get<double>();
-    k.confidence[i] = c > 1.0 ? 1.0 : c;
-    if (c == 1.0 && k.px[i].isZero()) k.confidence[i] = 0.0;
-  }
-  return k;
-}
-
-}  // namespace
-
-const char* coco_keypoint_name(int i) { return i >= 0 && i < kCocoKeypointCount ? kNames[i] : "?"; }
-
-Keypoints2D read_keypoints(const std::filesystem::path& path) {
-  const std::string origin = path.string();
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(io::read_text_file(path));
-  } catch (const nlohmann::json::parse_error& e) {
-    throw FileError(origin, std::string("not valid JSON: ") + e.what());
-  }
-  if (j.is_array()) {  // COCO results: one entry per detected person
-    const nlohmann::json* best = nullptr;
-    for (const auto& p : j)
-      if (p.is_object() && p.contains("keypoints") &&
-          (!best || p.value("score", 0.0) > best->value("score", 0.0)))
-        best = &p;
-    if (!best) throw FileError(origin, "holds no person with \"keypoints\"");
-    return from_triplets((*best)["keypoints"], origin);
-  }
-  if (!j.is_object()) throw FileError(origin, "is neither a keypoint object nor a list");
-  if (j.contains("keypoints")) return from_triplets(j["keypoints"], origin);
-  if (j.contains("people")) {
-    if (!j["people"].is_array() || j["people"].empty())
-      throw FileError(origin, "\"people\" holds no person");
-    return from_triplets(j["people"][0].value("pose_keypoints_2d", nlohmann::json()), origin);
-  }
-  if (j.contains("points") && j["points"].is_object()) {
-    Keypoints2D k;
-    for (const auto& [name, xy] : j["points"].items()) {
-      int i = 0;
-      while (i < kCocoKeypointCount && name != kNames[i]) ++i;
-      if (i == kCocoKeypointCount) throw FileError(origin, "unknown keypoint '" + name + "'");
-      if (!xy.is_array() || xy.size() != 2 || !xy[0].is_number() || !xy[1].is_number())
-        throw FileError(origin, "keypoint '" + name + "' must be [x, y]");
-      k.px[i] = {xy[0].get<double>(), xy[1].get<double>()};
-      k.confidence[i] = 1.0;
-    }
-    return k;
-  }
-  throw FileError(origin, "has none of \"keypoints\", \"people\" or \"points\"");
-}
-
 void KeypointFitOptions::check() const {
   require(min_confidence >= 0 && min_confidence <= 1, "min_confidence", "must lie in [0, 1]");
   require(prior_weight >= 0, "prior_weight", "must be >= 0");
   require(restarts >= 0, "restarts", "must be >= 0");
   require(threads >= 0, "threads", "must be >= 0");
-}
-
-Keypoints2D project_keypoints(const body::BodyModel& model, const body::Camera& camera,
-                              const body::State& pose) {
-  const auto posed = body::forward_kinematics(model, pose);
-  Keypoints2D k;
-  for (int i = 0; i < kCocoKeypointCount; ++i)
-    if (const auto a = anchor(i)) {
-      k.px[i] = camera.project(posed.to_world(a->limb, a->local));
-      k.confidence[i] = k.px[i].hasNaN() ? 0.0 : 1.0;
-    }
-  return k;
 }
 
 KeypointFit fit_to_keypoints(const body::BodyModel& model, const body::Camera& camera,
@@ -150,7 +24,7 @@ KeypointFit fit_to_keypoints(const body::BodyModel& model, const body::Camera& c
   o.check();
   std::vector<int> used;
   for (int i = 0; i < kCocoKeypointCount; ++i)
-    if (anchor(i) && kp.confidence[i] >= o.min_confidence && !kp.px[i].hasNaN()) used.push_back(i);
+    if (keypoint_anchor(i) && kp.confidence[i] >= o.min_confidence && !kp.px[i].hasNaN()) used.push_back(i);
   const auto seen = [&](int i) { return std::find(used.begin(), used.end(), i) != used.end(); };
   if (!seen(5) || !seen(6) || used.size() < 5)
     throw OptionError("keypoints",
@@ -164,7 +38,7 @@ KeypointFit fit_to_keypoints(const body::BodyModel& model, const body::Camera& c
     const auto posed = body::forward_kinematics(model, s);
     double e = 0.0, w = 0.0;
     for (int i : used) {
-      const Anchor a = *anchor(i);
+      const KeypointAnchor a = *keypoint_anchor(i);
       if (torso_only && !a.torso) continue;
       const Eigen::Vector2d p = camera.project(posed.to_world(a.limb, a.local));
       if (p.hasNaN()) return 1e12;

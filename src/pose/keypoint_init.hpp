@@ -1,4 +1,4 @@
-// Initial pose from 2D keypoints of the first frame (issue 4; the automatic
+// Initial pose from 2D keypoints of the first frame (the automatic
 // initialisation of 5.5 uses face and hands instead): COCO-17 keypoints as
 // common 2D pose estimators write them, or points clicked by hand, to which
 // the 14-DOF model is fitted by Nelder-Mead (3.2.1) in two stages: the torso
@@ -14,23 +14,9 @@
 
 #include "body/camera.hpp"
 #include "body/model.hpp"
+#include "pose/keypoints.hpp"
 
 namespace vitruvian::pose {
-
-constexpr int kCocoKeypointCount = 17;
-/// COCO-17 names in their order (nose, left_eye, ..., right_ankle).
-const char* coco_keypoint_name(int index);
-
-struct Keypoints2D {
-  std::array<Eigen::Vector2d, kCocoKeypointCount> px{};
-  std::array<double, kCocoKeypointCount> confidence{};  ///< 0: not seen
-};
-
-/// Reads a COCO-17 keypoint file: a COCO results list (the highest score
-/// wins), one object with "keypoints" [x y v] x 17, an OpenPose-style
-/// {"people": [{"pose_keypoints_2d": ...}]} with 17 points, or clicked points
-/// {"points": {"nose": [x, y], "right_wrist": [x, y], ...}}.
-Keypoints2D read_keypoints(const std::filesystem::path& path);
 
 struct KeypointFitOptions {
   double min_confidence = 0.2;  ///< keypoints below are ignored
@@ -54,9 +40,5 @@ struct KeypointFit {
 KeypointFit fit_to_keypoints(const body::BodyModel& model, const body::Camera& camera,
                              const Keypoints2D& keypoints, const body::State& rest,
                              const KeypointFitOptions& options = {});
-
-/// The COCO-17 keypoints a pose projects to (for tests and synthetic input).
-Keypoints2D project_keypoints(const body::BodyModel& model, const body::Camera& camera,
-                              const body::State& pose);
 
 }  // namespace vitruvian::pose

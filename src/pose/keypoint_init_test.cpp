@@ -23,7 +23,7 @@ std::filesystem::path write(const std::string& name, const std::string& text) {
 TEST(Keypoints, FitRecoversARenderedPose) {
   const auto model = body::BodyModel::generic_adult();
   const auto cam = body::Camera::from_fov(640, 480, 58);
-  const body::State rest = synth::rest_pose();
+  const body::State rest = body::rest_pose();
   body::State truth = rest;
   truth[d::kTorsoX] += 120;
   truth[d::kTorsoZ] += 250;
@@ -49,9 +49,9 @@ TEST(Keypoints, FitRecoversARenderedPose) {
 TEST(Keypoints, TooFewKeypointsNameTheInput) {
   const auto model = body::BodyModel::generic_adult();
   const auto cam = body::Camera::from_fov(640, 480, 58);
-  Keypoints2D kp = project_keypoints(model, cam, synth::rest_pose());
+  Keypoints2D kp = project_keypoints(model, cam, body::rest_pose());
   kp.confidence[6] = 0.0;  // no right shoulder
-  EXPECT_EQ(testing::thrown_option([&] { fit_to_keypoints(model, cam, kp, synth::rest_pose()); }),
+  EXPECT_EQ(testing::thrown_option([&] { fit_to_keypoints(model, cam, kp, body::rest_pose()); }),
             "keypoints");
 }
 

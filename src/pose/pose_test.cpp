@@ -43,7 +43,7 @@ Frame render(const body::State& s, int w = 320, int h = 240) {
 }
 
 body::State truth_pose() {
-  body::State s = synth::rest_pose();
+  body::State s = body::rest_pose();
   s[d::kShoulderRightPsi] = 0.9;
   s[d::kShoulderRightPhi] = -0.3;
   s[d::kElbowRight] = -0.6;
@@ -173,7 +173,7 @@ TEST(Cues, TheHiddenShareCountsWithTheHiddenError) {
   // The right forearm across the chest hides part of the torso: the torso's
   // edge likelihood is Eq. 5.17 of v e + (1 - v) k sigma_E (v: the share it
   // shows), so a larger k costs; the head, which nothing hides, is unchanged.
-  body::State s = synth::rest_pose();
+  body::State s = body::rest_pose();
   s[d::kShoulderRightPhi] = -0.9, s[d::kShoulderRightPsi] = -0.5, s[d::kElbowRight] = -1.6;
   const RenderedLikelihood scene(s);
   const Frame& f = scene.f;
@@ -209,7 +209,7 @@ TEST(Cues, TheTorsoTopBorderFindsTheShoulderLine) {
   // points alone do not see it (measured: 0.40 at the truth, 0.36 for 80 mm
   // down, 0.65 for 80 mm up); the top border leaves the shoulder line (0.28 at
   // the truth, 0.52 down, 0.64 up).
-  const body::State s = synth::rest_pose();
+  const body::State s = body::rest_pose();
   const RenderedLikelihood scene(s);
   const Frame& f = scene.f;
   const int torso = static_cast<int>(body::LimbId::kTorso);
@@ -226,20 +226,20 @@ TEST(Cues, TheTorsoTopBorderFindsTheShoulderLine) {
 
 TEST(Priors, ArmsBehindTheBodyCostAndInFrontDoNot) {
   const body::BodyModel model = synth::find_subject("anna").model();
-  body::State forward = synth::rest_pose(), behind = forward;
+  body::State forward = body::rest_pose(), behind = forward;
   forward[d::kShoulderRightPhi] = -1.2;  // pointing towards the camera
   behind[d::kShoulderRightPhi] = 1.0;    // the arm swung back
   EXPECT_EQ(log_behind_body_prior(model, body::forward_kinematics(model, forward), 150), 0.0);
   EXPECT_LT(log_behind_body_prior(model, body::forward_kinematics(model, behind), 150), -3.0);
   EXPECT_NEAR(
-      log_behind_body_prior(model, body::forward_kinematics(model, synth::rest_pose()), 150), 0.0,
+      log_behind_body_prior(model, body::forward_kinematics(model, body::rest_pose()), 150), 0.0,
       0.05);
 }
 
 TEST(ModeRefinement, DepthFlipsProjectLikeThePoseWithAJointAtItsOtherDepth) {
   const body::BodyModel model = synth::find_subject("anna").model();
   const body::Camera camera = body::Camera::from_fov(640, 480, 58);
-  body::State s = synth::rest_pose();
+  body::State s = body::rest_pose();
   s[d::kShoulderRightPhi] = -1.0, s[d::kShoulderRightPsi] = 0.6, s[d::kElbowRight] = -0.5;
   auto joints = [&](const body::State& x) {
     const auto p = body::forward_kinematics(model, x);
@@ -290,7 +290,7 @@ TEST(ModeRefinement, DepthFlipBringsAnArmBehindTheBodyBackInFront) {
   // The right arm points towards the camera; the estimate holds its image
   // twin behind the body (the elbow and wrist at the other points of their
   // camera rays), a jump of the arm's length that polishing cannot make.
-  body::State truth = synth::rest_pose();
+  body::State truth = body::rest_pose();
   truth[d::kShoulderRightPhi] = -1.1, truth[d::kShoulderRightPsi] = 0.5,
   truth[d::kElbowRight] = -0.3;
   const RenderedLikelihood scene(truth, 640, 480);
@@ -328,11 +328,11 @@ TEST(ModeRefinement, SkinBlobStartsRecoverALostArm) {
   // The right arm points sideways; the estimate has it hanging, a distance
   // local polishing cannot cross. The skin blob of the right hand, which no
   // tracked hand explains, gives a start from which it can.
-  body::State truth = synth::rest_pose();
+  body::State truth = body::rest_pose();
   truth[d::kShoulderRightPsi] = 1.35, truth[d::kElbowRight] = -0.2;
   const RenderedLikelihood scene(truth);
   const Frame& f = scene.f;
-  const body::State lost = synth::rest_pose();
+  const body::State lost = body::rest_pose();
   const auto error = [&](const body::State& s) {
     const auto mt = body::marker_positions(f.model, body::forward_kinematics(f.model, truth));
     const auto ms = body::marker_positions(f.model, body::forward_kinematics(f.model, s));

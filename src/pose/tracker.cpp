@@ -116,8 +116,10 @@ TrackedFrame PoseTracker::track(const cv::Mat& input) {
     // The last refinement's move rides on the recovery strategy, so without
     // skin recovery the filter does not follow the refined estimate.
     if (refine_drift_.size() > 0) drifts.push_back(refine_drift_);
+    for (const body::State& p : recovery_poses_) drifts.push_back(p - last_);  // Eq. 5.33
     mixed_->set_recovery_drifts(std::move(drifts));
   }
+  recovery_poses_.clear();
   const auto tr = Clock::now();
   const auto report = filter_->step(likelihood_.batch());
   const auto t2 = Clock::now();

@@ -89,6 +89,9 @@ class PoseTracker {
   /// Starts at a known pose in the first frame: learns the colours there.
   void initialize(const body::State& pose, const cv::Mat& first_frame);
   TrackedFrame track(const cv::Mat& frame);
+  /// Poses the next track() moves some particles to, beside the skin blobs'
+  /// (the recovery component of Eq. 5.33: samples of the initial density).
+  void set_recovery_poses(std::vector<body::State> poses) { recovery_poses_ = std::move(poses); }
 
   const optim::KernelParticleFilter& filter() const { return *filter_; }
   const PoseLikelihood& likelihood() const { return likelihood_; }
@@ -116,6 +119,7 @@ class PoseTracker {
   /// The refinement's move of the last estimate: the next frame's recovery
   /// strategy carries particles along it, so the filter follows.
   Eigen::VectorXd refine_drift_;
+  std::vector<body::State> recovery_poses_;
 };
 
 }  // namespace vitruvian::pose

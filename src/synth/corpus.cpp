@@ -148,7 +148,7 @@ body::PoseSequence motion_for(const SequenceSpec& spec, const body::BodyModel& m
     }
     seq = out;
   } else {
-    seq = play(script(spec.motion, rest_pose()), spec.fps);
+    seq = play(script(spec.motion, body::rest_pose()), spec.fps);
   }
   if (spec.max_frames > 0 && static_cast<int>(seq.states.size()) > spec.max_frames) {
     seq.states.resize(static_cast<std::size_t>(spec.max_frames));

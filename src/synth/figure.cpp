@@ -2,6 +2,7 @@
 
 #include <Eigen/Geometry>
 #include <filesystem>
+#include <numbers>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -93,6 +94,40 @@ cv::Mat stripes(const Eigen::Vector3f& a, const Eigen::Vector3f& b) {
   return t;
 }
 
+/// The face painted on the head's ellipsoid, in its (u = azimuth / 2 pi,
+/// v = polar angle / pi) coordinates; the front (u = 0.75, v = 0.5) looks at
+/// the camera in the zero pose. Grey shades multiply the skin colour: brows,
+/// eyes, the nose's shadow and the mouth, the light-dark pattern a frontal
+/// face cascade keys on, so that the automatic start (5.5) can be tested on
+/// renders.
+cv::Mat face_texture() {
+  constexpr int kW = 512, kH = 256;
+  cv::Mat t(kH, kW, CV_8UC3, cv::Scalar(255, 255, 255));
+  const double du = kW / (2 * std::numbers::pi), dv = kH / std::numbers::pi;  // px per radian
+  const auto at = [&](double a, double b) {  // radians right of / below the front
+    return cv::Point(int(std::lround(0.75 * kW + a * du)), int(std::lround(0.5 * kH + b * dv)));
+  };
+  const auto size = [&](double a, double b) {
+    return cv::Size(int(std::lround(a * du)), int(std::lround(b * dv)));
+  };
+  // Eyes 0.45 rad either side of the front: 63 mm apart on the generic
+  // head's 72 mm semi-axis, an adult's interpupillary distance.
+  for (double side : {-1.0, 1.0}) {
+    cv::ellipse(t, at(side * 0.45, -0.30), size(0.25, 0.05), 0, 0, 360, cv::Scalar(90, 90, 90),
+                cv::FILLED, cv::LINE_AA);  // brow
+    cv::ellipse(t, at(side * 0.45, -0.17), size(0.20, 0.07), 0, 0, 360,
+                cv::Scalar(250, 250, 250), cv::FILLED, cv::LINE_AA);  // the eye's white
+    cv::ellipse(t, at(side * 0.45, -0.17), size(0.09, 0.065), 0, 0, 360, cv::Scalar(40, 40, 40),
+                cv::FILLED, cv::LINE_AA);  // iris
+  }
+  cv::ellipse(t, at(0, 0.12), size(0.11, 0.05), 0, 0, 360, cv::Scalar(170, 170, 170), cv::FILLED,
+              cv::LINE_AA);  // the nose's shadow
+  cv::ellipse(t, at(0, 0.38), size(0.26, 0.055), 0, 0, 360, cv::Scalar(150, 80, 90), cv::FILLED,
+              cv::LINE_AA);  // mouth (BGR: reddish)
+  cv::GaussianBlur(t, t, cv::Size(5, 5), 0);
+  return t;
+}
+
 cv::Mat print_or_pattern(const std::string& dir, const std::string& file,
                          const Eigen::Vector3f& base) {
   if (!dir.empty() && !file.empty()) {
@@ -133,13 +168,16 @@ int add_figure_materials(const Subject& s, const std::string& texture_dir,
   }
   Material trousers{s.trousers, {}, 4.0f, 0.02f};
   Material hair{s.hair, {}, 20.0f, 0.15f};
-  mats.insert(mats.end(), {skin, shirt, trousers, hair});
+  Material face = skin;
+  face.texture = face_texture();
+  mats.insert(mats.end(), {skin, shirt, trousers, hair, face});
   return first;
 }
 
 std::vector<Mesh> figure_meshes(const Subject& s, const body::BodyModel& m,
                                 const body::PosedBody& p, int first) {
-  const int skin = first, shirt = first + 1, trousers = first + 2, hair = first + 3;
+  const int skin = first, shirt = first + 1, trousers = first + 2, hair = first + 3,
+            face = first + 4;
   std::vector<Mesh> out;
   auto add = [&](Mesh mesh, int material) {
     mesh.material = material;
@@ -215,7 +253,7 @@ std::vector<Mesh> figure_meshes(const Subject& s, const body::BodyModel& m,
   head_axes << f3(rh.col(0)), f3(rh.col(2)), f3(-rh.col(1));
   const Eigen::Vector3f head_r(static_cast<float>(hs.major_end), static_cast<float>(hs.minor_end),
                                static_cast<float>(0.55 * hs.length));
-  add(ellipsoid(head_c, head_axes, head_r, 28, 20), skin);
+  add(ellipsoid(head_c, head_axes, head_r, 48, 32), face);
   // Hair: a slightly larger cap over the top and the back of the head.
   add(ellipsoid(head_c + f3(rh.col(2)) * 8.0f + f3(-rh.col(1)) * 6.0f, head_axes, head_r * 1.07f,
                 28, 12, 0.0f, 1.75f),

@@ -35,7 +35,8 @@ struct Subject {
 std::vector<Subject> builtin_subjects();
 const Subject& find_subject(const std::string& name);
 
-/// Materials the figure uses, appended to `materials`; returns the index of the first.
+/// Materials the figure uses (skin, shirt, trousers, hair, the face: skin
+/// with a painted face), appended to `materials`; returns the index of the first.
 int add_figure_materials(const Subject& subject, const std::string& texture_dir,
                          std::vector<Material>& materials);
 

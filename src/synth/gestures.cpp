@@ -49,17 +49,6 @@ body::PoseSequence play(const std::vector<KeyPose>& script, double fps) {
   return seq;
 }
 
-body::State rest_pose(double distance, double waist_y) {
-  body::State s = body::State::Zero();
-  s[d::kTorsoY] = waist_y;
-  s[d::kTorsoZ] = distance;
-  s[d::kShoulderRightPsi] = 0.12;  // arms slightly away from the body
-  s[d::kShoulderLeftPsi] = -0.12;
-  s[d::kElbowRight] = -0.25;
-  s[d::kElbowLeft] = -0.25;
-  return s;
-}
-
 namespace {
 
 constexpr double kDeg = std::numbers::pi / 180.0;

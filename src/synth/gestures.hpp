@@ -23,10 +23,6 @@ struct KeyPose {
 /// Samples the script at `fps`, starting at script[0] (its move time is ignored).
 body::PoseSequence play(const std::vector<KeyPose>& script, double fps);
 
-/// The rest pose of the corpus: standing `distance_mm` in front of the camera,
-/// waist `waist_y_mm` below the optical axis, arms relaxed.
-body::State rest_pose(double distance_mm = 2600, double waist_y_mm = 150);
-
 /// Named scripts of the corpus (thesis 6.2.3 and 7.2): "point_right_three"
 /// (sequence A), "point_left_camera" (B), "wide_and_cross" (C), "wave",
 /// "raise_both". Slight torso sway keeps the figure alive.

@@ -58,7 +58,7 @@ Shot shoot(const body::State& state, bool occluder_before_head = false) {
 }
 
 TEST(Renderer, GroundTruthMarkersFallOnTheRenderedFigure) {
-  const Shot shot = shoot(rest_pose());
+  const Shot shot = shoot(body::rest_pose());
   const auto& f = shot.gt.frames[0];
   int visible = 0;
   for (std::size_t m = 0; m < f.markers_mm.size(); ++m) {
@@ -81,7 +81,7 @@ TEST(Renderer, GroundTruthMarkersFallOnTheRenderedFigure) {
 }
 
 TEST(Renderer, DepthOrderAndOcclusion) {
-  body::State s = rest_pose();
+  body::State s = body::rest_pose();
   s[body::dof::kShoulderLeftPhi] = -1.5;  // left arm pointing at the camera, in front of the body
   s[body::dof::kShoulderLeftPsi] = 0.25;  // ... across the chest
   s[body::dof::kElbowLeft] = -0.05;
@@ -199,7 +199,7 @@ TEST(Gestures, MinimumJerkIsBellShaped) {
   EXPECT_NEAR(vel(0.5), 1.875, 1e-6);  // peak at mid-movement
   EXPECT_GT(vel(0.5), vel(0.3));
   EXPECT_GT(vel(0.5), vel(0.7));
-  const auto seq = play(script("point_right_three", rest_pose()), 15);
+  const auto seq = play(script("point_right_three", body::rest_pose()), 15);
   EXPECT_GT(seq.states.size(), 140u);
   EXPECT_LT(seq.states.size(), 180u);
 }

@@ -1,0 +1,242 @@
+#include "pose/auto_init.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+
+#include "body/kinematics.hpp"
+#include "body/validity.hpp"
+#include "core/error.hpp"
+#include "optim/kernel_particle_filter.hpp"
+#include "optim/nelder_mead.hpp"
+#include "optim/propagation.hpp"
+#include "pose/recovery.hpp"
+
+namespace vitruvian::pose {
+
+namespace {
+
+namespace d = body::dof;
+using body::LimbId;
+
+/// The reduced space of 5.5.3: torso x, y, z, the right and left shoulder's
+/// elevation in the image plane (psi).
+constexpr int kReduced = 5;
+constexpr std::array<int, kReduced> kReducedDofs = {d::kTorsoX, d::kTorsoY, d::kTorsoZ,
+                                                    d::kShoulderRightPsi, d::kShoulderLeftPsi};
+const Eigen::Vector3d kHandCentre(0, 80, 0);  // the hand marker of the generic model
+
+/// Pixels of the face container that the skin locus accepts: the box's
+/// central part (forehead to chin, without hair and background at its sides).
+std::vector<cv::Vec3b> face_skin_pixels(const cv::Mat& frame, const cv::Rect& box) {
+  const cv::Rect inner(box.x + box.width / 5, box.y + box.height / 6, box.width * 3 / 5,
+                       box.height * 2 / 3);
+  const cv::Rect r = inner & cv::Rect(0, 0, frame.cols, frame.rows);
+  std::vector<cv::Vec3b> px;
+  for (int y = r.y; y < r.y + r.height; ++y)
+    for (int x = r.x; x < r.x + r.width; ++x) {
+      const cv::Vec3b c = frame.at<cv::Vec3b>(y, x);
+      const auto rg = imaging::rg_chromaticity(c);
+      if (int(c[0]) + c[1] + c[2] >= 60 && imaging::in_skin_locus(rg.x(), rg.y())) px.push_back(c);
+    }
+  return px;
+}
+
+}  // namespace
+
+void AutoInitOptions::check() const {
+  face.check();
+  require(std::isfinite(face_width_mm) && face_width_mm > 50 && face_width_mm < 400,
+          "init.face_width_mm", "must lie in ]50, 400[ mm");
+  require(std::isfinite(sigma_face) && sigma_face > 0 && sigma_face <= 10, "init.sigma_face",
+          "must lie in ]0, 10] face widths");
+  require(std::isfinite(sigma_hand) && sigma_hand > 0 && sigma_hand <= 10, "init.sigma_hand",
+          "must lie in ]0, 10] face widths");
+  require(std::isfinite(sigma_size) && sigma_size > 0 && sigma_size <= 10, "init.sigma_size",
+          "must lie in ]0, 10] face widths");
+  require(particles >= 10 && particles <= 100000, "init.particles", "must lie in [10, 100000]");
+  require(steps >= 1 && steps <= 100, "init.steps", "must lie in [1, 100]");
+  require(std::isfinite(min_hand_area) && min_hand_area > 0, "init.min_hand_area", "must be > 0");
+  require(std::isfinite(max_hand_area) && max_hand_area > min_hand_area, "init.max_hand_area",
+          "must be > init.min_hand_area");
+  require(std::isfinite(max_hand_distance) && max_hand_distance > 0, "init.max_hand_distance",
+          "must be > 0");
+}
+
+Eigen::Vector3d AutoInitializer::face_point() { return {0, -140, -80}; }
+
+AutoInitializer::AutoInitializer(body::BodyModel model, body::Camera camera, AutoInitOptions o)
+    : model_(std::move(model)),
+      camera_(std::move(camera)),
+      options_((o.check(), o)),
+      detector_(o.face) {}
+
+InitialDensity AutoInitializer::estimate(const cv::Mat& frame, cv::Rect roi) const {
+  return estimate(frame, frame, roi);
+}
+
+std::vector<imaging::Face> AutoInitializer::faces(const cv::Mat& frame, const cv::Mat& search,
+                                                  cv::Rect roi) const {
+  const double sx = double(search.cols) / frame.cols, sy = double(search.rows) / frame.rows;
+  const auto to_search = [&](const cv::Rect& r) {
+    return cv::Rect(int(std::floor(r.x * sx)), int(std::floor(r.y * sy)),
+                    int(std::ceil(r.width * sx)), int(std::ceil(r.height * sy)));
+  };
+  std::vector<imaging::Face> out;
+  for (imaging::Face f : detector_.detect(search, roi.area() > 0 ? to_search(roi) : cv::Rect())) {
+    if (!f.trusted) continue;
+    f.box = cv::Rect(int(std::lround(f.box.x / sx)), int(std::lround(f.box.y / sy)),
+                     std::max(1, int(std::lround(f.box.width / sx))),
+                     std::max(1, int(std::lround(f.box.height / sy))));
+    out.push_back(f);
+  }
+  return out;
+}
+
+InitialDensity AutoInitializer::estimate(const cv::Mat& frame, const cv::Mat& search,
+                                         cv::Rect roi) const {
+  const auto found = faces(frame, search, roi);
+  if (found.empty()) return {};
+  return estimate_from_face(frame, found.front());
+}
+
+InitialDensity AutoInitializer::estimate_from_face(const cv::Mat& frame,
+                                                   const imaging::Face& face) const {
+  require(frame.type() == CV_8UC3, "frame", "needs an 8-bit BGR image");
+  InitialDensity out;
+  out.found = true;
+  out.face = face;
+  const double fw = face.box.width, fh = face.box.height;
+  const Eigen::Vector2d face_c(face.box.x + 0.5 * fw, face.box.y + 0.5 * fh);
+
+  // Skin colour of this person from the face container (Fig. 5.27a).
+  out.skin = imaging::SkinModel::default_model();
+  try {
+    const auto px = face_skin_pixels(frame, face.box);
+    imaging::SkinModel learned = imaging::SkinModel::train(px, 2, options_.seed);
+    learned.threshold = 0.1;  // within about 2 sigma of this face's colours
+    out.skin = learned;
+  } catch (const OptionError&) {
+    // Too few skin-coloured pixels in the face (grey image, darkness): the default model.
+  }
+
+  // Hands: skin blobs of a hand's size within reach, one on each side of the
+  // vertical through the face (5.5.2); the person's right is the image's left.
+  const auto blobs = skin_blobs(out.skin.segment(frame), options_.min_hand_area * fw * fh);
+  for (const auto& b : blobs) {
+    const Eigen::Vector2d rel = b.center - face_c;
+    if (rel.norm() < 0.8 * fw) continue;  // the face itself
+    if (b.area > options_.max_hand_area * fw * fh) continue;
+    if (rel.norm() > options_.max_hand_distance * fh) continue;
+    if (rel.y() < -0.5 * fh) continue;  // above the face: not a hand at rest or outstretched
+    auto& side = rel.x() < 0 ? out.hand_right : out.hand_left;
+    if (!side) side = b.center;  // the largest blob on each side (blobs come largest first)
+  }
+  out.dofs = out.hand_right && out.hand_left ? 5 : 3;
+
+  // The distance from the face's width, the person being the model's size.
+  const double head_scale = model_.limb(LimbId::kHead).shape.length / 220.0;
+  const double z_face = camera_.fx() * options_.face_width_mm * head_scale / fw;
+  body::State rest = body::rest_pose(z_face, 0);
+  {  // place the rest pose's face on the face's ray at that distance
+    const auto posed = body::forward_kinematics(model_, rest);
+    const Eigen::Vector3d fp = posed.to_world(LimbId::kHead, face_point());
+    const Eigen::Vector3d ray =
+        camera_.intrinsics.inverse() * Eigen::Vector3d(face_c.x(), face_c.y(), 1.0);
+    const Eigen::Vector3d cam = ray / ray.z() * camera_.to_camera(fp).z();
+    const Eigen::Vector3d world = camera_.rotation.transpose() * (cam - camera_.translation);
+    rest.segment<3>(d::kTorsoX) += world - fp;
+  }
+
+  // Eq. 5.31-5.32 over the reduced space, searched by the KPF (5.5.3).
+  const body::State lo_full = model_.lower(), hi_full = model_.upper();
+  const int dims = out.dofs;  // the shoulders stay at rest without hands
+  Eigen::VectorXd lo(dims), hi(dims), sigma(dims);
+  const double mm_per_px = rest[d::kTorsoZ] / camera_.fx();
+  const double xy_range = 1.5 * fw * mm_per_px;  // the face's place is known to a face width
+  lo.head<3>() << rest[d::kTorsoX] - xy_range, rest[d::kTorsoY] - xy_range,
+      0.75 * rest[d::kTorsoZ];
+  hi.head<3>() << rest[d::kTorsoX] + xy_range, rest[d::kTorsoY] + xy_range,
+      1.33 * rest[d::kTorsoZ];
+  sigma.head<3>() << 0.1 * xy_range, 0.1 * xy_range, 0.03 * rest[d::kTorsoZ];
+  if (dims == 5) {
+    lo.tail<2>() << lo_full[d::kShoulderRightPsi], lo_full[d::kShoulderLeftPsi];
+    hi.tail<2>() << hi_full[d::kShoulderRightPsi], hi_full[d::kShoulderLeftPsi];
+    sigma.tail<2>() = 0.05 * (hi.tail<2>() - lo.tail<2>());
+  }
+  const Eigen::VectorXd bw = 3.0 * sigma;
+  auto full = [&](optim::ConstStateRef r) {
+    body::State s = rest;
+    for (int k = 0; k < dims; ++k) s[kReducedDofs[static_cast<std::size_t>(k)]] = r[k];
+    return s;
+  };
+  const double s_face = options_.sigma_face * fw, s_hand = options_.sigma_hand * fw;
+  const double s_size = options_.sigma_size * fw, face_mm = options_.face_width_mm * head_scale;
+  // -log of Eq. 5.32's product (and the size factor) at a reduced state.
+  auto energy = [&](optim::ConstStateRef r) {
+    {
+      const body::State s = full(r);
+      const auto posed = body::forward_kinematics(model_, s);
+      const Eigen::Vector3d fp = posed.to_world(LimbId::kHead, face_point());
+      double e = (camera_.project(fp) - face_c).squaredNorm() / (2 * s_face * s_face);
+      // The face's size: the image on its own leaves the distance open along
+      // the face's ray (5.5.3); the model's face width at that distance must
+      // match the box's.
+      const double width_px = camera_.fx() * face_mm / camera_.to_camera(fp).z();
+      e += (width_px - fw) * (width_px - fw) / (2 * s_size * s_size);
+      if (out.dofs == 5) {
+        e += (camera_.project(posed.to_world(LimbId::kHandRight, kHandCentre)) - *out.hand_right)
+                 .squaredNorm() /
+             (2 * s_hand * s_hand);
+        e += (camera_.project(posed.to_world(LimbId::kHandLeft, kHandCentre)) - *out.hand_left)
+                 .squaredNorm() /
+             (2 * s_hand * s_hand);
+      }
+      return std::isfinite(e) ? e : 1e300;
+    }
+  };
+  auto likelihood = [&](optim::ConstStatesRef xs, optim::VectorRef values) {
+    for (Eigen::Index n = 0; n < xs.rows(); ++n)
+      values[n] = std::exp(-energy(xs.row(n).transpose()));  // Eq. 5.31, product of Eq. 5.32
+  };
+  optim::KernelParticleFilterOptions k;
+  k.filter.particles = options_.particles;
+  k.filter.seed = options_.seed;
+  k.filter.batch.threads = 1;  // a few hundred cheap evaluations: not worth the pool
+  k.filter.mode_window = bw;
+  k.mean_shift_iterations = 2;
+  k.bandwidth = bw;
+  optim::KernelParticleFilter kpf(dims, k,
+                                  std::make_shared<optim::GaussianNoiseModel>(sigma),
+                                  optim::Bounds(lo, hi));
+  kpf.set_feasibility([&](optim::ConstStateRef r) { return body::is_valid(model_, full(r)); });
+  kpf.initialize();  // uniform over the box
+  for (int t = 0; t < options_.steps; ++t) kpf.step(likelihood);
+
+  const auto& p = kpf.particles();
+  out.states.resize(p.size(), body::kDofCount);
+  for (int n = 0; n < p.size(); ++n) out.states.row(n) = full(p.states.row(n).transpose()).transpose();
+  out.weights = p.weights;
+  // The density's dominant mode, polished by Nelder-Mead (a handful of
+  // dimensions: a few hundred evaluations) for the start pose.
+  optim::NelderMeadOptions nm;
+  nm.bounds = optim::Bounds(lo, hi);
+  nm.initial_step = sigma * 3.0;
+  nm.max_evaluations = 600;
+  nm.threads = 1;
+  nm.seed = options_.seed;
+  const auto polished = optim::nelder_mead(
+      [&](optim::ConstStatesRef xs, optim::VectorRef values) {
+        for (Eigen::Index n = 0; n < xs.rows(); ++n) {
+          const auto r = xs.row(n).transpose();
+          values[n] = body::is_valid(model_, full(r)) ? energy(r) : 1e300;
+        }
+      },
+      kpf.estimate().mode, nm);
+  out.best = full(polished.x);
+  const auto posed = body::forward_kinematics(model_, out.best);
+  out.face_px_error = (camera_.project(posed.to_world(LimbId::kHead, face_point())) - face_c).norm();
+  return out;
+}
+
+}  // namespace vitruvian::pose

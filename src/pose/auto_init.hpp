@@ -1,0 +1,96 @@
+// Automatic initialisation and the recovery density (thesis 5.5, Fig. 5.23,
+// Alg. 5.24): a trusted frontal face gives the head's place and, from its
+// size, the distance (the person's size being the model's); a skin colour
+// model learned from the face's container finds the hands as skin blobs on
+// either side of the vertical through the face; and a kernel particle
+// filter searches the reduced pose space for poses whose head and hands
+// project onto them (Eq. 5.31-5.32, with a factor for the face's size that
+// fixes the distance the image leaves open): 5 degrees of freedom (the torso's
+// position and each arm's elevation in the image plane, elbows relaxed)
+// when both hands are found, 3 (the position, arms hanging) otherwise.
+#pragma once
+
+#include <optional>
+#include <opencv2/core.hpp>
+
+#include "body/camera.hpp"
+#include "body/model.hpp"
+#include "imaging/face_detection.hpp"
+#include "imaging/skin.hpp"
+#include "optim/types.hpp"
+
+namespace vitruvian::pose {
+
+struct AutoInitOptions {
+  imaging::FaceDetectorOptions face{};
+  /// Width (mm) of the frontal cascade's box on the model's head: the box
+  /// spans cheek to cheek, some 0.9 of the head's 160 mm breadth on an adult.
+  /// Scaled with the model's head. Sets the distance: z = f * width / box px.
+  double face_width_mm = 145.0;
+  /// sigma_H and sigma_{H_L}, sigma_{H_R} of Eq. 5.31 as shares of the face
+  /// box's width: the head's place is known to about a tenth of the face, a
+  /// hand blob's centre to about half a face (a hand is about as large).
+  double sigma_face = 0.15;
+  double sigma_hand = 0.5;
+  /// The face box's width is known to about a tenth (the cascade's scale
+  /// step is 1.1): the factor p(S) beside Eq. 5.31 that fixes the distance.
+  double sigma_size = 0.1;
+  /// Particles and kernel-particle-filter steps of the search (> 0). The
+  /// reduced space has 3-5 dimensions; 300 particles cover it, 6 steps let
+  /// the mean shift settle on the modes.
+  int particles = 300;
+  int steps = 6;
+  /// A skin blob is a hand candidate when its area lies within these shares
+  /// of the face box's area (a hand is 0.3-0.8 of a face) and its centre
+  /// within max_hand_distance face heights of the face's (an arm's reach).
+  double min_hand_area = 0.08;
+  double max_hand_area = 2.0;
+  double max_hand_distance = 6.0;
+  std::uint64_t seed = 1;
+  void check() const;
+};
+
+/// The initialisation density of one frame (S_I of Eq. 5.33).
+struct InitialDensity {
+  bool found = false;  ///< a trusted face was found; nothing else is set otherwise
+  imaging::Face face;
+  std::optional<Eigen::Vector2d> hand_right, hand_left;  ///< the person's right / left, px
+  int dofs = 0;                                          ///< 5 with both hands, else 3
+  optim::StateMatrix states;                             ///< full 14-D poses
+  Eigen::VectorXd weights;                               ///< normalised
+  body::State best;  ///< the dominant mode: the start pose
+  /// The skin model learned from the face container (for the hands; the
+  /// tracker learns its own from the start pose's head and hands).
+  imaging::SkinModel skin;
+  double face_px_error = 0.0;  ///< |projected face point - face centre| at `best`
+};
+
+class AutoInitializer {
+ public:
+  /// FileError when the face cascades are missing (see imaging::FaceDetector).
+  AutoInitializer(body::BodyModel model, body::Camera camera, AutoInitOptions options = {});
+
+  /// Searches one frame; `roi` (empty: the whole frame) limits the face search.
+  InitialDensity estimate(const cv::Mat& frame, cv::Rect roi = {}) const;
+  /// The same with the faces searched in `search`, the same view at a higher
+  /// resolution (a face of 15 px in the tracked frame is 45 px in a 1080p
+  /// original, where the cascades find it); `roi` in `frame`'s pixels.
+  InitialDensity estimate(const cv::Mat& frame, const cv::Mat& search, cv::Rect roi = {}) const;
+  /// Trusted faces in `frame`'s pixels, searched in `search` (may be `frame`).
+  std::vector<imaging::Face> faces(const cv::Mat& frame, const cv::Mat& search,
+                                   cv::Rect roi = {}) const;
+  /// The same from a face found already (tests, and callers with their own detector).
+  InitialDensity estimate_from_face(const cv::Mat& frame, const imaging::Face& face) const;
+
+  const imaging::FaceDetector& detector() const { return detector_; }
+  /// The point of the model the face box's centre shows (head frame, mm).
+  static Eigen::Vector3d face_point();
+
+ private:
+  body::BodyModel model_;
+  body::Camera camera_;
+  AutoInitOptions options_;
+  imaging::FaceDetector detector_;
+};
+
+}  // namespace vitruvian::pose

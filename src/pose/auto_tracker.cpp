@@ -1,0 +1,208 @@
+#include "pose/auto_tracker.hpp"
+
+#include <chrono>
+#include <opencv2/imgproc.hpp>
+
+#include "body/kinematics.hpp"
+#include "body/projection.hpp"
+#include "core/error.hpp"
+
+namespace vitruvian::pose {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double ms_since(Clock::time_point t) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
+}
+
+}  // namespace
+
+const char* track_status_name(TrackStatus s) {
+  switch (s) {
+    case TrackStatus::kSearching:
+      return "searching";
+    case TrackStatus::kTracking:
+      return "tracking";
+    case TrackStatus::kLost:
+      return "lost";
+  }
+  return "searching";
+}
+
+void AutoTrackerOptions::check() const {
+  init.check();
+  require(recovery_interval >= 1, "auto.recovery_interval", "must be >= 1");
+  require(full_search_interval >= 1, "auto.full_search_interval", "must be >= 1");
+  require(lost_after >= 1, "auto.lost_after", "must be >= 1");
+  require(min_head_skin >= 0 && min_head_skin <= 1, "auto.min_head_skin", "must lie in [0, 1]");
+  require(confirm_frames >= 1, "auto.confirm_frames", "must be >= 1");
+  require(search_after_lost >= 0, "auto.search_after_lost", "must be >= 0");
+  require(std::isfinite(restart_distance) && restart_distance > 0, "auto.restart_distance",
+          "must be > 0");
+}
+
+AutoTracker::AutoTracker(body::BodyModel model, body::Camera camera, TrackerOptions tracker,
+                         AutoTrackerOptions options, bool automatic)
+    : model_(std::move(model)),
+      camera_(std::move(camera)),
+      tracker_options_((tracker.check(), tracker)),
+      options_((options.check(), options)) {
+  if (automatic) {
+    AutoInitOptions init = options_.init;
+    init.seed = tracker_options_.seed;
+    init_ = std::make_unique<AutoInitializer>(model_, camera_, init);
+  }
+}
+
+void AutoTracker::start(const body::State& pose, const cv::Mat& frame) {
+  tracker_ = std::make_unique<PoseTracker>(model_, camera_, tracker_options_);
+  tracker_->initialize(pose, frame);
+  last_ = pose;
+  status_ = TrackStatus::kTracking;
+  misses_ = lost_frames_ = far_faces_ = 0;
+}
+
+void AutoTracker::restart(const InitialDensity& density, const cv::Mat& frame) {
+  tracker_ = std::make_unique<PoseTracker>(model_, camera_, tracker_options_);
+  // All particles at the polished mode: the density's spread in depth (5.5.3:
+  // "it covers a wider range in the depth direction") would let the first
+  // frame's cues pick a depth the face's size has ruled out.
+  tracker_->initialize(density.best, frame);
+  last_ = density.best;
+  status_ = TrackStatus::kTracking;
+  misses_ = lost_frames_ = far_faces_ = 0;
+}
+
+bool AutoTracker::head_shows_person(const cv::Mat& frame, const cv::Mat& search,
+                                    const body::State& pose, bool* face_seen) const {
+  const auto posed = body::forward_kinematics(model_, pose);
+  const auto polys = body::project_limbs(model_, posed, camera_);
+  const auto& head = polys[static_cast<std::size_t>(body::LimbId::kHead)];
+  std::vector<cv::Point> pts;
+  for (int k : {0, 1, 3, 2})
+    pts.emplace_back(int(std::lround(head.corners[static_cast<std::size_t>(k)].x())),
+                     int(std::lround(head.corners[static_cast<std::size_t>(k)].y())));
+  const cv::Rect box = cv::boundingRect(pts) & cv::Rect(0, 0, frame.cols, frame.rows);
+  if (box.area() < 16) {  // the head left the frame
+    *face_seen = false;
+    return false;
+  }
+  // A face near the head: the search region is the head's box grown by half.
+  *face_seen = false;
+  if (init_) {
+    const int gx = box.width / 2, gy = box.height / 2;
+    const cv::Rect roi(box.x - gx, box.y - gy, box.width + 2 * gx, box.height + 2 * gy);
+    *face_seen = !init_->faces(frame, search, roi).empty();
+  }
+  if (*face_seen) return true;
+  // Else skin where the head is (a turned or bowed head still shows some).
+  const cv::Mat& skin = tracker_->skin_mask();
+  if (skin.empty()) return true;
+  cv::Mat mask(frame.size(), CV_8U, cv::Scalar(0));
+  cv::fillConvexPoly(mask, pts, cv::Scalar(1));
+  const double area = cv::countNonZero(mask(box));
+  if (area <= 0) return false;
+  cv::Mat both;
+  cv::bitwise_and(mask(box), skin(box), both);
+  return cv::countNonZero(both) >= options_.min_head_skin * area;
+}
+
+AutoTrackedFrame AutoTracker::step(const cv::Mat& frame, const cv::Mat& search_frame) {
+  const cv::Mat& search = search_frame.empty() ? frame : search_frame;
+  AutoTrackedFrame out;
+  const int f = frame_++;
+  // Searching (and lost): look for a trusted face in the whole frame.
+  if (status_ != TrackStatus::kTracking) {
+    if (!init_) {
+      if (!tracker_) throw std::logic_error("AutoTracker: start() first, or make it automatic");
+    } else {
+      const auto t0 = Clock::now();
+      // A face confirmed by eyes or the LBP cascade starts at once; one
+      // trusted by its skin colour alone must be found again, in place, in
+      // one of the next confirm_frames frames (a face-like pattern on a skin-coloured curtain
+      // rarely holds still).
+      const auto faces = init_->faces(frame, search);
+      const imaging::Face* chosen = nullptr;
+      for (const auto& face : faces) {
+        bool again = face.eyes > 0 || face.confirmed_by_lbp;
+        for (const auto& [c, seen] : candidates_)
+          again = again || (face.box & c).area() > 0.3 * face.box.area();
+        if (again) {
+          chosen = &face;
+          break;
+        }
+      }
+      std::erase_if(candidates_,
+                    [&](const auto& c) { return f - c.second >= options_.confirm_frames; });
+      for (const auto& face : faces) candidates_.emplace_back(face.box, f);
+      InitialDensity d;
+      if (chosen) d = init_->estimate_from_face(frame, *chosen);
+      out.ms_init = ms_since(t0);
+      const bool start = d.found;
+      if (start) {
+        out.face_seen = true;
+        density_ = std::move(d);
+        restart(density_, frame);
+        out.started = true;
+        candidates_.clear();
+      } else if (status_ == TrackStatus::kLost &&
+                 ++lost_frames_ > options_.search_after_lost) {
+        status_ = TrackStatus::kSearching;
+      }
+    }
+    if (status_ != TrackStatus::kTracking) {
+      out.status = status_;
+      return out;
+    }
+  }
+
+  // Tracking: every recovery_interval frames the initial density's best poses
+  // enter as recovery particles (Eq. 5.33); a face far from the head twice
+  // in a row restarts the tracker there.
+  // The whole frame now and then, and often while the head shows no face.
+  const bool full = f % options_.full_search_interval == 0 ||
+                    (misses_ > 0 && f % options_.recovery_interval == 0);
+  if (init_ && !out.started && (full || f % options_.recovery_interval == 0)) {
+    const auto t0 = Clock::now();
+    const auto posed = body::forward_kinematics(model_, last_);
+    const Eigen::Vector2d head =
+        camera_.project(posed.to_world(body::LimbId::kHead, AutoInitializer::face_point()));
+    // Near the head: a region of about four head heights around it.
+    const auto polys = body::project_limbs(model_, posed, camera_);
+    const double h = std::max(8.0, polys[static_cast<std::size_t>(body::LimbId::kHead)].axis_length());
+    const cv::Rect near(int(head.x() - 2 * h), int(head.y() - 2 * h), int(4 * h), int(4 * h));
+    InitialDensity d = init_->estimate(frame, search, full ? cv::Rect() : near);
+    out.ms_init += ms_since(t0);
+    if (d.found) {
+      const Eigen::Vector2d face(d.face.box.x + 0.5 * d.face.box.width,
+                                 d.face.box.y + 0.5 * d.face.box.height);
+      const bool far = !((head - face).norm() < options_.restart_distance * d.face.box.width);
+      far_faces_ = far ? far_faces_ + 1 : 0;
+      density_ = std::move(d);
+      if (far && (far_faces_ >= 2 || misses_ > 0)) {  // the track holds no face: move to this one
+        restart(density_, frame);
+        out.started = true;
+      } else if (!far) {
+        tracker_->set_recovery_poses({density_.best});
+      }
+    }
+  }
+  TrackedFrame r = tracker_->track(frame);
+  last_ = r.pose;
+  bool face = false;
+  const bool person = head_shows_person(frame, search, r.pose, &face);
+  out.face_seen = face;
+  misses_ = person || !init_ ? 0 : misses_ + 1;  // without a face search: never lost
+  if (misses_ >= options_.lost_after) {
+    status_ = TrackStatus::kLost;
+    lost_frames_ = 0;
+    out.status = status_;
+    return out;
+  }
+  out.status = TrackStatus::kTracking;
+  out.tracked = std::move(r);
+  return out;
+}
+
+}  // namespace vitruvian::pose

@@ -1,0 +1,169 @@
+// The automatic start (thesis 5.5) on rendered people: the corpus figure
+// wears a painted face that OpenCV's frontal cascade finds.
+#include "pose/auto_tracker.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+
+#include "body/kinematics.hpp"
+#include "core/error.hpp"
+#include "imaging/face_detection.hpp"
+#include "pose/keypoint_init.hpp"
+#include "synth/figure.hpp"
+#include "synth/renderer.hpp"
+
+namespace vitruvian::pose {
+namespace {
+
+namespace d = body::dof;
+
+bool have_cascades() {
+  try {
+    imaging::FaceDetector detector;
+    return true;
+  } catch (const FileError& e) {
+    std::printf("skipped: %s\n", e.what());
+    return false;
+  }
+}
+
+/// A 640x480 frame of the generic-sized subject in `pose` before a wall;
+/// `person` false renders the wall alone.
+cv::Mat render(const body::State& pose, const body::Camera& camera, bool person = true) {
+  const synth::Subject& subject = synth::find_subject("anna");
+  std::vector<synth::Material> mats{synth::Material{{0.35f, 0.5f, 0.4f}, {}, 1, 0}};
+  std::vector<synth::Mesh> meshes{synth::quad({-3000, -2000, 5000}, {6000, 0, 0}, {0, 4000, 0})};
+  for (auto& n : meshes[0].normals) n = -n;
+  const int first = synth::add_figure_materials(subject, "", mats);
+  const auto model = subject.model();
+  if (person)
+    for (auto& m : synth::figure_meshes(subject, model, body::forward_kinematics(model, pose), first))
+      meshes.push_back(m);
+  synth::Renderer r(camera.width, camera.height, 2);
+  return r.render(meshes, mats, camera, synth::Lighting{}).color;
+}
+
+TEST(FaceDetection, AMissingCascadeNamesTheFileAndThePackage) {
+  imaging::FaceDetectorOptions o;
+  o.cascade_dir = "/nonexistent-cascades";
+  try {
+    imaging::FaceDetector detector(o);
+    FAIL() << "no error";
+  } catch (const FileError& e) {
+    EXPECT_NE(std::string(e.what()).find("haarcascade_frontalface_alt2.xml"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("opencv-data"), std::string::npos);
+  }
+}
+
+TEST(AutoInit, StartsOnARenderedFrontalPersonFromFaceAndHands) {
+  if (!have_cascades()) GTEST_SKIP();
+  const auto camera = body::Camera::from_fov(640, 480, 58);
+  body::State truth = body::rest_pose(1900, 150);
+  truth[d::kTorsoX] = 120;
+  truth[d::kShoulderRightPsi] = 0.5;  // both arms held out a little: hands clear of the body
+  truth[d::kShoulderLeftPsi] = -0.4;
+  const cv::Mat frame = render(truth, camera);
+  const auto model = synth::find_subject("anna").model();
+  AutoInitializer init(body::BodyModel::generic_adult(), camera);
+  const InitialDensity dens = init.estimate(frame);
+  ASSERT_TRUE(dens.found);
+  EXPECT_EQ(dens.dofs, 5);
+  ASSERT_TRUE(dens.hand_right && dens.hand_left);
+  const auto t = body::forward_kinematics(model, truth);
+  // The hands found lie on the rendered hands (the person's right on the image's left).
+  EXPECT_LT((*dens.hand_right - camera.project(t.to_world(body::LimbId::kHandRight, {0, 80, 0})))
+                .norm(),
+            12.0);
+  EXPECT_LT((*dens.hand_left - camera.project(t.to_world(body::LimbId::kHandLeft, {0, 80, 0})))
+                .norm(),
+            12.0);
+  // The torso: within 10 cm across the view, 12 % in depth (a face's size
+  // sets the depth; the subject is not the generic model's size).
+  EXPECT_NEAR(dens.best[d::kTorsoX], truth[d::kTorsoX], 100.0);
+  EXPECT_NEAR(dens.best[d::kTorsoY], truth[d::kTorsoY], 100.0);
+  EXPECT_NEAR(dens.best[d::kTorsoZ], truth[d::kTorsoZ], 0.12 * truth[d::kTorsoZ]);
+  // The arms' elevations follow the hands.
+  EXPECT_NEAR(dens.best[d::kShoulderRightPsi], 0.5, 0.2);
+  EXPECT_NEAR(dens.best[d::kShoulderLeftPsi], -0.4, 0.2);
+  EXPECT_EQ(dens.states.rows(), AutoInitOptions{}.particles);
+  EXPECT_NEAR(dens.weights.sum(), 1.0, 1e-9);
+}
+
+TEST(AutoInit, HeadAndShouldersAloneStartWithTheArmsAtRest) {
+  if (!have_cascades()) GTEST_SKIP();
+  // A webcam close-up: the frame ends at the chest, the hands below it.
+  auto camera = body::Camera::from_fov(640, 480, 58);
+  body::State truth = body::rest_pose(1000, 0);
+  truth[d::kTorsoY] = 620;  // the shoulders in the lower part of the frame
+  const cv::Mat frame = render(truth, camera);
+  AutoInitializer init(body::BodyModel::generic_adult(), camera);
+  const InitialDensity dens = init.estimate(frame);
+  ASSERT_TRUE(dens.found);
+  EXPECT_EQ(dens.dofs, 3);  // no hands seen: position only, arms hanging
+  EXPECT_NEAR(dens.best[d::kTorsoZ], truth[d::kTorsoZ], 0.12 * truth[d::kTorsoZ]);
+  EXPECT_DOUBLE_EQ(dens.best[d::kShoulderRightPsi], body::rest_pose()[d::kShoulderRightPsi]);
+
+  // The keypoint start from head and shoulders alone works too.
+  Keypoints2D kp = project_keypoints(body::BodyModel::generic_adult(), camera, truth);
+  for (int k : {coco::kLeftElbow, coco::kRightElbow, coco::kLeftWrist, coco::kRightWrist,
+                coco::kLeftHip, coco::kRightHip})
+    kp.confidence[k] = 0.0;
+  const KeypointFit fit =
+      fit_to_keypoints(body::BodyModel::generic_adult(), camera, kp, body::rest_pose());
+  EXPECT_EQ(fit.keypoints, 7);
+  EXPECT_LT(fit.rms_px, 3.0);
+}
+
+TEST(AutoTracker, NobodyInViewGivesSearchingFramesAndNoPose) {
+  if (!have_cascades()) GTEST_SKIP();
+  const auto camera = body::Camera::from_fov(640, 480, 58);
+  const cv::Mat empty = render(body::rest_pose(), camera, false);
+  TrackerOptions o;
+  o.particles = 200;
+  AutoTracker tracker(body::BodyModel::generic_adult(), camera, o, {}, true);
+  for (int f = 0; f < 5; ++f) {
+    const auto r = tracker.step(empty);
+    EXPECT_EQ(r.status, TrackStatus::kSearching);
+    EXPECT_FALSE(r.tracked.has_value());
+  }
+  EXPECT_EQ(tracker.tracker(), nullptr);
+}
+
+TEST(AutoTracker, APersonWhoLeavesAndReturnsIsTakenUpAgain) {
+  if (!have_cascades()) GTEST_SKIP();
+  const auto camera = body::Camera::from_fov(640, 480, 58);
+  body::State pose = body::rest_pose(1900, 150);
+  pose[d::kShoulderRightPsi] = 0.5;
+  pose[d::kShoulderLeftPsi] = -0.4;
+  const cv::Mat person = render(pose, camera), empty = render(pose, camera, false);
+  TrackerOptions o;
+  o.particles = 200;
+  AutoTrackerOptions a;
+  a.lost_after = 4;
+  a.search_after_lost = 3;
+  AutoTracker tracker(body::BodyModel::generic_adult(), camera, o, a, true);
+  std::vector<TrackStatus> seen;
+  auto run = [&](const cv::Mat& img, int frames) {
+    for (int f = 0; f < frames; ++f) seen.push_back(tracker.step(img).status);
+  };
+  run(person, 6);
+  const std::size_t left = seen.size();
+  run(empty, 10);
+  const std::size_t back = seen.size();
+  run(person, 6);
+  // Locked within the first frames (a small face must be seen twice).
+  EXPECT_EQ(seen[left - 1], TrackStatus::kTracking);
+  // Gone: lost, then searching again; never a pose for the empty frames'
+  // last part.
+  EXPECT_EQ(seen[back - 1], TrackStatus::kSearching);
+  EXPECT_NE(std::find(seen.begin() + left, seen.begin() + back, TrackStatus::kLost),
+            seen.begin() + back);
+  // Back: tracked again, at the person.
+  EXPECT_EQ(seen.back(), TrackStatus::kTracking);
+  const auto* t = tracker.tracker();
+  ASSERT_NE(t, nullptr);
+}
+
+}  // namespace
+}  // namespace vitruvian::pose
