@@ -101,9 +101,11 @@ pose::Keypoints2D to_working(pose::Keypoints2D k, const Input& in) {
   return k;
 }
 
-/// The start pose an init option gives (none: the automatic start), and how.
+/// The start pose an init option gives (none: the automatic start), how, and
+/// the model adapted to the person (the keypoint fit's proportions).
 struct Start {
   std::optional<body::State> pose;
+  std::optional<body::BodyModel> model;
   std::string how = "automatic (face and hands, thesis 5.5)";
 };
 
@@ -156,9 +158,13 @@ Start start_pose(const TrackArgs& a, const InitFiles& files, const body::BodyMod
     const auto fit =
         pose::fit_to_keypoints(model, in.working, to_working(**entry, in), body::rest_pose(), kf);
     const double scale = double(in.first.cols) / in.working_size.width;
-    std::printf("Initial pose fitted to %d keypoints of %s: %.1f px RMS (input pixels)\n",
-                fit.keypoints, a.init_keypoints.c_str(), fit.rms_px * scale);
+    std::printf("Initial pose fitted to %d keypoints of %s: %.1f px RMS (input pixels); "
+                "proportions: shoulders %.2f, torso %.2f, upper arms %.2f, forearms %.2f\n",
+                fit.keypoints, a.init_keypoints.c_str(), fit.rms_px * scale,
+                fit.proportions.shoulder_width, fit.proportions.torso_height,
+                fit.proportions.upper_arm, fit.proportions.forearm);
     s.pose = fit.pose;
+    s.model = fit.model;
     s.how = "keypoints " + a.init_keypoints;
   }
   if (s.pose)
@@ -228,7 +234,7 @@ struct RunSummary {
 };
 
 int run_track(const TrackArgs& a) {
-  const auto model = load_model_or_default(a.model);
+  const auto given_model = load_model_or_default(a.model);
   pose::TrackerOptions o = tracker_options(a.config, a.preset);
   if (a.particles) o.particles = *a.particles;
   if (a.iterations) o.mean_shift_iterations = *a.iterations;
@@ -244,7 +250,8 @@ int run_track(const TrackArgs& a) {
   // Stage 1: the input at its working size, and the start pose (or none).
   const InitFiles files = read_init_files(a);
   Input in = open_input(a, files.gt ? std::optional(files.gt->camera) : std::nullopt);
-  const Start start = start_pose(a, files, model, in);
+  const Start start = start_pose(a, files, given_model, in);
+  const body::BodyModel model = start.model ? *start.model : given_model;  // the person's
   pose::AutoTrackerOptions auto_options;
   auto_options.init.face.cascade_dir = a.cascades;
   pose::AutoTracker tracker(model, in.working, o, auto_options, !start.pose);

@@ -336,6 +336,37 @@ BodyModel BodyModel::scaled_to_height(double h) const {
   return m;
 }
 
+BodyModel BodyModel::with_proportions(const Proportions& p) const {
+  for (auto [v, name] : {std::pair{p.shoulder_width, "proportions.shoulder_width"},
+                         std::pair{p.torso_height, "proportions.torso_height"},
+                         std::pair{p.upper_arm, "proportions.upper_arm"},
+                         std::pair{p.forearm, "proportions.forearm"}})
+    require(std::isfinite(v) && v >= 0.5 && v <= 2.0, name, "must lie in [0.5, 2]");
+  BodyModel m = *this;
+  Limb& torso = m.limb(LimbId::kTorso);
+  torso.shape.length *= p.torso_height;
+  torso.shape.major_start *= p.shoulder_width;
+  torso.shape.major_end *= p.shoulder_width;
+  m.limb(LimbId::kHead).joint.y() *= p.torso_height;
+  for (auto [upper, lower, hand] : {std::tuple{LimbId::kUpperArmRight, LimbId::kLowerArmRight,
+                                               LimbId::kHandRight},
+                                    std::tuple{LimbId::kUpperArmLeft, LimbId::kLowerArmLeft,
+                                               LimbId::kHandLeft}}) {
+    Limb& u = m.limb(upper);
+    u.joint.x() *= p.shoulder_width;
+    u.joint.y() *= p.torso_height;
+    u.shape.length *= p.upper_arm;
+    m.limb(lower).joint *= p.upper_arm;
+    m.limb(lower).shape.length *= p.forearm;
+    m.limb(hand).joint *= p.forearm;
+  }
+  for (auto& mk : m.markers) {
+    if (mk.limb == LimbId::kLowerArmLeft || mk.limb == LimbId::kLowerArmRight)
+      mk.position.y() *= p.forearm;  // the wrist markers ride at the forearm's end
+  }
+  return m;
+}
+
 State rest_pose(double distance, double waist_y) {
   State s = State::Zero();
   s[dof::kTorsoY] = waist_y;

@@ -77,6 +77,18 @@ struct Marker {
   Eigen::Vector3d position{0, 0, 0};  ///< in the limb frame, mm
 };
 
+/// A person's proportions relative to a model (thesis 6.4: "the body model
+/// is not adapted to the person", the tracker's named limit): factors on the
+/// shoulders' width (and the torso's and hips' with it), the torso's height
+/// (hips to shoulders and neck), and the upper and lower arms' lengths. 1: the
+/// model as it is.
+struct Proportions {
+  double shoulder_width = 1.0;
+  double torso_height = 1.0;
+  double upper_arm = 1.0;
+  double forearm = 1.0;
+};
+
 class BodyModel {
  public:
   std::string name = "generic adult";
@@ -106,6 +118,9 @@ class BodyModel {
   /// Every length (joints, shapes, markers, translation limits and bandwidths)
   /// scaled so that the model is `height_mm` tall.
   BodyModel scaled_to_height(double height_mm) const;
+  /// The model with these proportions (each factor in [0.5, 2]; OptionError
+  /// otherwise); the head and hands keep their size.
+  BodyModel with_proportions(const Proportions& p) const;
   /// Throws FileError(origin, field...) for negative lengths, min > max, ...
   void check(const std::string& origin) const;
 };

@@ -1,6 +1,8 @@
 #include "pose/keypoint_init.hpp"
 
+#include <array>
 #include <cmath>
+#include <limits>
 #include <nlohmann/json.hpp>
 
 #include "body/kinematics.hpp"
@@ -16,6 +18,10 @@ void KeypointFitOptions::check() const {
   require(prior_weight >= 0, "prior_weight", "must be >= 0");
   require(restarts >= 0, "restarts", "must be >= 0");
   require(threads >= 0, "threads", "must be >= 0");
+  require(std::isfinite(proportion_range) && proportion_range > 0 && proportion_range <= 0.5,
+          "proportion_range", "must lie in ]0, 0.5]");
+  require(std::isfinite(proportion_prior) && proportion_prior >= 0, "proportion_prior",
+          "must be >= 0");
 }
 
 KeypointFit fit_to_keypoints(const body::BodyModel& model, const body::Camera& camera,
@@ -24,7 +30,8 @@ KeypointFit fit_to_keypoints(const body::BodyModel& model, const body::Camera& c
   o.check();
   std::vector<int> used;
   for (int i = 0; i < kCocoKeypointCount; ++i)
-    if (keypoint_anchor(i) && kp.confidence[i] >= o.min_confidence && !kp.px[i].hasNaN()) used.push_back(i);
+    if (keypoint_anchor(i, model) && kp.confidence[i] >= o.min_confidence && !kp.px[i].hasNaN())
+      used.push_back(i);
   const auto seen = [&](int i) { return std::find(used.begin(), used.end(), i) != used.end(); };
   if (!seen(5) || !seen(6) || used.size() < 5)
     throw OptionError("keypoints",
@@ -33,12 +40,13 @@ KeypointFit fit_to_keypoints(const body::BodyModel& model, const body::Camera& c
                           std::to_string(used.size()));
   const Eigen::VectorXd b = model.bandwidth();
   // Sum of confidence-weighted squared pixel errors, plus the rest-pose prior on the angles.
-  auto cost = [&](const body::State& s, bool torso_only, double* px2 = nullptr) {
-    if (body::violated_limit(model, s) >= 0 || !body::is_valid(model, s)) return 1e12;
-    const auto posed = body::forward_kinematics(model, s);
+  auto cost_of = [&](const body::BodyModel& m, const body::State& s, bool torso_only,
+                     double* px2 = nullptr) {
+    if (body::violated_limit(m, s) >= 0 || !body::is_valid(m, s)) return 1e12;
+    const auto posed = body::forward_kinematics(m, s);
     double e = 0.0, w = 0.0;
     for (int i : used) {
-      const KeypointAnchor a = *keypoint_anchor(i);
+      const KeypointAnchor a = *keypoint_anchor(i, m);
       if (torso_only && !a.torso) continue;
       const Eigen::Vector2d p = camera.project(posed.to_world(a.limb, a.local));
       if (p.hasNaN()) return 1e12;
@@ -51,6 +59,9 @@ KeypointFit fit_to_keypoints(const body::BodyModel& model, const body::Camera& c
       if (d < body::dof::kTorsoX || d > body::dof::kTorsoZ)
         prior += std::pow((s[d] - rest[d]) / b[d], 2);
     return e + o.prior_weight * prior;
+  };
+  auto cost = [&](const body::State& s, bool torso_only, double* px2 = nullptr) {
+    return cost_of(model, s, torso_only, px2);
   };
 
   // Start: the shoulders' pixel distance gives the depth, their midpoint the ray.
@@ -99,8 +110,50 @@ KeypointFit fit_to_keypoints(const body::BodyModel& model, const body::Camera& c
     start = r.x;
     fit.evaluations += r.evaluations;
   }
-  // Stage 2: every joint, the torso near its stage-1 fit, the arms anywhere
-  // in their limits (restarts resolve the arms' depth ambiguity).
+  // Stage 2a: each arm alone on the fitted torso, from a grid of starts over
+  // its four joints. An arm's elbow and wrist fix its four angles up to the
+  // depth flips of the upper and the lower arm; the grid holds a start near
+  // each, where random restarts over all 14 joints at once miss an elbow
+  // held out with the forearm across the torso.
+  for (int arm = 0; arm < 2; ++arm) {
+    const int first = arm == 0 ? body::dof::kShoulderRightPhi : body::dof::kShoulderLeftPhi;
+    const int elbow_kp = arm == 0 ? coco::kRightElbow : coco::kLeftElbow;
+    const int wrist_kp = arm == 0 ? coco::kRightWrist : coco::kLeftWrist;
+    if (!seen(elbow_kp) && !seen(wrist_kp)) continue;  // nothing to fit: the rest pose
+    Eigen::Vector4d l4 = lo.segment<4>(first), h4 = hi.segment<4>(first);
+    auto full = [&](const Eigen::Ref<const Eigen::VectorXd>& x) {
+      body::State s = start;
+      s.segment<4>(first) = x;
+      return s;
+    };
+    optim::NelderMeadOptions nm;
+    nm.bounds = optim::Bounds(l4, h4);
+    nm.initial_step = 0.1 * (h4 - l4);
+    nm.max_evaluations = 250;
+    nm.threads = 1;
+    nm.seed = o.seed;
+    double best = std::numeric_limits<double>::infinity();
+    Eigen::Vector4d best_x = start.segment<4>(first);
+    constexpr std::array<double, 4> kAt = {0.15, 0.38, 0.62, 0.85};  // of each joint's range
+    for (double a0 : kAt)
+      for (double a1 : {0.25, 0.5, 0.75})
+        for (double a2 : kAt)
+          for (double a3 : {0.3, 0.8}) {
+            const Eigen::Vector4d x0 = l4 + (h4 - l4).cwiseProduct(Eigen::Vector4d(a0, a1, a2, a3));
+            if (cost(full(x0), false) >= 1e12) continue;  // an invalid start
+            const auto r = optim::nelder_mead(
+                [&](optim::ConstStatesRef xs, optim::VectorRef out) {
+                  for (Eigen::Index n = 0; n < xs.rows(); ++n)
+                    out[n] = cost(full(xs.row(n).transpose()), false);
+                },
+                x0, nm);
+            fit.evaluations += r.evaluations;
+            if (r.value < best) best = r.value, best_x = r.x;
+          }
+    start.segment<4>(first) = best_x;
+  }
+  // Stage 2: every joint, the torso near its stage-1 fit, the arms from
+  // their own fits (restarts anywhere in their limits).
   {
     optim::NelderMeadOptions nm;
     Eigen::VectorXd l = lo, h = hi;
@@ -119,8 +172,51 @@ KeypointFit fit_to_keypoints(const body::BodyModel& model, const body::Camera& c
     fit.pose = r.x;
     fit.evaluations += r.evaluations;
   }
+  fit.model = model;
+  // Stage 3: the person's proportions with the pose (body-size adaptation).
+  if (o.adapt_proportions) {
+    constexpr int kP = 4;
+    const auto proportions = [](optim::ConstStateRef x) {
+      return body::Proportions{x[body::kDofCount], x[body::kDofCount + 1],
+                               x[body::kDofCount + 2], x[body::kDofCount + 3]};
+    };
+    Eigen::VectorXd l(body::kDofCount + kP), h(body::kDofCount + kP), x0(body::kDofCount + kP);
+    for (int d = 0; d < body::kDofCount; ++d) {
+      // The pose near its stage-2 fit (the proportions explain what is left).
+      const double r = d < body::dof::kTorsoX ? 0.3 : (d <= body::dof::kTorsoZ ? 250.0 : 0.6);
+      l[d] = std::max(lo[d], fit.pose[d] - r);
+      h[d] = std::min(hi[d], fit.pose[d] + r);
+    }
+    l.tail<kP>().setConstant(1.0 - o.proportion_range);
+    h.tail<kP>().setConstant(1.0 + o.proportion_range);
+    x0 << fit.pose, Eigen::VectorXd::Ones(kP);
+    optim::NelderMeadOptions nm;
+    nm.bounds = optim::Bounds(l, h);
+    Eigen::VectorXd step(body::kDofCount + kP);
+    step << 0.5 * b, Eigen::VectorXd::Constant(kP, 0.08);
+    nm.initial_step = step;
+    nm.max_evaluations = 6000;
+    nm.restarts = 2;
+    nm.seed = o.seed;
+    nm.threads = o.threads;
+    const auto r = optim::nelder_mead(
+        [&](optim::ConstStatesRef xs, optim::VectorRef out) {
+          for (Eigen::Index n = 0; n < xs.rows(); ++n) {
+            const auto x = xs.row(n).transpose();
+            const body::BodyModel m = model.with_proportions(proportions(x));
+            double prior = 0.0;
+            for (int k = 0; k < kP; ++k) prior += std::pow((x[body::kDofCount + k] - 1.0) / 0.1, 2);
+            out[n] = cost_of(m, x.head<body::kDofCount>(), false) + o.proportion_prior * prior;
+          }
+        },
+        x0, nm);
+    fit.evaluations += r.evaluations;
+    fit.proportions = proportions(r.x);
+    fit.model = model.with_proportions(fit.proportions);
+    fit.pose = r.x.head<body::kDofCount>();
+  }
   double px2 = 0.0;
-  cost(fit.pose, false, &px2);
+  cost_of(fit.model, fit.pose, false, &px2);
   fit.rms_px = std::sqrt(px2);
   fit.keypoints = static_cast<int>(used.size());
   return fit;

@@ -23,6 +23,15 @@ struct KeypointFitOptions {
   /// Weight of the rest-pose prior, px^2 per squared bandwidth of deviation.
   double prior_weight = 2.0;
   int restarts = 12;  ///< extra Nelder-Mead starts of the full fit
+  /// Fit the person's proportions (body::Proportions: shoulder width, torso
+  /// height, upper and lower arm) with the pose, each within
+  /// [1 - proportion_range, 1 + proportion_range] of the model's, pulled to 1
+  /// by a prior of proportion_prior px^2 per 0.1 of deviation (an arm held
+  /// towards the camera looks short; the prior keeps it the model's length
+  /// unless the other keypoints say otherwise).
+  bool adapt_proportions = true;
+  double proportion_range = 0.35;
+  double proportion_prior = 4.0;
   std::uint64_t seed = 1;
   int threads = 0;
   void check() const;
@@ -30,6 +39,8 @@ struct KeypointFitOptions {
 
 struct KeypointFit {
   body::State pose;
+  body::Proportions proportions;  ///< the person's, relative to the model's (1 when not adapted)
+  body::BodyModel model;          ///< the model with those proportions: track with this one
   double rms_px = 0.0;  ///< reprojection error over the keypoints used
   int keypoints = 0;    ///< keypoints used
   std::size_t evaluations = 0;

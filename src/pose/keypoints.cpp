@@ -331,7 +331,9 @@ Keypoints2D read_keypoints(const std::filesystem::path& path, int frame) {
   return **k;
 }
 
-std::optional<KeypointAnchor> keypoint_anchor(int k) {
+std::optional<KeypointAnchor> keypoint_anchor(int k, const body::BodyModel& model) {
+  // The hip joints lie at 0.63 of the torso base's half-width (95 of 150 mm).
+  const double hip = 0.63 * model.limb(body::LimbId::kTorso).shape.major_start;
   using L = body::LimbId;
   switch (k) {
     case coco::kNose:
@@ -357,9 +359,9 @@ std::optional<KeypointAnchor> keypoint_anchor(int k) {
     case coco::kRightWrist:
       return KeypointAnchor{L::kHandRight, {0, 0, 0}, false};
     case coco::kLeftHip:
-      return KeypointAnchor{L::kTorso, {95, 0, 0}, true};
+      return KeypointAnchor{L::kTorso, {hip, 0, 0}, true};
     case coco::kRightHip:
-      return KeypointAnchor{L::kTorso, {-95, 0, 0}, true};
+      return KeypointAnchor{L::kTorso, {-hip, 0, 0}, true};
     default:
       return std::nullopt;
   }
@@ -370,7 +372,7 @@ Keypoints2D project_keypoints(const body::BodyModel& model, const body::Camera& 
   const auto posed = body::forward_kinematics(model, pose);
   Keypoints2D k;
   for (int i = 0; i < kCocoKeypointCount; ++i)
-    if (const auto a = keypoint_anchor(i)) {
+    if (const auto a = keypoint_anchor(i, model)) {
       k.px[static_cast<std::size_t>(i)] = camera.project(posed.to_world(a->limb, a->local));
       k.confidence[static_cast<std::size_t>(i)] =
           k.px[static_cast<std::size_t>(i)].hasNaN() ? 0.0 : 1.0;

@@ -84,14 +84,15 @@ KeypointSequence read_keypoint_sequence(const std::filesystem::path& path, int f
 /// in which somebody was found). FileError when the file has no such frame.
 Keypoints2D read_keypoints(const std::filesystem::path& path, int frame = -1);
 
-/// Where a COCO keypoint sits on the model: a point in a limb's frame (mm;
-/// the person's right is -x, the front -z). Knees and ankles: nowhere.
+/// Where a COCO keypoint sits on `model`: a point in a limb's frame (mm;
+/// the person's right is -x, the front -z). Knees and ankles: nowhere. The
+/// hips follow the torso's width at its base.
 struct KeypointAnchor {
   body::LimbId limb;
   Eigen::Vector3d local;
   bool torso;  ///< fixed by the torso's pose alone (head, shoulders, hips)
 };
-std::optional<KeypointAnchor> keypoint_anchor(int index);
+std::optional<KeypointAnchor> keypoint_anchor(int index, const body::BodyModel& model);
 
 /// The COCO-17 keypoints a pose projects to (confidence 1, 0 for the legs
 /// and for points behind the camera).
