@@ -5,6 +5,7 @@
 #include <fstream>
 
 #include "body/kinematics.hpp"
+#include "body/validity.hpp"
 #include "core/error.hpp"
 #include "core/testing.hpp"
 #include "synth/gestures.hpp"
@@ -44,6 +45,34 @@ TEST(Keypoints, FitRecoversARenderedPose) {
                     body::LimbId::kHandRight, body::LimbId::kHandLeft, body::LimbId::kHead})
     EXPECT_LT((a.to_world(limb, {0, 0, 0}) - t.to_world(limb, {0, 0, 0})).norm(), 90.0)
         << body::limb_name(limb);
+}
+
+TEST(Keypoints, FitAdaptsTheModelToAPersonsProportions) {
+  // A child-sized torso with long forearms and an elbow held out, the
+  // forearm across the body (the pose the single 14-D fit missed).
+  const auto generic = body::BodyModel::generic_adult();
+  const body::Proportions person{0.82, 0.85, 1.0, 1.15};
+  const auto model = generic.with_proportions(person);
+  const auto cam = body::Camera::from_fov(640, 480, 58);
+  body::State truth = body::rest_pose(2200, 150);
+  truth[d::kShoulderLeftPsi] = -0.7;  // the left elbow out to the side
+  truth[d::kElbowLeft] = -1.7;        // the forearm back across the torso
+  truth[d::kShoulderRightPsi] = 0.4;
+  truth[d::kElbowRight] = -0.5;
+  ASSERT_TRUE(body::is_valid(model, truth));
+  const KeypointFit fit = fit_to_keypoints(generic, cam, project_keypoints(model, cam, truth),
+                                           body::rest_pose());
+  EXPECT_LT(fit.rms_px, 2.0);
+  // Shoulders and torso from the image alone; arm lengths within a tenth
+  // (their depth is open).
+  EXPECT_NEAR(fit.proportions.shoulder_width / fit.proportions.torso_height,
+              person.shoulder_width / person.torso_height, 0.06);
+  EXPECT_NEAR(fit.proportions.forearm / fit.proportions.upper_arm,
+              person.forearm / person.upper_arm, 0.12);
+  const Keypoints2D back = project_keypoints(fit.model, cam, fit.pose);
+  const Keypoints2D want = project_keypoints(model, cam, truth);
+  for (int k : {coco::kLeftElbow, coco::kLeftWrist})
+    EXPECT_LT((back.px[k] - want.px[k]).norm(), 3.0) << coco_keypoint_name(k);
 }
 
 TEST(Keypoints, TooFewKeypointsNameTheInput) {
