@@ -15,11 +15,11 @@
 #include "core/error.hpp"
 #include "evaluation/ground_truth.hpp"
 #include "io/atomic_file.hpp"
-#include "io/frame_source.hpp"
 #include "io/video_writer.hpp"
 #include "pose/auto_tracker.hpp"
 #include "pose/frame_record.hpp"
 #include "pose/keypoint_init.hpp"
+#include "pose/video_run.hpp"
 #include "pose/tracker_config.hpp"
 #include "progress.hpp"
 
@@ -38,77 +38,6 @@ struct TrackArgs {
   bool no_video = false, no_progress = false, show = false;
 };
 
-/// The input's frames at the working size, and the cameras of both.
-struct Input {
-  std::unique_ptr<io::FrameSource> source;
-  cv::Mat first;                    ///< the first frame tracked, input size
-  body::Camera camera, working;     ///< at the input's size and at the working size
-  cv::Size working_size;
-  cv::Size search_size;  ///< the face search's, up to kSearchSize on the longer side
-  /// The face search runs at up to this many pixels (the longer side): faces
-  /// of a person across a room, 15 px wide at the working size, are 30 px there.
-  static constexpr int kSearchSize = 1280;
-  cv::Mat to_search(const cv::Mat& frame) const {
-    if (frame.size() == search_size) return frame;
-    cv::Mat s;
-    cv::resize(frame, s, search_size, 0, 0, cv::INTER_AREA);
-    return s;
-  }
-  cv::Mat to_working(const cv::Mat& frame) const {
-    if (frame.size() == working_size) return frame;
-    cv::Mat small;
-    cv::resize(frame, small, working_size, 0, 0, cv::INTER_AREA);
-    return small;
-  }
-};
-
-Input open_input(const TrackArgs& a, std::optional<body::Camera> camera) {
-  Input in;
-  in.source = io::open_frames(a.input);
-  for (int f = 0; f <= a.start_frame; ++f)
-    if (!in.source->read(in.first))
-      throw FileError(a.input, f == 0 ? "holds no frame"
-                                      : "has only " + std::to_string(f) +
-                                            " frames, --start-frame is " +
-                                            std::to_string(a.start_frame));
-  if (!a.camera.empty()) camera = body::Camera::load(a.camera);
-  if (!camera) camera = body::Camera::from_fov(in.first.cols, in.first.rows, a.fov_deg);
-  if (camera->width != in.first.cols || camera->height != in.first.rows)
-    throw FileError(a.input, "frames are " + std::to_string(in.first.cols) + "x" +
-                                 std::to_string(in.first.rows) + ", the camera is calibrated for " +
-                                 std::to_string(camera->width) + "x" +
-                                 std::to_string(camera->height));
-  in.camera = *camera;
-  // Large inputs are tracked at a working size (the longer side), results
-  // reported in the input's pixels.
-  const int longer = std::max(in.first.cols, in.first.rows);
-  const double s = a.working_size > 0 && longer > a.working_size ? double(a.working_size) / longer
-                                                                  : 1.0;
-  in.working_size = cv::Size(std::max(1, int(std::lround(in.first.cols * s))),
-                             std::max(1, int(std::lround(in.first.rows * s))));
-  in.working = in.camera.resized(in.working_size.width, in.working_size.height);
-  const double ss = longer > Input::kSearchSize ? double(Input::kSearchSize) / longer : 1.0;
-  in.search_size = cv::Size(std::max(1, int(std::lround(in.first.cols * ss))),
-                            std::max(1, int(std::lround(in.first.rows * ss))));
-  return in;
-}
-
-/// Keypoints of the input's pixels at the working size (cv::resize's pixel centres).
-pose::Keypoints2D to_working(pose::Keypoints2D k, const Input& in) {
-  const double sx = double(in.working_size.width) / in.first.cols,
-               sy = double(in.working_size.height) / in.first.rows;
-  for (auto& p : k.px) p = {(p.x() + 0.5) * sx - 0.5, (p.y() + 0.5) * sy - 0.5};
-  return k;
-}
-
-/// The start pose an init option gives (none: the automatic start), how, and
-/// the model adapted to the person (the keypoint fit's proportions).
-struct Start {
-  std::optional<body::State> pose;
-  std::optional<body::BodyModel> model;
-  std::string how = "automatic (face and hands, thesis 5.5)";
-};
-
 /// Init files that need no frame are read before the (possibly slow) input
 /// opens, so that a bad file fails fast.
 struct InitFiles {
@@ -123,55 +52,42 @@ InitFiles read_init_files(const TrackArgs& a) {
   return f;
 }
 
-Start start_pose(const TrackArgs& a, const InitFiles& files, const body::BodyModel& model,
-                 const Input& in) {
-  Start s;
+/// Starts the run as the init option says; returns how (for the header).
+std::string start_run(const TrackArgs& a, const InitFiles& files, pose::VideoRun& run) {
   if (files.gt) {
     const auto& gt = *files.gt;
     std::size_t i = 0;
     while (i < gt.frames.size() && gt.frames[i].frame < a.start_frame) ++i;
     if (i == gt.frames.size() || !gt.frames[i].state)
       throw FileError(a.init_gt, "has no state at frame " + std::to_string(a.start_frame));
-    s.pose = *gt.frames[i].state;
-    s.how = "ground truth " + a.init_gt;
-  } else if (files.pose) {
-    s.pose = files.pose;
-    s.how = "pose " + a.init_pose;
-  } else if (!a.init_keypoints.empty()) {
-    const auto seq = pose::read_keypoint_sequence(a.init_keypoints, in.first.cols, in.first.rows);
-    if (seq.width > 0 && (seq.width != in.first.cols || seq.height != in.first.rows))
-      throw FileError(a.init_keypoints, "is for frames of " + std::to_string(seq.width) + "x" +
-                                            std::to_string(seq.height) + ", the input's are " +
-                                            std::to_string(in.first.cols) + "x" +
-                                            std::to_string(in.first.rows));
-    const auto* entry = seq.at(a.start_frame);
-    if (!entry && seq.frames.size() == 1) entry = &seq.keypoints.front();
-    if (!entry)
-      throw FileError(a.init_keypoints, "has no frame " + std::to_string(a.start_frame) +
-                                            " (the first frame tracked)");
-    if (!*entry)
-      throw FileError(a.init_keypoints,
-                      "finds nobody in frame " + std::to_string(a.start_frame));
-    pose::KeypointFitOptions kf;
-    kf.seed = a.seed;
-    kf.threads = a.threads;
-    const auto fit =
-        pose::fit_to_keypoints(model, in.working, to_working(**entry, in), body::rest_pose(), kf);
-    const double scale = double(in.first.cols) / in.working_size.width;
-    std::printf("Initial pose fitted to %d keypoints of %s: %.1f px RMS (input pixels); "
-                "proportions: shoulders %.2f, torso %.2f, upper arms %.2f, forearms %.2f\n",
-                fit.keypoints, a.init_keypoints.c_str(), fit.rms_px * scale,
-                fit.proportions.shoulder_width, fit.proportions.torso_height,
-                fit.proportions.upper_arm, fit.proportions.forearm);
-    s.pose = fit.pose;
-    s.model = fit.model;
-    s.how = "keypoints " + a.init_keypoints;
+    run.start_at(*gt.frames[i].state);
+    return "ground truth " + a.init_gt;
   }
-  if (s.pose)
-    if (const int bad = body::violated_limit(model, *s.pose); bad >= 0)
-      throw OptionError("initial pose",
-                        std::string(body::dof_name(bad)) + " is outside the model's limits");
-  return s;
+  if (files.pose) {
+    run.start_at(*files.pose);
+    return "pose " + a.init_pose;
+  }
+  if (a.init_keypoints.empty()) return "automatic (face and hands, thesis 5.5)";
+  const cv::Mat& first = run.first_frame();
+  const auto seq = pose::read_keypoint_sequence(a.init_keypoints, first.cols, first.rows);
+  if (seq.width > 0 && (seq.width != first.cols || seq.height != first.rows))
+    throw FileError(a.init_keypoints, "is for frames of " + std::to_string(seq.width) + "x" +
+                                          std::to_string(seq.height) + ", the input's are " +
+                                          std::to_string(first.cols) + "x" +
+                                          std::to_string(first.rows));
+  const auto* entry = seq.at(a.start_frame);
+  if (!entry && seq.frames.size() == 1) entry = &seq.keypoints.front();
+  if (!entry)
+    throw FileError(a.init_keypoints, "has no frame " + std::to_string(a.start_frame) +
+                                          " (the first frame tracked)");
+  if (!*entry)
+    throw FileError(a.init_keypoints, "finds nobody in frame " + std::to_string(a.start_frame));
+  const auto fit = run.start_from_keypoints(**entry);
+  std::printf("Initial pose fitted to %d keypoints of %s: %.1f px RMS (input pixels); "
+              "proportions: shoulders %.2f, torso %.2f, upper arms %.2f, forearms %.2f\n",
+              fit.keypoints, a.init_keypoints.c_str(), fit.rms_px, fit.proportions.shoulder_width,
+              fit.proportions.torso_height, fit.proportions.upper_arm, fit.proportions.forearm);
+  return "keypoints " + a.init_keypoints;
 }
 
 void draw_overlay(cv::Mat& img, const body::BodyModel& model, const body::Camera& cam,
@@ -227,110 +143,75 @@ void check_display(const TrackArgs& a) {
     throw OptionError("--show", "no display to open a window on (DISPLAY is not set)");
 }
 
-/// What the run did, for the closing lines.
-struct RunSummary {
-  int frames = 0, tracking = 0, searching = 0, lost = 0, first_lock = -1, starts = 0;
-  double ms_sum = 0.0, ms_init = 0.0;
-};
-
 int run_track(const TrackArgs& a) {
-  const auto given_model = load_model_or_default(a.model);
-  pose::TrackerOptions o = tracker_options(a.config, a.preset);
-  if (a.particles) o.particles = *a.particles;
-  if (a.iterations) o.mean_shift_iterations = *a.iterations;
-  o.threads = a.threads;
+  pose::VideoRunOptions o;
+  o.tracker = tracker_options(a.config, a.preset);
+  if (a.particles) o.tracker.particles = *a.particles;
+  if (a.iterations) o.tracker.mean_shift_iterations = *a.iterations;
+  o.tracker.threads = a.threads;
   if (a.threads > 0) cv::setNumThreads(a.threads);  // the feature maps' OpenCV threads too
-  o.seed = a.seed;
+  o.tracker.seed = a.seed;
+  o.keypoint_fit.seed = a.seed;
+  o.keypoint_fit.threads = a.threads;
+  o.automatic.init.face.cascade_dir = a.cascades;
+  o.working_size = a.working_size;
+  o.start_frame = a.start_frame;
+  o.max_frames = a.max_frames;
+  o.fov_deg = a.fov_deg;
   o.check();
-  require(std::isfinite(a.fov_deg), "--fov", "must be a finite number of degrees");
   if ((!a.init_gt.empty()) + (!a.init_pose.empty()) + (!a.init_keypoints.empty()) > 1)
     throw OptionError("--init-gt/--init-pose/--init-keypoints",
                       "give at most one initial pose (none: the automatic start)");
   check_display(a);
-  // Stage 1: the input at its working size, and the start pose (or none).
+  // Stage 1: the input at its working size, and the start (or none: automatic).
   const InitFiles files = read_init_files(a);
-  Input in = open_input(a, files.gt ? std::optional(files.gt->camera) : std::nullopt);
-  const Start start = start_pose(a, files, given_model, in);
-  const body::BodyModel model = start.model ? *start.model : given_model;  // the person's
-  pose::AutoTrackerOptions auto_options;
-  auto_options.init.face.cascade_dir = a.cascades;
-  pose::AutoTracker tracker(model, in.working, o, auto_options, !start.pose);
-  const cv::Mat first = in.to_working(in.first);
-  if (start.pose) tracker.start(*start.pose, first);
+  std::optional<body::Camera> camera;
+  if (files.gt) camera = files.gt->camera;
+  if (!a.camera.empty()) camera = body::Camera::load(a.camera);
+  pose::VideoRun run(a.input, load_model_or_default(a.model), o, camera);
+  const std::string how = start_run(a, files, run);
+  const body::BodyModel& model = run.model();  // the person's, after a keypoint start
 
   // Stage 2: the outputs, written under temporary names until complete.
   const std::filesystem::path out(a.out);
   make_output_dir(out);
-  const double fps = in.source->fps() > 0 ? in.source->fps() : 15.0;
   io::VideoWriter video;
-  if (!a.no_video) video = io::VideoWriter(out / "overlay.mp4", fps, in.first.size());
-  pose::PosesHeaderInfo info{a.input, fps, a.seed, a.config.empty() ? a.preset : a.config,
-                             start.how, a.start_frame, in.working_size.width,
-                             in.working_size.height};
+  if (!a.no_video) video = io::VideoWriter(out / "overlay.mp4", run.fps(), run.first_frame().size());
+  pose::PosesHeaderInfo info{a.input,         run.fps(),
+                             a.seed,          a.config.empty() ? a.preset : a.config,
+                             how,             a.start_frame,
+                             run.working_size().width, run.working_size().height};
   std::ostringstream jsonl;
-  jsonl << pose::poses_header(model, in.camera, o, info).dump() << "\n";
+  jsonl << pose::poses_header(model, run.camera(), o.tracker, info).dump() << "\n";
   body::PoseSequence poses;
-  poses.fps = fps;
+  poses.fps = run.fps();
 
-  // Stage 3: frame by frame; the first frame is the start's when one is given.
+  // Stage 3: frame by frame.
   Progress progress(!a.no_progress && !a.show);
   const int total = a.max_frames > 0 ? a.max_frames
-                                     : (in.source->count() > 0 ? in.source->count() - a.start_frame
-                                                               : -1);
-  RunSummary sum;
-  cv::Mat frame = in.first;
-  for (int f = a.start_frame;; ++f) {
-    if (f > a.start_frame && !in.source->read(frame)) break;
-    if (a.max_frames > 0 && sum.frames >= a.max_frames) break;
-    if (frame.size() != in.first.size())
-      throw FileError(a.input, "frame " + std::to_string(f) + " is " +
-                                   std::to_string(frame.cols) + "x" + std::to_string(frame.rows) +
-                                   ", the first was " + std::to_string(in.first.cols) + "x" +
-                                   std::to_string(in.first.rows));
-    pose::AutoTrackedFrame r;
-    if (f == a.start_frame && start.pose) {  // the given start is this frame's pose
-      r.status = pose::TrackStatus::kTracking;
-      pose::TrackedFrame t;
-      t.pose = *start.pose;
-      t.log_likelihood = tracker.tracker()->likelihood().log_likelihood(*start.pose);
-      t.particles = o.particles;
-      r.tracked = t;
-    } else {
-      const cv::Mat work = in.to_working(frame);
-      // The face search's frame only where it differs from the tracked one.
-      r = tracker.step(work, in.search_size == in.working_size ? cv::Mat() : in.to_search(frame));
-      if (r.tracked) sum.ms_sum += r.tracked->ms_total;
-    }
-    sum.ms_init += r.ms_init;
-    sum.starts += r.started;
-    switch (r.status) {
-      case pose::TrackStatus::kTracking:
-        ++sum.tracking;
-        if (sum.first_lock < 0) sum.first_lock = f;
-        break;
-      case pose::TrackStatus::kSearching:
-        ++sum.searching;
-        break;
-      case pose::TrackStatus::kLost:
-        ++sum.lost;
-        break;
-    }
-    jsonl << pose::frame_record(f, r.status, r.tracked ? &*r.tracked : nullptr, model, in.camera)
+                                     : (run.frame_count() > 0 ? run.frame_count() - a.start_frame
+                                                              : -1);
+  int done = 0;
+  const auto sum = run.run([&](const pose::VideoFrame& f) {
+    const auto& r = *f.result;
+    jsonl << pose::frame_record(f.index, r.status, r.tracked ? &*r.tracked : nullptr, model,
+                                run.camera())
                  .dump()
           << "\n";
     if (r.tracked) {
-      poses.frames.push_back(f);
+      poses.frames.push_back(f.index);
       poses.states.push_back(r.tracked->pose);
     }
+    bool go_on = true;
     if (!a.no_video || a.show) {
-      cv::Mat overlay = frame.clone();
-      draw_overlay(overlay, model, in.camera, r, tracker.tracker());
+      cv::Mat overlay = f.input->clone();
+      draw_overlay(overlay, model, run.camera(), r, f.tracker);
       if (!a.no_video) video.write(overlay);
-      if (a.show && show_frame(overlay)) break;  // Esc or q closes
+      if (a.show && show_frame(overlay)) go_on = false;  // Esc or q closes
     }
-    ++sum.frames;
-    progress.update("track", sum.frames, total > 0 ? total : sum.frames);
-  }
+    progress.update("track", ++done, total > 0 ? total : done);
+    return go_on;
+  });
   progress.finish();
 
   // Stage 4: every result into place.
@@ -338,19 +219,10 @@ int run_track(const TrackArgs& a) {
   if (!a.bvh.empty() && !poses.states.empty()) body::write_bvh(a.bvh, model, poses);
   if (!a.write_model.empty()) io::write_text_file(a.write_model, model.to_toml());
   if (!a.no_video) video.commit();
-  std::printf("Tracked %d frames from %s at %dx%d: %d tracking, %d searching, %d lost; ",
-              sum.frames, in.source->describe().c_str(), in.working_size.width,
-              in.working_size.height, sum.tracking, sum.searching, sum.lost);
-  if (sum.first_lock >= 0)
-    std::printf("first lock at frame %d, ", sum.first_lock);
-  else
-    std::printf("nobody found, ");
-  std::printf("%.1f ms per tracked frame (%d particles, %d mean-shift iterations)",
-              sum.tracking > 1 ? sum.ms_sum / std::max(1, sum.tracking - (start.pose ? 1 : 0))
-                               : 0.0,
-              o.particles, o.mean_shift_iterations);
-  if (!start.pose) std::printf(", face search %.1f ms per frame", sum.ms_init / std::max(1, sum.frames));
-  std::printf("\nWrote %s%s%s\n", (out / "poses.jsonl").string().c_str(),
+  std::printf("Tracked %d frames from %s at %dx%d (%d particles, %d mean-shift iterations): %s\n",
+              sum.frames, run.describe().c_str(), run.working_size().width, run.working_size().height,
+              o.tracker.particles, o.tracker.mean_shift_iterations, sum.brief_report().c_str());
+  std::printf("Wrote %s%s%s\n", (out / "poses.jsonl").string().c_str(),
               a.no_video ? "" : (", " + (out / "overlay.mp4").string()).c_str(),
               a.bvh.empty() ? "" : (", " + a.bvh).c_str());
   return 0;

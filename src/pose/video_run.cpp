@@ -1,0 +1,156 @@
+#include "pose/video_run.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <opencv2/imgproc.hpp>
+
+#include "body/validity.hpp"
+#include "core/error.hpp"
+
+namespace vitruvian::pose {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+cv::Size longer_side_at_most(cv::Size s, int limit) {
+  const int longer = std::max(s.width, s.height);
+  const double k = limit > 0 && longer > limit ? double(limit) / longer : 1.0;
+  return {std::max(1, int(std::lround(s.width * k))), std::max(1, int(std::lround(s.height * k)))};
+}
+
+}  // namespace
+
+void VideoRunOptions::check() const {
+  tracker.check();
+  automatic.check();
+  keypoint_fit.check();
+  require(working_size >= 0 && working_size <= 100000, "--working-size", "must lie in [0, 100000]");
+  require(search_size >= 64 && search_size <= 100000, "search_size", "must lie in [64, 100000]");
+  require(start_frame >= 0, "--start-frame", "must be >= 0");
+  require(max_frames >= 0, "--max-frames", "must be >= 0");
+  require(std::isfinite(fov_deg) && fov_deg > 5 && fov_deg < 170, "--fov",
+          "must lie in ]5, 170[ degrees");
+}
+
+std::string VideoRunSummary::brief_report() const {
+  char buf[400];
+  const int n = std::snprintf(buf, sizeof buf,
+                              "%d tracking, %d searching, %d lost, %d start(s)", tracking,
+                              searching, lost, starts);
+  std::string s(buf, static_cast<std::size_t>(std::max(0, n)));
+  if (first_lock >= 0)
+    std::snprintf(buf, sizeof buf, "; first lock at frame %d", first_lock);
+  else
+    std::snprintf(buf, sizeof buf, "; nobody found");
+  s += buf;
+  std::snprintf(buf, sizeof buf,
+                "; %.1f ms per tracked frame, face search %.1f ms per frame, %.1f fps overall",
+                tracked_steps > 0 ? ms_track / tracked_steps : 0.0,
+                frames > 0 ? ms_search / frames : 0.0, ms_wall > 0 ? 1000.0 * frames / ms_wall : 0.0);
+  return s + buf;
+}
+
+VideoRun::VideoRun(const std::string& input, body::BodyModel model, VideoRunOptions o,
+                   std::optional<body::Camera> camera)
+    : input_(input), model_(std::move(model)), options_((o.check(), o)) {
+  source_ = io::open_frames(input);
+  for (int f = 0; f <= o.start_frame; ++f)
+    if (!source_->read(first_))
+      throw FileError(input, f == 0 ? "holds no frame"
+                                    : "has only " + std::to_string(f) +
+                                          " frames, --start-frame is " +
+                                          std::to_string(o.start_frame));
+  if (!camera) camera = body::Camera::from_fov(first_.cols, first_.rows, o.fov_deg);
+  if (camera->width != first_.cols || camera->height != first_.rows)
+    throw FileError(input, "frames are " + std::to_string(first_.cols) + "x" +
+                               std::to_string(first_.rows) + ", the camera is calibrated for " +
+                               std::to_string(camera->width) + "x" +
+                               std::to_string(camera->height));
+  camera_ = *camera;
+  working_size_ = longer_side_at_most(first_.size(), o.working_size);
+  search_size_ = longer_side_at_most(first_.size(), std::max(o.search_size, o.working_size));
+  if (std::max(search_size_.width, search_size_.height) <
+      std::max(working_size_.width, working_size_.height))
+    search_size_ = working_size_;
+  working_ = camera_.resized(working_size_.width, working_size_.height);
+}
+
+cv::Mat VideoRun::resized(const cv::Mat& frame, cv::Size size) const {
+  if (frame.size() == size) return frame;
+  cv::Mat out;
+  cv::resize(frame, out, size, 0, 0, cv::INTER_AREA);
+  return out;
+}
+
+void VideoRun::start_at(const body::State& pose) {
+  if (const int bad = body::violated_limit(model_, pose); bad >= 0)
+    throw OptionError("initial pose",
+                      std::string(body::dof_name(bad)) + " is outside the model's limits");
+  start_ = pose;
+}
+
+KeypointFit VideoRun::start_from_keypoints(const Keypoints2D& input_px) {
+  // Input pixels to working pixels (cv::resize's pixel centres).
+  Keypoints2D k = input_px;
+  const double sx = double(working_size_.width) / first_.cols,
+               sy = double(working_size_.height) / first_.rows;
+  for (auto& p : k.px) p = {(p.x() + 0.5) * sx - 0.5, (p.y() + 0.5) * sy - 0.5};
+  KeypointFit fit = fit_to_keypoints(model_, working_, k, body::rest_pose(), options_.keypoint_fit);
+  fit.rms_px /= sx;  // reported in the input's pixels
+  model_ = fit.model;
+  start_at(fit.pose);
+  return fit;
+}
+
+VideoRunSummary VideoRun::run(const std::function<bool(const VideoFrame&)>& on_frame) {
+  const auto t0 = Clock::now();
+  AutoTracker tracker(model_, working_, options_.tracker, options_.automatic, !start_);
+  if (start_) tracker.start(*start_, resized(first_, working_size_));
+  VideoRunSummary sum;
+  cv::Mat frame = first_;
+  for (int f = options_.start_frame;; ++f) {
+    if (f > options_.start_frame && !source_->read(frame)) break;
+    if (options_.max_frames > 0 && sum.frames >= options_.max_frames) break;
+    if (frame.size() != first_.size())
+      throw FileError(input_, "frame " + std::to_string(f) + " is " + std::to_string(frame.cols) +
+                                  "x" + std::to_string(frame.rows) + ", the first was " +
+                                  std::to_string(first_.cols) + "x" +
+                                  std::to_string(first_.rows));
+    AutoTrackedFrame r;
+    if (f == options_.start_frame && start_) {  // the given start is this frame's pose
+      r.status = TrackStatus::kTracking;
+      TrackedFrame t;
+      t.pose = *start_;
+      t.log_likelihood = tracker.tracker()->likelihood().log_likelihood(*start_);
+      t.particles = options_.tracker.particles;
+      r.tracked = t;
+    } else {
+      // The face search's frame only where it differs from the tracked one.
+      r = tracker.step(resized(frame, working_size_),
+                       search_size_ == working_size_ ? cv::Mat() : resized(frame, search_size_));
+      if (r.tracked) sum.ms_track += r.tracked->ms_total, ++sum.tracked_steps;
+    }
+    sum.ms_search += r.ms_init;
+    sum.starts += r.started;
+    switch (r.status) {
+      case TrackStatus::kTracking:
+        ++sum.tracking;
+        if (sum.first_lock < 0) sum.first_lock = f;
+        break;
+      case TrackStatus::kSearching:
+        ++sum.searching;
+        break;
+      case TrackStatus::kLost:
+        ++sum.lost;
+        break;
+    }
+    ++sum.frames;
+    if (on_frame && !on_frame(VideoFrame{f, &frame, &r, tracker.tracker()})) break;
+  }
+  sum.ms_wall = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+  return sum;
+}
+
+}  // namespace vitruvian::pose

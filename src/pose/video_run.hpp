@@ -1,0 +1,99 @@
+// Tracking a whole input (video file, image folder, camera) the way a user
+// runs it: frames read and brought to the working size (large inputs are
+// tracked at, by default, 640 px on the longer side; faces are searched at up
+// to 1280 px, where a person across a room still shows a 30 px face), the
+// start from a known pose, from 2D keypoints (with the person's proportions,
+// keypoint_init.hpp) or automatic (auto_tracker.hpp), and results in the
+// input's pixels. `vitruvian track` and `vitruvian bench real` both run this.
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "io/frame_source.hpp"
+#include "pose/auto_tracker.hpp"
+#include "pose/keypoint_init.hpp"
+
+namespace vitruvian::pose {
+
+struct VideoRunOptions {
+  TrackerOptions tracker{};
+  AutoTrackerOptions automatic{};
+  KeypointFitOptions keypoint_fit{};
+  /// The longer side (px) that larger inputs are tracked at; 0: the input's
+  /// size. 640: the tracker's speed figures are for 640 x 480, and a person
+  /// filling a 1080p frame keeps limbs 10-40 px wide there.
+  int working_size = 640;
+  /// The longer side (px) up to which the face search sees the input, >= working_size.
+  int search_size = 1280;
+  int start_frame = 0;  ///< the input's frames before this one are skipped (files)
+  int max_frames = 0;   ///< stop after this many frames; 0: the whole input
+  /// Horizontal field of view (degrees, ]5, 170[) of an uncalibrated camera:
+  /// 58 is a typical webcam's.
+  double fov_deg = 58.0;
+  void check() const;
+};
+
+/// One frame as run() hands it over: the input frame (input size) and its result.
+struct VideoFrame {
+  int index = 0;  ///< in the input
+  const cv::Mat* input = nullptr;
+  const AutoTrackedFrame* result = nullptr;
+  const PoseTracker* tracker = nullptr;  ///< null before the first start
+};
+
+/// What a run did (Ceres-style: prints itself).
+struct VideoRunSummary {
+  int frames = 0, tracking = 0, searching = 0, lost = 0, starts = 0;
+  int first_lock = -1;     ///< the first tracking frame of the input, -1: none
+  double ms_track = 0.0;   ///< the tracker's milliseconds, over the tracked frames
+  double ms_search = 0.0;  ///< face search and initial densities, over all frames
+  double ms_wall = 0.0;    ///< everything, reading and resizing included
+  int tracked_steps = 0;   ///< frames the tracker stepped (a given start's frame is not)
+  /// "102 tracking, 1 searching, 0 lost, 1 start(s); first lock at frame 1; 22.4 ms ..."
+  std::string brief_report() const;
+};
+
+class VideoRun {
+ public:
+  /// Opens the input (io::open_frames), skips to the start frame and reads it;
+  /// `camera` (else one of fov_deg) must match the input's size.
+  VideoRun(const std::string& input, body::BodyModel model, VideoRunOptions options,
+           std::optional<body::Camera> camera = std::nullopt);
+
+  /// Starts at a pose of the first frame (an init file); the model may be the
+  /// person's (adapted proportions).
+  void start_at(const body::State& pose);
+  /// Fits the start to 2D keypoints of the first frame (input pixels) with
+  /// the person's proportions, and tracks with that model.
+  KeypointFit start_from_keypoints(const Keypoints2D& input_px);
+  /// Without a start_* call, the run starts by itself (needs the cascades).
+  /// `on_frame` sees every frame; returning false stops the run.
+  VideoRunSummary run(const std::function<bool(const VideoFrame&)>& on_frame = {});
+
+  const body::BodyModel& model() const { return model_; }
+  const body::Camera& camera() const { return camera_; }    ///< the input's
+  const body::Camera& working() const { return working_; }  ///< at the working size
+  cv::Size working_size() const { return working_size_; }
+  const cv::Mat& first_frame() const { return first_; }
+  double fps() const { return source_->fps() > 0 ? source_->fps() : 15.0; }
+  int frame_count() const { return source_->count(); }  ///< -1: unknown (camera)
+  std::string describe() const { return source_->describe(); }
+  const VideoRunOptions& options() const { return options_; }
+
+ private:
+  cv::Mat resized(const cv::Mat& frame, cv::Size size) const;
+
+  std::string input_;
+  body::BodyModel model_;
+  VideoRunOptions options_;
+  std::unique_ptr<io::FrameSource> source_;
+  cv::Mat first_;
+  body::Camera camera_, working_;
+  cv::Size working_size_, search_size_;
+  std::optional<body::State> start_;
+};
+
+}  // namespace vitruvian::pose
