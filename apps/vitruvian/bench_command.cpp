@@ -98,6 +98,7 @@ void register_bench(CLI::App& app, Action& action) {
   optim->callback([&action, args] { action = [args] { return run_bench_optim(*args); }; });
   register_bench_track(*bench, action);
   register_bench_localize(*bench, action);
+  register_bench_real(*bench, action);
 }
 
 }  // namespace vitruvian::app

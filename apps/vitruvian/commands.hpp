@@ -44,6 +44,8 @@ void register_bench(CLI::App& app, Action& action);
 void register_bench_track(CLI::App& bench, Action& action);
 /// `vitruvian bench localize` (registered by register_bench).
 void register_bench_localize(CLI::App& bench, Action& action);
+/// `vitruvian bench real` (registered by register_bench).
+void register_bench_real(CLI::App& bench, Action& action);
 /// `vitruvian evaluate`: error measures against ground truth.
 void register_evaluate(CLI::App& app, Action& action);
 /// `vitruvian model`: print, scale and write body model files.
