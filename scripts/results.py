@@ -1,0 +1,494 @@
+#!/usr/bin/env python3
+"""Regenerates docs/results.md and the figure table of README.md from the
+benchmarks' JSON output, so that no figure is copied by hand.
+
+    scripts/results.py --run            # run the three benchmarks, then write
+    scripts/results.py --run --quick    # the same with their --quick options
+    scripts/results.py                  # only rewrite from the JSON already there
+
+The benchmarks run in --work (default vitruvian-out/results: rendered
+scenes, plots, videos); the JSON they write is kept in --json-dir (default
+docs/bench, committed beside results.md so that the document can be
+regenerated without running anything):
+
+    optim.json     vitruvian bench optim    (bench-optim.json)
+    track.json     vitruvian bench track    (bench-track.json)
+    localize.json  vitruvian bench localize (bench_localize.json)
+    runs.json      the command lines, the seconds each took, machine, commit
+    extra/*.json   optional: further benchmarks (real footage, real sensors),
+                   each shown in its own section
+
+A benchmark whose file is missing is reported as not measured. Python 3
+standard library only.
+"""
+
+import argparse
+import datetime
+import json
+import os
+import platform
+import shlex
+import subprocess
+import sys
+import time
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+README_BEGIN = "<!-- results:begin (scripts/results.py writes this table) -->"
+README_END = "<!-- results:end -->"
+
+# The thesis' own figures, for the tables' reference columns.
+THESIS_TRACK = {  # Tables 6.6 / 6.8 (30 runs, the tuned parameters), mm
+    "A": "94 +- 14 (Table 6.6), 84 +- 13 (Table 6.8)",
+    "B": "194 +- 32 (6.6), 197 +- 21 (6.8)",
+    "C": "200 +- 123 (6.6), 205 +- 142 (6.8)",
+}
+THESIS_STUDY = {  # Table 6.2: particles -> (A, B) mean +- sd, mm
+    "100": ((111.4, 31.4), (140.4, 53.9)),
+    "250": ((90.2, 16.4), (99.6, 38.1)),
+    "500": ((83.8, 19.6), (94.6, 35.7)),
+    "750": ((81.5, 19.2), (89.2, 39.0)),
+    "1000": ((78.2, 17.2), (88.8, 32.9)),
+}
+THESIS_SECONDS_PER_FRAME = {"thesis-accuracy": 4.46, "thesis-speed": 1.97}  # Table 6.8
+THESIS_LOCALIZE = {  # Table 6.1, RMSE cm / % tracked, (with, without) velocity
+    "industry1": {"person": ("26.5 / 100", "38.3 / 84.8"), "table": ("60.3 / 100", "21.8 / 69.7"),
+                  "robot": ("87.8 / 95.5", "111.8 / 98.5")},
+    "industry2": {"person": ("42.7 / 100", "31.8 / 94.8"), "table": ("43.5 / 100", "27.5 / 100"),
+                  "robot": ("12.1 / 98.7", "17.7 / 96.1")},
+    "industry3": {"person": ("19.6 / 100", "14.7 / 100"), "table": ("24.9 / 100", "22.5 / 90.9"),
+                  "robot": ("17.1 / 100", "29.3 / 100")},
+}
+LEVY_MAXIMUM = 396.14  # Eq. 6.12's global maximum
+# The file each benchmark writes into its --out folder.
+JSON_FILES = {"optim": "bench-optim.json", "track": "bench-track.json",
+              "localize": "bench_localize.json"}
+
+
+def fmt(v, digits=1):
+    if v is None:
+        return "-"
+    if isinstance(v, bool):
+        return "yes" if v else "no"
+    if isinstance(v, int):
+        return str(v)
+    if isinstance(v, float):
+        if v != 0 and (abs(v) >= 1e5 or abs(v) < 1e-3):
+            return "%.2g" % v
+        return "%.*f" % (digits, v)
+    return str(v)
+
+
+def table(header, rows):
+    out = ["| " + " | ".join(header) + " |", "|" + " --- |" * len(header)]
+    out += ["| " + " | ".join(str(c) for c in r) + " |" for r in rows]
+    return "\n".join(out)
+
+
+def load(path):
+    try:
+        with open(path, encoding="utf-8") as f:
+            return json.load(f)
+    except FileNotFoundError:
+        return None
+    except (OSError, json.JSONDecodeError) as e:
+        sys.exit("results.py: error: %s: %s" % (path, e))
+
+
+# --------------------------------------------------------------------------
+# Running the benchmarks
+
+
+def machine():
+    cpu = platform.processor() or platform.machine()
+    try:
+        with open("/proc/cpuinfo", encoding="utf-8") as f:
+            for line in f:
+                if line.startswith("model name"):
+                    cpu = line.split(":", 1)[1].strip()
+                    break
+    except OSError:
+        pass
+    commit = "unknown"
+    try:
+        commit = subprocess.run(["git", "-C", ROOT, "describe", "--always", "--dirty"],
+                                capture_output=True, text=True, check=True).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        pass
+    return {"cpu": cpu, "hardware_threads": os.cpu_count(), "system": platform.platform(),
+            "commit": commit}
+
+
+def run_benchmarks(args):
+    binary = args.bin
+    if not os.access(binary, os.X_OK):
+        sys.exit("results.py: error: --bin: '%s' is not an executable (build it first: "
+                 "cmake --preset release && cmake --build --preset release)" % binary)
+    quick = ["--quick"] if args.quick else []
+    plan = [
+        ("optim", ["bench", "optim"] + quick + shlex.split(args.optim_args)),
+        ("track", ["bench", "track"] + quick + shlex.split(args.track_args)),
+        ("localize", ["bench", "localize"] + quick + shlex.split(args.localize_args)),
+    ]
+    os.makedirs(args.json_dir, exist_ok=True)
+    runs_path = os.path.join(args.json_dir, "runs.json")
+    for name, argv in plan:
+        if args.only and name not in args.only:
+            continue
+        out = os.path.join(args.work, name)
+        cmd = [binary] + argv + ["--out", out, "--no-progress"]
+        print("results.py: " + " ".join(shlex.quote(c) for c in cmd), flush=True)
+        t0 = time.monotonic()
+        with open(os.devnull, "w") as devnull:
+            rc = subprocess.run(cmd, stdout=devnull, cwd=ROOT).returncode
+        if rc != 0:
+            sys.exit("results.py: error: '%s' exited with %d" % (" ".join(argv), rc))
+        seconds = round(time.monotonic() - t0, 1)
+        with open(os.path.join(out, JSON_FILES[name]), encoding="utf-8") as f:
+            write_atomic(os.path.join(args.json_dir, name + ".json"), f.read())
+        runs = load(runs_path) or {"runs": {}}
+        runs["machine"] = machine()
+        runs["runs"][name] = {"command": "vitruvian " + " ".join(shlex.quote(c) for c in argv),
+                              "seconds": seconds}
+        write_atomic(runs_path, json.dumps(runs, indent=2) + "\n")
+
+
+def write_atomic(path, text):
+    tmp = path + ".tmp"
+    with open(tmp, "w", encoding="utf-8") as f:
+        f.write(text)
+    os.replace(tmp, path)
+
+
+# --------------------------------------------------------------------------
+# The sections of results.md
+
+
+def how(runs, name):
+    r = (runs or {}).get("runs", {}).get(name)
+    if not r:
+        return ""
+    return "Measured with `%s` (%.0f s).\n\n" % (r["command"], r["seconds"])
+
+
+def optim_section(o, runs):
+    s = ["## Optimisation engines (`vitruvian bench optim`, thesis ch. 3 and 6.3.2)\n"]
+    if o is None:
+        return s + ["Not measured: run `scripts/results.py --run` (or `--only optim`).\n"]
+    c = o["config"]
+    s.append(how(runs, "optim"))
+    s.append("Seed %s, %s threads; GA: population %s, %s generations, %s runs per mutation "
+             "rate; KPF vs CONDENSATION: %s seeds of %s frames per particle count, I = %s, "
+             "H_0 = %s B.\n" % (c["seed"], c["threads"], c["levy_population"],
+                                c["levy_generations"], c["levy_runs"], c["kpf_seeds"],
+                                c["kpf_frames"], c["kpf_iterations"], c["kpf_bandwidth_scale"]))
+    s.append("### GA on the scaled Levy No. 5 (Fig. 6.15b)\n")
+    rows = [[fmt(v["p_m"], 2), fmt(v["final_mean_best"]), fmt(100 * v["share_within_1"], 0) + " %"]
+            for v in o["levy5"].values()]
+    s.append(table(["p_m", "final mean best fitness", "runs within 1.0 of %.2f" % LEVY_MAXIMUM],
+                   rows))
+    s.append("\nThe thesis (Fig. 6.15b): p_m = 0.01 converges slowest; 0.05 and 0.10 do much "
+             "better and end close together.\n")
+    s.append("### Mean shift: true modes of Gaussian mixtures found\n")
+    rows = []
+    for dim, kernels in o["mean_shift"].items():
+        for kernel, v in kernels.items():
+            rows.append([dim, kernel, fmt(100 * v["share_found"], 0) + " %", v["spurious_modes"],
+                         fmt(v["mean_error"], 2), fmt(v["mean_iterations"])])
+    s.append(table(["dimensions", "kernel", "modes found", "spurious modes",
+                    "position error [sigma]", "iterations"], rows))
+    k = o["kpf_vs_pf"]
+    s.append("\n### Kernel particle filter against CONDENSATION (14-D, two false peaks)\n")
+    rows = []
+    for n, pf in k["pf"].items():
+        kp = k["kpf"].get(n, {})
+        rows.append([n, "%s +- %s" % (fmt(pf["rmse_mean"], 3), fmt(pf["rmse_sd"], 3)),
+                     "%s +- %s" % (fmt(kp.get("rmse_mean"), 3), fmt(kp.get("rmse_sd"), 3)),
+                     fmt(pf["ms_per_frame"], 2), fmt(kp.get("ms_per_frame"), 2),
+                     fmt(pf["evaluations_per_frame"], 0), fmt(kp.get("evaluations_per_frame"), 0)])
+    s.append(table(["particles", "PF RMSE", "KPF RMSE", "PF ms/frame", "KPF ms/frame",
+                    "PF evaluations", "KPF evaluations"], rows))
+    claims = ["KPF with %d particles: RMSE %s against the PF's %s with %d: %s" %
+              (c_["kpf_particles"], fmt(c_["kpf_rmse"], 3), fmt(c_["pf_rmse"], 3),
+               c_["pf_particles"], "matches" if c_["kpf_matches"] else "does not match")
+              for c_ in k.get("fifth_of_the_particles", [])]
+    if claims:
+        s.append("\nChang et al.'s claim (a KPF with a fifth of the particles matches the PF):\n")
+        s += ["- " + x for x in claims]
+        s.append("")
+    t = o["throughput"]
+    s.append("### Throughput\n")
+    s.append("%s evaluations per second of a %s through the batch interface (%s threads); one "
+             "mean-shift iteration with N = %s, D = %s: %s ms.\n"
+             % (fmt(t["evals_per_s"]), t["observation"], t["threads"], t["n"], t["d"],
+                fmt(t["mean_shift_iteration_ms"], 2)))
+    return s
+
+
+def track_section(r, runs):
+    s = ["## Pose tracker (`vitruvian bench track`, thesis 6.2.3, Tables 6.2 and 6.8)\n"]
+    if r is None:
+        return s + ["Not measured: run `scripts/results.py --run` (or `--only track`).\n"]
+    c = r["config"]
+    tracker = c.get("tracker", {})
+    flt = tracker.get("filter", {})
+    s.append(how(runs, "track"))
+    s.append("Rendered corpus at 640x480, tracked from the ground truth's first pose with the "
+             "subject's model; %s seeds from %s per sequence%s; tracker: %s particles, %s "
+             "mean-shift iterations (the built-in default). mu_seq (Eq. 6.4), mean +- standard "
+             "deviation over the seeds. The thesis' figures are for its own recordings of "
+             "the same gestures.\n"
+             % (c["seeds"], c["seed"],
+                ", at most %s frames each" % c["max_frames"] if c.get("max_frames") else "",
+                flt.get("particles", "?"), flt.get("mean_shift_iterations", "?")))
+    rows = [[name, "%s +- %s" % (fmt(v["mean_mm"], 0), fmt(v["sd_mm"], 0)), len(v["runs"]),
+             THESIS_TRACK.get(name, "")] for name, v in r["sequences"].items()]
+    s.append(table(["sequence", "mu_seq [mm]", "runs", "thesis [mm]"], rows))
+    if r.get("particle_study"):
+        s.append("\n### Particle study (Table 6.2, Fig. 6.11)\n")
+        s.append("%s runs per count (seeds from %d).\n" % (c["study_runs"], c["seed"] + 1000))
+        study = r["particle_study"]
+        counts = list(next(iter(study.values())).keys())
+        rows = []
+        for seq, by_n in study.items():
+            rows.append([seq] + ["%s +- %s" % (fmt(by_n[n]["mean_mm"], 0), fmt(by_n[n]["sd_mm"], 0))
+                                 for n in counts])
+            idx = {"A": 0, "B": 1}.get(seq)
+            if idx is not None:
+                rows.append(["thesis " + seq] + [
+                    "%.0f +- %.0f" % THESIS_STUDY[n][idx] if n in THESIS_STUDY else "-"
+                    for n in counts])
+        s.append(table(["particles"] + counts, rows))
+    if r.get("speed"):
+        s.append("\n### Speed per preset\n")
+        rows = []
+        for name, v in r["speed"].items():
+            f = v.get("ms_filter_stages", {})
+            thesis = THESIS_SECONDS_PER_FRAME.get(name)
+            rows.append([name, "%d x %d" % (v["particles"], v["mean_shift_iterations"]),
+                         fmt(v["fps"]), fmt(v["ms_per_frame"]), fmt(v["evals_per_s"]),
+                         fmt(v["ms_features"]), fmt(v["ms_filter"]),
+                         " / ".join(fmt(f.get(k)) for k in
+                                    ("likelihood", "prior", "mean_shift", "proposal")),
+                         fmt(v.get("ms_refine")), fmt(v.get("mu_seq_mm"), 0),
+                         "%.2f s" % thesis if thesis else ""])
+        s.append(table(["preset", "particles x I", "fps", "ms/frame", "evaluations/s",
+                        "features ms", "filter ms", "likelihood / prior / mean shift / "
+                        "proposal ms", "refine ms", "mu_seq [mm]", "thesis per frame"], rows))
+        s.append("\nTimed on the first frames of the first sequence (see the JSON's `config`).\n")
+    return s
+
+
+def localize_section(r, runs):
+    s = ["## Person localization (`vitruvian bench localize`, thesis 6.1, Table 6.1)\n"]
+    if r is None:
+        return s + ["Not measured: run `scripts/results.py --run` (or `--only localize`).\n"]
+    s.append(how(runs, "localize"))
+    s.append("Rendered scenes: the robot cells `industry1-3` seen from above by a stereo camera, "
+             "`crossing` and `corridor` by a time-of-flight camera. RMSE in cm / per cent of "
+             "the frames in which the sensor sees the object that it is tracked. The thesis' "
+             "figures are for its own recordings of an industrial cell (Table 6.1).\n")
+    rows = []
+    for scene, objs in r["tracking"].items():
+        name = scene.split("/")[0]
+        for obj, v in objs.items():
+            kind = obj.rsplit("_", 1)[0]
+            th = THESIS_LOCALIZE.get(name, {}).get(kind)
+            w, wo = v.get("with_velocity", {}), v.get("without_velocity", {})
+            rows.append([scene, obj,
+                         "%s / %s" % (fmt(w.get("rmse_cm")), fmt(w.get("tracked_pct"))),
+                         "%s / %s" % (fmt(wo.get("rmse_cm")), fmt(wo.get("tracked_pct"))),
+                         th[0] if th else "", th[1] if th else ""])
+    s.append(table(["scene/sensor", "object", "with velocity", "without velocity",
+                    "thesis with", "thesis without"], rows))
+    if r.get("mot"):
+        s.append("\n### CLEAR MOT (with velocity)\n")
+        rows = [[k, fmt(v["mota"], 2), fmt(v["motp_cm"]), v["id_switches"]]
+                for k, v in r["mot"].items()]
+        s.append(table(["scene/sensor", "MOTA", "MOTP [cm]", "identity switches"], rows))
+    s.append("\n### Stereo on real pairs with true disparity\n")
+    if r.get("stereo"):
+        rows = []
+        for pair, methods in r["stereo"].items():
+            for method, v in methods.items():
+                rows.append([pair, method, fmt(100 * v["bad1"]) + " %", fmt(100 * v["bad2"]) + " %",
+                             fmt(100 * v["density"]) + " %", fmt(v["ms"], 0)])
+        s.append(table(["pair", "method", "bad > 1 px", "bad > 2 px", "density", "ms"], rows))
+        s.append("\n`block`: the block matcher of thesis 4.3.1 with shiftable windows; `bm`, "
+                 "`sgbm`: OpenCV's StereoBM and StereoSGBM. Bad pixels among the estimated "
+                 "ones; density over the pixels with truth.\n")
+    else:
+        s.append("Skipped: no data folder (`VITRUVIAN_DATA`).\n")
+    if r.get("speed"):
+        s.append("### Speed\n")
+        rows = [[k, fmt(v["fps"]), fmt(v["ms"])] for k, v in r["speed"].items()]
+        s.append(table(["input", "fps", "ms per frame"], rows))
+        s.append("")
+    return s
+
+
+def flatten(prefix, v, out):
+    if isinstance(v, dict):
+        for k, x in v.items():
+            flatten(prefix + "." + k if prefix else k, x, out)
+    elif isinstance(v, list) and all(not isinstance(x, (dict, list)) for x in v) and len(v) <= 8:
+        out.append((prefix, ", ".join(fmt(x) for x in v)))
+    elif isinstance(v, list):
+        for i, x in enumerate(v):
+            flatten("%s[%d]" % (prefix, i), x, out)
+    else:
+        out.append((prefix, fmt(v, 2)))
+
+
+def extra_sections(bench_dir):
+    """Further benchmarks (real footage, real sensors) as key/value tables;
+    a benchmark with its own layout can get a renderer of its own here."""
+    s = ["## Real footage and real sensors\n"]
+    folder = os.path.join(bench_dir, "extra")
+    files = sorted(f for f in os.listdir(folder) if f.endswith(".json")) \
+        if os.path.isdir(folder) else []
+    if not files:
+        return s + ["<!-- Place for the real-footage tracking and real-sensor localization "
+                    "benchmarks: their JSON under docs/bench/extra/ appears here. -->\n"
+                    "Not measured yet: benchmarks on real footage (pose tracking) and real "
+                    "sensors (localization) write their JSON into `%s/extra/`.\n"
+                    % os.path.relpath(bench_dir, ROOT)]
+    for f in files:
+        data = load(os.path.join(folder, f))
+        rows = []
+        flatten("", data, rows)
+        s.append("### %s\n" % f[:-5])
+        s.append(table(["key", "value"], rows[:200]))
+        s.append("")
+    return s
+
+
+# --------------------------------------------------------------------------
+# The README's short table
+
+
+def readme_rows(optim, track, localize, extra_dir):
+    rows = []
+    if track:
+        seq = track["sequences"]
+        ab = [n for n in ("A", "B") if n in seq]
+        if ab:
+            rows.append(["upper-body pose, rendered " + " / ".join(ab) + " (mu_seq)",
+                         " / ".join("%s +- %s mm" % (fmt(seq[n]["mean_mm"], 0),
+                                                      fmt(seq[n]["sd_mm"], 0)) for n in ab),
+                         "84-94 / 194-197 mm (own recordings, Tables 6.6, 6.8)"])
+        sp = track.get("speed", {}).get("thesis-accuracy")
+        if sp:
+            rows.append(["speed, thesis-accuracy preset (%d x %d), 640x480"
+                         % (sp["particles"], sp["mean_shift_iterations"]),
+                         "%s fps" % fmt(sp["fps"]), "4.46 s per frame (Table 6.8)"])
+    if localize:
+        people = [(o["with_velocity"]["rmse_cm"], o["with_velocity"]["tracked_pct"])
+                  for objs in localize["tracking"].values()
+                  for k, o in objs.items() if k.startswith("person") and "with_velocity" in o
+                  and o["with_velocity"]["tracked_pct"] > 0]
+        if people:
+            rows.append(["people localized, rendered stereo and ToF scenes (RMSE / tracked)",
+                         "%s-%s cm / %s-%s %%" % (fmt(min(p[0] for p in people)),
+                                                  fmt(max(p[0] for p in people)),
+                                                  fmt(min(p[1] for p in people), 0),
+                                                  fmt(max(p[1] for p in people), 0)),
+                         "19.6-42.7 cm / 75.7-100 % (Table 6.1, with velocity)"])
+        for pair, m in localize.get("stereo", {}).items():
+            if "block" in m and "sgbm" in m:
+                rows.append(["stereo block matcher on `%s`, bad > 2 px" % pair,
+                             "%s %% (SGBM %s %%)" % (fmt(100 * m["block"]["bad2"]),
+                                                     fmt(100 * m["sgbm"]["bad2"])), "-"])
+    if optim:
+        claim = optim["kpf_vs_pf"].get("fifth_of_the_particles", [])
+        if claim:
+            c = claim[-1]
+            rows.append(["KPF with a fifth of the particles against CONDENSATION (14-D)",
+                         "RMSE %s vs %s: %s" % (fmt(c["kpf_rmse"], 3), fmt(c["pf_rmse"], 3),
+                                                "matches" if c["kpf_matches"] else "worse"),
+                         "matches (Chang et al., 3.3.2)"])
+        lv = list(optim["levy5"].values())
+        if lv:
+            rows.append(["GA on Levy No. 5, p_m = " + " / ".join(fmt(v["p_m"], 2) for v in lv),
+                         "final mean best " + " / ".join(fmt(v["final_mean_best"], 0) for v in lv),
+                         "0.01 slowest, 0.05 and 0.10 alike (Fig. 6.15b)"])
+    extra = sorted(os.listdir(extra_dir)) if os.path.isdir(extra_dir) else []
+    rows.append(["*real footage, pose tracking*",
+                 "see docs/results.md" if extra else "*not measured yet*", "-"])
+    rows.append(["*real sensors, localization*",
+                 "see docs/results.md" if extra else "*not measured yet*", "-"])
+    return rows
+
+
+def update_readme(path, rows):
+    with open(path, encoding="utf-8") as f:
+        text = f.read()
+    a, b = text.find(README_BEGIN), text.find(README_END)
+    if a < 0 or b < a:
+        sys.exit("results.py: error: %s: no '%s' ... '%s' markers" % (path, README_BEGIN,
+                                                                   README_END))
+    block = README_BEGIN + "\n" + table(["what", "Vitruvian", "thesis"], rows) + "\n"
+    write_atomic(path, text[:a] + block + text[b:])
+
+
+# --------------------------------------------------------------------------
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--json-dir", default=os.path.join(ROOT, "docs", "bench"),
+                   help="folder of the benchmarks' JSON (default: docs/bench)")
+    p.add_argument("--work", default=os.path.join(ROOT, "vitruvian-out", "results"),
+                   help="with --run: the benchmarks' --out folders (default: "
+                        "vitruvian-out/results)")
+    p.add_argument("--run", action="store_true", help="run the benchmarks first")
+    p.add_argument("--only", nargs="*", choices=["optim", "track", "localize"],
+                   help="with --run: only these benchmarks (the others' JSON is kept)")
+    p.add_argument("--quick", action="store_true", help="with --run: each benchmark's --quick")
+    p.add_argument("--bin", default=os.path.join(ROOT, "build", "release", "apps", "vitruvian",
+                                                 "vitruvian"), help="the vitruvian binary")
+    p.add_argument("--optim-args", default="", help="further options of bench optim")
+    p.add_argument("--track-args", default="", help="further options of bench track")
+    p.add_argument("--localize-args", default="", help="further options of bench localize")
+    p.add_argument("--out", default=os.path.join(ROOT, "docs", "results.md"))
+    p.add_argument("--readme", default=os.path.join(ROOT, "README.md"),
+                   help="README whose marked table is rewritten ('' : none)")
+    args = p.parse_args()
+    args.json_dir, args.work = os.path.abspath(args.json_dir), os.path.abspath(args.work)
+    if args.run:
+        run_benchmarks(args)
+
+    d = args.json_dir
+    optim = load(os.path.join(d, "optim.json"))
+    track = load(os.path.join(d, "track.json"))
+    localize = load(os.path.join(d, "localize.json"))
+    runs = load(os.path.join(d, "runs.json"))
+    m = (runs or {}).get("machine") or machine()
+    s = ["# Results\n",
+         "<!-- Generated by scripts/results.py from the benchmarks' JSON; do not edit by hand. "
+         "-->\n",
+         "Every figure below comes from the JSON the `vitruvian bench` commands write; "
+         "`scripts/results.py --run` measures them again and rewrites this file and the "
+         "table in the README. What each benchmark does: [benchmarks.md](benchmarks.md).\n",
+         "Machine: %s, %s hardware threads, %s; commit %s. Timings depend on the machine and "
+         "on what else runs on it; accuracy figures do not (every run is seeded).\n"
+         % (m["cpu"], m["hardware_threads"], m["system"], m["commit"])]
+    quick = [n for n, r in (runs or {}).get("runs", {}).items() if "--quick" in r["command"]]
+    if quick:
+        s.append("**Reduced runs:** %s ran with `--quick` (fewer sequences, frames, seeds and "
+                 "repetitions than the full benchmark); their figures have a wider spread.\n"
+                 % ", ".join("`bench %s`" % n for n in quick))
+    s += optim_section(optim, runs)
+    s += track_section(track, runs)
+    s += localize_section(localize, runs)
+    s += extra_sections(d)
+    os.makedirs(os.path.dirname(os.path.abspath(args.out)), exist_ok=True)
+    write_atomic(args.out, "\n".join(s).rstrip() + "\n")
+    print("results.py: wrote " + os.path.relpath(args.out))
+    if args.readme:
+        update_readme(args.readme, readme_rows(optim, track, localize, os.path.join(d, "extra")))
+        print("results.py: updated the table in " + os.path.relpath(args.readme))
+
+
+if __name__ == "__main__":
+    main()
