@@ -26,7 +26,7 @@ struct OptimSuiteOptions {
   int kpf_frames = 60;
   int kpf_iterations = 3;
   /// h of the KPF bandwidth H_0 = h B (5.4.1); B is the motion noise. 1.0 is the
-  /// thesis' starting value (6.3.2); larger h collapses the set here (see README).
+  /// thesis' starting value (6.3.2); larger h collapses the set here (docs/results.md).
   double kpf_bandwidth_scale = 1.0;
   int threads = 0;
   std::uint64_t seed = 1;

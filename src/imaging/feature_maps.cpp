@@ -30,8 +30,8 @@ namespace {
 // tanh(x) = sign(x) (1 - e) / (1 + e) with e = exp(-2 |x|), on whole vectors
 // of floats (GCC/Clang vector extensions: W floats, 8 for AVX2, else 4): the
 // normalisation runs over every pixel of five maps per level (2 M values for
-// 640x480), where the library tanh cost more than all the particles together
-// (45 ms) and a table with linear interpolation 4 ms. exp of v <= 0 as
+// 640x480), where the library tanh costs more than all the particles'
+// likelihoods together. exp of v <= 0 as
 // 2^k exp(r), |r| <= ln 2 / 2, exp(r) by its Taylor polynomial of degree 7
 // (1e-8): within 2e-7 of tanh (a float's resolution near 1 is 6e-8).
 template <int W>

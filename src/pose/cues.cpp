@@ -169,8 +169,8 @@ CueError edge_error(const body::LimbPolygon& poly, const imaging::FeatureMaps& m
 /// The limb width, in pixels of a pyramid level, at which the ridge filter
 /// (3x3 second derivatives after the pyramid's Gaussian, sigma ~1.2 px)
 /// answers best: a bar is found at its centre when it is about 2 sqrt(3)
-/// sigma wide. At 6 px the filter answered at the two borders and the
-/// ridge surface dipped at the true pose (measured on a rendered arm).
+/// sigma wide. A wider bar answers at its two borders, and the ridge
+/// surface dips at the true pose.
 constexpr double kRidgeWidthPx = 4.0;
 
 CueError ridge_error(const body::LimbPolygon& poly, const imaging::FeatureMaps& maps, int points,
@@ -180,8 +180,8 @@ CueError ridge_error(const body::LimbPolygon& poly, const imaging::FeatureMaps& 
   const double width = 0.5 * (poly.width_start + poly.width_end);
   // The ideal pyramid level is fractional; the responses of the two levels
   // around it are blended by it, so the cue changes smoothly with the limb's
-  // distance (one level, switched at a threshold, made the likelihood jump
-  // by 0.6 in log at one depth and pulled the torso there).
+  // distance (one level, switched at a threshold, makes the likelihood jump
+  // at one depth and pulls the torso there).
   const double mu = maps.level_position(width, kRidgeWidthPx);
   const int lo = static_cast<int>(std::floor(mu)), hi = std::min(lo + 1, maps.levels() - 1);
   const double t = mu - lo;

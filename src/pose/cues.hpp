@@ -21,58 +21,73 @@ constexpr int kCueCount = 4;
 const char* cue_name(Cue c);
 
 struct CueParameters {
-  double sigma[kCueCount] = {0.35, 0.6, 35.0,
-                             0.3};  ///< sigma_E, sigma_R, sigma_M, sigma_S of Eq. 5.17
-  double lambda[kCueCount] = {1.0, 1.0, 1.0, 1.0};  ///< importance factors of Eq. 5.25
-  double rho_m = 0.0;                               ///< mean plateau rho_M of Eq. 5.20
-  /// Brightness gain the colour cue tolerates (shaded_color_distance); 1: off,
-  /// the default. A forearm pointing at the camera shows its sleeve at half
-  /// the brightness it had hanging down, which the plain distance rates 0.00
-  /// (rendered B); a gain of 2 raised the true pose's log-likelihood there
-  /// from -8.5 to -4.7 but left A, B, C unchanged (4 seeds) and cost 48 mm on
-  /// A_clutter, where dark and bright background things of the cloth's hue
-  /// start to match.
+  /// sigma_E, sigma_R, sigma_M, sigma_S of Eq. 5.17: the error at which each
+  /// cue's likelihood falls to exp(-1/2). Units of the cue's error (edge,
+  /// ridge, skin: dimensionless, 0 at a perfect fit; colour: a distance of
+  /// 8-bit BGR values); > 0. Smaller makes a cue more decisive. Defaults: Vitruvian's
+  /// own cues (the thesis' Table 6.5 values are the thesis-accuracy preset).
+  double sigma[kCueCount] = {0.35, 0.6, 35.0, 0.3};
+  /// lambda_c, the importance factors of Eq. 5.25 (exponents of each cue's
+  /// likelihood in the fusion); > 0; 1 weighs every cue alike.
+  double lambda[kCueCount] = {1.0, 1.0, 1.0, 1.0};
+  /// rho_M, the plateau of Eq. 5.20: colour distances below it count as 0.
+  /// RGB units, >= 0; 0: the plain distance.
+  double rho_m = 0.0;
+  /// Brightness gain the colour cue tolerates (shaded_color_distance): the
+  /// learned colour may be scaled by a gain in [1 / color_gain, color_gain].
+  /// >= 1; 1 (default): off, the thesis' plain distance. A gain helps a
+  /// forearm pointing at the camera, whose sleeve is darker than when it
+  /// hangs, but lets dark and bright background things of the cloth's hue
+  /// match in clutter, which costs more than it gains on the rendered corpus.
   double color_gain = 1.0;
-  int edge_points = 20;  ///< M_E
+  /// M_E, the edge points per limb, half on each long border; >= 2.
+  int edge_points = 20;
   /// Edge points on the torso's top border (the shoulder line, b = 1), on top
-  /// of the M_E on its sides; 0: the sides only, as in the thesis. Hanging
-  /// arms cover the torso's sides, and its height in the image, the only
-  /// other measure of its distance, was seen by no cue: the tracker took a
-  /// torso 400 mm too far (and turned) as well as the truth (rendered
-  /// turn_step). The shirt's hem (b = 0) is left out: clothes do not end at
-  /// the model's waist. Measured with 10 (8 seeds; 4 on A_clutter): A/B/C/
-  /// turn_step 107/73/151/146 -> 103/70/162/144 mm, A_clutter 137 -> 119:
-  /// within the runs' spread, so off; turn_step's failure is the search (the
-  /// filter does not follow the turn), not the likelihood.
+  /// of the M_E on its sides; >= 0; 0 (default): the sides only, as in the
+  /// thesis. Where hanging arms cover the torso's sides, its height in the
+  /// image, the only other measure of its distance, is seen by no other cue;
+  /// on the rendered corpus the top border changed the accuracy by less than
+  /// the runs' spread, so it is off. The shirt's hem (b = 0) is never used:
+  /// clothes do not end at the model's waist.
   int torso_top_points = 0;
-  int ridge_points = 20;  ///< M_R
-  int color_regions = 3;  ///< B_l
-  double beta = 0.02;     ///< colour adaptation of Eq. 5.22
+  /// M_R, the ridge points on a limb's axis; >= 1.
+  int ridge_points = 20;
+  /// B_l, the colour regions along a limb's axis (Eq. 5.20); >= 1.
+  int color_regions = 3;
+  /// beta, the colour adaptation rate of Eq. 5.22: after each frame the
+  /// learned colour moves this share of the way to the estimate's; in
+  /// [0, 1]; 0: the first frame's colours for ever. Small, so that a
+  /// frame with a bad estimate does not teach the model its background.
+  double beta = 0.02;
   /// A soft prior against arms behind the body: log p loses (d / sigma)^2 / 2
   /// for each elbow and wrist lying d mm behind its shoulder, measured along
   /// the torso's facing direction. One view cannot tell an arm pointing at
   /// the camera from its mirror image behind the body (the two project
   /// alike); people who interact point and reach forward. A prior on the
   /// joint angle alone leaks (abduction and rotation reach the same mirror
-  /// pose), the positions do not. Millimetres; 0: off (the joint limits
-  /// alone, as in the thesis).
+  /// pose), the positions do not. Millimetres, >= 0; 0: off (the joint
+  /// limits alone, as in the thesis). 150 mm leaves an arm free to swing a
+  /// little behind the shoulders and makes a fully mirrored arm unlikely.
   double behind_body_sigma = 150.0;
   /// A soft prior for an upright torso: log p loses (a / sigma)^2 / 2 for the
   /// torso's lean towards or away from the camera (phi) and sideways (psi).
   /// The torso's rectangle barely changes when it leans towards the camera, so
-  /// an arm that fits badly can tilt it by 40 degrees (measured on the rendered
-  /// A); people who interact with a robot or a screen stand or sit upright
-  /// (the thesis' scenario, 5.5). Radians; 0: off. Turning (theta) is free.
+  /// an arm that fits badly can otherwise tilt it far; people who interact
+  /// with a robot or a screen stand or sit upright (the thesis' scenario,
+  /// 5.5). Radians, >= 0; 0: off. Turning (theta) is free.
   double upright_sigma = 0.25;
   /// Self-occlusion: a limb's cue points inside the polygon of a limb nearer
   /// to the camera show that limb and are left out; the share of its points a
-  /// limb does not show counts with the neutral error sigma_c (no evidence
-  /// either way). The thesis ignores occlusion and fails where it is large
-  /// (6.2.3); an arm pointing at the camera hides behind its own hand.
+  /// limb does not show counts with hidden_error. The thesis ignores
+  /// occlusion and fails where it is large (6.2.3); an arm pointing at the
+  /// camera hides behind its own hand. On by default.
   bool self_occlusion = true;
-  /// The error the hidden share counts with, in units of sigma_c (1: the
-  /// neutral error). Above 1, a limb that hides costs more than one that
-  /// shows with mediocre evidence.
+  /// The error the hidden share counts with, in units of sigma_c; > 0; 1:
+  /// the neutral error (no evidence either way). Above 1 a limb that hides
+  /// costs more than one that shows with mediocre evidence; at 1 a hidden
+  /// limb scores better than a forearm pointing at the camera earns with its
+  /// foreshortened cues, and the tracker hides pointing arms behind the
+  /// torso. Default 2.
   double hidden_error = 2.0;
   /// Per-limb activation delta_c^(l) (Eq. 5.26): arms edge, ridge, colour;
   /// hands and head skin; torso edge and colour.
@@ -127,7 +142,8 @@ struct CueError {
 CueError edge_error(const body::LimbPolygon& poly, const imaging::FeatureMaps& maps, int points,
                     const Occluders& occluders = {}, int end_points = 0);
 /// Eq. 5.18-5.19 as an error: 1 - mean ridge response at M_R points on the axis,
-/// on the pyramid level where the limb is about 6 px wide.
+/// on the (fractional) pyramid level where the limb is 4 px wide, the two
+/// levels around it blended; the error stops at 0.
 CueError ridge_error(const body::LimbPolygon& poly, const imaging::FeatureMaps& maps, int points,
                      const Occluders& occluders = {});
 /// Mean BGR colour of the B_l regions along the limb axis; a region whose
@@ -160,7 +176,8 @@ body::LimbPolygon face_region(const body::LimbPolygon& head);
 /// share of non-skin in two strips beside the outline, across its axis. The
 /// one-sided share of Eq. 5.23 is perfect for any region inside the skin blob,
 /// so it rewards a hand or head that is too small, i.e. a body drifting away
-/// from the camera (measured: +300 mm of torso depth over sequence A). The
+/// from the camera (the torso's depth drifts by decimetres on a rendered
+/// pointing sequence). The
 /// strips are beside, not beyond the ends: below a face is the neck, beyond a
 /// wrist may be a bare forearm, both skin.
 /// skin_map: CV_32F skin probability in [0, 1] (soft_skin_map), sampled bilinearly.

@@ -9,19 +9,13 @@
 // that lies behind the body (the pose people rarely take, and the filter's
 // usual wrong branch) also from its depth flips; the better pose stands.
 // The torso can be polished the same way over its six degrees of freedom
-// (off by default).
+// (off by default: holding the arms' joint angles while the torso turns
+// swings the hands away).
 //
-// Measured on the rendered A, B, C (6 seeds each, 300 particles): mu_seq
-// 223/227/254 mm without, 181/170/254 with the arms polished; polishing the
-// torso as well gave 271/197/286 (its lean drifts where the arms fit badly).
-// Starting each arm also from the skin blobs no tracked hand explains (the
-// recovery's inverse kinematics) gave A/B/C/turn_step 133/113/200/154 mm
-// against 131/126/212/166 without (8 seeds, torso_scale 0.5). The depth
-// flips of arms behind the body (instead of their mirror images through the
-// frontal plane, which project elsewhere under perspective) gave A/B/C/
-// turn_step 71/65/162/138 mm against 104/69/182/145 (8 seeds); flips for
-// every arm, 104/102/138/137: where the likelihood cannot tell the twins
-// apart the estimate jumped between them.
+// Depth flips rather than the mirror image through the frontal plane: under
+// perspective the mirror image projects elsewhere. Flips only for arms
+// behind the body: where the likelihood cannot tell the twins apart,
+// flipping every arm makes the estimate jump between them.
 #pragma once
 
 #include <vector>
@@ -36,16 +30,26 @@ class ThreadPool;
 namespace vitruvian::pose {
 
 struct ModeRefinementOptions {
+  /// Polish the dominant mode at all; off: the filter's mode is the pose.
   bool enabled = true;
-  bool depth_flips = true;  ///< also try the depth flips of an arm behind the body
+  /// Also try the depth flips of an arm behind the body (on: the filter
+  /// alone does not cross from the wrong branch to the right one).
+  bool depth_flips = true;
   /// Depth flips only for an arm whose elbow or wrist lies farther than this
-  /// behind its shoulder (mm): the pose people rarely take, and the filter's
-  /// usual wrong branch.
+  /// behind its shoulder: the pose people rarely take, and the filter's
+  /// usual wrong branch. Millimetres, >= 0; 100 mm leaves arms hanging at
+  /// the body's side alone.
   double flip_behind_mm = 100.0;
-  int arm_evaluations = 60;   ///< Nelder-Mead evaluations per arm and start
-  int torso_evaluations = 0;  ///< Nelder-Mead evaluations for the torso (0: off)
+  /// Nelder-Mead evaluations per arm and start, >= 0 (0: no polishing of
+  /// the arms). 60 polishes four joints near a start for a small share of
+  /// a frame's likelihood evaluations.
+  int arm_evaluations = 60;
+  /// Nelder-Mead evaluations for the torso's six degrees of freedom, >= 0;
+  /// 0 (default): off (see above).
+  int torso_evaluations = 0;
   /// Also start from the arm poses that put a hand onto a skin blob no
-  /// tracked hand explains (pose/recovery.hpp), polished the same way.
+  /// tracked hand explains (pose/recovery.hpp), polished the same way: a
+  /// hand the filter lost is found again on its blob.
   bool skin_starts = true;
   void check() const;
 };

@@ -111,8 +111,8 @@ void MixedMotionModel::prior_density(optim::ConstStatesRef x, optim::ConstStates
   // sets are grouped into blocks of near neighbours (in units of sigma, the
   // drifts' width) and a pair of blocks is skipped when its bounding boxes lie
   // beyond the kernel's reach (optim/point_blocks.hpp).
-  // Blocks of at most 64: the prior of a 1000 x 3 step took 16.1 / 14.7 /
-  // 12.6 / 16.8 ms per frame with 16 / 32 / 64 / 128 (the dense loop: 21).
+  // Blocks of at most 64: smaller blocks cost more bookkeeping than they
+  // skip, larger ones skip too few pairs.
   constexpr Eigen::Index kBlock = 64;
   const optim::PointBlocks xb(x, sigma_, kBlock), pb(prev, sigma_, kBlock);
   const Eigen::VectorXd pw = pb.reorder(w);

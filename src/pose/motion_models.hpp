@@ -27,22 +27,36 @@ constexpr int kMotionStrategyCount = 4;
 const char* motion_strategy_name(MotionStrategy s);
 
 struct MotionOptions {
-  bool uniform_noise = true;  ///< Eq. 5.28 (the thesis' choice for the KPF), else Eq. 5.27
-  double noise_scale = 0.5;   ///< the noise's half-width (uniform) or sd (Gaussian), times B
+  /// Uniform noise (Eq. 5.28, the thesis' choice for the KPF), else
+  /// Gaussian (Eq. 5.27).
+  bool uniform_noise = true;
+  /// The noise's half-width (uniform) or standard deviation (Gaussian), in
+  /// units of B; > 0. 0.5 tracks the rendered corpus more accurately than
+  /// a full B.
+  double noise_scale = 0.5;
   /// The torso's B for the motion model relative to the arms' (the tracker
-  /// scales the torso's six degrees of freedom before it builds the model): a
-  /// person facing the camera moves the arms much faster than the torso.
-  /// Measured (4-8 seeds, A/B/C/turn_step): 1.0 gave 188/169/243/178 mm, 0.5
-  /// 133/113/200/154, 0.25 122/103/177 but 208 on turn_step (too stiff to
-  /// follow a turning, stepping person).
+  /// scales the torso's six degrees of freedom before it builds the model);
+  /// in ]0, 1]. A person facing the camera moves the arms much faster than
+  /// the torso: at 1 the torso drifts in depth whenever an arm fits badly,
+  /// at 0.25 it is too stiff to follow a person who turns and steps aside.
   double torso_scale = 0.5;
+  /// The linear velocity strategy (Eq. 5.29).
   bool linear_velocity = true;
-  double alpha = 0.7;            ///< smoothing of Eq. 5.29
-  double velocity_sigma = 0.25;  ///< spread around the predicted pose, times B
+  /// alpha, the smoothing of Eq. 5.29: the velocity estimate keeps this
+  /// share of the newest frame's motion; in ]0, 1].
+  double alpha = 0.7;
+  /// Gaussian spread around the pose the velocity predicts, in units of B;
+  /// > 0. 0.25, as in the thesis (5.4.3).
+  double velocity_sigma = 0.25;
+  /// The velocity templates (Eq. 5.30) for the arm joints.
   bool velocity_templates = true;
   VelocityTemplateOptions templates{};
-  bool skin_recovery = true;  ///< hands onto unexplained skin blobs (set_recovery_drifts)
-  double min_share = 0.1;     ///< every active strategy keeps at least this share
+  /// Hands onto unexplained skin blobs (set_recovery_drifts).
+  bool skin_recovery = true;
+  /// Every active strategy keeps at least this share of the particles, so
+  /// that each can take over when the motion changes (5.4.3); >= 0, and
+  /// the active strategies' minima sum to at most 1.
+  double min_share = 0.1;
   void check() const;
 };
 

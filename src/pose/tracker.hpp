@@ -20,22 +20,33 @@
 namespace vitruvian::pose {
 
 struct TrackerOptions {
-  /// N. 1000 (Table 6.5's count) since the pair sums became vector loops
-  /// (about 25 frames per second at 640x480 on two cores); 16 seeds of A / B:
-  /// 59 / 58 mm against 71 / 66 at 300 (8 seeds; C / turn_step 150 / 136
-  /// against 172 / 138), 750 particles 59 / 65, 1000 with two mean-shift
-  /// iterations 64 / 67. `presets/realtime.toml` trades accuracy for speed.
+  /// N, the particles; >= 2. 1000, Table 6.5's count: fewer are less
+  /// accurate on the rendered corpus, more are not clearly better, and 1000
+  /// with three iterations runs in real time at 640x480 on two cores.
+  /// `presets/realtime.toml` trades accuracy for speed.
   int particles = 1000;
+  /// The mean-shift iterations per frame (Alg. 3.9); >= 0; 0: plain
+  /// CONDENSATION. 3, as in Table 6.5 (the thesis: 2-3).
   int mean_shift_iterations = 3;  ///< I
+  /// The scale of the mean-shift bandwidth, B the model's bandwidth per
+  /// degree of freedom; > 0. 1: the thesis' starting value (Table 6.7
+  /// tunes it to 5.06 for one iteration).
   double bandwidth_scale = 1.0;   ///< h of H = h B (5.4.1)
   /// The dominant mode averages the particles within window_scale * B of the
-  /// best one (5.4.2); in 14-D a window of B alone holds little but the peak.
+  /// best one (5.4.2); > 0. In 14-D a window of B alone holds little but
+  /// the peak.
   double window_scale = 3.0;
+  /// Share of each frame's particles drawn from the filter's recovery
+  /// proposal (uniform in the joint limits) instead of the motion model;
+  /// in [0, 1[. 0: in 14 dimensions a uniform draw almost never lands near
+  /// the pose; the motion model's skin-blob recovery does that job.
   double recovery_fraction = 0.0;
-  /// Predecessors in the KPF's prior (Eq. 3.31), 0: all (optim::KernelParticleFilterOptions).
+  /// Predecessors the KPF's prior (Eq. 3.31) sums over; >= 0; 0 (default):
+  /// all, exactly (over the distinct ones). A subset drawn by systematic
+  /// resampling is a Monte-Carlo estimate of the same sum: faster, less
+  /// accurate (optim::KernelParticleFilterOptions).
   int prior_samples = 0;
-  /// The mixed motion model (5.4.3-5.4.4); its noise half-width 0.5 B tracked
-  /// the first rendered sequence better than B (82 vs 116 mm over 30 frames).
+  /// The mixed motion model (5.4.3-5.4.4, pose/motion_models.hpp).
   MotionOptions motion{};
   SkinRecoveryOptions recovery{};
   /// Polishing of the dominant mode, with the depth flips of arms behind the body
@@ -43,17 +54,20 @@ struct TrackerOptions {
   ModeRefinementOptions refine{};
   /// Train the skin model on the initial pose's head and hands (5.5).
   bool learn_skin = true;
-  /// Share of the background the learned threshold lets pass as skin.
+  /// Share of the background around the person the learned skin threshold
+  /// lets pass as skin; in ]0, 0.5[. The mask's blobs are recovery targets,
+  /// so background that passes as skin draws hands towards it.
   double skin_background_share = 0.02;
   /// The skin cue reads P(skin | colour) against the first frame's
   /// background (imaging::SkinPosterior) instead of the binary mask; the
   /// mask still finds the blobs for recovery.
   bool skin_posterior = true;
-  /// Open the skin mask (3x3): removes isolated noise pixels. Off: on the
-  /// rendered A and B at 640x480 (5 seeds) it cost 16 and 71 mm, though it
-  /// helped at 320x240.
+  /// Open the skin mask (3x3): removes isolated noise pixels. Off: less
+  /// accurate on the rendered corpus at 640x480 (at 320x240 it helps).
   bool skin_opening = false;
+  /// Seed of every random stream: the same seed, the same poses.
   std::uint64_t seed = 1;
+  /// Worker threads, >= 0; 0: all hardware threads. Never changes a result.
   int threads = 0;
   CueParameters cues{};
   imaging::FeatureOptions features{};
