@@ -131,6 +131,7 @@ def run_benchmarks(args):
     ]
     os.makedirs(args.json_dir, exist_ok=True)
     runs_path = os.path.join(args.json_dir, "runs.json")
+    where = machine()  # the source the binary was built from, before anything changes
     for name, argv in plan:
         if args.only and name not in args.only:
             continue
@@ -146,7 +147,7 @@ def run_benchmarks(args):
         with open(os.path.join(out, JSON_FILES[name]), encoding="utf-8") as f:
             write_atomic(os.path.join(args.json_dir, name + ".json"), f.read())
         runs = load(runs_path) or {"runs": {}}
-        runs["machine"] = machine()
+        runs["machine"] = where
         runs["runs"][name] = {"command": "vitruvian " + " ".join(shlex.quote(c) for c in argv),
                               "seconds": seconds}
         write_atomic(runs_path, json.dumps(runs, indent=2) + "\n")
