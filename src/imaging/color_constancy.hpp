@@ -13,11 +13,15 @@
 namespace vitruvian::imaging {
 
 struct ColorConstancyOptions {
+  /// On by default: the colour and skin cues compare with the first
+  /// frame's colours, and an exposure or white-balance change would fail
+  /// them everywhere at once.
   bool enabled = true;
-  /// Width of the border band, as a share of the frame's width and height.
+  /// Width of the border band, as a share of the frame's width and height;
+  /// in ]0, 0.5[. 10 %: where a person in front of the camera covers least.
   double border = 0.1;
   /// Gains are clamped to [1 / max_gain, max_gain]: a larger change is not
-  /// an illumination the cues can be made to survive.
+  /// an illumination the cues can be made to survive. >= 1 (1: no change).
   double max_gain = 3.0;
   void check() const;
 };

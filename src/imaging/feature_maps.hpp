@@ -13,10 +13,14 @@
 namespace vitruvian::imaging {
 
 struct FeatureOptions {
-  int levels = 4;  ///< pyramid levels, the first at full resolution
+  /// Pyramid levels, the first at full resolution, each half the last; in
+  /// [1, 8]. 4 reaches limbs 8 times wider than the ridge cue's 4 px (a
+  /// torso close to a 640x480 camera).
+  int levels = 4;
   /// Normalisation n(d) = tanh(d / s) with s = edge_scale times the median
   /// absolute derivative of the level: weak texture edges are damped, strong
-  /// edges saturate near 1 ("presence, not magnitude", 5.3.3).
+  /// edges saturate near 1 ("presence, not magnitude", 5.3.3). > 0,
+  /// dimensionless.
   double edge_scale = 4.0;
   void check() const;
 };

@@ -16,10 +16,15 @@
 namespace vitruvian::pose {
 
 struct SkinRecoveryOptions {
-  double min_blob_area = 0.0002;  ///< of the image area
+  /// Smallest skin blob that is a recovery target, as a share of the image
+  /// area; in ]0, 1[. 0.0002: some 60 pixels at 640x480, less than a far
+  /// hand, more than noise.
+  double min_blob_area = 0.0002;
   /// A blob counts as explained when a tracked hand projects within this
-  /// many hand lengths of its centre.
+  /// many hand lengths of its centre; > 0.
   double explained_hands = 0.6;
+  /// Most recovery drifts per frame (one per arm and blob that arm reaches,
+  /// the largest blobs first); >= 1.
   int max_candidates = 4;
   void check() const;
 };

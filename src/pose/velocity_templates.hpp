@@ -31,17 +31,22 @@ constexpr int kVelocityTemplateCount = 3;
 double template_velocity(VelocityTemplate m, double tau);
 
 struct VelocityTemplateOptions {
-  int particles = 300;        ///< per joint
-  int window = 12;            ///< frames of velocity history compared (the window of 5.4.3)
-  double min_duration = 6.0;  ///< s_tau range in frames
+  int particles = 300;        ///< per joint, >= 2
+  int window = 12;            ///< frames of velocity history compared (the window of 5.4.3), >= 2
+  /// The range of s_tau, a template's duration, in frames: min >= 2, max >
+  /// min. 6 to 90 frames: 0.4 to 6 s at 15 fps, a quick reach to a slow
+  /// pointing gesture.
+  double min_duration = 6.0;
   double max_duration = 90.0;
-  double max_speed = 0.3;  ///< |s_a| bound, rad per frame
+  double max_speed = 0.3;  ///< |s_a| bound, rad per frame, > 0
   /// Spread of the fit (Eq. 5.30): velocity residual that halves the
-  /// likelihood, as a share of the joint's bandwidth B per frame.
+  /// likelihood, as a share of the joint's bandwidth B per frame; > 0.
   double fit_sigma = 0.02;
-  double switch_probability = 0.05;  ///< chance per frame that a particle changes template
+  /// Chance per frame that a particle changes template, in [0, 1].
+  double switch_probability = 0.05;
   /// Particles drawn afresh each frame (new motions): template, duration and
-  /// offset at random, the amplitude fitted to the history by least squares.
+  /// offset at random, the amplitude fitted to the history by least squares;
+  /// in [0, 1[.
   double recovery_fraction = 0.2;
   std::uint64_t seed = 1;
   void check() const;
