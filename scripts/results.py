@@ -59,6 +59,8 @@ THESIS_LOCALIZE = {  # Table 6.1, RMSE cm / % tracked, (with, without) velocity
                   "robot": ("17.1 / 100", "29.3 / 100")},
 }
 LEVY_MAXIMUM = 396.14  # Eq. 6.12's global maximum
+# bench track's own defaults, to say when a run was reduced.
+TRACK_DEFAULTS = {"seeds": 10, "study_runs": 10}
 # The file each benchmark writes into its --out folder.
 JSON_FILES = {"optim": "bench-optim.json", "track": "bench-track.json",
               "localize": "bench_localize.json"}
@@ -72,7 +74,9 @@ def fmt(v, digits=1):
     if isinstance(v, int):
         return str(v)
     if isinstance(v, float):
-        if v != 0 and (abs(v) >= 1e5 or abs(v) < 1e-3):
+        if abs(v) >= 1e5:  # three significant digits: 19,989,274 -> 20,000,000
+            return "{:,.0f}".format(float("%.3g" % v))
+        if v != 0 and abs(v) < 1e-3:
             return "%.2g" % v
         return "%.*f" % (digits, v)
     return str(v)
@@ -168,7 +172,7 @@ def how(runs, name):
     r = (runs or {}).get("runs", {}).get(name)
     if not r:
         return ""
-    return "Measured with `%s` (%.0f s).\n\n" % (r["command"], r["seconds"])
+    return "Measured with `%s` (%.0f s).\n" % (r["command"], r["seconds"])
 
 
 def optim_section(o, runs):
@@ -218,9 +222,9 @@ def optim_section(o, runs):
         s.append("")
     t = o["throughput"]
     s.append("### Throughput\n")
-    s.append("%s evaluations per second of a %s through the batch interface (%s threads); one "
-             "mean-shift iteration with N = %s, D = %s: %s ms.\n"
-             % (fmt(t["evals_per_s"]), t["observation"], t["threads"], t["n"], t["d"],
+    s.append("Through the batch interface on %s threads: %s evaluations per second (observation: "
+             "%s); one mean-shift iteration with N = %s, D = %s: %s ms.\n"
+             % (t["threads"], fmt(t["evals_per_s"]), t["observation"], t["n"], t["d"],
                 fmt(t["mean_shift_iteration_ms"], 2)))
     return s
 
@@ -241,6 +245,16 @@ def track_section(r, runs):
              % (c["seeds"], c["seed"],
                 ", at most %s frames each" % c["max_frames"] if c.get("max_frames") else "",
                 flt.get("particles", "?"), flt.get("mean_shift_iterations", "?")))
+    reduced = []
+    if c["seeds"] < TRACK_DEFAULTS["seeds"]:
+        reduced.append("%s seeds per sequence instead of %d" % (c["seeds"], TRACK_DEFAULTS["seeds"]))
+    if r.get("particle_study") and c["study_runs"] < TRACK_DEFAULTS["study_runs"]:
+        reduced.append("%s runs per particle count instead of %d"
+                       % (c["study_runs"], TRACK_DEFAULTS["study_runs"]))
+    if reduced:
+        s.append("**Reduced run:** %s, to keep the run short; the means "
+                 "move by about their standard deviation between seed sets.\n"
+                 % " and ".join(reduced))
     rows = [[name, "%s +- %s" % (fmt(v["mean_mm"], 0), fmt(v["sd_mm"], 0)), len(v["runs"]),
              THESIS_TRACK.get(name, "")] for name, v in r["sequences"].items()]
     s.append(table(["sequence", "mu_seq [mm]", "runs", "thesis [mm]"], rows))
