@@ -28,6 +28,7 @@ import json
 import os
 import platform
 import shlex
+import shutil
 import subprocess
 import sys
 import time
@@ -59,6 +60,9 @@ THESIS_LOCALIZE = {  # Table 6.1, RMSE cm / % tracked, (with, without) velocity
                   "robot": ("17.1 / 100", "29.3 / 100")},
 }
 LEVY_MAXIMUM = 396.14  # Eq. 6.12's global maximum
+# The plots each benchmark draws, kept beside its JSON as NAME-PLOT.png.
+PLOTS = {"optim": ["levy5_fitness.png", "kpf_vs_pf.png"], "track": ["particle_study.png"],
+         "localize": []}
 # bench track's own defaults, to say when a run was reduced.
 TRACK_DEFAULTS = {"seeds": 10, "study_runs": 10}
 # The file each benchmark writes into its --out folder.
@@ -122,6 +126,25 @@ def machine():
             "commit": commit}
 
 
+# A short bench track whose work is the presets' timing (the first 40 frames of
+# A); the figures of its one seed and 100-particle study are not used.
+SPEED_ARGS = ["bench", "track", "--sequences", "A", "--seeds", "1", "--max-frames", "40",
+              "--speed-frames", "40", "--particles", "100", "--study-sequences", "A",
+              "--study-runs", "1"]
+
+
+def run_one(binary, argv, out):
+    """Runs `vitruvian ARGV --out OUT`; returns the seconds it took."""
+    cmd = [binary] + argv + ["--out", out, "--no-progress"]
+    print("results.py: " + " ".join(shlex.quote(c) for c in cmd), flush=True)
+    t0 = time.monotonic()
+    with open(os.devnull, "w") as devnull:
+        rc = subprocess.run(cmd, stdout=devnull, cwd=ROOT).returncode
+    if rc != 0:
+        sys.exit("results.py: error: '%s' exited with %d" % (" ".join(argv), rc))
+    return round(time.monotonic() - t0, 1)
+
+
 def run_benchmarks(args):
     binary = args.bin
     if not os.access(binary, os.X_OK):
@@ -136,25 +159,46 @@ def run_benchmarks(args):
     os.makedirs(args.json_dir, exist_ok=True)
     runs_path = os.path.join(args.json_dir, "runs.json")
     where = machine()  # the source the binary was built from, before anything changes
+
+    def record(name, command, seconds):
+        runs = load(runs_path) or {"runs": {}}
+        runs["machine"] = where
+        runs["runs"][name] = {"command": command, "seconds": seconds}
+        write_atomic(runs_path, json.dumps(runs, indent=2) + "\n")
+
     for name, argv in plan:
         if args.only and name not in args.only:
             continue
         out = os.path.join(args.work, name)
-        cmd = [binary] + argv + ["--out", out, "--no-progress"]
-        print("results.py: " + " ".join(shlex.quote(c) for c in cmd), flush=True)
-        t0 = time.monotonic()
-        with open(os.devnull, "w") as devnull:
-            rc = subprocess.run(cmd, stdout=devnull, cwd=ROOT).returncode
-        if rc != 0:
-            sys.exit("results.py: error: '%s' exited with %d" % (" ".join(argv), rc))
-        seconds = round(time.monotonic() - t0, 1)
+        seconds = run_one(binary, argv, out)
         with open(os.path.join(out, JSON_FILES[name]), encoding="utf-8") as f:
             write_atomic(os.path.join(args.json_dir, name + ".json"), f.read())
-        runs = load(runs_path) or {"runs": {}}
-        runs["machine"] = where
-        runs["runs"][name] = {"command": "vitruvian " + " ".join(shlex.quote(c) for c in argv),
-                              "seconds": seconds}
-        write_atomic(runs_path, json.dumps(runs, indent=2) + "\n")
+        for plot in PLOTS[name]:
+            target = os.path.join(args.json_dir, "%s-%s" % (name, plot))
+            if os.path.exists(os.path.join(out, plot)):
+                shutil.copyfile(os.path.join(out, plot), target + ".tmp")
+                os.replace(target + ".tmp", target)
+            elif os.path.exists(target):
+                os.remove(target)  # not drawn this time: no stale plot beside new figures
+        record(name, "vitruvian " + " ".join(shlex.quote(c) for c in argv), seconds)
+
+    # The presets' speed, best of N short runs: on a shared machine the
+    # fastest run is the one least disturbed by other work.
+    if args.speed_runs > 0 and (not args.only or "speed" in args.only):
+        best, fps, seconds = {}, {}, 0.0
+        for i in range(args.speed_runs):
+            out = os.path.join(args.work, "speed", str(i))
+            corpus = ["--corpus", os.path.join(args.work, "speed", "corpus")]
+            seconds += run_one(binary, SPEED_ARGS + corpus, out)
+            for preset, v in load(os.path.join(out, JSON_FILES["track"]))["speed"].items():
+                fps.setdefault(preset, []).append(round(v["fps"], 1))
+                if preset not in best or v["ms_per_frame"] < best[preset]["ms_per_frame"]:
+                    best[preset] = v
+        write_atomic(os.path.join(args.json_dir, "speed.json"),
+                     json.dumps({"runs": args.speed_runs, "speed": best, "fps_of_each_run": fps},
+                                indent=2) + "\n")
+        record("speed", "vitruvian " + " ".join(SPEED_ARGS) + "  (best of %d)" % args.speed_runs,
+               round(seconds, 1))
 
 
 def write_atomic(path, text):
@@ -168,6 +212,14 @@ def write_atomic(path, text):
 # The sections of results.md
 
 
+def plot(json_dir, name, file, caption):
+    """The Markdown image of a kept plot as a list of lines: none without one."""
+    path = os.path.join(json_dir, "%s-%s" % (name, file))
+    if not os.path.exists(path):
+        return []
+    return ["\n![%s](bench/%s-%s)\n" % (caption, name, file)]
+
+
 def how(runs, name):
     r = (runs or {}).get("runs", {}).get(name)
     if not r:
@@ -175,7 +227,7 @@ def how(runs, name):
     return "Measured with `%s` (%.0f s).\n" % (r["command"], r["seconds"])
 
 
-def optim_section(o, runs):
+def optim_section(o, runs, json_dir):
     s = ["## Optimisation engines (`vitruvian bench optim`, thesis ch. 3 and 6.3.2)\n"]
     if o is None:
         return s + ["Not measured: run `scripts/results.py --run` (or `--only optim`).\n"]
@@ -193,6 +245,7 @@ def optim_section(o, runs):
                    rows))
     s.append("\nThe thesis (Fig. 6.15b): p_m = 0.01 converges slowest; 0.05 and 0.10 do much "
              "better and end close together.\n")
+    s += plot(json_dir, "optim", "levy5_fitness.png", "mean best fitness per generation")
     s.append("### Mean shift: true modes of Gaussian mixtures found\n")
     rows = []
     for dim, kernels in o["mean_shift"].items():
@@ -212,6 +265,7 @@ def optim_section(o, runs):
                      fmt(pf["evaluations_per_frame"], 0), fmt(kp.get("evaluations_per_frame"), 0)])
     s.append(table(["particles", "PF RMSE", "KPF RMSE", "PF ms/frame", "KPF ms/frame",
                     "PF evaluations", "KPF evaluations"], rows))
+    s += plot(json_dir, "optim", "kpf_vs_pf.png", "RMSE against particles")
     claims = ["KPF with %d particles: RMSE %s against the PF's %s with %d: %s" %
               (c_["kpf_particles"], fmt(c_["kpf_rmse"], 3), fmt(c_["pf_rmse"], 3),
                c_["pf_particles"], "matches" if c_["kpf_matches"] else "does not match")
@@ -229,7 +283,7 @@ def optim_section(o, runs):
     return s
 
 
-def track_section(r, runs):
+def track_section(r, runs, json_dir, best_speed):
     s = ["## Pose tracker (`vitruvian bench track`, thesis 6.2.3, Tables 6.2 and 6.8)\n"]
     if r is None:
         return s + ["Not measured: run `scripts/results.py --run` (or `--only track`).\n"]
@@ -273,14 +327,26 @@ def track_section(r, runs):
                     "%.0f +- %.0f" % THESIS_STUDY[n][idx] if n in THESIS_STUDY else "-"
                     for n in counts])
         s.append(table(["particles"] + counts, rows))
-    if r.get("speed"):
-        s.append("\n### Speed per preset\n")
+        s += plot(json_dir, "track", "particle_study.png", "mu_seq against particles")
+    speed = (best_speed or {}).get("speed") or r.get("speed")
+    if speed:
+        s.append("\n### Speed per preset at 640x480\n")
+        if best_speed:
+            s.append("Best of %d runs of `%s` on the first 40 frames of A (fps of each run: %s); "
+                     "mu_seq is over those 40 frames.\n"
+                     % (best_speed["runs"], (runs or {}).get("runs", {}).get("speed", {}).get(
+                         "command", "bench track").split("  (")[0],
+                        "; ".join("%s %s" % (k, ", ".join(fmt(x) for x in v))
+                                  for k, v in best_speed["fps_of_each_run"].items())))
+        else:
+            s.append("One run, on the first frames of the first sequence (see the JSON's "
+                     "`config`); mu_seq is over those frames.\n")
         rows = []
-        for name, v in r["speed"].items():
+        for name, v in speed.items():
             f = v.get("ms_filter_stages", {})
             thesis = THESIS_SECONDS_PER_FRAME.get(name)
             rows.append([name, "%d x %d" % (v["particles"], v["mean_shift_iterations"]),
-                         fmt(v["fps"]), fmt(v["ms_per_frame"]), fmt(v["evals_per_s"]),
+                         fmt(v["fps"]), fmt(v["ms_per_frame"]), fmt(v["evals_per_s"], 0),
                          fmt(v["ms_features"]), fmt(v["ms_filter"]),
                          " / ".join(fmt(f.get(k)) for k in
                                     ("likelihood", "prior", "mean_shift", "proposal")),
@@ -289,8 +355,16 @@ def track_section(r, runs):
         s.append(table(["preset", "particles x I", "fps", "ms/frame", "evaluations/s",
                         "features ms", "filter ms", "likelihood / prior / mean shift / "
                         "proposal ms", "refine ms", "mu_seq [mm]", "thesis per frame"], rows))
-        s.append("\nTimed on the first frames of the first sequence (see the JSON's `config`).\n")
+        s.append("")
     return s
+
+
+def rmse_tracked(v):
+    if not v:
+        return "-"
+    if v.get("tracked_pct", 0) <= 0:
+        return "never tracked"
+    return "%s / %s" % (fmt(v.get("rmse_cm")), fmt(v.get("tracked_pct")))
 
 
 def localize_section(r, runs):
@@ -309,9 +383,7 @@ def localize_section(r, runs):
             kind = obj.rsplit("_", 1)[0]
             th = THESIS_LOCALIZE.get(name, {}).get(kind)
             w, wo = v.get("with_velocity", {}), v.get("without_velocity", {})
-            rows.append([scene, obj,
-                         "%s / %s" % (fmt(w.get("rmse_cm")), fmt(w.get("tracked_pct"))),
-                         "%s / %s" % (fmt(wo.get("rmse_cm")), fmt(wo.get("tracked_pct"))),
+            rows.append([scene, obj, rmse_tracked(w), rmse_tracked(wo),
                          th[0] if th else "", th[1] if th else ""])
     s.append(table(["scene/sensor", "object", "with velocity", "without velocity",
                     "thesis with", "thesis without"], rows))
@@ -381,7 +453,7 @@ def extra_sections(bench_dir):
 # The README's short table
 
 
-def readme_rows(optim, track, localize, extra_dir):
+def readme_rows(optim, track, localize, speed, extra_dir):
     rows = []
     if track:
         seq = track["sequences"]
@@ -391,7 +463,7 @@ def readme_rows(optim, track, localize, extra_dir):
                          " / ".join("%s +- %s mm" % (fmt(seq[n]["mean_mm"], 0),
                                                       fmt(seq[n]["sd_mm"], 0)) for n in ab),
                          "84-94 / 194-197 mm (own recordings, Tables 6.6, 6.8)"])
-        sp = track.get("speed", {}).get("thesis-accuracy")
+        sp = ((speed or {}).get("speed") or track.get("speed", {})).get("thesis-accuracy")
         if sp:
             rows.append(["speed, thesis-accuracy preset (%d x %d), 640x480"
                          % (sp["particles"], sp["mean_shift_iterations"]),
@@ -457,9 +529,12 @@ def main():
                    help="with --run: the benchmarks' --out folders (default: "
                         "vitruvian-out/results)")
     p.add_argument("--run", action="store_true", help="run the benchmarks first")
-    p.add_argument("--only", nargs="*", choices=["optim", "track", "localize"],
+    p.add_argument("--only", nargs="*", choices=["optim", "track", "localize", "speed"],
                    help="with --run: only these benchmarks (the others' JSON is kept)")
     p.add_argument("--quick", action="store_true", help="with --run: each benchmark's --quick")
+    p.add_argument("--speed-runs", type=int, default=5,
+                   help="with --run: time the tracker's presets this many more times and keep "
+                        "the best (0: only bench track's own timing; default 5)")
     p.add_argument("--bin", default=os.path.join(ROOT, "build", "release", "apps", "vitruvian",
                                                  "vitruvian"), help="the vitruvian binary")
     p.add_argument("--optim-args", default="", help="further options of bench optim")
@@ -477,6 +552,7 @@ def main():
     optim = load(os.path.join(d, "optim.json"))
     track = load(os.path.join(d, "track.json"))
     localize = load(os.path.join(d, "localize.json"))
+    speed = load(os.path.join(d, "speed.json"))
     runs = load(os.path.join(d, "runs.json"))
     m = (runs or {}).get("machine") or machine()
     s = ["# Results\n",
@@ -493,15 +569,15 @@ def main():
         s.append("**Reduced runs:** %s ran with `--quick` (fewer sequences, frames, seeds and "
                  "repetitions than the full benchmark); their figures have a wider spread.\n"
                  % ", ".join("`bench %s`" % n for n in quick))
-    s += optim_section(optim, runs)
-    s += track_section(track, runs)
+    s += optim_section(optim, runs, d)
+    s += track_section(track, runs, d, speed)
     s += localize_section(localize, runs)
     s += extra_sections(d)
     os.makedirs(os.path.dirname(os.path.abspath(args.out)), exist_ok=True)
     write_atomic(args.out, "\n".join(s).rstrip() + "\n")
     print("results.py: wrote " + os.path.relpath(args.out))
     if args.readme:
-        update_readme(args.readme, readme_rows(optim, track, localize, os.path.join(d, "extra")))
+        update_readme(args.readme, readme_rows(optim, track, localize, speed, os.path.join(d, "extra")))
         print("results.py: updated the table in " + os.path.relpath(args.readme))
 
 
