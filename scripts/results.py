@@ -462,12 +462,18 @@ def readme_rows(optim, track, localize, speed, extra_dir):
             rows.append(["upper-body pose, rendered " + " / ".join(ab) + " (mu_seq)",
                          " / ".join("%s +- %s mm" % (fmt(seq[n]["mean_mm"], 0),
                                                       fmt(seq[n]["sd_mm"], 0)) for n in ab),
-                         "84-94 / 194-197 mm (own recordings, Tables 6.6, 6.8)"])
-        sp = ((speed or {}).get("speed") or track.get("speed", {})).get("thesis-accuracy")
-        if sp:
-            rows.append(["speed, thesis-accuracy preset (%d x %d), 640x480"
-                         % (sp["particles"], sp["mean_shift_iterations"]),
-                         "%s fps" % fmt(sp["fps"]), "4.46 s per frame (Table 6.8)"])
+                         "78-94 / 89-197 mm (own recordings, Tables 6.2, 6.6, 6.8)"])
+        sp = (speed or {}).get("speed") or track.get("speed", {})
+        names = [n for n in ("default", "thesis-accuracy") if n in sp]
+        if names:
+            rows.append(["frames per second at 640x480, %s (%s)%s"
+                         % (" / ".join(names),
+                            " / ".join("%d x %d" % (sp[n]["particles"],
+                                                    sp[n]["mean_shift_iterations"])
+                                       for n in names),
+                            ", best of %d" % speed["runs"] if speed else ""),
+                         " / ".join("%s fps" % fmt(sp[n]["fps"]) for n in names),
+                         "thesis-accuracy: 4.46 s per frame (Table 6.8)"])
     if localize:
         people = [(o["with_velocity"]["rmse_cm"], o["with_velocity"]["tracked_pct"])
                   for objs in localize["tracking"].values()
@@ -490,8 +496,9 @@ def readme_rows(optim, track, localize, speed, extra_dir):
         if claim:
             c = claim[-1]
             rows.append(["KPF with a fifth of the particles against CONDENSATION (14-D)",
-                         "RMSE %s vs %s: %s" % (fmt(c["kpf_rmse"], 3), fmt(c["pf_rmse"], 3),
-                                                "matches" if c["kpf_matches"] else "worse"),
+                         "%d vs %d particles: RMSE %s vs %s, %s"
+                         % (c["kpf_particles"], c["pf_particles"], fmt(c["kpf_rmse"], 3),
+                            fmt(c["pf_rmse"], 3), "matches" if c["kpf_matches"] else "worse"),
                          "matches (Chang et al., 3.3.2)"])
         lv = list(optim["levy5"].values())
         if lv:
@@ -561,8 +568,11 @@ def main():
          "Every figure below comes from the JSON the `vitruvian bench` commands write; "
          "`scripts/results.py --run` measures them again and rewrites this file and the "
          "table in the README. What each benchmark does: [benchmarks.md](benchmarks.md).\n",
-         "Machine: %s, %s hardware threads, %s; commit %s. Timings depend on the machine and "
-         "on what else runs on it; accuracy figures do not (every run is seeded).\n"
+         "Machine: %s, %s hardware threads, %s; release build of commit %s. Timings depend "
+         "on the machine and on what else runs on it (on a machine shared with other builds "
+         "they vary by a factor of two or more: hence the best of several runs); accuracy "
+         "figures do not (every run is seeded, and the thread count never changes a "
+         "result).\n"
          % (m["cpu"], m["hardware_threads"], m["system"], m["commit"])]
     quick = [n for n, r in (runs or {}).get("runs", {}).items() if "--quick" in r["command"]]
     if quick:
