@@ -1,1 +1,1 @@
-vitruvian_module(core)
+vitruvian_module(core TESTS core_test.cpp)

@@ -8,6 +8,7 @@
 #include <sstream>
 #include <thread>
 
+#include "core/check_option.hpp"
 #include "core/error.hpp"
 #include "evaluation/statistics.hpp"
 #include "evaluation/test_functions.hpp"
@@ -24,19 +25,19 @@ using namespace vitruvian::optim;
 using Clock = std::chrono::steady_clock;
 
 void OptimSuiteOptions::check() const {
-  require(levy_runs >= 1, "levy_runs", "must be >= 1");
-  require(levy_generations >= 1, "levy_generations", "must be >= 1");
-  require(levy_population >= 2, "levy_population", "must be >= 2");
+  VITRUVIAN_CHECK_OPTION_GE(levy_runs, 1);
+  VITRUVIAN_CHECK_OPTION_GE(levy_generations, 1);
+  VITRUVIAN_CHECK_OPTION_GE(levy_population, 2);
   require(!mutation_rates.empty(), "mutation_rates", "needs at least one rate");
-  for (double p : mutation_rates) require(p >= 0 && p <= 1, "mutation_rates", "must lie in [0, 1]");
-  for (int d : mean_shift_dims) require(d >= 1, "mean_shift_dims", "must be >= 1");
-  require(mean_shift_trials >= 1, "mean_shift_trials", "must be >= 1");
-  for (int n : particle_counts) require(n >= 2, "particle_counts", "must be >= 2");
-  require(kpf_seeds >= 1, "kpf_seeds", "must be >= 1");
-  require(kpf_frames >= 10, "kpf_frames", "must be >= 10");
-  require(kpf_iterations >= 1, "kpf_iterations", "must be >= 1");
-  require(kpf_bandwidth_scale > 0.0, "kpf_bandwidth_scale", "must be > 0");
-  require(threads >= 0, "threads", "must be >= 0");
+  VITRUVIAN_CHECK_OPTION_EACH_IN(mutation_rates, 0.0, 1.0);
+  VITRUVIAN_CHECK_OPTION_EACH_GE(mean_shift_dims, 1);
+  VITRUVIAN_CHECK_OPTION_GE(mean_shift_trials, 1);
+  VITRUVIAN_CHECK_OPTION_EACH_GE(particle_counts, 2);
+  VITRUVIAN_CHECK_OPTION_GE(kpf_seeds, 1);
+  VITRUVIAN_CHECK_OPTION_GE(kpf_frames, 10);
+  VITRUVIAN_CHECK_OPTION_GE(kpf_iterations, 1);
+  VITRUVIAN_CHECK_OPTION_GT(kpf_bandwidth_scale, 0.0);
+  VITRUVIAN_CHECK_OPTION_GE(threads, 0);
 }
 
 namespace {

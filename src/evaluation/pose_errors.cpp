@@ -5,6 +5,7 @@
 #include <map>
 
 #include "body/kinematics.hpp"
+#include "core/check_option.hpp"
 #include "core/error.hpp"
 
 namespace vitruvian::evaluation {
@@ -22,7 +23,7 @@ double marker_distance(const std::vector<Eigen::Vector3d>& truth,
 }
 
 void PoseErrorOptions::check() const {
-  require(pck_threshold_mm > 0.0, "pck_threshold_mm", "must be > 0");
+  VITRUVIAN_CHECK_OPTION_GT(pck_threshold_mm, 0.0);
 }
 
 PoseErrors evaluate_poses(const GroundTruth& truth, const body::PoseSequence& estimate,

@@ -5,6 +5,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
 
+#include "core/check_option.hpp"
 #include "core/error.hpp"
 #include "evaluation/ground_truth.hpp"
 #include "evaluation/pose_errors.hpp"
@@ -15,11 +16,11 @@
 namespace vitruvian::evaluation {
 
 void TrackSuiteOptions::check() const {
-  require(seeds >= 1, "seeds", "must be >= 1");
-  require(study_runs >= 1, "study_runs", "must be >= 1");
-  require(speed_frames >= 2, "speed_frames", "must be >= 2");
-  require(max_frames >= 0, "max_frames", "must be >= 0");
-  for (int n : particle_counts) require(n >= 2, "particle_counts", "every count must be >= 2");
+  VITRUVIAN_CHECK_OPTION_GE(seeds, 1);
+  VITRUVIAN_CHECK_OPTION_GE(study_runs, 1);
+  VITRUVIAN_CHECK_OPTION_GE(speed_frames, 2);
+  VITRUVIAN_CHECK_OPTION_GE(max_frames, 0);
+  VITRUVIAN_CHECK_OPTION_EACH_GE(particle_counts, 2);
   tracker.check();
 }
 

@@ -4,12 +4,13 @@
 #include <stdexcept>
 #include <string>
 
+#include "core/check_option.hpp"
 #include "core/error.hpp"
 
 namespace vitruvian::optim {
 
 void BatchOptions::check() const {
-  require(threads >= 0, "threads", "must be >= 0 (0 = all hardware threads)");
+  VITRUVIAN_CHECK_OPTION_GE(threads, 0, "0 = all hardware threads");
 }
 
 void evaluate_batch(ThreadPool& pool, const BatchObservation& observation, ConstStatesRef states,

@@ -9,6 +9,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "core/check_option.hpp"
 #include "core/error.hpp"
 #include "optim/estimates.hpp"
 #include "optim/resampling.hpp"
@@ -16,18 +17,16 @@
 namespace vitruvian::optim {
 
 void GeneticAlgorithmOptions::check() const {
-  require(population >= 2, "population", "must be >= 2");
-  require(max_generations >= 1, "max_generations", "must be >= 1");
-  require(eta_max >= 1.0 && eta_max <= 2.0, "eta_max", "must lie in [1, 2]");
-  require(mutation_probability >= 0.0 && mutation_probability <= 1.0, "mutation_probability",
-          "must lie in [0, 1]");
-  require(mutation_sigma > 0.0, "mutation_sigma", "must be > 0");
-  require(crossover_probability >= 0.0 && crossover_probability <= 1.0, "crossover_probability",
-          "must lie in [0, 1]");
-  require(elites >= 0 && elites < population, "elites", "must lie in [0, population)");
-  require(stagnation_generations >= 0, "stagnation_generations", "must be >= 0");
-  require(stagnation_tolerance >= 0.0, "stagnation_tolerance", "must be >= 0");
-  require(result_k >= 1 && result_k <= population, "result_k", "must lie in [1, population]");
+  VITRUVIAN_CHECK_OPTION_GE(population, 2);
+  VITRUVIAN_CHECK_OPTION_GE(max_generations, 1);
+  VITRUVIAN_CHECK_OPTION_IN(eta_max, 1.0, 2.0);
+  VITRUVIAN_CHECK_OPTION_IN(mutation_probability, 0.0, 1.0);
+  VITRUVIAN_CHECK_OPTION_GT(mutation_sigma, 0.0);
+  VITRUVIAN_CHECK_OPTION_IN(crossover_probability, 0.0, 1.0);
+  VITRUVIAN_CHECK_OPTION_IN_RIGHT_OPEN(elites, 0, population);
+  VITRUVIAN_CHECK_OPTION_GE(stagnation_generations, 0);
+  VITRUVIAN_CHECK_OPTION_GE(stagnation_tolerance, 0.0);
+  VITRUVIAN_CHECK_OPTION_IN(result_k, 1, population);
   if (target_fitness) require(std::isfinite(*target_fitness), "target_fitness", "must be finite");
   batch.check();
 }

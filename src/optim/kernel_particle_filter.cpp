@@ -4,6 +4,7 @@
 #include <cmath>
 #include <vector>
 
+#include "core/check_option.hpp"
 #include "core/error.hpp"
 #include "core/timing.hpp"
 #include "optim/resampling.hpp"
@@ -48,7 +49,7 @@ std::size_t rate_groups(const DistinctRows& now, ConstStatesRef states, ConstSta
 
 void KernelParticleFilterOptions::check(int dims) const {
   filter.check();
-  require(mean_shift_iterations >= 0, "mean_shift_iterations", "must be >= 0");
+  VITRUVIAN_CHECK_OPTION_GE(mean_shift_iterations, 0);
   if (bandwidth.size() != dims)
     throw OptionError("bandwidth", "needs one entry per dimension (" + std::to_string(dims) +
                                        "), got " + std::to_string(bandwidth.size()));
@@ -58,8 +59,8 @@ void KernelParticleFilterOptions::check(int dims) const {
   schedule.check("schedule.");
   if (!kernel.has_shadow())
     throw OptionError("kernel", "the unity kernel has no usable shadow; use epanechnikov");
-  require(mode_distance >= 0.0, "mode_distance", "must be >= 0");
-  require(prior_samples >= 0, "prior_samples", "must be >= 0 (0: every predecessor)");
+  VITRUVIAN_CHECK_OPTION_GE(mode_distance, 0.0);
+  VITRUVIAN_CHECK_OPTION_GE(prior_samples, 0, "0: every predecessor");
 }
 
 KernelParticleFilter::KernelParticleFilter(int dims, KernelParticleFilterOptions options,

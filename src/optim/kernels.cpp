@@ -4,30 +4,22 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "core/enum_names.hpp"
 #include "core/error.hpp"
 
 namespace vitruvian::optim {
 
-const char* to_string(KernelType type) {
-  switch (type) {
-    case KernelType::kEpanechnikov:
-      return "epanechnikov";
-    case KernelType::kGaussian:
-      return "gaussian";
-    case KernelType::kTruncatedGaussian:
-      return "truncated-gaussian";
-    case KernelType::kUnity:
-      return "unity";
-  }
-  return "unknown";
-}
+namespace {
+constexpr EnumNames<KernelType, 4> kKernelNames{{{KernelType::kEpanechnikov, "epanechnikov"},
+                                                 {KernelType::kGaussian, "gaussian"},
+                                                 {KernelType::kTruncatedGaussian, "truncated-gaussian"},
+                                                 {KernelType::kUnity, "unity"}}};
+}  // namespace
+
+const char* to_string(KernelType type) { return enum_name(kKernelNames, type); }
 
 KernelType parse_kernel_type(const std::string& name, const char* option) {
-  for (auto t : {KernelType::kEpanechnikov, KernelType::kGaussian, KernelType::kTruncatedGaussian,
-                 KernelType::kUnity})
-    if (name == to_string(t)) return t;
-  throw OptionError(
-      option, "unknown kernel '" + name + "' (epanechnikov, gaussian, truncated-gaussian, unity)");
+  return parse_enum(kKernelNames, name, option, "kernel");
 }
 
 Kernel::Kernel(KernelType type, double cutoff) : type_(type), cutoff_(cutoff) {

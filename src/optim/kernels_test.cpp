@@ -84,5 +84,18 @@ TEST(Kernel, BadNamesAndCutoffsNameTheOption) {
   EXPECT_THROW(Kernel(KernelType::kTruncatedGaussian, -1.0), OptionError);
 }
 
+TEST(Kernel, NamesRoundTrip) {
+  for (auto t : {KernelType::kEpanechnikov, KernelType::kGaussian, KernelType::kTruncatedGaussian,
+                 KernelType::kUnity})
+    EXPECT_EQ(parse_kernel_type(to_string(t), "kernel"), t) << to_string(t);
+  try {
+    parse_kernel_type("triangle", "cues.kernel");
+    FAIL();
+  } catch (const OptionError& e) {
+    EXPECT_STREQ(e.what(), "option 'cues.kernel': unknown kernel 'triangle' (epanechnikov, "
+                           "gaussian, truncated-gaussian, unity)");
+  }
+}
+
 }  // namespace
 }  // namespace vitruvian::optim

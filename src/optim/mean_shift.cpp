@@ -6,6 +6,7 @@
 #include <optional>
 #include <stdexcept>
 
+#include "core/check_option.hpp"
 #include "core/error.hpp"
 #include "optim/pair_sums.hpp"
 #include "optim/point_blocks.hpp"
@@ -35,11 +36,11 @@ void MeanShiftOptions::check() const {
   if (!kernel.has_shadow())
     throw OptionError("kernel", "the unity kernel has no usable shadow; use epanechnikov");
   schedule.check("schedule.");
-  require(max_iterations >= 1, "max_iterations", "must be >= 1");
-  require(tolerance >= 0.0, "tolerance", "must be >= 0");
-  require(consecutive >= 1, "consecutive", "must be >= 1");
-  require(merge_radius > 0.0, "merge_radius", "must be > 0");
-  require(threads >= 0, "threads", "must be >= 0 (0 = all hardware threads)");
+  VITRUVIAN_CHECK_OPTION_GE(max_iterations, 1);
+  VITRUVIAN_CHECK_OPTION_GE(tolerance, 0.0);
+  VITRUVIAN_CHECK_OPTION_GE(consecutive, 1);
+  VITRUVIAN_CHECK_OPTION_GT(merge_radius, 0.0);
+  VITRUVIAN_CHECK_OPTION_GE(threads, 0, "0 = all hardware threads");
 }
 
 namespace {

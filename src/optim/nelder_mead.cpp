@@ -5,6 +5,7 @@
 #include <nlopt.hpp>
 #include <stdexcept>
 
+#include "core/check_option.hpp"
 #include "core/error.hpp"
 #include "optim/parallel.hpp"
 #include "optim/random.hpp"
@@ -14,11 +15,11 @@ namespace vitruvian::optim {
 void NelderMeadOptions::check(int dims) const {
   if (bounds.empty()) throw OptionError("bounds", "Nelder-Mead needs bounds");
   bounds.check("bounds", dims);
-  require(xtol_rel >= 0.0, "xtol_rel", "must be >= 0");
-  require(ftol_abs >= 0.0, "ftol_abs", "must be >= 0");
-  require(max_evaluations >= 1, "max_evaluations", "must be >= 1");
-  require(restarts >= 0, "restarts", "must be >= 0");
-  require(threads >= 0, "threads", "must be >= 0 (0 = all hardware threads)");
+  VITRUVIAN_CHECK_OPTION_GE(xtol_rel, 0.0);
+  VITRUVIAN_CHECK_OPTION_GE(ftol_abs, 0.0);
+  VITRUVIAN_CHECK_OPTION_GE(max_evaluations, 1);
+  VITRUVIAN_CHECK_OPTION_GE(restarts, 0);
+  VITRUVIAN_CHECK_OPTION_GE(threads, 0, "0 = all hardware threads");
   if (initial_step.size() != 0 && initial_step.size() != dims)
     throw OptionError("initial_step", "needs one entry per dimension");
   for (Eigen::Index j = 0; j < initial_step.size(); ++j)

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "core/cpu.hpp"
+#include "core/enum_names.hpp"
 #include "core/vector_math.hpp"
 
 // The 256-bit vectors pass between always-inlined helpers only, inside the
@@ -289,7 +290,12 @@ std::vector<SimdBuild> available_simd_builds() {
   return builds;
 }
 
-const char* to_string(SimdBuild build) { return build == SimdBuild::kAvx2 ? "avx2" : "portable"; }
+namespace {
+constexpr EnumNames<SimdBuild, 2> kSimdBuildNames{
+    {{SimdBuild::kPortable, "portable"}, {SimdBuild::kAvx2, "avx2"}}};
+}  // namespace
+
+const char* to_string(SimdBuild build) { return enum_name(kSimdBuildNames, build); }
 
 void add_pair_sums(SimdBuild build, PairProfile profile, double support, const PairBlock& block) {
   build_of(build)(profile, support, block);

@@ -6,17 +6,17 @@
 #include <numeric>
 #include <stdexcept>
 
+#include "core/check_option.hpp"
 #include "core/error.hpp"
 #include "core/timing.hpp"
 
 namespace vitruvian::optim {
 
 void ParticleFilterOptions::check() const {
-  require(particles >= 1, "particles", "must be >= 1");
-  require(ess_threshold >= 0.0 && ess_threshold <= 1.0, "ess_threshold", "must lie in [0, 1]");
-  require(recovery_fraction >= 0.0 && recovery_fraction < 1.0, "recovery_fraction",
-          "must lie in [0, 1[");
-  require(max_redraws >= 0, "max_redraws", "must be >= 0");
+  VITRUVIAN_CHECK_OPTION_GE(particles, 1);
+  VITRUVIAN_CHECK_OPTION_IN(ess_threshold, 0.0, 1.0);
+  VITRUVIAN_CHECK_OPTION_IN_RIGHT_OPEN(recovery_fraction, 0.0, 1.0);
+  VITRUVIAN_CHECK_OPTION_GE(max_redraws, 0);
   for (Eigen::Index j = 0; j < mode_window.size(); ++j)
     require(mode_window[j] > 0.0, "mode_window", "must be > 0 in every dimension");
   batch.check();
@@ -28,7 +28,7 @@ ParticleFilter::ParticleFilter(int dims, ParticleFilterOptions options,
       options_(std::move(options)),
       model_(std::move(model)),
       bounds_(std::move(bounds)) {
-  require(dims >= 1, "dims", "must be >= 1");
+  VITRUVIAN_CHECK_OPTION_GE(dims, 1);
   options_.check();
   if (!model_) throw OptionError("model", "a propagation model is required");
   if (!bounds_.empty()) bounds_.check("bounds", dims);

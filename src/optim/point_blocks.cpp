@@ -4,13 +4,14 @@
 #include <cmath>
 #include <numeric>
 
+#include "core/check_option.hpp"
 #include "core/error.hpp"
 
 namespace vitruvian::optim {
 
 PointBlocks::PointBlocks(ConstStatesRef points, const Eigen::VectorXd& scale, Eigen::Index leaf,
                          bool spatial) {
-  require(leaf >= 1, "leaf", "must be >= 1");
+  VITRUVIAN_CHECK_OPTION_GE(leaf, 1);
   const Eigen::Index n = points.rows(), dims = points.cols();
   const Eigen::VectorXd unit = scale.size() == dims ? scale : Eigen::VectorXd::Ones(dims);
   order_.resize(static_cast<std::size_t>(n));

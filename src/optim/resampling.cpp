@@ -4,30 +4,22 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "core/enum_names.hpp"
 #include "core/error.hpp"
 
 namespace vitruvian::optim {
 
-const char* to_string(ResamplingScheme scheme) {
-  switch (scheme) {
-    case ResamplingScheme::kMultinomial:
-      return "multinomial";
-    case ResamplingScheme::kSystematic:
-      return "systematic";
-    case ResamplingScheme::kStratified:
-      return "stratified";
-    case ResamplingScheme::kResidual:
-      return "residual";
-  }
-  return "unknown";
-}
+namespace {
+constexpr EnumNames<ResamplingScheme, 4> kSchemeNames{{{ResamplingScheme::kMultinomial, "multinomial"},
+                                                       {ResamplingScheme::kSystematic, "systematic"},
+                                                       {ResamplingScheme::kStratified, "stratified"},
+                                                       {ResamplingScheme::kResidual, "residual"}}};
+}  // namespace
+
+const char* to_string(ResamplingScheme scheme) { return enum_name(kSchemeNames, scheme); }
 
 ResamplingScheme parse_resampling_scheme(const std::string& name, const char* option) {
-  for (auto s : {ResamplingScheme::kMultinomial, ResamplingScheme::kSystematic,
-                 ResamplingScheme::kStratified, ResamplingScheme::kResidual})
-    if (name == to_string(s)) return s;
-  throw OptionError(option, "unknown resampling scheme '" + name +
-                                "' (multinomial, systematic, stratified, residual)");
+  return parse_enum(kSchemeNames, name, option, "resampling scheme");
 }
 
 namespace {

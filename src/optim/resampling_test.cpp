@@ -4,6 +4,8 @@
 
 #include <cmath>
 
+#include "core/error.hpp"
+
 namespace vitruvian::optim {
 namespace {
 
@@ -48,6 +50,20 @@ TEST(Resampling, SystematicAndResidualGiveFloorOrCeilingOfTheExpectedCount) {
         }
       }
     }
+  }
+}
+
+TEST(Resampling, SchemeNamesRoundTrip) {
+  for (auto s : {ResamplingScheme::kMultinomial, ResamplingScheme::kSystematic,
+                 ResamplingScheme::kStratified, ResamplingScheme::kResidual})
+    EXPECT_EQ(parse_resampling_scheme(to_string(s), "resampling"), s) << to_string(s);
+  try {
+    parse_resampling_scheme("none", "filter.resampling");
+    FAIL();
+  } catch (const OptionError& e) {
+    EXPECT_EQ(e.option(), "filter.resampling");
+    EXPECT_STREQ(e.what(), "option 'filter.resampling': unknown resampling scheme 'none' "
+                           "(multinomial, systematic, stratified, residual)");
   }
 }
 

@@ -4,6 +4,7 @@
 #include <string_view>
 #include <unordered_map>
 
+#include "core/enum_names.hpp"
 #include "core/error.hpp"
 
 namespace vitruvian::optim {
@@ -62,20 +63,15 @@ void Bounds::check(const std::string& name, int dims) const {
   }
 }
 
-const char* to_string(StopReason reason) {
-  switch (reason) {
-    case StopReason::kIterationCap:
-      return "iteration cap";
-    case StopReason::kConverged:
-      return "converged";
-    case StopReason::kStagnated:
-      return "stagnated";
-    case StopReason::kTargetReached:
-      return "target reached";
-    case StopReason::kStoppedByCallback:
-      return "stopped by callback";
-  }
-  return "unknown";
-}
+namespace {
+constexpr EnumNames<StopReason, 5> kStopReasonNames{
+    {{StopReason::kIterationCap, "iteration cap"},
+     {StopReason::kConverged, "converged"},
+     {StopReason::kStagnated, "stagnated"},
+     {StopReason::kTargetReached, "target reached"},
+     {StopReason::kStoppedByCallback, "stopped by callback"}}};
+}  // namespace
+
+const char* to_string(StopReason reason) { return enum_name(kStopReasonNames, reason); }
 
 }  // namespace vitruvian::optim
