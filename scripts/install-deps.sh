@@ -17,6 +17,7 @@ packages=(
   libgtest-dev libgmock-dev googletest   # tests
   libbenchmark-dev         # micro-benchmarks (VITRUVIAN_BUILD_BENCHMARKS)
   clang-format
+  python3                  # scripts/results.py: docs/results.md from the benchmarks' JSON
 )
 
 missing=()

@@ -5,6 +5,7 @@ benchmarks' JSON output, so that no figure is copied by hand.
     scripts/results.py --run            # run the three benchmarks, then write
     scripts/results.py --run --quick    # the same with their --quick options
     scripts/results.py                  # only rewrite from the JSON already there
+    scripts/results.py --check          # exit 1 when the files differ from the JSON
 
 The benchmarks run in --work (default vitruvian-out/results: rendered
 scenes, plots, videos); the JSON they write is kept in --json-dir (default
@@ -513,7 +514,8 @@ def readme_rows(optim, track, localize, speed, extra_dir):
     return rows
 
 
-def update_readme(path, rows):
+def readme_with_table(path, rows):
+    """The README's text with the marked table replaced by `rows`."""
     with open(path, encoding="utf-8") as f:
         text = f.read()
     a, b = text.find(README_BEGIN), text.find(README_END)
@@ -521,7 +523,24 @@ def update_readme(path, rows):
         sys.exit("results.py: error: %s: no '%s' ... '%s' markers" % (path, README_BEGIN,
                                                                    README_END))
     block = README_BEGIN + "\n" + table(["what", "Vitruvian", "thesis"], rows) + "\n"
-    write_atomic(path, text[:a] + block + text[b:])
+    return text[:a] + block + text[b:]
+
+
+def write_or_check(path, text, check):
+    """Writes `text` to `path`; with `check`, only says whether the file holds it."""
+    if not check:
+        write_atomic(path, text)
+        print("results.py: wrote " + os.path.relpath(path))
+        return True
+    try:
+        with open(path, encoding="utf-8") as f:
+            same = f.read() == text
+    except OSError:
+        same = False
+    if not same:
+        print("results.py: %s is not what the benchmarks' JSON gives: run scripts/results.py"
+              % os.path.relpath(path), file=sys.stderr)
+    return same
 
 
 # --------------------------------------------------------------------------
@@ -550,7 +569,12 @@ def main():
     p.add_argument("--out", default=os.path.join(ROOT, "docs", "results.md"))
     p.add_argument("--readme", default=os.path.join(ROOT, "README.md"),
                    help="README whose marked table is rewritten ('' : none)")
+    p.add_argument("--check", action="store_true",
+                   help="write nothing; exit 1 when results.md or the README's table differs "
+                        "from what the JSON gives (a test runs this)")
     args = p.parse_args()
+    if args.check and args.run:
+        p.error("--check and --run exclude each other")
     args.json_dir, args.work = os.path.abspath(args.json_dir), os.path.abspath(args.work)
     if args.run:
         run_benchmarks(args)
@@ -583,12 +607,13 @@ def main():
     s += track_section(track, runs, d, speed)
     s += localize_section(localize, runs)
     s += extra_sections(d)
-    os.makedirs(os.path.dirname(os.path.abspath(args.out)), exist_ok=True)
-    write_atomic(args.out, "\n".join(s).rstrip() + "\n")
-    print("results.py: wrote " + os.path.relpath(args.out))
+    if not args.check:
+        os.makedirs(os.path.dirname(os.path.abspath(args.out)), exist_ok=True)
+    ok = write_or_check(args.out, "\n".join(s).rstrip() + "\n", args.check)
     if args.readme:
-        update_readme(args.readme, readme_rows(optim, track, localize, speed, os.path.join(d, "extra")))
-        print("results.py: updated the table in " + os.path.relpath(args.readme))
+        rows = readme_rows(optim, track, localize, speed, os.path.join(d, "extra"))
+        ok = write_or_check(args.readme, readme_with_table(args.readme, rows), args.check) and ok
+    sys.exit(0 if ok else 1)
 
 
 if __name__ == "__main__":

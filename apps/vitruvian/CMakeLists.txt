@@ -133,4 +133,9 @@ if(VITRUVIAN_BUILD_TESTS)
                    --no-progress --out ${CMAKE_CURRENT_BINARY_DIR}/cli-test-out)
   set_tests_properties(cli.bench_optim_quick_json PROPERTIES
     PASS_REGULAR_EXPRESSION "\"levy5\".*\"mean_shift\".*\"kpf_vs_pf\".*\"throughput\"")
+  # docs/results.md and the README's figure table are what scripts/results.py
+  # makes of the benchmarks' JSON in docs/bench: never edited by hand.
+  find_package(Python3 COMPONENTS Interpreter REQUIRED)
+  add_test(NAME docs.results_match_the_benchmarks_json
+           COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/results.py --check)
 endif()

@@ -5,7 +5,7 @@
 //
 // Ask/tell interface: pending() lists individuals whose fitness is unknown,
 // tell() supplies it, and a generation ends when none is pending, so
-// fitness can be computed anywhere (threads here, MPI workers in `tuning`).
+// fitness can be computed anywhere (threads here, or remote workers).
 #pragma once
 
 #include <cstdint>
@@ -39,23 +39,26 @@ enum class ResultKind {
 };
 
 struct GeneticAlgorithmOptions {
-  int population = 10;
-  int max_generations = 100;
+  int population = 10;        ///< >= 2; 10 as in the thesis' benchmark (6.3.2)
+  int max_generations = 100;  ///< >= 1
   FitnessScaling scaling = FitnessScaling::kLinearRanking;
   double eta_max = 1.1;  ///< expected offspring of the best, in [1, 2] (Baker)
   SelectionSampler sampler = SelectionSampler::kStochasticUniversal;
-  double mutation_probability = 0.05;  ///< p_m per gene (the thesis' choice, 6.3.2)
+  /// p_m per gene, in [0, 1]; 0.05, the thesis' choice (6.3.2).
+  double mutation_probability = 0.05;
   MutationKind mutation = MutationKind::kUniform;
-  double mutation_sigma = 0.1;         ///< kGaussian, in coded units
-  double crossover_probability = 0.6;  ///< p_c
+  double mutation_sigma = 0.1;         ///< kGaussian, in coded units, > 0
+  double crossover_probability = 0.6;  ///< p_c, in [0, 1]
+  /// The best individuals copied unchanged into the next generation, in
+  /// [0, population[; 1: the best found so far is never lost (deJong).
   int elites = 1;
   /// Stop when the mean fitness did not rise by more than stagnation_tolerance
-  /// over this many generations; 0 disables.
+  /// over this many generations; >= 0; 0 disables.
   int stagnation_generations = 0;
-  double stagnation_tolerance = 1e-9;
-  std::optional<double> target_fitness;
+  double stagnation_tolerance = 1e-9;  ///< fitness units, >= 0
+  std::optional<double> target_fitness;  ///< stop once reached (finite); none: never
   ResultKind result = ResultKind::kBestEver;
-  int result_k = 3;
+  int result_k = 3;  ///< k of kMeanOfBest, in [1, population]
   std::uint64_t seed = 1;
   BatchOptions batch{};
   void check() const;

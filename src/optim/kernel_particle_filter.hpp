@@ -12,22 +12,28 @@ namespace vitruvian::optim {
 
 struct KernelParticleFilterOptions {
   ParticleFilterOptions filter{};
-  /// I, the mean-shift iterations per time step (thesis: 2-3).
+  /// I, the mean-shift iterations per time step; >= 0 (0: CONDENSATION
+  /// alone). 3: the thesis uses 2-3.
   int mean_shift_iterations = 3;
-  /// H_0 per dimension (for the pose tracker H_0 = h B, 5.4.1). Required.
+  /// H_0 per dimension, in state units, each > 0 and finite (for the pose
+  /// tracker H_0 = h B, 5.4.1). Required: one entry per dimension.
   Eigen::VectorXd bandwidth;
-  /// H_i = 0.8^i H_0 (3.3.2).
+  /// H_i = 0.8^i H_0 (3.3.2): the windows shrink as the set gathers.
   BandwidthSchedule schedule{};
+  /// The mean shift's kernel; any but the unity kernel (whose shadow is
+  /// zero). Epanechnikov, as in the thesis: its flat shadow makes a shift
+  /// the plain mean of a window.
   Kernel kernel{KernelType::kEpanechnikov};
   /// Stop the iterations early once no particle moved more than this (in
-  /// units of the current bandwidth); 0 always runs all I iterations.
+  /// units of the current bandwidth); >= 0; 0 always runs all I iterations.
   double mode_distance = 0.0;
   /// Reweight after each shift (Eq. 3.29-3.31); off: plain likelihood weights.
   bool reweight = true;
-  /// Predecessors the prior of Eq. 3.31 sums over: 0 all, else this many
-  /// drawn by systematic resampling of the last set (copies merged, their
-  /// weights added), a Monte-Carlo estimate of the same sum. The prior costs
-  /// O(N M) instead of O(N^2), most of a 1000-particle step.
+  /// Predecessors the prior of Eq. 3.31 sums over, >= 0: 0 (default) all
+  /// (the distinct ones, with the weight of their copies: the exact sum),
+  /// else this many drawn by systematic resampling of the last set (copies
+  /// merged, their weights added), a Monte-Carlo estimate of the same sum at
+  /// O(N M) instead of O(N^2) cost.
   int prior_samples = 0;
   void check(int dims) const;
 };

@@ -13,20 +13,22 @@
 namespace vitruvian::optim {
 
 struct ParticleFilterOptions {
-  int particles = 1000;
+  int particles = 1000;  ///< N, >= 1
+  /// Systematic: one uniform draw per step, O(N), and low variance.
   ResamplingScheme resampling = ResamplingScheme::kSystematic;
   /// Resample when the effective sample size falls below ess_threshold * N;
-  /// 1.0 (the thesis' CONDENSATION) resamples at every step.
+  /// in [0, 1]. 1.0 (the thesis' CONDENSATION) resamples at every step.
   double ess_threshold = 1.0;
-  /// Share of particles drawn from the proposal each step (3.3.1: 5-10 %).
+  /// Share of particles drawn from the proposal each step, in [0, 1[
+  /// (3.3.1 suggests 5-10 %). 0: the caller's motion model recovers.
   double recovery_fraction = 0.0;
   /// Infeasible predictions are drawn again up to this many times, then
-  /// clamped into the bounds.
+  /// clamped into the bounds; >= 0.
   int max_redraws = 10;
-  /// Window (per dimension) of the dominant-mode estimate; empty: a tenth
-  /// of the bounds' extent.
+  /// Window (per dimension, state units, each > 0) of the dominant-mode
+  /// estimate; empty: a tenth of the bounds' extent.
   Eigen::VectorXd mode_window;
-  std::uint64_t seed = 1;
+  std::uint64_t seed = 1;  ///< of every particle's random stream
   BatchOptions batch{};
   void check() const;
 };
