@@ -163,8 +163,8 @@ def run_benchmarks(args):
 
     def record(name, command, seconds):
         runs = load(runs_path) or {"runs": {}}
-        runs["machine"] = where
-        runs["runs"][name] = {"command": command, "seconds": seconds}
+        runs["machine"] = {k: v for k, v in where.items() if k != "commit"}
+        runs["runs"][name] = {"command": command, "seconds": seconds, "commit": where["commit"]}
         write_atomic(runs_path, json.dumps(runs, indent=2) + "\n")
 
     for name, argv in plan:
@@ -225,7 +225,8 @@ def how(runs, name):
     r = (runs or {}).get("runs", {}).get(name)
     if not r:
         return ""
-    return "Measured with `%s` (%.0f s).\n" % (r["command"], r["seconds"])
+    return "Measured with `%s` (%.0f s, release build of commit %s).\n" % (
+        r["command"], r["seconds"], r.get("commit", "unknown"))
 
 
 def optim_section(o, runs, json_dir):
@@ -333,10 +334,11 @@ def track_section(r, runs, json_dir, best_speed):
     if speed:
         s.append("\n### Speed per preset at 640x480\n")
         if best_speed:
-            s.append("Best of %d runs of `%s` on the first 40 frames of A (fps of each run: %s); "
-                     "mu_seq is over those 40 frames.\n"
-                     % (best_speed["runs"], (runs or {}).get("runs", {}).get("speed", {}).get(
-                         "command", "bench track").split("  (")[0],
+            sr = (runs or {}).get("runs", {}).get("speed", {})
+            s.append("Best of %d runs of `%s` (release build of commit %s) on the first 40 "
+                     "frames of A (fps of each run: %s); mu_seq is over those 40 frames.\n"
+                     % (best_speed["runs"], sr.get("command", "bench track").split("  (")[0],
+                        sr.get("commit", "unknown"),
                         "; ".join("%s %s" % (k, ", ".join(fmt(x) for x in v))
                                   for k, v in best_speed["fps_of_each_run"].items())))
         else:
@@ -592,12 +594,12 @@ def main():
          "Every figure below comes from the JSON the `vitruvian bench` commands write; "
          "`scripts/results.py --run` measures them again and rewrites this file and the "
          "table in the README. What each benchmark does: [benchmarks.md](benchmarks.md).\n",
-         "Machine: %s, %s hardware threads, %s; release build of commit %s. Timings depend "
+         "Machine: %s, %s hardware threads, %s. Timings depend "
          "on the machine and on what else runs on it (on a machine shared with other builds "
          "they vary by a factor of two or more: hence the best of several runs); accuracy "
          "figures do not (every run is seeded, and the thread count never changes a "
          "result).\n"
-         % (m["cpu"], m["hardware_threads"], m["system"], m["commit"])]
+         % (m["cpu"], m["hardware_threads"], m["system"])]
     quick = [n for n, r in (runs or {}).get("runs", {}).items() if "--quick" in r["command"]]
     if quick:
         s.append("**Reduced runs:** %s ran with `--quick` (fewer sequences, frames, seeds and "
