@@ -35,42 +35,42 @@ inline std::string option_note(const char* note) { return std::string(" (") + no
 }  // namespace vitruvian::detail
 
 #define VITRUVIAN_DETAIL_CHECK_OPTION(ok, field, what, ...) \
-  ::vitruvian::require((ok), #field, std::string(what) + ::vitruvian::detail::option_note(__VA_ARGS__))
+  ::vitruvian::require((ok), #field,                        \
+                       std::string(what) + ::vitruvian::detail::option_note(__VA_ARGS__))
 
 /// field >= bound.
-#define VITRUVIAN_CHECK_OPTION_GE(field, bound, ...)                                  \
-  VITRUVIAN_DETAIL_CHECK_OPTION((field) >= (bound), field,                            \
-                                "must be >= " + ::vitruvian::detail::option_bound_text(bound) \
-                                __VA_OPT__(, ) __VA_ARGS__)
+#define VITRUVIAN_CHECK_OPTION_GE(field, bound, ...) \
+  VITRUVIAN_DETAIL_CHECK_OPTION(                     \
+      (field) >= (bound), field,                     \
+      "must be >= " + ::vitruvian::detail::option_bound_text(bound) __VA_OPT__(, ) __VA_ARGS__)
 /// field > bound.
-#define VITRUVIAN_CHECK_OPTION_GT(field, bound, ...)                                 \
-  VITRUVIAN_DETAIL_CHECK_OPTION((field) > (bound), field,                            \
-                                "must be > " + ::vitruvian::detail::option_bound_text(bound) \
-                                __VA_OPT__(, ) __VA_ARGS__)
+#define VITRUVIAN_CHECK_OPTION_GT(field, bound, ...) \
+  VITRUVIAN_DETAIL_CHECK_OPTION(                     \
+      (field) > (bound), field,                      \
+      "must be > " + ::vitruvian::detail::option_bound_text(bound) __VA_OPT__(, ) __VA_ARGS__)
 /// lo <= field <= hi.
 #define VITRUVIAN_CHECK_OPTION_IN(field, lo, hi, ...)                                          \
   VITRUVIAN_DETAIL_CHECK_OPTION((field) >= (lo) && (field) <= (hi), field,                     \
                                 "must lie in [" + ::vitruvian::detail::option_bound_text(lo) + \
-                                    ", " + ::vitruvian::detail::option_bound_text(hi) + "]"    \
-                                __VA_OPT__(, ) __VA_ARGS__)
+                                    ", " + ::vitruvian::detail::option_bound_text(hi) +        \
+                                    "]" __VA_OPT__(, ) __VA_ARGS__)
 /// lo <= field < hi.
 #define VITRUVIAN_CHECK_OPTION_IN_RIGHT_OPEN(field, lo, hi, ...)                               \
   VITRUVIAN_DETAIL_CHECK_OPTION((field) >= (lo) && (field) < (hi), field,                      \
                                 "must lie in [" + ::vitruvian::detail::option_bound_text(lo) + \
-                                    ", " + ::vitruvian::detail::option_bound_text(hi) + "["    \
-                                __VA_OPT__(, ) __VA_ARGS__)
+                                    ", " + ::vitruvian::detail::option_bound_text(hi) +        \
+                                    "[" __VA_OPT__(, ) __VA_ARGS__)
 /// Every element of the container `field` >= bound.
-#define VITRUVIAN_CHECK_OPTION_EACH_GE(field, bound, ...)                                      \
-  for (const auto& vitruvian_element_ : (field))                                               \
-  VITRUVIAN_DETAIL_CHECK_OPTION(vitruvian_element_ >= (bound), field,                          \
-                                "every element must be >= " +                                  \
-                                    ::vitruvian::detail::option_bound_text(bound)              \
-                                __VA_OPT__(, ) __VA_ARGS__)
+#define VITRUVIAN_CHECK_OPTION_EACH_GE(field, bound, ...)                                        \
+  for (const auto& vitruvian_element_ : (field))                                                 \
+  VITRUVIAN_DETAIL_CHECK_OPTION(vitruvian_element_ >= (bound), field,                            \
+                                "every element must be >= " +                                    \
+                                    ::vitruvian::detail::option_bound_text(bound) __VA_OPT__(, ) \
+                                        __VA_ARGS__)
 /// Every element of the container `field` in [lo, hi].
-#define VITRUVIAN_CHECK_OPTION_EACH_IN(field, lo, hi, ...)                                     \
-  for (const auto& vitruvian_element_ : (field))                                               \
-  VITRUVIAN_DETAIL_CHECK_OPTION(vitruvian_element_ >= (lo) && vitruvian_element_ <= (hi), field, \
-                                "every element must lie in [" +                                \
-                                    ::vitruvian::detail::option_bound_text(lo) + ", " +        \
-                                    ::vitruvian::detail::option_bound_text(hi) + "]"           \
-                                __VA_OPT__(, ) __VA_ARGS__)
+#define VITRUVIAN_CHECK_OPTION_EACH_IN(field, lo, hi, ...)                                \
+  for (const auto& vitruvian_element_ : (field))                                          \
+  VITRUVIAN_DETAIL_CHECK_OPTION(                                                          \
+      vitruvian_element_ >= (lo) && vitruvian_element_ <= (hi), field,                    \
+      "every element must lie in [" + ::vitruvian::detail::option_bound_text(lo) + ", " + \
+          ::vitruvian::detail::option_bound_text(hi) + "]" __VA_OPT__(, ) __VA_ARGS__)

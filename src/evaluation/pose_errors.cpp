@@ -22,9 +22,7 @@ double marker_distance(const std::vector<Eigen::Vector3d>& truth,
   return count > 0 ? sum / count : std::numeric_limits<double>::quiet_NaN();
 }
 
-void PoseErrorOptions::check() const {
-  VITRUVIAN_CHECK_OPTION_GT(pck_threshold_mm, 0.0);
-}
+void PoseErrorOptions::check() const { VITRUVIAN_CHECK_OPTION_GT(pck_threshold_mm, 0.0); }
 
 PoseErrors evaluate_poses(const GroundTruth& truth, const body::PoseSequence& estimate,
                           const body::BodyModel& model, const PoseErrorOptions& options) {

@@ -33,19 +33,23 @@ SequenceRun track_sequence(const std::filesystem::path& dir, const pose::Tracker
                            int max_frames = 0);
 
 struct TrackSuiteOptions {
-  std::filesystem::path corpus_dir;
+  std::filesystem::path corpus_dir;    ///< a rendered corpus (`vitruvian synth corpus`)
   std::vector<std::string> sequences;  ///< folders under corpus_dir
+  /// Seeds per sequence (seed, seed + 1, ...), >= 1. Runs are chaotic, so a
+  /// mean over fewer than about 8 seeds moves by its own spread.
   int seeds = 10;
   pose::TrackerOptions tracker{};  ///< for the sequences and the particle study
+  /// The particle study's counts (Table 6.2), each >= 2; empty: no study.
   std::vector<int> particle_counts{100, 250, 500, 750, 1000};
-  std::vector<std::string> study_sequences{"A", "B"};
-  int study_runs = 10;
+  std::vector<std::string> study_sequences{"A", "B"};  ///< Table 6.2's two sequences
+  int study_runs = 10;  ///< runs per count (seeds from seed + 1000), >= 1
   std::map<std::string, pose::TrackerOptions> presets;  ///< speed: name -> options
-  std::string speed_sequence = "A";
-  int speed_frames = 40;
-  int max_frames = 0;  ///< per sequence (0: all)
+  std::string speed_sequence = "A";                     ///< the sequence the presets are timed on
+  int speed_frames = 40;                                ///< its first frames, >= 2
+  int max_frames = 0;                                   ///< per sequence, >= 0 (0: all)
   std::uint64_t seed = 1;
   std::filesystem::path out_dir;  ///< Fig. 6.11 as PNG; empty: no files
+  /// Progress lines (stage, done, total); may be empty.
   std::function<void(const std::string&, int, int)> progress;
   void check() const;
 };

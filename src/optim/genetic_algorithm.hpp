@@ -55,7 +55,7 @@ struct GeneticAlgorithmOptions {
   /// Stop when the mean fitness did not rise by more than stagnation_tolerance
   /// over this many generations; >= 0; 0 disables.
   int stagnation_generations = 0;
-  double stagnation_tolerance = 1e-9;  ///< fitness units, >= 0
+  double stagnation_tolerance = 1e-9;    ///< fitness units, >= 0
   std::optional<double> target_fitness;  ///< stop once reached (finite); none: never
   ResultKind result = ResultKind::kBestEver;
   int result_k = 3;  ///< k of kMeanOfBest, in [1, population]

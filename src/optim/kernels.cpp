@@ -10,10 +10,11 @@
 namespace vitruvian::optim {
 
 namespace {
-constexpr EnumNames<KernelType, 4> kKernelNames{{{KernelType::kEpanechnikov, "epanechnikov"},
-                                                 {KernelType::kGaussian, "gaussian"},
-                                                 {KernelType::kTruncatedGaussian, "truncated-gaussian"},
-                                                 {KernelType::kUnity, "unity"}}};
+constexpr EnumNames<KernelType, 4> kKernelNames{
+    {{KernelType::kEpanechnikov, "epanechnikov"},
+     {KernelType::kGaussian, "gaussian"},
+     {KernelType::kTruncatedGaussian, "truncated-gaussian"},
+     {KernelType::kUnity, "unity"}}};
 }  // namespace
 
 const char* to_string(KernelType type) { return enum_name(kKernelNames, type); }

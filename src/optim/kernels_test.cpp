@@ -92,8 +92,9 @@ TEST(Kernel, NamesRoundTrip) {
     parse_kernel_type("triangle", "cues.kernel");
     FAIL();
   } catch (const OptionError& e) {
-    EXPECT_STREQ(e.what(), "option 'cues.kernel': unknown kernel 'triangle' (epanechnikov, "
-                           "gaussian, truncated-gaussian, unity)");
+    EXPECT_STREQ(e.what(),
+                 "option 'cues.kernel': unknown kernel 'triangle' (epanechnikov, "
+                 "gaussian, truncated-gaussian, unity)");
   }
 }
 

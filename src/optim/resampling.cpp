@@ -10,10 +10,11 @@
 namespace vitruvian::optim {
 
 namespace {
-constexpr EnumNames<ResamplingScheme, 4> kSchemeNames{{{ResamplingScheme::kMultinomial, "multinomial"},
-                                                       {ResamplingScheme::kSystematic, "systematic"},
-                                                       {ResamplingScheme::kStratified, "stratified"},
-                                                       {ResamplingScheme::kResidual, "residual"}}};
+constexpr EnumNames<ResamplingScheme, 4> kSchemeNames{
+    {{ResamplingScheme::kMultinomial, "multinomial"},
+     {ResamplingScheme::kSystematic, "systematic"},
+     {ResamplingScheme::kStratified, "stratified"},
+     {ResamplingScheme::kResidual, "residual"}}};
 }  // namespace
 
 const char* to_string(ResamplingScheme scheme) { return enum_name(kSchemeNames, scheme); }

@@ -62,8 +62,9 @@ TEST(Resampling, SchemeNamesRoundTrip) {
     FAIL();
   } catch (const OptionError& e) {
     EXPECT_EQ(e.option(), "filter.resampling");
-    EXPECT_STREQ(e.what(), "option 'filter.resampling': unknown resampling scheme 'none' "
-                           "(multinomial, systematic, stratified, residual)");
+    EXPECT_STREQ(e.what(),
+                 "option 'filter.resampling': unknown resampling scheme 'none' "
+                 "(multinomial, systematic, stratified, residual)");
   }
 }
 

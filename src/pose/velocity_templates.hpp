@@ -31,8 +31,8 @@ constexpr int kVelocityTemplateCount = 3;
 double template_velocity(VelocityTemplate m, double tau);
 
 struct VelocityTemplateOptions {
-  int particles = 300;        ///< per joint, >= 2
-  int window = 12;            ///< frames of velocity history compared (the window of 5.4.3), >= 2
+  int particles = 300;  ///< per joint, >= 2
+  int window = 12;      ///< frames of velocity history compared (the window of 5.4.3), >= 2
   /// The range of s_tau, a template's duration, in frames: min >= 2, max >
   /// min. 6 to 90 frames: 0.4 to 6 s at 15 fps, a quick reach to a slow
   /// pointing gesture.
