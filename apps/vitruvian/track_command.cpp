@@ -209,7 +209,8 @@ int run_track(const TrackArgs& a) {
       if (!a.no_video) video.write(overlay);
       if (a.show && show_frame(overlay)) go_on = false;  // Esc or q closes
     }
-    progress.update("track", ++done, total > 0 ? total : done);
+    ++done;
+    progress.update("track", done, total > 0 ? total : done);
     return go_on;
   });
   progress.finish();
