@@ -234,6 +234,58 @@ InitialDensity AutoInitializer::estimate_from_face(const cv::Mat& frame,
       },
       kpf.estimate().mode, nm);
   out.best = full(polished.x);
+  // An arm whose hand the image-plane elevation cannot reach (a hand in front
+  // of the body: the elbow bends) moves its four joints to put the hand on
+  // its blob, nearest to the relaxed arm: a grid of starts over the joints,
+  // each polished by Nelder-Mead (the keypoint start's per-arm stage).
+  for (int arm = 0; arm < 2 && out.dofs == 5; ++arm) {
+    const LimbId hand = arm == 0 ? LimbId::kHandRight : LimbId::kHandLeft;
+    const Eigen::Vector2d blob = arm == 0 ? *out.hand_right : *out.hand_left;
+    const int first = arm == 0 ? d::kShoulderRightPhi : d::kShoulderLeftPhi;
+    const auto miss = [&](const body::State& s) {
+      return (camera_.project(body::forward_kinematics(model_, s).to_world(hand, kHandCentre)) -
+              blob)
+          .norm();
+    };
+    if (miss(out.best) < s_hand) continue;  // the elevation reached it
+    const Eigen::Vector4d l4 = lo_full.segment<4>(first), h4 = hi_full.segment<4>(first);
+    const body::State base = out.best;
+    const Eigen::Vector4d b4 = model_.bandwidth().segment<4>(first);
+    auto arm_state = [&](const Eigen::Ref<const Eigen::VectorXd>& x) {
+      body::State s = base;
+      s.segment<4>(first) = x;
+      return s;
+    };
+    auto arm_energy = [&](const Eigen::Ref<const Eigen::VectorXd>& x) {
+      const body::State s = arm_state(x);
+      if (!body::is_valid(model_, s)) return 1e300;
+      const double m = miss(s) / s_hand;
+      // Hand on the blob; a weak pull towards the relaxed arm picks among the
+      // many arms that reach it (elbow in front or behind, 5.5.3).
+      return 0.5 * m * m + 0.02 * ((x - body::rest_pose().segment<4>(first)).cwiseQuotient(b4)).squaredNorm() / 4.0;
+    };
+    optim::NelderMeadOptions an;
+    an.bounds = optim::Bounds(l4, h4);
+    an.initial_step = 0.1 * (h4 - l4);
+    an.max_evaluations = 200;
+    an.threads = 1;
+    an.seed = options_.seed;
+    double best = arm_energy(base.segment<4>(first));
+    Eigen::Vector4d best_x = base.segment<4>(first);
+    for (double a0 : {0.2, 0.5, 0.8})
+      for (double a2 : {0.2, 0.5, 0.8})
+        for (double a3 : {0.3, 0.8}) {
+          const Eigen::Vector4d x0 = l4 + (h4 - l4).cwiseProduct(Eigen::Vector4d(a0, 0.5, a2, a3));
+          if (arm_energy(x0) >= 1e300) continue;
+          const auto r = optim::nelder_mead(
+              [&](optim::ConstStatesRef xs, optim::VectorRef v) {
+                for (Eigen::Index n = 0; n < xs.rows(); ++n) v[n] = arm_energy(xs.row(n).transpose());
+              },
+              x0, an);
+          if (r.value < best) best = r.value, best_x = r.x;
+        }
+    out.best.segment<4>(first) = best_x;
+  }
   const auto posed = body::forward_kinematics(model_, out.best);
   out.face_px_error = (camera_.project(posed.to_world(LimbId::kHead, face_point())) - face_c).norm();
   return out;

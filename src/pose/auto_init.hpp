@@ -23,10 +23,12 @@ namespace vitruvian::pose {
 
 struct AutoInitOptions {
   imaging::FaceDetectorOptions face{};
-  /// Width (mm) of the frontal cascade's box on the model's head: the box
-  /// spans cheek to cheek, some 0.9 of the head's 160 mm breadth on an adult.
-  /// Scaled with the model's head. Sets the distance: z = f * width / box px.
-  double face_width_mm = 145.0;
+  /// Width (mm) of the frontal cascade's box on the model's head, which sets
+  /// the distance (z = f * width / box px). The box is some 3.1 interpupillary
+  /// distances wide on real faces (measured: 3.0 and 3.2 on two real clips),
+  /// and an adult's interpupillary distance is 63 mm. Scaled with the
+  /// model's head.
+  double face_width_mm = 195.0;
   /// sigma_H and sigma_{H_L}, sigma_{H_R} of Eq. 5.31 as shares of the face
   /// box's width: the head's place is known to about a tenth of the face, a
   /// hand blob's centre to about half a face (a hand is about as large).

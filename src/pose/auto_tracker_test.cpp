@@ -44,6 +44,14 @@ cv::Mat render(const body::State& pose, const body::Camera& camera, bool person 
   return r.render(meshes, mats, camera, synth::Lighting{}).color;
 }
 
+/// The automatic start's options for the rendered figure: its painted face
+/// gives the cascade a smaller box than a real face does.
+AutoInitOptions painted() {
+  AutoInitOptions o;
+  o.face_width_mm = synth::kPaintedFaceWidthMm;
+  return o;
+}
+
 TEST(FaceDetection, AMissingCascadeNamesTheFileAndThePackage) {
   imaging::FaceDetectorOptions o;
   o.cascade_dir = "/nonexistent-cascades";
@@ -65,7 +73,7 @@ TEST(AutoInit, StartsOnARenderedFrontalPersonFromFaceAndHands) {
   truth[d::kShoulderLeftPsi] = -0.4;
   const cv::Mat frame = render(truth, camera);
   const auto model = synth::find_subject("anna").model();
-  AutoInitializer init(body::BodyModel::generic_adult(), camera);
+  AutoInitializer init(body::BodyModel::generic_adult(), camera, painted());
   const InitialDensity dens = init.estimate(frame);
   ASSERT_TRUE(dens.found);
   EXPECT_EQ(dens.dofs, 5);
@@ -97,11 +105,13 @@ TEST(AutoInit, HeadAndShouldersAloneStartWithTheArmsAtRest) {
   body::State truth = body::rest_pose(1000, 0);
   truth[d::kTorsoY] = 620;  // the shoulders in the lower part of the frame
   const cv::Mat frame = render(truth, camera);
-  AutoInitializer init(body::BodyModel::generic_adult(), camera);
+  AutoInitializer init(body::BodyModel::generic_adult(), camera, painted());
   const InitialDensity dens = init.estimate(frame);
   ASSERT_TRUE(dens.found);
   EXPECT_EQ(dens.dofs, 3);  // no hands seen: position only, arms hanging
-  EXPECT_NEAR(dens.best[d::kTorsoZ], truth[d::kTorsoZ], 0.12 * truth[d::kTorsoZ]);
+  // The cascade's scale steps are 10 % apart and its box varies by a few
+  // per cent more with the view: the distance from a face's size holds to 15 %.
+  EXPECT_NEAR(dens.best[d::kTorsoZ], truth[d::kTorsoZ], 0.15 * truth[d::kTorsoZ]);
   EXPECT_DOUBLE_EQ(dens.best[d::kShoulderRightPsi], body::rest_pose()[d::kShoulderRightPsi]);
 
   // The keypoint start from head and shoulders alone works too.
@@ -140,6 +150,7 @@ TEST(AutoTracker, APersonWhoLeavesAndReturnsIsTakenUpAgain) {
   TrackerOptions o;
   o.particles = 200;
   AutoTrackerOptions a;
+  a.init = painted();
   a.lost_after = 4;
   a.search_after_lost = 3;
   AutoTracker tracker(body::BodyModel::generic_adult(), camera, o, a, true);

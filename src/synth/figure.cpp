@@ -104,6 +104,9 @@ cv::Mat face_texture() {
   constexpr int kW = 512, kH = 256;
   cv::Mat t(kH, kW, CV_8UC3, cv::Scalar(255, 255, 255));
   const double du = kW / (2 * std::numbers::pi), dv = kH / std::numbers::pi;  // px per radian
+  // The frontal cascade's box on this face is some 157 mm wide on the
+  // generic head (2.5 interpupillary distances; on real faces 3.1): see
+  // kPaintedFaceWidthMm.
   const auto at = [&](double a, double b) {  // radians right of / below the front
     return cv::Point(int(std::lround(0.75 * kW + a * du)), int(std::lround(0.5 * kH + b * dv)));
   };

@@ -35,6 +35,11 @@ struct Subject {
 std::vector<Subject> builtin_subjects();
 const Subject& find_subject(const std::string& name);
 
+/// The frontal face cascade's box width (mm) on the rendered figure's painted
+/// face (measured on renders at 1.5-2.6 m): the figure's value of
+/// pose::AutoInitOptions::face_width_mm, whose default is a real face's.
+constexpr double kPaintedFaceWidthMm = 157.0;
+
 /// Materials the figure uses (skin, shirt, trousers, hair, the face: skin
 /// with a painted face), appended to `materials`; returns the index of the first.
 int add_figure_materials(const Subject& subject, const std::string& texture_dir,
