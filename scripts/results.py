@@ -15,6 +15,7 @@ regenerated without running anything):
     optim.json     vitruvian bench optim    (bench-optim.json)
     track.json     vitruvian bench track    (bench-track.json)
     localize.json  vitruvian bench localize (bench_localize.json)
+    real.json      vitruvian bench real     (bench-real.json; needs the data folder's video/)
     runs.json      the command lines, the seconds each took, machine, commit
     extra/*.json   optional: further benchmarks (real footage, real sensors),
                    each shown in its own section
@@ -63,12 +64,12 @@ THESIS_LOCALIZE = {  # Table 6.1, RMSE cm / % tracked, (with, without) velocity
 LEVY_MAXIMUM = 396.14  # Eq. 6.12's global maximum
 # The plots each benchmark draws, kept beside its JSON as NAME-PLOT.png.
 PLOTS = {"optim": ["levy5_fitness.png", "kpf_vs_pf.png"], "track": ["particle_study.png"],
-         "localize": []}
+         "localize": [], "real": []}
 # bench track's own defaults, to say when a run was reduced.
 TRACK_DEFAULTS = {"seeds": 10, "study_runs": 10}
 # The file each benchmark writes into its --out folder.
 JSON_FILES = {"optim": "bench-optim.json", "track": "bench-track.json",
-              "localize": "bench_localize.json"}
+              "localize": "bench_localize.json", "real": "bench-real.json"}
 
 
 def fmt(v, digits=1):
@@ -156,6 +157,7 @@ def run_benchmarks(args):
         ("optim", ["bench", "optim"] + quick + shlex.split(args.optim_args)),
         ("track", ["bench", "track"] + quick + shlex.split(args.track_args)),
         ("localize", ["bench", "localize"] + quick + shlex.split(args.localize_args)),
+        ("real", ["bench", "real"] + shlex.split(args.real_args)),
     ]
     os.makedirs(args.json_dir, exist_ok=True)
     runs_path = os.path.join(args.json_dir, "runs.json")
@@ -172,6 +174,10 @@ def run_benchmarks(args):
             continue
         out = os.path.join(args.work, name)
         seconds = run_one(binary, argv, out)
+        if not os.path.exists(os.path.join(out, JSON_FILES[name])):
+            print("results.py: bench %s wrote no JSON (skipped: no data?); its figures are kept"
+                  % name)
+            continue
         with open(os.path.join(out, JSON_FILES[name]), encoding="utf-8") as f:
             write_atomic(os.path.join(args.json_dir, name + ".json"), f.read())
         for plot in PLOTS[name]:
@@ -456,8 +462,53 @@ def extra_sections(bench_dir):
 # The README's short table
 
 
-def readme_rows(optim, track, localize, speed, extra_dir):
+def real_section(r, runs):
+    s = ["## Pose tracking on real footage (`vitruvian bench real`)\n"]
+    if not r:
+        return s + ["Not measured (bench real needs the data folder's `video/` clips).\n"]
+    s.append(how(runs, "real"))
+    s.append("Real clips with reference 2D keypoints from modern estimators (two such "
+             "estimators agree to 0.03-0.04 shoulder widths on arms). Errors in shoulder widths "
+             "(sw) of the reference; arms: the mean over elbows and wrists. Each clip is started "
+             "from the reference's first frame (the keypoint fit, with the person's proportions) "
+             "and automatically (face and hands, thesis 5.5; scored from the first lock on). "
+             "Working size %s px on the longer side, %s particles x %s mean-shift iterations.\n"
+             % (r["config"]["working_size"], r["config"]["particles"],
+                r["config"]["mean_shift_iterations"]))
     rows = []
+    for name, c in r["clips"].items():
+        for mode in ("reference", "automatic"):
+            if mode not in c:
+                continue
+            m = c[mode]
+            pj = m.get("per_joint_sw", {})
+            rows.append([name, mode, fmt(m.get("arms_sw"), 3),
+                         fmt(100 * m["share_arms_under"], 1) + " %" if m.get("share_arms_under")
+                         is not None else "-",
+                         "never" if m.get("frames_to_lock") is None else str(m["frames_to_lock"]),
+                         fmt(m.get("fit_rms_px")) if "fit_rms_px" in m else "-",
+                         " / ".join(fmt(pj.get(j), 2) for j in ("head", "shoulder_right",
+                                                               "shoulder_left")),
+                         " / ".join(fmt(pj.get(j), 2) for j in ("elbow_right", "elbow_left",
+                                                               "wrist_right", "wrist_left")),
+                         fmt(m.get("ms_per_tracked_frame")), fmt(m.get("fps"))])
+    s.append(table(["clip", "start", "arms (sw)", "frames under 0.5 sw", "frames to lock",
+                    "fit (px RMS)", "head / shoulders R, L (sw)", "elbows R, L / wrists R, L (sw)",
+                    "ms per tracked frame", "fps overall"], rows))
+    s.append("Targets: started from the reference, arms <= 0.25 sw; started automatically, "
+             "locked within 30 frames and arms <= 0.35 sw after it.\n")
+    return s
+
+
+def readme_rows(optim, track, localize, speed, extra_dir, real=None):
+    rows = []
+    if real and real.get("clips"):
+        rows.append(["upper-body pose, real clips: arms (elbows, wrists) against reference "
+                     "keypoints, started from the reference / automatically",
+                     ", ".join("%s %s / %s sw" % (n, fmt(c.get("reference", {}).get("arms_sw"), 2),
+                                                  fmt(c.get("automatic", {}).get("arms_sw"), 2))
+                               for n, c in real["clips"].items()),
+                     "- (the thesis: own recordings, 3D markers)"])
     if track:
         seq = track["sequences"]
         ab = [n for n in ("A", "B") if n in seq]
@@ -509,8 +560,8 @@ def readme_rows(optim, track, localize, speed, extra_dir):
                          "final mean best " + " / ".join(fmt(v["final_mean_best"], 0) for v in lv),
                          "0.01 slowest, 0.05 and 0.10 alike (Fig. 6.15b)"])
     extra = sorted(os.listdir(extra_dir)) if os.path.isdir(extra_dir) else []
-    rows.append(["*real footage, pose tracking*",
-                 "see docs/results.md" if extra else "*not measured yet*", "-"])
+    if not (real and real.get("clips")):
+        rows.append(["*real footage, pose tracking*", "*not measured yet*", "-"])
     rows.append(["*real sensors, localization*",
                  "see docs/results.md" if extra else "*not measured yet*", "-"])
     return rows
@@ -557,7 +608,7 @@ def main():
                    help="with --run: the benchmarks' --out folders (default: "
                         "vitruvian-out/results)")
     p.add_argument("--run", action="store_true", help="run the benchmarks first")
-    p.add_argument("--only", nargs="*", choices=["optim", "track", "localize", "speed"],
+    p.add_argument("--only", nargs="*", choices=["optim", "track", "localize", "real", "speed"],
                    help="with --run: only these benchmarks (the others' JSON is kept)")
     p.add_argument("--quick", action="store_true", help="with --run: each benchmark's --quick")
     p.add_argument("--speed-runs", type=int, default=5,
@@ -568,6 +619,7 @@ def main():
     p.add_argument("--optim-args", default="", help="further options of bench optim")
     p.add_argument("--track-args", default="", help="further options of bench track")
     p.add_argument("--localize-args", default="", help="further options of bench localize")
+    p.add_argument("--real-args", default="", help="further options of bench real")
     p.add_argument("--out", default=os.path.join(ROOT, "docs", "results.md"))
     p.add_argument("--readme", default=os.path.join(ROOT, "README.md"),
                    help="README whose marked table is rewritten ('' : none)")
@@ -586,6 +638,7 @@ def main():
     track = load(os.path.join(d, "track.json"))
     localize = load(os.path.join(d, "localize.json"))
     speed = load(os.path.join(d, "speed.json"))
+    real = load(os.path.join(d, "real.json"))
     runs = load(os.path.join(d, "runs.json"))
     m = (runs or {}).get("machine") or machine()
     s = ["# Results\n",
@@ -608,12 +661,13 @@ def main():
     s += optim_section(optim, runs, d)
     s += track_section(track, runs, d, speed)
     s += localize_section(localize, runs)
+    s += real_section(real, runs)
     s += extra_sections(d)
     if not args.check:
         os.makedirs(os.path.dirname(os.path.abspath(args.out)), exist_ok=True)
     ok = write_or_check(args.out, "\n".join(s).rstrip() + "\n", args.check)
     if args.readme:
-        rows = readme_rows(optim, track, localize, speed, os.path.join(d, "extra"))
+        rows = readme_rows(optim, track, localize, speed, os.path.join(d, "extra"), real)
         ok = write_or_check(args.readme, readme_with_table(args.readme, rows), args.check) and ok
     sys.exit(0 if ok else 1)
 
