@@ -10,6 +10,7 @@
 #include "optim/kernel_particle_filter.hpp"
 #include "optim/nelder_mead.hpp"
 #include "optim/propagation.hpp"
+#include "pose/keypoint_init.hpp"
 #include "pose/recovery.hpp"
 
 namespace vitruvian::pose {
@@ -248,42 +249,20 @@ InitialDensity AutoInitializer::estimate_from_face(const cv::Mat& frame,
           .norm();
     };
     if (miss(out.best) < s_hand) continue;  // the elevation reached it
-    const Eigen::Vector4d l4 = lo_full.segment<4>(first), h4 = hi_full.segment<4>(first);
-    const body::State base = out.best;
     const Eigen::Vector4d b4 = model_.bandwidth().segment<4>(first);
-    auto arm_state = [&](const Eigen::Ref<const Eigen::VectorXd>& x) {
-      body::State s = base;
-      s.segment<4>(first) = x;
-      return s;
-    };
-    auto arm_energy = [&](const Eigen::Ref<const Eigen::VectorXd>& x) {
-      const body::State s = arm_state(x);
-      if (!body::is_valid(model_, s)) return 1e300;
-      const double m = miss(s) / s_hand;
-      // Hand on the blob; a weak pull towards the relaxed arm picks among the
-      // many arms that reach it (elbow in front or behind, 5.5.3).
-      return 0.5 * m * m + 0.02 * ((x - body::rest_pose().segment<4>(first)).cwiseQuotient(b4)).squaredNorm() / 4.0;
-    };
-    optim::NelderMeadOptions an;
-    an.bounds = optim::Bounds(l4, h4);
-    an.initial_step = 0.1 * (h4 - l4);
-    an.max_evaluations = 200;
-    an.threads = 1;
-    an.seed = options_.seed;
-    double best = arm_energy(base.segment<4>(first));
-    Eigen::Vector4d best_x = base.segment<4>(first);
-    for (double a0 : {0.2, 0.5, 0.8})
-      for (double a2 : {0.2, 0.5, 0.8})
-        for (double a3 : {0.3, 0.8}) {
-          const Eigen::Vector4d x0 = l4 + (h4 - l4).cwiseProduct(Eigen::Vector4d(a0, 0.5, a2, a3));
-          if (arm_energy(x0) >= 1e300) continue;
-          const auto r = optim::nelder_mead(
-              [&](optim::ConstStatesRef xs, optim::VectorRef v) {
-                for (Eigen::Index n = 0; n < xs.rows(); ++n) v[n] = arm_energy(xs.row(n).transpose());
-              },
-              x0, an);
-          if (r.value < best) best = r.value, best_x = r.x;
-        }
+    const Eigen::Vector4d relaxed = body::rest_pose().segment<4>(first);
+    static const auto grid = arm_grid({0.2, 0.5, 0.8}, {0.5}, {0.2, 0.5, 0.8}, {0.3, 0.8});
+    const Eigen::Vector4d best_x = fit_arm(
+        model_, out.best, first,
+        [&](const body::State& s) {
+          if (!body::is_valid(model_, s)) return 1e300;
+          const double m = miss(s) / s_hand;
+          // The hand on the blob; a weak pull towards the relaxed arm picks
+          // among the many arms that reach it (elbow in front or behind, 5.5.3).
+          return 0.5 * m * m +
+                 0.005 * (s.segment<4>(first) - relaxed).cwiseQuotient(b4).squaredNorm();
+        },
+        grid, 200, options_.seed);
     out.best.segment<4>(first) = best_x;
   }
   const auto posed = body::forward_kinematics(model_, out.best);

@@ -5,6 +5,7 @@
 
 #include "body/kinematics.hpp"
 #include "body/projection.hpp"
+#include "core/enum_names.hpp"
 #include "core/error.hpp"
 
 namespace vitruvian::pose {
@@ -19,15 +20,10 @@ double ms_since(Clock::time_point t) {
 }  // namespace
 
 const char* track_status_name(TrackStatus s) {
-  switch (s) {
-    case TrackStatus::kSearching:
-      return "searching";
-    case TrackStatus::kTracking:
-      return "tracking";
-    case TrackStatus::kLost:
-      return "lost";
-  }
-  return "searching";
+  static constexpr EnumNames<TrackStatus, 3> kNames{{{TrackStatus::kSearching, "searching"},
+                                                     {TrackStatus::kTracking, "tracking"},
+                                                     {TrackStatus::kLost, "lost"}}};
+  return enum_name(kNames, s);
 }
 
 void AutoTrackerOptions::check() const {

@@ -120,36 +120,11 @@ KeypointFit fit_to_keypoints(const body::BodyModel& model, const body::Camera& c
     const int elbow_kp = arm == 0 ? coco::kRightElbow : coco::kLeftElbow;
     const int wrist_kp = arm == 0 ? coco::kRightWrist : coco::kLeftWrist;
     if (!seen(elbow_kp) && !seen(wrist_kp)) continue;  // nothing to fit: the rest pose
-    Eigen::Vector4d l4 = lo.segment<4>(first), h4 = hi.segment<4>(first);
-    auto full = [&](const Eigen::Ref<const Eigen::VectorXd>& x) {
-      body::State s = start;
-      s.segment<4>(first) = x;
-      return s;
-    };
-    optim::NelderMeadOptions nm;
-    nm.bounds = optim::Bounds(l4, h4);
-    nm.initial_step = 0.1 * (h4 - l4);
-    nm.max_evaluations = 250;
-    nm.threads = 1;
-    nm.seed = o.seed;
-    double best = std::numeric_limits<double>::infinity();
-    Eigen::Vector4d best_x = start.segment<4>(first);
-    constexpr std::array<double, 4> kAt = {0.15, 0.38, 0.62, 0.85};  // of each joint's range
-    for (double a0 : kAt)
-      for (double a1 : {0.25, 0.5, 0.75})
-        for (double a2 : kAt)
-          for (double a3 : {0.3, 0.8}) {
-            const Eigen::Vector4d x0 = l4 + (h4 - l4).cwiseProduct(Eigen::Vector4d(a0, a1, a2, a3));
-            if (cost(full(x0), false) >= 1e12) continue;  // an invalid start
-            const auto r = optim::nelder_mead(
-                [&](optim::ConstStatesRef xs, optim::VectorRef out) {
-                  for (Eigen::Index n = 0; n < xs.rows(); ++n)
-                    out[n] = cost(full(xs.row(n).transpose()), false);
-                },
-                x0, nm);
-            fit.evaluations += r.evaluations;
-            if (r.value < best) best = r.value, best_x = r.x;
-          }
+    static const auto grid = arm_grid({0.15, 0.38, 0.62, 0.85}, {0.25, 0.5, 0.75},
+                                      {0.15, 0.38, 0.62, 0.85}, {0.3, 0.8});
+    const Eigen::Vector4d best_x =
+        fit_arm(model, start, first, [&](const body::State& s) { return cost(s, false); }, grid,
+                250, o.seed, &fit.evaluations);
     start.segment<4>(first) = best_x;
   }
   // Stage 2: every joint, the torso near its stage-1 fit, the arms from
@@ -220,6 +195,50 @@ KeypointFit fit_to_keypoints(const body::BodyModel& model, const body::Camera& c
   fit.rms_px = std::sqrt(px2);
   fit.keypoints = static_cast<int>(used.size());
   return fit;
+}
+
+std::vector<Eigen::Vector4d> arm_grid(const std::vector<double>& phi,
+                                      const std::vector<double>& theta,
+                                      const std::vector<double>& psi,
+                                      const std::vector<double>& elbow) {
+  std::vector<Eigen::Vector4d> g;
+  for (double a0 : phi)
+    for (double a1 : theta)
+      for (double a2 : psi)
+        for (double a3 : elbow) g.emplace_back(a0, a1, a2, a3);
+  return g;
+}
+
+Eigen::Vector4d fit_arm(const body::BodyModel& model, const body::State& base, int first,
+                        const std::function<double(const body::State&)>& energy,
+                        const std::vector<Eigen::Vector4d>& grid, int max_evaluations,
+                        std::uint64_t seed, std::size_t* evaluations) {
+  const Eigen::Vector4d l4 = model.lower().segment<4>(first), h4 = model.upper().segment<4>(first);
+  auto full = [&](const Eigen::Ref<const Eigen::VectorXd>& x) {
+    body::State s = base;
+    s.segment<4>(first) = x;
+    return s;
+  };
+  optim::NelderMeadOptions nm;
+  nm.bounds = optim::Bounds(l4, h4);
+  nm.initial_step = 0.1 * (h4 - l4);
+  nm.max_evaluations = max_evaluations;
+  nm.threads = 1;
+  nm.seed = seed;
+  Eigen::Vector4d best_x = base.segment<4>(first);
+  double best = energy(base);
+  for (const Eigen::Vector4d& at : grid) {
+    const Eigen::Vector4d x0 = l4 + (h4 - l4).cwiseProduct(at);
+    if (energy(full(x0)) >= 1e12) continue;  // an infeasible start
+    const auto r = optim::nelder_mead(
+        [&](optim::ConstStatesRef xs, optim::VectorRef out) {
+          for (Eigen::Index n = 0; n < xs.rows(); ++n) out[n] = energy(full(xs.row(n).transpose()));
+        },
+        x0, nm);
+    if (evaluations) *evaluations += r.evaluations;
+    if (r.value < best) best = r.value, best_x = r.x;
+  }
+  return best_x;
 }
 
 }  // namespace vitruvian::pose

@@ -10,6 +10,8 @@
 #include <array>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
+#include <vector>
 #include <string>
 
 #include "body/camera.hpp"
@@ -51,5 +53,23 @@ struct KeypointFit {
 KeypointFit fit_to_keypoints(const body::BodyModel& model, const body::Camera& camera,
                              const Keypoints2D& keypoints, const body::State& rest,
                              const KeypointFitOptions& options = {});
+
+/// An arm's four joints (first_dof ... first_dof + 3) that minimise `energy`
+/// (of the full state; >= 1e12: infeasible), with the other joints as in
+/// `base`: from every start of `grid` (fractions of each joint's range), each
+/// polished by Nelder-Mead within the joint limits. An arm's two image points
+/// fix it only up to the depth flips of its two segments; a grid holds a
+/// start near each. The start `base` itself competes too. `evaluations`, when
+/// given, counts the energy calls.
+Eigen::Vector4d fit_arm(const body::BodyModel& model, const body::State& base, int first_dof,
+                        const std::function<double(const body::State&)>& energy,
+                        const std::vector<Eigen::Vector4d>& grid, int max_evaluations,
+                        std::uint64_t seed, std::size_t* evaluations = nullptr);
+
+/// The grid of fit_arm's starts: every combination of the given fractions per joint.
+std::vector<Eigen::Vector4d> arm_grid(const std::vector<double>& phi,
+                                      const std::vector<double>& theta,
+                                      const std::vector<double>& psi,
+                                      const std::vector<double>& elbow);
 
 }  // namespace vitruvian::pose
