@@ -62,6 +62,9 @@ if(VITRUVIAN_BUILD_TESTS)
     track ${cli_out}/corpus/A/frames --cascades ${cli_out}/no-cascades --no-progress --out ${cli_out}/track-nocasc)
   set_tests_properties(cli.track_missing_cascades PROPERTIES FIXTURES_REQUIRED corpus)
   file(WRITE ${cli_out}/ref-body25.jsonl "{\"type\": \"keypoints\", \"format\": \"body-25\"}\n")
+  vitruvian_expect_error(cli.evaluate_keypoints_reference_too_short "kp-seq.jsonl.*ends at frame 1.*frame 2"
+    evaluate --keypoints ${cli_out}/kp-seq.jsonl --poses ${cli_out}/track-auto/poses.jsonl)
+  set_tests_properties(cli.evaluate_keypoints_reference_too_short PROPERTIES FIXTURES_REQUIRED "corpus;autotrack")
   vitruvian_expect_error(cli.evaluate_keypoints_not_coco "ref-body25.jsonl.*coco-17"
     evaluate --keypoints ${cli_out}/ref-body25.jsonl --poses ${cli_out}/pose14.jsonl)
   vitruvian_expect_error(cli.track_keypoints_frame_missing "kp-seq.jsonl.*no frame 2"
@@ -71,7 +74,7 @@ if(VITRUVIAN_BUILD_TESTS)
   add_test(NAME cli.track_automatic_start
            COMMAND vitruvian track ${cli_out}/corpus/A/frames --camera ${cli_out}/corpus/A/camera.yml
                    --particles 60 --no-progress --out ${cli_out}/track-auto)
-  set_tests_properties(cli.track_automatic_start PROPERTIES FIXTURES_REQUIRED corpus
+  set_tests_properties(cli.track_automatic_start PROPERTIES FIXTURES_REQUIRED corpus FIXTURES_SETUP autotrack
                        PASS_REGULAR_EXPRESSION "Tracked 3 frames.*(tracking|searching)")
   vitruvian_expect_error(cli.track_camera_does_not_open "camera 57"
     track 57 --init-pose ${cli_out}/pose14.jsonl)

@@ -56,6 +56,11 @@ int run_evaluate_keypoints(const EvaluateArgs& a) {
                                      std::to_string(reference.height) + ", the poses' are " +
                                      std::to_string(estimate.width) + "x" +
                                      std::to_string(estimate.height));
+  if (estimate.frames.back() > reference.frames.back())
+    throw FileError(a.keypoints, "ends at frame " + std::to_string(reference.frames.back()) +
+                                     ", the poses go on to frame " +
+                                     std::to_string(estimate.frames.back()) +
+                                     " (a reference of another video, or a cut one?)");
   evaluation::KeypointErrorOptions o;
   o.arm_threshold = a.arm_threshold;
   o.min_confidence = a.min_confidence;

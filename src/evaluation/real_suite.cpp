@@ -98,6 +98,11 @@ nlohmann::ordered_json run_clip(const Clip& clip, const pose::KeypointSequence& 
                         pose::poses_header(run.model(), run.camera(), ro.tracker, info).dump() +
                             "\n" + jsonl.str());
   }
+  if (o.run.max_frames == 0 && !est.frames.empty() && est.frames.back() > ref.frames.back())
+    throw FileError(clip.reference.string(),
+                    "ends at frame " + std::to_string(ref.frames.back()) + ", the video " +
+                        clip.video.string() + " goes on to frame " +
+                        std::to_string(est.frames.back()));
   KeypointErrorOptions eo = o.errors;
   // Scored from the start (reference) or from the first lock on (automatic:
   // the frames before it are counted in frames_to_lock).
