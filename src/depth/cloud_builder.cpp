@@ -28,31 +28,89 @@ PointCloud to_band(const PointCloud& camera_cloud, const SceneFilterOptions& sce
 void SceneFilterOptions::check() const {
   require(max_height > min_height, "scene.max_height", "must exceed scene.min_height");
   require(background_intensity > 0, "scene.background_intensity", "must be positive");
+  require(background_rate >= 0 && background_rate <= 1, "scene.background_rate",
+          "must be in [0, 1]");
+  require(background_absorb_rate >= 0 && background_absorb_rate <= background_rate,
+          "scene.background_absorb_rate", "must be in [0, scene.background_rate]");
   require(background_depth > 0, "scene.background_depth", "must be positive");
+  ground_search.check();
 }
+
+void StereoCloudOptions::check() const {
+  block.check();
+  sgbm.check();
+  spacetime.check();
+  merge.check();
+  scene.check();
+  require(stride >= 1, "stereo.stride", "must be >= 1");
+  require(max_disparity >= 16 && max_disparity <= 1024, "stereo.max_disparity",
+          "must be in [16, 1024]");
+  require(max_width == 0 || max_width >= 64, "stereo.max_width", "must be 0 (off) or >= 64");
+}
+
+namespace {
+
+BackgroundModelOptions background_options(const SceneFilterOptions& s) {
+  BackgroundModelOptions o;
+  o.threshold = s.background_intensity;
+  o.rate = s.background_rate;
+  o.absorb_rate = s.background_absorb_rate;
+  o.exposure = s.background_exposure;
+  return o;
+}
+
+/// The rig at the working resolution: rectified straight into max_width columns.
+StereoRig working_rig(StereoRig rig, int max_width) {
+  if (max_width <= 0 || rig.size().width <= max_width) return rig;
+  return rig.scaled(static_cast<double>(max_width) / rig.size().width);
+}
+
+}  // namespace
 
 StereoCloudBuilder::StereoCloudBuilder(StereoRig rig, StereoCloudOptions options)
-    : rig_(std::move(rig)), options_(std::move(options)) {
-  options_.block.check();
-  options_.spacetime.check();
-  options_.merge.check();
-  options_.scene.check();
-  require(options_.stride >= 1, "stereo.stride", "must be >= 1");
-}
-
-cv::Mat StereoCloudBuilder::foreground(const cv::Mat& grey, const cv::Mat& reference) const {
-  cv::Mat diff, fg;
-  cv::absdiff(grey, reference, diff);
-  cv::GaussianBlur(diff, diff, {5, 5}, 0);
-  fg = diff > options_.scene.background_intensity;
-  cv::dilate(fg, fg, cv::getStructuringElement(cv::MORPH_ELLIPSE, {7, 7}));
-  return fg;
+    : rig_(working_rig(std::move(rig), options.max_width)),
+      options_(std::move(options)),
+      background_left_(background_options(options_.scene)),
+      background_right_(background_options(options_.scene)),
+      ground_search_(options_.scene.ground_search) {
+  options_.check();
+  range_ = {options_.block.min_disparity, options_.max_disparity};
 }
 
 void StereoCloudBuilder::set_reference(const cv::Mat& left_raw, const cv::Mat& right_raw) {
   auto [l, r] = rig_.rectify(left_raw, right_raw);
-  reference_left_ = to_gray8(l, "reference left").clone();
-  reference_right_ = to_gray8(r, "reference right").clone();
+  background_left_.set_reference(to_gray8(l, "reference left"));
+  background_right_.set_reference(to_gray8(r, "reference right"));
+}
+
+cv::Mat StereoCloudBuilder::dense_disparity(const cv::Mat& left, const cv::Mat& right,
+                                            DisparityRange range, const cv::Mat& mask) const {
+  if (options_.matcher == DenseMatcher::kBlock) {
+    BlockMatcherOptions o = options_.block;
+    o.min_disparity = range.lo;
+    o.max_disparity = std::max(range.hi, range.lo + 3);
+    return block_match(left, right, o, nullptr, mask);
+  }
+  OpenCvMatcherOptions o = options_.sgbm;
+  o.min_disparity = range.lo;
+  o.num_disparities = (range.hi - range.lo + 15) / 16 * 16;
+  const int hi = o.min_disparity + o.num_disparities;
+  cv::Mat out(left.size(), CV_32F, cv::Scalar(kNoDisparity));
+  // Only the rows and columns the mask needs: its bounding box, the window
+  // around it and the search range to its left (the right image's partners).
+  cv::Rect box(0, 0, left.cols, left.rows);
+  if (!mask.empty()) {
+    box = cv::boundingRect(mask);
+    if (box.empty()) return out;
+    const int pad = o.block_size + 8;
+    const int x0 = std::max(0, box.x - hi - pad), x1 = std::min(left.cols, box.br().x + pad);
+    const int y0 = std::max(0, box.y - pad), y1 = std::min(left.rows, box.br().y + pad);
+    box = cv::Rect(x0, y0, x1 - x0, y1 - y0);
+  }
+  cv::Mat d = opencv_disparity(left(box), right(box), OpenCvMatcher::kSGBM, o);
+  drop_range_ends(d, o.min_disparity, hi);
+  d.copyTo(out(box));
+  return out;
 }
 
 PointCloud StereoCloudBuilder::build(const cv::Mat& left_raw, const cv::Mat& right_raw, double fps,
@@ -63,19 +121,22 @@ PointCloud StereoCloudBuilder::build(const cv::Mat& left_raw, const cv::Mat& rig
   Frame frame{to_gray8(l, "left").clone(), to_gray8(r, "right").clone(), {}, {}};
   last_left_ = l;
   if (options_.scene.background) {
-    if (reference_left_.empty()) {
-      reference_left_ = frame.left.clone();
-      reference_right_ = frame.right.clone();
-    }
-    frame.left_foreground = foreground(frame.left, reference_left_);
+    frame.left_foreground = background_left_.apply(frame.left);
     // The right image's foreground serves the spacetime fit only.
     if (options_.velocity == VelocitySource::kSpacetime)
-      frame.right_foreground = foreground(frame.right, reference_right_);
+      frame.right_foreground = background_right_.apply(frame.right);
   }
-  // Dense points, all of them for the ground plane, the foreground ones for the
-  // objects: once the floor is known only the foreground needs a disparity.
-  const cv::Mat disparity = block_match(frame.left, frame.right, options_.block, nullptr,
-                                        options_.scene.ground ? frame.left_foreground : cv::Mat());
+  // While the floor is unknown every pixel gets a disparity over the widest
+  // search (the floor's points find it); once it is known, only the
+  // foreground, over the range the height band spans.
+  const bool searching = !options_.scene.ground;
+  if (!searching)
+    range_ = band_disparity_range(rig_, *options_.scene.ground, options_.scene.min_height,
+                                  options_.scene.max_height, options_.max_disparity);
+  else
+    range_ = {0, options_.max_disparity};
+  const cv::Mat disparity = dense_disparity(frame.left, frame.right, range_,
+                                            searching ? cv::Mat() : frame.left_foreground);
   const cv::Mat& fg = frame.left_foreground;
   PointCloud all, dense;
   const int s = options_.stride;
@@ -84,10 +145,13 @@ PointCloud StereoCloudBuilder::build(const cv::Mat& left_raw, const cv::Mat& rig
       const float d = disparity.at<float>(y, x);
       if (!has_disparity(d) || d <= 0.5f) continue;
       Point6 p{rig_.point(x, y, d), Eigen::Vector3d::Zero(), false};
-      if (!options_.scene.ground) all.push_back(p);
+      if (searching) all.push_back(p);
       if (fg.empty() || fg.at<uchar>(y, x)) dense.push_back(p);
     }
-  if (!options_.scene.ground) options_.scene.ground = estimate_ground(all, options_.scene.ransac);
+  if (searching) {
+    if (const auto e = ground_search_.add(all)) options_.scene.ground = e->plane;
+    if (!ground_search_.done()) options_.scene.ground.reset();  // still pooling
+  }
   st.dense = static_cast<long>(dense.size());
   st.ms_depth = ms_since(t0);
   t0 = std::chrono::steady_clock::now();
@@ -111,7 +175,14 @@ PointCloud StereoCloudBuilder::build(const cv::Mat& left_raw, const cv::Mat& rig
       merge_velocities(dense, sparse, options_.merge);
     }
   }
-  return to_band(dense, options_.scene, st, t0, stats);
+  const auto estimate = ground_search_.estimate();
+  if (!options_.scene.ground && !estimate) {  // no plane yet: nothing to place
+    if (stats) *stats = st;
+    return {};
+  }
+  SceneFilterOptions scene = options_.scene;
+  if (!scene.ground) scene.ground = estimate->plane;  // the pool's estimate so far
+  return to_band(dense, scene, st, t0, stats);
 }
 
 TofCloudBuilder::TofCloudBuilder(DepthCamera camera, TofCloudOptions options)
@@ -144,7 +215,7 @@ PointCloud TofCloudBuilder::build(const cv::Mat& depth_raw, const cv::Mat& ampli
   const cv::Mat depth = filter_depth(depth_raw, amplitude, options_.filter);
   if (!options_.scene.ground)
     options_.scene.ground =
-        estimate_ground(depth_to_cloud(depth, camera_, 2), options_.scene.ransac);
+        estimate_ground(depth_to_cloud(depth, camera_, 2), options_.scene.ground_search.ransac);
   const cv::Mat intensity = amplitude.empty() ? depth : amplitude;
   PointCloud cloud;
   if (options_.velocity == VelocitySource::kFlow && !history_.empty())

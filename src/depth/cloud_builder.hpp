@@ -8,7 +8,10 @@
 #include <deque>
 #include <optional>
 
+#include "depth/background_model.hpp"
 #include "depth/block_matcher.hpp"
+#include "depth/disparity.hpp"
+#include "depth/ground.hpp"
 #include "depth/point_cloud.hpp"
 #include "depth/spacetime.hpp"
 #include "depth/stereo_rig.hpp"
@@ -19,24 +22,46 @@ namespace vitruvian::depth {
 enum class VelocitySource { kNone, kSpacetime, kFlow };
 
 struct SceneFilterOptions {
-  std::optional<GroundPlane> ground;  ///< empty: RANSAC on the first frame
-  RansacOptions ransac{};
+  std::optional<GroundPlane> ground;  ///< empty: RANSAC over the first frames
+  GroundSearchOptions ground_search{};
   double min_height = 0.05, max_height = 2.3;  ///< the band above the floor (m)
-  /// Mask out what matches the reference frame: the one given by
-  /// set_reference (e.g. the empty scene), else the first frame.
+  /// Mask out the static scene: a running model started from the reference
+  /// given by set_reference (e.g. the empty scene), else the first frame.
   bool background = true;
-  double background_intensity = 15.0;  ///< stereo: grey-level difference to the reference
-  double background_depth = 0.12;      ///< depth: metres (plus 3 % of the range)
+  double background_intensity = 15.0;  ///< stereo: grey-level difference to the model
+  /// Stereo: the model's update rates where the frame matches it / where it
+  /// does not (BackgroundModelOptions::rate, absorb_rate).
+  double background_rate = 0.05, background_absorb_rate = 0.004;
+  bool background_exposure = true;  ///< stereo: compensate auto exposure
+  double background_depth = 0.12;   ///< depth: metres (plus 3 % of the range)
   void check() const;
 };
 
+/// The dense matcher of the stereo path. SGBM (OpenCV's semi-global
+/// matcher) is the default: on Middlebury it is denser and more accurate
+/// than the thesis' block matcher on the block matcher's own pixels (bench
+/// localize, "stereo"), and it leaves textureless floors without the
+/// isolated wrong matches that become phantom objects.
+enum class DenseMatcher { kSgbm, kBlock };
+
 struct StereoCloudOptions {
+  DenseMatcher matcher = DenseMatcher::kSgbm;
   BlockMatcherOptions block{};
+  OpenCvMatcherOptions sgbm{};
+  /// The widest disparity search (pixels at the working resolution): the
+  /// whole search while the floor is unknown, the cap of the range the floor
+  /// and the height band give after (band_disparity_range).
+  int max_disparity = 128;
+  /// Working resolution: pairs wider than this are rectified straight into
+  /// images of this width (0: the cameras' own). People need no more than
+  /// 640 pixels; the matching's cost grows with the pixels times the range.
+  int max_width = 640;
   SpacetimeOptions spacetime{};
   VelocityMergeOptions merge{};
   VelocitySource velocity = VelocitySource::kSpacetime;
   int stride = 2;  ///< dense points from every stride-th pixel
   SceneFilterOptions scene{};
+  void check() const;
 };
 
 struct CloudStats {
@@ -49,24 +74,41 @@ class StereoCloudBuilder {
   StereoCloudBuilder(StereoRig rig, StereoCloudOptions options);
   /// World cloud of a raw (unrectified) pair at `fps`; velocities from the
   /// spacetime fit over the last three frames (none for the first two).
+  /// While the floor is being searched (no [ground] given) a frame without
+  /// a plane yet gives an empty cloud.
   PointCloud build(const cv::Mat& left, const cv::Mat& right, double fps,
                    CloudStats* stats = nullptr);
   /// The background reference (raw pair of the static scene) instead of the first frame.
   void set_reference(const cv::Mat& left, const cv::Mat& right);
-  const GroundPlane& ground() const { return *options_.scene.ground; }
+  /// The ground plane in use (while the first frames are pooled, their
+  /// estimate so far); empty while none is found.
+  std::optional<GroundPlane> ground() const {
+    if (options_.scene.ground || !ground_search_.estimate()) return options_.scene.ground;
+    return ground_search_.estimate()->plane;
+  }
+  /// How the floor was found (empty when it was given).
+  const std::optional<GroundEstimate>& ground_estimate() const { return ground_search_.estimate(); }
+  /// The disparity search of the last frame.
+  DisparityRange disparity_range() const { return range_; }
+  /// The rig at the working resolution.
   const StereoRig& rig() const { return rig_; }
   /// The last rectified left image.
   const cv::Mat& rectified_left() const { return last_left_; }
 
  private:
+  /// Dense disparity of the rectified grey pair over `range`, only where
+  /// `mask` is set when it is not empty.
+  cv::Mat dense_disparity(const cv::Mat& left, const cv::Mat& right, DisparityRange range,
+                          const cv::Mat& mask) const;
   StereoRig rig_;
   StereoCloudOptions options_;
-  /// What differs from the reference by more than the threshold (dilated).
-  cv::Mat foreground(const cv::Mat& grey, const cv::Mat& reference) const;
+  BackgroundModel background_left_, background_right_;
+  GroundSearch ground_search_;
+  DisparityRange range_;
   struct Frame {
     cv::Mat left, right, left_foreground, right_foreground;  ///< rectified grey
   };
-  cv::Mat reference_left_, reference_right_, last_left_;
+  cv::Mat last_left_;
   std::deque<Frame> history_;
 };
 
@@ -89,7 +131,7 @@ class TofCloudBuilder {
   /// The background reference (a depth image of the static scene, metres,
   /// filtered like every frame) instead of the first frame.
   void set_reference(const cv::Mat& depth, const cv::Mat& amplitude);
-  const GroundPlane& ground() const { return *options_.scene.ground; }
+  const std::optional<GroundPlane>& ground() const { return options_.scene.ground; }
   const DepthCamera& camera() const { return camera_; }
 
  private:

@@ -456,3 +456,147 @@ TEST(Tof, FlowGivesTheVelocityOfAMovingTexturedPlane) {
   // 1.5 px at 3 m with f = 200 px is 22.5 mm per frame, 0.225 m/s at 10 fps.
   EXPECT_NEAR(vx[vx.size() / 2], 1.5 * 3.0 / 200.0 * fps, 0.02);
 }
+
+namespace {
+
+/// A DepthAI calib.json of two identical pinhole cameras (f = 800 px at
+/// 1280x800, no distortion), the right one 7.5 cm to the right of the left.
+/// `from_right`: the extrinsics are given from the right camera to the left.
+std::string depthai_calib(bool from_right, double yaw_deg = 0.0) {
+  const double a = yaw_deg * M_PI / 180.0, c = std::cos(a), s = std::sin(a);
+  const auto camera = [&](int to, const std::string& rot, const std::string& t) {
+    return "{\"width\": 1280, \"height\": 800, \"intrinsicMatrix\": [[800, 0, 639.5], [0, 800, "
+           "399.5], [0, 0, 1]], \"distortionCoeff\": [0,0,0,0,0,0,0,0,0,0,0,0,0,0], "
+           "\"extrinsics\": {\"rotationMatrix\": " +
+           rot + ", \"translation\": " + t + ", \"toCameraSocket\": " + std::to_string(to) + "}}";
+  };
+  const std::string zero = "[[0,0,0],[0,0,0],[0,0,0]]", none = "{\"x\": 0, \"y\": 0, \"z\": 0}";
+  // Right from left: X_r = R X_l + T, the right camera at +7.5 cm along the left's x.
+  char rot[160], rot_t[160], t_lr[96], t_rl[96];
+  std::snprintf(rot, sizeof rot, "[[%.12f, 0, %.12f], [0, 1, 0], [%.12f, 0, %.12f]]", c, s, -s, c);
+  std::snprintf(rot_t, sizeof rot_t, "[[%.12f, 0, %.12f], [0, 1, 0], [%.12f, 0, %.12f]]", c, -s, s,
+                c);
+  // T = -R (7.5, 0, 0); the inverse: X_l = R^T X_r + (7.5, 0, 0).
+  std::snprintf(t_lr, sizeof t_lr, "{\"x\": %.12f, \"y\": 0, \"z\": %.12f}", -7.5 * c, 7.5 * s);
+  std::snprintf(t_rl, sizeof t_rl, "{\"x\": 7.5, \"y\": 0, \"z\": 0}");
+  const std::string left = from_right ? camera(-1, zero, none) : camera(2, rot, t_lr);
+  const std::string right = from_right ? camera(1, rot_t, t_rl) : camera(0, zero, none);
+  return "{\"boardName\": \"test\", \"cameraData\": [[1, " + left + "], [2, " + right +
+         "]], \"stereoRectificationData\": {\"leftCameraSocket\": 1, \"rightCameraSocket\": 2}}";
+}
+
+}  // namespace
+
+TEST(StereoRig, DepthAiCalibrationGivesKnownRectifiedParameters) {
+  const fs::path dir = temp_dir("depthai");
+  for (const bool from_right : {false, true}) {
+    std::ofstream(dir / "calib.json") << depthai_calib(from_right);
+    const auto rig = vd::StereoRig::load(dir / "calib.json");
+    // Identical cameras side by side: rectification changes nothing.
+    EXPECT_NEAR(rig.focal(), 800.0, 1e-6) << from_right;
+    EXPECT_NEAR(rig.cx(), 639.5, 1e-6);
+    EXPECT_NEAR(rig.cy(), 399.5, 1e-6);
+    EXPECT_NEAR(rig.baseline(), 0.075, 1e-9);
+    EXPECT_EQ(rig.size(), cv::Size(1280, 800));
+    // At half the working size the focal length and centre halve (pixel centres scale).
+    const auto half = rig.scaled(0.5);
+    EXPECT_EQ(half.rectified_size(), cv::Size(640, 400));
+    EXPECT_NEAR(half.focal(), 400.0, 1e-6);
+    EXPECT_NEAR(half.cx(), 319.5, 1e-6);
+    EXPECT_NEAR(half.baseline(), 0.075, 1e-9);
+  }
+  // A toed-in right camera (3 deg about y): the baseline is still the cameras' distance,
+  // and a point at 2 m straight ahead of the left camera triangulates to 2 m.
+  std::ofstream(dir / "calib.json") << depthai_calib(false, 3.0);
+  const auto rig = vd::StereoRig::load(dir / "calib.json");
+  EXPECT_NEAR(rig.baseline(), 0.075, 1e-6);
+  const cv::Mat k = (cv::Mat_<double>(3, 3) << 800, 0, 639.5, 0, 800, 399.5, 0, 0, 1);
+  const double a = 3.0 * M_PI / 180.0;
+  const cv::Mat r = (cv::Mat_<double>(3, 3) << std::cos(a), 0, std::sin(a), 0, 1, 0, -std::sin(a),
+                     0, std::cos(a));
+  const cv::Mat t = -r * (cv::Mat_<double>(3, 1) << 0.075, 0, 0);
+  const cv::Mat xl = (cv::Mat_<double>(3, 1) << 0.1, -0.05, 2.0), xr = r * xl + t;
+  const auto project = [&](const cv::Mat& x) {
+    return cv::Point2d(800 * x.at<double>(0) / x.at<double>(2) + 639.5,
+                       800 * x.at<double>(1) / x.at<double>(2) + 399.5);
+  };
+  // The rectified pixels: the raw projections through the rectifying rotation.
+  const cv::Mat r1 = rig.left_rectification();
+  const cv::Mat yl = r1 * xl;
+  std::vector<cv::Point2d> raw_l{project(xl)}, raw_r{project(xr)}, rect_l, rect_r;
+  cv::Mat r1_, r2_, p1_, p2_, q_;
+  cv::stereoRectify(k, cv::Mat(), k, cv::Mat(), {1280, 800}, r, t, r1_, r2_, p1_, p2_, q_,
+                    cv::CALIB_ZERO_DISPARITY, -1.0);
+  cv::undistortPoints(raw_l, rect_l, k, cv::Mat(), r1_, p1_);
+  cv::undistortPoints(raw_r, rect_r, k, cv::Mat(), r2_, p2_);
+  // The importer's R, T are the ones above: its rectification is theirs.
+  EXPECT_LT(cv::norm(r1 - r1_), 1e-9);
+  const double d = rect_l[0].x - rect_r[0].x;
+  const Eigen::Vector3d p = rig.point(rect_l[0].x, rect_l[0].y, d);
+  EXPECT_NEAR(p.norm(), cv::norm(yl), 1e-3);
+  EXPECT_NEAR(std::abs(rect_l[0].y - rect_r[0].y), 0.0, 1e-6);
+
+  // Bad files: one error naming the file and what is missing.
+  const auto error_of = [&](const std::string& text) {
+    std::ofstream(dir / "bad.json") << text;
+    try {
+      vd::StereoRig::load(dir / "bad.json");
+    } catch (const vitruvian::FileError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(error_of("{\"boardName\": 1}").find("has no 'cameraData'"), std::string::npos);
+  EXPECT_NE(error_of("{\"cameraData\": [").find("is not JSON"), std::string::npos);
+  std::string no_k = depthai_calib(false);
+  no_k.replace(no_k.find("intrinsicMatrix"), 15, "intrinsicMatrx");
+  EXPECT_NE(error_of(no_k).find("has no 'cameraData[left].intrinsicMatrix'"), std::string::npos)
+      << error_of(no_k);
+}
+
+TEST(StereoRig, RosCameraInfoPairGivesItsRectifiedParameters) {
+  const fs::path dir = temp_dir("ros");
+  const auto info = [&](const std::string& name, double tx) {
+    std::ofstream(dir / (name + ".yaml"))
+        << "image_width: 640\nimage_height: 480\ncamera_name: " << name
+        << "\ncamera_matrix:\n  rows: 3\n  cols: 3\n  data: [500, 0, 319.5, 0, 500, 239.5, 0, 0, 1]\n"
+           "distortion_model: plumb_bob\ndistortion_coefficients:\n  rows: 1\n  cols: 5\n"
+           "  data: [0, 0, 0, 0, 0]\nrectification_matrix:\n  rows: 3\n  cols: 3\n"
+           "  data: [1, 0, 0, 0, 1, 0, 0, 0, 1]\nprojection_matrix:\n  rows: 3\n  cols: 4\n"
+           "  data: [500, 0, 319.5, "
+        << tx << ", 0, 500, 239.5, 0, 0, 0, 1, 0]\n";
+  };
+  info("left", 0.0);
+  info("right", -500 * 0.12);
+  const auto rig = vd::StereoRig::load_ros(dir / "left.yaml", dir / "right.yaml");
+  EXPECT_NEAR(rig.focal(), 500.0, 1e-6);
+  EXPECT_NEAR(rig.baseline(), 0.12, 1e-9);
+  EXPECT_NEAR(rig.cx(), 319.5, 1e-6);
+  // One camera's file alone is not a stereo calibration.
+  EXPECT_THROW(vd::StereoRig::load(dir / "left.yaml"), vitruvian::FileError);
+  // The left file as the right: no baseline.
+  EXPECT_THROW(vd::StereoRig::load_ros(dir / "left.yaml", dir / "left.yaml"), vitruvian::FileError);
+}
+
+TEST(StereoRig, OakdOverheadCalibration) {
+  const char* data = std::getenv("VITRUVIAN_DATA");
+  const fs::path file = fs::path(data ? data : "") / "stereo/oakd-overhead/calib.json";
+  if (!data || !fs::exists(file)) GTEST_SKIP() << "no ../shared/data/stereo/oakd-overhead";
+  const auto rig = vd::StereoRig::load(file);
+  std::printf("oakd-overhead: rectified focal %.2f px, baseline %.4f m at %dx%d\n", rig.focal(),
+              rig.baseline(), rig.size().width, rig.size().height);
+  EXPECT_EQ(rig.size(), cv::Size(1280, 800));
+  // The left-right extrinsics are 7.38 cm apart (the device's nominal 7.5 cm).
+  EXPECT_NEAR(rig.baseline(), 0.07381, 2e-4);
+  // The mono cameras' focal lengths are 808 and 811 px; the rectified one is near them.
+  EXPECT_GT(rig.focal(), 780.0);
+  EXPECT_LT(rig.focal(), 830.0);
+  // The device's own rectifying rotation of the left camera agrees within 0.3 deg.
+  const cv::Mat device = (cv::Mat_<double>(3, 3) << 0.9999361634254456, -0.011187659576535225,
+                          0.0015693354653194547, 0.011186034418642521, 0.9999368786811829,
+                          0.0010405494831502438, -0.0015808776952326298, -0.0010229283943772316,
+                          0.9999982118606567);
+  cv::Mat diff_rv;
+  cv::Rodrigues(rig.left_rectification().t() * device, diff_rv);
+  EXPECT_LT(cv::norm(diff_rv) * 180.0 / M_PI, 0.3);
+}

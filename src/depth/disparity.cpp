@@ -118,8 +118,25 @@ cv::Mat to_gray8(const cv::Mat& image, const std::string& name) {
   return gray;
 }
 
+void OpenCvMatcherOptions::check() const {
+  require(min_disparity >= 0, "sgbm.min_disparity", "must be >= 0");
+  require(num_disparities >= 1, "sgbm.num_disparities", "must be >= 1");
+  require(block_size >= 1 && block_size <= 31, "sgbm.block_size", "must be in [1, 31]");
+  require(uniqueness >= 0 && uniqueness < 100, "sgbm.uniqueness", "must be in [0, 100)");
+}
+
+void drop_range_ends(cv::Mat& disparity, int lo, int hi) {
+  const float a = static_cast<float>(lo) + 1.0f, b = static_cast<float>(hi) - 2.0f;
+  for (int y = 0; y < disparity.rows; ++y) {
+    float* d = disparity.ptr<float>(y);
+    for (int x = 0; x < disparity.cols; ++x)
+      if (has_disparity(d[x]) && (d[x] < a || d[x] > b)) d[x] = kNoDisparity;
+  }
+}
+
 cv::Mat opencv_disparity(const cv::Mat& left, const cv::Mat& right, OpenCvMatcher matcher,
                          const OpenCvMatcherOptions& o) {
+  o.check();
   const cv::Mat l = to_gray8(left, "left"), r = to_gray8(right, "right");
   const int num = std::max(16, (o.num_disparities + 15) / 16 * 16);
   const int block = o.block_size | 1;
@@ -133,7 +150,9 @@ cv::Mat opencv_disparity(const cv::Mat& left, const cv::Mat& right, OpenCvMatche
   } else {
     auto sgbm = cv::StereoSGBM::create(o.min_disparity, num, block, 8 * block * block,
                                        32 * block * block, o.lr_check ? 1 : -1, 0, o.uniqueness,
-                                       100, 2, cv::StereoSGBM::MODE_SGBM);
+                                       100, 2,
+                                       o.three_way ? cv::StereoSGBM::MODE_SGBM_3WAY
+                                                   : cv::StereoSGBM::MODE_SGBM);
     sgbm->compute(l, r, raw);
   }
   cv::Mat out;

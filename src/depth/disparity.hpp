@@ -46,10 +46,19 @@ struct OpenCvMatcherOptions {
   int block_size = 7;
   int uniqueness = 10;
   bool lr_check = true;  ///< disp12MaxDiff = 1
+  /// SGBM: OpenCV's 3-way variant (five directions instead of eight: about
+  /// twice as fast, a little less accurate).
+  bool three_way = false;
+  void check() const;
 };
 /// OpenCV's matchers, converted to the convention above.
 cv::Mat opencv_disparity(const cv::Mat& left, const cv::Mat& right, OpenCvMatcher matcher,
                          const OpenCvMatcherOptions& options);
+
+/// Clears (kNoDisparity) the disparities within one pixel of either end of a
+/// search over [lo, hi): a minimum at the end of the search may be one
+/// beyond it, and a textureless patch's flat cost often ends there.
+void drop_range_ends(cv::Mat& disparity, int lo, int hi);
 
 /// A colour image of a disparity map (jet over [0, max]; black without disparity).
 cv::Mat colorize_disparity(const cv::Mat& disparity, double max_disparity);

@@ -1,6 +1,7 @@
 #include "depth/point_cloud.hpp"
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <fstream>
@@ -338,12 +339,26 @@ GroundPlane GroundPlane::from_plane(const Eigen::Vector3d& normal, double d) {
   return g;
 }
 
+void RansacOptions::check() const {
+  require(iterations >= 1, "ransac.iterations", "must be >= 1");
+  require(tolerance > 0, "ransac.tolerance", "must be positive");
+  require(tolerance_per_m >= 0, "ransac.tolerance_per_m", "must be >= 0");
+  require(max_tilt_deg > 0 && max_tilt_deg <= 90, "ransac.max_tilt_deg", "must be in (0, 90]");
+  require(up_weight >= 0, "ransac.up_weight", "must be >= 0");
+  require(up_hint.norm() > 0, "ransac.up_hint", "must not be zero");
+}
+
 GroundPlane estimate_ground(const PointCloud& cloud, const RansacOptions& o, double* share) {
+  o.check();
   if (cloud.size() < 3) throw Error("ground plane: fewer than 3 points");
   std::mt19937_64 rng(o.seed);
   std::uniform_int_distribution<std::size_t> pick(0, cloud.size() - 1);
   const Eigen::Vector3d up = o.up_hint.normalized();
-  const double cos_tilt = std::cos(o.max_tilt_deg * M_PI / 180.0);
+  const double cos_tilt = o.max_tilt_deg >= 90 ? -1.0 : std::cos(o.max_tilt_deg * M_PI / 180.0);
+  const auto inlier = [&](const Eigen::Vector3d& n, double d, const Eigen::Vector3d& p) {
+    return std::abs(n.dot(p) + d) < o.tolerance + o.tolerance_per_m * std::abs(p.z());
+  };
+  double best_score = 0;
   long best_count = 0;
   Eigen::Vector3d best_n = up;
   double best_d = 0;
@@ -354,23 +369,30 @@ GroundPlane estimate_ground(const PointCloud& cloud, const RansacOptions& o, dou
     Eigen::Vector3d n = (b - a).cross(c - a);
     if (n.norm() < 1e-9) continue;
     n.normalize();
-    if (std::abs(n.dot(up)) < cos_tilt) continue;
-    const double d = -n.dot(a);
+    double d = -n.dot(a);
+    if (d < 0) {  // towards the camera (the origin)
+      n = -n;
+      d = -d;
+    }
+    if (n.dot(up) < cos_tilt && -n.dot(up) < cos_tilt) continue;
     long count = 0;
-    for (const auto& p : cloud) count += std::abs(n.dot(p.position) + d) < o.tolerance;
-    if (count > best_count) {
+    for (const auto& p : cloud) count += inlier(n, d, p.position);
+    const double score = count * (1.0 + o.up_weight * std::max(0.0, n.dot(up)));
+    if (score > best_score) {
+      best_score = score;
       best_count = count;
       best_n = n;
       best_d = d;
     }
   }
   if (best_count < std::max<long>(3, static_cast<long>(0.03 * cloud.size())))
-    throw Error("ground plane: no plane found (set the ground plane in the configuration)");
+    throw Error("ground plane: no plane holds 3 % of the " + std::to_string(cloud.size()) +
+                " points (give [ground] in the configuration)");
   // Least-squares refinement on the inliers: the normal is the direction of least spread.
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
   std::vector<Eigen::Vector3d> in;
   for (const auto& p : cloud)
-    if (std::abs(best_n.dot(p.position) + best_d) < o.tolerance) in.push_back(p.position);
+    if (inlier(best_n, best_d, p.position)) in.push_back(p.position);
   for (const auto& p : in) mean += p;
   mean /= static_cast<double>(in.size());
   Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
@@ -380,6 +402,17 @@ GroundPlane estimate_ground(const PointCloud& cloud, const RansacOptions& o, dou
   if (n.dot(best_n) < 0) n = -n;
   if (share) *share = static_cast<double>(in.size()) / static_cast<double>(cloud.size());
   return GroundPlane::from_plane(n, -n.dot(mean));
+}
+
+CameraMount camera_mount(const GroundPlane& g) {
+  CameraMount m;
+  m.height = g.translation.z();
+  const Eigen::Vector3d z = g.rotation.col(2), x = g.rotation.col(0);
+  m.pitch_deg = std::asin(std::clamp(-z.z(), -1.0, 1.0)) * 180.0 / M_PI;
+  // from_pose: the x axis' height is -sin(roll) cos(pitch); undefined looking straight down.
+  const double cp = std::cos(m.pitch_deg * M_PI / 180.0);
+  m.roll_deg = cp > 1e-6 ? std::asin(std::clamp(-x.z() / cp, -1.0, 1.0)) * 180.0 / M_PI : 0.0;
+  return m;
 }
 
 PointCloud to_world(const PointCloud& cloud, const GroundPlane& g, double lo, double hi) {

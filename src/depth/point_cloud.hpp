@@ -71,16 +71,38 @@ struct GroundPlane {
 
 struct RansacOptions {
   int iterations = 300;
-  double tolerance = 0.03;  ///< inlier distance, metres
-  /// Only planes whose normal is within this angle of `up_hint` (camera frame) count.
-  double max_tilt_deg = 45.0;
+  double tolerance = 0.03;  ///< inlier distance at the camera, metres
+  /// Inlier distance growth per metre of depth (stereo depth noise grows
+  /// with range; 1 cm per metre keeps a floor 3 m away within 6 cm).
+  double tolerance_per_m = 0.01;
+  /// Only planes whose normal is within this angle of `up_hint` (camera
+  /// frame) count; 90: any orientation (forward, tilted, overhead mounts).
+  double max_tilt_deg = 90.0;
+  /// The camera's likely "up" (image up for a level camera). A plane's
+  /// inlier count is weighed by 1 + up_weight * max(0, n . up_hint), n
+  /// turned towards the camera: of a floor and a wall of one size the floor
+  /// wins, a plane above the camera (a ceiling) gets no bonus, and an
+  /// overhead camera's floor (normal along the optical axis), by far the
+  /// largest plane it sees, still wins.
   Eigen::Vector3d up_hint{0.0, -1.0, 0.0};
+  double up_weight = 1.0;
   std::uint64_t seed = 1;
+  void check() const;
 };
-/// The largest plane of the cloud (camera frame), refined by least squares on
-/// its inliers. FileError-free: throws Error when no plane has 3 % inliers.
+/// The largest plane of the cloud (camera frame) by the weighed inlier
+/// count above, refined by least squares on its inliers. Throws Error when
+/// no plane holds 3 % of the points.
 GroundPlane estimate_ground(const PointCloud& camera_cloud, const RansacOptions& options,
                             double* inlier_share = nullptr);
+
+/// A ground plane read back as a mount: the camera `height` above the floor,
+/// its optical axis `pitch_deg` below the horizon (90: straight down) and
+/// rolled by `roll_deg` (GroundPlane::from_pose's parameters; the yaw about
+/// the vertical is the world frame's choice).
+struct CameraMount {
+  double height = 0, pitch_deg = 0, roll_deg = 0;
+};
+CameraMount camera_mount(const GroundPlane& ground);
 
 /// Camera-frame cloud to world coordinates, keeping points with
 /// min_height <= z <= max_height (4.3.1: only points within a band above the floor).

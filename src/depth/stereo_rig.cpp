@@ -2,12 +2,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <nlohmann/json.hpp>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "core/error.hpp"
 #include "depth/disparity.hpp"
+#include "io/atomic_file.hpp"
 #include "io/cv_storage.hpp"
 
 namespace vitruvian::depth {
@@ -36,11 +38,24 @@ void StereoRig::init_rectification(const cv::Mat& k1, const cv::Mat& d1, const c
   d2_ = d2.clone();
   r_ = r.clone();
   t_ = t.clone();
-  cv::Mat r1, r2, p1, p2, q;
-  cv::stereoRectify(k1_, d1_, k2_, d2_, size_, r_, t_, r1, r2, p1, p2, q, cv::CALIB_ZERO_DISPARITY,
-                    0.0, size_);
-  cv::initUndistortRectifyMap(k1_, d1_, r1, p1, size_, CV_32FC1, map_lx_, map_ly_);
-  cv::initUndistortRectifyMap(k2_, d2_, r2, p2, size_, CV_32FC1, map_rx_, map_ry_);
+  cv::Mat q;
+  // OpenCV's default scaling (alpha -1): the rectified focal length stays near
+  // the cameras' own. Cropping to the valid pixels (alpha 0) magnifies a
+  // wide-angle lens' image (the OAK-D's mono cameras: 808 -> 929 px) and
+  // loses the floor at the image's edges.
+  cv::stereoRectify(k1_, d1_, k2_, d2_, size_, r_, t_, r1_, r2_, p1_, p2_, q,
+                    cv::CALIB_ZERO_DISPARITY, -1.0, size_);
+  init_maps(origin);
+}
+
+void StereoRig::init_maps(const std::string& origin) {
+  // Pixel centres scale about the image corner: x' = (x + 0.5) s - 0.5.
+  const cv::Mat scale = (cv::Mat_<double>(3, 3) << scale_, 0, 0.5 * scale_ - 0.5, 0, scale_,
+                         0.5 * scale_ - 0.5, 0, 0, 1);
+  const cv::Mat p1 = scale * p1_, p2 = scale * p2_;
+  const cv::Size out = rectified_size();
+  cv::initUndistortRectifyMap(k1_, d1_, r1_, p1, out, CV_16SC2, map_lx_, map_ly_);
+  cv::initUndistortRectifyMap(k2_, d2_, r2_, p2, out, CV_16SC2, map_rx_, map_ry_);
   focal_ = p1.at<double>(0, 0);
   cx_ = p1.at<double>(0, 2);
   cy_ = p1.at<double>(1, 2);
@@ -48,6 +63,26 @@ void StereoRig::init_rectification(const cv::Mat& k1, const cv::Mat& d1, const c
   if (!(baseline_ > 0))
     throw FileError(origin, "the right camera is not to the right of the left (baseline " +
                                 std::to_string(baseline_) + ")");
+}
+
+StereoRig StereoRig::scaled(double scale) const {
+  if (!(scale > 0 && scale <= 1)) throw OptionError("stereo.scale", "must be in (0, 1]");
+  StereoRig rig = *this;
+  if (scale == scale_) return rig;
+  // Relative to the raw images, whatever this rig's own scale.
+  rig.scale_ = scale;
+  rig.out_size_ = {std::max(1, static_cast<int>(std::lround(size_.width * scale))),
+                   std::max(1, static_cast<int>(std::lround(size_.height * scale)))};
+  if (p1_.empty()) {
+    const double f = focal_ / scale_, cx = (cx_ + 0.5) / scale_ - 0.5,
+                 cy = (cy_ + 0.5) / scale_ - 0.5;
+    rig.focal_ = f * scale;
+    rig.cx_ = (cx + 0.5) * scale - 0.5;
+    rig.cy_ = (cy + 0.5) * scale - 0.5;
+  } else {
+    rig.init_maps("stereo.scale");
+  }
+  return rig;
 }
 
 namespace {
@@ -68,9 +103,222 @@ cv::Mat read_matrix(const cv::FileStorage& fs, const std::string& key, const fs:
 
 }  // namespace
 
+namespace {
+
+/// A YAML file as OpenCV reads it: ROS writes no "%YAML" line, which
+/// FileStorage needs, so one is put in front of the text.
+cv::FileStorage open_yaml(const fs::path& path, const std::string& text) {
+  const std::string yaml = text.rfind("%YAML", 0) == 0 ? text : "%YAML:1.0\n" + text;
+  cv::FileStorage store;
+  try {
+    store.open(yaml, cv::FileStorage::READ | cv::FileStorage::MEMORY);
+  } catch (const cv::Exception&) {
+    // reported below
+  }
+  if (!store.isOpened()) throw FileError(path.string(), "is not a YAML file OpenCV can read");
+  return store;
+}
+
+/// A ROS camera_info file: its keys, whether or not OpenCV could read it.
+bool is_camera_info(const std::string& text) {
+  return text.find("camera_matrix:") != std::string::npos &&
+         text.find("projection_matrix:") != std::string::npos &&
+         text.find("M1:") == std::string::npos;
+}
+
+}  // namespace
+
 StereoRig StereoRig::load(const fs::path& path) {
+  if (path.extension() == ".json") return load_depthai(path);
+  if ((path.extension() == ".yaml" || path.extension() == ".yml") && fs::exists(path) &&
+      is_camera_info(io::read_text_file(path)))
+    throw FileError(path.string(),
+                    "is a ROS camera_info file of one camera: give the left and the right one");
   StereoRig rig;
   io::read_storage(path, [&](const cv::FileStorage& store) { rig = read_rig(store, path); });
+  return rig;
+}
+
+namespace {
+
+using nlohmann::json;
+
+/// The value at `key` of a DepthAI object; FileError naming the key when absent.
+const json& depthai_key(const json& j, const std::string& key, const std::string& where,
+                        const fs::path& path) {
+  if (!j.is_object() || !j.contains(key))
+    throw FileError(path.string(), "has no '" + where + key + "'");
+  return j.at(key);
+}
+
+/// A rows x cols matrix from a DepthAI array of arrays (or a flat array).
+cv::Mat depthai_matrix(const json& j, int rows, int cols, const std::string& where,
+                       const fs::path& path) {
+  std::vector<double> v;
+  const auto add = [&](const json& x) {
+    if (!x.is_number()) throw FileError(path.string(), "'" + where + "' must hold numbers");
+    v.push_back(x.get<double>());
+  };
+  if (!j.is_array()) throw FileError(path.string(), "'" + where + "' must be an array");
+  for (const auto& row : j)
+    if (row.is_array())
+      for (const auto& x : row) add(x);
+    else
+      add(row);
+  if (static_cast<int>(v.size()) != rows * cols)
+    throw FileError(path.string(), "'" + where + "' has " + std::to_string(v.size()) +
+                                       " values, expected " + std::to_string(rows * cols));
+  return cv::Mat(v, true).reshape(1, rows);
+}
+
+}  // namespace
+
+StereoRig StereoRig::load_depthai(const fs::path& path) {
+  json root;
+  try {
+    root = json::parse(io::read_text_file(path));
+  } catch (const json::parse_error& e) {
+    throw FileError(path.string(), std::string("is not JSON: ") + e.what());
+  }
+  const json& cameras = depthai_key(root, "cameraData", "", path);
+  if (!cameras.is_array()) throw FileError(path.string(), "'cameraData' must be an array");
+  int left_socket = 1, right_socket = 2;  // DepthAI's CAM_B (left) and CAM_C (right)
+  if (root.contains("stereoRectificationData")) {
+    const json& s = root["stereoRectificationData"];
+    if (s.contains("leftCameraSocket") && s["leftCameraSocket"].is_number_integer())
+      left_socket = s["leftCameraSocket"].get<int>();
+    if (s.contains("rightCameraSocket") && s["rightCameraSocket"].is_number_integer())
+      right_socket = s["rightCameraSocket"].get<int>();
+  }
+  const json *left = nullptr, *right = nullptr;
+  for (const auto& entry : cameras) {
+    if (!entry.is_array() || entry.size() != 2 || !entry[0].is_number_integer())
+      throw FileError(path.string(), "'cameraData' entries must be [socket, {...}]");
+    if (entry[0].get<int>() == left_socket) left = &entry[1];
+    if (entry[0].get<int>() == right_socket) right = &entry[1];
+  }
+  if (!left || !right)
+    throw FileError(path.string(), "has no camera at socket " +
+                                       std::to_string(left ? right_socket : left_socket) +
+                                       " (the stereo pair's " + (left ? "right" : "left") + ")");
+  const auto camera = [&](const json& c, const std::string& name, cv::Mat& k, cv::Mat& d,
+                          cv::Size& size) {
+    const std::string where = "cameraData[" + name + "].";
+    size = {depthai_key(c, "width", where, path).get<int>(),
+            depthai_key(c, "height", where, path).get<int>()};
+    k = depthai_matrix(depthai_key(c, "intrinsicMatrix", where, path), 3, 3,
+                       where + "intrinsicMatrix", path);
+    const json& dist = depthai_key(c, "distortionCoeff", where, path);
+    if (!dist.is_array() || (dist.size() != 4 && dist.size() != 5 && dist.size() != 8 &&
+                             dist.size() != 12 && dist.size() != 14))
+      throw FileError(path.string(), "'" + where + "distortionCoeff' must hold 4, 5, 8, 12 or 14 values");
+    d = depthai_matrix(dist, 1, static_cast<int>(dist.size()), where + "distortionCoeff", path);
+  };
+  StereoRig rig;
+  cv::Mat k1, d1, k2, d2;
+  cv::Size right_size;
+  camera(*left, "left", k1, d1, rig.size_);
+  camera(*right, "right", k2, d2, right_size);
+  if (rig.size_ != right_size || rig.size_.width <= 0 || rig.size_.height <= 0)
+    throw FileError(path.string(), "the left and right cameras' sizes differ or are not positive");
+  // The extrinsics between the pair: the left's towards the right, else the right's inverted.
+  const auto extrinsics = [&](const json& c, const std::string& name, cv::Mat& r, cv::Mat& t) {
+    const std::string where = "cameraData[" + name + "].extrinsics.";
+    const json& e = depthai_key(c, "extrinsics", "cameraData[" + name + "].", path);
+    r = depthai_matrix(depthai_key(e, "rotationMatrix", where, path), 3, 3,
+                       where + "rotationMatrix", path);
+    const json& tr = depthai_key(e, "translation", where, path);
+    t = (cv::Mat_<double>(3, 1) << depthai_key(tr, "x", where + "translation.", path).get<double>(),
+         depthai_key(tr, "y", where + "translation.", path).get<double>(),
+         depthai_key(tr, "z", where + "translation.", path).get<double>()) /
+        100.0;  // centimetres
+    return depthai_key(e, "toCameraSocket", where, path).get<int>();
+  };
+  cv::Mat r, t;
+  if (extrinsics(*left, "left", r, t) != right_socket) {
+    if (extrinsics(*right, "right", r, t) != left_socket)
+      throw FileError(path.string(), "has no extrinsics between sockets " +
+                                         std::to_string(left_socket) + " and " +
+                                         std::to_string(right_socket));
+    r = r.t();
+    t = -r * t;
+  }
+  if (std::abs(cv::determinant(r) - 1.0) > 1e-3)
+    throw FileError(path.string(), "the stereo pair's rotationMatrix is not a rotation");
+  try {
+    rig.init_rectification(k1, d1, k2, d2, r, t, path.string());
+  } catch (const cv::Exception& e) {
+    throw FileError(path.string(), std::string("cannot be rectified: ") + e.err);
+  }
+  return rig;
+}
+
+StereoRig StereoRig::load_ros(const fs::path& left_path, const fs::path& right_path) {
+  struct Camera {
+    cv::Size size;
+    cv::Mat k, d, r, p;
+  };
+  const auto read = [](const fs::path& path) {
+    Camera c;
+    const std::string text = io::read_text_file(path);
+    if (!is_camera_info(text))
+      throw FileError(path.string(), "is not a ROS camera_info file (camera_matrix, "
+                                     "projection_matrix, ...)");
+    const cv::FileStorage store = open_yaml(path, text);
+    try {
+      store["image_width"] >> c.size.width;
+      store["image_height"] >> c.size.height;
+      if (c.size.width <= 0 || c.size.height <= 0)
+        throw FileError(path.string(), "has no image_width / image_height");
+      const auto matrix = [&](const char* key, int rows, int cols, bool required) {
+        const cv::FileNode n = store[key];
+        std::vector<double> v;
+        if (!n.empty()) n["data"] >> v;
+        if (v.empty() && !required) return cv::Mat();
+        if (static_cast<int>(v.size()) != rows * cols && cols > 0)
+          throw FileError(path.string(), std::string("has no '") + key + "' of " +
+                                             std::to_string(rows * cols) + " values ({rows, cols, data})");
+        return cv::Mat(v, true).reshape(1, rows);
+      };
+      c.k = matrix("camera_matrix", 3, 3, true);
+      c.r = matrix("rectification_matrix", 3, 3, true);
+      c.p = matrix("projection_matrix", 3, 4, true);
+      const cv::FileNode dn = store["distortion_coefficients"];
+      std::vector<double> d;
+      if (!dn.empty()) dn["data"] >> d;
+      c.d = d.empty() ? cv::Mat::zeros(1, 5, CV_64F) : cv::Mat(d, true).reshape(1, 1);
+      std::string model;
+      store["distortion_model"] >> model;
+      if (!model.empty() && model != "plumb_bob" && model != "rational_polynomial")
+        throw FileError(path.string(), "has distortion_model '" + model +
+                                           "' (plumb_bob or rational_polynomial are read)");
+    } catch (const cv::Exception& e) {
+      throw FileError(path.string(), std::string("holds a value OpenCV cannot read: ") + e.err);
+    }
+    return c;
+  };
+  const Camera l = read(left_path), r = read(right_path);
+  if (l.size != r.size)
+    throw FileError(right_path.string(), "is for " + std::to_string(r.size.width) + "x" +
+                                             std::to_string(r.size.height) + " images, the left " +
+                                             std::to_string(l.size.width) + "x" +
+                                             std::to_string(l.size.height));
+  const double f = r.p.at<double>(0, 0);
+  if (!(f > 0)) throw FileError(right_path.string(), "projection_matrix has no focal length");
+  const double baseline = -r.p.at<double>(0, 3) / f;
+  if (!(baseline > 0))
+    throw FileError(right_path.string(), "projection_matrix P[0][3] = -f B must be negative "
+                                         "(the right camera of the pair)");
+  // From rectified to raw: X_l = R_1^T X, X_r = R_2^T (X - (B, 0, 0)).
+  const cv::Mat rot = r.r.t() * l.r;
+  const cv::Mat t = -r.r.t() * (cv::Mat_<double>(3, 1) << baseline, 0, 0);
+  StereoRig rig;
+  rig.size_ = l.size;
+  try {
+    rig.init_rectification(l.k, l.d, r.k, r.d, rot, t, right_path.string());
+  } catch (const cv::Exception& e) {
+    throw FileError(right_path.string(), std::string("cannot be rectified: ") + e.err);
+  }
   return rig;
 }
 
@@ -129,8 +377,9 @@ StereoRig StereoRig::read_rig(const cv::FileStorage& store, const fs::path& path
 void StereoRig::save(const fs::path& path) const {
   io::write_storage(path, [&](cv::FileStorage& store) {
     store << "image_width" << size_.width << "image_height" << size_.height;
-    if (k1_.empty()) {
-      store << "focal" << focal_ << "cx" << cx_ << "cy" << cy_ << "baseline" << baseline_;
+    if (k1_.empty()) {  // the raw images' values whatever the working scale
+      store << "focal" << focal_ / scale_ << "cx" << (cx_ + 0.5) / scale_ - 0.5 << "cy"
+            << (cy_ + 0.5) / scale_ - 0.5 << "baseline" << baseline_;
     } else {
       store << "M1" << k1_ << "D1" << d1_ << "M2" << k2_ << "D2" << d2_ << "R" << r_ << "T" << t_
             << "translation_unit"
@@ -150,8 +399,13 @@ void StereoRig::check_image(cv::Size image, const std::string& origin) const {
 std::pair<cv::Mat, cv::Mat> StereoRig::rectify(const cv::Mat& left, const cv::Mat& right) const {
   check_image(left.size(), "left image");
   check_image(right.size(), "right image");
-  if (map_lx_.empty()) return {left, right};
   cv::Mat l, r;
+  if (map_lx_.empty()) {
+    if (out_size_.empty() || out_size_ == size_) return {left, right};
+    cv::resize(left, l, out_size_, 0, 0, cv::INTER_AREA);
+    cv::resize(right, r, out_size_, 0, 0, cv::INTER_AREA);
+    return {l, r};
+  }
   cv::remap(left, l, map_lx_, map_ly_, cv::INTER_LINEAR);
   cv::remap(right, r, map_rx_, map_ry_, cv::INTER_LINEAR);
   return {l, r};

@@ -1,0 +1,70 @@
+#include "depth/background_model.hpp"
+
+#include <algorithm>
+#include <opencv2/imgproc.hpp>
+#include <vector>
+
+#include "core/error.hpp"
+
+namespace vitruvian::depth {
+
+void BackgroundModelOptions::check() const {
+  require(threshold > 0, "scene.background_intensity", "must be positive");
+  require(rate >= 0 && rate <= 1, "scene.background_rate", "must be in [0, 1]");
+  require(absorb_rate >= 0 && absorb_rate <= rate, "scene.background_absorb_rate",
+          "must be in [0, background_rate]");
+}
+
+BackgroundModel::BackgroundModel(BackgroundModelOptions options) : options_(options) {
+  options_.check();
+}
+
+void BackgroundModel::set_reference(const cv::Mat& grey) {
+  grey.convertTo(model_, CV_32F);
+  gain_ = 1.0;
+}
+
+cv::Mat BackgroundModel::apply(const cv::Mat& grey) {
+  if (grey.type() != CV_8UC1) throw OptionError("background", "needs an 8-bit grey image");
+  if (model_.empty()) {
+    set_reference(grey);
+    return cv::Mat::zeros(grey.size(), CV_8U);
+  }
+  if (grey.size() != model_.size())
+    throw OptionError("background", "the frame's size differs from the reference's");
+  cv::Mat frame;
+  grey.convertTo(frame, CV_32F);
+  gain_ = 1.0;
+  if (options_.exposure) {
+    // The median ratio over well-exposed pixels on a sparse grid: people cover
+    // a minority of the image, saturated and dark pixels carry no ratio.
+    std::vector<float> ratios;
+    ratios.reserve(static_cast<std::size_t>(frame.total() / 16));
+    for (int y = 0; y < frame.rows; y += 4) {
+      const float* f = frame.ptr<float>(y);
+      const float* m = model_.ptr<float>(y);
+      for (int x = 0; x < frame.cols; x += 4)
+        if (m[x] > 12 && m[x] < 243 && f[x] > 12 && f[x] < 243) ratios.push_back(f[x] / m[x]);
+    }
+    if (ratios.size() > 50) {
+      auto mid = ratios.begin() + static_cast<std::ptrdiff_t>(ratios.size() / 2);
+      std::nth_element(ratios.begin(), mid, ratios.end());
+      gain_ = std::clamp<double>(*mid, 0.2, 5.0);
+    }
+  }
+  cv::Mat expected = model_ * gain_, diff, fg;
+  cv::absdiff(frame, expected, diff);
+  cv::GaussianBlur(diff, diff, {5, 5}, 0);
+  fg = diff > options_.threshold;
+  cv::dilate(fg, fg, cv::getStructuringElement(cv::MORPH_ELLIPSE, {7, 7}));
+  if (options_.rate > 0) {
+    // The model at its own exposure: frame / gain blended in, fast where it matches.
+    const cv::Mat target = frame * (1.0 / gain_);
+    cv::Mat rate(fg.size(), CV_32F, cv::Scalar(options_.rate));
+    rate.setTo(options_.absorb_rate, fg);
+    model_ += rate.mul(target - model_);
+  }
+  return fg;
+}
+
+}  // namespace vitruvian::depth

@@ -1,0 +1,47 @@
+// The static scene behind the objects, for the masking of 4.3.1 on real
+// cameras: a running average of each pixel, updated where nothing moves (and
+// slowly where something stays: what never moves becomes background), seen
+// through the frame's exposure gain (the median ratio of frame to model), so
+// that auto exposure and slow light changes do not turn the whole image into
+// foreground.
+#pragma once
+
+#include <opencv2/core.hpp>
+
+namespace vitruvian::depth {
+
+struct BackgroundModelOptions {
+  /// Grey-level difference to the exposure-matched model that counts as foreground.
+  double threshold = 15.0;
+  /// Per-frame update rate where the frame matches the model (0: the first
+  /// frame or the given reference stays; 0.05: a time constant of 20 frames).
+  double rate = 0.05;
+  /// Per-frame update rate where it does not: something that stays put for
+  /// ~1 / rate frames becomes background (0: never).
+  double absorb_rate = 0.004;
+  /// Compensate the frame's overall exposure before comparing.
+  bool exposure = true;
+  void check() const;
+};
+
+class BackgroundModel {
+ public:
+  explicit BackgroundModel(BackgroundModelOptions options);
+  /// Starts the model from an image of the static scene (8-bit grey).
+  void set_reference(const cv::Mat& grey);
+  bool empty() const { return model_.empty(); }
+  /// The foreground mask of an 8-bit grey frame (255: differs from the
+  /// static scene; dilated), then the model's update with it. The first
+  /// frame without a reference becomes the model (all background).
+  cv::Mat apply(const cv::Mat& grey);
+  /// The exposure gain of the last frame (frame / model).
+  double gain() const { return gain_; }
+  const cv::Mat& model() const { return model_; }
+
+ private:
+  BackgroundModelOptions options_;
+  cv::Mat model_;  ///< CV_32F grey levels at the model's exposure
+  double gain_ = 1.0;
+};
+
+}  // namespace vitruvian::depth
