@@ -1,5 +1,6 @@
 // `vitruvian bench localize`: Table 6.1 (RMSE and % tracked per object, with
-// and without velocity), CLEAR MOT, stereo accuracy on real pairs, speed.
+// and without velocity), CLEAR MOT, stereo accuracy on real pairs, speed;
+// with --real, the real overhead stereo recording against its reference.
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -8,6 +9,7 @@
 
 #include "commands.hpp"
 #include "core/data_dir.hpp"
+#include "evaluation/localize_real.hpp"
 #include "evaluation/localize_suite.hpp"
 #include "io/atomic_file.hpp"
 #include "progress.hpp"
@@ -20,14 +22,55 @@ namespace fs = std::filesystem;
 namespace {
 
 struct BenchLocalizeArgs {
-  std::string scenes = "vitruvian-out/scenes", data, out = "vitruvian-out/bench-localize";
+  std::string scenes = "vitruvian-out/scenes", data, out = "vitruvian-out/bench-localize", config;
   std::vector<std::string> only;
   int max_frames = 0;
-  bool quick = false, json = false, no_progress = false;
+  bool quick = false, json = false, no_progress = false, real = false;
 };
+
+/// --real: stereo/oakd-overhead with nothing but its calibration (or --config).
+int run_real(const BenchLocalizeArgs& a, const std::string& data) {
+  const fs::path dir = fs::path(data) / "stereo/oakd-overhead";
+  if (data.empty() || !fs::exists(dir / "reference.jsonl")) {
+    std::fprintf(stderr, "bench localize --real: no stereo/oakd-overhead in the data folder: skipped\n");
+    return 0;
+  }
+  make_output_dir(a.out);
+  const auto cfg = a.config.empty() ? localize::LocalizeConfig{}
+                                    : localize::load_localize_config(a.config);
+  evaluation::RealLocalizeOptions o;
+  o.max_frames = a.max_frames;
+  Progress progress(!a.no_progress);
+  const auto s = evaluation::run_real_stereo(
+      dir, cfg, o, [&](int d, int t) { progress.update("oakd-overhead", d, t > 0 ? t : d); });
+  progress.finish();
+  nlohmann::ordered_json result{{"oakd-overhead", s.to_json()},
+                                {"config", a.config.empty() ? "defaults" : a.config}};
+  io::write_text_file(fs::path(a.out) / "bench_localize_real.json", result.dump(2) + "\n");
+  if (a.json) {
+    std::cout << result.dump() << "\n";
+    return 0;
+  }
+  std::printf("Real overhead stereo (stereo/oakd-overhead, %d frames, scored from frame %d)\n",
+              s.frames, o.score_from);
+  std::printf("  floor: camera %.2f m above it, pitched %.1f deg\n",
+              s.ground["height_m"].get<double>(), s.ground["pitch_deg"].get<double>());
+  std::printf("  objects per frame %.2f, false objects per frame %.3f\n", s.objects_per_frame,
+              s.false_per_frame);
+  std::printf("  reference people found within %.1f m: %.1f %% (median distance %.3f m)\n",
+              o.match_distance, 100 * s.found_share, s.median_error_m);
+  std::printf("  walking passes %d: %.2f identities, %.2f identity changes per pass\n", s.passes,
+              s.identities_per_pass, s.identity_changes_per_pass);
+  std::printf("  walking speed / reference: %.3f\n", s.speed_ratio);
+  std::printf("  speed: %.1f fps (%.1f ms per frame; decoding %.1f ms more)\n", s.fps,
+              s.ms_per_frame, s.ms_decode);
+  std::printf("Wrote %s\n", (fs::path(a.out) / "bench_localize_real.json").string().c_str());
+  return 0;
+}
 
 int run(const BenchLocalizeArgs& a) {
   const std::string data = find_data_dir(a.data);
+  if (a.real) return run_real(a, data);
   make_output_dir(a.out);
   auto corpus = synth::standard_localize_corpus(data, 1);
   std::vector<synth::LocalizeSceneSpec> chosen;
@@ -110,6 +153,12 @@ int run(const BenchLocalizeArgs& a) {
                   pair.c_str(), method.c_str(), 100 * v["bad1"].get<double>(),
                   100 * v["bad2"].get<double>(), 100 * v["density"].get<double>(),
                   v["ms"].get<double>());
+  for (const auto& [pair, ms] : result["stereo"].items())
+    for (const auto& [method, v] : ms.items())
+      if (v.contains("on_block_pixels"))
+        std::printf("%-8s %-6s on the block matcher's pixels: bad1 %5.1f %%  bad2 %5.1f %%\n",
+                    pair.c_str(), method.c_str(), 100 * v["on_block_pixels"]["bad1"].get<double>(),
+                    100 * v["on_block_pixels"]["bad2"].get<double>());
   std::printf("\nSpeed\n");
   for (const auto& [k, v] : result["speed"].items())
     std::printf("%-16s %6.1f fps (%.1f ms per frame)\n", k.c_str(), v["fps"].get<double>(),
@@ -132,6 +181,11 @@ void register_bench_localize(CLI::App& bench, Action& action) {
   cmd->add_option("--max-frames", a->max_frames, "Frames per scene")->check(CLI::Range(2, 100000));
   cmd->add_option("--out", a->out, "Output folder")->capture_default_str();
   cmd->add_flag("--quick", a->quick, "Two scenes, 25 frames each");
+  cmd->add_flag("--real", a->real,
+                "The real overhead stereo recording (stereo/oakd-overhead) against its reference "
+                "instead of the rendered scenes");
+  cmd->add_option("--config", a->config, "--real: a localization config (default: none)")
+      ->check(CLI::ExistingFile);
   cmd->add_flag("--json", a->json, "Print one JSON object");
   cmd->add_flag("--no-progress", a->no_progress, "No progress bar");
   cmd->callback([&action, a] { action = [a] { return run(*a); }; });

@@ -31,12 +31,12 @@ namespace fs = std::filesystem;
 namespace {
 
 struct LocalizeArgs {
-  std::vector<std::string> stereo, reference;
-  std::string calib, depth, amplitude, camera, cloud, config, out = "vitruvian-out/localize", gt;
+  std::vector<std::string> stereo, reference, calib;
+  std::string depth, amplitude, camera, cloud, config, out = "vitruvian-out/localize", gt;
   std::string pattern = "9x6";
   double square = 0.025;
   double fps = 0;
-  int max_frames = 0;
+  int max_frames = 0, start_frame = 0;
   bool no_velocity = false, no_video = false, no_progress = false, write_clouds = false;
 };
 
@@ -56,10 +56,12 @@ cv::Size parse_pattern(const std::string& s) {
   return {w, h};
 }
 
-/// --calib: a calibration file, or a chessboard image list / folder to calibrate from.
+/// --calib: a calibration file (OpenCV, DepthAI calib.json), a ROS camera_info
+/// pair, or a chessboard image list / folder to calibrate from.
 depth::StereoRig load_rig(const LocalizeArgs& a, const fs::path& out) {
   if (a.calib.empty()) throw OptionError("--calib", "is required with --stereo");
-  const fs::path p(a.calib);
+  if (a.calib.size() == 2) return depth::StereoRig::load_ros(a.calib[0], a.calib[1]);
+  const fs::path p(a.calib[0]);
   std::string ext = p.extension().string();
   bool list = fs::is_directory(p);
   if (!list && (ext == ".xml" || ext == ".yml" || ext == ".yaml") && fs::exists(p)) {
@@ -75,6 +77,26 @@ depth::StereoRig load_rig(const LocalizeArgs& a, const fs::path& out) {
       rep.pairs_used, rep.pairs_rejected, rep.rms_px, rig.baseline(),
       (out / "stereo_calibration.yml").string().c_str());
   return rig;
+}
+
+/// One line on the floor the pipeline uses and where it came from.
+std::string describe_ground(const depth::GroundPlane& g,
+                            const std::optional<depth::GroundEstimate>& e) {
+  const auto m = depth::camera_mount(g);
+  char line[256];
+  std::snprintf(line, sizeof line,
+                "camera %.2f m above the floor, optical axis %.1f deg below the horizon, roll "
+                "%.1f deg",
+                m.height, m.pitch_deg, m.roll_deg);
+  std::string s = line;
+  if (e) {
+    std::snprintf(line, sizeof line, " (RANSAC: %.0f %% of %ld points on it, %d frame%s)",
+                  100 * e->inlier_share, e->points, e->frames, e->frames == 1 ? "" : "s");
+    s += line;
+  } else {
+    s += " (from the config)";
+  }
+  return s;
 }
 
 int run_localize(const LocalizeArgs& a) {
@@ -117,12 +139,27 @@ int run_localize(const LocalizeArgs& a) {
     total = static_cast<int>(cloud_files.size());
   }
   if (a.fps > 0) cfg.fps = a.fps;
+  // One frame (a single cloud or image pair): detection, as there is no second
+  // frame to confirm a track in.
+  const bool single = total == 1 || a.max_frames == 1;
+  if (single) cfg.tracker.confirm_frames = 1;
   if (!a.reference.empty() && !cfg.scene.background)
     throw OptionError("--reference", "needs background masking on ([scene] background = true)");
-  auto pipe = !a.stereo.empty()  ? localize::LocalizePipeline::stereo(cfg, load_rig(a, out))
-              : !a.depth.empty() ? localize::LocalizePipeline::depth_camera(
-                                       cfg, depth::DepthCamera::load(a.camera))
-                                 : localize::LocalizePipeline::clouds(cfg);
+  std::optional<localize::LocalizePipeline> made;
+  if (!a.stereo.empty()) {
+    const auto rig = load_rig(a, out);
+    made = localize::LocalizePipeline::stereo(cfg, rig);
+    const auto& work = made->stereo_rig();
+    std::printf("Stereo: rectified focal %.2f px, baseline %.4f m at %dx%d; working at %dx%d "
+                "(focal %.2f px)\n",
+                rig.focal(), rig.baseline(), rig.size().width, rig.size().height,
+                work.rectified_size().width, work.rectified_size().height, work.focal());
+  } else if (!a.depth.empty()) {
+    made = localize::LocalizePipeline::depth_camera(cfg, depth::DepthCamera::load(a.camera));
+  } else {
+    made = localize::LocalizePipeline::clouds(cfg);
+  }
+  auto& pipe = *made;
   if (a.max_frames > 0 && (total < 0 || total > a.max_frames)) total = a.max_frames;
   if (!a.reference.empty()) {
     if (!a.cloud.empty()) throw OptionError("--reference", "is for --stereo and --depth input");
@@ -153,10 +190,31 @@ int run_localize(const LocalizeArgs& a) {
                           {"use_velocity", cfg.use_velocity}}
                .dump()
         << "\n";
+  // --start-frame: the frames before it are read and dropped (a camera's
+  // auto exposure settling, a scene not yet set up).
+  if (a.start_frame > 0) {
+    if (left) {
+      cv::Mat l, r;
+      for (int i = 0; i < a.start_frame; ++i)
+        if (!left->read(l) || !right->read(r))
+          throw OptionError("--start-frame", "is beyond the input's " + std::to_string(i) +
+                                                 " frames");
+    } else {
+      auto& files = !depth_files.empty() ? depth_files : cloud_files;
+      if (static_cast<std::size_t>(a.start_frame) >= files.size())
+        throw OptionError("--start-frame", "is beyond the input's " +
+                                               std::to_string(files.size()) + " frames");
+      files.erase(files.begin(), files.begin() + a.start_frame);
+      if (!amp_files.empty()) amp_files.erase(amp_files.begin(), amp_files.begin() + a.start_frame);
+    }
+    if (total > 0) total = std::max(0, total - a.start_frame);
+  }
   std::map<int, std::vector<Eigen::Vector2d>> trails;
   std::vector<std::vector<evaluation::EstimatedObject>> estimates;
+  bool ground_told = false;
   Progress progress(!a.no_progress);
-  const cv::Rect2d extent(-4.0, 0.0, 8.0, 8.0);
+  // The top view's window: the floor the sensor sees, once a floor is known.
+  std::optional<cv::Rect2d> extent;
   double ms_sum = 0;
   int n = 0, stops = 0, warns = 0;
   for (;; ++n) {
@@ -189,7 +247,19 @@ int run_localize(const LocalizeArgs& a) {
       if (n >= static_cast<int>(cloud_files.size())) break;
       f = pipe.process_cloud(depth::read_cloud(cloud_files[static_cast<std::size_t>(n)]));
     }
-    ms_sum += n > 0 ? f.ms_total : 0.0;
+    // Told once the floor is fixed (stereo: after the frame that fixed it,
+    // the first whose disparity search it set).
+    if (!ground_told && !cfg.ground() && pipe.ground_estimate() &&
+        (n >= cfg.scene.ground_search.frames || !a.cloud.empty() || !a.depth.empty())) {
+      progress.finish();
+      std::printf("Ground plane: %s\n",
+                  describe_ground(*pipe.ground(), pipe.ground_estimate()).c_str());
+      if (const auto range = pipe.disparity_range())
+        std::printf("Disparity search: %d to %d px (the band %.2f to %.2f m above the floor)\n",
+                    range->lo, range->hi, cfg.scene.min_height, cfg.scene.max_height);
+      ground_told = true;
+    }
+    ms_sum += n > 0 || single ? f.ms_total : 0.0;
     stops += f.safety.state == localize::SafetyState::kStop;
     warns += f.safety.state == localize::SafetyState::kWarn;
     jsonl << localize::frame_record(f).dump() << "\n";
@@ -205,7 +275,10 @@ int run_localize(const LocalizeArgs& a) {
     }
     estimates.push_back(std::move(est));
     if (!a.no_video) {
-      const cv::Mat top = localize::draw_top_view(f, trails, cfg.safety, extent);
+      if (!extent && (pipe.ground() || n > 0))
+        extent = pipe.floor_extent(cv::Rect2d(-4.0, 0.0, 8.0, 8.0));
+      const cv::Mat top =
+          localize::draw_top_view(f, trails, cfg.safety, extent.value_or(cv::Rect2d(-4, 0, 8, 8)));
       if (!top_video.isOpened()) {
         top_video.open(top_tmp.string(), cv::VideoWriter::fourcc('m', 'p', '4', 'v'), cfg.fps,
                        top.size());
@@ -230,7 +303,17 @@ int run_localize(const LocalizeArgs& a) {
   }
   progress.finish();
   if (n == 0) throw OptionError("input", "holds no frame");
+  if (!pipe.ground())
+    throw Error("ground plane: none found in the " + std::to_string(n) +
+                " frames (give [ground] in the configuration)");
   io::write_text_file(out / "objects.jsonl", jsonl.str());
+  // The run's config with the floor it used: the next run can start from it.
+  const std::string config_text = a.config.empty() ? std::string() : io::read_text_file(a.config);
+  io::write_text_file(out / "localize.toml",
+                      localize::with_ground(config_text, *pipe.ground(),
+                                            "The floor of this run: " +
+                                                describe_ground(*pipe.ground(),
+                                                                pipe.ground_estimate())));
   std::string videos;
   if (top_video.isOpened()) {
     top_video.release();
@@ -242,9 +325,14 @@ int run_localize(const LocalizeArgs& a) {
     fs::rename(overlay_tmp, out / "overlay.mp4");
     videos += ", " + (out / "overlay.mp4").string();
   }
-  std::printf(
-      "Localized %d frames: %.1f ms per frame, %zu objects seen, safety: %d WARN, %d STOP frames\n",
-      n, n > 1 ? ms_sum / (n - 1) : 0.0, trails.size(), warns, stops);
+  if (n == 1)
+    std::printf("Localized 1 frame (detection: objects need no second frame to be confirmed): "
+                "%.1f ms, %zu objects, safety: %s\n",
+                ms_sum, trails.size(), warns + stops == 0 ? "clear" : stops ? "STOP" : "WARN");
+  else
+    std::printf("Localized %d frames: %.1f ms per frame, %zu objects seen, safety: %d WARN, %d "
+                "STOP frames\n",
+                n, ms_sum / (n - 1), trails.size(), warns, stops);
   if (truth) {
     const auto s = evaluation::score_localization(*truth, estimates);
     std::printf("Against %s: MOTA %.3f, MOTP %.1f cm, %d identity switches\n", a.gt.c_str(), s.mota,
@@ -253,7 +341,8 @@ int run_localize(const LocalizeArgs& a) {
       std::printf("  %-9s %3d: RMSE %6.1f cm, tracked %5.1f %% of %d frames\n", o.kind.c_str(), id,
                   o.rmse_cm, o.tracked_pct, o.frames);
   }
-  std::printf("Wrote %s%s\n", (out / "objects.jsonl").string().c_str(), videos.c_str());
+  std::printf("Wrote %s, %s%s\n", (out / "objects.jsonl").string().c_str(),
+              (out / "localize.toml").string().c_str(), videos.c_str());
   return 0;
 }
 
@@ -314,9 +403,10 @@ void register_localize(CLI::App& app, Action& action) {
                                  "depth camera or clouds; chapter 4)");
   cmd->add_option("--stereo", a->stereo, "LEFT RIGHT: videos or image folders of a stereo camera")
       ->expected(2);
-  cmd->add_option(
-      "--calib", a->calib,
-      "Stereo calibration (OpenCV YAML/XML), or a chessboard image list/folder to calibrate from");
+  cmd->add_option("--calib", a->calib,
+                  "Stereo calibration: OpenCV YAML/XML, DepthAI calib.json, a ROS camera_info "
+                  "pair LEFT.yaml RIGHT.yaml, or a chessboard image list/folder to calibrate from")
+      ->expected(1, 2);
   cmd->add_option("--pattern", a->pattern, "Chessboard inner corners for --calib from images")
       ->capture_default_str();
   cmd->add_option("--square", a->square, "Chessboard square size in metres")
@@ -338,6 +428,9 @@ void register_localize(CLI::App& app, Action& action) {
       ->check(CLI::ExistingFile);
   cmd->add_option("--fps", a->fps, "Frame rate of image folders (default: config fps)")
       ->check(CLI::PositiveNumber);
+  cmd->add_option("--start-frame", a->start_frame,
+                  "Skip the input's first frames (e.g. while auto exposure settles)")
+      ->check(CLI::Range(0, 10000000));
   cmd->add_option("--max-frames", a->max_frames, "Stop after this many frames")
       ->check(CLI::Range(1, 10000000));
   cmd->add_option("--out", a->out, "Output folder (objects.jsonl, topview.mp4, overlay.mp4)")

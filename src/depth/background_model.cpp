@@ -13,6 +13,8 @@ void BackgroundModelOptions::check() const {
   require(rate >= 0 && rate <= 1, "scene.background_rate", "must be in [0, 1]");
   require(absorb_rate >= 0 && absorb_rate <= rate, "scene.background_absorb_rate",
           "must be in [0, background_rate]");
+  require(restart_share > 0 && restart_share <= 1, "scene.background_restart_share",
+          "must be in (0, 1]");
 }
 
 BackgroundModel::BackgroundModel(BackgroundModelOptions options) : options_(options) {
@@ -57,6 +59,11 @@ cv::Mat BackgroundModel::apply(const cv::Mat& grey) {
   cv::GaussianBlur(diff, diff, {5, 5}, 0);
   fg = diff > options_.threshold;
   cv::dilate(fg, fg, cv::getStructuringElement(cv::MORPH_ELLIPSE, {7, 7}));
+  if (cv::countNonZero(fg) > options_.restart_share * static_cast<double>(fg.total())) {
+    set_reference(grey);
+    ++restarts_;
+    return cv::Mat::zeros(grey.size(), CV_8U);
+  }
   if (options_.rate > 0) {
     // The model at its own exposure: frame / gain blended in, fast where it matches.
     const cv::Mat target = frame * (1.0 / gain_);

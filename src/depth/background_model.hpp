@@ -21,6 +21,11 @@ struct BackgroundModelOptions {
   double absorb_rate = 0.004;
   /// Compensate the frame's overall exposure before comparing.
   bool exposure = true;
+  /// When more than this share of the image differs from the model, the
+  /// model is no model of this scene (a first frame blown out while auto
+  /// exposure settles, a camera moved): it restarts from the frame. People
+  /// cover far less of a view that is meant to see them.
+  double restart_share = 0.5;
   void check() const;
 };
 
@@ -32,7 +37,8 @@ class BackgroundModel {
   bool empty() const { return model_.empty(); }
   /// The foreground mask of an 8-bit grey frame (255: differs from the
   /// static scene; dilated), then the model's update with it. The first
-  /// frame without a reference becomes the model (all background).
+  /// frame without a reference becomes the model (all background), as does
+  /// one that differs almost everywhere (restart_share).
   cv::Mat apply(const cv::Mat& grey);
   /// The exposure gain of the last frame (frame / model).
   double gain() const { return gain_; }
@@ -42,6 +48,11 @@ class BackgroundModel {
   BackgroundModelOptions options_;
   cv::Mat model_;  ///< CV_32F grey levels at the model's exposure
   double gain_ = 1.0;
+  int restarts_ = 0;
+
+ public:
+  /// How often the model restarted from a frame (restart_share).
+  int restarts() const { return restarts_; }
 };
 
 }  // namespace vitruvian::depth

@@ -43,6 +43,7 @@ void StereoCloudOptions::check() const {
   merge.check();
   scene.check();
   require(stride >= 1, "stereo.stride", "must be >= 1");
+  require(floor_margin_px >= 0, "stereo.floor_margin_px", "must be >= 0");
   require(max_disparity >= 16 && max_disparity <= 1024, "stereo.max_disparity",
           "must be in [16, 1024]");
   require(max_width == 0 || max_width >= 64, "stereo.max_width", "must be 0 (off) or >= 64");
@@ -56,6 +57,7 @@ BackgroundModelOptions background_options(const SceneFilterOptions& s) {
   o.rate = s.background_rate;
   o.absorb_rate = s.background_absorb_rate;
   o.exposure = s.background_exposure;
+  o.restart_share = s.background_restart_share;
   return o;
 }
 
@@ -140,13 +142,20 @@ PointCloud StereoCloudBuilder::build(const cv::Mat& left_raw, const cv::Mat& rig
   const cv::Mat& fg = frame.left_foreground;
   PointCloud all, dense;
   const int s = options_.stride;
+  const double margin = options_.floor_margin_px / (rig_.focal() * rig_.baseline());
+  const auto& g = options_.scene.ground;
   for (int y = 0; y < disparity.rows; y += s)
     for (int x = 0; x < disparity.cols; x += s) {
       const float d = disparity.at<float>(y, x);
       if (!has_disparity(d) || d <= 0.5f) continue;
       Point6 p{rig_.point(x, y, d), Eigen::Vector3d::Zero(), false};
       if (searching) all.push_back(p);
-      if (fg.empty() || fg.at<uchar>(y, x)) dense.push_back(p);
+      if (!fg.empty() && !fg.at<uchar>(y, x)) continue;
+      // Within the matcher's precision of the floor: the floor (or its shadows).
+      if (g && g->to_world(p.position).z() < options_.scene.min_height +
+                                                 margin * p.position.z() * p.position.z())
+        continue;
+      dense.push_back(p);
     }
   if (searching) {
     if (const auto e = ground_search_.add(all)) options_.scene.ground = e->plane;

@@ -33,6 +33,7 @@ struct SceneFilterOptions {
   /// does not (BackgroundModelOptions::rate, absorb_rate).
   double background_rate = 0.05, background_absorb_rate = 0.004;
   bool background_exposure = true;  ///< stereo: compensate auto exposure
+  double background_restart_share = 0.5;  ///< stereo: BackgroundModelOptions::restart_share
   double background_depth = 0.12;   ///< depth: metres (plus 3 % of the range)
   void check() const;
 };
@@ -60,6 +61,13 @@ struct StereoCloudOptions {
   VelocityMergeOptions merge{};
   VelocitySource velocity = VelocitySource::kSpacetime;
   int stride = 2;  ///< dense points from every stride-th pixel
+  /// A point counts as above the floor only when its disparity exceeds the
+  /// floor's beneath it by this many pixels (besides scene.min_height): the
+  /// matcher's precision, not a height, decides what can be told from the
+  /// floor. Height h above a floor Z away adds f B h / Z^2 pixels, so the
+  /// band starts at 0.5 Z^2 / (f B): 12 cm for an OAK-D 2.7 m up at 640
+  /// columns, 6 cm at 1280.
+  double floor_margin_px = 0.5;
   SceneFilterOptions scene{};
   void check() const;
 };

@@ -94,6 +94,7 @@ nlohmann::json stereo_accuracy(const std::vector<StereoPair>& pairs) {
       cv::resize(truth, truth, l.size(), 0, 0, cv::INTER_NEAREST);
       truth /= p.downscale;
     }
+    cv::Mat block_pixels;  // where the block matcher gave a disparity
     for (const char* method : {"block", "bm", "sgbm"}) {
       const auto t0 = std::chrono::steady_clock::now();
       cv::Mat d;
@@ -116,6 +117,16 @@ nlohmann::json stereo_accuracy(const std::vector<StereoPair>& pairs) {
                              {"density", s.density},
                              {"mean_abs_error", s.mean_abs_error},
                              {"ms", ms}};
+      if (block_pixels.empty()) {
+        block_pixels = (d == d) & (d < depth::kNoDisparity);
+      } else {
+        // The same pixels as the block matcher's: the comparison on its own ground.
+        cv::Mat same(d.size(), CV_32F, cv::Scalar(depth::kNoDisparity));
+        d.copyTo(same, block_pixels);
+        const auto b = depth::score_disparity(same, truth, 4);
+        out[p.name][method]["on_block_pixels"] = {{"bad1", b.bad1}, {"bad2", b.bad2},
+                                                  {"density", b.density}};
+      }
     }
   }
   return out;

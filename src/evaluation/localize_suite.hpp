@@ -36,7 +36,8 @@ struct StereoPair {
 /// The data folder's pairs with true disparity (Middlebury cones, OpenCV's aloe).
 std::vector<StereoPair> standard_stereo_pairs(const std::string& data_dir);
 
-/// pair -> method (block, bm, sgbm) -> bad1, bad2, density, ms.
+/// pair -> method (block, bm, sgbm) -> bad1, bad2, density, ms; bm and sgbm
+/// also on_block_pixels: their scores over the pixels the block matcher matched.
 nlohmann::json stereo_accuracy(const std::vector<StereoPair>& pairs);
 
 }  // namespace vitruvian::evaluation

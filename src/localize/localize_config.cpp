@@ -2,8 +2,11 @@
 
 #include <toml++/toml.h>
 
+#include <Eigen/LU>
+
 #include <functional>
 #include <map>
+#include <sstream>
 
 #include "core/error.hpp"
 #include "io/atomic_file.hpp"
@@ -19,9 +22,24 @@ void LocalizeConfig::check() const {
   if (ground_pitch_deg)
     require(*ground_pitch_deg > -90 && *ground_pitch_deg <= 90, "ground.pitch_deg",
             "must be in (-90, 90]");
-  require(ground_height.has_value() == ground_pitch_deg.has_value(), "ground.height",
-          "ground.height and ground.pitch_deg go together");
+  require(!(ground_pitch_deg && ground_rotation), "ground.rotation",
+          "give ground.rotation or ground.pitch_deg, not both");
+  require(ground_height.has_value() == (ground_pitch_deg || ground_rotation), "ground.height",
+          "ground.height goes with ground.pitch_deg or ground.rotation");
+  if (ground_rotation) {
+    const Eigen::Matrix3d& r = *ground_rotation;
+    require((r.transpose() * r - Eigen::Matrix3d::Identity()).norm() < 1e-3 &&
+                r.determinant() > 0,
+            "ground.rotation", "must be a rotation (orthonormal rows, determinant +1)");
+  }
   require(stereo_stride >= 1, "stereo.stride", "must be >= 1");
+  require(stereo_matcher == "sgbm" || stereo_matcher == "block", "stereo.matcher",
+          "must be sgbm or block");
+  require(stereo_max_disparity >= 16 && stereo_max_disparity <= 1024, "stereo.max_disparity",
+          "must be in [16, 1024]");
+  require(stereo_max_width == 0 || stereo_max_width >= 64, "stereo.max_width",
+          "must be 0 (the cameras' own) or >= 64");
+  sgbm.check();
   block.check();
   spacetime.check();
   merge.check();
@@ -35,6 +53,12 @@ void LocalizeConfig::check() const {
 
 std::optional<depth::GroundPlane> LocalizeConfig::ground() const {
   if (!ground_height) return std::nullopt;
+  if (ground_rotation) {
+    depth::GroundPlane g;
+    g.rotation = *ground_rotation;
+    g.translation = {0, 0, *ground_height};
+    return g;
+  }
   return depth::GroundPlane::from_pose(*ground_height, *ground_pitch_deg, ground_roll_deg);
 }
 
@@ -51,6 +75,23 @@ std::map<std::string, io::TomlSlot> fields(LocalizeConfig& c) {
       {"scene.background", &sc.background},
       {"scene.background_intensity", &sc.background_intensity},
       {"scene.background_depth", &sc.background_depth},
+      {"scene.background_rate", &sc.background_rate},
+      {"scene.background_absorb_rate", &sc.background_absorb_rate},
+      {"scene.background_exposure", &sc.background_exposure},
+      {"ground_search.frames", &sc.ground_search.frames},
+      {"ground_search.points_per_frame", &sc.ground_search.points_per_frame},
+      {"ransac.iterations", &sc.ground_search.ransac.iterations},
+      {"ransac.tolerance", &sc.ground_search.ransac.tolerance},
+      {"ransac.tolerance_per_m", &sc.ground_search.ransac.tolerance_per_m},
+      {"ransac.max_tilt_deg", &sc.ground_search.ransac.max_tilt_deg},
+      {"ransac.up_weight", &sc.ground_search.ransac.up_weight},
+      {"stereo.max_disparity", &c.stereo_max_disparity},
+      {"stereo.max_width", &c.stereo_max_width},
+      {"stereo.floor_margin_px", &c.stereo_floor_margin_px},
+      {"scene.background_restart_share", &sc.background_restart_share},
+      {"sgbm.block_size", &c.sgbm.block_size},
+      {"sgbm.uniqueness", &c.sgbm.uniqueness},
+      {"sgbm.three_way", &c.sgbm.three_way},
       {"block.min_disparity", &b.min_disparity},
       {"block.max_disparity", &b.max_disparity},
       {"block.radius", &b.radius},
@@ -188,9 +229,26 @@ LocalizeConfig parse_localize_config(std::string_view text, const std::string& o
             walk(*sub, key);
             continue;
           }
-          if (key == "velocity") {
-            if (!node.is_string()) throw FileError(origin, "key 'velocity' must be a string");
-            c.velocity = node.as_string()->get();
+          if (key == "velocity" || key == "stereo.matcher") {
+            if (!node.is_string()) throw FileError(origin, "key '" + key + "' must be a string");
+            (key == "velocity" ? c.velocity : c.stereo_matcher) = node.as_string()->get();
+            continue;
+          }
+          if (key == "ground.rotation") {
+            const toml::array* rows = node.as_array();
+            Eigen::Matrix3d r;
+            bool ok = rows && rows->size() == 3;
+            for (std::size_t i = 0; ok && i < 3; ++i) {
+              const toml::array* row = (*rows)[i].as_array();
+              ok = row && row->size() == 3;
+              for (std::size_t j = 0; ok && j < 3; ++j) {
+                ok = (*row)[j].is_number();
+                if (ok) r(static_cast<int>(i), static_cast<int>(j)) = (*row)[j].value<double>().value();
+              }
+            }
+            if (!ok)
+              throw FileError(origin, "key 'ground.rotation' must be three rows of three numbers");
+            c.ground_rotation = r;
             continue;
           }
           if (key == "ground.height" || key == "ground.pitch_deg" || key == "ground.roll_deg") {
@@ -216,6 +274,28 @@ LocalizeConfig parse_localize_config(std::string_view text, const std::string& o
     io::throw_as_config_error(e, origin);
   }
   return c;
+}
+
+std::string with_ground(std::string_view text, const depth::GroundPlane& g,
+                        const std::string& note) {
+  toml::table root = io::parse_toml(text, "config");
+  root.erase("ground");
+  toml::table ground;
+  ground.insert("height", g.translation.z());
+  toml::array rows;
+  for (int i = 0; i < 3; ++i) {
+    toml::array row;
+    for (int j = 0; j < 3; ++j) row.push_back(g.rotation(i, j));
+    rows.push_back(std::move(row));
+  }
+  ground.insert("rotation", std::move(rows));
+  std::ostringstream out;
+  toml::table rest = root;
+  out << rest << "\n\n# " << note << "\n";
+  toml::table wrapper;
+  wrapper.insert("ground", std::move(ground));
+  out << wrapper << "\n";
+  return out.str();
 }
 
 LocalizeConfig load_localize_config(const std::filesystem::path& path) {

@@ -17,9 +17,14 @@ namespace vitruvian::localize {
 
 struct LocalizeConfig {
   double fps = 10.0;  ///< frame rate of image folders (videos give their own)
-  /// Camera pose above the floor; empty: the floor is found by RANSAC.
+  /// Camera pose above the floor ([ground]): `height` (m) with either
+  /// `pitch_deg` (below the horizon, 90 straight down) and `roll_deg`, or the
+  /// full `rotation` (world_from_camera, three rows; world z up, camera x
+  /// right, y down, z forward), as the run's written config gives it.
+  /// Empty: the floor is found by RANSAC over the first frames.
   std::optional<double> ground_height, ground_pitch_deg;
   double ground_roll_deg = 0.0;
+  std::optional<Eigen::Matrix3d> ground_rotation;
   /// One section each, whichever sensor is used ([scene], [spacetime], [merge]
   /// serve stereo and depth cameras alike); the pipeline assembles the
   /// builder options of its sensor from them.
@@ -28,6 +33,12 @@ struct LocalizeConfig {
   depth::SpacetimeOptions spacetime{};
   depth::VelocityMergeOptions merge{};
   int stereo_stride = depth::StereoCloudOptions{}.stride;
+  /// [stereo]: matcher ("sgbm" or "block", thesis 4.3.1), max_disparity, max_width.
+  std::string stereo_matcher = "sgbm";
+  int stereo_max_disparity = depth::StereoCloudOptions{}.max_disparity;
+  int stereo_max_width = depth::StereoCloudOptions{}.max_width;
+  double stereo_floor_margin_px = depth::StereoCloudOptions{}.floor_margin_px;
+  depth::OpenCvMatcherOptions sgbm{};
   depth::TofFilterOptions tof{};
   depth::FlowOptions flow{};
   ClusteringOptions cluster{};
@@ -43,6 +54,11 @@ struct LocalizeConfig {
 };
 
 LocalizeConfig parse_localize_config(std::string_view text, const std::string& origin);
+/// The config text `text` (TOML, may be empty) with its [ground] section
+/// replaced by `ground` (height and rotation), for a later run to reuse;
+/// `note` becomes a comment above it.
+std::string with_ground(std::string_view text, const depth::GroundPlane& ground,
+                        const std::string& note);
 LocalizeConfig load_localize_config(const std::filesystem::path& path);
 
 }  // namespace vitruvian::localize

@@ -8,8 +8,11 @@
 
 #include "localize/clustering.hpp"
 #include "localize/cylinder.hpp"
+#include "depth/background_model.hpp"
 #include "localize/footprint.hpp"
+#include "localize/localize_config.hpp"
 #include "localize/object_tracker.hpp"
+#include "localize/pipeline.hpp"
 #include "localize/safety.hpp"
 
 namespace vl = vitruvian::localize;
@@ -353,4 +356,108 @@ TEST(Footprint, CentreOfAnObjectSeenFromTheSideOrFromAbove) {
   EXPECT_NEAR((vl::footprint(few, sensor).centre - few_mean).norm(), 0.0, 1e-12);
   EXPECT_NEAR((vl::footprint(side, axis).centre - mean).norm(), 0.0, 1e-12);
   EXPECT_NEAR((vl::footprint(side, std::nullopt).centre - mean).norm(), 0.0, 1e-12);
+}
+
+namespace {
+
+/// A smooth random texture (8-bit).
+cv::Mat floor_texture(int w, int h, unsigned seed) {
+  cv::Mat noise(h, w, CV_32F);
+  cv::RNG rng(seed);
+  rng.fill(noise, cv::RNG::UNIFORM, 0, 255);
+  cv::GaussianBlur(noise, noise, {0, 0}, 1.5);
+  cv::normalize(noise, noise, 30, 225, cv::NORM_MINMAX);
+  cv::Mat out;
+  noise.convertTo(out, CV_8U);
+  return out;
+}
+
+}  // namespace
+
+TEST(LocalizePipeline, TexturelessRegionAtTheEndOfTheRangeYieldsNoObject) {
+  // An overhead rig 3 m above a textured floor (disparity 9 px) with a
+  // uniform grey board 0.4 m below the camera (disparity 67.5 px): beyond the
+  // search that the band up to 2.3 m gives (up to ~41 px), with no texture to
+  // match but its edges. Every pixel is matched (no background masking): the
+  // board must not become an object, the floor must stay below the band.
+  const double f = 270, b = 0.1, cx = 159.5, cy = 119.5;
+  const int w = 320, h = 240;
+  const cv::Mat tex = floor_texture(w + 40, h, 5);
+  const int d_floor = static_cast<int>(std::lround(f * b / 3.0));
+  cv::Mat left = tex(cv::Rect(d_floor, 0, w, h)).clone(), right = tex(cv::Rect(0, 0, w, h)).clone();
+  const cv::Rect board(110, 70, 90, 80);
+  const int d_board = static_cast<int>(std::lround(f * b / 0.4));
+  left(board).setTo(128);
+  right(board - cv::Point(d_board, 0)).setTo(128);
+  const auto rig = vd::StereoRig::rectified({w, h}, f, cx, cy, b);
+  for (const std::string matcher : {"sgbm", "block"}) {
+    auto cfg = vl::parse_localize_config(
+        "[ground]\nheight = 3.0\npitch_deg = 90\n[scene]\nbackground = false\n[stereo]\nmatcher "
+        "= \"" + matcher + "\"\n[tracker]\nconfirm_frames = 1\n",
+        "test");
+    auto pipe = vl::LocalizePipeline::stereo(cfg, rig);
+    long band_points = 0;
+    for (int i = 0; i < 6; ++i) {
+      const auto frame = pipe.process_stereo(left, right);
+      band_points += frame.cloud.kept;
+      EXPECT_TRUE(frame.objects.empty()) << matcher << " frame " << i;
+    }
+    const auto range = pipe.disparity_range();
+    ASSERT_TRUE(range);
+    EXPECT_LT(range->hi, d_board) << "the board lies beyond the search";
+    EXPECT_LE(range->lo, d_floor);
+    EXPECT_LT(band_points, 6 * 20) << matcher;
+  }
+}
+
+TEST(LocalizeConfig, GroundRotationRoundTripsThroughTheRunsConfig) {
+  // An overhead mount tilted about two axes: pitch/roll cannot hold its yaw,
+  // the rotation can; the written config reads back to the same plane.
+  const auto g = vd::GroundPlane::from_plane(Eigen::Vector3d(0.08, -0.1, -1.0), 2.74);
+  const std::string text = vl::with_ground("fps = 15.0\n[tracker]\nparticles = 40\n", g,
+                                           "found by RANSAC");
+  const auto cfg = vl::parse_localize_config(text, "written");
+  EXPECT_DOUBLE_EQ(cfg.fps, 15.0);
+  EXPECT_EQ(cfg.tracker.particles, 40);
+  const auto back = cfg.ground();
+  ASSERT_TRUE(back);
+  EXPECT_LT((back->rotation - g.rotation).norm(), 1e-9);
+  EXPECT_NEAR(back->translation.z(), 2.74 / Eigen::Vector3d(0.08, -0.1, -1.0).norm(), 1e-9);
+  const auto mount = vd::camera_mount(g);
+  EXPECT_GT(mount.pitch_deg, 80.0);
+  // A rotation that is none, or given with pitch_deg: one error naming the key.
+  EXPECT_THROW(vl::parse_localize_config(
+                   "[ground]\nheight = 2\nrotation = [[1,0,0],[0,1,0],[0,0,2]]\n", "bad"),
+               vitruvian::FileError);
+  EXPECT_THROW(vl::parse_localize_config(
+                   "[ground]\nheight = 2\npitch_deg = 40\nrotation = [[1,0,0],[0,1,0],[0,0,1]]\n",
+                   "bad"),
+               vitruvian::FileError);
+}
+
+TEST(BackgroundModel, AutoExposureIsNotForegroundAndWhatStaysBecomesBackground) {
+  const cv::Mat scene = floor_texture(160, 120, 9);
+  vd::BackgroundModelOptions o;
+  vd::BackgroundModel model(o);
+  EXPECT_EQ(cv::countNonZero(model.apply(scene)), 0);
+  // The camera's exposure drops by 30 %: the same scene, no foreground.
+  cv::Mat darker;
+  scene.convertTo(darker, CV_8U, 0.7);
+  EXPECT_LT(cv::countNonZero(model.apply(darker)), 0.01 * scene.total());
+  EXPECT_NEAR(model.gain(), 0.7, 0.02);
+  // Without the compensation most of the image differs.
+  vd::BackgroundModelOptions fixed = o;
+  fixed.exposure = false;
+  vd::BackgroundModel plain(fixed);
+  plain.apply(scene);
+  EXPECT_GT(cv::countNonZero(plain.apply(darker)), 0.3 * scene.total());
+  // A dark box appears and stays: foreground at first, background after
+  // a few times 1 / absorb_rate frames.
+  cv::Mat with_box = darker.clone();
+  with_box(cv::Rect(60, 40, 30, 30)).setTo(5);
+  const cv::Mat first = model.apply(with_box);
+  EXPECT_EQ(first.at<uchar>(55, 75), 255);
+  cv::Mat last;
+  for (int i = 0; i < 1500; ++i) last = model.apply(with_box);
+  EXPECT_EQ(last.at<uchar>(55, 75), 0);
 }

@@ -62,6 +62,12 @@ LocalizePipeline LocalizePipeline::stereo(const LocalizeConfig& config, depth::S
                       "optical flow is for depth cameras; stereo uses spacetime or none");
   auto o = sensor_options<depth::StereoCloudOptions>(p.config_, depth::VelocitySource::kSpacetime);
   o.block = p.config_.block;
+  o.sgbm = p.config_.sgbm;
+  o.matcher = p.config_.stereo_matcher == "block" ? depth::DenseMatcher::kBlock
+                                                  : depth::DenseMatcher::kSgbm;
+  o.max_disparity = p.config_.stereo_max_disparity;
+  o.max_width = p.config_.stereo_max_width;
+  o.floor_margin_px = p.config_.stereo_floor_margin_px;
   o.stride = p.config_.stereo_stride;
   p.stereo_ = std::make_unique<depth::StereoCloudBuilder>(std::move(rig), o);
   return p;
@@ -90,6 +96,11 @@ std::optional<depth::GroundPlane> LocalizePipeline::ground() const {
   return cloud_ground_;
 }
 
+std::optional<depth::GroundEstimate> LocalizePipeline::ground_estimate() const {
+  if (stereo_) return stereo_->ground_estimate();
+  return ground_estimate_;
+}
+
 std::optional<cv::Point2d> LocalizePipeline::project(const Eigen::Vector3d& world) const {
   const auto g = ground();
   if (!g) return std::nullopt;
@@ -105,6 +116,61 @@ std::optional<cv::Point2d> LocalizePipeline::project(const Eigen::Vector3d& worl
     return cv::Point2d(c.focal * cam.x() / cam.z() + c.cx, c.focal * cam.y() / cam.z() + c.cy);
   }
   return std::nullopt;
+}
+
+const depth::StereoRig& LocalizePipeline::stereo_rig() const {
+  if (!stereo_) throw OptionError("input", "this pipeline was not made for stereo pairs");
+  return stereo_->rig();
+}
+
+cv::Rect2d LocalizePipeline::floor_extent(cv::Rect2d fallback) const {
+  const auto g = ground();
+  if (!g || (!stereo_ && !tof_)) return fallback;
+  double f, cx, cy;
+  cv::Size size;
+  if (stereo_) {
+    const auto& r = stereo_->rig();
+    f = r.focal();
+    cx = r.cx();
+    cy = r.cy();
+    size = r.rectified_size();
+  } else {
+    const auto& c = tof_->camera();
+    f = c.focal;
+    cx = c.cx;
+    cy = c.cy;
+    size = {c.width, c.height};
+  }
+  constexpr double kReach = 12.0;  // m: a far floor is no use in a top view
+  Eigen::Vector2d lo(1e9, 1e9), hi(-1e9, -1e9);
+  const Eigen::Vector2d camera = g->translation.head<2>();
+  const auto add = [&](const Eigen::Vector2d& p) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  };
+  add(camera);
+  for (int k = 0; k <= 40; ++k) {
+    const double s = k / 40.0;
+    for (const auto& [u, v] : {std::pair{s * (size.width - 1), 0.0},
+                               std::pair{s * (size.width - 1), size.height - 1.0},
+                               std::pair{0.0, s * (size.height - 1)},
+                               std::pair{size.width - 1.0, s * (size.height - 1)}}) {
+      const Eigen::Vector3d dir = g->rotation * Eigen::Vector3d((u - cx) / f, (v - cy) / f, 1.0);
+      const Eigen::Vector2d flat = dir.head<2>();
+      // Rays that miss the floor (above the horizon) reach out to kReach.
+      const double t = dir.z() < -1e-6 ? -g->translation.z() / dir.z() : 1e9;
+      const double reach = std::min(t * flat.norm(), kReach);
+      if (flat.norm() > 1e-9) add(camera + flat.normalized() * reach);
+    }
+  }
+  lo -= Eigen::Vector2d(0.5, 0.5);
+  hi += Eigen::Vector2d(0.5, 0.5);
+  return {lo.x(), lo.y(), hi.x() - lo.x(), hi.y() - lo.y()};
+}
+
+std::optional<depth::DisparityRange> LocalizePipeline::disparity_range() const {
+  if (!stereo_) return std::nullopt;
+  return stereo_->disparity_range();
 }
 
 cv::Mat LocalizePipeline::rectified_left() const {
@@ -138,7 +204,15 @@ LocalizeFrame LocalizePipeline::process_depth(const cv::Mat& d, const cv::Mat& a
 
 LocalizeFrame LocalizePipeline::process_cloud(const depth::PointCloud& camera_cloud) {
   const auto t0 = std::chrono::steady_clock::now();
-  if (!cloud_ground_) cloud_ground_ = depth::estimate_ground(camera_cloud, config_.scene.ransac);
+  if (!cloud_ground_) {
+    depth::GroundEstimate e;
+    e.plane = depth::estimate_ground(camera_cloud, config_.scene.ground_search.ransac,
+                                     &e.inlier_share);
+    e.points = static_cast<long>(camera_cloud.size());
+    e.frames = 1;
+    cloud_ground_ = e.plane;
+    ground_estimate_ = e;
+  }
   depth::CloudStats st;
   st.dense = static_cast<long>(camera_cloud.size());
   auto world = depth::to_world(camera_cloud, *cloud_ground_, config_.scene.min_height,
@@ -279,19 +353,23 @@ void draw_overlay(cv::Mat& image, const LocalizeFrame& f, const LocalizePipeline
     const cv::Scalar c = id_colour(o.id);
     // The cylinder's outline: its ground circle and top circle, joined at the sides.
     std::vector<cv::Point> bottom, top;
+    // The top circle no nearer the camera than a quarter of its height: seen
+    // from above, a head 0.4 m under the lens would fill the image.
+    const auto g = pipeline.ground();
+    const double top_height = std::min(std::max(0.3, o.height),
+                                       g ? 0.75 * g->translation.z() : 1e9);
     for (int k = 0; k < 24; ++k) {
       const double a = 2 * M_PI * k / 24;
       const Eigen::Vector2d p =
           o.position + drawn_radius(o) * Eigen::Vector2d(std::cos(a), std::sin(a));
       const auto b = pipeline.project({p.x(), p.y(), 0.0});
-      const auto t = pipeline.project({p.x(), p.y(), std::max(0.3, o.height)});
+      const auto t = pipeline.project({p.x(), p.y(), top_height});
       if (b) bottom.emplace_back(*b);
       if (t) top.emplace_back(*t);
     }
     if (bottom.size() > 2) cv::polylines(image, bottom, true, c, 1, cv::LINE_AA);
     if (top.size() > 2) cv::polylines(image, top, true, c, 2, cv::LINE_AA);
-    if (const auto head =
-            pipeline.project({o.position.x(), o.position.y(), std::max(0.3, o.height)})) {
+    if (const auto head = pipeline.project({o.position.x(), o.position.y(), top_height})) {
       char text[48];
       std::snprintf(text, sizeof text, "%d  %.1f m/s", o.id, o.cylinder.v_r);
       cv::putText(image, text, cv::Point(*head) + cv::Point(6, -6), cv::FONT_HERSHEY_SIMPLEX,

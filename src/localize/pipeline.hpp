@@ -46,8 +46,19 @@ class LocalizePipeline {
   const LocalizeConfig& config() const { return config_; }
   /// The ground plane in use (after the first frame when estimated).
   std::optional<depth::GroundPlane> ground() const;
+  /// How the floor was found when no [ground] was given (stereo: pooled over
+  /// the first frames; clouds: the first cloud); empty otherwise.
+  std::optional<depth::GroundEstimate> ground_estimate() const;
+  /// Stereo: the rig at the working resolution (OptionError for other sensors).
+  const depth::StereoRig& stereo_rig() const;
+  /// Stereo: the disparity search of the last frame (pixels at the working resolution).
+  std::optional<depth::DisparityRange> disparity_range() const;
   /// Pixel of a world point in the sensor's image (stereo: rectified left; depth: depth image).
   std::optional<cv::Point2d> project(const Eigen::Vector3d& world) const;
+  /// The floor area the sensor sees (world metres, x, y, width, height): the
+  /// rays of the image's border cut with the floor, out to 12 m, with a
+  /// margin of 0.5 m; `fallback` without a ground plane or an image (clouds).
+  cv::Rect2d floor_extent(cv::Rect2d fallback) const;
   /// Stereo: the last frame's rectified left image, the one project() maps
   /// into (a raw frame of a calibrated rig is not); empty for other sensors.
   cv::Mat rectified_left() const;
@@ -59,6 +70,7 @@ class LocalizePipeline {
   std::unique_ptr<depth::StereoCloudBuilder> stereo_;
   std::unique_ptr<depth::TofCloudBuilder> tof_;
   std::optional<depth::GroundPlane> cloud_ground_;
+  std::optional<depth::GroundEstimate> ground_estimate_;
   std::shared_ptr<ObjectTracker> tracker_;
   int frame_ = 0;
 };

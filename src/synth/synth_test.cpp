@@ -9,6 +9,8 @@
 #include "body/kinematics.hpp"
 #include "evaluation/ground_truth.hpp"
 #include "evaluation/pose_errors.hpp"
+#include "io/frame_source.hpp"
+#include "localize/pipeline.hpp"
 #include "synth/corpus.hpp"
 #include "synth/figure.hpp"
 #include "synth/gestures.hpp"
@@ -186,6 +188,69 @@ TEST(Scene6d, GroundTruthVisibilityFollowsWhatTheSensorSees) {
   EXPECT_TRUE(visible(5, 1));
   EXPECT_FALSE(visible(5, 2)) << "the person behind is hidden";
   EXPECT_TRUE(fs::exists(dir / "reference" / "depth.png"));
+  fs::remove_all(out);
+}
+
+TEST(Scene6d, OverheadCameraLocalizesWithNoGroundGiven) {
+  // A stereo camera 3 m up looking straight down, one person walking 2 m
+  // under it; the config gives no floor: it is found over the first frames.
+  LocalizeSceneSpec spec;
+  spec.name = "overhead";
+  spec.fps = 10.0;
+  spec.frames = 24;
+  spec.camera_height = 3.0;
+  spec.camera_pitch_deg = 90.0;
+  spec.width = 320;
+  spec.height = 240;
+  spec.focal = 270.0;
+  SceneObject walker;
+  walker.id = 1;
+  walker.path.t = {0.0, 2.4};
+  walker.path.p = {{-1.2, 0.3}, {1.2, 0.3}};
+  walker.colour = {0.2, 0.3, 0.7};
+  spec.objects.push_back(walker);
+  SceneRenderOptions o;
+  o.tof = false;
+  const fs::path out = fs::temp_directory_path() / "vitruvian_overhead_test";
+  fs::remove_all(out);
+  const fs::path dir = render_localize_scene(spec, out, o);
+  localize::LocalizeConfig cfg;
+  cfg.fps = spec.fps;
+  cfg.scene.ground_search.frames = 5;
+  auto pipe = localize::LocalizePipeline::stereo(cfg, depth::StereoRig::load(dir / "stereo.yml"));
+  const auto lefts = io::list_files(dir / "left", {".png"}), rights = io::list_files(dir / "right", {".png"});
+  ASSERT_EQ(lefts.size(), 24u);
+  int found = 0, false_objects = 0, scored = 0;
+  for (std::size_t i = 0; i < lefts.size(); ++i) {
+    const auto f = pipe.process_stereo(cv::imread(lefts[i].string()), cv::imread(rights[i].string()));
+    if (i < 8) continue;  // the floor pooled, the track confirmed
+    ++scored;
+    const Eigen::Vector2d truth = walker.path.position(static_cast<double>(i) / spec.fps);
+    bool hit = false;
+    for (const auto& obj : f.objects) {
+      // The world frame's axes are the estimate's own: compare in the camera's
+      // frame, where both are the same up to the found plane's error.
+      const auto g = pipe.ground();
+      const Eigen::Vector3d cam = g->rotation.transpose() *
+                                  (Eigen::Vector3d(obj.position.x(), obj.position.y(), 0) - g->translation);
+      const auto truth_ground = depth::GroundPlane::from_pose(3.0, 90.0);
+      const Eigen::Vector3d true_cam = truth_ground.rotation.transpose() *
+                                       (Eigen::Vector3d(truth.x(), truth.y(), 0) - truth_ground.translation);
+      const bool near = (cam - true_cam).head<2>().norm() < 0.3;
+      hit = hit || near;
+      false_objects += !near;
+    }
+    found += hit;
+  }
+  const auto g = pipe.ground();
+  ASSERT_TRUE(g);
+  const auto mount = depth::camera_mount(*g);
+  EXPECT_NEAR(mount.height, 3.0, 0.05);
+  EXPECT_GT(mount.pitch_deg, 88.0);
+  ASSERT_TRUE(pipe.ground_estimate());
+  EXPECT_EQ(pipe.ground_estimate()->frames, 5);
+  EXPECT_GE(found, 0.9 * scored) << found << " of " << scored;
+  EXPECT_LE(false_objects, 0.1 * scored);
   fs::remove_all(out);
 }
 
