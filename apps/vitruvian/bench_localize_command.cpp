@@ -55,8 +55,9 @@ int run_real(const BenchLocalizeArgs& a, const std::string& data) {
               s.frames, o.score_from);
   std::printf("  floor: camera %.2f m above it, pitched %.1f deg\n",
               s.ground["height_m"].get<double>(), s.ground["pitch_deg"].get<double>());
-  std::printf("  objects per frame %.2f, false objects per frame %.3f\n", s.objects_per_frame,
-              s.false_per_frame);
+  std::printf("  objects per frame %.2f, false objects per frame %.3f (%.3f away from the image "
+              "border)\n",
+              s.objects_per_frame, s.false_per_frame, s.false_inside_per_frame);
   std::printf("  reference people found within %.1f m: %.1f %% (median distance %.3f m)\n",
               o.match_distance, 100 * s.found_share, s.median_error_m);
   std::printf("  walking passes %d: %.2f identities, %.2f identity changes per pass\n", s.passes,

@@ -142,7 +142,7 @@ int run_localize(const LocalizeArgs& a) {
   // One frame (a single cloud or image pair): detection, as there is no second
   // frame to confirm a track in.
   const bool single = total == 1 || a.max_frames == 1;
-  if (single) cfg.tracker.confirm_frames = 1;
+  if (single) cfg.tracker_confirm_s = 0;
   if (!a.reference.empty() && !cfg.scene.background)
     throw OptionError("--reference", "needs background masking on ([scene] background = true)");
   std::optional<localize::LocalizePipeline> made;
@@ -215,6 +215,7 @@ int run_localize(const LocalizeArgs& a) {
   Progress progress(!a.no_progress);
   // The top view's window: the floor the sensor sees, once a floor is known.
   std::optional<cv::Rect2d> extent;
+  std::vector<localize::LocalizeFrame> waiting;
   double ms_sum = 0;
   int n = 0, stops = 0, warns = 0;
   for (;; ++n) {
@@ -275,17 +276,22 @@ int run_localize(const LocalizeArgs& a) {
     }
     estimates.push_back(std::move(est));
     if (!a.no_video) {
-      if (!extent && (pipe.ground() || n > 0))
+      // The top view's window is the floor the sensor sees: frames before a
+      // floor is known (nothing placed yet) wait for it.
+      if (!extent && (pipe.ground() || !a.cloud.empty()))
         extent = pipe.floor_extent(cv::Rect2d(-4.0, 0.0, 8.0, 8.0));
-      const cv::Mat top =
-          localize::draw_top_view(f, trails, cfg.safety, extent.value_or(cv::Rect2d(-4, 0, 8, 8)));
-      if (!top_video.isOpened()) {
-        top_video.open(top_tmp.string(), cv::VideoWriter::fourcc('m', 'p', '4', 'v'), cfg.fps,
-                       top.size());
-        if (!top_video.isOpened())
-          throw FileError((out / "topview.mp4").string(), "cannot open an MP4 writer");
+      waiting.push_back(f);
+      for (std::size_t i = 0; extent && i < waiting.size(); ++i) {
+        const cv::Mat top = localize::draw_top_view(waiting[i], trails, cfg.safety, *extent);
+        if (!top_video.isOpened()) {
+          top_video.open(top_tmp.string(), cv::VideoWriter::fourcc('m', 'p', '4', 'v'), cfg.fps,
+                         top.size());
+          if (!top_video.isOpened())
+            throw FileError((out / "topview.mp4").string(), "cannot open an MP4 writer");
+        }
+        top_video.write(top);
       }
-      top_video.write(top);
+      if (extent) waiting.clear();
       if (!image.empty()) {
         localize::draw_overlay(image, f, pipe);
         // A 176x144 depth image is shown three times larger.

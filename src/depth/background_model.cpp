@@ -1,10 +1,13 @@
 #include "depth/background_model.hpp"
 
 #include <algorithm>
+#include <cstdint>
+#include <limits>
 #include <opencv2/imgproc.hpp>
 #include <vector>
 
 #include "core/error.hpp"
+#include "depth/disparity.hpp"
 
 namespace vitruvian::depth {
 
@@ -56,6 +59,9 @@ cv::Mat BackgroundModel::apply(const cv::Mat& grey) {
   }
   cv::Mat expected = model_ * gain_, diff, fg;
   cv::absdiff(frame, expected, diff);
+  // Saturated in the frame and in the model: the same blown-out surface
+  // (no gain can be read from it).
+  diff.setTo(0, (frame >= 250) & (model_ >= 250));
   cv::GaussianBlur(diff, diff, {5, 5}, 0);
   fg = diff > options_.threshold;
   cv::dilate(fg, fg, cv::getStructuringElement(cv::MORPH_ELLIPSE, {7, 7}));
@@ -72,6 +78,53 @@ cv::Mat BackgroundModel::apply(const cv::Mat& grey) {
     model_ += rate.mul(target - model_);
   }
   return fg;
+}
+
+}  // namespace vitruvian::depth
+
+namespace vitruvian::depth {
+
+void StaticDepthOptions::check() const {
+  require(tolerance_px > 0, "scene.static_tolerance_px", "must be positive");
+  require(interval_s > 0, "scene.static_interval_s", "must be positive");
+  require(maps >= 1 && maps <= 100, "scene.static_maps", "must be in [1, 100]");
+}
+
+StaticDepthModel::StaticDepthModel(StaticDepthOptions options) : options_(options) {
+  options_.check();
+}
+
+void StaticDepthModel::learn(const cv::Mat& disparity, double t) {
+  last_ = t;
+  maps_.push_back(disparity.clone());
+  if (static_cast<int>(maps_.size()) > options_.maps) maps_.erase(maps_.begin());
+  const cv::Size size = disparity.size();
+  median_.create(size, CV_32F);
+  std::vector<float> v;
+  v.reserve(maps_.size());
+  for (int y = 0; y < size.height; ++y) {
+    float* m = median_.ptr<float>(y);
+    for (int x = 0; x < size.width; ++x) {
+      v.clear();
+      for (const auto& d : maps_) {
+        const float value = d.ptr<float>(y)[x];
+        if (has_disparity(value)) v.push_back(value);
+      }
+      if (v.empty() || 3 * v.size() < maps_.size()) {
+        m[x] = std::numeric_limits<float>::quiet_NaN();
+        continue;
+      }
+      auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
+      std::nth_element(v.begin(), mid, v.end());
+      m[x] = *mid;
+    }
+  }
+}
+
+bool StaticDepthModel::is_static(int x, int y, float d) const {
+  if (median_.empty()) return false;
+  const float m = median_.at<float>(y, x);
+  return m == m && d <= m + options_.tolerance_px;
 }
 
 }  // namespace vitruvian::depth

@@ -7,6 +7,7 @@
 #pragma once
 
 #include <opencv2/core.hpp>
+#include <vector>
 
 namespace vitruvian::depth {
 
@@ -53,6 +54,45 @@ class BackgroundModel {
  public:
   /// How often the model restarted from a frame (restart_share).
   int restarts() const { return restarts_; }
+};
+
+}  // namespace vitruvian::depth
+
+namespace vitruvian::depth {
+
+struct StaticDepthOptions {
+  /// A disparity within this many pixels of the static scene's (or behind it) is the static scene.
+  double tolerance_px = 1.0;
+  /// A disparity map of the whole image every this many seconds (the frames
+  /// in between match only their foreground)...
+  double interval_s = 1.0;
+  /// ... and the static scene is the per-pixel median of the last this many:
+  /// what stays put for half of them (4 s) becomes background.
+  int maps = 8;
+  void check() const;
+};
+
+/// The static scene's disparity per pixel: the running median of whole-image
+/// disparity maps taken now and then. Where lighting changes the image
+/// (moving shadows, a lamp) but not the geometry, what the intensity model
+/// calls foreground is still the static scene here: a chair is no object.
+class StaticDepthModel {
+ public:
+  explicit StaticDepthModel(StaticDepthOptions options);
+  /// Whether a whole-image map is due at time `t` (seconds).
+  bool due(double t) const { return last_ < 0 || t - last_ >= options_.interval_s - 1e-9; }
+  /// A disparity map of the whole image (kNoDisparity where none) at time t.
+  void learn(const cv::Mat& disparity, double t);
+  /// Whether disparity d at (x, y) belongs to the static scene (a pixel needs
+  /// a disparity in a third of the maps to have one).
+  bool is_static(int x, int y, float d) const;
+  bool empty() const { return median_.empty(); }
+
+ private:
+  StaticDepthOptions options_;
+  std::vector<cv::Mat> maps_;
+  cv::Mat median_;  ///< CV_32F, NaN where unknown
+  double last_ = -1;
 };
 
 }  // namespace vitruvian::depth

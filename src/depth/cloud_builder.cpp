@@ -34,6 +34,7 @@ void SceneFilterOptions::check() const {
           "scene.background_absorb_rate", "must be in [0, scene.background_rate]");
   require(background_depth > 0, "scene.background_depth", "must be positive");
   ground_search.check();
+  static_depth.check();
 }
 
 void StereoCloudOptions::check() const {
@@ -70,10 +71,13 @@ StereoRig working_rig(StereoRig rig, int max_width) {
 }  // namespace
 
 StereoCloudBuilder::StereoCloudBuilder(StereoRig rig, StereoCloudOptions options)
-    : rig_(working_rig(std::move(rig), options.max_width)),
+    : rig_(working_rig(rig, options.max_width)),
+      search_rig_(working_rig(std::move(rig), 2 * options.max_width)),
       options_(std::move(options)),
       background_left_(background_options(options_.scene)),
       background_right_(background_options(options_.scene)),
+      static_(options_.scene.static_depth),
+      use_static_(options_.scene.static_scene && options_.scene.background),
       ground_search_(options_.scene.ground_search) {
   options_.check();
   range_ = {options_.block.min_disparity, options_.max_disparity};
@@ -83,6 +87,7 @@ void StereoCloudBuilder::set_reference(const cv::Mat& left_raw, const cv::Mat& r
   auto [l, r] = rig_.rectify(left_raw, right_raw);
   background_left_.set_reference(to_gray8(l, "reference left"));
   background_right_.set_reference(to_gray8(r, "reference right"));
+  use_static_ = false;
 }
 
 cv::Mat StereoCloudBuilder::dense_disparity(const cv::Mat& left, const cv::Mat& right,
@@ -137,8 +142,12 @@ PointCloud StereoCloudBuilder::build(const cv::Mat& left_raw, const cv::Mat& rig
                                   options_.scene.max_height, options_.max_disparity);
   else
     range_ = {0, options_.max_disparity};
-  const cv::Mat disparity = dense_disparity(frame.left, frame.right, range_,
-                                            searching ? cv::Mat() : frame.left_foreground);
+  // Now and then the whole image, for the static scene's disparity.
+  const double t = frame_count_++ / fps;
+  const bool whole = searching || (use_static_ && static_.due(t));
+  const cv::Mat disparity =
+      dense_disparity(frame.left, frame.right, range_, whole ? cv::Mat() : frame.left_foreground);
+  if (use_static_ && whole) static_.learn(disparity, t);
   const cv::Mat& fg = frame.left_foreground;
   PointCloud all, dense;
   const int s = options_.stride;
@@ -149,8 +158,8 @@ PointCloud StereoCloudBuilder::build(const cv::Mat& left_raw, const cv::Mat& rig
       const float d = disparity.at<float>(y, x);
       if (!has_disparity(d) || d <= 0.5f) continue;
       Point6 p{rig_.point(x, y, d), Eigen::Vector3d::Zero(), false};
-      if (searching) all.push_back(p);
       if (!fg.empty() && !fg.at<uchar>(y, x)) continue;
+      if (use_static_ && !searching && static_.is_static(x, y, d)) continue;
       // Within the matcher's precision of the floor: the floor (or its shadows).
       if (g && g->to_world(p.position).z() < options_.scene.min_height +
                                                  margin * p.position.z() * p.position.z())
@@ -158,6 +167,19 @@ PointCloud StereoCloudBuilder::build(const cv::Mat& left_raw, const cv::Mat& rig
       dense.push_back(p);
     }
   if (searching) {
+    // The floor from twice the working resolution (while it is searched
+    // only): at 320 columns a floor 2.7 m away lies at 5 px of disparity,
+    // where a fifth of a pixel is 10 cm of height.
+    auto [sl, sr] = search_rig_.rectify(left_raw, right_raw);
+    const cv::Mat sd = dense_disparity(to_gray8(sl, "left"), to_gray8(sr, "right"),
+                                       {0, options_.max_disparity}, cv::Mat());
+    const int ss = options_.stride * std::max(1, sd.cols / disparity.cols);
+    for (int y = 0; y < sd.rows; y += ss)
+      for (int x = 0; x < sd.cols; x += ss) {
+        const float d = sd.at<float>(y, x);
+        if (has_disparity(d) && d > 0.5f)
+          all.push_back({search_rig_.point(x, y, d), Eigen::Vector3d::Zero(), false});
+      }
     if (const auto e = ground_search_.add(all)) options_.scene.ground = e->plane;
     if (!ground_search_.done()) options_.scene.ground.reset();  // still pooling
   }

@@ -34,6 +34,12 @@ struct SceneFilterOptions {
   double background_rate = 0.05, background_absorb_rate = 0.004;
   bool background_exposure = true;  ///< stereo: compensate auto exposure
   double background_restart_share = 0.5;  ///< stereo: BackgroundModelOptions::restart_share
+  /// Stereo without a reference: the static scene's disparity (StaticDepthModel)
+  /// masks what the intensity model calls foreground but has not moved. A
+  /// reference (set_reference) says what the empty scene is: then everything
+  /// else is an object, static or not.
+  bool static_scene = true;
+  StaticDepthOptions static_depth{};
   double background_depth = 0.12;   ///< depth: metres (plus 3 % of the range)
   void check() const;
 };
@@ -54,9 +60,13 @@ struct StereoCloudOptions {
   /// and the height band give after (band_disparity_range).
   int max_disparity = 128;
   /// Working resolution: pairs wider than this are rectified straight into
-  /// images of this width (0: the cameras' own). People need no more than
-  /// 640 pixels; the matching's cost grows with the pixels times the range.
-  int max_width = 640;
+  /// images of this width (0: the cameras' own). A person 3 m away is still
+  /// some 30 pixels wide at 320 columns; the matching's cost grows with the
+  /// pixels times the range (both halve with the width), and SGBM's 7-pixel
+  /// window covers more of a thin, noisy surface (measured on the OAK-D
+  /// overhead recording: 0.27 false objects per frame at 320 columns, 2.1 at
+  /// 640; 42 against 11 fps).
+  int max_width = 320;
   SpacetimeOptions spacetime{};
   VelocityMergeOptions merge{};
   VelocitySource velocity = VelocitySource::kSpacetime;
@@ -108,9 +118,12 @@ class StereoCloudBuilder {
   /// `mask` is set when it is not empty.
   cv::Mat dense_disparity(const cv::Mat& left, const cv::Mat& right, DisparityRange range,
                           const cv::Mat& mask) const;
-  StereoRig rig_;
+  StereoRig rig_, search_rig_;  ///< working resolution; twice that for the floor's search
   StereoCloudOptions options_;
   BackgroundModel background_left_, background_right_;
+  StaticDepthModel static_;
+  bool use_static_;
+  long frame_count_ = 0;
   GroundSearch ground_search_;
   DisparityRange range_;
   struct Frame {

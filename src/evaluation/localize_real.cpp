@@ -53,6 +53,7 @@ nlohmann::json RealLocalizeScore::to_json() const {
           {"scored_frames", scored_frames},
           {"objects_per_frame", objects_per_frame},
           {"false_objects_per_frame", false_per_frame},
+          {"false_objects_inside_per_frame", false_inside_per_frame},
           {"found_within_0.3m", found_share},
           {"median_error_m", median_error_m},
           {"passes", passes},
@@ -62,7 +63,8 @@ nlohmann::json RealLocalizeScore::to_json() const {
           {"ms_per_frame", ms_per_frame},
           {"fps", fps},
           {"ms_decode", ms_decode},
-          {"ground", ground}};
+          {"ground", ground},
+          {"per_frame", per_frame}};
 }
 
 namespace {
@@ -132,7 +134,7 @@ RealLocalizeScore run_real_stereo(const fs::path& dir, const localize::LocalizeC
   };
   std::vector<Match> matches;
   std::vector<double> errors;
-  long people = 0, found = 0, ours = 0, unmatched = 0;
+  long people = 0, found = 0, ours = 0, unmatched = 0, inside = 0;
   std::vector<bool> has_person(static_cast<std::size_t>(s.frames), false);
   const int frames = std::min<int>(s.frames, static_cast<int>(ref.frames.size()));
   for (int f = o.score_from; f < frames; ++f) {
@@ -158,11 +160,28 @@ RealLocalizeScore run_real_stereo(const fs::path& dir, const localize::LocalizeC
       errors.push_back(d);
       matches.push_back({f, objs[j].id, objs[j].position, refs[i]});
     }
-    for (const bool u : obj_used) unmatched += !u;
+    long frame_false = 0, frame_found = 0;
+    const cv::Size size = pipe.stereo_rig().rectified_size();
+    const double margin = o.border * size.width;
+    for (std::size_t j = 0; j < objs.size(); ++j) {
+      if (obj_used[j]) continue;
+      ++frame_false;
+      const auto px = pipe.project({objs[j].position.x(), objs[j].position.y(), 1.2});
+      inside += px && px->x >= margin && px->y >= margin && px->x < size.width - margin &&
+                px->y < size.height - margin;
+    }
+    for (const bool u : ref_used) frame_found += u;
+    unmatched += frame_false;
+    s.per_frame.push_back({{"frame", f},
+                           {"objects", objs.size()},
+                           {"people", refs.size()},
+                           {"found", frame_found},
+                           {"false", frame_false}});
   }
   if (s.scored_frames > 0) {
     s.objects_per_frame = static_cast<double>(ours) / s.scored_frames;
     s.false_per_frame = static_cast<double>(unmatched) / s.scored_frames;
+    s.false_inside_per_frame = static_cast<double>(inside) / s.scored_frames;
   }
   s.found_share = people > 0 ? static_cast<double>(found) / people : 0.0;
   s.median_error_m = median(errors);

@@ -36,6 +36,9 @@ struct RealLocalizeOptions {
   /// unreliable while the camera's auto exposure settles).
   int score_from = 120;
   double match_distance = 0.3;  ///< m: a reference person is found within this
+  /// Share of the image width: an unmatched object this near the image's
+  /// edge (its centre at 1.2 m above the floor) is counted apart.
+  double border = 0.1;
   /// A walking pass: frames with a reference person, gaps of up to this many
   /// frames bridged.
   int pass_gap = 10;
@@ -45,6 +48,9 @@ struct RealLocalizeOptions {
 struct RealLocalizeScore {
   int frames = 0, scored_frames = 0;
   double objects_per_frame = 0, false_per_frame = 0;
+  /// False objects whose centre lies at least `border` from the image's edge
+  /// (the reference misses people the border cuts).
+  double false_inside_per_frame = 0;
   double found_share = 0;  ///< of reference people in scored frames
   double median_error_m = 0;
   int passes = 0;
@@ -54,6 +60,8 @@ struct RealLocalizeScore {
   double ms_per_frame = 0, fps = 0;  ///< the pipeline (decoding excluded)
   double ms_decode = 0;              ///< reading a pair from the videos
   nlohmann::json ground;             ///< what the run found
+  /// Per scored frame: objects, reference people, found, false.
+  nlohmann::json per_frame = nlohmann::json::array();
   nlohmann::json to_json() const;
 };
 

@@ -29,6 +29,10 @@ SceneRun run_localize_scene(const fs::path& dir, const std::string& sensor, bool
   auto cfg = localize::load_localize_config(dir / "localize.toml");
   cfg.use_velocity = use_velocity;
   const bool stereo = sensor == "stereo";
+  // Table 6.1's setting unless the scene says otherwise: the sensor's own
+  // velocities (spacetime stereo, optical flow) at the cameras' resolution.
+  if (cfg.velocity.empty()) cfg.velocity = stereo ? "spacetime" : "flow";
+  if (cfg.stereo_max_width == localize::LocalizeConfig{}.stereo_max_width) cfg.stereo_max_width = 0;
   auto pipe =
       stereo ? localize::LocalizePipeline::stereo(cfg, depth::StereoRig::load(dir / "stereo.yml"))
              : localize::LocalizePipeline::depth_camera(cfg,

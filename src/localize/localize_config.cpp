@@ -33,6 +33,9 @@ void LocalizeConfig::check() const {
             "ground.rotation", "must be a rotation (orthonormal rows, determinant +1)");
   }
   require(stereo_stride >= 1, "stereo.stride", "must be >= 1");
+  require(tracker_confirm_s >= 0 && tracker_confirm_s <= 60, "tracker.confirm_s",
+          "must be in [0, 60]");
+  require(tracker_miss_s >= 0 && tracker_miss_s <= 60, "tracker.max_miss_s", "must be in [0, 60]");
   require(stereo_matcher == "sgbm" || stereo_matcher == "block", "stereo.matcher",
           "must be sgbm or block");
   require(stereo_max_disparity >= 16 && stereo_max_disparity <= 1024, "stereo.max_disparity",
@@ -89,6 +92,10 @@ std::map<std::string, io::TomlSlot> fields(LocalizeConfig& c) {
       {"stereo.max_width", &c.stereo_max_width},
       {"stereo.floor_margin_px", &c.stereo_floor_margin_px},
       {"scene.background_restart_share", &sc.background_restart_share},
+      {"scene.static_scene", &sc.static_scene},
+      {"scene.static_tolerance_px", &sc.static_depth.tolerance_px},
+      {"scene.static_interval_s", &sc.static_depth.interval_s},
+      {"scene.static_maps", &sc.static_depth.maps},
       {"sgbm.block_size", &c.sgbm.block_size},
       {"sgbm.uniqueness", &c.sgbm.uniqueness},
       {"sgbm.three_way", &c.sgbm.three_way},
@@ -141,8 +148,8 @@ std::map<std::string, io::TomlSlot> fields(LocalizeConfig& c) {
       {"tracker.merge_overlap", &c.tracker.merge_overlap},
       {"tracker.group_min_kv", &c.tracker.group_min_kv},
       {"tracker.keep_rho", &c.tracker.keep_rho},
-      {"tracker.max_misses", &c.tracker.max_misses},
-      {"tracker.confirm_frames", &c.tracker.confirm_frames},
+      {"tracker.max_miss_s", &c.tracker_miss_s},
+      {"tracker.confirm_s", &c.tracker_confirm_s},
       {"tracker.merge_distance", &c.tracker.merge_distance},
       {"tracker.max_speed", &c.tracker.max_speed},
       {"safety.horizon_s", &c.safety.horizon_s},

@@ -44,8 +44,12 @@ struct LocalizeConfig {
   ClusteringOptions cluster{};
   ObjectTrackerOptions tracker{};
   SafetyOptions safety{};
-  /// "spacetime", "flow" (depth only) or "none"; empty: spacetime for stereo, flow for depth.
+  /// "spacetime", "flow" (depth only) or "none"; empty: none for stereo, flow for depth.
   std::string velocity;
+  /// [tracker] confirm_s / max_miss_s: an object is reported once seen for
+  /// this long, and ends after missing for this long (seconds; the frame
+  /// counts follow from fps: 2 and 3 frames at 10 fps, 6 and 9 at 30 fps).
+  double tracker_confirm_s = 0.2, tracker_miss_s = 0.3;
   /// Off: the whole pipeline without velocities (Table 6.1, "without velocity").
   bool use_velocity = true;
   void check() const;

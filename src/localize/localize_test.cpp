@@ -393,7 +393,7 @@ TEST(LocalizePipeline, TexturelessRegionAtTheEndOfTheRangeYieldsNoObject) {
   for (const std::string matcher : {"sgbm", "block"}) {
     auto cfg = vl::parse_localize_config(
         "[ground]\nheight = 3.0\npitch_deg = 90\n[scene]\nbackground = false\n[stereo]\nmatcher "
-        "= \"" + matcher + "\"\n[tracker]\nconfirm_frames = 1\n",
+        "= \"" + matcher + "\"\n[tracker]\nconfirm_s = 0\n",
         "test");
     auto pipe = vl::LocalizePipeline::stereo(cfg, rig);
     long band_points = 0;

@@ -1,6 +1,8 @@
 #include "localize/pipeline.hpp"
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <opencv2/imgproc.hpp>
 
 #include "core/error.hpp"
@@ -24,6 +26,9 @@ cv::Scalar id_colour(int id) {
 LocalizePipeline::LocalizePipeline(const LocalizeConfig& config) : config_(config) {
   config_.check();
   config_.tracker.fps = config_.fps;
+  config_.tracker.confirm_frames =
+      std::max(1, static_cast<int>(std::lround(config_.tracker_confirm_s * config_.fps)));
+  config_.tracker.max_misses = static_cast<int>(std::lround(config_.tracker_miss_s * config_.fps));
   if (!config_.use_velocity) {
     config_.cluster.use_velocity = false;
     config_.tracker.kernels.use_velocity = false;
@@ -60,7 +65,11 @@ LocalizePipeline LocalizePipeline::stereo(const LocalizeConfig& config, depth::S
   if (p.config_.velocity == "flow")
     throw OptionError("velocity",
                       "optical flow is for depth cameras; stereo uses spacetime or none");
-  auto o = sensor_options<depth::StereoCloudOptions>(p.config_, depth::VelocitySource::kSpacetime);
+  // Stereo without a velocity named: none. On a real overhead recording the
+  // spacetime velocities split a walker into several identities (10 changes
+  // per pass against none) and take 60 % of the time; the rendered scenes of
+  // Table 6.1 name theirs.
+  auto o = sensor_options<depth::StereoCloudOptions>(p.config_, depth::VelocitySource::kNone);
   o.block = p.config_.block;
   o.sgbm = p.config_.sgbm;
   o.matcher = p.config_.stereo_matcher == "block" ? depth::DenseMatcher::kBlock
@@ -244,6 +253,13 @@ LocalizeFrame LocalizePipeline::finish(depth::PointCloud world, const depth::Clo
   return f;
 }
 
+const char* object_label(const TrackedObject& o) {
+  // Upright and about a body's width: the top of a head (1.0 to 2.3 m, a
+  // child to a tall adult), a footprint of 0.1 to 0.5 m radius.
+  const bool person = o.height >= 1.0 && o.height <= 2.3 && o.size >= 0.1 && o.size <= 0.5;
+  return person ? "person" : "object";
+}
+
 nlohmann::json frame_record(const LocalizeFrame& f) {
   nlohmann::json objects = nlohmann::json::array();
   for (const auto& o : f.objects) {
@@ -251,6 +267,7 @@ nlohmann::json frame_record(const LocalizeFrame& f) {
     for (const auto& p : o.hull) hull.push_back({p.x(), p.y()});
     const auto v = o.cylinder.velocity();
     objects.push_back({{"id", o.id},
+                       {"label", object_label(o)},
                        {"x", o.position.x()},
                        {"y", o.position.y()},
                        {"mode", {o.cylinder.x, o.cylinder.y}},

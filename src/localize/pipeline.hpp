@@ -75,6 +75,10 @@ class LocalizePipeline {
   int frame_ = 0;
 };
 
+/// "person" or "object" from the object's shape: its top 1.0-2.3 m above the
+/// floor and its footprint 0.1-0.5 m in radius make a person.
+const char* object_label(const TrackedObject& object);
+
 /// The frame as one JSON Lines record: objects (id, position, velocity,
 /// radius, hull, points), safety state, counts and milliseconds.
 nlohmann::json frame_record(const LocalizeFrame& frame);
