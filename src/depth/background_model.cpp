@@ -24,9 +24,10 @@ BackgroundModel::BackgroundModel(BackgroundModelOptions options) : options_(opti
   options_.check();
 }
 
-void BackgroundModel::set_reference(const cv::Mat& grey) {
+void BackgroundModel::set_reference(const cv::Mat& grey, bool fixed) {
   grey.convertTo(model_, CV_32F);
   gain_ = 1.0;
+  fixed_ = fixed;
 }
 
 cv::Mat BackgroundModel::apply(const cv::Mat& grey) {
@@ -65,6 +66,7 @@ cv::Mat BackgroundModel::apply(const cv::Mat& grey) {
   cv::GaussianBlur(diff, diff, {5, 5}, 0);
   fg = diff > options_.threshold;
   cv::dilate(fg, fg, cv::getStructuringElement(cv::MORPH_ELLIPSE, {7, 7}));
+  if (fixed_) return fg;
   if (cv::countNonZero(fg) > options_.restart_share * static_cast<double>(fg.total())) {
     set_reference(grey);
     ++restarts_;

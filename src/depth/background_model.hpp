@@ -34,7 +34,9 @@ class BackgroundModel {
  public:
   explicit BackgroundModel(BackgroundModelOptions options);
   /// Starts the model from an image of the static scene (8-bit grey).
-  void set_reference(const cv::Mat& grey);
+  /// `fixed`: the user's image of the empty scene, kept as it is (no update,
+  /// no restart; only the exposure gain is read against it).
+  void set_reference(const cv::Mat& grey, bool fixed = false);
   bool empty() const { return model_.empty(); }
   /// The foreground mask of an 8-bit grey frame (255: differs from the
   /// static scene; dilated), then the model's update with it. The first
@@ -50,6 +52,7 @@ class BackgroundModel {
   cv::Mat model_;  ///< CV_32F grey levels at the model's exposure
   double gain_ = 1.0;
   int restarts_ = 0;
+  bool fixed_ = false;
 
  public:
   /// How often the model restarted from a frame (restart_share).

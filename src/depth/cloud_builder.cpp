@@ -85,8 +85,8 @@ StereoCloudBuilder::StereoCloudBuilder(StereoRig rig, StereoCloudOptions options
 
 void StereoCloudBuilder::set_reference(const cv::Mat& left_raw, const cv::Mat& right_raw) {
   auto [l, r] = rig_.rectify(left_raw, right_raw);
-  background_left_.set_reference(to_gray8(l, "reference left"));
-  background_right_.set_reference(to_gray8(r, "reference right"));
+  background_left_.set_reference(to_gray8(l, "reference left"), true);
+  background_right_.set_reference(to_gray8(r, "reference right"), true);
   use_static_ = false;
 }
 

@@ -13,6 +13,7 @@
 #include "depth/block_matcher.hpp"
 #include "depth/cloud_builder.hpp"
 #include "depth/disparity.hpp"
+#include "depth/ground.hpp"
 #include "depth/point_cloud.hpp"
 #include "depth/spacetime.hpp"
 #include "depth/stereo_rig.hpp"
@@ -599,4 +600,31 @@ TEST(StereoRig, OakdOverheadCalibration) {
   cv::Mat diff_rv;
   cv::Rodrigues(rig.left_rectification().t() * device, diff_rv);
   EXPECT_LT(cv::norm(diff_rv) * 180.0 / M_PI, 0.3);
+}
+
+TEST(Disparity, RangeEndsAreDropped) {
+  // A search over [4, 20): 4.9 and 18.1 lie within a pixel of its ends, 5.1 and 17.9 do not.
+  cv::Mat d = (cv::Mat_<float>(1, 6) << 4.9f, 5.1f, 12.0f, 17.9f, 18.1f, vd::kNoDisparity);
+  vd::drop_range_ends(d, 4, 20);
+  EXPECT_FALSE(vd::has_disparity(d.at<float>(0)));
+  EXPECT_FLOAT_EQ(d.at<float>(1), 5.1f);
+  EXPECT_FLOAT_EQ(d.at<float>(2), 12.0f);
+  EXPECT_FLOAT_EQ(d.at<float>(3), 17.9f);
+  EXPECT_FALSE(vd::has_disparity(d.at<float>(4)));
+  EXPECT_FALSE(vd::has_disparity(d.at<float>(5)));
+}
+
+TEST(Ground, BandDisparityRangeOfAnOverheadAndAForwardCamera) {
+  const auto rig = vd::StereoRig::rectified({320, 240}, 270.0, 159.5, 119.5, 0.1);
+  // Straight down from 3 m the band 0.05-2.3 m is fronto-parallel: depths
+  // 0.7 to 2.95 m at every pixel, f B = 27 px m, 2 px margin either side.
+  const auto down = vd::GroundPlane::from_pose(3.0, 90.0);
+  const auto r = vd::band_disparity_range(rig, down, 0.05, 2.3, 128, 2);
+  EXPECT_EQ(r.hi, static_cast<int>(std::ceil(27.0 / 0.7)) + 3);
+  EXPECT_EQ(r.lo, static_cast<int>(std::floor(27.0 / 2.95)) - 2);
+  // A level camera 1.2 m up inside the band: the near end is the cap.
+  const auto level = vd::GroundPlane::from_pose(1.2, 0.0);
+  const auto l = vd::band_disparity_range(rig, level, 0.05, 2.3, 96, 2);
+  EXPECT_EQ(l.hi, 96);
+  EXPECT_EQ(l.lo, 0);  // rays at the horizon stay in the band for ever
 }

@@ -345,6 +345,7 @@ void RansacOptions::check() const {
   require(tolerance_per_m >= 0, "ransac.tolerance_per_m", "must be >= 0");
   require(max_tilt_deg > 0 && max_tilt_deg <= 90, "ransac.max_tilt_deg", "must be in (0, 90]");
   require(up_weight >= 0, "ransac.up_weight", "must be >= 0");
+  require(min_distance >= 0, "ransac.min_distance", "must be >= 0");
   require(up_hint.norm() > 0, "ransac.up_hint", "must not be zero");
 }
 
@@ -375,6 +376,7 @@ GroundPlane estimate_ground(const PointCloud& cloud, const RansacOptions& o, dou
       d = -d;
     }
     if (n.dot(up) < cos_tilt && -n.dot(up) < cos_tilt) continue;
+    if (d < o.min_distance) continue;
     long count = 0;
     for (const auto& p : cloud) count += inlier(n, d, p.position);
     const double score = count * (1.0 + o.up_weight * std::max(0.0, n.dot(up)));

@@ -86,6 +86,9 @@ struct RansacOptions {
   /// largest plane it sees, still wins.
   Eigen::Vector3d up_hint{0.0, -1.0, 0.0};
   double up_weight = 1.0;
+  /// Planes nearer the camera than this (metres) are no floor (a blur of
+  /// wrong matches close to the lens can be flat too).
+  double min_distance = 0.2;
   std::uint64_t seed = 1;
   void check() const;
 };

@@ -10,34 +10,40 @@
 
 namespace vitruvian::evaluation {
 
-std::vector<std::vector<GroundObject>> read_localize_truth(const std::filesystem::path& path,
-                                                           const std::string& sensor) {
+void read_json_lines(const std::filesystem::path& path,
+                     const std::function<void(const nlohmann::json&, int)>& record) {
   std::ifstream in(path);
   if (!in)
     throw FileError(path.string(),
                     std::filesystem::exists(path) ? "cannot be opened" : "does not exist");
-  std::vector<std::vector<GroundObject>> out;
   std::string line;
   int row = 0;
   while (std::getline(in, line)) {
     ++row;
     if (line.empty()) continue;
     try {
-      const auto j = nlohmann::json::parse(line);
-      std::vector<GroundObject> frame;
-      for (const auto& o : j.at("objects")) {
-        GroundObject g;
-        g.id = o.at("id").get<int>();
-        g.kind = o.value("kind", std::string("object"));
-        g.position = {o.at("x").get<double>(), o.at("y").get<double>()};
-        if (o.contains("visible")) g.visible = o["visible"].value(sensor, true);
-        frame.push_back(g);
-      }
-      out.push_back(std::move(frame));
+      record(nlohmann::json::parse(line), row);
     } catch (const nlohmann::json::exception& e) {
       throw FileError(path.string(), "line " + std::to_string(row) + ": " + e.what());
     }
   }
+}
+
+std::vector<std::vector<GroundObject>> read_localize_truth(const std::filesystem::path& path,
+                                                           const std::string& sensor) {
+  std::vector<std::vector<GroundObject>> out;
+  read_json_lines(path, [&](const nlohmann::json& j, int) {
+    std::vector<GroundObject> frame;
+    for (const auto& o : j.at("objects")) {
+      GroundObject g;
+      g.id = o.at("id").get<int>();
+      g.kind = o.value("kind", std::string("object"));
+      g.position = {o.at("x").get<double>(), o.at("y").get<double>()};
+      if (o.contains("visible")) g.visible = o["visible"].value(sensor, true);
+      frame.push_back(g);
+    }
+    out.push_back(std::move(frame));
+  });
   return out;
 }
 

@@ -9,6 +9,7 @@
 
 #include "core/error.hpp"
 #include "core/timing.hpp"
+#include "evaluation/localize_metrics.hpp"
 #include "evaluation/statistics.hpp"
 #include "io/frame_source.hpp"
 #include "localize/pipeline.hpp"
@@ -18,32 +19,21 @@ namespace vitruvian::evaluation {
 namespace fs = std::filesystem;
 
 PeopleReference read_people_reference(const fs::path& path) {
-  std::ifstream in(path);
-  if (!in) throw FileError(path.string(), fs::exists(path) ? "cannot be opened" : "does not exist");
   PeopleReference ref;
-  std::string line;
-  int row = 0;
-  while (std::getline(in, line)) {
-    ++row;
-    if (line.empty()) continue;
-    try {
-      const auto j = nlohmann::json::parse(line);
-      if (j.contains("type")) {
-        if (j["type"] != "people")
-          throw FileError(path.string(), "line " + std::to_string(row) + ": not a people reference");
-        continue;
-      }
-      const int frame = j.at("frame").get<int>();
-      if (frame < 0 || frame > 10000000)
-        throw FileError(path.string(), "line " + std::to_string(row) + ": bad frame number");
-      if (static_cast<int>(ref.frames.size()) <= frame) ref.frames.resize(frame + 1);
-      for (const auto& p : j.at("people"))
-        ref.frames[frame].push_back(
-            {p.at("u").get<double>(), p.at("v").get<double>(), p.at("top").get<double>()});
-    } catch (const nlohmann::json::exception& e) {
-      throw FileError(path.string(), "line " + std::to_string(row) + ": " + e.what());
+  read_json_lines(path, [&](const nlohmann::json& j, int row) {
+    if (j.contains("type")) {
+      if (j["type"] != "people")
+        throw FileError(path.string(), "line " + std::to_string(row) + ": not a people reference");
+      return;
     }
-  }
+    const int frame = j.at("frame").get<int>();
+    if (frame < 0 || frame > 10000000)
+      throw FileError(path.string(), "line " + std::to_string(row) + ": bad frame number");
+    if (static_cast<int>(ref.frames.size()) <= frame) ref.frames.resize(frame + 1);
+    for (const auto& p : j.at("people"))
+      ref.frames[static_cast<std::size_t>(frame)].push_back(
+          {p.at("u").get<double>(), p.at("v").get<double>(), p.at("top").get<double>()});
+  });
   if (ref.frames.empty()) throw FileError(path.string(), "holds no frame");
   return ref;
 }

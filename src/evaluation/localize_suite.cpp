@@ -29,10 +29,17 @@ SceneRun run_localize_scene(const fs::path& dir, const std::string& sensor, bool
   auto cfg = localize::load_localize_config(dir / "localize.toml");
   cfg.use_velocity = use_velocity;
   const bool stereo = sensor == "stereo";
-  // Table 6.1's setting unless the scene says otherwise: the sensor's own
-  // velocities (spacetime stereo, optical flow) at the cameras' resolution.
+  // Table 6.1's setting unless the scene says otherwise: the thesis' block
+  // matcher (4.3.1) and the sensor's own velocities (spacetime stereo,
+  // optical flow) at the cameras' resolution, the band from min_height on.
+  // The defaults are those measured for real cameras (SGBM, 320 columns, a
+  // floor margin): on industry1 they give the person 15.1 cm / 89.9 % against
+  // 11.5 cm / 97.1 % here.
+  const localize::LocalizeConfig defaults;
   if (cfg.velocity.empty()) cfg.velocity = stereo ? "spacetime" : "flow";
-  if (cfg.stereo_max_width == localize::LocalizeConfig{}.stereo_max_width) cfg.stereo_max_width = 0;
+  if (cfg.stereo_max_width == defaults.stereo_max_width) cfg.stereo_max_width = 0;
+  if (cfg.stereo_matcher == defaults.stereo_matcher) cfg.stereo_matcher = "block";
+  if (cfg.stereo_floor_margin_px == defaults.stereo_floor_margin_px) cfg.stereo_floor_margin_px = 0;
   auto pipe =
       stereo ? localize::LocalizePipeline::stereo(cfg, depth::StereoRig::load(dir / "stereo.yml"))
              : localize::LocalizePipeline::depth_camera(cfg,

@@ -88,6 +88,7 @@ std::map<std::string, io::TomlSlot> fields(LocalizeConfig& c) {
       {"ransac.tolerance_per_m", &sc.ground_search.ransac.tolerance_per_m},
       {"ransac.max_tilt_deg", &sc.ground_search.ransac.max_tilt_deg},
       {"ransac.up_weight", &sc.ground_search.ransac.up_weight},
+      {"ransac.min_distance", &sc.ground_search.ransac.min_distance},
       {"stereo.max_disparity", &c.stereo_max_disparity},
       {"stereo.max_width", &c.stereo_max_width},
       {"stereo.floor_margin_px", &c.stereo_floor_margin_px},

@@ -4,11 +4,13 @@
 #include <cmath>
 #include <map>
 #include <random>
+#include <opencv2/imgproc.hpp>
 #include <set>
 
+#include "core/error.hpp"
+#include "depth/background_model.hpp"
 #include "localize/clustering.hpp"
 #include "localize/cylinder.hpp"
-#include "depth/background_model.hpp"
 #include "localize/footprint.hpp"
 #include "localize/localize_config.hpp"
 #include "localize/object_tracker.hpp"
@@ -375,20 +377,21 @@ cv::Mat floor_texture(int w, int h, unsigned seed) {
 }  // namespace
 
 TEST(LocalizePipeline, TexturelessRegionAtTheEndOfTheRangeYieldsNoObject) {
-  // An overhead rig 3 m above a textured floor (disparity 9 px) with a
-  // uniform grey board 0.4 m below the camera (disparity 67.5 px): beyond the
-  // search that the band up to 2.3 m gives (up to ~41 px), with no texture to
-  // match but its edges. Every pixel is matched (no background masking): the
-  // board must not become an object, the floor must stay below the band.
+  // An overhead rig 3 m above a textured floor (disparity 9 px) with a large
+  // uniform grey sheet on it: no texture to match, every disparity of the
+  // search fits it equally, and a matcher that takes the first or last of
+  // equal costs puts it at an end of the range (the far end: 0.3 m under the
+  // lens, in the band). Every pixel is matched (no background masking): the
+  // sheet must not become an object, the floor must stay below the band.
   const double f = 270, b = 0.1, cx = 159.5, cy = 119.5;
   const int w = 320, h = 240;
   const cv::Mat tex = floor_texture(w + 40, h, 5);
   const int d_floor = static_cast<int>(std::lround(f * b / 3.0));
-  cv::Mat left = tex(cv::Rect(d_floor, 0, w, h)).clone(), right = tex(cv::Rect(0, 0, w, h)).clone();
-  const cv::Rect board(110, 70, 90, 80);
-  const int d_board = static_cast<int>(std::lround(f * b / 0.4));
-  left(board).setTo(128);
-  right(board - cv::Point(d_board, 0)).setTo(128);
+  // right(x - d) = left(x): the right image sees the floor shifted left by d.
+  cv::Mat left = tex(cv::Rect(0, 0, w, h)).clone(), right = tex(cv::Rect(d_floor, 0, w, h)).clone();
+  const cv::Rect sheet(90, 60, 140, 120);
+  left(sheet).setTo(128);
+  right(sheet - cv::Point(d_floor, 0)).setTo(128);
   const auto rig = vd::StereoRig::rectified({w, h}, f, cx, cy, b);
   for (const std::string matcher : {"sgbm", "block"}) {
     auto cfg = vl::parse_localize_config(
@@ -404,8 +407,10 @@ TEST(LocalizePipeline, TexturelessRegionAtTheEndOfTheRangeYieldsNoObject) {
     }
     const auto range = pipe.disparity_range();
     ASSERT_TRUE(range);
-    EXPECT_LT(range->hi, d_board) << "the board lies beyond the search";
+    // The band 0.05-2.3 m under a camera 3 m up: 9.2 to 38.6 px, 2 px margin.
     EXPECT_LE(range->lo, d_floor);
+    EXPECT_GE(range->hi, 40);
+    EXPECT_LE(range->hi, 44);
     EXPECT_LT(band_points, 6 * 20) << matcher;
   }
 }
@@ -445,12 +450,20 @@ TEST(BackgroundModel, AutoExposureIsNotForegroundAndWhatStaysBecomesBackground) 
   scene.convertTo(darker, CV_8U, 0.7);
   EXPECT_LT(cv::countNonZero(model.apply(darker)), 0.01 * scene.total());
   EXPECT_NEAR(model.gain(), 0.7, 0.02);
-  // Without the compensation most of the image differs.
+  EXPECT_EQ(model.restarts(), 0);
+  // Without the compensation most of the image differs: the model is no
+  // model of this view any more and restarts from the frame.
   vd::BackgroundModelOptions fixed = o;
   fixed.exposure = false;
   vd::BackgroundModel plain(fixed);
   plain.apply(scene);
-  EXPECT_GT(cv::countNonZero(plain.apply(darker)), 0.3 * scene.total());
+  EXPECT_EQ(cv::countNonZero(plain.apply(darker)), 0);
+  EXPECT_EQ(plain.restarts(), 1);
+  // With restarts off, that difference is all foreground.
+  fixed.restart_share = 1.0;
+  vd::BackgroundModel never(fixed);
+  never.apply(scene);
+  EXPECT_GT(cv::countNonZero(never.apply(darker)), 0.3 * scene.total());
   // A dark box appears and stays: foreground at first, background after
   // a few times 1 / absorb_rate frames.
   cv::Mat with_box = darker.clone();

@@ -3,13 +3,14 @@
 #include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <string>
 
 #include "body/kinematics.hpp"
 #include "evaluation/ground_truth.hpp"
 #include "evaluation/pose_errors.hpp"
-#include "io/frame_source.hpp"
+#include "io/atomic_file.hpp"
 #include "localize/pipeline.hpp"
 #include "synth/corpus.hpp"
 #include "synth/figure.hpp"
