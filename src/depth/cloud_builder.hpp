@@ -1,8 +1,8 @@
 // From sensor frames to the world-frame 6D cloud of one time step (thesis
-// Fig. 4.1): the stereo path (block matcher + spacetime stereo merged by
+// Fig. 4.1): the stereo path (a dense matcher + spacetime stereo merged by
 // Eq. 4.4) and the time-of-flight path (filtering + optical flow or the
-// spacetime fit on depth), each with background masking against a reference
-// frame and the height band above the ground plane.
+// spacetime fit on depth), each with background masking and the height band
+// above the ground plane (given, or found over the first frames).
 #pragma once
 
 #include <deque>

@@ -628,3 +628,54 @@ TEST(Ground, BandDisparityRangeOfAnOverheadAndAForwardCamera) {
   EXPECT_EQ(l.hi, 96);
   EXPECT_EQ(l.lo, 0);  // rays at the horizon stay in the band for ever
 }
+
+TEST(Ground, SearchPoolsFramesAndSaysWhenNoPlaneIsFound) {
+  // An overhead camera 2.5 m above a floor; each frame sees a fifth of the
+  // floor's points plus a person-sized clutter of its own: pooled, the plane is the floor.
+  const auto truth = vd::GroundPlane::from_pose(2.5, 85.0, 10.0);
+  const Eigen::Matrix3d cam_from_world = truth.rotation.transpose();
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-1.5, 1.5), uh(0.3, 1.8);
+  vd::GroundSearchOptions o;
+  o.frames = 4;
+  vd::GroundSearch search(o);
+  std::optional<vd::GroundEstimate> e;
+  for (int f = 0; f < 4; ++f) {
+    vd::PointCloud cloud;
+    for (int i = 0; i < 600; ++i)
+      cloud.push_back({cam_from_world * (Eigen::Vector3d(u(rng), u(rng), 0) - truth.translation),
+                       Eigen::Vector3d::Zero(), false});
+    for (int i = 0; i < 400; ++i)
+      cloud.push_back({cam_from_world * (Eigen::Vector3d(0.2 * u(rng) + 0.5 * f, 0.2 * u(rng), uh(rng)) -
+                                         truth.translation),
+                       Eigen::Vector3d::Zero(), false});
+    e = search.add(cloud);
+  }
+  ASSERT_TRUE(e);
+  EXPECT_TRUE(search.done());
+  EXPECT_EQ(e->frames, 4);
+  const auto m = vd::camera_mount(e->plane);
+  EXPECT_NEAR(m.height, 2.5, 0.02);
+  EXPECT_NEAR(m.pitch_deg, 85.0, 1.0);
+  EXPECT_NEAR(e->inlier_share, 0.6, 0.05);
+  // Points with no plane among them: an error naming the frames once they are spent.
+  vd::GroundSearchOptions two;
+  two.frames = 2;
+  two.ransac.tolerance = 0.01;  // a slab 2 cm thick holds some 1 % of a 4 m cube
+  two.ransac.tolerance_per_m = 0;
+  vd::GroundSearch none(two);
+  std::uniform_real_distribution<double> side(-2, 2), deep(3, 7);
+  const auto scatter = [&] {
+    vd::PointCloud c;
+    for (int i = 0; i < 2000; ++i)
+      c.push_back({{side(rng), side(rng), deep(rng)}, Eigen::Vector3d::Zero(), false});
+    return c;
+  };
+  EXPECT_FALSE(none.add(scatter()));
+  try {
+    none.add(scatter());
+    FAIL() << "no error";
+  } catch (const vitruvian::Error& err) {
+    EXPECT_NE(std::string(err.what()).find("in the first 2 frames"), std::string::npos) << err.what();
+  }
+}
