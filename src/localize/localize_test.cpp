@@ -474,3 +474,36 @@ TEST(BackgroundModel, AutoExposureIsNotForegroundAndWhatStaysBecomesBackground) 
   for (int i = 0; i < 1500; ++i) last = model.apply(with_box);
   EXPECT_EQ(last.at<uchar>(55, 75), 0);
 }
+
+TEST(LocalizePipeline, ASingleCloudYieldsItsObjects) {
+  // One camera-frame cloud (a sensor 2.8 m up, pitched 60 deg): a floor and
+  // two people 1.2 m apart. As detection (no confirmation over frames) both
+  // are reported from this one frame, the floor found by RANSAC.
+  const auto mount = vd::GroundPlane::from_pose(2.8, 60.0);
+  const Eigen::Matrix3d cam_from_world = mount.rotation.transpose();
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> ux(-2.0, 2.0), uy(1.0, 4.5);
+  vd::PointCloud world;
+  for (int i = 0; i < 6000; ++i) world.push_back({{ux(rng), uy(rng), 0.0}, {}, false});
+  add_person(world, {-0.6, 2.5}, {0, 0}, rng, 0.22, 1500);
+  add_person(world, {0.6, 2.6}, {0, 0}, rng, 0.22, 1500);
+  vd::PointCloud camera;
+  for (const auto& p : world)
+    camera.push_back({cam_from_world * (p.position - mount.translation), {}, false});
+  auto cfg = vl::parse_localize_config("[tracker]\nconfirm_s = 0\n", "single");
+  cfg.use_velocity = false;
+  auto pipe = vl::LocalizePipeline::clouds(cfg);
+  const auto f = pipe.process_cloud(camera);
+  ASSERT_TRUE(pipe.ground_estimate());
+  EXPECT_NEAR(vd::camera_mount(*pipe.ground()).height, 2.8, 0.03);
+  ASSERT_EQ(f.objects.size(), 2u);
+  // The world frame is the estimate's own: compare the two objects' distance and heights.
+  EXPECT_NEAR((f.objects[0].position - f.objects[1].position).norm(), 1.2, 0.15);
+  for (const auto& o : f.objects) {
+    EXPECT_NEAR(o.height, 1.75, 0.1);
+    EXPECT_STREQ(vl::object_label(o), "person");
+  }
+  // Confirmation over two frames (the default at 10 fps): nothing from one frame.
+  auto two = vl::LocalizePipeline::clouds(vl::LocalizeConfig{});
+  EXPECT_TRUE(two.process_cloud(camera).objects.empty());
+}
