@@ -83,7 +83,14 @@ StereoCloudBuilder::StereoCloudBuilder(StereoRig rig, StereoCloudOptions options
   range_ = {options_.block.min_disparity, options_.max_disparity};
 }
 
+void StereoCloudBuilder::fit_input(cv::Size input) {
+  if (input == rig_.size()) return;
+  rig_ = rig_.for_input(input, "left image");
+  search_rig_ = search_rig_.for_input(input, "left image");
+}
+
 void StereoCloudBuilder::set_reference(const cv::Mat& left_raw, const cv::Mat& right_raw) {
+  fit_input(left_raw.size());
   auto [l, r] = rig_.rectify(left_raw, right_raw);
   background_left_.set_reference(to_gray8(l, "reference left"), true);
   background_right_.set_reference(to_gray8(r, "reference right"), true);
@@ -124,6 +131,7 @@ PointCloud StereoCloudBuilder::build(const cv::Mat& left_raw, const cv::Mat& rig
                                      CloudStats* stats) {
   CloudStats st;
   auto t0 = std::chrono::steady_clock::now();
+  fit_input(left_raw.size());
   auto [l, r] = rig_.rectify(left_raw, right_raw);
   Frame frame{to_gray8(l, "left").clone(), to_gray8(r, "right").clone(), {}, {}};
   last_left_ = l;

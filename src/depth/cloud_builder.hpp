@@ -114,6 +114,9 @@ class StereoCloudBuilder {
   const cv::Mat& rectified_left() const { return last_left_; }
 
  private:
+  /// Raw pairs of another size than the calibration's, of its aspect ratio:
+  /// the rigs rebuilt for them (StereoRig::for_input).
+  void fit_input(cv::Size input);
   /// Dense disparity of the rectified grey pair over `range`, only where
   /// `mask` is set when it is not empty.
   cv::Mat dense_disparity(const cv::Mat& left, const cv::Mat& right, DisparityRange range,

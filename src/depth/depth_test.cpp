@@ -505,6 +505,13 @@ TEST(StereoRig, DepthAiCalibrationGivesKnownRectifiedParameters) {
     EXPECT_NEAR(half.focal(), 400.0, 1e-6);
     EXPECT_NEAR(half.cx(), 319.5, 1e-6);
     EXPECT_NEAR(half.baseline(), 0.075, 1e-9);
+    // The camera streaming 640x400 with its 1280x800 calibration: the same rig.
+    const auto small = rig.for_input({640, 400}, "left");
+    EXPECT_EQ(small.size(), cv::Size(640, 400));
+    EXPECT_NEAR(small.focal(), 400.0, 1e-6);
+    EXPECT_NEAR(small.cx(), 319.5, 1e-6);
+    EXPECT_NEAR(small.baseline(), 0.075, 1e-9);
+    EXPECT_THROW(rig.for_input({640, 480}, "left"), vitruvian::FileError);
   }
   // A toed-in right camera (3 deg about y): the baseline is still the cameras' distance,
   // and a point at 2 m straight ahead of the left camera triangulates to 2 m.

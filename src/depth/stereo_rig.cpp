@@ -388,6 +388,34 @@ void StereoRig::save(const fs::path& path) const {
   });
 }
 
+StereoRig StereoRig::for_input(cv::Size input, const std::string& origin) const {
+  if (input == size_) return *this;
+  const double sx = static_cast<double>(input.width) / size_.width,
+               sy = static_cast<double>(input.height) / size_.height;
+  if (input.width <= 0 || input.height <= 0 || std::abs(sx - sy) > 0.01 * sx) {
+    check_image(input, origin);  // the error naming both sizes
+    return *this;
+  }
+  StereoRig rig;
+  rig.size_ = input;
+  // The working resolution is kept as an output width: scale_ relative to the new input.
+  const double work_width = rectified_size().width;
+  if (k1_.empty()) {
+    rig = rectified(input, focal_ / scale_ * sx, (cx_ + 0.5) / scale_ * sx - 0.5,
+                    (cy_ + 0.5) / scale_ * sy - 0.5, baseline_);
+  } else {
+    const cv::Mat s = (cv::Mat_<double>(3, 3) << sx, 0, 0.5 * sx - 0.5, 0, sy, 0.5 * sy - 0.5, 0,
+                       0, 1);
+    try {
+      rig.init_rectification(s * k1_, d1_, s * k2_, d2_, r_, t_, origin);
+    } catch (const cv::Exception& e) {
+      throw FileError(origin, std::string("cannot be rectified: ") + e.err);
+    }
+  }
+  const double scale = std::min(1.0, work_width / input.width);
+  return scale < 1.0 ? rig.scaled(scale) : rig;
+}
+
 void StereoRig::check_image(cv::Size image, const std::string& origin) const {
   if (image != size_)
     throw FileError(origin, "is " + std::to_string(image.width) + "x" +
