@@ -45,10 +45,11 @@ struct SceneFilterOptions {
 };
 
 /// The dense matcher of the stereo path. SGBM (OpenCV's semi-global
-/// matcher) is the default: on Middlebury it is denser and more accurate
-/// than the thesis' block matcher on the block matcher's own pixels (bench
-/// localize, "stereo"), and it leaves textureless floors without the
-/// isolated wrong matches that become phantom objects.
+/// matcher) is the default: on Middlebury it is 1.5-2.5x denser than the
+/// thesis' block matcher, on the block matcher's own pixels better on cones
+/// and worse on aloe (bench localize, "stereo"); on a real overhead OAK-D
+/// recording the block matcher's sparse matches do not show the floor at
+/// all. The rendered Table 6.1 scenes run the block matcher.
 enum class DenseMatcher { kSgbm, kBlock };
 
 struct StereoCloudOptions {

@@ -512,6 +512,7 @@ TEST(StereoRig, DepthAiCalibrationGivesKnownRectifiedParameters) {
     EXPECT_NEAR(small.cx(), 319.5, 1e-6);
     EXPECT_NEAR(small.baseline(), 0.075, 1e-9);
     EXPECT_THROW(rig.for_input({640, 480}, "left"), vitruvian::FileError);
+    EXPECT_THROW(rig.for_input({2560, 1600}, "left"), vitruvian::FileError);
   }
   // A toed-in right camera (3 deg about y): the baseline is still the cameras' distance,
   // and a point at 2 m straight ahead of the left camera triangulates to 2 m.

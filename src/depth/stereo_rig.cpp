@@ -392,7 +392,9 @@ StereoRig StereoRig::for_input(cv::Size input, const std::string& origin) const 
   if (input == size_) return *this;
   const double sx = static_cast<double>(input.width) / size_.width,
                sy = static_cast<double>(input.height) / size_.height;
-  if (input.width <= 0 || input.height <= 0 || std::abs(sx - sy) > 0.01 * sx) {
+  // Only smaller images (a camera binning or halving its stream): a larger
+  // image of the same shape is more likely another camera mode than a resize.
+  if (input.width <= 0 || input.height <= 0 || sx > 1 || std::abs(sx - sy) > 0.01 * sx) {
     check_image(input, origin);  // the error naming both sizes
     return *this;
   }

@@ -81,10 +81,11 @@ class StereoRig {
   const cv::Mat& left_rectification() const { return r1_; }
 
   /// The rig for raw images of `input` size when the calibration was made at
-  /// another size of the same aspect ratio (a DepthAI camera streams 640x400
+  /// a larger size of the same aspect ratio (a DepthAI camera streams 640x400
   /// with its 1280x800 calibration): the intrinsics scaled about the pixel
   /// corner, rectified again, at this rig's working scale. FileError(origin)
-  /// when the aspect ratios differ; the rig itself when the sizes agree.
+  /// for a larger image or another aspect ratio; the rig itself when the
+  /// sizes agree.
   StereoRig for_input(cv::Size input, const std::string& origin) const;
   /// Throws FileError(origin) unless an image of `size` fits this rig.
   void check_image(cv::Size image, const std::string& origin) const;
