@@ -3,5 +3,5 @@ vitruvian_module(evaluation
   SOURCES optim_suite.cpp test_functions.cpp ground_truth.cpp pose_errors.cpp track_suite.cpp localize_metrics.cpp localize_suite.cpp
           localize_real.cpp
   DEPS vitruvian::optim vitruvian::io vitruvian::body vitruvian::pose vitruvian::localize nlohmann_json::nlohmann_json
-  TESTS optim_suite_test.cpp test_functions_test.cpp pose_errors_test.cpp
+  TESTS optim_suite_test.cpp test_functions_test.cpp pose_errors_test.cpp localize_real_test.cpp
 )
