@@ -65,8 +65,8 @@ struct StereoCloudOptions {
   /// some 30 pixels wide at 320 columns; the matching's cost grows with the
   /// pixels times the range (both halve with the width), and SGBM's 7-pixel
   /// window covers more of a thin, noisy surface (measured on the OAK-D
-  /// overhead recording: 0.27 false objects per frame at 320 columns, 2.1 at
-  /// 640; 42 against 11 fps).
+  /// overhead recording: 0.23 false objects per frame at 320 columns, all at
+  /// the image border, 2.8 at 640; 66 against 15 fps).
   int max_width = 320;
   SpacetimeOptions spacetime{};
   VelocityMergeOptions merge{};

@@ -66,9 +66,9 @@ LocalizePipeline LocalizePipeline::stereo(const LocalizeConfig& config, depth::S
     throw OptionError("velocity",
                       "optical flow is for depth cameras; stereo uses spacetime or none");
   // Stereo without a velocity named: none. On a real overhead recording the
-  // spacetime velocities split a walker into several identities (10 changes
-  // per pass against none) and take 60 % of the time; the rendered scenes of
-  // Table 6.1 name theirs.
+  // spacetime velocities split the walker (2 identities per pass against 1,
+  // 87 against 94 % found) and take most of the time (19 against 66 fps); the
+  // rendered scenes of Table 6.1 name theirs.
   auto o = sensor_options<depth::StereoCloudOptions>(p.config_, depth::VelocitySource::kNone);
   o.block = p.config_.block;
   o.sgbm = p.config_.sgbm;
