@@ -142,7 +142,9 @@ int run_localize(const LocalizeArgs& a) {
   // One frame (a single cloud or image pair): detection, as there is no second
   // frame to confirm a track in.
   const bool single = total == 1 || a.max_frames == 1;
+  // Nor a background to learn: without --reference everything in the band counts.
   if (single) cfg.tracker_confirm_s = 0;
+  if (single && a.reference.empty()) cfg.scene.background = false;
   if (!a.reference.empty() && !cfg.scene.background)
     throw OptionError("--reference", "needs background masking on ([scene] background = true)");
   std::optional<localize::LocalizePipeline> made;
@@ -312,6 +314,8 @@ int run_localize(const LocalizeArgs& a) {
   if (!pipe.ground())
     throw Error("ground plane: none found in the " + std::to_string(n) +
                 " frames (give [ground] in the configuration)");
+  if (!ground_told && !cfg.ground() && pipe.ground_estimate())  // fewer frames than the search
+    std::printf("Ground plane: %s\n", describe_ground(*pipe.ground(), pipe.ground_estimate()).c_str());
   io::write_text_file(out / "objects.jsonl", jsonl.str());
   // The run's config with the floor it used: the next run can start from it.
   const std::string config_text = a.config.empty() ? std::string() : io::read_text_file(a.config);
@@ -332,8 +336,9 @@ int run_localize(const LocalizeArgs& a) {
     videos += ", " + (out / "overlay.mp4").string();
   }
   if (n == 1)
-    std::printf("Localized 1 frame (detection: objects need no second frame to be confirmed): "
+    std::printf("Localized 1 frame (detection: no second frame to confirm objects in%s): "
                 "%.1f ms, %zu objects, safety: %s\n",
+                a.reference.empty() ? ", no background to tell the static scene by" : "",
                 ms_sum, trails.size(), warns + stops == 0 ? "clear" : stops ? "STOP" : "WARN");
   else
     std::printf("Localized %d frames: %.1f ms per frame, %zu objects seen, safety: %d WARN, %d "
