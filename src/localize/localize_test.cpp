@@ -4,12 +4,17 @@
 #include <cmath>
 #include <map>
 #include <random>
+#include <opencv2/imgproc.hpp>
 #include <set>
 
+#include "core/error.hpp"
+#include "depth/background_model.hpp"
 #include "localize/clustering.hpp"
 #include "localize/cylinder.hpp"
 #include "localize/footprint.hpp"
+#include "localize/localize_config.hpp"
 #include "localize/object_tracker.hpp"
+#include "localize/pipeline.hpp"
 #include "localize/safety.hpp"
 
 namespace vl = vitruvian::localize;
@@ -353,4 +358,152 @@ TEST(Footprint, CentreOfAnObjectSeenFromTheSideOrFromAbove) {
   EXPECT_NEAR((vl::footprint(few, sensor).centre - few_mean).norm(), 0.0, 1e-12);
   EXPECT_NEAR((vl::footprint(side, axis).centre - mean).norm(), 0.0, 1e-12);
   EXPECT_NEAR((vl::footprint(side, std::nullopt).centre - mean).norm(), 0.0, 1e-12);
+}
+
+namespace {
+
+/// A smooth random texture (8-bit).
+cv::Mat floor_texture(int w, int h, unsigned seed) {
+  cv::Mat noise(h, w, CV_32F);
+  cv::RNG rng(seed);
+  rng.fill(noise, cv::RNG::UNIFORM, 0, 255);
+  cv::GaussianBlur(noise, noise, {0, 0}, 1.5);
+  cv::normalize(noise, noise, 30, 225, cv::NORM_MINMAX);
+  cv::Mat out;
+  noise.convertTo(out, CV_8U);
+  return out;
+}
+
+}  // namespace
+
+TEST(LocalizePipeline, TexturelessRegionAtTheEndOfTheRangeYieldsNoObject) {
+  // An overhead rig 3 m above a textured floor (disparity 9 px) with a large
+  // uniform grey sheet on it: no texture to match, every disparity of the
+  // search fits it equally, and a matcher that takes the first or last of
+  // equal costs puts it at an end of the range (the far end: 0.3 m under the
+  // lens, in the band). Every pixel is matched (no background masking): the
+  // sheet must not become an object, the floor must stay below the band.
+  const double f = 270, b = 0.1, cx = 159.5, cy = 119.5;
+  const int w = 320, h = 240;
+  const cv::Mat tex = floor_texture(w + 40, h, 5);
+  const int d_floor = static_cast<int>(std::lround(f * b / 3.0));
+  // right(x - d) = left(x): the right image sees the floor shifted left by d.
+  cv::Mat left = tex(cv::Rect(0, 0, w, h)).clone(), right = tex(cv::Rect(d_floor, 0, w, h)).clone();
+  const cv::Rect sheet(90, 60, 140, 120);
+  left(sheet).setTo(128);
+  right(sheet - cv::Point(d_floor, 0)).setTo(128);
+  const auto rig = vd::StereoRig::rectified({w, h}, f, cx, cy, b);
+  for (const std::string matcher : {"sgbm", "block"}) {
+    auto cfg = vl::parse_localize_config(
+        "[ground]\nheight = 3.0\npitch_deg = 90\n[scene]\nbackground = false\n[stereo]\nmatcher "
+        "= \"" + matcher + "\"\n[tracker]\nconfirm_s = 0\n",
+        "test");
+    auto pipe = vl::LocalizePipeline::stereo(cfg, rig);
+    long band_points = 0;
+    for (int i = 0; i < 6; ++i) {
+      const auto frame = pipe.process_stereo(left, right);
+      band_points += frame.cloud.kept;
+      EXPECT_TRUE(frame.objects.empty()) << matcher << " frame " << i;
+    }
+    const auto range = pipe.disparity_range();
+    ASSERT_TRUE(range);
+    // The band 0.05-2.3 m under a camera 3 m up: 9.2 to 38.6 px, 2 px margin.
+    EXPECT_LE(range->lo, d_floor);
+    EXPECT_GE(range->hi, 40);
+    EXPECT_LE(range->hi, 44);
+    EXPECT_LT(band_points, 6 * 20) << matcher;
+  }
+}
+
+TEST(LocalizeConfig, GroundRotationRoundTripsThroughTheRunsConfig) {
+  // An overhead mount tilted about two axes: pitch/roll cannot hold its yaw,
+  // the rotation can; the written config reads back to the same plane.
+  const auto g = vd::GroundPlane::from_plane(Eigen::Vector3d(0.08, -0.1, -1.0), 2.74);
+  const std::string text = vl::with_ground("fps = 15.0\n[tracker]\nparticles = 40\n", g,
+                                           "found by RANSAC");
+  const auto cfg = vl::parse_localize_config(text, "written");
+  EXPECT_DOUBLE_EQ(cfg.fps, 15.0);
+  EXPECT_EQ(cfg.tracker.particles, 40);
+  const auto back = cfg.ground();
+  ASSERT_TRUE(back);
+  EXPECT_LT((back->rotation - g.rotation).norm(), 1e-9);
+  EXPECT_NEAR(back->translation.z(), 2.74 / Eigen::Vector3d(0.08, -0.1, -1.0).norm(), 1e-9);
+  const auto mount = vd::camera_mount(g);
+  EXPECT_GT(mount.pitch_deg, 80.0);
+  // A rotation that is none, or given with pitch_deg: one error naming the key.
+  EXPECT_THROW(vl::parse_localize_config(
+                   "[ground]\nheight = 2\nrotation = [[1,0,0],[0,1,0],[0,0,2]]\n", "bad"),
+               vitruvian::FileError);
+  EXPECT_THROW(vl::parse_localize_config(
+                   "[ground]\nheight = 2\npitch_deg = 40\nrotation = [[1,0,0],[0,1,0],[0,0,1]]\n",
+                   "bad"),
+               vitruvian::FileError);
+}
+
+TEST(BackgroundModel, AutoExposureIsNotForegroundAndWhatStaysBecomesBackground) {
+  const cv::Mat scene = floor_texture(160, 120, 9);
+  vd::BackgroundModelOptions o;
+  vd::BackgroundModel model(o);
+  EXPECT_EQ(cv::countNonZero(model.apply(scene)), 0);
+  // The camera's exposure drops by 30 %: the same scene, no foreground.
+  cv::Mat darker;
+  scene.convertTo(darker, CV_8U, 0.7);
+  EXPECT_LT(cv::countNonZero(model.apply(darker)), 0.01 * scene.total());
+  EXPECT_NEAR(model.gain(), 0.7, 0.02);
+  EXPECT_EQ(model.restarts(), 0);
+  // Without the compensation most of the image differs: the model is no
+  // model of this view any more and restarts from the frame.
+  vd::BackgroundModelOptions fixed = o;
+  fixed.exposure = false;
+  vd::BackgroundModel plain(fixed);
+  plain.apply(scene);
+  EXPECT_EQ(cv::countNonZero(plain.apply(darker)), 0);
+  EXPECT_EQ(plain.restarts(), 1);
+  // With restarts off, that difference is all foreground.
+  fixed.restart_share = 1.0;
+  vd::BackgroundModel never(fixed);
+  never.apply(scene);
+  EXPECT_GT(cv::countNonZero(never.apply(darker)), 0.3 * scene.total());
+  // A dark box appears and stays: foreground at first, background after
+  // a few times 1 / absorb_rate frames.
+  cv::Mat with_box = darker.clone();
+  with_box(cv::Rect(60, 40, 30, 30)).setTo(5);
+  const cv::Mat first = model.apply(with_box);
+  EXPECT_EQ(first.at<uchar>(55, 75), 255);
+  cv::Mat last;
+  for (int i = 0; i < 1500; ++i) last = model.apply(with_box);
+  EXPECT_EQ(last.at<uchar>(55, 75), 0);
+}
+
+TEST(LocalizePipeline, ASingleCloudYieldsItsObjects) {
+  // One camera-frame cloud (a sensor 2.8 m up, pitched 60 deg): a floor and
+  // two people 1.2 m apart. As detection (no confirmation over frames) both
+  // are reported from this one frame, the floor found by RANSAC.
+  const auto mount = vd::GroundPlane::from_pose(2.8, 60.0);
+  const Eigen::Matrix3d cam_from_world = mount.rotation.transpose();
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> ux(-2.0, 2.0), uy(1.0, 4.5);
+  vd::PointCloud world;
+  for (int i = 0; i < 6000; ++i) world.push_back({{ux(rng), uy(rng), 0.0}, {}, false});
+  add_person(world, {-0.6, 2.5}, {0, 0}, rng, 0.22, 1500);
+  add_person(world, {0.6, 2.6}, {0, 0}, rng, 0.22, 1500);
+  vd::PointCloud camera;
+  for (const auto& p : world)
+    camera.push_back({cam_from_world * (p.position - mount.translation), {}, false});
+  auto cfg = vl::parse_localize_config("[tracker]\nconfirm_s = 0\n", "single");
+  cfg.use_velocity = false;
+  auto pipe = vl::LocalizePipeline::clouds(cfg);
+  const auto f = pipe.process_cloud(camera);
+  ASSERT_TRUE(pipe.ground_estimate());
+  EXPECT_NEAR(vd::camera_mount(*pipe.ground()).height, 2.8, 0.03);
+  ASSERT_EQ(f.objects.size(), 2u);
+  // The world frame is the estimate's own: compare the two objects' distance and heights.
+  EXPECT_NEAR((f.objects[0].position - f.objects[1].position).norm(), 1.2, 0.15);
+  for (const auto& o : f.objects) {
+    EXPECT_NEAR(o.height, 1.75, 0.1);
+    EXPECT_STREQ(vl::object_label(o), "person");
+  }
+  // Confirmation over two frames (the default at 10 fps): nothing from one frame.
+  auto two = vl::LocalizePipeline::clouds(vl::LocalizeConfig{});
+  EXPECT_TRUE(two.process_cloud(camera).objects.empty());
 }

@@ -1,6 +1,8 @@
 #include "localize/pipeline.hpp"
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <opencv2/imgproc.hpp>
 
 #include "core/error.hpp"
@@ -24,6 +26,9 @@ cv::Scalar id_colour(int id) {
 LocalizePipeline::LocalizePipeline(const LocalizeConfig& config) : config_(config) {
   config_.check();
   config_.tracker.fps = config_.fps;
+  config_.tracker.confirm_frames =
+      std::max(1, static_cast<int>(std::lround(config_.tracker_confirm_s * config_.fps)));
+  config_.tracker.max_misses = static_cast<int>(std::lround(config_.tracker_miss_s * config_.fps));
   if (!config_.use_velocity) {
     config_.cluster.use_velocity = false;
     config_.tracker.kernels.use_velocity = false;
@@ -60,8 +65,18 @@ LocalizePipeline LocalizePipeline::stereo(const LocalizeConfig& config, depth::S
   if (p.config_.velocity == "flow")
     throw OptionError("velocity",
                       "optical flow is for depth cameras; stereo uses spacetime or none");
-  auto o = sensor_options<depth::StereoCloudOptions>(p.config_, depth::VelocitySource::kSpacetime);
+  // Stereo without a velocity named: none. On a real overhead recording the
+  // spacetime velocities split the walker (2 identities per pass against 1,
+  // 87 against 94 % found) and take most of the time (19 against 66 fps); the
+  // rendered scenes of Table 6.1 name theirs.
+  auto o = sensor_options<depth::StereoCloudOptions>(p.config_, depth::VelocitySource::kNone);
   o.block = p.config_.block;
+  o.sgbm = p.config_.sgbm;
+  o.matcher = p.config_.stereo_matcher == "block" ? depth::DenseMatcher::kBlock
+                                                  : depth::DenseMatcher::kSgbm;
+  o.max_disparity = p.config_.stereo_max_disparity;
+  o.max_width = p.config_.stereo_max_width;
+  o.floor_margin_px = p.config_.stereo_floor_margin_px;
   o.stride = p.config_.stereo_stride;
   p.stereo_ = std::make_unique<depth::StereoCloudBuilder>(std::move(rig), o);
   return p;
@@ -90,6 +105,11 @@ std::optional<depth::GroundPlane> LocalizePipeline::ground() const {
   return cloud_ground_;
 }
 
+std::optional<depth::GroundEstimate> LocalizePipeline::ground_estimate() const {
+  if (stereo_) return stereo_->ground_estimate();
+  return ground_estimate_;
+}
+
 std::optional<cv::Point2d> LocalizePipeline::project(const Eigen::Vector3d& world) const {
   const auto g = ground();
   if (!g) return std::nullopt;
@@ -105,6 +125,61 @@ std::optional<cv::Point2d> LocalizePipeline::project(const Eigen::Vector3d& worl
     return cv::Point2d(c.focal * cam.x() / cam.z() + c.cx, c.focal * cam.y() / cam.z() + c.cy);
   }
   return std::nullopt;
+}
+
+const depth::StereoRig& LocalizePipeline::stereo_rig() const {
+  if (!stereo_) throw OptionError("input", "this pipeline was not made for stereo pairs");
+  return stereo_->rig();
+}
+
+cv::Rect2d LocalizePipeline::floor_extent(cv::Rect2d fallback) const {
+  const auto g = ground();
+  if (!g || (!stereo_ && !tof_)) return fallback;
+  double f, cx, cy;
+  cv::Size size;
+  if (stereo_) {
+    const auto& r = stereo_->rig();
+    f = r.focal();
+    cx = r.cx();
+    cy = r.cy();
+    size = r.rectified_size();
+  } else {
+    const auto& c = tof_->camera();
+    f = c.focal;
+    cx = c.cx;
+    cy = c.cy;
+    size = {c.width, c.height};
+  }
+  constexpr double kReach = 12.0;  // m: a far floor is no use in a top view
+  Eigen::Vector2d lo(1e9, 1e9), hi(-1e9, -1e9);
+  const Eigen::Vector2d camera = g->translation.head<2>();
+  const auto add = [&](const Eigen::Vector2d& p) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  };
+  add(camera);
+  for (int k = 0; k <= 40; ++k) {
+    const double s = k / 40.0;
+    for (const auto& [u, v] : {std::pair{s * (size.width - 1), 0.0},
+                               std::pair{s * (size.width - 1), size.height - 1.0},
+                               std::pair{0.0, s * (size.height - 1)},
+                               std::pair{size.width - 1.0, s * (size.height - 1)}}) {
+      const Eigen::Vector3d dir = g->rotation * Eigen::Vector3d((u - cx) / f, (v - cy) / f, 1.0);
+      const Eigen::Vector2d flat = dir.head<2>();
+      // Rays that miss the floor (above the horizon) reach out to kReach.
+      const double t = dir.z() < -1e-6 ? -g->translation.z() / dir.z() : 1e9;
+      const double reach = std::min(t * flat.norm(), kReach);
+      if (flat.norm() > 1e-9) add(camera + flat.normalized() * reach);
+    }
+  }
+  lo -= Eigen::Vector2d(0.5, 0.5);
+  hi += Eigen::Vector2d(0.5, 0.5);
+  return {lo.x(), lo.y(), hi.x() - lo.x(), hi.y() - lo.y()};
+}
+
+std::optional<depth::DisparityRange> LocalizePipeline::disparity_range() const {
+  if (!stereo_) return std::nullopt;
+  return stereo_->disparity_range();
 }
 
 cv::Mat LocalizePipeline::rectified_left() const {
@@ -138,7 +213,15 @@ LocalizeFrame LocalizePipeline::process_depth(const cv::Mat& d, const cv::Mat& a
 
 LocalizeFrame LocalizePipeline::process_cloud(const depth::PointCloud& camera_cloud) {
   const auto t0 = std::chrono::steady_clock::now();
-  if (!cloud_ground_) cloud_ground_ = depth::estimate_ground(camera_cloud, config_.scene.ransac);
+  if (!cloud_ground_) {
+    depth::GroundEstimate e;
+    e.plane = depth::estimate_ground(camera_cloud, config_.scene.ground_search.ransac,
+                                     &e.inlier_share);
+    e.points = static_cast<long>(camera_cloud.size());
+    e.frames = 1;
+    cloud_ground_ = e.plane;
+    ground_estimate_ = e;
+  }
   depth::CloudStats st;
   st.dense = static_cast<long>(camera_cloud.size());
   auto world = depth::to_world(camera_cloud, *cloud_ground_, config_.scene.min_height,
@@ -170,6 +253,13 @@ LocalizeFrame LocalizePipeline::finish(depth::PointCloud world, const depth::Clo
   return f;
 }
 
+const char* object_label(const TrackedObject& o) {
+  // Upright and about a body's width: the top of a head (1.0 to 2.3 m, a
+  // child to a tall adult), a footprint of 0.1 to 0.5 m radius.
+  const bool person = o.height >= 1.0 && o.height <= 2.3 && o.size >= 0.1 && o.size <= 0.5;
+  return person ? "person" : "object";
+}
+
 nlohmann::json frame_record(const LocalizeFrame& f) {
   nlohmann::json objects = nlohmann::json::array();
   for (const auto& o : f.objects) {
@@ -177,6 +267,7 @@ nlohmann::json frame_record(const LocalizeFrame& f) {
     for (const auto& p : o.hull) hull.push_back({p.x(), p.y()});
     const auto v = o.cylinder.velocity();
     objects.push_back({{"id", o.id},
+                       {"label", object_label(o)},
                        {"x", o.position.x()},
                        {"y", o.position.y()},
                        {"mode", {o.cylinder.x, o.cylinder.y}},
@@ -279,19 +370,23 @@ void draw_overlay(cv::Mat& image, const LocalizeFrame& f, const LocalizePipeline
     const cv::Scalar c = id_colour(o.id);
     // The cylinder's outline: its ground circle and top circle, joined at the sides.
     std::vector<cv::Point> bottom, top;
+    // The top circle no nearer the camera than a quarter of its height: seen
+    // from above, a head 0.4 m under the lens would fill the image.
+    const auto g = pipeline.ground();
+    const double top_height = std::min(std::max(0.3, o.height),
+                                       g ? 0.75 * g->translation.z() : 1e9);
     for (int k = 0; k < 24; ++k) {
       const double a = 2 * M_PI * k / 24;
       const Eigen::Vector2d p =
           o.position + drawn_radius(o) * Eigen::Vector2d(std::cos(a), std::sin(a));
       const auto b = pipeline.project({p.x(), p.y(), 0.0});
-      const auto t = pipeline.project({p.x(), p.y(), std::max(0.3, o.height)});
+      const auto t = pipeline.project({p.x(), p.y(), top_height});
       if (b) bottom.emplace_back(*b);
       if (t) top.emplace_back(*t);
     }
     if (bottom.size() > 2) cv::polylines(image, bottom, true, c, 1, cv::LINE_AA);
     if (top.size() > 2) cv::polylines(image, top, true, c, 2, cv::LINE_AA);
-    if (const auto head =
-            pipeline.project({o.position.x(), o.position.y(), std::max(0.3, o.height)})) {
+    if (const auto head = pipeline.project({o.position.x(), o.position.y(), top_height})) {
       char text[48];
       std::snprintf(text, sizeof text, "%d  %.1f m/s", o.id, o.cylinder.v_r);
       cv::putText(image, text, cv::Point(*head) + cv::Point(6, -6), cv::FONT_HERSHEY_SIMPLEX,
