@@ -484,12 +484,13 @@ TEST(LocalizePipeline, ASingleCloudYieldsItsObjects) {
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> ux(-2.0, 2.0), uy(1.0, 4.5);
   vd::PointCloud world;
-  for (int i = 0; i < 6000; ++i) world.push_back({{ux(rng), uy(rng), 0.0}, {}, false});
+  for (int i = 0; i < 6000; ++i)
+    world.push_back({{ux(rng), uy(rng), 0.0}, Eigen::Vector3d::Zero(), false});
   add_person(world, {-0.6, 2.5}, {0, 0}, rng, 0.22, 1500);
   add_person(world, {0.6, 2.6}, {0, 0}, rng, 0.22, 1500);
   vd::PointCloud camera;
   for (const auto& p : world)
-    camera.push_back({cam_from_world * (p.position - mount.translation), {}, false});
+    camera.push_back({cam_from_world * (p.position - mount.translation), Eigen::Vector3d::Zero(), false});
   auto cfg = vl::parse_localize_config("[tracker]\nconfirm_s = 0\n", "single");
   cfg.use_velocity = false;
   auto pipe = vl::LocalizePipeline::clouds(cfg);
