@@ -16,6 +16,8 @@ regenerated without running anything):
     track.json     vitruvian bench track    (bench-track.json)
     localize.json  vitruvian bench localize (bench_localize.json)
     real.json      vitruvian bench real     (bench-real.json; needs the data folder's video/)
+    localize_real.json  vitruvian bench localize --real (bench_localize_real.json; needs
+                   the data folder's stereo/oakd-overhead/)
     runs.json      the command lines, the seconds each took, machine, commit
     extra/*.json   optional: further benchmarks (real footage, real sensors),
                    each shown in its own section
@@ -64,12 +66,13 @@ THESIS_LOCALIZE = {  # Table 6.1, RMSE cm / % tracked, (with, without) velocity
 LEVY_MAXIMUM = 396.14  # Eq. 6.12's global maximum
 # The plots each benchmark draws, kept beside its JSON as NAME-PLOT.png.
 PLOTS = {"optim": ["levy5_fitness.png", "kpf_vs_pf.png"], "track": ["particle_study.png"],
-         "localize": [], "real": []}
+         "localize": [], "real": [], "localize_real": []}
 # bench track's own defaults, to say when a run was reduced.
 TRACK_DEFAULTS = {"seeds": 10, "study_runs": 10}
 # The file each benchmark writes into its --out folder.
 JSON_FILES = {"optim": "bench-optim.json", "track": "bench-track.json",
-              "localize": "bench_localize.json", "real": "bench-real.json"}
+              "localize": "bench_localize.json", "real": "bench-real.json",
+              "localize_real": "bench_localize_real.json"}
 
 
 def fmt(v, digits=1):
@@ -158,6 +161,7 @@ def run_benchmarks(args):
         ("track", ["bench", "track"] + quick + shlex.split(args.track_args)),
         ("localize", ["bench", "localize"] + quick + shlex.split(args.localize_args)),
         ("real", ["bench", "real"] + shlex.split(args.real_args)),
+        ("localize_real", ["bench", "localize", "--real"]),
     ]
     os.makedirs(args.json_dir, exist_ok=True)
     runs_path = os.path.join(args.json_dir, "runs.json")
@@ -500,7 +504,31 @@ def real_section(r, runs):
     return s
 
 
-def readme_rows(optim, track, localize, speed, extra_dir, real=None):
+def localize_real_section(r, runs):
+    s = ["## Localization on a real stereo camera (`vitruvian bench localize --real`)\n"]
+    if not r or "oakd-overhead" not in r:
+        return s + ["Not measured (needs the data folder's `stereo/oakd-overhead/`).\n"]
+    m = r["oakd-overhead"]
+    s.append(how(runs, "localize_real"))
+    s.append("The OAK-D overhead recording with nothing but its own calibration "
+             "(`--stereo left.mp4 right.mp4 --calib calib.json`), scored from frame 120 against "
+             "the recording's rough reference; method and what the run decides: "
+             "[localization-real.md](localization-real.md).\n")
+    s.append(table(["measure", "result", "target"], [
+        ["reference people found within 0.3 m", fmt(100 * m["found_within_0.3m"]) + " %"
+         + " (median %s m)" % fmt(m["median_error_m"], 3), ">= 90 %"],
+        ["identities per walking pass (%d passes)" % m["passes"], fmt(m["identities_per_pass"], 2),
+         "<= 1"],
+        ["walking speed / reference", fmt(m["speed_ratio"], 3), "within 15 %"],
+        ["false objects per frame (away from the image border)",
+         "%s (%s)" % (fmt(m["false_objects_per_frame"], 3),
+                      fmt(m["false_objects_inside_per_frame"], 3)), "<= 0.1"],
+        ["frames per second at 1280x800", "%s (%s ms per frame, decoding %s ms more)"
+         % (fmt(m["fps"]), fmt(m["ms_per_frame"]), fmt(m["ms_decode"])), ">= 10"]]))
+    return s
+
+
+def readme_rows(optim, track, localize, speed, extra_dir, real=None, localize_real=None):
     rows = []
     if real and real.get("clips"):
         rows.append(["upper-body pose, real clips: arms (elbows, wrists) against reference "
@@ -559,11 +587,18 @@ def readme_rows(optim, track, localize, speed, extra_dir, real=None):
             rows.append(["GA on Levy No. 5, p_m = " + " / ".join(fmt(v["p_m"], 2) for v in lv),
                          "final mean best " + " / ".join(fmt(v["final_mean_best"], 0) for v in lv),
                          "0.01 slowest, 0.05 and 0.10 alike (Fig. 6.15b)"])
-    extra = sorted(os.listdir(extra_dir)) if os.path.isdir(extra_dir) else []
     if not (real and real.get("clips")):
         rows.append(["*real footage, pose tracking*", "*not measured yet*", "-"])
-    rows.append(["*real sensors, localization*",
-                 "see docs/results.md" if extra else "*not measured yet*", "-"])
+    if localize_real and "oakd-overhead" in localize_real:
+        m = localize_real["oakd-overhead"]
+        rows.append(["people localized, real overhead stereo (OAK-D, its calibration only): "
+                     "found within 0.3 m / identities per pass / false objects per frame / fps",
+                     "%s %% / %s / %s / %s fps" % (fmt(100 * m["found_within_0.3m"]),
+                                                    fmt(m["identities_per_pass"], 1),
+                                                    fmt(m["false_objects_per_frame"], 2),
+                                                    fmt(m["fps"], 0)), "-"])
+    else:
+        rows.append(["*real sensors, localization*", "*not measured yet*", "-"])
     return rows
 
 
@@ -608,7 +643,7 @@ def main():
                    help="with --run: the benchmarks' --out folders (default: "
                         "vitruvian-out/results)")
     p.add_argument("--run", action="store_true", help="run the benchmarks first")
-    p.add_argument("--only", nargs="*", choices=["optim", "track", "localize", "real", "speed"],
+    p.add_argument("--only", nargs="*", choices=["optim", "track", "localize", "real", "localize_real", "speed"],
                    help="with --run: only these benchmarks (the others' JSON is kept)")
     p.add_argument("--quick", action="store_true", help="with --run: each benchmark's --quick")
     p.add_argument("--speed-runs", type=int, default=5,
@@ -639,6 +674,7 @@ def main():
     localize = load(os.path.join(d, "localize.json"))
     speed = load(os.path.join(d, "speed.json"))
     real = load(os.path.join(d, "real.json"))
+    localize_real = load(os.path.join(d, "localize_real.json"))
     runs = load(os.path.join(d, "runs.json"))
     m = (runs or {}).get("machine") or machine()
     s = ["# Results\n",
@@ -662,12 +698,14 @@ def main():
     s += track_section(track, runs, d, speed)
     s += localize_section(localize, runs)
     s += real_section(real, runs)
+    s += localize_real_section(localize_real, runs)
     s += extra_sections(d)
     if not args.check:
         os.makedirs(os.path.dirname(os.path.abspath(args.out)), exist_ok=True)
     ok = write_or_check(args.out, "\n".join(s).rstrip() + "\n", args.check)
     if args.readme:
-        rows = readme_rows(optim, track, localize, speed, os.path.join(d, "extra"), real)
+        rows = readme_rows(optim, track, localize, speed, os.path.join(d, "extra"), real,
+                           localize_real)
         ok = write_or_check(args.readme, readme_with_table(args.readme, rows), args.check) and ok
     sys.exit(0 if ok else 1)
 
