@@ -55,6 +55,8 @@ void AutoInitOptions::check() const {
           "must lie in ]0, 10] face widths");
   require(std::isfinite(sigma_size) && sigma_size > 0 && sigma_size <= 10, "init.sigma_size",
           "must lie in ]0, 10] face widths");
+  require(search_size >= 64 && search_size <= 100000, "init.search_size",
+          "must lie in [64, 100000] px");
   require(particles >= 10 && particles <= 100000, "init.particles", "must lie in [10, 100000]");
   require(steps >= 1 && steps <= 100, "init.steps", "must lie in [1, 100]");
   require(std::isfinite(min_hand_area) && min_hand_area > 0, "init.min_hand_area", "must be > 0");
@@ -76,27 +78,43 @@ InitialDensity AutoInitializer::estimate(const cv::Mat& frame, cv::Rect roi) con
   return estimate(frame, frame, roi);
 }
 
-std::vector<imaging::Face> AutoInitializer::faces(const cv::Mat& frame, const cv::Mat& search,
+std::vector<imaging::Face> AutoInitializer::faces(const cv::Mat& frame, const cv::Mat& original,
                                                   cv::Rect roi) const {
-  const double sx = double(search.cols) / frame.cols, sy = double(search.rows) / frame.rows;
-  const auto to_search = [&](const cv::Rect& r) {
-    return cv::Rect(int(std::floor(r.x * sx)), int(std::floor(r.y * sy)),
-                    int(std::ceil(r.width * sx)), int(std::ceil(r.height * sy)));
-  };
+  const cv::Mat& src = original.empty() ? frame : original;
+  // frame px -> original px, and original px -> searched px (never below the frame's scale).
+  const double fx = double(src.cols) / frame.cols, fy = double(src.rows) / frame.rows;
+  const int longer = std::max(src.cols, src.rows);
+  const double k = std::max(longer > options_.search_size ? double(options_.search_size) / longer
+                                                          : 1.0,
+                            1.0 / fx);
+  const cv::Rect whole(0, 0, src.cols, src.rows);
+  const cv::Rect region =
+      roi.area() > 0 ? cv::Rect(int(std::floor(roi.x * fx)), int(std::floor(roi.y * fy)),
+                                int(std::ceil(roi.width * fx)), int(std::ceil(roi.height * fy))) &
+                           whole
+                     : whole;
+  if (region.area() <= 0) return {};
+  cv::Mat img = src(region);
+  if (k < 1.0)
+    cv::resize(img, img,
+               cv::Size(std::max(1, int(std::lround(region.width * k))),
+                        std::max(1, int(std::lround(region.height * k)))),
+               0, 0, cv::INTER_AREA);
   std::vector<imaging::Face> out;
-  for (imaging::Face f : detector_.detect(search, roi.area() > 0 ? to_search(roi) : cv::Rect())) {
+  for (imaging::Face f : detector_.detect(img)) {
     if (!f.trusted) continue;
-    f.box = cv::Rect(int(std::lround(f.box.x / sx)), int(std::lround(f.box.y / sy)),
-                     std::max(1, int(std::lround(f.box.width / sx))),
-                     std::max(1, int(std::lround(f.box.height / sy))));
+    const double x = (f.box.x / k + region.x) / fx, y = (f.box.y / k + region.y) / fy;
+    f.box = cv::Rect(int(std::lround(x)), int(std::lround(y)),
+                     std::max(1, int(std::lround(f.box.width / k / fx))),
+                     std::max(1, int(std::lround(f.box.height / k / fy))));
     out.push_back(f);
   }
   return out;
 }
 
-InitialDensity AutoInitializer::estimate(const cv::Mat& frame, const cv::Mat& search,
+InitialDensity AutoInitializer::estimate(const cv::Mat& frame, const cv::Mat& original,
                                          cv::Rect roi) const {
-  const auto found = faces(frame, search, roi);
+  const auto found = faces(frame, original, roi);
   if (found.empty()) return {};
   return estimate_from_face(frame, found.front());
 }

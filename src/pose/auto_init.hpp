@@ -48,6 +48,10 @@ struct AutoInitOptions {
   double min_hand_area = 0.08;
   double max_hand_area = 2.0;
   double max_hand_distance = 6.0;
+  /// The longer side (px, >= 64) up to which the face search sees a larger
+  /// original of the tracked frame: a person across a room, whose face is
+  /// 15 px wide at 640, shows 30 px at 1280, where the cascades find it.
+  int search_size = 1280;
   std::uint64_t seed = 1;
   void check() const;
 };
@@ -74,12 +78,13 @@ class AutoInitializer {
 
   /// Searches one frame; `roi` (empty: the whole frame) limits the face search.
   InitialDensity estimate(const cv::Mat& frame, cv::Rect roi = {}) const;
-  /// The same with the faces searched in `search`, the same view at a higher
-  /// resolution (a face of 15 px in the tracked frame is 45 px in a 1080p
-  /// original, where the cascades find it); `roi` in `frame`'s pixels.
-  InitialDensity estimate(const cv::Mat& frame, const cv::Mat& search, cv::Rect roi = {}) const;
-  /// Trusted faces in `frame`'s pixels, searched in `search` (may be `frame`).
-  std::vector<imaging::Face> faces(const cv::Mat& frame, const cv::Mat& search,
+  /// The same with the faces searched in `original`, the same view at a
+  /// higher resolution (the input before it was brought to the working
+  /// size), seen at up to search_size px; `roi` in `frame`'s pixels. Only the
+  /// region searched is resized.
+  InitialDensity estimate(const cv::Mat& frame, const cv::Mat& original, cv::Rect roi = {}) const;
+  /// Trusted faces in `frame`'s pixels, searched in `original` (empty: `frame`).
+  std::vector<imaging::Face> faces(const cv::Mat& frame, const cv::Mat& original,
                                    cv::Rect roi = {}) const;
   /// The same from a face found already (tests, and callers with their own detector).
   InitialDensity estimate_from_face(const cv::Mat& frame, const imaging::Face& face) const;

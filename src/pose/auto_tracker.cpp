@@ -84,28 +84,30 @@ bool AutoTracker::head_shows_person(const cv::Mat& frame, const cv::Mat& search,
     *face_seen = false;
     return false;
   }
-  // A face near the head: the search region is the head's box grown by half.
+  // Skin where the head is (a turned or bowed head still shows some): cheap,
+  // so asked first; the face search near the head only when it fails.
   *face_seen = false;
-  if (init_) {
-    const int gx = box.width / 2, gy = box.height / 2;
-    const cv::Rect roi(box.x - gx, box.y - gy, box.width + 2 * gx, box.height + 2 * gy);
-    *face_seen = !init_->faces(frame, search, roi).empty();
-  }
-  if (*face_seen) return true;
-  // Else skin where the head is (a turned or bowed head still shows some).
   const cv::Mat& skin = tracker_->skin_mask();
-  if (skin.empty()) return true;
-  cv::Mat mask(frame.size(), CV_8U, cv::Scalar(0));
-  cv::fillConvexPoly(mask, pts, cv::Scalar(1));
-  const double area = cv::countNonZero(mask(box));
-  if (area <= 0) return false;
-  cv::Mat both;
-  cv::bitwise_and(mask(box), skin(box), both);
-  return cv::countNonZero(both) >= options_.min_head_skin * area;
+  if (!skin.empty()) {
+    cv::Mat mask(box.size(), CV_8U, cv::Scalar(0));
+    std::vector<cv::Point> local;
+    for (const auto& p : pts) local.emplace_back(p.x - box.x, p.y - box.y);
+    cv::fillConvexPoly(mask, local, cv::Scalar(1));
+    const double area = cv::countNonZero(mask);
+    cv::Mat both;
+    cv::bitwise_and(mask, skin(box), both);
+    if (area > 0 && cv::countNonZero(both) >= options_.min_head_skin * area) return true;
+  }
+  if (!init_) return skin.empty();
+  // A face near the head: the search region is the head's box grown by half.
+  const int gx = box.width / 2, gy = box.height / 2;
+  const cv::Rect roi(box.x - gx, box.y - gy, box.width + 2 * gx, box.height + 2 * gy);
+  *face_seen = !init_->faces(frame, search, roi).empty();
+  return *face_seen;
 }
 
-AutoTrackedFrame AutoTracker::step(const cv::Mat& frame, const cv::Mat& search_frame) {
-  const cv::Mat& search = search_frame.empty() ? frame : search_frame;
+AutoTrackedFrame AutoTracker::step(const cv::Mat& frame, const cv::Mat& original) {
+  const cv::Mat& search = original.empty() ? frame : original;
   AutoTrackedFrame out;
   const int f = frame_++;
   // Searching (and lost): look for a trusted face in the whole frame.

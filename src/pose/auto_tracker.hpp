@@ -29,8 +29,9 @@ struct AutoTrackerOptions {
   AutoInitOptions init{};
   /// Frames between two searches of the initial density near the tracked
   /// head while tracking (>= 1): its recovery particles (Eq. 5.33) enter on
-  /// those frames. A search near the head is cheap (a region a few faces wide).
-  int recovery_interval = 5;
+  /// those frames. A search costs some 20-50 ms on two cores (the face near
+  /// the head, the hands, the reduced KPF): every tenth frame is a few ms a frame.
+  int recovery_interval = 10;
   /// Frames between two searches of the whole frame while tracking (>= 1),
   /// which notice a face away from the tracked head (see restart_distance).
   /// A whole 1280 x 720 frame costs some 100-300 ms on two cores.
@@ -62,7 +63,9 @@ struct AutoTrackerOptions {
 struct AutoTrackedFrame {
   TrackStatus status = TrackStatus::kSearching;
   std::optional<TrackedFrame> tracked;  ///< set when status is tracking
-  bool face_seen = false;               ///< a trusted face near the head (or anywhere while searching)
+  /// A trusted face was found near the head (searched only when the head's
+  /// region shows no skin) or, while searching, anywhere.
+  bool face_seen = false;
   bool started = false;                 ///< the tracker (re)started on this frame
   double ms_init = 0.0;                 ///< face search and initial density
 };
@@ -76,9 +79,10 @@ class AutoTracker {
 
   /// Starts tracking at a known pose in `frame` (an init file): status tracking.
   void start(const body::State& pose, const cv::Mat& frame);
-  /// One frame: search, start, track, or notice the loss. `search`, when
-  /// given, is the same frame at a higher resolution for the face search.
-  AutoTrackedFrame step(const cv::Mat& frame, const cv::Mat& search = cv::Mat());
+  /// One frame: search, start, track, or notice the loss. `original`, when
+  /// given, is the same frame at a higher resolution (the input before it
+  /// was brought to the working size), for the face search.
+  AutoTrackedFrame step(const cv::Mat& frame, const cv::Mat& original = cv::Mat());
 
   TrackStatus status() const { return status_; }
   /// The pose tracker (null before the first start).

@@ -27,7 +27,6 @@ void VideoRunOptions::check() const {
   automatic.check();
   keypoint_fit.check();
   require(working_size >= 0 && working_size <= 100000, "--working-size", "must lie in [0, 100000]");
-  require(search_size >= 64 && search_size <= 100000, "search_size", "must lie in [64, 100000]");
   require(start_frame >= 0, "--start-frame", "must be >= 0");
   require(max_frames >= 0, "--max-frames", "must be >= 0");
   require(std::isfinite(fov_deg) && fov_deg > 5 && fov_deg < 170, "--fov",
@@ -70,10 +69,6 @@ VideoRun::VideoRun(const std::string& input, body::BodyModel model, VideoRunOpti
                                std::to_string(camera->height));
   camera_ = *camera;
   working_size_ = longer_side_at_most(first_.size(), o.working_size);
-  search_size_ = longer_side_at_most(first_.size(), std::max(o.search_size, o.working_size));
-  if (std::max(search_size_.width, search_size_.height) <
-      std::max(working_size_.width, working_size_.height))
-    search_size_ = working_size_;
   working_ = camera_.resized(working_size_.width, working_size_.height);
 }
 
@@ -127,9 +122,10 @@ VideoRunSummary VideoRun::run(const std::function<bool(const VideoFrame&)>& on_f
       t.particles = options_.tracker.particles;
       r.tracked = t;
     } else {
-      // The face search's frame only where it differs from the tracked one.
+      // The face search reads the input itself where it is larger than the
+      // tracked frame (resizing only what it searches).
       r = tracker.step(resized(frame, working_size_),
-                       search_size_ == working_size_ ? cv::Mat() : resized(frame, search_size_));
+                       frame.size() == working_size_ ? cv::Mat() : frame);
       if (r.tracked) sum.ms_track += r.tracked->ms_total, ++sum.tracked_steps;
     }
     sum.ms_search += r.ms_init;

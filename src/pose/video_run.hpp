@@ -26,8 +26,6 @@ struct VideoRunOptions {
   /// size. 640: the tracker's speed figures are for 640 x 480, and a person
   /// filling a 1080p frame keeps limbs 10-40 px wide there.
   int working_size = 640;
-  /// The longer side (px) up to which the face search sees the input, >= working_size.
-  int search_size = 1280;
   int start_frame = 0;  ///< the input's frames before this one are skipped (files)
   int max_frames = 0;   ///< stop after this many frames; 0: the whole input
   /// Horizontal field of view (degrees, ]5, 170[) of an uncalibrated camera:
@@ -92,7 +90,7 @@ class VideoRun {
   std::unique_ptr<io::FrameSource> source_;
   cv::Mat first_;
   body::Camera camera_, working_;
-  cv::Size working_size_, search_size_;
+  cv::Size working_size_;
   std::optional<body::State> start_;
 };
 
