@@ -1,6 +1,8 @@
 #include "pose/video_run.hpp"
 
+#include <array>
 #include <chrono>
+#include <future>
 #include <cmath>
 #include <cstdio>
 #include <opencv2/imgproc.hpp>
@@ -104,10 +106,32 @@ VideoRunSummary VideoRun::run(const std::function<bool(const VideoFrame&)>& on_f
   AutoTracker tracker(model_, working_, options_.tracker, options_.automatic, !start_);
   if (start_) tracker.start(*start_, resized(first_, working_size_));
   VideoRunSummary sum;
-  cv::Mat frame = first_;
+  // The next frame is read and brought to the working size on a thread of
+  // its own while this one is tracked (decoding a 1080p frame and resizing
+  // it cost about a third of the tracker's time): two buffers, alternating.
+  struct Buffered {
+    cv::Mat input, working;
+    bool ok = false;
+  };
+  std::array<Buffered, 2> buffers;
+  buffers[0] = {first_, resized(first_, working_size_), true};
+  auto fetch = [this](Buffered* b) {
+    b->ok = source_->read(b->input);
+    if (b->ok && b->input.size() == first_.size()) b->working = resized(b->input, working_size_);
+  };
+  std::future<void> pending;
+  int slot = 0;
   for (int f = options_.start_frame;; ++f) {
-    if (f > options_.start_frame && !source_->read(frame)) break;
+    if (f > options_.start_frame) {
+      pending.get();  // rethrows a reader's error
+      slot = 1 - slot;
+    }
+    if (!buffers[slot].ok) break;
     if (options_.max_frames > 0 && sum.frames >= options_.max_frames) break;
+    const bool more = options_.max_frames == 0 || sum.frames + 1 < options_.max_frames;
+    pending = more ? std::async(std::launch::async, fetch, &buffers[1 - slot])
+                   : std::async(std::launch::deferred, [&b = buffers[1 - slot]] { b.ok = false; });
+    const cv::Mat& frame = buffers[slot].input;
     if (frame.size() != first_.size())
       throw FileError(input_, "frame " + std::to_string(f) + " is " + std::to_string(frame.cols) +
                                   "x" + std::to_string(frame.rows) + ", the first was " +
@@ -124,8 +148,7 @@ VideoRunSummary VideoRun::run(const std::function<bool(const VideoFrame&)>& on_f
     } else {
       // The face search reads the input itself where it is larger than the
       // tracked frame (resizing only what it searches).
-      r = tracker.step(resized(frame, working_size_),
-                       frame.size() == working_size_ ? cv::Mat() : frame);
+      r = tracker.step(buffers[slot].working, frame.size() == working_size_ ? cv::Mat() : frame);
       if (r.tracked) sum.ms_track += r.tracked->ms_total, ++sum.tracked_steps;
     }
     sum.ms_search += r.ms_init;
@@ -143,7 +166,10 @@ VideoRunSummary VideoRun::run(const std::function<bool(const VideoFrame&)>& on_f
         break;
     }
     ++sum.frames;
-    if (on_frame && !on_frame(VideoFrame{f, &frame, &r, tracker.tracker()})) break;
+    if (on_frame && !on_frame(VideoFrame{f, &frame, &r, tracker.tracker()})) {
+      pending.wait();  // the reader finishes before the buffers go
+      break;
+    }
   }
   sum.ms_wall = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
   return sum;
