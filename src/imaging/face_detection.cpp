@@ -127,14 +127,7 @@ std::vector<Face> FaceDetector::detect(const cv::Mat& image, cv::Rect roi) const
     if (!f.trusted && image.channels() == 3) {  // too small for eyes and LBP: skin colour
       const cv::Rect inner(f.box.x + f.box.width / 5, f.box.y + f.box.height / 5,
                            std::max(1, f.box.width * 3 / 5), std::max(1, f.box.height * 3 / 5));
-      int skin = 0, n = 0;
-      for (int y = inner.y; y < inner.y + inner.height; ++y)
-        for (int x = inner.x; x < inner.x + inner.width; ++x, ++n) {
-          const cv::Vec3b c = image.at<cv::Vec3b>(y, x);
-          const Eigen::Vector2d rg = rg_chromaticity(c);
-          skin += int(c[0]) + c[1] + c[2] >= 60 && in_skin_locus(rg.x(), rg.y());
-        }
-      f.skin_share = n > 0 ? double(skin) / n : 0.0;
+      f.skin_share = double(skin_locus_pixels(image, inner).size()) / inner.area();
       f.trusted = f.skin_share >= options_.min_skin_share;
     }
     faces.push_back(f);

@@ -221,4 +221,18 @@ cv::Mat SkinModel::segment(const cv::Mat& bgr) const {
   return mask;
 }
 
+std::vector<cv::Vec3b> skin_locus_pixels(const cv::Mat& bgr, cv::Rect region,
+                                         int min_brightness) {
+  const cv::Rect r = region & cv::Rect(0, 0, bgr.cols, bgr.rows);
+  std::vector<cv::Vec3b> px;
+  for (int y = r.y; y < r.y + r.height; ++y)
+    for (int x = r.x; x < r.x + r.width; ++x) {
+      const cv::Vec3b c = bgr.at<cv::Vec3b>(y, x);
+      const Eigen::Vector2d rg = rg_chromaticity(c);
+      if (int(c[0]) + c[1] + c[2] >= min_brightness && in_skin_locus(rg.x(), rg.y()))
+        px.push_back(c);
+    }
+  return px;
+}
+
 }  // namespace vitruvian::imaging

@@ -17,6 +17,12 @@ Eigen::Vector2d rg_chromaticity(const cv::Vec3b& bgr);
 /// Whether (r, g) lies inside the skin locus.
 bool in_skin_locus(double r, double g);
 
+/// The pixels of `region` (clipped to the image; 8-bit BGR) whose
+/// chromaticity lies in the skin locus and that are bright enough to carry one
+/// (R + G + B >= min_brightness, SkinModel's default).
+std::vector<cv::Vec3b> skin_locus_pixels(const cv::Mat& bgr, cv::Rect region,
+                                         int min_brightness = 60);
+
 class SkinModel {
  public:
   struct Component {

@@ -27,20 +27,10 @@ constexpr std::array<int, kReduced> kReducedDofs = {d::kTorsoX, d::kTorsoY, d::k
                                                     d::kShoulderRightPsi, d::kShoulderLeftPsi};
 const Eigen::Vector3d kHandCentre(0, 80, 0);  // the hand marker of the generic model
 
-/// Pixels of the face container that the skin locus accepts: the box's
-/// central part (forehead to chin, without hair and background at its sides).
-std::vector<cv::Vec3b> face_skin_pixels(const cv::Mat& frame, const cv::Rect& box) {
-  const cv::Rect inner(box.x + box.width / 5, box.y + box.height / 6, box.width * 3 / 5,
-                       box.height * 2 / 3);
-  const cv::Rect r = inner & cv::Rect(0, 0, frame.cols, frame.rows);
-  std::vector<cv::Vec3b> px;
-  for (int y = r.y; y < r.y + r.height; ++y)
-    for (int x = r.x; x < r.x + r.width; ++x) {
-      const cv::Vec3b c = frame.at<cv::Vec3b>(y, x);
-      const auto rg = imaging::rg_chromaticity(c);
-      if (int(c[0]) + c[1] + c[2] >= 60 && imaging::in_skin_locus(rg.x(), rg.y())) px.push_back(c);
-    }
-  return px;
+/// The face container (Fig. 5.26): the box's central part, forehead to chin,
+/// without hair and background at its sides.
+cv::Rect face_container(const cv::Rect& box) {
+  return {box.x + box.width / 5, box.y + box.height / 6, box.width * 3 / 5, box.height * 2 / 3};
 }
 
 }  // namespace
@@ -131,7 +121,7 @@ InitialDensity AutoInitializer::estimate_from_face(const cv::Mat& frame,
   // Skin colour of this person from the face container (Fig. 5.27a).
   out.skin = imaging::SkinModel::default_model();
   try {
-    const auto px = face_skin_pixels(frame, face.box);
+    const auto px = imaging::skin_locus_pixels(frame, face_container(face.box));
     imaging::SkinModel learned = imaging::SkinModel::train(px, 2, options_.seed);
     learned.threshold = 0.1;  // within about 2 sigma of this face's colours
     out.skin = learned;
@@ -283,8 +273,6 @@ InitialDensity AutoInitializer::estimate_from_face(const cv::Mat& frame,
         grid, 200, options_.seed);
     out.best.segment<4>(first) = best_x;
   }
-  const auto posed = body::forward_kinematics(model_, out.best);
-  out.face_px_error = (camera_.project(posed.to_world(LimbId::kHead, face_point())) - face_c).norm();
   return out;
 }
 

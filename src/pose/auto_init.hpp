@@ -68,7 +68,6 @@ struct InitialDensity {
   /// The skin model learned from the face container (for the hands; the
   /// tracker learns its own from the start pose's head and hands).
   imaging::SkinModel skin;
-  double face_px_error = 0.0;  ///< |projected face point - face centre| at `best`
 };
 
 class AutoInitializer {

@@ -60,14 +60,10 @@ void AutoTracker::start(const body::State& pose, const cv::Mat& frame) {
 }
 
 void AutoTracker::restart(const InitialDensity& density, const cv::Mat& frame) {
-  tracker_ = std::make_unique<PoseTracker>(model_, camera_, tracker_options_);
   // All particles at the polished mode: the density's spread in depth (5.5.3:
   // "it covers a wider range in the depth direction") would let the first
   // frame's cues pick a depth the face's size has ruled out.
-  tracker_->initialize(density.best, frame);
-  last_ = density.best;
-  status_ = TrackStatus::kTracking;
-  misses_ = lost_frames_ = far_faces_ = 0;
+  start(density.best, frame);
 }
 
 bool AutoTracker::head_shows_person(const cv::Mat& frame, const cv::Mat& search,
