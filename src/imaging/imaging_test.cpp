@@ -94,6 +94,21 @@ TEST(FeatureMaps, DerivativesFindAVerticalEdgeAndABar) {
   EXPECT_DOUBLE_EQ(f.level_position(3, 6), 0.0);  // clamped to the levels there are
 }
 
+TEST(SkinModel, WidenedGrowsEveryCovarianceAndKeepsTheMeans) {
+  const SkinModel m = SkinModel::default_model();
+  const SkinModel w = m.widened(0.02);
+  ASSERT_EQ(w.components().size(), m.components().size());
+  for (std::size_t k = 0; k < m.components().size(); ++k) {
+    EXPECT_EQ(w.components()[k].mean, m.components()[k].mean);
+    EXPECT_NEAR((w.components()[k].covariance - m.components()[k].covariance -
+                 0.0004 * Eigen::Matrix2d::Identity()).norm(), 0.0, 1e-12);
+  }
+  // A chromaticity off the skin the model was learned on counts more as skin.
+  const Eigen::Vector2d pale(0.34, 0.33);
+  EXPECT_GT(w.likelihood(pale), m.likelihood(pale));
+  EXPECT_THROW(m.widened(-1.0), OptionError);
+}
+
 TEST(SkinPosterior, SoftWhereBackgroundLooksLikeSkin) {
   const SkinModel skin = SkinModel::default_model();
   const cv::Vec3b face(120, 150, 210), curtain(170, 160, 215), wall(60, 150, 60);

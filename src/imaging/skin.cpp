@@ -116,6 +116,16 @@ cv::Mat SkinPosterior::probability(const cv::Mat& bgr) const {
   return out;
 }
 
+SkinModel SkinModel::widened(double sigma) const {
+  require(std::isfinite(sigma) && sigma >= 0, "sigma", "must be finite and >= 0");
+  SkinModel out = *this;
+  for (auto& c : out.components_) c.covariance += sigma * sigma * Eigen::Matrix2d::Identity();
+  out.update_peak();
+  out.table_.clear();
+  out.table_threshold_ = -1.0;
+  return out;
+}
+
 SkinModel SkinModel::default_model() {
   SkinModel m;
   // Light, medium and dark skin under white light, in rg (r = red share, g = green share).

@@ -38,6 +38,11 @@ class SkinModel {
   static SkinModel train(const std::vector<cv::Vec3b>& skin_pixels, int components = 3,
                          std::uint64_t seed = 1, int iterations = 60);
 
+  /// The same mixture with every component's covariance grown by sigma^2 I
+  /// (sigma: a standard deviation in the rg plane, >= 0): skin of the same
+  /// person seen elsewhere (hands, arms) than where the model was learned.
+  SkinModel widened(double sigma) const;
+
   /// Mixture density at (r, g) relative to its peak value: in ]0, 1].
   double likelihood(const Eigen::Vector2d& rg) const;
   /// Mixture density at (r, g), per unit area of the rg plane.

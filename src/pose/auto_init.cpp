@@ -54,6 +54,10 @@ void AutoInitOptions::check() const {
           "must be > init.min_hand_area");
   require(std::isfinite(max_hand_distance) && max_hand_distance > 0, "init.max_hand_distance",
           "must be > 0");
+  require(shoulder_line_points >= 0 && shoulder_line_points <= 1000, "init.shoulder_line_points",
+          "must lie in [0, 1000]");
+  require(std::isfinite(hand_skin_spread) && hand_skin_spread >= 0 && hand_skin_spread <= 0.2,
+          "init.hand_skin_spread", "must lie in [0, 0.2] (rg chromaticity)");
 }
 
 Eigen::Vector3d AutoInitializer::face_point() { return {0, -140, -80}; }
@@ -129,17 +133,34 @@ InitialDensity AutoInitializer::estimate_from_face(const cv::Mat& frame,
     // Too few skin-coloured pixels in the face (grey image, darkness): the default model.
   }
 
-  // Hands: skin blobs of a hand's size within reach, one on each side of the
-  // vertical through the face (5.5.2); the person's right is the image's left.
-  const auto blobs = skin_blobs(out.skin.segment(frame), options_.min_hand_area * fw * fh);
-  for (const auto& b : blobs) {
+  // Hands: the two largest skin blobs of a hand's size within reach
+  // (5.5.2). The thesis puts one on each side of the vertical through the
+  // face; a signer's or a drinker's hands cross it, so two candidates are
+  // told apart by their order across the image (the person's right is the
+  // image's left) and only a single one by its side of the face.
+  imaging::SkinModel hand_skin = out.skin.widened(options_.hand_skin_spread);
+  hand_skin.threshold = out.skin.threshold;
+  cv::Mat skin_mask = hand_skin.segment(frame);
+  // The face and the neck below it cut out, so that a hand held before the
+  // chin or the chest, touching the neck's skin, is a blob of its own.
+  skin_mask(cv::Rect(face.box.x, face.box.y, face.box.width, face.box.height * 8 / 5) &
+            cv::Rect(0, 0, frame.cols, frame.rows))
+      .setTo(0);
+  std::vector<Eigen::Vector2d> hands;
+  for (const auto& b : skin_blobs(skin_mask, options_.min_hand_area * fw * fh)) {
     const Eigen::Vector2d rel = b.center - face_c;
-    if (rel.norm() < 0.8 * fw) continue;  // the face itself
     if (b.area > options_.max_hand_area * fw * fh) continue;
     if (rel.norm() > options_.max_hand_distance * fh) continue;
     if (rel.y() < -0.5 * fh) continue;  // above the face: not a hand at rest or outstretched
-    auto& side = rel.x() < 0 ? out.hand_right : out.hand_left;
-    if (!side) side = b.center;  // the largest blob on each side (blobs come largest first)
+    hands.push_back(b.center);  // blobs come largest first
+    if (hands.size() == 2) break;
+  }
+  if (hands.size() == 2) {
+    if (hands[0].x() > hands[1].x()) std::swap(hands[0], hands[1]);
+    out.hand_right = hands[0];
+    out.hand_left = hands[1];
+  } else if (hands.size() == 1) {
+    (hands[0].x() < face_c.x() ? out.hand_right : out.hand_left) = hands[0];
   }
   out.dofs = out.hand_right && out.hand_left ? 5 : 3;
 
@@ -247,9 +268,11 @@ InitialDensity AutoInitializer::estimate_from_face(const cv::Mat& frame,
   // of the body: the elbow bends) moves its four joints to put the hand on
   // its blob, nearest to the relaxed arm: a grid of starts over the joints,
   // each polished by Nelder-Mead (the keypoint start's per-arm stage).
-  for (int arm = 0; arm < 2 && out.dofs == 5; ++arm) {
+  for (int arm = 0; arm < 2; ++arm) {
     const LimbId hand = arm == 0 ? LimbId::kHandRight : LimbId::kHandLeft;
-    const Eigen::Vector2d blob = arm == 0 ? *out.hand_right : *out.hand_left;
+    const auto& found_blob = arm == 0 ? out.hand_right : out.hand_left;
+    if (!found_blob) continue;  // the arm stays relaxed: the tracker finds it when it shows
+    const Eigen::Vector2d blob = *found_blob;
     const int first = arm == 0 ? d::kShoulderRightPhi : d::kShoulderLeftPhi;
     const auto miss = [&](const body::State& s) {
       return (camera_.project(body::forward_kinematics(model_, s).to_world(hand, kHandCentre)) -
@@ -274,6 +297,111 @@ InitialDensity AutoInitializer::estimate_from_face(const cv::Mat& frame,
     out.best.segment<4>(first) = best_x;
   }
   return out;
+}
+
+namespace {
+
+/// fit_start_pose's first stage: the torso.
+body::State fit_start_torso(const PoseLikelihood& likelihood, const InitialDensity& density,
+                            double sigma_face_px, double sigma_hand_px, double sigma_size_px,
+                            double face_width_mm, std::uint64_t seed) {
+  const body::BodyModel& model = likelihood.model();
+  const body::Camera& camera = likelihood.camera();
+  const double fw = density.face.box.width;
+  const Eigen::Vector2d face_c(density.face.box.x + 0.5 * fw,
+                               density.face.box.y + 0.5 * density.face.box.height);
+  const double head_scale = model.limb(LimbId::kHead).shape.length / 220.0;
+  const Eigen::Vector3d torso0 = density.best.segment<3>(d::kTorsoX);
+  const double mm_per_px = torso0.z() / camera.fx();
+  // x: the distance's scale along the ray through the torso, and a shift
+  // across it in face widths.
+  auto full = [&](const Eigen::Vector3d& x) {
+    body::State s = density.best;
+    s.segment<3>(d::kTorsoX) = torso0 * x[0];
+    s[d::kTorsoX] += x[1] * fw * mm_per_px;
+    s[d::kTorsoY] += x[2] * fw * mm_per_px;
+    return s;
+  };
+  auto energy = [&](const Eigen::Vector3d& x) {
+    const body::State s = full(x);
+    const double log_p = likelihood.log_likelihood(s);
+    if (!std::isfinite(log_p)) return 1e300;
+    const auto posed = body::forward_kinematics(model, s);
+    const Eigen::Vector3d fp = posed.to_world(LimbId::kHead, AutoInitializer::face_point());
+    double e = (camera.project(fp) - face_c).squaredNorm() / (2 * sigma_face_px * sigma_face_px);
+    const double width_px = camera.fx() * face_width_mm * head_scale / camera.to_camera(fp).z();
+    e += (width_px - fw) * (width_px - fw) / (2 * sigma_size_px * sigma_size_px);
+    for (int arm = 0; arm < 2; ++arm) {
+      const auto& blob = arm == 0 ? density.hand_right : density.hand_left;
+      if (!blob) continue;
+      const LimbId hand = arm == 0 ? LimbId::kHandRight : LimbId::kHandLeft;
+      e += (camera.project(posed.to_world(hand, kHandCentre)) - *blob).squaredNorm() /
+           (2 * sigma_hand_px * sigma_hand_px);
+    }
+    return e - log_p;
+  };
+  optim::NelderMeadOptions nm;
+  nm.bounds = optim::Bounds(Eigen::Vector3d(0.7, -1.0, -1.0), Eigen::Vector3d(1.4, 1.0, 1.0));
+  nm.initial_step = Eigen::Vector3d(0.05, 0.2, 0.2);
+  nm.max_evaluations = 200;
+  nm.threads = 1;
+  nm.seed = seed;
+  Eigen::Vector3d best(1.0, 0.0, 0.0);
+  double best_e = energy(best);
+  for (double z : {0.85, 1.0, 1.15}) {
+    const auto r = optim::nelder_mead(
+        [&](optim::ConstStatesRef xs, optim::VectorRef values) {
+          for (Eigen::Index n = 0; n < xs.rows(); ++n) values[n] = energy(xs.row(n).transpose());
+        },
+        Eigen::Vector3d(z, 0.0, 0.0), nm);
+    if (r.value < best_e) best_e = r.value, best = r.x;
+  }
+  return full(best);
+}
+
+/// fit_start_pose's second stage: the arms whose hands were found.
+body::State fit_start_arms(const PoseLikelihood& likelihood, const InitialDensity& density,
+                           const body::State& start, double sigma_hand_px, std::uint64_t seed) {
+  require(std::isfinite(sigma_hand_px) && sigma_hand_px > 0, "sigma_hand_px", "must be > 0");
+  const body::BodyModel& model = likelihood.model();
+  const body::Camera& camera = likelihood.camera();
+  body::State pose = start;
+  for (int arm = 0; arm < 2; ++arm) {
+    const auto& blob = arm == 0 ? density.hand_right : density.hand_left;
+    if (!blob) continue;
+    const LimbId hand = arm == 0 ? LimbId::kHandRight : LimbId::kHandLeft;
+    const int first = arm == 0 ? d::kShoulderRightPhi : d::kShoulderLeftPhi;
+    // Every combination of three shoulder angles each and a straight or bent
+    // elbow: the arms reaching the hand lie near one of them.
+    static const auto grid =
+        arm_grid({0.2, 0.5, 0.8}, {0.2, 0.5, 0.8}, {0.2, 0.5, 0.8}, {0.2, 0.7});
+    pose.segment<4>(first) = fit_arm(
+        model, pose, first,
+        [&](const body::State& s) {
+          const double log_p = likelihood.log_likelihood(s);
+          if (!std::isfinite(log_p)) return 1e300;
+          const double m =
+              (camera.project(body::forward_kinematics(model, s).to_world(hand, kHandCentre)) -
+               *blob)
+                  .norm() /
+              sigma_hand_px;
+          return 0.5 * m * m - log_p;
+        },
+        grid, 150, seed);
+  }
+  return pose;
+}
+
+}  // namespace
+
+body::State fit_start_pose(const PoseLikelihood& likelihood, const InitialDensity& density,
+                           const AutoInitOptions& options) {
+  require(density.found, "density", "holds no face");
+  const double fw = density.face.box.width;
+  const body::State torso =
+      fit_start_torso(likelihood, density, options.sigma_face * fw, options.sigma_hand * fw,
+                      options.sigma_size * fw, options.face_width_mm, options.seed);
+  return fit_start_arms(likelihood, density, torso, options.sigma_hand * fw, options.seed);
 }
 
 }  // namespace vitruvian::pose

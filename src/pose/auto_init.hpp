@@ -1,8 +1,9 @@
 // Automatic initialisation and the recovery density (thesis 5.5, Fig. 5.23,
 // Alg. 5.24): a trusted frontal face gives the head's place and, from its
 // size, the distance (the person's size being the model's); a skin colour
-// model learned from the face's container finds the hands as skin blobs on
-// either side of the vertical through the face; and a kernel particle
+// model learned from the face's container finds the hands as skin blobs
+// (two told apart by their order across the image, one by its side of the
+// face); and a kernel particle
 // filter searches the reduced pose space for poses whose head and hands
 // project onto them (Eq. 5.31-5.32, with a factor for the face's size that
 // fixes the distance the image leaves open): 5 degrees of freedom (the torso's
@@ -18,6 +19,7 @@
 #include "imaging/face_detection.hpp"
 #include "imaging/skin.hpp"
 #include "optim/types.hpp"
+#include "pose/likelihood.hpp"
 
 namespace vitruvian::pose {
 
@@ -46,12 +48,22 @@ struct AutoInitOptions {
   /// of the face box's area (a hand is 0.3-0.8 of a face) and its centre
   /// within max_hand_distance face heights of the face's (an arm's reach).
   double min_hand_area = 0.08;
+  /// The hands are searched with the face's skin model widened by this
+  /// standard deviation in the rg chromaticity plane (>= 0): palms are paler
+  /// than the face and lit differently, by up to about 0.02 in r, more than
+  /// the face container's own spread of about 0.01.
+  double hand_skin_spread = 0.015;
   double max_hand_area = 2.0;
   double max_hand_distance = 6.0;
   /// The longer side (px, >= 64) up to which the face search sees a larger
   /// original of the tracked frame: a person across a room, whose face is
   /// 15 px wide at 640, shows 30 px at 1280, where the cascades find it.
   int search_size = 1280;
+  /// Edge points on the torso's top border (the shoulder line) while the
+  /// start pose is fitted to the start frame (fit_start_pose; >= 0): the line
+  /// between shirt and background above the shoulders is the body's clearest
+  /// measure of its own size and height.
+  int shoulder_line_points = 10;
   std::uint64_t seed = 1;
   void check() const;
 };
@@ -98,5 +110,29 @@ class AutoInitializer {
   AutoInitOptions options_;
   imaging::FaceDetector detector_;
 };
+
+/// The start pose's arms chosen by the start frame (5.5.3 fixes a hand, not
+/// its elbow: an elbow held out to the side and one hanging before the body
+/// reach the same hand): for each arm whose hand was found, the four joints
+/// that keep the hand on its blob and best fit the frame's cues, searched
+/// from a grid of starts. `likelihood` is set to the start frame and has
+/// learned no colours yet (what it would learn depends on this pose), so
+/// edges, ridges and skin decide. `sigma_hand_px`: how far a hand may lie
+/// from its blob's centre (sigma_{H_L}, sigma_{H_R} of Eq. 5.31, px). The
+/// other joints are `start`'s.
+/// The start pose fitted to the start frame, beyond 5.5.3: the face's size
+/// gives the distance only to the spread of faces among people (some 15 %,
+/// half a metre at a few metres), and a hand's place fixes its arm only up to
+/// the elbow (one held out to the side and one hanging before the body reach
+/// the same hand). First the torso's distance along its ray and a shift
+/// across it (Nelder-Mead on the face's and hands' terms of Eq. 5.32 and the
+/// cues), then each arm whose hand was found (its four joints from a grid of
+/// starts, the hand kept on its blob). `likelihood` is set to the start frame
+/// and has learned no colours (what it would learn depends on this pose), so
+/// edges, ridges and skin decide; it should sample the shoulder line
+/// (CueParameters::torso_top_points, AutoInitOptions::shoulder_line_points),
+/// which tells the body's own size.
+body::State fit_start_pose(const PoseLikelihood& likelihood, const InitialDensity& density,
+                           const AutoInitOptions& options);
 
 }  // namespace vitruvian::pose

@@ -60,10 +60,21 @@ void AutoTracker::start(const body::State& pose, const cv::Mat& frame) {
 }
 
 void AutoTracker::restart(const InitialDensity& density, const cv::Mat& frame) {
-  // All particles at the polished mode: the density's spread in depth (5.5.3:
-  // "it covers a wider range in the depth direction") would let the first
-  // frame's cues pick a depth the face's size has ruled out.
-  start(density.best, frame);
+  // The start pose fitted to the frame's edges, ridges and skin (no colours
+  // learned yet), then all particles at it: the density's spread in depth
+  // (5.5.3: "it covers a wider range in the depth direction") would let the
+  // first frame's cues pick a depth the face's size has ruled out.
+  const imaging::FeatureMaps maps(frame, tracker_options_.features);
+  imaging::SkinModel skin = density.skin.widened(options_.init.hand_skin_spread);
+  skin.threshold = density.skin.threshold;
+  const cv::Mat skin_mask = skin.segment(frame);
+  CueParameters cues = tracker_options_.cues;
+  cues.torso_top_points = std::max(cues.torso_top_points, options_.init.shoulder_line_points);
+  PoseLikelihood bare(model_, camera_, cues);
+  bare.set_frame(&maps, &skin_mask);
+  AutoInitOptions init = options_.init;
+  init.seed = tracker_options_.seed;
+  start(fit_start_pose(bare, density, init), frame);
 }
 
 bool AutoTracker::head_shows_person(const cv::Mat& frame, const cv::Mat& search,

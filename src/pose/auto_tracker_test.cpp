@@ -9,6 +9,7 @@
 #include "body/kinematics.hpp"
 #include "core/error.hpp"
 #include "imaging/face_detection.hpp"
+#include "imaging/feature_maps.hpp"
 #include "pose/keypoint_init.hpp"
 #include "synth/figure.hpp"
 #include "synth/renderer.hpp"
@@ -96,6 +97,44 @@ TEST(AutoInit, StartsOnARenderedFrontalPersonFromFaceAndHands) {
   EXPECT_NEAR(dens.best[d::kShoulderLeftPsi], -0.4, 0.2);
   EXPECT_EQ(dens.states.rows(), AutoInitOptions{}.particles);
   EXPECT_NEAR(dens.weights.sum(), 1.0, 1e-9);
+}
+
+TEST(AutoInit, TheStartFrameFixesTheElbowThatTheHandLeavesOpen) {
+  if (!have_cascades()) GTEST_SKIP();
+  // The right elbow held out to the side, the forearm back before the body:
+  // the hand alone is also reached by an arm hanging forward.
+  const auto camera = body::Camera::from_fov(640, 480, 58);
+  body::State truth = body::rest_pose(1900, 150);
+  truth[d::kShoulderRightPsi] = 0.9;
+  truth[d::kElbowRight] = 1.1;
+  truth[d::kShoulderLeftPsi] = -0.4;
+  const cv::Mat frame = render(truth, camera);
+  const auto model = body::BodyModel::generic_adult();
+  AutoInitializer init(model, camera, painted());
+  const InitialDensity dens = init.estimate(frame);
+  ASSERT_TRUE(dens.found);
+  ASSERT_TRUE(dens.hand_right);
+  const imaging::FeatureMaps maps(frame);
+  const cv::Mat skin = dens.skin.widened(painted().hand_skin_spread).segment(frame);
+  CueParameters cues;
+  cues.torso_top_points = painted().shoulder_line_points;
+  PoseLikelihood bare(model, camera, cues);
+  bare.set_frame(&maps, &skin);
+  const body::State fitted = fit_start_pose(bare, dens, painted());
+  const auto elbow_px = [&](const body::State& s) {
+    return camera.project(body::forward_kinematics(model, s).to_world(body::LimbId::kLowerArmRight,
+                                                                        Eigen::Vector3d::Zero()));
+  };
+  const Eigen::Vector2d true_elbow = elbow_px(truth);
+  const double before = (elbow_px(dens.best) - true_elbow).norm();
+  const double after = (elbow_px(fitted) - true_elbow).norm();
+  // The upper arm is some 90 px long here: the fitted elbow lies within a
+  // third of it, and nearer than the hand-only start by a good part.
+  EXPECT_LT(after, 30.0) << "before the fit: " << before << " px";
+  EXPECT_LT(after, 0.7 * before);
+  // The torso stays where the face put it, within the face's own accuracy.
+  EXPECT_NEAR(fitted[d::kTorsoX], truth[d::kTorsoX], 100.0);
+  EXPECT_NEAR(fitted[d::kTorsoZ], truth[d::kTorsoZ], 0.12 * truth[d::kTorsoZ]);
 }
 
 TEST(AutoInit, HeadAndShouldersAloneStartWithTheArmsAtRest) {
