@@ -68,3 +68,13 @@ add_subdirectory(src/evaluation)
 add_subdirectory(src/synth)
 add_subdirectory(src/pose)
 add_subdirectory(apps/vitruvian)
+
+# Code checks: no function in src/ or apps/ over 80 lines (scripts/function_lengths.py).
+if(VITRUVIAN_BUILD_TESTS)
+  find_package(Python3 COMPONENTS Interpreter)
+  if(Python3_FOUND)
+    add_test(NAME code.function_lengths
+             COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/scripts/function_lengths.py --check
+                     --allow ${PROJECT_SOURCE_DIR}/scripts/function_lengths.allow)
+  endif()
+endif()
