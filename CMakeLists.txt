@@ -69,12 +69,15 @@ add_subdirectory(src/synth)
 add_subdirectory(src/pose)
 add_subdirectory(apps/vitruvian)
 
-# Code checks: no function in src/ or apps/ over 80 lines (scripts/function_lengths.py).
+# Code checks: no function in src/ or apps/ over 80 lines (scripts/function_lengths.py);
+# no module includes another's detail/ headers (scripts/module_faces.py).
 if(VITRUVIAN_BUILD_TESTS)
   find_package(Python3 COMPONENTS Interpreter)
   if(Python3_FOUND)
     add_test(NAME code.function_lengths
              COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/scripts/function_lengths.py --check
                      --allow ${PROJECT_SOURCE_DIR}/scripts/function_lengths.allow)
+    add_test(NAME code.module_faces
+             COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/scripts/module_faces.py --check)
   endif()
 endif()

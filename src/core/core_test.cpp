@@ -6,6 +6,7 @@
 #include "core/check_option.hpp"
 #include "core/enum_names.hpp"
 #include "core/error.hpp"
+#include "core/format.hpp"
 
 namespace vitruvian {
 namespace {
@@ -80,6 +81,30 @@ TEST(CheckOption, BoundsOnBothSides) {
   } catch (const OptionError& e) {
     EXPECT_STREQ(e.what(), "option 'eta': must lie in [1, 2]");
   }
+}
+
+}  // namespace
+}  // namespace vitruvian
+
+namespace vitruvian {
+namespace {
+
+TEST(Strprintf, FormatsLikePrintfAtAnyLength) {
+  EXPECT_EQ(strprintf("%d frames, %.2f ms", 12, 3.14159), "12 frames, 3.14 ms");
+  EXPECT_EQ(strprintf("%s", std::string(1000, 'x').c_str()).size(), 1000u);
+  EXPECT_EQ(strprintf("%s", ""), "");
+}
+
+}  // namespace
+}  // namespace vitruvian
+
+namespace vitruvian {
+namespace {
+
+TEST(Bracketed, ListsTheNumbersOfAVector) {
+  EXPECT_EQ(bracketed(std::vector<double>{1.5, -2, 1e-7}), "[1.5, -2, 1e-07]");
+  EXPECT_EQ(bracketed(std::vector<int>{}), "[]");
+  EXPECT_EQ(bracketed(std::vector<double>{3.14159}, "%.2f"), "[3.14]");
 }
 
 }  // namespace

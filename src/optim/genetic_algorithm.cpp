@@ -11,6 +11,7 @@
 
 #include "core/check_option.hpp"
 #include "core/error.hpp"
+#include "core/format.hpp"
 #include "optim/estimates.hpp"
 #include "optim/resampling.hpp"
 
@@ -379,6 +380,29 @@ void GeneticAlgorithm::load(std::istream& in, const std::string& path) {
   }
   expect("end");
   state_ = std::move(s);
+}
+
+std::string GenerationReport::brief_report() const {
+  return strprintf("generation %d: best %.6g, mean %.6g, best ever %.6g, %zu evaluations",
+                   generation, best_fitness, mean_fitness, best_ever_fitness, evaluations);
+}
+
+std::string GenerationReport::full_report() const {
+  return brief_report() + "\nbest ever " + bracketed(best_ever, "%.6g") + "\n";
+}
+
+std::string GeneticAlgorithmResult::brief_report() const {
+  return strprintf("genetic algorithm: fitness %.6g after %d generations, %zu evaluations, %s",
+                   fitness, generations, evaluations, to_string(reason));
+}
+
+std::string GeneticAlgorithmResult::full_report() const {
+  std::string s = brief_report() + "\nbest " + bracketed(decoded, "%.6g") + "\n";
+  s += "generation  best fitness  mean fitness\n";
+  for (std::size_t g = 0; g < best_per_generation.size(); ++g)
+    s += strprintf("%10zu  %12.6g  %12.6g\n", g, best_per_generation[g],
+                   g < mean_per_generation.size() ? mean_per_generation[g] : 0.0);
+  return s;
 }
 
 }  // namespace vitruvian::optim

@@ -14,6 +14,7 @@
 #include <limits>
 #include <memory>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "optim/batch.hpp"
@@ -71,6 +72,10 @@ struct GenerationReport {
   double best_ever_fitness = 0.0;
   Eigen::RowVectorXd best_ever;  ///< decoded
   std::size_t evaluations = 0;   ///< so far
+  /// One line: "generation 5: best 0.81, mean 0.62, best ever 0.85, 1200 evaluations".
+  std::string brief_report() const;
+  /// The line, then the best individual so far.
+  std::string full_report() const;
 };
 /// Called after each generation; returning false stops the run.
 using GenerationCallback = std::function<bool(const GenerationReport&)>;
@@ -99,6 +104,10 @@ struct GeneticAlgorithmResult {
   StopReason reason = StopReason::kIterationCap;
   std::vector<double> best_per_generation;
   std::vector<double> mean_per_generation;
+  /// One line: "genetic algorithm: fitness 0.85 after 20 generations, ...".
+  std::string brief_report() const;
+  /// The line, the best individual and the best and mean fitness per generation.
+  std::string full_report() const;
 };
 
 /// Selection probabilities of Eq. 3.40 (linear ranking: the best gets

@@ -211,3 +211,28 @@ TEST(GeneticAlgorithm, BadOptionsNameTheOption) {
 
 }  // namespace
 }  // namespace vitruvian::optim
+
+namespace vitruvian::optim {
+namespace {
+
+TEST(GeneticAlgorithmReports, PrintThemselves) {
+  const GenerationReport g{5, 0.81, 0.62, 0.85, Eigen::RowVector2d(0.5, 2.0), 1200};
+  EXPECT_EQ(g.brief_report(),
+            "generation 5: best 0.81, mean 0.62, best ever 0.85, 1200 evaluations");
+  EXPECT_EQ(g.full_report(), g.brief_report() + "\nbest ever [0.5, 2]\n");
+  const GeneticAlgorithmResult r{.coded = {},
+                                 .decoded = Eigen::RowVector2d(0.5, 2.0),
+                                 .fitness = 0.85,
+                                 .generations = 2,
+                                 .evaluations = 40,
+                                 .best_per_generation = {0.7, 0.85},
+                                 .mean_per_generation = {0.5, 0.6}};
+  EXPECT_EQ(r.brief_report(), std::string("genetic algorithm: fitness 0.85 after 2 generations, "
+                                          "40 evaluations, ") +
+                                  to_string(r.reason));
+  EXPECT_NE(r.full_report().find("         1          0.85           0.6\n"), std::string::npos)
+      << r.full_report();
+}
+
+}  // namespace
+}  // namespace vitruvian::optim

@@ -8,8 +8,9 @@
 
 #include "core/check_option.hpp"
 #include "core/error.hpp"
-#include "optim/pair_sums.hpp"
-#include "optim/point_blocks.hpp"
+#include "core/format.hpp"
+#include "optim/detail/pair_sums.hpp"
+#include "optim/detail/point_blocks.hpp"
 
 namespace vitruvian::optim {
 
@@ -83,7 +84,7 @@ PairKernel pair_kernel(const Kernel& kernel, bool shadow) {
 /// Points and samples in bandwidth units, centred at the samples' mean, are
 /// grouped into blocks of near neighbours; for a kernel of finite support,
 /// only the pairs of blocks whose bounding boxes come within its reach are
-/// summed (optim/point_blocks.hpp). Blocks depend only on the sets, so the
+/// summed (optim/detail/point_blocks.hpp). Blocks depend only on the sets, so the
 /// result does not depend on the thread count.
 RowMajorMatrix kernel_pair_sums(const Kernel& kernel, bool shadow, ConstStatesRef samples,
                                 ConstVectorRef bandwidth, ConstStatesRef points,
@@ -104,7 +105,7 @@ RowMajorMatrix kernel_pair_sums(const Kernel& kernel, bool shadow, ConstStatesRe
     own.emplace(StateMatrix((points.rowwise() - centre).array().rowwise() * inv_h.array()),
                 Eigen::VectorXd{}, kBlock, finite);
   const PointBlocks& pb = itself ? sb : *own;
-  // Operands in the layouts of optim/pair_sums.hpp: samples and weights row by
+  // Operands in the layouts of optim/detail/pair_sums.hpp: samples and weights row by
   // row in block order.
   const FloatRows xt = dimension_major(pb.points()), sp = sample_rows(sb.points());
   const Eigen::Index dims = samples.cols(), n = points.rows(), nf = u.cols(), ld = xt.cols();
@@ -253,6 +254,21 @@ MeanShiftResult MeanShift::run(ConstStatesRef samples, ConstVectorRef weights, C
   const Eigen::VectorXd mode_weights = same_set ? Eigen::VectorXd(weights) : Eigen::VectorXd();
   result.modes = group_modes(result.points, mode_weights, h, options_.merge_radius);
   return result;
+}
+
+std::string MeanShiftReport::brief_report() const {
+  return strprintf("mean shift: %d iterations, %zu kernel evaluations, last largest shift %.3g "
+                   "bandwidths, %s",
+                   iterations, kernel_evaluations, last_max_shift, to_string(reason));
+}
+
+std::string MeanShiftResult::full_report() const {
+  std::string s = report.brief_report() + "\n";
+  s += strprintf("%zu mode(s), heaviest first:\n", modes.size());
+  for (const Mode& m : modes)
+    s += strprintf("  weight %.4g, %zu members at %s\n", m.weight, m.members.size(),
+                   bracketed(m.position).c_str());
+  return s + "final bandwidth " + bracketed(final_bandwidth) + "\n";
 }
 
 }  // namespace vitruvian::optim

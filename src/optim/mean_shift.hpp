@@ -7,6 +7,7 @@
 #pragma once
 
 #include <cstddef>
+#include <string>
 #include <vector>
 
 #include "optim/kernels.hpp"
@@ -58,6 +59,8 @@ struct MeanShiftReport {
   std::size_t kernel_evaluations = 0;
   double last_max_shift = 0.0;  ///< in bandwidth units
   StopReason reason = StopReason::kIterationCap;
+  /// One line: "mean shift: 12 iterations, 4800 kernel evaluations, ...".
+  std::string brief_report() const;
 };
 
 struct MeanShiftResult {
@@ -65,6 +68,8 @@ struct MeanShiftResult {
   std::vector<Mode> modes;  ///< sorted by weight, heaviest first
   Eigen::VectorXd final_bandwidth;
   MeanShiftReport report;
+  /// The report's line, then the modes (position, weight, members) and the final bandwidth.
+  std::string full_report() const;
 };
 
 /// One mean-shift step, Eq. 3.12/3.28: shifted.row(n) = sum_i g(||(x_n - s_i)./h||^2) w_i s_i

@@ -119,3 +119,26 @@ TEST(MeanShift, BadOptionsNameTheOption) {
 
 }  // namespace
 }  // namespace vitruvian::optim
+
+namespace vitruvian::optim {
+namespace {
+
+TEST(MeanShiftReport, PrintsItselfAndItsModes) {
+  MeanShiftResult r;
+  r.report.iterations = 12;
+  r.report.kernel_evaluations = 4800;
+  r.report.last_max_shift = 0.001;
+  r.report.reason = StopReason::kConverged;
+  r.modes.push_back({Eigen::Vector2d(1.0, -2.0), 0.75, {0, 1, 2}});
+  r.final_bandwidth = Eigen::Vector2d(0.5, 0.5);
+  EXPECT_EQ(r.report.brief_report(),
+            std::string("mean shift: 12 iterations, 4800 kernel evaluations, last largest shift "
+                        "0.001 bandwidths, ") +
+                to_string(StopReason::kConverged));
+  const std::string full = r.full_report();
+  EXPECT_NE(full.find("weight 0.75, 3 members at [1, -2]\n"), std::string::npos) << full;
+  EXPECT_NE(full.find("final bandwidth [0.5, 0.5]\n"), std::string::npos) << full;
+}
+
+}  // namespace
+}  // namespace vitruvian::optim

@@ -7,6 +7,7 @@
 
 #include "core/check_option.hpp"
 #include "core/error.hpp"
+#include "core/format.hpp"
 #include "optim/parallel.hpp"
 #include "optim/random.hpp"
 
@@ -117,6 +118,16 @@ NelderMeadResult nelder_mead(const BatchObservation& objective, ConstVectorRef s
   result.value = result.start_values[static_cast<std::size_t>(best)];
   result.reason = reasons[static_cast<std::size_t>(best)];
   return result;
+}
+
+std::string NelderMeadResult::brief_report() const {
+  return strprintf("Nelder-Mead: value %.6g from start %d of %zu, %zu evaluations, %s", value,
+                   best_start, start_values.size(), evaluations, to_string(reason));
+}
+
+std::string NelderMeadResult::full_report() const {
+  return brief_report() + "\nx " + bracketed(x, "%.6g") + "\nbest value per start " +
+         bracketed(start_values, "%.6g") + "\n";
 }
 
 }  // namespace vitruvian::optim

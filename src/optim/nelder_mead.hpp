@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "optim/types.hpp"
@@ -32,6 +33,10 @@ struct NelderMeadResult {
   int best_start = 0;                          ///< 0: the given start point
   std::vector<double> start_values;            ///< best value reached from each start
   StopReason reason = StopReason::kConverged;  ///< of the best start
+  /// One line: "Nelder-Mead: value 0.0012 from start 2 of 4, 812 evaluations, converged".
+  std::string brief_report() const;
+  /// The line, the point and the best value of each start.
+  std::string full_report() const;
 };
 
 /// Minimises (or maximises) the objective from `start`, then from `restarts`

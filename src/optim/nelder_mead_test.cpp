@@ -99,3 +99,23 @@ TEST(NelderMead, BadOptionsNameTheOption) {
 
 }  // namespace
 }  // namespace vitruvian::optim
+
+namespace vitruvian::optim {
+namespace {
+
+TEST(NelderMeadResult, PrintsItself) {
+  NelderMeadResult r;
+  r.x = Eigen::Vector2d(1.0, 0.5);
+  r.value = 0.0012;
+  r.evaluations = 812;
+  r.best_start = 2;
+  r.start_values = {0.3, 0.01, 0.0012, 0.5};
+  EXPECT_EQ(r.brief_report(), std::string("Nelder-Mead: value 0.0012 from start 2 of 4, 812 "
+                                          "evaluations, ") +
+                                  to_string(r.reason));
+  EXPECT_EQ(r.full_report(),
+            r.brief_report() + "\nx [1, 0.5]\nbest value per start [0.3, 0.01, 0.0012, 0.5]\n");
+}
+
+}  // namespace
+}  // namespace vitruvian::optim

@@ -1,4 +1,4 @@
-#include "optim/pair_sums.hpp"
+#include "optim/detail/pair_sums.hpp"
 
 #include <algorithm>
 #include <cstdint>

@@ -8,6 +8,7 @@
 
 #include "core/check_option.hpp"
 #include "core/error.hpp"
+#include "core/format.hpp"
 #include "core/timing.hpp"
 
 namespace vitruvian::optim {
@@ -185,6 +186,31 @@ FilterStepReport ParticleFilter::step(const BatchObservation& likelihood) {
 Estimates ParticleFilter::estimate() const {
   check_initialized();
   return optim::estimate(set_.states, set_.weights, mode_window());
+}
+
+std::string FilterStepReport::brief_report() const {
+  std::string s = strprintf("step %llu: %zu evaluations, ESS %.1f of the last set%s",
+                            static_cast<unsigned long long>(step), evaluations, ess_before,
+                            resampled ? ", resampled" : "");
+  if (mean_shift_iterations > 0)
+    s += strprintf(", %d mean-shift iterations (last largest shift %.3g bandwidths)",
+                   mean_shift_iterations, last_max_shift);
+  if (recovery_particles > 0) s += strprintf(", %d recovery particles", recovery_particles);
+  if (redraws > 0) s += strprintf(", %zu infeasible redrawn", redraws);
+  if (degenerate) s += ", degenerate (every likelihood zero: weights uniform)";
+  return s;
+}
+
+std::string FilterStepReport::full_report() const {
+  return strprintf(
+      "step                   %llu\nevaluations            %zu\nESS before selection   %.2f\n"
+      "resampled              %s\nrecovery particles     %d\ninfeasible redrawn     %zu\n"
+      "degenerate             %s\nmean-shift iterations  %d\nlast largest shift     %.4g "
+      "bandwidths\nms predict             %.3f\nms likelihood          %.3f\n"
+      "ms mean shift          %.3f\nms prior               %.3f\nms proposal            %.3f\n",
+      static_cast<unsigned long long>(step), evaluations, ess_before, resampled ? "yes" : "no",
+      recovery_particles, redraws, degenerate ? "yes" : "no", mean_shift_iterations,
+      last_max_shift, ms.predict, ms.likelihood, ms.mean_shift, ms.prior, ms.proposal);
 }
 
 }  // namespace vitruvian::optim

@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <string>
 
 #include "optim/batch.hpp"
 #include "optim/estimates.hpp"
@@ -70,6 +71,10 @@ struct FilterStepReport {
   int mean_shift_iterations = 0;  ///< KPF only
   double last_max_shift = 0.0;    ///< KPF only, bandwidth units
   FilterStageTimes ms;
+  /// One line: "step 3: 1000 evaluations, ESS 412.5 of the last set, resampled, ...".
+  std::string brief_report() const;
+  /// Every field, one a line, with the milliseconds of each stage.
+  std::string full_report() const;
 };
 
 class ParticleFilter {

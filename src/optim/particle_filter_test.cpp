@@ -90,12 +90,17 @@ TEST(ParticleFilter, SeededRunsAreIdenticalForOneAndTwoThreads) {
   EXPECT_NE(c.states, run_filter(1, 0.5, 0.1).states);
 }
 
+/// A one-dimensional filter on [-1, 1] with Gaussian noise of `sd`.
+ParticleFilter filter_on_unit_interval(const ParticleFilterOptions& o, double sd) {
+  return ParticleFilter(1, o, std::make_shared<GaussianNoiseModel>(Eigen::VectorXd::Constant(1, sd)),
+                        Bounds::uniform(1, -1, 1));
+}
+
 TEST(ParticleFilter, ResamplesOnlyWhenTheEffectiveSampleSizeIsLow) {
   ParticleFilterOptions o;
   o.particles = 200;
   o.ess_threshold = 0.5;
-  ParticleFilter pf(1, o, std::make_shared<GaussianNoiseModel>(Eigen::VectorXd::Constant(1, 0.01)),
-                    Bounds::uniform(1, -1, 1));
+  ParticleFilter pf = filter_on_unit_interval(o, 0.01);
   pf.initialize();
   // A flat likelihood keeps the weights equal: no resampling.
   auto flat = [](ConstStatesRef, VectorRef w) { w.setOnes(); };
@@ -110,8 +115,7 @@ TEST(ParticleFilter, RecoveryParticlesComeFromTheProposal) {
   ParticleFilterOptions o;
   o.particles = 100;
   o.recovery_fraction = 0.1;
-  ParticleFilter pf(1, o, std::make_shared<GaussianNoiseModel>(Eigen::VectorXd::Constant(1, 0.0)),
-                    Bounds::uniform(1, -1, 1));
+  ParticleFilter pf = filter_on_unit_interval(o, 0.0);
   StateMatrix start = StateMatrix::Zero(100, 1);
   pf.initialize(start);
   pf.set_proposal([](StateRef s, Rng&) { s[0] = 0.75; });
@@ -205,11 +209,35 @@ TEST(PropagationModel, VectorisedPriorDensitiesMatchTheGenericLoop) {
     m->prior_density(x, prev, w, fast, pool);
     Reference(*m).prior_density(x, prev, w, slow, pool);
     // Up to one constant factor (densities are defined up to a constant), and
-    // to the pair sums' float distances (optim/pair_sums.hpp).
+    // to the pair sums' float distances (optim/detail/pair_sums.hpp).
     const double scale = slow.sum() / fast.sum();
     EXPECT_GT(slow.maxCoeff(), 0.0);
     EXPECT_LT(((fast * scale) - slow).cwiseAbs().maxCoeff(), 1e-6 * slow.maxCoeff());
   }
+}
+
+}  // namespace
+}  // namespace vitruvian::optim
+
+namespace vitruvian::optim {
+namespace {
+
+TEST(FilterStepReport, PrintsItself) {
+  FilterStepReport r{.step = 3,
+                     .evaluations = 1000,
+                     .ess_before = 412.5,
+                     .resampled = true,
+                     .mean_shift_iterations = 2,
+                     .last_max_shift = 0.25,
+                     .ms = {.prior = 1.5}};
+  EXPECT_EQ(r.brief_report(),
+            "step 3: 1000 evaluations, ESS 412.5 of the last set, resampled, 2 mean-shift "
+            "iterations (last largest shift 0.25 bandwidths)");
+  const std::string full = r.full_report();
+  EXPECT_NE(full.find("ESS before selection   412.50\n"), std::string::npos) << full;
+  EXPECT_NE(full.find("ms prior               1.500\n"), std::string::npos) << full;
+  r.degenerate = true;
+  EXPECT_NE(r.brief_report().find("degenerate"), std::string::npos);
 }
 
 }  // namespace

@@ -1,4 +1,4 @@
-#include "optim/point_blocks.hpp"
+#include "optim/detail/point_blocks.hpp"
 
 #include <algorithm>
 #include <cmath>

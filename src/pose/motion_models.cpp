@@ -2,14 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 #include <numbers>
 
+#include "core/enum_names.hpp"
 #include "core/error.hpp"
-#include "optim/kernels.hpp"
-#include "optim/mean_shift.hpp"
-#include "optim/pair_sums.hpp"
-#include "optim/point_blocks.hpp"
+#include "optim/mixture_density.hpp"
 
 namespace vitruvian::pose {
 
@@ -21,19 +18,12 @@ constexpr int kTemplates = static_cast<int>(MotionStrategy::kVelocityTemplates);
 constexpr int kRecovery = static_cast<int>(MotionStrategy::kSkinRecovery);
 }  // namespace
 
-const char* motion_strategy_name(MotionStrategy s) {
-  switch (s) {
-    case MotionStrategy::kNoise:
-      return "noise";
-    case MotionStrategy::kLinearVelocity:
-      return "linear_velocity";
-    case MotionStrategy::kVelocityTemplates:
-      return "velocity_templates";
-    case MotionStrategy::kSkinRecovery:
-      return "skin_recovery";
-  }
-  return "?";
-}
+constexpr EnumNames<MotionStrategy, kMotionStrategyCount> kStrategyNames{
+    {{MotionStrategy::kNoise, "noise"}, {MotionStrategy::kLinearVelocity, "linear_velocity"},
+     {MotionStrategy::kVelocityTemplates, "velocity_templates"},
+     {MotionStrategy::kSkinRecovery, "skin_recovery"}}};
+
+const char* motion_strategy_name(MotionStrategy s) { return enum_name(kStrategyNames, s); }
 
 void MotionOptions::check() const {
   require(noise_scale > 0, "motion.noise_scale", "must be > 0");
@@ -107,132 +97,20 @@ double MixedMotionModel::density(optim::ConstStateRef x, optim::ConstStateRef pr
 void MixedMotionModel::prior_density(optim::ConstStatesRef x, optim::ConstStatesRef prev,
                                      optim::ConstVectorRef w, optim::VectorRef out,
                                      optim::ThreadPool& pool) const {
-  // Eq. 3.31 over every pair (particle, predecessor), block by block: both
-  // sets are grouped into blocks of near neighbours (in units of sigma, the
-  // drifts' width) and a pair of blocks is skipped when its bounding boxes lie
-  // beyond the kernel's reach (optim/point_blocks.hpp).
-  // Blocks of at most 64: smaller blocks cost more bookkeeping than they
-  // skip, larger ones skip too few pairs.
-  constexpr Eigen::Index kBlock = 64;
-  const optim::PointBlocks xb(x, sigma_, kBlock), pb(prev, sigma_, kBlock);
-  const Eigen::VectorXd pw = pb.reorder(w);
-  const optim::StateMatrix& xp = xb.points();
-  const optim::StateMatrix& pp = pb.points();
-  const Eigen::Index rows = x.rows();
-  Eigen::VectorXd acc = Eigen::VectorXd::Zero(rows);  // in xb's order
-
-  if (options_.uniform_noise) {
-    Eigen::VectorXd box = Eigen::VectorXd::Zero(rows);
-    optim::add_box_sums(xb, pb, pw, noise_, box, pool);
-    acc += (share_[kNoise] / (2 * noise_).prod()) * box;  // Eq. 5.28
-  } else {
-    Eigen::VectorXd part(rows);
-    optim::kernel_density(optim::Kernel(optim::KernelType::kGaussian), pp, pw, noise_, xp, part,
-                          pool);  // Eq. 5.27
-    acc += share_[kNoise] * part;
-  }
-
-  // Drift strategies: Gaussians of width sigma around the moved predecessors,
-  // sum_l w_l N(x; p_l + v, sigma). In units of sigma, with both sets centred
-  // on the predecessors' mean:
-  //   exp(-|x - p - v|^2 / 2) = exp(-|x - p|^2 / 2) * exp(x.v - |v|^2 / 2) * exp(-p.v),
-  // so one exponential per pair, exp(-|x - p|^2 / 2), serves every drift whose
-  // factors stay within the range of a double ("shared" drifts: the linear
-  // velocity and the templates, a few sigma): each one's pair sum weighs the
-  // predecessors by w exp(-p.v) and is scaled by exp(x.v - |v|^2 / 2) after.
-  // A long drift (a fast motion's velocity, or a recovery drift that moves a
-  // hand by some 30 sigma and whose factors would reach exp(1000)) sums the
-  // points moved back, x - v, against the predecessors instead (the pairs
-  // that count then lie near the centre, where the floats of the distances
-  // are finest). The pair sums (optim/pair_sums.hpp) skip every pair of
-  // blocks beyond the reach of the drifts they serve.
-  struct Drift {
-    double share;
-    Eigen::VectorXd v;      // in state units
-    Eigen::RowVectorXd vs;  // in units of sigma
-    Eigen::VectorXd xv;     // x.v - |v|^2 / 2 (in units of sigma, centred)
-    Eigen::VectorXd pv;     // p.v
-  };
-  std::vector<Drift> drifts;
+  // Eq. 3.31 over every pair (particle, predecessor): the noise with its
+  // share, each active drift strategy's drifts with theirs.
+  optim::DriftMixture m;
+  m.uniform_noise = options_.uniform_noise;
+  m.noise = noise_;
+  m.noise_share = share_[kNoise];
+  m.sigma = sigma_;
   for (int k = kLinear; k < kMotionStrategyCount; ++k) {
     if (!active(k)) continue;
     const std::size_t n = drift_count(k);
     for (std::size_t c = 0; c < n; ++c)
-      drifts.push_back(
-          {share_[static_cast<std::size_t>(k)] / double(n), drift_of(k, c), {}, {}, {}});
+      m.drifts.push_back({share_[static_cast<std::size_t>(k)] / double(n), drift_of(k, c)});
   }
-  if (!drifts.empty()) {
-    using RowMajor = optim::RowMajorMatrix;
-    constexpr double kFar = 60.0;     // a block pair farther than exp(-30) apart adds nothing
-    constexpr double kRange = 300.0;  // |exponent| of a shared drift's factors; exp(300) ~ 1e130
-    // |v| / sigma of a shared drift: the shared profile is 0 beyond |x - p|^2 =
-    // 174 (optim/pair_sums.hpp), so the pairs a drift of 5 sigma loses lie
-    // farther than sqrt(60) from it, beyond kFar too.
-    constexpr double kLongDrift = 5.0;
-    const double norm = 1.0 / (std::sqrt(2 * std::numbers::pi) * sigma_.array()).prod();
-    RowMajor xs = xp * sigma_.cwiseInverse().asDiagonal();
-    RowMajor ps = pp * sigma_.cwiseInverse().asDiagonal();
-    const Eigen::RowVectorXd centre = ps.colwise().mean();
-    xs.rowwise() -= centre;
-    ps.rowwise() -= centre;
-    std::vector<Drift> shared, single;
-    for (Drift& d : drifts) {
-      d.vs = d.v.cwiseQuotient(sigma_).transpose();
-      d.xv = (xs * d.vs.transpose()).array() - 0.5 * d.vs.squaredNorm();
-      d.pv = ps * d.vs.transpose();
-      const bool in_range = d.vs.norm() <= kLongDrift && d.xv.cwiseAbs().maxCoeff() <= kRange &&
-                            d.pv.cwiseAbs().maxCoeff() <= kRange;
-      (in_range ? shared : single).push_back(std::move(d));
-    }
-    // Operands in optim/pair_sums.hpp's layouts; one row of sums per shared
-    // drift, then one per single drift.
-    const auto ns_shared = static_cast<Eigen::Index>(shared.size());
-    const auto n_single = static_cast<Eigen::Index>(single.size());
-    const optim::FloatRows xt = optim::dimension_major(xs), psf = optim::sample_rows(ps);
-    const Eigen::Index dims = xs.cols(), ld = xt.cols();
-    RowMajor u(pp.rows(), ns_shared), sums = RowMajor::Zero(ns_shared + n_single, ld);
-    Eigen::MatrixXd scale(rows, ns_shared + n_single);
-    for (Eigen::Index f = 0; f < ns_shared; ++f) {
-      const Drift& d = shared[static_cast<std::size_t>(f)];
-      u.col(f) = pw.array() * (-d.pv.array()).exp();
-      scale.col(f) = (norm * d.share) * d.xv.array().exp();
-    }
-    std::vector<optim::FloatRows> moved;  // x - v of each single drift, dimension-major
-    for (Eigen::Index f = 0; f < n_single; ++f) {
-      const Drift& d = single[static_cast<std::size_t>(f)];
-      moved.push_back(optim::dimension_major(xs.rowwise() - d.vs));
-      scale.col(ns_shared + f).setConstant(norm * d.share);
-    }
-    constexpr auto kGauss = optim::PairProfile::kGaussian;
-    constexpr double kNoSupport = std::numeric_limits<double>::infinity();
-    const auto reaches = [&](const Drift& d, Eigen::Index t, Eigen::Index s) {
-      return optim::box_gap_squared(xb.lower(t), xb.upper(t), pb.lower(s), pb.upper(s), d.v,
-                                    sigma_) < kFar;
-    };
-    pool.parallel_for(static_cast<std::size_t>(xb.count()), 1, [&](std::size_t b0, std::size_t b1) {
-      for (auto t = static_cast<Eigen::Index>(b0); t < static_cast<Eigen::Index>(b1); ++t) {
-        const Eigen::Index r0 = xb.begin(t), nr = xb.end(t) - r0;
-        for (Eigen::Index s = 0; s < pb.count(); ++s) {
-          const Eigen::Index s0 = pb.begin(s), ns = pb.end(s) - s0;
-          // A block pair within the reach of one shared drift is summed for all
-          // of them: the extra pairs are exact too, merely small.
-          if (std::any_of(shared.begin(), shared.end(),
-                          [&](const Drift& d) { return reaches(d, t, s); }))
-            optim::add_pair_sums(kGauss, kNoSupport,
-                                 {xt.data() + r0, ld, nr, dims, psf.data() + s0 * dims, ns,
-                                  u.data() + s0 * ns_shared, ns_shared, sums.data() + r0, ld});
-          for (Eigen::Index f = 0; f < n_single; ++f)
-            if (reaches(single[static_cast<std::size_t>(f)], t, s))
-              optim::add_pair_sums(kGauss, kNoSupport,
-                                   {moved[static_cast<std::size_t>(f)].data() + r0, ld, nr, dims,
-                                    psf.data() + s0 * dims, ns, pw.data() + s0, 1,
-                                    sums.row(ns_shared + f).data() + r0, ld});
-        }
-      }
-    });
-    acc += (sums.leftCols(rows).transpose().array() * scale.array()).rowwise().sum().matrix();
-  }
-  for (Eigen::Index r = 0; r < rows; ++r) out[xb.index(r)] = acc[r];
+  optim::drift_mixture_density(m, x, prev, w, out, pool);
 }
 
 void MixedMotionModel::update_velocity(const Eigen::VectorXd& estimate) {

@@ -457,3 +457,25 @@ TEST(Tracker, FollowsARenderedSequenceAndIsThreadInvariant) {
 
 }  // namespace
 }  // namespace vitruvian::pose
+
+namespace vitruvian::pose {
+namespace {
+
+TEST(TrackedFrame, PrintsItself) {
+  const TrackedFrame t{.pose = body::State::Zero(), .log_likelihood = -812.25, .evaluations = 2512,
+                       .particles = 1000, .ms_features = 5, .ms_filter = 30, .ms_refine = 6,
+                       .ms_total = 41.2, .ms_filter_stages = {},
+                       .motion_shares = {0.4, 0.3, 0.2, 0.1}};
+  EXPECT_EQ(t.brief_report(),
+            "log L -812.25, 1000 particles, 2512 evaluations, 41.2 ms (features 5.0, recovery "
+            "0.0, filter 30.0, refinement 6.0), 0 arm(s) flipped");
+  const std::string full = t.full_report();
+  EXPECT_NE(full.find("motion shares: noise 0.400 linear_velocity 0.300 velocity_templates 0.200 "
+                      "skin_recovery 0.100\n"),
+            std::string::npos)
+      << full;
+  EXPECT_NE(full.find("colour gains (B, G, R) [1, 1, 1]\n"), std::string::npos) << full;
+}
+
+}  // namespace
+}  // namespace vitruvian::pose

@@ -5,6 +5,7 @@
 
 #include "body/validity.hpp"
 #include "core/error.hpp"
+#include "core/format.hpp"
 #include "pose/recovery.hpp"
 #include "pose/skin_learning.hpp"
 
@@ -156,6 +157,26 @@ TrackedFrame PoseTracker::track(const cv::Mat& input) {
   out.ms_refine = std::chrono::duration<double, std::milli>(t3 - t2).count();
   out.ms_total = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
   return out;
+}
+
+std::string TrackedFrame::brief_report() const {
+  return strprintf("log L %.2f, %d particles, %zu evaluations, %.1f ms (features %.1f, recovery "
+                   "%.1f, filter %.1f, refinement %.1f), %d arm(s) flipped",
+                   log_likelihood, particles, evaluations, ms_total, ms_features, ms_recovery,
+                   ms_filter, ms_refine, flipped_arms);
+}
+
+std::string TrackedFrame::full_report() const {
+  std::string s = brief_report() + "\npose " + bracketed(pose) + "\n";
+  const optim::FilterStageTimes& t = ms_filter_stages;
+  s += strprintf("filter ms: predict %.2f, likelihood %.2f, mean shift %.2f, prior %.2f, proposal "
+                 "%.2f\nmotion shares:",
+                 t.predict, t.likelihood, t.mean_shift, t.prior, t.proposal);
+  for (int k = 0; k < kMotionStrategyCount; ++k)
+    s += strprintf(" %s %.3f", motion_strategy_name(static_cast<MotionStrategy>(k)),
+                   motion_shares[static_cast<std::size_t>(k)]);
+  return s + "\ncolour gains (B, G, R) " +
+         bracketed(std::vector<double>{color_gains[0], color_gains[1], color_gains[2]}) + "\n";
 }
 
 }  // namespace vitruvian::pose

@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <string>
 
 #include "imaging/color_constancy.hpp"
 #include "imaging/feature_maps.hpp"
@@ -93,6 +94,10 @@ struct TrackedFrame {
   cv::Vec3d color_gains{1, 1, 1};
   /// Share of particles each motion strategy draws for the next frame.
   std::array<double, kMotionStrategyCount> motion_shares{};
+  /// One line: "log L -812.3, 1000 particles, 2512 evaluations, 41.2 ms (...)".
+  std::string brief_report() const;
+  /// The line, the pose, the filter's stages, the motion shares and the colour gains.
+  std::string full_report() const;
 };
 
 class PoseTracker {

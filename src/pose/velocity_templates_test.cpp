@@ -115,7 +115,7 @@ void expect_prior_is_sum_of_densities(const MixedMotionModel& m, const optim::St
   for (Eigen::Index i = 0; i < x.rows(); ++i) {
     double ref = 0.0;
     for (Eigen::Index k = 0; k < prev.rows(); ++k) ref += m.density(x.row(i), prev.row(k)) * w[k];
-    // The pair sums' distances are floats (optim/pair_sums.hpp): 1e-6 relative.
+    // The pair sums' distances are floats (optim::drift_mixture_density): 1e-6 relative.
     EXPECT_NEAR(out[i], ref, 1e-6 * std::max(1.0, ref)) << i << " " << tag;
   }
 }

@@ -1,3 +1,5 @@
+// Internal to optim (its mean shift, kernel densities and optim/mixture_density.hpp);
+// other modules use those.
 // Kernel pair sums, the inner loop of the kernel particle filter (thesis
 // 3.3.2): its prior (Eq. 3.31), the mean shift (Eq. 3.28) and the kernel
 // densities (Eq. 3.26, 3.30) all sum a kernel profile over pairs of points

@@ -1,3 +1,5 @@
+// Internal to optim (its mean shift, kernel densities and optim/mixture_density.hpp);
+// other modules use those.
 // Points grouped into blocks of near neighbours, for pair sums over two sets
 // of particles (the prior of Eq. 3.31, kernel densities): the blocks are the
 // leaves of a k-d tree (cuts through the middle of the widest dimension), each with
