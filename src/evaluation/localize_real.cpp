@@ -6,11 +6,12 @@
 #include <fstream>
 #include <map>
 #include <set>
+#include <tuple>
 
 #include "core/error.hpp"
 #include "core/timing.hpp"
 #include "evaluation/localize_metrics.hpp"
-#include "evaluation/statistics.hpp"
+#include "evaluation/detail/statistics.hpp"
 #include "io/frame_source.hpp"
 #include "localize/pipeline.hpp"
 
@@ -75,110 +76,109 @@ std::optional<Eigen::Vector2d> on_floor(const ReferencePerson& p, double band_lo
   return (g.translation + t * dir).head<2>();
 }
 
-}  // namespace
 
-RealLocalizeScore run_real_stereo(const fs::path& dir, const localize::LocalizeConfig& config,
-                                  const RealLocalizeOptions& o,
-                                  const std::function<void(int, int)>& progress) {
-  const auto ref = read_people_reference(dir / "reference.jsonl");
-  auto left = io::open_frames(dir / "left.mp4");
-  auto right = io::open_frames(dir / "right.mp4");
-  localize::LocalizeConfig cfg = config;
-  if (left->fps() > 0) cfg.fps = left->fps();
-  auto pipe = localize::LocalizePipeline::stereo(cfg, depth::StereoRig::load(dir / "calib.json"));
-  int total = left->count();
-  if (o.max_frames > 0 && (total < 0 || total > o.max_frames)) total = o.max_frames;
+/// The pipeline's objects of every frame of the recording, and its timing.
+struct StereoRun {
   std::vector<std::vector<localize::TrackedObject>> objects;
   double ms = 0, ms_read = 0;
+};
+
+StereoRun run_pipeline(const fs::path& dir, localize::LocalizePipeline& pipe,
+                       io::FrameSource& left, io::FrameSource& right, int max_frames,
+                       const std::function<void(int, int)>& progress) {
+  int total = left.count();
+  if (max_frames > 0 && (total < 0 || total > max_frames)) total = max_frames;
+  StereoRun run;
   for (int n = 0;; ++n) {
-    if (o.max_frames > 0 && n >= o.max_frames) break;
+    if (max_frames > 0 && n >= max_frames) break;
     cv::Mat l, r;
     const auto t0 = std::chrono::steady_clock::now();
-    const bool okl = left->read(l), okr = right->read(r);
+    const bool okl = left.read(l), okr = right.read(r);
     if (okl != okr) throw FileError(dir.string(), "left.mp4 and right.mp4 differ in length");
     if (!okl) break;
-    ms_read += ms_since(t0);
+    run.ms_read += ms_since(t0);
     const auto t1 = std::chrono::steady_clock::now();
     auto f = pipe.process_stereo(l, r);
-    ms += ms_since(t1);
-    objects.push_back(std::move(f.objects));
+    run.ms += ms_since(t1);
+    run.objects.push_back(std::move(f.objects));
     if (progress) progress(n + 1, total);
   }
-  RealLocalizeScore s;
-  s.frames = static_cast<int>(objects.size());
-  if (s.frames == 0) throw FileError(dir.string(), "the videos hold no frame");
-  s.ms_per_frame = ms / s.frames;
-  s.fps = 1000.0 / s.ms_per_frame;
-  s.ms_decode = ms_read / s.frames;
-  const auto ground = pipe.ground();
-  if (!ground) throw Error("ground plane: none found on " + dir.string());
-  const auto mount = depth::camera_mount(*ground);
-  s.ground = {{"height_m", mount.height}, {"pitch_deg", mount.pitch_deg}};
-  if (const auto e = pipe.ground_estimate()) s.ground["inlier_share"] = e->inlier_share;
+  return run;
+}
 
-  // Per frame: each reference person matched to the nearest unmatched object
-  // within the distance (people are far apart here; greedy by distance).
-  struct Match {
-    int frame, id;
-    Eigen::Vector2d ours, theirs;
-  };
+/// A reference person matched to one of our objects.
+struct Match {
+  int frame, id;
+  Eigen::Vector2d ours, theirs;
+};
+
+/// Per frame: each reference person matched to the nearest unmatched object
+/// within the distance (people are far apart here; greedy by distance).
+struct FrameMatches {
+  std::vector<bool> ref_used, obj_used;
+};
+
+FrameMatches match_frame(int f, const std::vector<Eigen::Vector2d>& refs,
+                         const std::vector<localize::TrackedObject>& objs, double match_distance,
+                         std::vector<Match>& matches, std::vector<double>& errors) {
+  std::vector<std::tuple<double, std::size_t, std::size_t>> pairs;
+  for (std::size_t i = 0; i < refs.size(); ++i)
+    for (std::size_t j = 0; j < objs.size(); ++j)
+      pairs.emplace_back((refs[i] - objs[j].position).norm(), i, j);
+  std::sort(pairs.begin(), pairs.end());
+  FrameMatches m{std::vector<bool>(refs.size()), std::vector<bool>(objs.size())};
+  for (const auto& [d, i, j] : pairs) {
+    if (d > match_distance || m.ref_used[i] || m.obj_used[j]) continue;
+    m.ref_used[i] = m.obj_used[j] = true;
+    errors.push_back(d);
+    matches.push_back({f, objs[j].id, objs[j].position, refs[i]});
+  }
+  return m;
+}
+
+/// What the scored frames add up to.
+struct FrameTotals {
   std::vector<Match> matches;
   std::vector<double> errors;
   long people = 0, found = 0, ours = 0, unmatched = 0, inside = 0;
-  std::vector<bool> has_person(static_cast<std::size_t>(s.frames), false);
-  const int frames = std::min<int>(s.frames, static_cast<int>(ref.frames.size()));
-  for (int f = o.score_from; f < frames; ++f) {
-    ++s.scored_frames;
-    const auto& objs = objects[static_cast<std::size_t>(f)];
-    ours += static_cast<long>(objs.size());
-    std::vector<Eigen::Vector2d> refs;
-    for (const auto& p : ref.frames[static_cast<std::size_t>(f)])
-      if (const auto q = on_floor(p, ref.band_low, pipe.stereo_rig(), *ground, ref.width))
-        refs.push_back(*q);
-    people += static_cast<long>(refs.size());
-    has_person[static_cast<std::size_t>(f)] = !refs.empty();
-    std::vector<std::tuple<double, std::size_t, std::size_t>> pairs;
-    for (std::size_t i = 0; i < refs.size(); ++i)
-      for (std::size_t j = 0; j < objs.size(); ++j)
-        pairs.emplace_back((refs[i] - objs[j].position).norm(), i, j);
-    std::sort(pairs.begin(), pairs.end());
-    std::vector<bool> ref_used(refs.size()), obj_used(objs.size());
-    for (const auto& [d, i, j] : pairs) {
-      if (d > o.match_distance || ref_used[i] || obj_used[j]) continue;
-      ref_used[i] = obj_used[j] = true;
-      ++found;
-      errors.push_back(d);
-      matches.push_back({f, objs[j].id, objs[j].position, refs[i]});
-    }
-    long frame_false = 0, frame_found = 0;
-    const cv::Size size = pipe.stereo_rig().rectified_size();
-    const double margin = o.border * size.width;
-    for (std::size_t j = 0; j < objs.size(); ++j) {
-      if (obj_used[j]) continue;
-      ++frame_false;
-      const auto px = pipe.project({objs[j].position.x(), objs[j].position.y(), 1.2});
-      inside += px && px->x >= margin && px->y >= margin && px->x < size.width - margin &&
+  std::vector<bool> has_person;
+};
+
+/// Scores frame f: matches, false objects (and those inside the border).
+void score_frame(int f, const std::vector<localize::TrackedObject>& objs,
+                 const std::vector<Eigen::Vector2d>& refs, const localize::LocalizePipeline& pipe,
+                 const RealLocalizeOptions& o, FrameTotals& t, RealLocalizeScore& s) {
+  t.ours += static_cast<long>(objs.size());
+  t.people += static_cast<long>(refs.size());
+  t.has_person[static_cast<std::size_t>(f)] = !refs.empty();
+  const FrameMatches m = match_frame(f, refs, objs, o.match_distance, t.matches, t.errors);
+  long frame_false = 0, frame_found = 0;
+  const cv::Size size = pipe.stereo_rig().rectified_size();
+  const double margin = o.border * size.width;
+  for (std::size_t j = 0; j < objs.size(); ++j) {
+    if (m.obj_used[j]) continue;
+    ++frame_false;
+    const auto px = pipe.project({objs[j].position.x(), objs[j].position.y(), o.centre_height});
+    t.inside += px && px->x >= margin && px->y >= margin && px->x < size.width - margin &&
                 px->y < size.height - margin;
-    }
-    for (const bool u : ref_used) frame_found += u;
-    unmatched += frame_false;
-    s.per_frame.push_back({{"frame", f},
-                           {"objects", objs.size()},
-                           {"people", refs.size()},
-                           {"found", frame_found},
-                           {"false", frame_false}});
   }
-  if (s.scored_frames > 0) {
-    s.objects_per_frame = static_cast<double>(ours) / s.scored_frames;
-    s.false_per_frame = static_cast<double>(unmatched) / s.scored_frames;
-    s.false_inside_per_frame = static_cast<double>(inside) / s.scored_frames;
-  }
-  s.found_share = people > 0 ? static_cast<double>(found) / people : 0.0;
-  s.median_error_m = median(errors);
-  // Passes: runs of frames with a reference person, short gaps bridged.
+  for (const bool u : m.ref_used) frame_found += u;
+  t.found += frame_found;
+  t.unmatched += frame_false;
+  s.per_frame.push_back({{"frame", f},
+                         {"objects", objs.size()},
+                         {"people", refs.size()},
+                         {"found", frame_found},
+                         {"false", frame_false}});
+}
+
+/// Passes: runs of frames with a reference person, short gaps bridged; per
+/// pass the distinct identities, the identity changes and the speed ratio.
+void score_passes(const FrameTotals& t, int frames, double fps, const RealLocalizeOptions& o,
+                  RealLocalizeScore& s) {
   std::vector<std::pair<int, int>> passes;
   for (int f = o.score_from; f < frames; ++f) {
-    if (!has_person[static_cast<std::size_t>(f)]) continue;
+    if (!t.has_person[static_cast<std::size_t>(f)]) continue;
     if (!passes.empty() && f - passes.back().second <= o.pass_gap + 1)
       passes.back().second = f;
     else
@@ -188,7 +188,7 @@ RealLocalizeScore run_real_stereo(const fs::path& dir, const localize::LocalizeC
   double ids = 0, changes = 0;
   for (const auto& [a, b] : passes) {
     std::vector<const Match*> in;
-    for (const auto& m : matches)
+    for (const auto& m : t.matches)
       if (m.frame >= a && m.frame <= b) in.push_back(&m);
     std::set<int> distinct;
     int change = 0;
@@ -200,10 +200,10 @@ RealLocalizeScore run_real_stereo(const fs::path& dir, const localize::LocalizeC
     changes += change;
     // Speed over the pass: the distance between its first and last matched
     // frames, ours against the reference's (both over the same frames).
-    if (in.size() >= 2 && in.back()->frame - in.front()->frame >= cfg.fps * 0.5) {
+    if (in.size() >= 2 && in.back()->frame - in.front()->frame >= fps * o.speed_min_s) {
       const double theirs = (in.back()->theirs - in.front()->theirs).norm();
       const double mine = (in.back()->ours - in.front()->ours).norm();
-      if (theirs > 0.3) ratios.push_back(mine / theirs);
+      if (theirs > o.speed_min_m) ratios.push_back(mine / theirs);
     }
   }
   s.passes = static_cast<int>(passes.size());
@@ -212,6 +212,51 @@ RealLocalizeScore run_real_stereo(const fs::path& dir, const localize::LocalizeC
     s.identity_changes_per_pass = changes / s.passes;
   }
   s.speed_ratio = median(ratios);
+}
+
+}  // namespace
+
+RealLocalizeScore run_real_stereo(const fs::path& dir, const localize::LocalizeConfig& config,
+                                  const RealLocalizeOptions& o,
+                                  const std::function<void(int, int)>& progress) {
+  const auto ref = read_people_reference(dir / "reference.jsonl");
+  auto left = io::open_frames(dir / "left.mp4");
+  auto right = io::open_frames(dir / "right.mp4");
+  localize::LocalizeConfig cfg = config;
+  if (left->fps() > 0) cfg.fps = left->fps();
+  auto pipe = localize::LocalizePipeline::stereo(cfg, depth::StereoRig::load(dir / "calib.json"));
+  const StereoRun run = run_pipeline(dir, pipe, *left, *right, o.max_frames, progress);
+  RealLocalizeScore s;
+  s.frames = static_cast<int>(run.objects.size());
+  if (s.frames == 0) throw FileError(dir.string(), "the videos hold no frame");
+  s.ms_per_frame = run.ms / s.frames;
+  s.fps = 1000.0 / s.ms_per_frame;
+  s.ms_decode = run.ms_read / s.frames;
+  const auto ground = pipe.ground();
+  if (!ground) throw Error("ground plane: none found on " + dir.string());
+  const auto mount = depth::camera_mount(*ground);
+  s.ground = {{"height_m", mount.height}, {"pitch_deg", mount.pitch_deg}};
+  if (const auto e = pipe.ground_estimate()) s.ground["inlier_share"] = e->inlier_share;
+
+  FrameTotals t;
+  t.has_person.assign(static_cast<std::size_t>(s.frames), false);
+  const int frames = std::min<int>(s.frames, static_cast<int>(ref.frames.size()));
+  for (int f = o.score_from; f < frames; ++f) {
+    ++s.scored_frames;
+    std::vector<Eigen::Vector2d> refs;
+    for (const auto& p : ref.frames[static_cast<std::size_t>(f)])
+      if (const auto q = on_floor(p, ref.band_low, pipe.stereo_rig(), *ground, ref.width))
+        refs.push_back(*q);
+    score_frame(f, run.objects[static_cast<std::size_t>(f)], refs, pipe, o, t, s);
+  }
+  if (s.scored_frames > 0) {
+    s.objects_per_frame = static_cast<double>(t.ours) / s.scored_frames;
+    s.false_per_frame = static_cast<double>(t.unmatched) / s.scored_frames;
+    s.false_inside_per_frame = static_cast<double>(t.inside) / s.scored_frames;
+  }
+  s.found_share = t.people > 0 ? static_cast<double>(t.found) / t.people : 0.0;
+  s.median_error_m = median(t.errors);
+  score_passes(t, frames, cfg.fps, o, s);
   return s;
 }
 

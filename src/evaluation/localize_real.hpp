@@ -37,11 +37,17 @@ struct RealLocalizeOptions {
   int score_from = 120;
   double match_distance = 0.3;  ///< m: a reference person is found within this
   /// Share of the image width: an unmatched object this near the image's
-  /// edge (its centre at 1.2 m above the floor) is counted apart.
+  /// edge (its centre at centre_height above the floor) is counted apart.
   double border = 0.1;
+  /// m above the floor: where an unmatched object's centre is projected into
+  /// the image for the border test (a walking adult's chest).
+  double centre_height = 1.2;
   /// A walking pass: frames with a reference person, gaps of up to this many
   /// frames bridged.
   int pass_gap = 10;
+  /// A pass's speed ratio needs matches this far apart in time (s) and a
+  /// reference walk this long (m): shorter ones measure noise, not speed.
+  double speed_min_s = 0.5, speed_min_m = 0.3;
   int max_frames = 0;  ///< 0: the whole recording
 };
 

@@ -10,8 +10,8 @@
 
 #include "core/check_option.hpp"
 #include "core/error.hpp"
-#include "evaluation/statistics.hpp"
-#include "evaluation/test_functions.hpp"
+#include "evaluation/detail/statistics.hpp"
+#include "evaluation/detail/test_functions.hpp"
 #include "io/line_plot.hpp"
 #include "optim/batch.hpp"
 #include "optim/genetic_algorithm.hpp"

@@ -1,4 +1,4 @@
-#include "evaluation/test_functions.hpp"
+#include "evaluation/detail/test_functions.hpp"
 
 #include <gtest/gtest.h>
 

@@ -11,7 +11,7 @@
 #include "core/error.hpp"
 #include "evaluation/ground_truth.hpp"
 #include "evaluation/pose_errors.hpp"
-#include "evaluation/statistics.hpp"
+#include "evaluation/detail/statistics.hpp"
 #include "io/line_plot.hpp"
 #include "pose/tracker_config.hpp"
 

@@ -1,3 +1,4 @@
+// Internal to evaluation (its benchmark suites).
 // Summary statistics of repeated benchmark runs.
 #pragma once
 

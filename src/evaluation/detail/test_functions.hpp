@@ -1,3 +1,4 @@
+// Internal to evaluation (its benchmark suites).
 // Benchmark functions and synthetic problems for the optimization engines.
 #pragma once
 
