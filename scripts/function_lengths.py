@@ -234,7 +234,8 @@ def main():
               % (len(rows), args.max), file=sys.stderr)
         return 1
     if not rows:
-        print("function_lengths.py: no function over %d lines" % args.max)
+        print("function_lengths.py: no function over %d lines%s" % (
+            args.max, " but the %d allowed for now" % len(allowed) if allowed else ""))
     return 0
 
 

@@ -3,16 +3,17 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <tuple>
 #include <nlohmann/json.hpp>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
-#include <opencv2/videoio.hpp>
 
 #include "body/kinematics.hpp"
 #include "core/error.hpp"
 #include "evaluation/ground_truth.hpp"
 #include "io/atomic_file.hpp"
+#include "io/video_writer.hpp"
 #include "optim/random.hpp"
 #include "synth/gestures.hpp"
 #include "synth/renderer.hpp"
@@ -157,149 +158,252 @@ body::PoseSequence motion_for(const SequenceSpec& spec, const body::BodyModel& m
   return seq;
 }
 
+// The studio every sequence is rendered in (mm, camera frame: x right, y down,
+// z away from the camera): a backdrop 5.2 m away, a floor 1.25 m below the
+// camera, the furniture beside the person and the box that passes in front.
+const Eigen::Vector3f kBackdropCorner{-3200, -2400, 5200}, kBackdropWidth{6400, 0, 0},
+    kBackdropHeight{0, 4800, 0};
+const Eigen::Vector3f kFloorCorner{-3200, 1250, 1200}, kFloorWidth{6400, 0, 0},
+    kFloorDepth{0, 0, 4000};
+const Eigen::Vector3f kTableCentre{900, 800, 2900}, kTableHalf{380, 420, 300};
+const Eigen::Vector3f kOccluderHalf{180, 380, 120};
+constexpr float kOccluderY = 350, kOccluderZ = 1700;
+constexpr double kOccluderFromX = -1800, kOccluderSpanX = 3600;  ///< mm, left to right
+constexpr double kOccluderPeriodS = 7.0;                        ///< one crossing every 7 s
+
+/// The scene's static meshes and materials, and the indices of the materials
+/// the moving parts use.
+struct StaticScene {
+  std::vector<Material> materials;
+  std::vector<Mesh> meshes;
+  int occluder_material = -1;
+  int figure_material = -1;
+};
+
+StaticScene static_scene(const SequenceSpec& spec, const Subject& subject,
+                         const std::string& data_dir) {
+  StaticScene st;
+  const std::string tex_dir =
+      data_dir.empty() ? "" : (fs::path(data_dir) / "opencv-samples" / "textures").string();
+  Material back{{1, 1, 1}, curtain_texture(), 1, 0};
+  if (spec.scene.backdrop == Backdrop::kPhoto && !data_dir.empty()) {
+    const cv::Mat photo = cv::imread(
+        (fs::path(data_dir) / "opencv-samples" / "backgrounds" / spec.scene.photo).string());
+    if (!photo.empty()) back.texture = photo;
+  }
+  st.materials.push_back(back);
+  Mesh wall = quad(kBackdropCorner, kBackdropWidth, kBackdropHeight, 1);
+  for (auto& n : wall.normals) n = -n;  // facing the camera (lighting uses the normals as given)
+  wall.material = 0;
+  st.meshes.push_back(wall);
+  st.materials.push_back(Material{{0.45f, 0.42f, 0.38f}, {}, 1, 0});  // floor
+  Mesh floor = quad(kFloorCorner, kFloorWidth, kFloorDepth, 4);
+  floor.material = 1;
+  st.meshes.push_back(floor);
+  if (spec.scene.wooden_furniture) {
+    st.materials.push_back(Material{{1, 1, 1}, wood_texture(spec.seed), 6, 0.05f});
+    Mesh table = box(kTableCentre, Eigen::Matrix3f::Identity(), kTableHalf, 1.0f);
+    table.material = static_cast<int>(st.materials.size()) - 1;
+    st.meshes.push_back(table);
+  }
+  if (spec.scene.occluder) {
+    st.materials.push_back(Material{{0.3f, 0.55f, 0.35f}, {}, 4, 0.05f});
+    st.occluder_material = static_cast<int>(st.materials.size()) - 1;
+  }
+  st.figure_material = add_figure_materials(subject, tex_dir, st.materials);
+  return st;
+}
+
+/// For each distorted output pixel, where it lies in the undistorted render
+/// (cv::remap's two maps).
+std::pair<cv::Mat, cv::Mat> distortion_maps(const body::Camera& camera,
+                                            const Eigen::VectorXd& distortion, int width,
+                                            int height) {
+  cv::Mat k(3, 3, CV_64F), dist(5, 1, CV_64F);
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) k.at<double>(r, c) = camera.intrinsics(r, c);
+  for (int i = 0; i < 5; ++i) dist.at<double>(i) = distortion[i];
+  std::vector<cv::Point2f> pix, undist;
+  for (int y = 0; y < height; ++y)
+    for (int x = 0; x < width; ++x) pix.emplace_back(static_cast<float>(x), static_cast<float>(y));
+  cv::undistortPoints(pix, undist, k, dist, cv::noArray(), k);
+  cv::Mat map1(height, width, CV_32F), map2(height, width, CV_32F);
+  for (int y = 0; y < height; ++y)
+    for (int x = 0; x < width; ++x) {
+      map1.at<float>(y, x) = undist[static_cast<std::size_t>(y * width + x)].x;
+      map2.at<float>(y, x) = undist[static_cast<std::size_t>(y * width + x)].y;
+    }
+  return {map1, map2};
+}
+
+/// The light at `time` (s): fixed, or drifting in direction, strength and tint.
+Lighting lighting_at(const SceneSpec& scene, double time) {
+  Lighting light;
+  if (scene.changing_light) {
+    light.direction = {static_cast<float>(0.8 * std::sin(0.4 * time)), 0.6f, 1.0f};
+    light.diffuse = static_cast<float>(0.55 + 0.35 * (0.5 + 0.5 * std::sin(0.7 * time)));
+    light.ambient = static_cast<float>(0.25 + 0.15 * (0.5 + 0.5 * std::cos(0.5 * time)));
+    light.tint = {1.0f, static_cast<float>(0.92 + 0.08 * std::sin(0.3 * time)),
+                  static_cast<float>(0.85 + 0.15 * std::cos(0.3 * time))};
+  }
+  return light;
+}
+
+/// What one sequence renders with: its subject, motion, cameras and scene.
+struct SequenceSetup {
+  const Subject& subject;
+  body::BodyModel model;
+  body::PoseSequence motion;
+  body::Camera camera, gt_camera;  ///< the render's pinhole; the ground truth's (distorted)
+  StaticScene scene;
+  cv::Mat map1, map2;  ///< lens distortion (empty without)
+};
+
+/// Frame f's colour (CV_32FC3, averaged over the exposure's sub-frame poses:
+/// motion blur) and its depth (the frame's own instant: ground truth).
+std::pair<cv::Mat, cv::Mat> render_exposure(const SequenceSpec& spec, const SequenceSetup& su,
+                                            Renderer& renderer, int f) {
+  const int n = static_cast<int>(su.motion.states.size());
+  const double time = f / spec.fps;
+  const Lighting light = lighting_at(spec.scene, time);
+  cv::Mat accum, depth;
+  const int samples = std::max(1, spec.effects.motion_blur_samples);
+  for (int k = 0; k < samples; ++k) {
+    // Sub-frame poses over the exposure (half the frame interval), for motion blur.
+    const double w = samples == 1 ? 0.0 : 0.5 * k / (samples - 1);
+    body::State s = su.motion.states[static_cast<std::size_t>(f)];
+    if (f + 1 < n) s = (1 - w) * s + w * su.motion.states[static_cast<std::size_t>(f + 1)];
+    const auto posed = body::forward_kinematics(su.model, s);
+    std::vector<Mesh> meshes = su.scene.meshes;
+    for (auto& m : figure_meshes(su.subject, su.model, posed, su.scene.figure_material))
+      meshes.push_back(std::move(m));
+    if (spec.scene.occluder) {
+      const double x = kOccluderFromX + kOccluderSpanX * std::fmod(time / kOccluderPeriodS, 1.0);
+      Mesh occ = box({static_cast<float>(x), kOccluderY, kOccluderZ}, Eigen::Matrix3f::Identity(),
+                     kOccluderHalf, 1.0f);
+      occ.material = su.scene.occluder_material;
+      meshes.push_back(occ);
+    }
+    RenderedFrame r = renderer.render(meshes, su.scene.materials, su.camera, light);
+    cv::Mat c32;
+    r.color.convertTo(c32, CV_32FC3);
+    if (k == 0) {
+      accum = c32;
+      depth = r.depth;  // ground truth belongs to the frame's own instant
+    } else {
+      accum += c32;
+    }
+  }
+  accum /= samples;
+  return {accum, depth};
+}
+
+/// The camera's effects on frame f's render: lens distortion (colour and
+/// depth), sensor noise, 8-bit quantisation and JPEG compression.
+cv::Mat camera_effects(const SequenceSpec& spec, const SequenceSetup& su, int f, cv::Mat accum,
+                       cv::Mat& depth) {
+  if (spec.effects.lens_distortion) {
+    cv::Mat warped, dwarped;
+    cv::remap(accum, warped, su.map1, su.map2, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+    cv::remap(depth, dwarped, su.map1, su.map2, cv::INTER_NEAREST, cv::BORDER_REPLICATE);
+    accum = warped;
+    depth = dwarped;
+  }
+  if (spec.effects.noise_sd > 0) {
+    cv::Mat noise(accum.size(), CV_32FC3);
+    cv::RNG rng(static_cast<std::uint64_t>(spec.seed) * 7919u + static_cast<std::uint64_t>(f));
+    rng.fill(noise, cv::RNG::NORMAL, 0.0, spec.effects.noise_sd);
+    accum += noise;
+  }
+  cv::Mat img;
+  accum.convertTo(img, CV_8UC3);
+  if (spec.effects.jpeg_quality > 0) {
+    std::vector<uchar> buf;
+    cv::imencode(".jpg", img, buf, {cv::IMWRITE_JPEG_QUALITY, spec.effects.jpeg_quality});
+    img = cv::imdecode(buf, cv::IMREAD_COLOR);
+  }
+  return img;
+}
+
+SequenceSetup sequence_setup(const SequenceSpec& spec, const RenderOptions& opt) {
+  const Subject& subject = find_subject(spec.subject);
+  body::BodyModel model = subject.model();
+  body::PoseSequence motion = motion_for(spec, model);
+  const body::Camera camera = body::Camera::from_fov(spec.width, spec.height, spec.fov_deg);
+  body::Camera gt_camera = camera;
+  if (spec.effects.lens_distortion) {
+    gt_camera.distortion.resize(5);
+    gt_camera.distortion << spec.effects.distortion_k1, spec.effects.distortion_k2, 0, 0, 0;
+  }
+  SequenceSetup su{subject, std::move(model), std::move(motion), camera, gt_camera,
+                   static_scene(spec, subject, opt.data_dir), {}, {}};
+  if (spec.effects.lens_distortion)
+    std::tie(su.map1, su.map2) =
+        distortion_maps(camera, gt_camera.distortion, spec.width, spec.height);
+  return su;
+}
+
+void write_png(const fs::path& p, const cv::Mat& img) {
+  io::write_atomically(p, [&](const fs::path& tmp) {
+    if (!cv::imwrite(tmp.string(), img)) throw FileError(p.string(), "cannot write PNG");
+  });
+}
+
+/// sequence.json: what was rendered and how.
+nlohmann::ordered_json sequence_info(const SequenceSpec& spec, int frames) {
+  return {{"name", spec.name},
+          {"description", spec.description},
+          {"subject", spec.subject},
+          {"motion", spec.motion},
+          {"frames", frames},
+          {"fps", spec.fps},
+          {"width", spec.width},
+          {"height", spec.height},
+          {"seed", spec.seed},
+          {"fov_deg", spec.fov_deg},
+          {"scene",
+           {{"backdrop", spec.scene.backdrop == Backdrop::kPhoto ? "photo" : "curtain"},
+            {"photo", spec.scene.photo},
+            {"wooden_furniture", spec.scene.wooden_furniture},
+            {"occluder", spec.scene.occluder},
+            {"changing_light", spec.scene.changing_light}}},
+          {"effects",
+           {{"noise_sd", spec.effects.noise_sd},
+            {"motion_blur_samples", spec.effects.motion_blur_samples},
+            {"jpeg_quality", spec.effects.jpeg_quality},
+            {"lens_distortion", spec.effects.lens_distortion}}},
+          {"renderer", "OSMesa (Mesa llvmpipe), supersampled"}};
+}
+
+/// The sequence's ground truth, true poses, camera, subject model and description.
+void write_sequence_files(const fs::path& dir, const SequenceSpec& spec, const SequenceSetup& su,
+                          const evaluation::GroundTruth& gt) {
+  evaluation::write_ground_truth(dir / "gt.jsonl", gt);
+  body::write_pose_jsonl(dir / "truth_poses.jsonl", su.motion, su.model.name);
+  su.gt_camera.save(dir / "camera.yml");
+  io::write_text_file(dir / "model.toml", su.model.to_toml());  // the subject's true proportions
+  io::write_text_file(dir / "sequence.json",
+                      sequence_info(spec, static_cast<int>(su.motion.states.size())).dump(2) +
+                          "\n");
+}
+
 }  // namespace
 
 SequenceResult render_sequence(const SequenceSpec& spec, const fs::path& out_dir,
                                const RenderOptions& opt) {
   const auto t0 = std::chrono::steady_clock::now();
-  const Subject& subject = find_subject(spec.subject);
-  const body::BodyModel model = subject.model();
-  const body::PoseSequence motion = motion_for(spec, model);
-  body::Camera camera = body::Camera::from_fov(spec.width, spec.height, spec.fov_deg);
-  body::Camera gt_camera = camera;
-  if (spec.effects.lens_distortion) {
-    gt_camera.distortion.resize(5);
-    gt_camera.distortion << -0.18, 0.05, 0, 0, 0;
-  }
+  const SequenceSetup su = sequence_setup(spec, opt);
   const fs::path dir = out_dir / spec.name;
   fs::create_directories(dir / "frames");
-
-  // Static scene.
-  std::vector<Material> materials;
-  std::vector<Mesh> scene;
-  const std::string tex_dir =
-      opt.data_dir.empty() ? "" : (fs::path(opt.data_dir) / "opencv-samples" / "textures").string();
-  Material back{{1, 1, 1}, curtain_texture(), 1, 0};
-  if (spec.scene.backdrop == Backdrop::kPhoto && !opt.data_dir.empty()) {
-    const cv::Mat photo = cv::imread(
-        (fs::path(opt.data_dir) / "opencv-samples" / "backgrounds" / spec.scene.photo).string());
-    if (!photo.empty()) back.texture = photo;
-  }
-  materials.push_back(back);
-  Mesh wall = quad({-3200, -2400, 5200}, {6400, 0, 0}, {0, 4800, 0}, 1);
-  for (auto& n : wall.normals) n = -n;  // facing the camera (lighting uses the normals as given)
-  wall.material = 0;
-  scene.push_back(wall);
-  materials.push_back(Material{{0.45f, 0.42f, 0.38f}, {}, 1, 0});  // floor
-  Mesh floor = quad({-3200, 1250, 1200}, {6400, 0, 0}, {0, 0, 4000}, 4);
-  floor.material = 1;
-  scene.push_back(floor);
-  if (spec.scene.wooden_furniture) {
-    materials.push_back(Material{{1, 1, 1}, wood_texture(spec.seed), 6, 0.05f});
-    Mesh table = box({900, 800, 2900}, Eigen::Matrix3f::Identity(), {380, 420, 300}, 1.0f);
-    table.material = static_cast<int>(materials.size()) - 1;
-    scene.push_back(table);
-  }
-  int occluder_material = -1;
-  if (spec.scene.occluder) {
-    materials.push_back(Material{{0.3f, 0.55f, 0.35f}, {}, 4, 0.05f});
-    occluder_material = static_cast<int>(materials.size()) - 1;
-  }
-  const int figure_material = add_figure_materials(subject, tex_dir, materials);
-
   Renderer renderer(spec.width, spec.height, opt.supersample);
-  evaluation::GroundTruth gt = evaluation::ground_truth_from_poses(model, gt_camera, motion);
-  const int n = static_cast<int>(motion.states.size());
-  cv::VideoWriter video;
-  const fs::path mp4 = dir / (spec.name + ".mp4");
-  const fs::path mp4_tmp = dir / ("." + spec.name + ".partial.mp4");
-  if (opt.write_mp4) {
-    video.open(mp4_tmp.string(), cv::VideoWriter::fourcc('m', 'p', '4', 'v'), spec.fps,
-               cv::Size(spec.width, spec.height));
-    if (!video.isOpened())
-      throw FileError(mp4.string(), "cannot open an MP4 writer (OpenCV without FFmpeg?)");
-  }
-  cv::Mat map1, map2;
-  if (spec.effects.lens_distortion) {
-    // For each distorted output pixel, where it lies in the undistorted render.
-    cv::Mat k(3, 3, CV_64F), dist(5, 1, CV_64F);
-    for (int r = 0; r < 3; ++r)
-      for (int c = 0; c < 3; ++c) k.at<double>(r, c) = camera.intrinsics(r, c);
-    for (int i = 0; i < 5; ++i) dist.at<double>(i) = gt_camera.distortion[i];
-    std::vector<cv::Point2f> pix, undist;
-    for (int y = 0; y < spec.height; ++y)
-      for (int x = 0; x < spec.width; ++x)
-        pix.emplace_back(static_cast<float>(x), static_cast<float>(y));
-    cv::undistortPoints(pix, undist, k, dist, cv::noArray(), k);
-    map1.create(spec.height, spec.width, CV_32F);
-    map2.create(spec.height, spec.width, CV_32F);
-    for (int y = 0; y < spec.height; ++y)
-      for (int x = 0; x < spec.width; ++x) {
-        map1.at<float>(y, x) = undist[static_cast<std::size_t>(y * spec.width + x)].x;
-        map2.at<float>(y, x) = undist[static_cast<std::size_t>(y * spec.width + x)].y;
-      }
-  }
-
+  evaluation::GroundTruth gt = evaluation::ground_truth_from_poses(su.model, su.gt_camera, su.motion);
+  const int n = static_cast<int>(su.motion.states.size());
+  io::VideoWriter video;
+  if (opt.write_mp4)
+    video = io::VideoWriter(dir / (spec.name + ".mp4"), spec.fps, {spec.width, spec.height});
   for (int f = 0; f < n; ++f) {
-    const double time = f / spec.fps;
-    Lighting light;
-    if (spec.scene.changing_light) {
-      light.direction = {static_cast<float>(0.8 * std::sin(0.4 * time)), 0.6f, 1.0f};
-      light.diffuse = static_cast<float>(0.55 + 0.35 * (0.5 + 0.5 * std::sin(0.7 * time)));
-      light.ambient = static_cast<float>(0.25 + 0.15 * (0.5 + 0.5 * std::cos(0.5 * time)));
-      light.tint = {1.0f, static_cast<float>(0.92 + 0.08 * std::sin(0.3 * time)),
-                    static_cast<float>(0.85 + 0.15 * std::cos(0.3 * time))};
-    }
-    cv::Mat accum;
-    cv::Mat depth;
-    const int samples = std::max(1, spec.effects.motion_blur_samples);
-    for (int k = 0; k < samples; ++k) {
-      // Sub-frame poses over the exposure (half the frame interval), for motion blur.
-      const double w = samples == 1 ? 0.0 : 0.5 * k / (samples - 1);
-      body::State s = motion.states[static_cast<std::size_t>(f)];
-      if (f + 1 < n) s = (1 - w) * s + w * motion.states[static_cast<std::size_t>(f + 1)];
-      const auto posed = body::forward_kinematics(model, s);
-      std::vector<Mesh> meshes = scene;
-      for (auto& m : figure_meshes(subject, model, posed, figure_material))
-        meshes.push_back(std::move(m));
-      if (spec.scene.occluder) {
-        const double x = -1800 + 3600 * std::fmod(time / 7.0, 1.0);  // crosses every 7 s
-        Mesh occ = box({static_cast<float>(x), 350, 1700}, Eigen::Matrix3f::Identity(),
-                       {180, 380, 120}, 1.0f);
-        occ.material = occluder_material;
-        meshes.push_back(occ);
-      }
-      RenderedFrame r = renderer.render(meshes, materials, camera, light);
-      cv::Mat c32;
-      r.color.convertTo(c32, CV_32FC3);
-      if (k == 0) {
-        accum = c32;
-        depth = r.depth;  // ground truth belongs to the frame's own instant
-      } else {
-        accum += c32;
-      }
-    }
-    accum /= samples;
-    if (spec.effects.lens_distortion) {
-      cv::Mat warped, dwarped;
-      cv::remap(accum, warped, map1, map2, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
-      cv::remap(depth, dwarped, map1, map2, cv::INTER_NEAREST, cv::BORDER_REPLICATE);
-      accum = warped;
-      depth = dwarped;
-    }
-    if (spec.effects.noise_sd > 0) {
-      cv::Mat noise(accum.size(), CV_32FC3);
-      cv::RNG rng(static_cast<std::uint64_t>(spec.seed) * 7919u + static_cast<std::uint64_t>(f));
-      rng.fill(noise, cv::RNG::NORMAL, 0.0, spec.effects.noise_sd);
-      accum += noise;
-    }
-    cv::Mat img;
-    accum.convertTo(img, CV_8UC3);
-    if (spec.effects.jpeg_quality > 0) {
-      std::vector<uchar> buf;
-      cv::imencode(".jpg", img, buf, {cv::IMWRITE_JPEG_QUALITY, spec.effects.jpeg_quality});
-      img = cv::imdecode(buf, cv::IMREAD_COLOR);
-    }
+    auto [accum, depth] = render_exposure(spec, su, renderer, f);
+    const cv::Mat img = camera_effects(spec, su, f, accum, depth);
     // Visibility from the z-buffer.
     auto& g = gt.frames[static_cast<std::size_t>(f)];
     for (std::size_t m = 0; m < g.markers_mm.size(); ++m)
@@ -307,46 +411,13 @@ SequenceResult render_sequence(const SequenceSpec& spec, const fs::path& out_dir
     if (opt.write_png) {
       char name[32];
       std::snprintf(name, sizeof name, "%06d.png", f);
-      const fs::path p = dir / "frames" / name;
-      io::write_atomically(p, [&](const fs::path& tmp) {
-        if (!cv::imwrite(tmp.string(), img)) throw FileError(p.string(), "cannot write PNG");
-      });
+      write_png(dir / "frames" / name, img);
     }
     if (opt.write_mp4) video.write(img);
     if (opt.progress) opt.progress(spec.name, f + 1, n);
   }
-  if (opt.write_mp4) {
-    video.release();
-    fs::rename(mp4_tmp, mp4);
-  }
-  evaluation::write_ground_truth(dir / "gt.jsonl", gt);
-  body::write_pose_jsonl(dir / "truth_poses.jsonl", motion, model.name);
-  gt_camera.save(dir / "camera.yml");
-  io::write_text_file(dir / "model.toml", model.to_toml());  // the subject's true proportions
-  nlohmann::ordered_json info = {
-      {"name", spec.name},
-      {"description", spec.description},
-      {"subject", spec.subject},
-      {"motion", spec.motion},
-      {"frames", n},
-      {"fps", spec.fps},
-      {"width", spec.width},
-      {"height", spec.height},
-      {"seed", spec.seed},
-      {"fov_deg", spec.fov_deg},
-      {"scene",
-       {{"backdrop", spec.scene.backdrop == Backdrop::kPhoto ? "photo" : "curtain"},
-        {"photo", spec.scene.photo},
-        {"wooden_furniture", spec.scene.wooden_furniture},
-        {"occluder", spec.scene.occluder},
-        {"changing_light", spec.scene.changing_light}}},
-      {"effects",
-       {{"noise_sd", spec.effects.noise_sd},
-        {"motion_blur_samples", spec.effects.motion_blur_samples},
-        {"jpeg_quality", spec.effects.jpeg_quality},
-        {"lens_distortion", spec.effects.lens_distortion}}},
-      {"renderer", "OSMesa (Mesa llvmpipe), supersampled"}};
-  io::write_text_file(dir / "sequence.json", info.dump(2) + "\n");
+  if (opt.write_mp4) video.commit();
+  write_sequence_files(dir, spec, su, gt);
   SequenceResult r;
   r.dir = dir;
   r.frames = n;

@@ -31,6 +31,10 @@ struct CameraEffects {
   int motion_blur_samples = 2;   ///< renders averaged over the frame interval (1: off)
   int jpeg_quality = 90;         ///< 0: no compression
   bool lens_distortion = false;  ///< barrel distortion (recorded in the ground truth's camera)
+  /// The barrel distortion's radial coefficients (OpenCV's k1, k2) when
+  /// lens_distortion is on: a wide-angle webcam's, whose corners move by some
+  /// 20 px at 640x480, enough for a tracker that ignores the distortion to notice.
+  double distortion_k1 = -0.18, distortion_k2 = 0.05;
 };
 
 struct SequenceSpec {

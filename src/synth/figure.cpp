@@ -3,10 +3,14 @@
 #include <Eigen/Geometry>
 #include <filesystem>
 #include <numbers>
+#include <optional>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "core/enum_names.hpp"
 #include "core/error.hpp"
+#include "io/toml_fields.hpp"
+#include "synth/detail/data.hpp"
 
 namespace vitruvian::synth {
 
@@ -29,47 +33,58 @@ body::BodyModel Subject::model() const {
   return m;
 }
 
+namespace {
+
+constexpr const char* kSubjectsOrigin = "src/synth/data/subjects.toml";
+constexpr EnumNames<Clothing, 3> kClothingNames{
+    {{Clothing::kPlain, "plain"}, {Clothing::kStripes, "stripes"}, {Clothing::kPrint, "print"}}};
+
+/// An RGB colour [r, g, b] of the subject table, or `fallback` when absent.
+Eigen::Vector3f colour_or(const toml::table& t, std::string_view key, const Eigen::Vector3f& fallback,
+                          const std::string& who) {
+  const toml::node* n = t.get(key);
+  if (!n) return fallback;
+  const toml::array* a = n->as_array();
+  Eigen::Vector3f c;
+  for (int i = 0; i < 3; ++i) {
+    const auto v = a && a->size() == 3 ? a->get(static_cast<std::size_t>(i))->value<double>()
+                                       : std::optional<double>{};
+    if (!v) throw FileError(kSubjectsOrigin, who + ": '" + std::string(key) + "' is not [r, g, b]");
+    c[i] = static_cast<float>(*v);
+  }
+  return c;
+}
+
+Subject subject_of(const toml::table& t) {
+  Subject s;
+  s.name = t["name"].value_or(std::string{});
+  if (s.name.empty()) throw FileError(kSubjectsOrigin, "a subject has no name");
+  s.height_mm = t["height_mm"].value_or(s.height_mm);
+  s.shoulder_scale = t["shoulder_scale"].value_or(s.shoulder_scale);
+  s.girth_scale = t["girth_scale"].value_or(s.girth_scale);
+  s.skin = colour_or(t, "skin", s.skin, s.name);
+  s.shirt = colour_or(t, "shirt", s.shirt, s.name);
+  s.shirt_second = colour_or(t, "shirt_second", s.shirt_second, s.name);
+  s.trousers = colour_or(t, "trousers", s.trousers, s.name);
+  s.hair = colour_or(t, "hair", s.hair, s.name);
+  s.clothing = parse_enum(kClothingNames, t["clothing"].value_or(std::string_view{"plain"}),
+                          kSubjectsOrigin, "clothing");
+  s.short_sleeves = t["short_sleeves"].value_or(false);
+  s.print_texture = t["print_texture"].value_or(std::string{});
+  return s;
+}
+
+}  // namespace
+
 std::vector<Subject> builtin_subjects() {
+  const toml::table file = io::parse_toml(detail::kSubjectsToml, kSubjectsOrigin);
+  const toml::array* subjects = file["subject"].as_array();
+  if (!subjects) throw FileError(kSubjectsOrigin, "has no [[subject]]");
   std::vector<Subject> s;
-  Subject a;
-  a.name = "anna";
-  a.height_mm = 1680;
-  a.shoulder_scale = 0.92;
-  a.girth_scale = 0.9;
-  a.skin = {0.93f, 0.76f, 0.65f};
-  a.shirt = {0.75f, 0.15f, 0.2f};
-  a.hair = {0.45f, 0.28f, 0.12f};
-  s.push_back(a);
-  Subject b;
-  b.name = "ben";
-  b.height_mm = 1850;
-  b.shoulder_scale = 1.08;
-  b.girth_scale = 1.1;
-  b.skin = {0.55f, 0.38f, 0.27f};
-  b.clothing = Clothing::kStripes;
-  b.shirt = {0.1f, 0.2f, 0.45f};
-  b.shirt_second = {0.92f, 0.92f, 0.9f};
-  b.hair = {0.06f, 0.05f, 0.05f};
-  s.push_back(b);
-  Subject c;
-  c.name = "chen";
-  c.height_mm = 1720;
-  c.skin = {0.85f, 0.69f, 0.52f};
-  c.clothing = Clothing::kPrint;
-  c.print_texture = "starry_night.jpg";
-  c.shirt = {0.35f, 0.45f, 0.7f};
-  c.short_sleeves = true;
-  c.hair = {0.08f, 0.06f, 0.05f};
-  s.push_back(c);
-  Subject d;
-  d.name = "dara";
-  d.height_mm = 1600;
-  d.shoulder_scale = 0.95;
-  d.girth_scale = 1.15;
-  d.skin = {0.36f, 0.24f, 0.17f};
-  d.shirt = {0.85f, 0.75f, 0.2f};
-  d.hair = {0.04f, 0.03f, 0.03f};
-  s.push_back(d);
+  for (const auto& t : *subjects) {
+    if (!t.is_table()) throw FileError(kSubjectsOrigin, "a subject is not a table");
+    s.push_back(subject_of(*t.as_table()));
+  }
   return s;
 }
 
@@ -77,7 +92,9 @@ const Subject& find_subject(const std::string& name) {
   static const std::vector<Subject> all = builtin_subjects();
   for (const auto& s : all)
     if (s.name == name) return s;
-  throw OptionError("subject", "unknown subject '" + name + "' (anna, ben, chen, dara)");
+  std::string names;
+  for (const auto& s : all) names += (names.empty() ? "" : ", ") + s.name;
+  throw OptionError("subject", "unknown subject '" + name + "' (" + names + ")");
 }
 
 namespace {
@@ -177,142 +194,191 @@ int add_figure_materials(const Subject& s, const std::string& texture_dir,
   return first;
 }
 
-std::vector<Mesh> figure_meshes(const Subject& s, const body::BodyModel& m,
-                                const body::PosedBody& p, int first) {
-  const int skin = first, shirt = first + 1, trousers = first + 2, hair = first + 3,
-            face = first + 4;
-  std::vector<Mesh> out;
-  auto add = [&](Mesh mesh, int material) {
+namespace {
+
+/// The figure's material indices (add_figure_materials' order).
+struct FigureMaterials {
+  int skin, shirt, trousers, hair, face;
+};
+
+/// Builds the posed figure's meshes, part by part.
+class FigureBuilder {
+ public:
+  FigureBuilder(const Subject& s, const body::BodyModel& m, const body::PosedBody& p, int first)
+      : s_(s), m_(m), p_(p), mat_{first, first + 1, first + 2, first + 3, first + 4},
+        g_(s.girth_scale), rt_(p.frame(LimbId::kTorso).linear()),
+        tx_(f3(rt_.col(0))), tz_(f3(rt_.col(2))),
+        top_(-m.limb(LimbId::kHead).joint.norm()),
+        shoulder_y_(m.limb(LimbId::kUpperArmRight).joint.y()),
+        half_w_(std::abs(m.limb(LimbId::kUpperArmRight).joint.x())),
+        waist_(m.limb(LimbId::kTorso).shape.major_start),
+        depth_(m.limb(LimbId::kTorso).shape.minor_start) {
+    torso_axes_ << tx_, f3(-rt_.col(1)), tz_;  // pole along the torso's z
+    dome_axes_ << tx_, tz_, f3(-rt_.col(1));   // pole upwards
+  }
+
+  std::vector<Mesh> build() {
+    torso();
+    legs();
+    head();
+    for (auto [upper, lower, hand] :
+         {std::tuple{LimbId::kUpperArmRight, LimbId::kLowerArmRight, LimbId::kHandRight},
+          std::tuple{LimbId::kUpperArmLeft, LimbId::kLowerArmLeft, LimbId::kHandLeft}}) {
+      arm(upper, lower, hand);
+      this->hand(hand, upper == LimbId::kUpperArmRight ? 1.0 : -1.0);
+    }
+    return std::move(out_);
+  }
+
+ private:
+  void add(Mesh mesh, int material) {
     mesh.material = material;
-    out.push_back(std::move(mesh));
-  };
-  const double g = s.girth_scale;
-  const Eigen::Matrix3d rt = p.frame(LimbId::kTorso).linear();
-  auto torso_point = [&](double x, double y, double z) {
-    return f3(p.to_world(LimbId::kTorso, {x, y, z}));
-  };
-  const Eigen::Vector3f tx = f3(rt.col(0)), tz = f3(rt.col(2));
-
-  // Torso: elliptic rings from the hips up to the shoulder line, closed by a dome.
-  const double top = -m.limb(LimbId::kHead).joint.norm();  // neck base, torso frame y
-  const double shoulder_y = m.limb(LimbId::kUpperArmRight).joint.y();
-  const double half_w = std::abs(m.limb(LimbId::kUpperArmRight).joint.x());
-  const double waist = m.limb(LimbId::kTorso).shape.major_start;
-  const double depth = m.limb(LimbId::kTorso).shape.minor_start;
-  std::vector<Eigen::Vector3f> c, u, v;
-  std::vector<float> a, b;
-  const double ys[] = {150,
-                       0,
-                       0.35 * shoulder_y,
-                       0.7 * shoulder_y,
-                       0.92 * shoulder_y,
-                       shoulder_y,
-                       0.5 * (shoulder_y + top)};
-  const double ws[] = {1.05 * waist,  0.95 * waist,  0.98 * waist, 1.05 * waist,
-                       0.98 * half_w, 0.85 * half_w, 0.45 * half_w};
-  const double ds[] = {0.95 * depth, 0.9 * depth, 0.95 * depth, 1.08 * depth,
-                       1.0 * depth,  0.8 * depth, 0.55 * depth};
-  for (int k = 0; k < 7; ++k) {
-    c.push_back(torso_point(0, ys[k], 0));
-    u.push_back(tx);
-    v.push_back(tz);
-    a.push_back(static_cast<float>(ws[k]));
-    b.push_back(static_cast<float>(ds[k]));
+    out_.push_back(std::move(mesh));
   }
-  add(loft(c, u, v, a, b, 32), shirt);
-  Eigen::Matrix3f torso_axes;
-  torso_axes << tx, f3(-rt.col(1)), tz;  // dome over the shoulders, pole upwards
-  Eigen::Matrix3f dome_axes;
-  dome_axes << tx, tz, f3(-rt.col(1));
-  add(ellipsoid(torso_point(0, 0.5 * (shoulder_y + top), 0), dome_axes,
-                Eigen::Vector3f(static_cast<float>(0.45 * half_w), static_cast<float>(0.55 * depth),
-                                40.0f),
-                32, 8, 0.0f, 1.5708f),
-      shirt);
-  // Hips closed below, legs hanging to below the image.
-  add(ellipsoid(torso_point(0, 150, 0), dome_axes,
-                Eigen::Vector3f(static_cast<float>(1.05 * waist), static_cast<float>(0.95 * depth),
-                                60.0f),
-                32, 8, 1.5708f, 3.14159f),
-      trousers);
-  for (double side : {-1.0, 1.0}) {
-    const Eigen::Vector3f hip = torso_point(side * 0.5 * waist, 170, 0);
-    const Eigen::Vector3f knee = torso_point(side * 0.55 * waist, 620, -10);
-    const Eigen::Vector3f ankle = torso_point(side * 0.55 * waist, 1050, 0);
-    add(capsule(hip, knee, static_cast<float>(75 * g), static_cast<float>(55 * g)), trousers);
-    add(capsule(knee, ankle, static_cast<float>(55 * g), static_cast<float>(42 * g)), trousers);
+  Eigen::Vector3f torso_point(double x, double y, double z) const {
+    return f3(p_.to_world(LimbId::kTorso, {x, y, z}));
   }
 
-  // Neck, head and hair.
-  const auto& hs = m.limb(LimbId::kHead).shape;
-  const Eigen::Matrix3d rh = p.frame(LimbId::kHead).linear();
-  const Eigen::Vector3f neck0 = torso_point(0, top + 30, 0);
-  const Eigen::Vector3f head_c =
-      f3(p.to_world(LimbId::kHead, hs.axis * (hs.offset + 0.55 * hs.length)));
-  add(capsule(neck0, f3(p.to_world(LimbId::kHead, hs.axis * (hs.offset + 0.2 * hs.length))),
-              static_cast<float>(52 * g), static_cast<float>(48 * g)),
-      skin);
-  Eigen::Matrix3f head_axes;
-  head_axes << f3(rh.col(0)), f3(rh.col(2)), f3(-rh.col(1));
-  const Eigen::Vector3f head_r(static_cast<float>(hs.major_end), static_cast<float>(hs.minor_end),
-                               static_cast<float>(0.55 * hs.length));
-  add(ellipsoid(head_c, head_axes, head_r, 48, 32), face);
-  // Hair: a slightly larger cap over the top and the back of the head.
-  add(ellipsoid(head_c + f3(rh.col(2)) * 8.0f + f3(-rh.col(1)) * 6.0f, head_axes, head_r * 1.07f,
-                28, 12, 0.0f, 1.75f),
-      hair);
+  /// Elliptic rings from the hips up to the shoulder line, closed by a dome.
+  void torso() {
+    std::vector<Eigen::Vector3f> c, u, v;
+    std::vector<float> a, b;
+    const double ys[] = {150,
+                         0,
+                         0.35 * shoulder_y_,
+                         0.7 * shoulder_y_,
+                         0.92 * shoulder_y_,
+                         shoulder_y_,
+                         0.5 * (shoulder_y_ + top_)};
+    const double ws[] = {1.05 * waist_,  0.95 * waist_,  0.98 * waist_, 1.05 * waist_,
+                         0.98 * half_w_, 0.85 * half_w_, 0.45 * half_w_};
+    const double ds[] = {0.95 * depth_, 0.9 * depth_, 0.95 * depth_, 1.08 * depth_,
+                         1.0 * depth_,  0.8 * depth_, 0.55 * depth_};
+    for (int k = 0; k < 7; ++k) {
+      c.push_back(torso_point(0, ys[k], 0));
+      u.push_back(tx_);
+      v.push_back(tz_);
+      a.push_back(static_cast<float>(ws[k]));
+      b.push_back(static_cast<float>(ds[k]));
+    }
+    add(loft(c, u, v, a, b, 32), mat_.shirt);
+    add(ellipsoid(torso_point(0, 0.5 * (shoulder_y_ + top_), 0), dome_axes_,
+                  Eigen::Vector3f(static_cast<float>(0.45 * half_w_),
+                                  static_cast<float>(0.55 * depth_), 40.0f),
+                  32, 8, 0.0f, 1.5708f),
+        mat_.shirt);
+  }
 
-  // Arms: sleeve on the upper arm (and elbow unless short sleeves), skin below.
-  for (auto [upper, lower, hand] :
-       {std::tuple{LimbId::kUpperArmRight, LimbId::kLowerArmRight, LimbId::kHandRight},
-        std::tuple{LimbId::kUpperArmLeft, LimbId::kLowerArmLeft, LimbId::kHandLeft}}) {
-    const auto& us = m.limb(upper).shape;
-    const auto& ls = m.limb(lower).shape;
-    const Eigen::Vector3f sh = f3(p.frame(upper).translation());
-    const Eigen::Vector3f el = f3(p.frame(lower).translation());
-    const Eigen::Vector3f wr = f3(p.frame(hand).translation());
+  /// Hips closed below, legs hanging to below the image.
+  void legs() {
+    add(ellipsoid(torso_point(0, 150, 0), dome_axes_,
+                  Eigen::Vector3f(static_cast<float>(1.05 * waist_),
+                                  static_cast<float>(0.95 * depth_), 60.0f),
+                  32, 8, 1.5708f, 3.14159f),
+        mat_.trousers);
+    for (double side : {-1.0, 1.0}) {
+      const Eigen::Vector3f hip = torso_point(side * 0.5 * waist_, 170, 0);
+      const Eigen::Vector3f knee = torso_point(side * 0.55 * waist_, 620, -10);
+      const Eigen::Vector3f ankle = torso_point(side * 0.55 * waist_, 1050, 0);
+      add(capsule(hip, knee, static_cast<float>(75 * g_), static_cast<float>(55 * g_)),
+          mat_.trousers);
+      add(capsule(knee, ankle, static_cast<float>(55 * g_), static_cast<float>(42 * g_)),
+          mat_.trousers);
+    }
+  }
+
+  /// Neck, head (with the painted face) and hair.
+  void head() {
+    const auto& hs = m_.limb(LimbId::kHead).shape;
+    const Eigen::Matrix3d rh = p_.frame(LimbId::kHead).linear();
+    const Eigen::Vector3f neck0 = torso_point(0, top_ + 30, 0);
+    const Eigen::Vector3f head_c =
+        f3(p_.to_world(LimbId::kHead, hs.axis * (hs.offset + 0.55 * hs.length)));
+    add(capsule(neck0, f3(p_.to_world(LimbId::kHead, hs.axis * (hs.offset + 0.2 * hs.length))),
+                static_cast<float>(52 * g_), static_cast<float>(48 * g_)),
+        mat_.skin);
+    Eigen::Matrix3f head_axes;
+    head_axes << f3(rh.col(0)), f3(rh.col(2)), f3(-rh.col(1));
+    const Eigen::Vector3f head_r(static_cast<float>(hs.major_end), static_cast<float>(hs.minor_end),
+                                 static_cast<float>(0.55 * hs.length));
+    add(ellipsoid(head_c, head_axes, head_r, 48, 32), mat_.face);
+    // Hair: a slightly larger cap over the top and the back of the head.
+    add(ellipsoid(head_c + f3(rh.col(2)) * 8.0f + f3(-rh.col(1)) * 6.0f, head_axes,
+                  head_r * 1.07f, 28, 12, 0.0f, 1.75f),
+        mat_.hair);
+  }
+
+  /// A sleeve on the upper arm (and the elbow unless short sleeves), skin below.
+  void arm(LimbId upper, LimbId lower, LimbId hand) {
+    const auto& us = m_.limb(upper).shape;
+    const auto& ls = m_.limb(lower).shape;
+    const Eigen::Vector3f sh = f3(p_.frame(upper).translation());
+    const Eigen::Vector3f el = f3(p_.frame(lower).translation());
+    const Eigen::Vector3f wr = f3(p_.frame(hand).translation());
     const float r_sh = static_cast<float>(us.major_start * 1.05),
                 r_el = static_cast<float>(us.major_end);
-    add(ellipsoid(sh, torso_axes, Eigen::Vector3f(r_sh * 1.1f, r_sh * 1.15f, r_sh), 20, 12),
-        shirt);  // shoulder
-    if (s.short_sleeves) {
+    add(ellipsoid(sh, torso_axes_, Eigen::Vector3f(r_sh * 1.1f, r_sh * 1.15f, r_sh), 20, 12),
+        mat_.shirt);  // shoulder
+    if (s_.short_sleeves) {
       const Eigen::Vector3f mid = sh + 0.55f * (el - sh);
-      add(capsule(sh, mid, r_sh, 0.5f * (r_sh + r_el)), shirt);
-      add(capsule(mid, el, 0.47f * (r_sh + r_el), r_el * 0.95f), skin);
+      add(capsule(sh, mid, r_sh, 0.5f * (r_sh + r_el)), mat_.shirt);
+      add(capsule(mid, el, 0.47f * (r_sh + r_el), r_el * 0.95f), mat_.skin);
       add(capsule(el, wr, static_cast<float>(ls.major_start * 0.95),
                   static_cast<float>(ls.major_end)),
-          skin);
+          mat_.skin);
     } else {
-      add(capsule(sh, el, r_sh, r_el), shirt);
+      add(capsule(sh, el, r_sh, r_el), mat_.shirt);
       const Eigen::Vector3f cuff = el + 0.8f * (wr - el);
       add(capsule(el, cuff, static_cast<float>(ls.major_start),
                   static_cast<float>(ls.major_end * 1.1)),
-          shirt);
+          mat_.shirt);
       add(capsule(cuff, wr, static_cast<float>(ls.major_end * 1.0),
                   static_cast<float>(ls.major_end)),
-          skin);
+          mat_.skin);
     }
-    // Hand: a flattened ellipsoid along the hand's axis, and a thumb.
-    const auto& hsh = m.limb(hand).shape;
-    const Eigen::Matrix3d rhd = p.frame(hand).linear();
+  }
+
+  /// A flattened ellipsoid along the hand's axis, and a thumb on the side of
+  /// the body's midline (thumb_side: +1 right hand, -1 left).
+  void hand(LimbId hand, double thumb_side) {
+    const auto& hsh = m_.limb(hand).shape;
+    const Eigen::Matrix3d rhd = p_.frame(hand).linear();
     Eigen::Matrix3f hand_axes;
     hand_axes << f3(rhd.col(0)), f3(rhd.col(2)), f3(rhd.col(1));
-    const Eigen::Vector3f hc = f3(p.to_world(hand, hsh.axis * (0.45 * hsh.length)));
+    const Eigen::Vector3f hc = f3(p_.to_world(hand, hsh.axis * (0.45 * hsh.length)));
     add(ellipsoid(hc, hand_axes,
                   Eigen::Vector3f(static_cast<float>(hsh.major_start * 1.0),
                                   static_cast<float>(hsh.minor_start * 1.4),
                                   static_cast<float>(0.5 * hsh.length)),
                   16, 12),
-        skin);
-    const double thumb_side =
-        upper == LimbId::kUpperArmRight ? 1.0 : -1.0;  // towards the body's midline
+        mat_.skin);
     const Eigen::Vector3f t0 =
-        f3(p.to_world(hand, {thumb_side * 0.7 * hsh.major_start, 0.25 * hsh.length, -10}));
+        f3(p_.to_world(hand, {thumb_side * 0.7 * hsh.major_start, 0.25 * hsh.length, -10}));
     const Eigen::Vector3f t1 =
-        f3(p.to_world(hand, {thumb_side * 1.2 * hsh.major_start, 0.55 * hsh.length, -25}));
-    add(capsule(t0, t1, 12.0f * static_cast<float>(g), 10.0f * static_cast<float>(g), 10), skin);
+        f3(p_.to_world(hand, {thumb_side * 1.2 * hsh.major_start, 0.55 * hsh.length, -25}));
+    add(capsule(t0, t1, 12.0f * static_cast<float>(g_), 10.0f * static_cast<float>(g_), 10),
+        mat_.skin);
   }
-  return out;
+
+  const Subject& s_;
+  const body::BodyModel& m_;
+  const body::PosedBody& p_;
+  FigureMaterials mat_;
+  double g_;
+  Eigen::Matrix3d rt_;
+  Eigen::Vector3f tx_, tz_;
+  double top_;         ///< neck base, torso frame y
+  double shoulder_y_;  ///< the shoulder line, torso frame y
+  double half_w_, waist_, depth_;
+  Eigen::Matrix3f torso_axes_, dome_axes_;
+  std::vector<Mesh> out_;
+};
+
+}  // namespace
+
+std::vector<Mesh> figure_meshes(const Subject& s, const body::BodyModel& m,
+                                const body::PosedBody& p, int first) {
+  return FigureBuilder(s, m, p, first).build();
 }
 
 }  // namespace vitruvian::synth

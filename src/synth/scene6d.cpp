@@ -6,17 +6,21 @@
 #include <fstream>
 #include <limits>
 #include <map>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <random>
 #include <sstream>
 
+#include "core/enum_names.hpp"
 #include "core/error.hpp"
 #include "depth/point_cloud.hpp"
 #include "depth/stereo_rig.hpp"
 #include "depth/tof.hpp"
 #include "io/atomic_file.hpp"
+#include "io/toml_fields.hpp"
+#include "synth/detail/data.hpp"
 
 namespace vitruvian::synth {
 
@@ -24,19 +28,14 @@ namespace fs = std::filesystem;
 using Eigen::Vector2d;
 using Eigen::Vector3d;
 
-const char* to_string(SceneObjectKind k) {
-  switch (k) {
-    case SceneObjectKind::kPerson:
-      return "person";
-    case SceneObjectKind::kRobot:
-      return "robot";
-    case SceneObjectKind::kTable:
-      return "table";
-    case SceneObjectKind::kFurniture:
-      return "furniture";
-  }
-  return "?";
-}
+namespace {
+constexpr EnumNames<SceneObjectKind, 4> kKindNames{{{SceneObjectKind::kPerson, "person"},
+                                                    {SceneObjectKind::kRobot, "robot"},
+                                                    {SceneObjectKind::kTable, "table"},
+                                                    {SceneObjectKind::kFurniture, "furniture"}}};
+}  // namespace
+
+const char* to_string(SceneObjectKind k) { return enum_name(kKindNames, k); }
 
 Vector2d GroundPath::position(double time) const {
   if (t.size() == 1 || time <= t.front()) return p.front();
@@ -82,6 +81,57 @@ std::vector<GroundPath> read_eth_trajectories(const fs::path& obsmat, double fps
 
 namespace {
 
+constexpr const char* kScenesOrigin = "src/synth/data/localize_scenes.toml";
+
+[[noreturn]] void bad_scene(const std::string& where, const std::string& what) {
+  throw FileError(kScenesOrigin, where + ": " + what);
+}
+
+double number_or(const toml::table& t, std::string_view key, double fallback,
+                 const std::string& where) {
+  const toml::node* n = t.get(key);
+  if (!n) return fallback;
+  if (const auto v = n->value<double>()) return *v;
+  bad_scene(where, "'" + std::string(key) + "' is not a number");
+}
+
+double number(const toml::table& t, std::string_view key, const std::string& where) {
+  if (!t.contains(key)) bad_scene(where, "has no '" + std::string(key) + "'");
+  return number_or(t, key, 0.0, where);
+}
+
+/// The numbers of an array of `size` numbers.
+std::vector<double> numbers(const toml::node* n, std::size_t size, const std::string& where) {
+  const toml::array* a = n ? n->as_array() : nullptr;
+  if (!a || a->size() != size) bad_scene(where, "wants " + std::to_string(size) + " numbers");
+  std::vector<double> out;
+  for (const auto& e : *a) {
+    const auto v = e.value<double>();
+    if (!v) bad_scene(where, "wants numbers");
+    out.push_back(*v);
+  }
+  return out;
+}
+
+Vector3d colour_of(const toml::node* n, const std::string& where) {
+  const auto c = numbers(n, 3, where + " colour");
+  return {c[0], c[1], c[2]};
+}
+
+/// path = [[t, x, y], ...]: a piecewise-linear ground path.
+GroundPath path_of(const toml::table& t, const std::string& where) {
+  const toml::array* a = t["path"].as_array();
+  if (!a || a->empty()) bad_scene(where, "has no path");
+  GroundPath g;
+  for (const auto& point : *a) {
+    const auto v = numbers(&point, 3, where + " path point [t, x, y]");
+    g.t.push_back(v[0]);
+    g.p.emplace_back(v[1], v[2]);
+  }
+  return g;
+}
+
+/// A person of the given ground path (radius 0.22 m, reflectivity 0.55).
 SceneObject person(int id, GroundPath path, Vector3d colour, double height = 1.75) {
   SceneObject o;
   o.id = id;
@@ -94,154 +144,121 @@ SceneObject person(int id, GroundPath path, Vector3d colour, double height = 1.7
   return o;
 }
 
-GroundPath line_path(std::vector<std::pair<double, Vector2d>> pts) {
-  GroundPath g;
-  for (auto& [t, p] : pts) {
-    g.t.push_back(t);
-    g.p.push_back(p);
-  }
-  return g;
-}
-
-SceneObject box(int id, SceneObjectKind kind, GroundPath path, Vector2d half, double height,
-                Vector3d colour) {
+/// One [[scene.object]]: the kind's defaults, then what the table gives.
+SceneObject scene_object(const toml::table& t, const std::string& scene) {
+  const std::string where = scene + " object " + std::to_string(t["id"].value_or(-1));
   SceneObject o;
-  o.id = id;
-  o.kind = kind;
-  o.path = std::move(path);
-  o.half_size = half;
-  o.radius = half.norm();
-  o.height = height;
-  o.colour = colour;
-  o.reflectivity = 0.5;
+  o.id = static_cast<int>(number(t, "id", where));
+  o.kind = parse_enum(kKindNames, t["kind"].value_or(std::string_view{}), kScenesOrigin, "kind");
+  o.path = path_of(t, where);
+  o.colour = colour_of(t.get("colour"), where);
+  const bool boxy = o.kind == SceneObjectKind::kTable || o.kind == SceneObjectKind::kFurniture;
+  if (o.kind == SceneObjectKind::kPerson) o = person(o.id, o.path, o.colour);
+  if (boxy) {
+    const auto h = numbers(t.get("half_size"), 2, where + " half_size");
+    o.half_size = {h[0], h[1]};
+    o.radius = o.half_size.norm();
+    o.reflectivity = 0.5;
+  }
+  o.height = number_or(t, "height", o.height, where);
+  o.radius = number_or(t, "radius", o.radius, where);
+  o.reflectivity = number_or(t, "reflectivity", o.reflectivity, where);
+  o.arm_length = number_or(t, "arm_length", o.arm_length, where);
+  o.swing_deg = number_or(t, "swing_deg", o.swing_deg, where);
+  o.period_s = number_or(t, "period_s", o.period_s, where);
   return o;
 }
 
-void add_cell(LocalizeSceneSpec& s, Vector2d robot_base, double robot_phase) {
-  SceneObject robot;
-  robot.id = 100;
-  robot.kind = SceneObjectKind::kRobot;
-  robot.path = line_path({{0.0, robot_base}});
-  robot.colour = {0.95, 0.55, 0.1};
-  robot.reflectivity = 0.7;
-  robot.height = 1.05;
-  robot.radius = 0.65;
-  robot.swing_deg = 70.0;
-  robot.period_s = 5.0 + robot_phase;
-  s.objects.push_back(robot);
-  s.objects.push_back(box(200, SceneObjectKind::kFurniture, line_path({{0.0, {-2.6, 5.0}}}),
-                          {0.5, 0.35}, 1.1, {0.35, 0.45, 0.6}));
-  s.robot_cell = true;
+// The ETH window: the one of `frames` (searched over the first 600 s in 2 s
+// steps) in which most pedestrians walk in the camera's view, 1.5-7 m ahead and
+// within a 0.45 slope either side; a pedestrian is kept who comes nearer than 8 m.
+constexpr double kEthSearchS = 600, kEthSearchStepS = 2.0;
+constexpr double kEthNear = 1.5, kEthFar = 7.0, kEthSlope = 0.45, kEthKeepWithin = 8.0;
+
+/// The start (s) of the ETH window in which most pedestrians are in view.
+double busiest_window(const std::vector<GroundPath>& paths, const Vector2d& offset,
+                      double duration) {
+  double best_t0 = 0, best_score = -1;
+  for (double t0 = 0; t0 < kEthSearchS; t0 += kEthSearchStepS) {
+    double score = 0;
+    for (const auto& p : paths)
+      for (double t = t0; t < t0 + duration; t += 1.0)
+        if (p.defined_at(t)) {
+          const Vector2d q = p.position(t) + offset;
+          score += q.y() > kEthNear && q.y() < kEthFar && std::abs(q.x()) < kEthSlope * q.y();
+        }
+    if (score > best_score) {
+      best_score = score;
+      best_t0 = t0;
+    }
+  }
+  return best_t0;
+}
+
+/// The pedestrians of an ETH obsmat.txt walking the scene (the eth* keys).
+void add_eth_pedestrians(LocalizeSceneSpec& s, const toml::table& t, const fs::path& obsmat) {
+  const auto paths = read_eth_trajectories(obsmat, number(t, "eth_fps", s.name));
+  const auto off = numbers(t.get("eth_offset"), 2, s.name + " eth_offset");
+  const Vector2d offset(off[0], off[1]);
+  const toml::array* colours = t["eth_colours"].as_array();
+  if (!colours || colours->empty()) bad_scene(s.name, "has no eth_colours");
+  const double duration = s.frames / s.fps;
+  const double t0 = busiest_window(paths, offset, duration);
+  int id = 1;
+  for (const auto& p : paths) {
+    bool seen = false;
+    for (double t = t0; t < t0 + duration; t += 0.5)
+      seen |= p.defined_at(t) && p.position(t).y() + offset.y() < kEthKeepWithin;
+    if (!seen) continue;
+    GroundPath g;
+    for (std::size_t i = 0; i < p.t.size(); ++i) {
+      g.t.push_back(p.t[i] - t0);
+      g.p.push_back(p.p[i] + offset);
+    }
+    const auto c = static_cast<std::size_t>((id - 1) % static_cast<int>(colours->size()));
+    s.objects.push_back(person(id, g, colour_of(colours->get(c), s.name + " eth_colours"),
+                               1.65 + 0.03 * (id % 5)));
+    ++id;
+  }
+}
+
+/// One [[scene]]; nullopt when it needs a data file the data folder lacks.
+std::optional<LocalizeSceneSpec> scene_spec(const toml::table& t, const std::string& data_dir) {
+  LocalizeSceneSpec s;
+  s.name = t["name"].value_or(std::string{});
+  if (s.name.empty()) bad_scene("a scene", "has no name");
+  s.description = t["description"].value_or(std::string{});
+  s.frames = static_cast<int>(number(t, "frames", s.name));
+  s.camera_height = number_or(t, "camera_height", s.camera_height, s.name);
+  s.camera_pitch_deg = number_or(t, "camera_pitch_deg", s.camera_pitch_deg, s.name);
+  s.robot_cell = t["robot_cell"].value_or(false);
+  if (const auto eth = t["eth"].value<std::string>()) {
+    const fs::path obsmat = fs::path(data_dir) / *eth;
+    if (data_dir.empty() || !fs::exists(obsmat)) return std::nullopt;
+    add_eth_pedestrians(s, t, obsmat);  // the pedestrians first, then the scene's objects
+  }
+  if (const toml::array* objects = t["object"].as_array())
+    for (const auto& o : *objects) {
+      if (!o.is_table()) bad_scene(s.name, "an object is not a table");
+      s.objects.push_back(scene_object(*o.as_table(), s.name));
+    }
+  return s;
 }
 
 }  // namespace
 
 std::vector<LocalizeSceneSpec> standard_localize_corpus(const std::string& data_dir,
                                                         std::uint64_t seed) {
+  const toml::table file = io::parse_toml(detail::kLocalizeScenesToml, kScenesOrigin);
+  const toml::array* scenes = file["scene"].as_array();
+  if (!scenes) bad_scene("the file", "has no [[scene]]");
   std::vector<LocalizeSceneSpec> c;
-  auto add = [&](LocalizeSceneSpec s) {
-    s.seed = seed + c.size();
-    c.push_back(std::move(s));
-  };
-  const Vector3d blue(0.2, 0.3, 0.75), red(0.75, 0.2, 0.2), green(0.25, 0.6, 0.3);
-  {
-    LocalizeSceneSpec s;
-    s.name = "industry1";
-    s.description =
-        "robot cell from above: a worker walks through, a table is pushed, the arm swings";
-    s.frames = 70;
-    add_cell(s, {0.4, 4.6}, 0.0);
-    s.objects.push_back(person(
-        1, line_path({{0.0, {-2.8, 2.0}}, {3.0, {0.2, 2.6}}, {5.0, {1.6, 3.4}}, {7.0, {2.4, 5.2}}}),
-        blue));
-    s.objects.push_back(box(2, SceneObjectKind::kTable,
-                            line_path({{0.0, {-1.6, 3.6}}, {1.5, {-1.6, 3.6}}, {6.5, {-1.0, 2.2}}}),
-                            {0.45, 0.3}, 0.75, {0.55, 0.35, 0.2}));
-    add(s);
-  }
-  {
-    LocalizeSceneSpec s;
-    s.name = "industry2";
-    s.description = "robot cell: a worker walks up to the robot and away again (safety zones)";
-    s.frames = 80;
-    add_cell(s, {0.0, 4.4}, 0.7);
-    s.objects.push_back(person(
-        1, line_path({{0.0, {2.8, 1.8}}, {3.5, {0.9, 3.2}}, {4.5, {0.9, 3.2}}, {8.0, {-2.0, 2.0}}}),
-        red));
-    s.objects.push_back(box(2, SceneObjectKind::kTable,
-                            line_path({{0.0, {1.9, 4.6}}, {4.0, {1.9, 4.6}}, {8.0, {2.4, 2.6}}}),
-                            {0.4, 0.3}, 0.75, {0.5, 0.3, 0.25}));
-    add(s);
-  }
-  {
-    LocalizeSceneSpec s;
-    s.name = "industry3";
-    s.description = "robot cell: two workers cross near the table";
-    s.frames = 60;
-    add_cell(s, {1.2, 4.8}, 1.3);
-    s.objects.push_back(person(1, line_path({{0.0, {-2.6, 2.4}}, {6.0, {2.2, 3.0}}}), blue));
-    s.objects.push_back(person(2, line_path({{0.0, {2.4, 2.0}}, {6.0, {-2.4, 3.4}}}), green, 1.65));
-    s.objects.push_back(box(3, SceneObjectKind::kTable, line_path({{0.0, {-0.6, 4.4}}}),
-                            {0.45, 0.3}, 0.75, {0.55, 0.35, 0.2}));
-    add(s);
-  }
-  const fs::path hotel = fs::path(data_dir) / "trajectories/eth/seq_hotel/obsmat.txt";
-  if (!data_dir.empty() && fs::exists(hotel)) {
-    LocalizeSceneSpec s;
-    s.name = "corridor";
-    s.description =
-        "mobile robot view: pedestrians walking along real ETH BIWI (hotel) trajectories";
-    s.frames = 100;
-    s.camera_height = 1.0;
-    s.camera_pitch_deg = 8.0;
-    // The hotel scene's walkway runs along its y axis; moved 6 m in front of the robot.
-    auto paths = read_eth_trajectories(hotel, 25.0);
-    const double duration = s.frames / s.fps;
-    double best_t0 = 0, best_score = -1;
-    for (double t0 = 0; t0 < 600; t0 += 2.0) {
-      double score = 0;
-      for (const auto& p : paths)
-        for (double t = t0; t < t0 + duration; t += 1.0)
-          if (p.defined_at(t)) {
-            const Vector2d q = p.position(t) + Vector2d(0, 6.0);
-            score += q.y() > 1.5 && q.y() < 7.0 && std::abs(q.x()) < 0.45 * q.y();
-          }
-      if (score > best_score) {
-        best_score = score;
-        best_t0 = t0;
-      }
+  for (const auto& t : *scenes) {
+    if (!t.is_table()) bad_scene("the file", "a scene is not a table");
+    if (auto s = scene_spec(*t.as_table(), data_dir)) {
+      s->seed = seed + c.size();
+      c.push_back(std::move(*s));
     }
-    const Vector3d colours[] = {blue, red, green, {0.6, 0.6, 0.2}, {0.5, 0.2, 0.6}};
-    int id = 1;
-    for (const auto& p : paths) {
-      bool seen = false;
-      for (double t = best_t0; t < best_t0 + duration; t += 0.5)
-        seen |= p.defined_at(t) && p.position(t).y() + 6.0 < 8.0;
-      if (!seen) continue;
-      GroundPath g;
-      for (std::size_t i = 0; i < p.t.size(); ++i) {
-        g.t.push_back(p.t[i] - best_t0);
-        g.p.push_back(p.p[i] + Vector2d(0, 6.0));
-      }
-      s.objects.push_back(person(id, g, colours[(id - 1) % 5], 1.65 + 0.03 * (id % 5)));
-      ++id;
-    }
-    s.objects.push_back(box(200, SceneObjectKind::kFurniture, line_path({{0.0, {-2.2, 6.5}}}),
-                            {0.4, 0.4}, 0.9, {0.4, 0.5, 0.4}));
-    add(s);
-  }
-  {
-    LocalizeSceneSpec s;
-    s.name = "crossing";
-    s.description = "mobile robot view: two people pass each other with opposite velocities";
-    s.frames = 50;
-    s.camera_height = 1.0;
-    s.camera_pitch_deg = 8.0;
-    s.objects.push_back(person(1, line_path({{0.0, {-2.4, 4.0}}, {5.0, {2.4, 4.3}}}), blue));
-    s.objects.push_back(person(2, line_path({{0.0, {2.4, 4.6}}, {5.0, {-2.4, 4.2}}}), red, 1.68));
-    s.objects.push_back(box(200, SceneObjectKind::kFurniture, line_path({{0.0, {1.8, 6.8}}}),
-                            {0.5, 0.3}, 1.0, {0.45, 0.45, 0.55}));
-    add(s);
   }
   return c;
 }
@@ -498,44 +515,64 @@ double shade(const Hit& h) {
   return lambert * (0.55 + 0.45 * texture(h.local, h.surface.tex_seed, h.surface.freq));
 }
 
-}  // namespace
 
-fs::path render_localize_scene(const LocalizeSceneSpec& spec, const fs::path& out_dir,
-                               const SceneRenderOptions& options) {
-  const fs::path dir = out_dir / spec.name;
-  fs::create_directories(dir);
-  for (const char* sub : {"left", "right", "depth", "amplitude"}) fs::create_directories(dir / sub);
+/// The scene's sensors: the stereo pair's left camera (also the ToF
+/// camera's centre) and right camera in the world, and the images' centres.
+struct SceneCameras {
+  Eigen::Matrix3d r;  ///< world_from_camera
+  Vector3d left_c, right_c;
+  double cx, cy, tcx, tcy;
+};
+
+SceneCameras scene_cameras(const LocalizeSceneSpec& spec) {
   const auto ground = depth::GroundPlane::from_pose(spec.camera_height, spec.camera_pitch_deg);
-  const Eigen::Matrix3d& r = ground.rotation;  // world_from_camera
-  const Vector3d left_c = ground.translation, right_c = left_c + r * Vector3d(spec.baseline, 0, 0);
-  const double cx = 0.5 * (spec.width - 1), cy = 0.5 * (spec.height - 1);
-  const double tcx = 0.5 * (spec.tof_width - 1), tcy = 0.5 * (spec.tof_height - 1);
-  const auto rig =
-      depth::StereoRig::rectified({spec.width, spec.height}, spec.focal, cx, cy, spec.baseline);
-  rig.save(dir / "stereo.yml");
+  SceneCameras c;
+  c.r = ground.rotation;
+  c.left_c = ground.translation;
+  c.right_c = c.left_c + c.r * Vector3d(spec.baseline, 0, 0);
+  c.cx = 0.5 * (spec.width - 1);
+  c.cy = 0.5 * (spec.height - 1);
+  c.tcx = 0.5 * (spec.tof_width - 1);
+  c.tcy = 0.5 * (spec.tof_height - 1);
+  return c;
+}
+
+/// stereo.yml and tof.yml: the rectified pair's and the ToF camera's calibration.
+void write_calibrations(const LocalizeSceneSpec& spec, const SceneCameras& c, const fs::path& dir) {
+  depth::StereoRig::rectified({spec.width, spec.height}, spec.focal, c.cx, c.cy, spec.baseline)
+      .save(dir / "stereo.yml");
   depth::DepthCamera tof;
   tof.width = spec.tof_width;
   tof.height = spec.tof_height;
   tof.focal = spec.tof_focal;
-  tof.cx = tcx;
-  tof.cy = tcy;
+  tof.cx = c.tcx;
+  tof.cy = c.tcy;
   tof.radial = true;
   tof.save(dir / "tof.yml");
-  const int frames =
-      options.max_frames > 0 ? std::min(options.max_frames, spec.frames) : spec.frames;
-  std::mt19937_64 rng(spec.seed);
-  std::normal_distribution<double> unit(0, 1);
-  const auto write_image = [](const fs::path& file, const cv::Mat& img) {
-    if (!cv::imwrite(file.string(), img)) throw FileError(file.string(), "cannot be written");
-  };
-  // Pixels of each object in an image (the ground truth's visibility).
-  using PixelCounts = std::map<int, int>;
-  const auto stereo_image = [&](const World& world, const Vector3d& c, std::mt19937_64& noise,
-                                PixelCounts* seen) {
+}
+
+void write_image(const fs::path& file, const cv::Mat& img) {
+  if (!cv::imwrite(file.string(), img)) throw FileError(file.string(), "cannot be written");
+}
+
+/// Pixels of each object in an image (the ground truth's visibility).
+using PixelCounts = std::map<int, int>;
+
+/// What renders one scene's images: the spec, its cameras and the one unit
+/// normal distribution all images draw their noise through (in render order).
+struct SceneImager {
+  const LocalizeSceneSpec& spec;
+  SceneCameras cams;
+  std::normal_distribution<double> unit{0, 1};
+
+  /// The colour image of the camera at `c`, each pixel's ray cast into `world`.
+  cv::Mat stereo_image(const World& world, const Vector3d& c, std::mt19937_64& noise,
+                       PixelCounts* seen) {
     cv::Mat img(spec.height, spec.width, CV_8UC3);
     for (int v = 0; v < spec.height; ++v)
       for (int u = 0; u < spec.width; ++u) {
-        const Vector3d d = r * Vector3d((u - cx) / spec.focal, (v - cy) / spec.focal, 1.0);
+        const Vector3d d =
+            cams.r * Vector3d((u - cams.cx) / spec.focal, (v - cams.cy) / spec.focal, 1.0);
         const Hit h = world.cast(c, d);
         if (seen && h.surface.object >= 0) ++(*seen)[h.surface.object];
         const double g = std::isfinite(h.t) ? shade(h) : 0.2;
@@ -545,35 +582,43 @@ fs::path render_localize_scene(const LocalizeSceneSpec& spec, const fs::path& ou
                                             2.0 * unit(noise));
       }
     return img;
-  };
+  }
+
+  /// One ToF pixel: 2x2 sub-rays averaged, so that a pixel across a depth edge
+  /// mixes both ranges (flying pixels); the measured distance (0: no return)
+  /// and the amplitude; `hits` counts the sub-rays per object.
+  std::pair<double, double> tof_pixel(const World& world, int u, int v, std::mt19937_64& noise,
+                                      std::map<int, int>& hits) {
+    double dsum = 0, asum = 0;
+    for (int s = 0; s < 4; ++s) {
+      const Vector3d ray((u + (s & 1 ? 0.25 : -0.25) - cams.tcx) / spec.tof_focal,
+                         (v + (s & 2 ? 0.25 : -0.25) - cams.tcy) / spec.tof_focal, 1.0);
+      const Vector3d d = cams.r * ray;
+      const Hit h = world.cast(cams.left_c, d);
+      if (h.surface.object >= 0) ++hits[h.surface.object];
+      const double range = std::isfinite(h.t) ? h.t * d.norm() : 50.0;
+      const double cosi =
+          std::isfinite(h.t) ? std::max(0.05, std::abs(h.normal.dot(d.normalized()))) : 0.0;
+      dsum += range;
+      asum += h.surface.reflectivity * cosi / (range * range);
+    }
+    const double range = dsum / 4, a = asum / 4;
+    // Noise falls with the amplitude: sigma = tof_noise at a 0.6 reflector 2 m away.
+    const double sigma = std::min(0.5, spec.tof_noise * 0.15 / std::max(a, 1e-4));
+    double m = range + sigma * unit(noise);
+    if (range > spec.tof_range || m <= 0) m = 0;
+    return {m, a};
+  }
+
   /// Writes the ToF depth and amplitude images of `world`.
-  const auto tof_images = [&](const World& world, std::mt19937_64& noise,
-                              const fs::path& depth_file, const fs::path& amp_file,
-                              PixelCounts* seen) {
+  void tof_images(const World& world, std::mt19937_64& noise, const fs::path& depth_file,
+                  const fs::path& amp_file, PixelCounts* seen) {
     cv::Mat dist(spec.tof_height, spec.tof_width, CV_32F),
         amp(spec.tof_height, spec.tof_width, CV_16U);
     for (int v = 0; v < spec.tof_height; ++v)
       for (int u = 0; u < spec.tof_width; ++u) {
-        // 2x2 sub-rays averaged: a pixel across a depth edge mixes both ranges (flying pixels).
-        double dsum = 0, asum = 0;
         std::map<int, int> hits;  // sub-rays per object
-        for (int s = 0; s < 4; ++s) {
-          const Vector3d ray((u + (s & 1 ? 0.25 : -0.25) - tcx) / spec.tof_focal,
-                             (v + (s & 2 ? 0.25 : -0.25) - tcy) / spec.tof_focal, 1.0);
-          const Vector3d d = r * ray;
-          const Hit h = world.cast(left_c, d);
-          if (h.surface.object >= 0) ++hits[h.surface.object];
-          const double range = std::isfinite(h.t) ? h.t * d.norm() : 50.0;
-          const double cosi =
-              std::isfinite(h.t) ? std::max(0.05, std::abs(h.normal.dot(d.normalized()))) : 0.0;
-          dsum += range;
-          asum += h.surface.reflectivity * cosi / (range * range);
-        }
-        const double range = dsum / 4, a = asum / 4;
-        // Noise falls with the amplitude: sigma = tof_noise at a 0.6 reflector 2 m away.
-        const double sigma = std::min(0.5, spec.tof_noise * 0.15 / std::max(a, 1e-4));
-        double m = range + sigma * unit(noise);
-        if (range > spec.tof_range || m <= 0) m = 0;
+        const auto [m, a] = tof_pixel(world, u, v, noise, hits);
         dist.at<float>(v, u) = static_cast<float>(m);
         amp.at<std::uint16_t>(v, u) = cv::saturate_cast<std::uint16_t>(a / 0.3 * 65535.0);
         if (seen && m > 0 && amp.at<std::uint16_t>(v, u) >= spec.tof_min_amplitude)
@@ -582,22 +627,118 @@ fs::path render_localize_scene(const LocalizeSceneSpec& spec, const fs::path& ou
       }
     depth::write_depth_png(depth_file, dist);
     write_image(amp_file, amp);
-  };
+  }
+};
+
+/// reference/: the empty scene (background masking), with noise of its own.
+void write_reference(SceneImager& im, const SceneRenderOptions& options, const fs::path& dir) {
+  const fs::path ref = dir / "reference";
+  fs::create_directories(ref);
+  std::mt19937_64 noise(im.spec.seed + 1000);
+  std::vector<ObjectTruth> truth;
+  const World empty = build_world(im.spec, 0.0, truth, true);
+  if (options.stereo) {
+    write_image(ref / "left.png", im.stereo_image(empty, im.cams.left_c, noise, nullptr));
+    write_image(ref / "right.png", im.stereo_image(empty, im.cams.right_c, noise, nullptr));
+  }
+  if (options.tof) im.tof_images(empty, noise, ref / "depth.png", ref / "amplitude.png", nullptr);
+}
+
+/// Ground truth of one frame: the moving objects, with whether each sensor
+/// sees them: enough pixels of the object in the left image, enough pixels of
+/// it that return the scene's amplitude threshold in the ToF image (occlusion,
+/// the image border, range and a poor return all count). Without the image
+/// (that sensor not rendered), the centre's projection decides.
+nlohmann::json frame_truth(const LocalizeSceneSpec& spec, const SceneCameras& c,
+                           const SceneRenderOptions& options,
+                           const std::vector<ObjectTruth>& truth, PixelCounts& left_pixels,
+                           PixelCounts& tof_pixels) {
+  nlohmann::json objs = nlohmann::json::array();
+  for (const auto& tr : truth) {
+    const Vector3d centre(tr.position.x(), tr.position.y(), 0.5 * tr.object->height);
+    const Vector3d cam = c.r.transpose() * (centre - c.left_c);
+    const int id = tr.object->id;
+    const bool in_stereo = options.stereo
+                               ? left_pixels[id] >= spec.stereo_min_pixels
+                               : cam.z() > 0.5 && std::abs(cam.x() / cam.z() * spec.focal) < c.cx &&
+                                     std::abs(cam.y() / cam.z() * spec.focal) < c.cy;
+    const bool in_tof = options.tof ? tof_pixels[id] >= spec.tof_min_pixels
+                                    : cam.z() > 0.5 && cam.norm() < spec.tof_range - 0.5 &&
+                                          std::abs(cam.x() / cam.z() * spec.tof_focal) < c.tcx &&
+                                          std::abs(cam.y() / cam.z() * spec.tof_focal) < c.tcy;
+    objs.push_back(
+        {{"id", tr.object->id},
+         {"kind", to_string(tr.object->kind)},
+         {"x", tr.position.x()},
+         {"y", tr.position.y()},
+         {"vx", tr.velocity.x()},
+         {"vy", tr.velocity.y()},
+         {"radius", tr.object->kind == SceneObjectKind::kRobot ? 0.65 : tr.object->radius},
+         {"visible", {{"stereo", in_stereo}, {"tof", in_tof}}}});
+  }
+  return objs;
+}
+
+// The robot cell's safety zones (m around the robot's base): stop within the
+// arm's reach and 0.3 m more, warn 1.2 m beyond the reach; the arm's own parts
+// (centres within half its length and 0.35 m) are ignored.
+constexpr double kStopMargin = 0.3, kWarnMargin = 1.2, kArmZoneMargin = 0.35;
+constexpr double kHorizonS = 2.0, kStopHorizonS = 0.5;
+
+toml::table safety_zone(const char* name, const char* level, const Vector2d& p, double radius) {
+  return toml::table{{"name", name}, {"level", level}, {"circle", toml::array{p.x(), p.y(), radius}}};
+}
+
+/// localize.toml: the scene's configuration as a user would write it for
+/// this rig (fps, ground, the ToF threshold, and the robot cell's zones).
+std::string localize_toml(const LocalizeSceneSpec& spec) {
+  toml::table t{{"fps", spec.fps},
+                {"ground", toml::table{{"height", spec.camera_height},
+                                       {"pitch_deg", spec.camera_pitch_deg}}},
+                {"tof", toml::table{{"min_amplitude", spec.tof_min_amplitude}}}};
+  if (spec.robot_cell)
+    for (const auto& o : spec.objects)
+      if (o.kind == SceneObjectKind::kRobot) {
+        const Vector2d p = o.path.position(0);
+        toml::array zones{safety_zone("robot", "stop", p, o.arm_length + kStopMargin),
+                          safety_zone("cell", "warn", p, o.arm_length + kWarnMargin),
+                          safety_zone("arm", "ignore", p, 0.5 * o.arm_length + kArmZoneMargin)};
+        t.insert("safety", toml::table{{"horizon_s", kHorizonS},
+                                       {"stop_horizon_s", kStopHorizonS},
+                                       {"zone", std::move(zones)}});
+      }
+  // Six significant digits, as a user writes them (the scene's numbers have fewer).
+  constexpr auto kFlags = (toml::toml_formatter::default_flags & ~toml::format_flags::indentation) |
+                          toml::format_flags::relaxed_float_precision;
+  std::ostringstream out;
+  out << "# Localization settings of the rendered scene '" << spec.name << "'.\n"
+      << toml::toml_formatter(t, kFlags) << "\n";
+  return out.str();
+}
+
+nlohmann::json scene_info(const LocalizeSceneSpec& spec, int frames) {
+  return {{"name", spec.name},
+          {"description", spec.description},
+          {"fps", spec.fps},
+          {"frames", frames},
+          {"seed", spec.seed},
+          {"camera", {{"height", spec.camera_height}, {"pitch_deg", spec.camera_pitch_deg}}}};
+}
+
+}  // namespace
+
+fs::path render_localize_scene(const LocalizeSceneSpec& spec, const fs::path& out_dir,
+                               const SceneRenderOptions& options) {
+  const fs::path dir = out_dir / spec.name;
+  for (const char* sub : {"left", "right", "depth", "amplitude"}) fs::create_directories(dir / sub);
+  SceneImager im{spec, scene_cameras(spec)};
+  write_calibrations(spec, im.cams, dir);
+  const int frames =
+      options.max_frames > 0 ? std::min(options.max_frames, spec.frames) : spec.frames;
+  write_reference(im, options, dir);
+  std::mt19937_64 rng(spec.seed);
   std::string gt;
   std::vector<ObjectTruth> truth;
-  {
-    // The reference of the empty scene (background masking), with noise of its own.
-    fs::create_directories(dir / "reference");
-    std::mt19937_64 noise(spec.seed + 1000);
-    const World empty = build_world(spec, 0.0, truth, true);
-    if (options.stereo) {
-      write_image(dir / "reference" / "left.png", stereo_image(empty, left_c, noise, nullptr));
-      write_image(dir / "reference" / "right.png", stereo_image(empty, right_c, noise, nullptr));
-    }
-    if (options.tof)
-      tof_images(empty, noise, dir / "reference" / "depth.png", dir / "reference" / "amplitude.png",
-                 nullptr);
-  }
   for (int f = 0; f < frames; ++f) {
     const double t = f / spec.fps;
     const World world = build_world(spec, t, truth);
@@ -605,73 +746,18 @@ fs::path render_localize_scene(const LocalizeSceneSpec& spec, const fs::path& ou
     std::snprintf(name, sizeof name, "%06d.png", f);
     PixelCounts left_pixels, tof_pixels;
     if (options.stereo) {
-      write_image(dir / "left" / name, stereo_image(world, left_c, rng, &left_pixels));
-      write_image(dir / "right" / name, stereo_image(world, right_c, rng, nullptr));
+      write_image(dir / "left" / name, im.stereo_image(world, im.cams.left_c, rng, &left_pixels));
+      write_image(dir / "right" / name, im.stereo_image(world, im.cams.right_c, rng, nullptr));
     }
     if (options.tof)
-      tof_images(world, rng, dir / "depth" / name, dir / "amplitude" / name, &tof_pixels);
-    // Ground truth: the moving objects, with whether each sensor sees them:
-    // enough pixels of the object in the left image, enough pixels of it that
-    // return the scene's amplitude threshold in the ToF image (occlusion, the
-    // image border, range and a poor return all count). Without the image
-    // (that sensor not rendered), the centre's projection decides.
-    nlohmann::json objs = nlohmann::json::array();
-    for (const auto& tr : truth) {
-      const Vector3d centre(tr.position.x(), tr.position.y(), 0.5 * tr.object->height);
-      const Vector3d cam = r.transpose() * (centre - left_c);
-      const int id = tr.object->id;
-      const bool in_stereo = options.stereo
-                                 ? left_pixels[id] >= spec.stereo_min_pixels
-                                 : cam.z() > 0.5 && std::abs(cam.x() / cam.z() * spec.focal) < cx &&
-                                       std::abs(cam.y() / cam.z() * spec.focal) < cy;
-      const bool in_tof = options.tof ? tof_pixels[id] >= spec.tof_min_pixels
-                                      : cam.z() > 0.5 && cam.norm() < spec.tof_range - 0.5 &&
-                                            std::abs(cam.x() / cam.z() * spec.tof_focal) < tcx &&
-                                            std::abs(cam.y() / cam.z() * spec.tof_focal) < tcy;
-      objs.push_back(
-          {{"id", tr.object->id},
-           {"kind", to_string(tr.object->kind)},
-           {"x", tr.position.x()},
-           {"y", tr.position.y()},
-           {"vx", tr.velocity.x()},
-           {"vy", tr.velocity.y()},
-           {"radius", tr.object->kind == SceneObjectKind::kRobot ? 0.65 : tr.object->radius},
-           {"visible", {{"stereo", in_stereo}, {"tof", in_tof}}}});
-    }
+      im.tof_images(world, rng, dir / "depth" / name, dir / "amplitude" / name, &tof_pixels);
+    const auto objs = frame_truth(spec, im.cams, options, truth, left_pixels, tof_pixels);
     gt += nlohmann::json{{"frame", f}, {"time", t}, {"objects", objs}}.dump() + "\n";
     if (options.progress) options.progress(spec.name, f + 1, frames);
   }
   io::write_text_file(dir / "gt.jsonl", gt);
-  // The scene's configuration as a user would write it for this rig.
-  std::ostringstream toml;
-  toml << "# Localization settings of the rendered scene '" << spec.name << "'.\n"
-       << "fps = " << spec.fps << "\n\n[ground]\nheight = " << spec.camera_height
-       << "\npitch_deg = " << spec.camera_pitch_deg
-       << "\n\n[tof]\nmin_amplitude = " << spec.tof_min_amplitude << "\n";
-  if (spec.robot_cell) {
-    for (const auto& o : spec.objects)
-      if (o.kind == SceneObjectKind::kRobot) {
-        const Vector2d p = o.path.position(0);
-        toml << "\n[safety]\nhorizon_s = 2.0\nstop_horizon_s = 0.5\n\n[[safety.zone]]\nname = "
-                "\"robot\"\n"
-             << "level = \"stop\"\ncircle = [" << p.x() << ", " << p.y() << ", "
-             << o.arm_length + 0.3
-             << "]\n\n[[safety.zone]]\nname = \"cell\"\nlevel = \"warn\"\ncircle = [" << p.x()
-             << ", " << p.y() << ", " << o.arm_length + 1.2 << "]\n\n"
-             << "# The arm itself: objects whose centre lies here are the robot's own parts.\n"
-             << "[[safety.zone]]\nname = \"arm\"\nlevel = \"ignore\"\ncircle = [" << p.x() << ", "
-             << p.y() << ", " << 0.5 * o.arm_length + 0.35 << "]\n";
-      }
-  }
-  io::write_text_file(dir / "localize.toml", toml.str());
-  nlohmann::json meta{
-      {"name", spec.name},
-      {"description", spec.description},
-      {"fps", spec.fps},
-      {"frames", frames},
-      {"seed", spec.seed},
-      {"camera", {{"height", spec.camera_height}, {"pitch_deg", spec.camera_pitch_deg}}}};
-  io::write_text_file(dir / "scene.json", meta.dump(2) + "\n");
+  io::write_text_file(dir / "localize.toml", localize_toml(spec));
+  io::write_text_file(dir / "scene.json", scene_info(spec, frames).dump(2) + "\n");
   return dir;
 }
 

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "body/kinematics.hpp"
+#include "core/error.hpp"
 #include "evaluation/ground_truth.hpp"
 #include "evaluation/pose_errors.hpp"
 #include "io/atomic_file.hpp"
@@ -104,13 +105,54 @@ TEST(Renderer, DepthOrderAndOcclusion) {
   EXPECT_LT(hand_depth, 2600.0 - 400.0);  // the hand is well in front of the torso
 }
 
-TEST(Corpus, RendersASequenceWithGroundTruth) {
+TEST(CorpusData, SubjectsAndScenesAreReadFromTheirTomlFiles) {
+  const auto subjects = builtin_subjects();
+  ASSERT_EQ(subjects.size(), 4u);
+  EXPECT_EQ(subjects[0].name, "anna");
+  EXPECT_EQ(subjects[0].height_mm, 1680);
+  EXPECT_EQ(subjects[0].skin, Eigen::Vector3f(0.93f, 0.76f, 0.65f));  // the float literals
+  EXPECT_EQ(find_subject("ben").clothing, Clothing::kStripes);
+  EXPECT_EQ(find_subject("chen").print_texture, "starry_night.jpg");
+  EXPECT_TRUE(find_subject("chen").short_sleeves);
+  EXPECT_EQ(find_subject("dara").shirt_second, Subject{}.shirt_second);  // left out: the default
+  EXPECT_THROW(find_subject("eve"), OptionError);
+  // Without the data folder the ETH corridor is left out, the seeds follow the order.
+  const auto scenes = standard_localize_corpus("", 7);
+  ASSERT_EQ(scenes.size(), 4u);
+  EXPECT_EQ(scenes[3].name, "crossing");
+  EXPECT_EQ(scenes[3].seed, 10u);
+  EXPECT_EQ(scenes[3].camera_height, 1.0);
+  const LocalizeSceneSpec& cell = scenes[1];
+  EXPECT_EQ(cell.name, "industry2");
+  EXPECT_TRUE(cell.robot_cell);
+  EXPECT_EQ(cell.camera_height, 4.0);  // the default
+  ASSERT_EQ(cell.objects.size(), 4u);
+  EXPECT_EQ(cell.objects[0].kind, SceneObjectKind::kRobot);
+  EXPECT_EQ(cell.objects[0].period_s, 5.7);
+  EXPECT_EQ(cell.objects[0].arm_length, 1.2);  // the default
+  const SceneObject& worker = cell.objects[2];
+  EXPECT_EQ(worker.kind, SceneObjectKind::kPerson);
+  EXPECT_EQ(worker.radius, 0.22);
+  EXPECT_EQ(worker.path.position(4.0), Eigen::Vector2d(0.9, 3.2));
+  const SceneObject& table = cell.objects[3];
+  EXPECT_EQ(table.radius, Eigen::Vector2d(0.4, 0.3).norm());
+  EXPECT_EQ(table.reflectivity, 0.5);
+}
+
+/// A short, small sequence of the default subject and scene.
+SequenceSpec small_sequence(std::string name, std::string motion, int width, int height,
+                            int frames) {
   SequenceSpec spec;
-  spec.name = "tiny";
-  spec.motion = "wave";
-  spec.width = 160;
-  spec.height = 120;
-  spec.max_frames = 4;
+  spec.name = std::move(name);
+  spec.motion = std::move(motion);
+  spec.width = width;
+  spec.height = height;
+  spec.max_frames = frames;
+  return spec;
+}
+
+TEST(Corpus, RendersASequenceWithGroundTruth) {
+  const SequenceSpec spec = small_sequence("tiny", "wave", 160, 120, 4);
   const fs::path out = fs::temp_directory_path() / "vitruvian_synth_test";
   fs::remove_all(out);
   RenderOptions o;
@@ -130,12 +172,7 @@ TEST(Corpus, RendersASequenceWithGroundTruth) {
 }
 
 TEST(Corpus, TheSameSeedGivesTheSameImages) {
-  SequenceSpec spec;
-  spec.name = "twice";
-  spec.motion = "raise_both";
-  spec.width = 96;
-  spec.height = 72;
-  spec.max_frames = 2;
+  SequenceSpec spec = small_sequence("twice", "raise_both", 96, 72, 2);
   spec.scene.wooden_furniture = true;
   RenderOptions o;
   o.write_mp4 = false;
