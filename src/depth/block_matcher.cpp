@@ -45,9 +45,9 @@ double parabola_offset(double cm, double c0, double cp) {
 
 namespace {
 
-// Rows per band of the parallel cost search: enough for the box filters'
-// overlap (2 radius + 2 shift rows) to stay a small share of the work, few
-// enough for a band per thread at 480 rows.
+// Rows per band of the parallel cost search: each band also filters the
+// 2 (radius + shift) rows around it (10 at the defaults, a fifth more work),
+// and 480 rows still make 10 bands for the threads to share.
 constexpr int kBand = 48;
 
 /// The columns [c0, c1) whose costs band [y0, y1) needs: the masked pixels'
