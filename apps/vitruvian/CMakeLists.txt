@@ -1,4 +1,4 @@
-add_executable(vitruvian main.cpp bench_command.cpp bench_track_command.cpp bench_localize_command.cpp bench_real_command.cpp config_command.cpp evaluate_command.cpp model_command.cpp motion_command.cpp synth_command.cpp track_command.cpp likelihood_command.cpp localize_command.cpp progress.cpp)
+add_executable(vitruvian main.cpp bench_command.cpp bench_track_command.cpp bench_localize_command.cpp bench_real_command.cpp config_command.cpp evaluate_command.cpp model_command.cpp motion_command.cpp synth_command.cpp track_command.cpp likelihood_command.cpp localize_command.cpp progress.cpp results.cpp)
 target_compile_definitions(vitruvian PRIVATE VITRUVIAN_PRESET_DIR="${PROJECT_SOURCE_DIR}/presets")
 target_link_libraries(vitruvian PRIVATE vitruvian::evaluation vitruvian::body vitruvian::synth vitruvian::pose vitruvian::localize vitruvian::io CLI11::CLI11)
 if(VITRUVIAN_BUILD_TESTS)
@@ -155,6 +155,7 @@ if(VITRUVIAN_BUILD_TESTS)
   # docs/results.md and the README's figure table are what scripts/results.py
   # makes of the benchmarks' JSON in docs/bench: never edited by hand.
   find_package(Python3 COMPONENTS Interpreter REQUIRED)
+  include(${CMAKE_CURRENT_SOURCE_DIR}/reliability_tests.cmake)
   add_test(NAME docs.results_match_the_benchmarks_json
            COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/results.py --check)
 endif()

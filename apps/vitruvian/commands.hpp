@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "body/model.hpp"
 #include "core/error.hpp"
@@ -20,14 +21,20 @@ inline body::BodyModel load_model_or_default(const std::string& path) {
   return path.empty() ? body::BodyModel::generic_adult() : body::BodyModel::load(path);
 }
 
-/// Creates the --out folder before any work, or throws OptionError("--out", why).
-inline void make_output_dir(const std::filesystem::path& out) {
-  std::error_code ec;
-  std::filesystem::create_directories(out, ec);
-  if (ec || !std::filesystem::is_directory(out))
-    throw OptionError("--out", "cannot create folder '" + out.string() +
-                                   "': " + (ec ? ec.message() : std::string("not a folder")));
-}
+/// Creates the --out folder before any work, or throws OptionError("--out",
+/// why): a file of that name, a folder that cannot be created or written.
+void make_output_dir(const std::filesystem::path& out);
+
+/// Before a run's first result: every one of `files` may be written
+/// (io::check_output_path), and the previous run's files of those names are
+/// removed, so that a folder never holds one run's poses beside another's
+/// video (docs/reliability.md, "Outputs and interruptions").
+void start_results(const std::vector<std::filesystem::path>& files);
+
+/// The exit status of a long run whose results are all written: 128 + the
+/// signal that stopped it (a line on stderr says so), an Error when the input
+/// ended early (`ended`, from io::FrameSource::ended_early), else 0.
+int finish_status(int signal, const std::string& ended, const std::string& input, int frames);
 
 /// --config FILE and --preset NAME (thesis-accuracy, thesis-speed, realtime)
 /// on a tracking command, and --print-config, which prints the resulting

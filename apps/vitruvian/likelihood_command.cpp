@@ -51,14 +51,15 @@ void save_heat_map(const std::filesystem::path& path, const cv::Mat& surface,
   cv::Mat canvas(color.rows + 30, color.cols, CV_8UC3, cv::Scalar(255, 255, 255));
   color.copyTo(canvas(cv::Rect(0, 30, color.cols, color.rows)));
   cv::putText(canvas, title, {5, 20}, cv::FONT_HERSHEY_SIMPLEX, 0.45, {0, 0, 0}, 1, cv::LINE_AA);
-  io::write_atomically(path, [&](const std::filesystem::path& tmp) {
-    if (!cv::imwrite(tmp.string(), canvas)) throw FileError(path.string(), "cannot write PNG");
-  });
+  io::write_image(path, canvas);
 }
 
 int run_likelihood(const LikelihoodArgs& a) {
   if (a.dofs.size() != 2) throw OptionError("--dofs", "needs exactly two degrees of freedom");
   const int d0 = dof_index(a.dofs[0]), d1 = dof_index(a.dofs[1]);
+  if (d0 == d1)
+    throw OptionError("--dofs",
+                      "needs two different degrees of freedom, not '" + a.dofs[0] + "' twice");
   std::vector<int> limbs;
   for (const auto& l : a.limbs) limbs.push_back(limb_index(l));
   const auto model = load_model_or_default(a.model);

@@ -14,6 +14,7 @@
 
 #include "commands.hpp"
 #include "core/error.hpp"
+#include "core/stop_signal.hpp"
 #include "core/timing.hpp"
 #include "depth/block_matcher.hpp"
 #include "depth/disparity.hpp"
@@ -21,6 +22,8 @@
 #include "io/atomic_file.hpp"
 #include "io/cv_storage.hpp"
 #include "io/frame_source.hpp"
+#include "io/jsonl_writer.hpp"
+#include "io/video_writer.hpp"
 #include "localize/pipeline.hpp"
 #include "progress.hpp"
 
@@ -99,6 +102,298 @@ std::string describe_ground(const depth::GroundPlane& g,
   return s;
 }
 
+/// The inputs, all opened and counted before the first frame is processed.
+struct LocalizeInputs {
+  std::unique_ptr<io::FrameSource> left, right;
+  std::vector<fs::path> depth_files, amp_files, cloud_files;
+  std::optional<depth::DepthCamera> camera;  ///< --depth's
+  int total = 0;
+  std::string describe(const LocalizeArgs& a) const {
+    return !a.stereo.empty()  ? a.stereo[0] + " " + a.stereo[1]
+           : !a.depth.empty() ? a.depth
+                              : a.cloud;
+  }
+};
+
+LocalizeInputs open_inputs(const LocalizeArgs& a, localize::LocalizeConfig& cfg) {
+  LocalizeInputs in;
+  if (!a.stereo.empty()) {
+    in.left = io::open_frames(a.stereo[0]);
+    in.right = io::open_frames(a.stereo[1]);
+    if (in.left->count() >= 0 && in.right->count() >= 0 && in.left->count() != in.right->count())
+      throw OptionError("--stereo", "left and right inputs have different lengths (" +
+                                        std::to_string(in.left->count()) + " and " +
+                                        std::to_string(in.right->count()) + " frames)");
+    if (in.left->fps() > 0) cfg.fps = in.left->fps();
+    in.total = in.left->count();
+  } else if (!a.depth.empty()) {
+    in.depth_files = files_in(a.depth, {".png"}, "--depth");
+    if (!a.amplitude.empty()) {
+      in.amp_files = files_in(a.amplitude, {".png"}, "--amplitude");
+      if (in.amp_files.size() != in.depth_files.size())
+        throw OptionError("--amplitude",
+                          "has " + std::to_string(in.amp_files.size()) + " images for " +
+                              std::to_string(in.depth_files.size()) + " depth images");
+    }
+    if (a.camera.empty())
+      throw OptionError("--camera", "is required with --depth (the depth camera's intrinsics)");
+    in.camera = depth::DepthCamera::load(a.camera);
+    in.total = static_cast<int>(in.depth_files.size());
+  } else {
+    in.cloud_files = files_in(a.cloud, {".pcd", ".ply"}, "--cloud");
+    in.total = static_cast<int>(in.cloud_files.size());
+  }
+  if (a.fps > 0) cfg.fps = a.fps;
+  return in;
+}
+
+localize::LocalizePipeline make_pipeline(const LocalizeArgs& a, const LocalizeInputs& in,
+                                         const localize::LocalizeConfig& cfg, const fs::path& out) {
+  if (!a.stereo.empty()) {
+    const auto rig = load_rig(a, out);
+    auto pipe = localize::LocalizePipeline::stereo(cfg, rig);
+    const auto& work = pipe.stereo_rig();
+    std::printf(
+        "Stereo: rectified focal %.2f px, baseline %.4f m at %dx%d; working at %dx%d "
+        "(focal %.2f px)\n",
+        rig.focal(), rig.baseline(), rig.size().width, rig.size().height,
+        work.rectified_size().width, work.rectified_size().height, work.focal());
+    return pipe;
+  }
+  if (in.camera) return localize::LocalizePipeline::depth_camera(cfg, *in.camera);
+  return localize::LocalizePipeline::clouds(cfg);
+}
+
+void set_reference(const LocalizeArgs& a, localize::LocalizePipeline& pipe) {
+  if (a.reference.empty()) return;
+  if (!a.cloud.empty()) throw OptionError("--reference", "is for --stereo and --depth input");
+  if (!a.stereo.empty() && a.reference.size() != 2)
+    throw OptionError("--reference", "takes LEFT RIGHT images with --stereo");
+  if (!a.stereo.empty())
+    pipe.set_reference(io::read_image(a.reference[0], cv::IMREAD_COLOR),
+                       io::read_image(a.reference[1], cv::IMREAD_COLOR));
+  else
+    pipe.set_reference(depth::read_depth_png(a.reference[0]),
+                       a.reference.size() > 1 ? depth::read_amplitude(a.reference[1]) : cv::Mat());
+}
+
+/// --start-frame: the frames before it are read and dropped (a camera's auto
+/// exposure settling, a scene not yet set up).
+void skip_start(const LocalizeArgs& a, LocalizeInputs& in) {
+  if (a.start_frame <= 0) return;
+  if (in.left) {
+    cv::Mat l, r;
+    for (int i = 0; i < a.start_frame; ++i)
+      if (!in.left->read(l) || !in.right->read(r))
+        throw OptionError("--start-frame",
+                          "is beyond the input's " + std::to_string(i) + " frames");
+  } else {
+    auto& files = !in.depth_files.empty() ? in.depth_files : in.cloud_files;
+    if (static_cast<std::size_t>(a.start_frame) >= files.size())
+      throw OptionError("--start-frame",
+                        "is beyond the input's " + std::to_string(files.size()) + " frames");
+    files.erase(files.begin(), files.begin() + a.start_frame);
+    if (!in.amp_files.empty())
+      in.amp_files.erase(in.amp_files.begin(), in.amp_files.begin() + a.start_frame);
+  }
+  if (in.total > 0) in.total = std::max(0, in.total - a.start_frame);
+}
+
+/// Frame n through the pipeline, and the image its overlay is drawn on
+/// (none without video); false at the input's end.
+bool process_next(const LocalizeArgs& a, LocalizeInputs& in, localize::LocalizePipeline& pipe,
+                  int n, localize::LocalizeFrame& f, cv::Mat& image) {
+  if (in.left) {
+    cv::Mat l, r;
+    const bool okl = in.left->read(l), okr = in.right->read(r);
+    if (okl != okr)
+      throw OptionError("--stereo",
+                        "left and right inputs have different lengths (one ended at "
+                        "frame " +
+                            std::to_string(n) + ")");
+    if (!okl) return false;
+    f = pipe.process_stereo(l, r);
+    if (!a.no_video) image = pipe.rectified_left().clone();
+  } else if (!in.depth_files.empty()) {
+    if (n >= static_cast<int>(in.depth_files.size())) return false;
+    const fs::path& file = in.depth_files[static_cast<std::size_t>(n)];
+    const cv::Mat d = depth::read_depth_png(file);
+    if (d.cols != in.camera->width || d.rows != in.camera->height)
+      throw FileError(file.string(), "is " + std::to_string(d.cols) + "x" + std::to_string(d.rows) +
+                                         ", the camera (--camera " + a.camera + ") is " +
+                                         std::to_string(in.camera->width) + "x" +
+                                         std::to_string(in.camera->height));
+    const cv::Mat amp = in.amp_files.empty()
+                            ? cv::Mat()
+                            : depth::read_amplitude(in.amp_files[static_cast<std::size_t>(n)]);
+    f = pipe.process_depth(d, amp);
+    if (!a.no_video) {
+      cv::Mat vis;
+      cv::Mat(d * (255.0 / 8.0)).convertTo(vis, CV_8U);
+      cv::applyColorMap(vis, image, cv::COLORMAP_BONE);
+    }
+  } else {
+    if (n >= static_cast<int>(in.cloud_files.size())) return false;
+    f = pipe.process_cloud(depth::read_cloud(in.cloud_files[static_cast<std::size_t>(n)]));
+  }
+  return true;
+}
+
+/// process_next, with every error naming the file (or video frame) it is
+/// about: the pipeline's own know only "the left image", "a cloud".
+bool process_frame(const LocalizeArgs& a, LocalizeInputs& in, localize::LocalizePipeline& pipe,
+                   int n, localize::LocalizeFrame& f, cv::Mat& image) {
+  const auto origin = [&] {
+    if (in.left) return a.stereo[0] + " and " + a.stereo[1] + ", frame " + std::to_string(n);
+    const auto& files = !in.depth_files.empty() ? in.depth_files : in.cloud_files;
+    return files[static_cast<std::size_t>(n)].string();
+  };
+  try {
+    return process_next(a, in, pipe, n, f, image);
+  } catch (const OptionError&) {
+    throw;
+  } catch (const FileError& e) {
+    std::error_code ec;
+    if (fs::exists(e.path(), ec)) throw;
+    const std::string what = e.what();
+    throw FileError(origin(), e.path() + " " + what.substr(what.find("': ") + 3));
+  } catch (const Error& e) {
+    throw FileError(origin(), e.what());
+  }
+}
+
+/// The run's results: objects.jsonl streams (every frame appended and
+/// flushed); the videos and localize.toml are put into place at the end.
+struct LocalizeResults {
+  fs::path out;
+  std::unique_ptr<io::JsonLinesWriter> objects;
+  io::VideoWriter top, overlay;
+  std::map<int, std::vector<Eigen::Vector2d>> trails;
+  std::vector<std::vector<evaluation::EstimatedObject>> estimates;
+  // The top view's window: the floor the sensor sees, once a floor is known;
+  // frames before it wait.
+  std::optional<cv::Rect2d> extent;
+  std::vector<localize::LocalizeFrame> waiting;
+  double ms_sum = 0;
+  int stops = 0, warns = 0;
+};
+
+LocalizeResults open_results(const LocalizeArgs& a, const localize::LocalizeConfig& cfg,
+                             const std::string& input) {
+  LocalizeResults r;
+  r.out = a.out;
+  std::vector<fs::path> files = {r.out / "objects.jsonl", r.out / "localize.toml"};
+  if (!a.no_video) files.insert(files.end(), {r.out / "topview.mp4", r.out / "overlay.mp4"});
+  start_results(files);
+  r.objects = std::make_unique<io::JsonLinesWriter>(r.out / "objects.jsonl");
+  r.objects->write(nlohmann::json{{"vitruvian", "localize"},
+                                  {"input", input},
+                                  {"config", a.config},
+                                  {"fps", cfg.fps},
+                                  {"use_velocity", cfg.use_velocity}});
+  return r;
+}
+
+void write_videos(const LocalizeArgs& a, const localize::LocalizeConfig& cfg,
+                  const localize::LocalizePipeline& pipe, LocalizeResults& r,
+                  const localize::LocalizeFrame& f, cv::Mat& image) {
+  if (!r.extent && (pipe.ground() || !a.cloud.empty()))
+    r.extent = pipe.floor_extent(cv::Rect2d(-4.0, 0.0, 8.0, 8.0));
+  r.waiting.push_back(f);
+  for (std::size_t i = 0; r.extent && i < r.waiting.size(); ++i) {
+    const cv::Mat top = localize::draw_top_view(r.waiting[i], r.trails, cfg.safety, *r.extent);
+    if (!r.top.is_open()) r.top = io::VideoWriter(r.out / "topview.mp4", cfg.fps, top.size());
+    r.top.write(top);
+  }
+  if (r.extent) r.waiting.clear();
+  if (image.empty()) return;
+  localize::draw_overlay(image, f, pipe);
+  // A 176x144 depth image is shown three times larger.
+  if (!a.depth.empty()) cv::resize(image, image, {}, 3.0, 3.0, cv::INTER_NEAREST);
+  if (!r.overlay.is_open())
+    r.overlay = io::VideoWriter(r.out / "overlay.mp4", cfg.fps, image.size());
+  r.overlay.write(image);
+}
+
+void write_frame(const LocalizeArgs& a, const localize::LocalizeConfig& cfg,
+                 const localize::LocalizePipeline& pipe, LocalizeResults& r, int n,
+                 const localize::LocalizeFrame& f, cv::Mat& image, bool single) {
+  r.ms_sum += n > 0 || single ? f.ms_total : 0.0;
+  r.stops += f.safety.state == localize::SafetyState::kStop;
+  r.warns += f.safety.state == localize::SafetyState::kWarn;
+  r.objects->write(localize::frame_record(f));
+  if (a.write_clouds) {
+    char name[32];
+    std::snprintf(name, sizeof name, "%06d.ply", n);
+    depth::write_ply(r.out / "clouds" / name, f.world);
+  }
+  std::vector<evaluation::EstimatedObject> est;
+  for (const auto& o : f.objects) {
+    r.trails[o.id].push_back(o.position);
+    est.push_back({o.id, o.position});
+  }
+  r.estimates.push_back(std::move(est));
+  if (!a.no_video) write_videos(a, cfg, pipe, r, f, image);
+}
+
+/// Told once the floor is fixed (stereo: after the frame that fixed it, the
+/// first whose disparity search it set).
+void tell_ground(const localize::LocalizeConfig& cfg, const localize::LocalizePipeline& pipe) {
+  std::printf("Ground plane: %s\n",
+              describe_ground(*pipe.ground(), pipe.ground_estimate()).c_str());
+  if (const auto range = pipe.disparity_range())
+    std::printf("Disparity search: %d to %d px (the band %.2f to %.2f m above the floor)\n",
+                range->lo, range->hi, cfg.scene.min_height, cfg.scene.max_height);
+}
+
+/// Closes every result; the summary lines.
+void finish_results(const LocalizeArgs& a, const localize::LocalizePipeline& pipe,
+                    LocalizeResults& r, int n, int sig) {
+  // The run's config with the floor it used: the next run can start from it.
+  const std::string config_text = a.config.empty() ? std::string() : io::read_text_file(a.config);
+  io::write_text_file(
+      r.out / "localize.toml",
+      localize::with_ground(
+          config_text, *pipe.ground(),
+          "The floor of this run: " + describe_ground(*pipe.ground(), pipe.ground_estimate())));
+  std::string videos;
+  for (io::VideoWriter* v : {&r.top, &r.overlay})
+    if (v->is_open()) {
+      v->commit();
+      videos += ", " + v->path().string();
+    }
+  r.objects->finish(
+      {{"frames", n},
+       {"interrupted", sig ? nlohmann::json(stop_signal_name(sig)) : nlohmann::json(nullptr)}});
+  if (n == 1)
+    std::printf(
+        "Localized 1 frame (detection: no second frame to confirm objects in%s): "
+        "%.1f ms, %zu objects, safety: %s\n",
+        a.reference.empty() ? ", no background to tell the static scene by" : "", r.ms_sum,
+        r.trails.size(),
+        r.warns + r.stops == 0 ? "clear"
+        : r.stops              ? "STOP"
+                               : "WARN");
+  else
+    std::printf(
+        "Localized %d frames: %.1f ms per frame, %zu objects seen, safety: %d WARN, %d "
+        "STOP frames\n",
+        n, r.ms_sum / (n - 1), r.trails.size(), r.warns, r.stops);
+  std::printf("Wrote %s, %s%s\n", r.objects->path().string().c_str(),
+              (r.out / "localize.toml").string().c_str(), videos.c_str());
+}
+
+void print_scores(const std::string& gt,
+                  const std::vector<std::vector<evaluation::GroundObject>>& truth,
+                  const LocalizeResults& r) {
+  const auto s = evaluation::score_localization(truth, r.estimates);
+  std::printf("Against %s: MOTA %.3f, MOTP %.1f cm, %d identity switches\n", gt.c_str(), s.mota,
+              s.motp_cm, s.id_switches);
+  for (const auto& [id, o] : s.objects)
+    std::printf("  %-9s %3d: RMSE %6.1f cm, tracked %5.1f %% of %d frames\n", o.kind.c_str(), id,
+                o.rmse_cm, o.tracked_pct, o.frames);
+}
+
 int run_localize(const LocalizeArgs& a) {
   const int inputs = (!a.stereo.empty()) + (!a.depth.empty()) + (!a.cloud.empty());
   if (inputs != 1) throw OptionError("--stereo", "give exactly one of --stereo, --depth, --cloud");
@@ -108,253 +403,54 @@ int run_localize(const LocalizeArgs& a) {
   const fs::path out(a.out);
   make_output_dir(out);
   if (a.write_clouds) make_output_dir(out / "clouds");
-
-  // Sources: all opened and counted before the first frame is processed.
-  std::unique_ptr<io::FrameSource> left, right;
-  std::vector<fs::path> depth_files, amp_files, cloud_files;
-  int total = 0;
-  if (!a.stereo.empty()) {
-    left = io::open_frames(a.stereo[0]);
-    right = io::open_frames(a.stereo[1]);
-    if (left->count() >= 0 && right->count() >= 0 && left->count() != right->count())
-      throw OptionError("--stereo", "left and right inputs have different lengths (" +
-                                        std::to_string(left->count()) + " and " +
-                                        std::to_string(right->count()) + " frames)");
-    if (left->fps() > 0) cfg.fps = left->fps();
-    total = left->count();
-  } else if (!a.depth.empty()) {
-    depth_files = files_in(a.depth, {".png"}, "--depth");
-    if (!a.amplitude.empty()) {
-      amp_files = files_in(a.amplitude, {".png"}, "--amplitude");
-      if (amp_files.size() != depth_files.size())
-        throw OptionError("--amplitude", "has " + std::to_string(amp_files.size()) +
-                                             " images for " + std::to_string(depth_files.size()) +
-                                             " depth images");
-    }
-    if (a.camera.empty())
-      throw OptionError("--camera", "is required with --depth (the depth camera's intrinsics)");
-    total = static_cast<int>(depth_files.size());
-  } else {
-    cloud_files = files_in(a.cloud, {".pcd", ".ply"}, "--cloud");
-    total = static_cast<int>(cloud_files.size());
-  }
-  if (a.fps > 0) cfg.fps = a.fps;
+  LocalizeInputs in = open_inputs(a, cfg);
   // One frame (a single cloud or image pair): detection, as there is no second
-  // frame to confirm a track in.
-  const bool single = total == 1 || a.max_frames == 1;
-  // Nor a background to learn: without --reference everything in the band counts.
+  // frame to confirm a track in; nor a background to learn: without
+  // --reference everything in the band counts.
+  const bool single = in.total == 1 || a.max_frames == 1;
   if (single) cfg.tracker_confirm_s = 0;
   if (single && a.reference.empty()) cfg.scene.background = false;
   if (!a.reference.empty() && !cfg.scene.background)
     throw OptionError("--reference", "needs background masking on ([scene] background = true)");
-  std::optional<localize::LocalizePipeline> made;
-  if (!a.stereo.empty()) {
-    const auto rig = load_rig(a, out);
-    made = localize::LocalizePipeline::stereo(cfg, rig);
-    const auto& work = made->stereo_rig();
-    std::printf("Stereo: rectified focal %.2f px, baseline %.4f m at %dx%d; working at %dx%d "
-                "(focal %.2f px)\n",
-                rig.focal(), rig.baseline(), rig.size().width, rig.size().height,
-                work.rectified_size().width, work.rectified_size().height, work.focal());
-  } else if (!a.depth.empty()) {
-    made = localize::LocalizePipeline::depth_camera(cfg, depth::DepthCamera::load(a.camera));
-  } else {
-    made = localize::LocalizePipeline::clouds(cfg);
-  }
-  auto& pipe = *made;
-  if (a.max_frames > 0 && (total < 0 || total > a.max_frames)) total = a.max_frames;
-  if (!a.reference.empty()) {
-    if (!a.cloud.empty()) throw OptionError("--reference", "is for --stereo and --depth input");
-    if (!a.stereo.empty() && a.reference.size() != 2)
-      throw OptionError("--reference", "takes LEFT RIGHT images with --stereo");
-    if (!a.stereo.empty())
-      pipe.set_reference(io::read_image(a.reference[0], cv::IMREAD_COLOR),
-                         io::read_image(a.reference[1], cv::IMREAD_COLOR));
-    else
-      pipe.set_reference(
-          depth::read_depth_png(a.reference[0]),
-          a.reference.size() > 1 ? depth::read_amplitude(a.reference[1]) : cv::Mat());
-  }
-
+  localize::LocalizePipeline pipe = make_pipeline(a, in, cfg, out);
+  if (a.max_frames > 0 && (in.total < 0 || in.total > a.max_frames)) in.total = a.max_frames;
+  set_reference(a, pipe);
   std::optional<std::vector<std::vector<evaluation::GroundObject>>> truth;
   if (!a.gt.empty())
     truth = evaluation::read_localize_truth(a.gt, a.stereo.empty() ? "tof" : "stereo");
+  skip_start(a, in);
+  LocalizeResults res = open_results(a, cfg, in.describe(a));
 
-  cv::VideoWriter top_video, overlay_video;
-  const fs::path top_tmp = out / ".topview.partial.mp4", overlay_tmp = out / ".overlay.partial.mp4";
-  std::ostringstream jsonl;
-  jsonl << nlohmann::json{{"vitruvian", "localize"},
-                          {"input", !a.stereo.empty()  ? a.stereo[0] + " " + a.stereo[1]
-                                    : !a.depth.empty() ? a.depth
-                                                       : a.cloud},
-                          {"config", a.config},
-                          {"fps", cfg.fps},
-                          {"use_velocity", cfg.use_velocity}}
-               .dump()
-        << "\n";
-  // --start-frame: the frames before it are read and dropped (a camera's
-  // auto exposure settling, a scene not yet set up).
-  if (a.start_frame > 0) {
-    if (left) {
-      cv::Mat l, r;
-      for (int i = 0; i < a.start_frame; ++i)
-        if (!left->read(l) || !right->read(r))
-          throw OptionError("--start-frame", "is beyond the input's " + std::to_string(i) +
-                                                 " frames");
-    } else {
-      auto& files = !depth_files.empty() ? depth_files : cloud_files;
-      if (static_cast<std::size_t>(a.start_frame) >= files.size())
-        throw OptionError("--start-frame", "is beyond the input's " +
-                                               std::to_string(files.size()) + " frames");
-      files.erase(files.begin(), files.begin() + a.start_frame);
-      if (!amp_files.empty()) amp_files.erase(amp_files.begin(), amp_files.begin() + a.start_frame);
-    }
-    if (total > 0) total = std::max(0, total - a.start_frame);
-  }
-  std::map<int, std::vector<Eigen::Vector2d>> trails;
-  std::vector<std::vector<evaluation::EstimatedObject>> estimates;
+  install_stop_signals();
   bool ground_told = false;
   Progress progress(!a.no_progress);
-  // The top view's window: the floor the sensor sees, once a floor is known.
-  std::optional<cv::Rect2d> extent;
-  std::vector<localize::LocalizeFrame> waiting;
-  double ms_sum = 0;
-  int n = 0, stops = 0, warns = 0;
-  for (;; ++n) {
-    if (a.max_frames > 0 && n >= a.max_frames) break;
+  int n = 0;
+  for (; (a.max_frames == 0 || n < a.max_frames) && !stop_signal(); ++n) {
     localize::LocalizeFrame f;
     cv::Mat image;
-    if (left) {
-      cv::Mat l, r;
-      const bool okl = left->read(l), okr = right->read(r);
-      if (okl != okr)
-        throw OptionError("--stereo",
-                          "left and right inputs have different lengths (one ended at frame " +
-                              std::to_string(n) + ")");
-      if (!okl) break;
-      f = pipe.process_stereo(l, r);
-      if (!a.no_video) image = pipe.rectified_left().clone();
-    } else if (!depth_files.empty()) {
-      if (n >= static_cast<int>(depth_files.size())) break;
-      const cv::Mat d = depth::read_depth_png(depth_files[static_cast<std::size_t>(n)]);
-      const cv::Mat amp = amp_files.empty()
-                              ? cv::Mat()
-                              : depth::read_amplitude(amp_files[static_cast<std::size_t>(n)]);
-      f = pipe.process_depth(d, amp);
-      if (!a.no_video) {
-        cv::Mat vis;
-        cv::Mat(d * (255.0 / 8.0)).convertTo(vis, CV_8U);
-        cv::applyColorMap(vis, image, cv::COLORMAP_BONE);
-      }
-    } else {
-      if (n >= static_cast<int>(cloud_files.size())) break;
-      f = pipe.process_cloud(depth::read_cloud(cloud_files[static_cast<std::size_t>(n)]));
-    }
-    // Told once the floor is fixed (stereo: after the frame that fixed it,
-    // the first whose disparity search it set).
+    if (!process_frame(a, in, pipe, n, f, image)) break;
     if (!ground_told && !cfg.ground() && pipe.ground_estimate() &&
         (n >= cfg.scene.ground_search.frames || !a.cloud.empty() || !a.depth.empty())) {
       progress.finish();
-      std::printf("Ground plane: %s\n",
-                  describe_ground(*pipe.ground(), pipe.ground_estimate()).c_str());
-      if (const auto range = pipe.disparity_range())
-        std::printf("Disparity search: %d to %d px (the band %.2f to %.2f m above the floor)\n",
-                    range->lo, range->hi, cfg.scene.min_height, cfg.scene.max_height);
+      tell_ground(cfg, pipe);
       ground_told = true;
     }
-    ms_sum += n > 0 || single ? f.ms_total : 0.0;
-    stops += f.safety.state == localize::SafetyState::kStop;
-    warns += f.safety.state == localize::SafetyState::kWarn;
-    jsonl << localize::frame_record(f).dump() << "\n";
-    if (a.write_clouds) {
-      char name[32];
-      std::snprintf(name, sizeof name, "%06d.ply", n);
-      depth::write_ply(out / "clouds" / name, f.world);
-    }
-    std::vector<evaluation::EstimatedObject> est;
-    for (const auto& o : f.objects) {
-      trails[o.id].push_back(o.position);
-      est.push_back({o.id, o.position});
-    }
-    estimates.push_back(std::move(est));
-    if (!a.no_video) {
-      // The top view's window is the floor the sensor sees: frames before a
-      // floor is known (nothing placed yet) wait for it.
-      if (!extent && (pipe.ground() || !a.cloud.empty()))
-        extent = pipe.floor_extent(cv::Rect2d(-4.0, 0.0, 8.0, 8.0));
-      waiting.push_back(f);
-      for (std::size_t i = 0; extent && i < waiting.size(); ++i) {
-        const cv::Mat top = localize::draw_top_view(waiting[i], trails, cfg.safety, *extent);
-        if (!top_video.isOpened()) {
-          top_video.open(top_tmp.string(), cv::VideoWriter::fourcc('m', 'p', '4', 'v'), cfg.fps,
-                         top.size());
-          if (!top_video.isOpened())
-            throw FileError((out / "topview.mp4").string(), "cannot open an MP4 writer");
-        }
-        top_video.write(top);
-      }
-      if (extent) waiting.clear();
-      if (!image.empty()) {
-        localize::draw_overlay(image, f, pipe);
-        // A 176x144 depth image is shown three times larger.
-        if (!depth_files.empty()) cv::resize(image, image, {}, 3.0, 3.0, cv::INTER_NEAREST);
-        if (!overlay_video.isOpened()) {
-          overlay_video.open(overlay_tmp.string(), cv::VideoWriter::fourcc('m', 'p', '4', 'v'),
-                             cfg.fps, image.size());
-          if (!overlay_video.isOpened())
-            throw FileError((out / "overlay.mp4").string(), "cannot open an MP4 writer");
-        }
-        overlay_video.write(image);
-      }
-    }
-    progress.update("localize", n + 1, total > 0 ? total : n + 1);
+    write_frame(a, cfg, pipe, res, n, f, image, single);
+    progress.update("localize", n + 1, in.total > 0 ? in.total : n + 1);
   }
   progress.finish();
   if (n == 0) throw OptionError("input", "holds no frame");
   if (!pipe.ground())
-    throw Error("ground plane: none found in the " + std::to_string(n) +
-                " frames (give [ground] in the configuration)");
+    throw Error("ground plane: none found in the " + std::to_string(n) + " frames of " +
+                in.describe(a) + " (give [ground] in the configuration)");
   if (!ground_told && !cfg.ground() && pipe.ground_estimate())  // fewer frames than the search
-    std::printf("Ground plane: %s\n", describe_ground(*pipe.ground(), pipe.ground_estimate()).c_str());
-  io::write_text_file(out / "objects.jsonl", jsonl.str());
-  // The run's config with the floor it used: the next run can start from it.
-  const std::string config_text = a.config.empty() ? std::string() : io::read_text_file(a.config);
-  io::write_text_file(out / "localize.toml",
-                      localize::with_ground(config_text, *pipe.ground(),
-                                            "The floor of this run: " +
-                                                describe_ground(*pipe.ground(),
-                                                                pipe.ground_estimate())));
-  std::string videos;
-  if (top_video.isOpened()) {
-    top_video.release();
-    fs::rename(top_tmp, out / "topview.mp4");
-    videos += ", " + (out / "topview.mp4").string();
-  }
-  if (overlay_video.isOpened()) {
-    overlay_video.release();
-    fs::rename(overlay_tmp, out / "overlay.mp4");
-    videos += ", " + (out / "overlay.mp4").string();
-  }
-  if (n == 1)
-    std::printf("Localized 1 frame (detection: no second frame to confirm objects in%s): "
-                "%.1f ms, %zu objects, safety: %s\n",
-                a.reference.empty() ? ", no background to tell the static scene by" : "",
-                ms_sum, trails.size(), warns + stops == 0 ? "clear" : stops ? "STOP" : "WARN");
-  else
-    std::printf("Localized %d frames: %.1f ms per frame, %zu objects seen, safety: %d WARN, %d "
-                "STOP frames\n",
-                n, ms_sum / (n - 1), trails.size(), warns, stops);
-  if (truth) {
-    const auto s = evaluation::score_localization(*truth, estimates);
-    std::printf("Against %s: MOTA %.3f, MOTP %.1f cm, %d identity switches\n", a.gt.c_str(), s.mota,
-                s.motp_cm, s.id_switches);
-    for (const auto& [id, o] : s.objects)
-      std::printf("  %-9s %3d: RMSE %6.1f cm, tracked %5.1f %% of %d frames\n", o.kind.c_str(), id,
-                  o.rmse_cm, o.tracked_pct, o.frames);
-  }
-  std::printf("Wrote %s, %s%s\n", (out / "objects.jsonl").string().c_str(),
-              (out / "localize.toml").string().c_str(), videos.c_str());
-  return 0;
+    std::printf("Ground plane: %s\n",
+                describe_ground(*pipe.ground(), pipe.ground_estimate()).c_str());
+  const int sig = stop_signal();
+  finish_results(a, pipe, res, n, sig);
+  if (truth) print_scores(a.gt, *truth, res);
+  const std::string ended = sig || !in.left ? std::string() : in.left->ended_early();
+  return finish_status(sig, ended, in.describe(a), n);
 }
 
 struct DisparityArgs {
@@ -364,6 +460,12 @@ struct DisparityArgs {
 };
 
 int run_disparity(const DisparityArgs& a) {
+  const fs::path png = fs::path(a.out).replace_extension(".png");
+  if (png == fs::path(a.out))
+    throw OptionError("--out",
+                      "names the PFM; the colour PNG is written beside it under the "
+                      "same name with .png (give e.g. '" +
+                          fs::path(a.out).replace_extension(".pfm").string() + "')");
   const cv::Mat l = io::read_image(a.left, cv::IMREAD_GRAYSCALE),
                 r = io::read_image(a.right, cv::IMREAD_GRAYSCALE);
   if (l.size() != r.size())
@@ -372,6 +474,7 @@ int run_disparity(const DisparityArgs& a) {
                                  std::to_string(l.rows));
   cv::Mat truth;
   if (!a.gt.empty()) truth = depth::read_disparity_truth(a.gt, a.gt_scale);
+  start_results({a.out, png});
   const auto t0 = std::chrono::steady_clock::now();
   cv::Mat d;
   if (a.method == "block") {
@@ -390,11 +493,7 @@ int run_disparity(const DisparityArgs& a) {
   }
   const double ms = ms_since(t0);
   depth::write_pfm(a.out, d);
-  fs::path png = fs::path(a.out).replace_extension(".png");
-  io::write_atomically(png, [&](const fs::path& tmp) {
-    if (!cv::imwrite(tmp.string(), depth::colorize_disparity(d, a.max_disparity)))
-      throw FileError(png.string(), "cannot be written");
-  });
+  io::write_image(png, depth::colorize_disparity(d, a.max_disparity));
   std::printf("%s: %dx%d, %.1f ms -> %s, %s\n", a.method.c_str(), d.cols, d.rows, ms, a.out.c_str(),
               png.string().c_str());
   if (!truth.empty()) {

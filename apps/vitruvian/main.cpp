@@ -1,5 +1,6 @@
 // vitruvian: one binary, one subcommand per job.
 #include <CLI/CLI.hpp>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
@@ -7,6 +8,37 @@
 
 #include "commands.hpp"
 #include "core/error.hpp"
+
+namespace {
+
+/// One rule for every number on the command line, whatever its range check:
+/// a FLOAT option must be finite (CLI11's ranges let NaN through, as every
+/// comparison with NaN is false) and a UINT option must not be negative
+/// (CLI11 would wrap -1 to 2^64 - 1).
+void guard_numeric_options(CLI::App& app) {
+  for (CLI::Option* opt : app.get_options()) {
+    const std::string type = opt->get_type_name();
+    if (type.rfind("FLOAT", 0) == 0)
+      opt->check(CLI::Validator(
+          [](std::string& v) {
+            char* end = nullptr;
+            const double x = std::strtod(v.c_str(), &end);
+            return end != v.c_str() && !std::isfinite(x) ? "must be a finite number, not " + v
+                                                         : std::string();
+          },
+          ""));
+    else if (type.rfind("UINT", 0) == 0)
+      opt->check(CLI::Validator(
+          [](std::string& v) {
+            return v.find('-') != std::string::npos ? "must be >= 0, not " + v : std::string();
+          },
+          ""));
+  }
+  for (CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; }))
+    guard_numeric_options(*sub);
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   // One clear error line per failure: OpenCV's and FFmpeg's own log lines
@@ -28,6 +60,7 @@ int main(int argc, char** argv) {
   vitruvian::app::register_track(app, action);
   vitruvian::app::register_likelihood(app, action);
   vitruvian::app::register_localize(app, action);
+  guard_numeric_options(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

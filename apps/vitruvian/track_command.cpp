@@ -13,14 +13,16 @@
 #include "body/validity.hpp"
 #include "commands.hpp"
 #include "core/error.hpp"
+#include "core/stop_signal.hpp"
 #include "evaluation/ground_truth.hpp"
 #include "io/atomic_file.hpp"
+#include "io/jsonl_writer.hpp"
 #include "io/video_writer.hpp"
 #include "pose/auto_tracker.hpp"
 #include "pose/frame_record.hpp"
 #include "pose/keypoint_init.hpp"
-#include "pose/video_run.hpp"
 #include "pose/tracker_config.hpp"
+#include "pose/video_run.hpp"
 #include "progress.hpp"
 
 namespace vitruvian::app {
@@ -78,24 +80,24 @@ std::string start_run(const TrackArgs& a, const InitFiles& files, pose::VideoRun
   const auto* entry = seq.at(a.start_frame);
   if (!entry && seq.frames.size() == 1) entry = &seq.keypoints.front();
   if (!entry)
-    throw FileError(a.init_keypoints, "has no frame " + std::to_string(a.start_frame) +
-                                          " (the first frame tracked)");
+    throw FileError(a.init_keypoints,
+                    "has no frame " + std::to_string(a.start_frame) + " (the first frame tracked)");
   if (!*entry)
     throw FileError(a.init_keypoints, "finds nobody in frame " + std::to_string(a.start_frame));
   const auto fit = run.start_from_keypoints(**entry);
-  std::printf("Initial pose fitted to %d keypoints of %s: %.1f px RMS (input pixels); "
-              "proportions: shoulders %.2f, torso %.2f, upper arms %.2f, forearms %.2f\n",
-              fit.keypoints, a.init_keypoints.c_str(), fit.rms_px, fit.proportions.shoulder_width,
-              fit.proportions.torso_height, fit.proportions.upper_arm, fit.proportions.forearm);
+  std::printf(
+      "Initial pose fitted to %d keypoints of %s: %.1f px RMS (input pixels); "
+      "proportions: shoulders %.2f, torso %.2f, upper arms %.2f, forearms %.2f\n",
+      fit.keypoints, a.init_keypoints.c_str(), fit.rms_px, fit.proportions.shoulder_width,
+      fit.proportions.torso_height, fit.proportions.upper_arm, fit.proportions.forearm);
   return "keypoints " + a.init_keypoints;
 }
 
 void draw_overlay(cv::Mat& img, const body::BodyModel& model, const body::Camera& cam,
                   const pose::AutoTrackedFrame& r, const pose::PoseTracker* tracker) {
   if (!r.tracked) {
-    cv::putText(img, pose::track_status_name(r.status), cv::Point(10, 30),
-                cv::FONT_HERSHEY_SIMPLEX, std::max(0.6, img.cols / 800.0), cv::Scalar(0, 160, 255),
-                2, cv::LINE_AA);
+    cv::putText(img, pose::track_status_name(r.status), cv::Point(10, 30), cv::FONT_HERSHEY_SIMPLEX,
+                std::max(0.6, img.cols / 800.0), cv::Scalar(0, 160, 255), 2, cv::LINE_AA);
     return;
   }
   // The particle cloud: each particle's hands, as in Fig. 5.16.
@@ -143,7 +145,7 @@ void check_display(const TrackArgs& a) {
     throw OptionError("--show", "no display to open a window on (DISPLAY is not set)");
 }
 
-int run_track(const TrackArgs& a) {
+pose::VideoRunOptions run_options(const TrackArgs& a) {
   pose::VideoRunOptions o;
   o.tracker = tracker_options(a.config, a.preset);
   if (a.particles) o.tracker.particles = *a.particles;
@@ -163,6 +165,65 @@ int run_track(const TrackArgs& a) {
     throw OptionError("--init-gt/--init-pose/--init-keypoints",
                       "give at most one initial pose (none: the automatic start)");
   check_display(a);
+  return o;
+}
+
+/// The run's results: poses.jsonl streams (every frame appended and flushed),
+/// the overlay video and the BVH are put into place at the end.
+struct TrackResults {
+  std::unique_ptr<io::JsonLinesWriter> poses;
+  io::VideoWriter video;
+  body::PoseSequence bvh;
+};
+
+TrackResults open_results(const TrackArgs& a, const pose::VideoRun& run,
+                          const pose::VideoRunOptions& o, const std::string& how) {
+  const std::filesystem::path out(a.out);
+  std::vector<std::filesystem::path> files = {out / "poses.jsonl"};
+  if (!a.no_video) files.push_back(out / "overlay.mp4");
+  if (!a.bvh.empty()) files.push_back(a.bvh);
+  if (!a.write_model.empty()) files.push_back(a.write_model);
+  make_output_dir(out);
+  start_results(files);
+  TrackResults r;
+  if (!a.no_video)
+    r.video = io::VideoWriter(out / "overlay.mp4", run.fps(), run.first_frame().size());
+  r.poses = std::make_unique<io::JsonLinesWriter>(out / "poses.jsonl");
+  const pose::PosesHeaderInfo info{a.input,
+                                   run.fps(),
+                                   a.seed,
+                                   a.config.empty() ? a.preset : a.config,
+                                   how,
+                                   a.start_frame,
+                                   run.working_size().width,
+                                   run.working_size().height};
+  r.poses->write(pose::poses_header(run.model(), run.camera(), o.tracker, info));
+  r.bvh.fps = run.fps();
+  return r;
+}
+
+/// One frame's results; false when the run is to stop (a window closed, SIGINT, SIGTERM).
+bool write_frame(const TrackArgs& a, const pose::VideoRun& run, TrackResults& res,
+                 const pose::VideoFrame& f) {
+  const auto& r = *f.result;
+  res.poses->write(pose::frame_record(f.index, r.status, r.tracked ? &*r.tracked : nullptr,
+                                      run.model(), run.camera()));
+  if (r.tracked) {
+    res.bvh.frames.push_back(f.index);
+    res.bvh.states.push_back(r.tracked->pose);
+  }
+  bool go_on = stop_signal() == 0;
+  if (!a.no_video || a.show) {
+    cv::Mat overlay = f.input->clone();
+    draw_overlay(overlay, run.model(), run.camera(), r, f.tracker);
+    if (!a.no_video) res.video.write(overlay);
+    if (a.show && show_frame(overlay)) go_on = false;  // Esc or q closes
+  }
+  return go_on;
+}
+
+int run_track(const TrackArgs& a) {
+  const pose::VideoRunOptions o = run_options(a);
   // Stage 1: the input at its working size, and the start (or none: automatic).
   const InitFiles files = read_init_files(a);
   std::optional<body::Camera> camera;
@@ -170,63 +231,43 @@ int run_track(const TrackArgs& a) {
   if (!a.camera.empty()) camera = body::Camera::load(a.camera);
   pose::VideoRun run(a.input, load_model_or_default(a.model), o, camera);
   const std::string how = start_run(a, files, run);
-  const body::BodyModel& model = run.model();  // the person's, after a keypoint start
 
-  // Stage 2: the outputs, written under temporary names until complete.
-  const std::filesystem::path out(a.out);
-  make_output_dir(out);
-  io::VideoWriter video;
-  if (!a.no_video) video = io::VideoWriter(out / "overlay.mp4", run.fps(), run.first_frame().size());
-  pose::PosesHeaderInfo info{a.input,         run.fps(),
-                             a.seed,          a.config.empty() ? a.preset : a.config,
-                             how,             a.start_frame,
-                             run.working_size().width, run.working_size().height};
-  std::ostringstream jsonl;
-  jsonl << pose::poses_header(model, run.camera(), o.tracker, info).dump() << "\n";
-  body::PoseSequence poses;
-  poses.fps = run.fps();
+  // Stage 2: the outputs; the previous run's go first (outputs never mix runs).
+  TrackResults res = open_results(a, run, o, how);
 
-  // Stage 3: frame by frame.
+  // Stage 3: frame by frame, until the input ends or a signal asks to stop.
+  install_stop_signals();
   Progress progress(!a.no_progress && !a.show);
-  const int total = a.max_frames > 0 ? a.max_frames
-                                     : (run.frame_count() > 0 ? run.frame_count() - a.start_frame
-                                                              : -1);
+  const int total = a.max_frames > 0
+                        ? a.max_frames
+                        : (run.frame_count() > 0 ? run.frame_count() - a.start_frame : -1);
   int done = 0;
   const auto sum = run.run([&](const pose::VideoFrame& f) {
-    const auto& r = *f.result;
-    jsonl << pose::frame_record(f.index, r.status, r.tracked ? &*r.tracked : nullptr, model,
-                                run.camera())
-                 .dump()
-          << "\n";
-    if (r.tracked) {
-      poses.frames.push_back(f.index);
-      poses.states.push_back(r.tracked->pose);
-    }
-    bool go_on = true;
-    if (!a.no_video || a.show) {
-      cv::Mat overlay = f.input->clone();
-      draw_overlay(overlay, model, run.camera(), r, f.tracker);
-      if (!a.no_video) video.write(overlay);
-      if (a.show && show_frame(overlay)) go_on = false;  // Esc or q closes
-    }
+    const bool go_on = write_frame(a, run, res, f);
     ++done;
     progress.update("track", done, total > 0 ? total : done);
     return go_on;
   });
   progress.finish();
 
-  // Stage 4: every result into place.
-  io::write_text_file(out / "poses.jsonl", jsonl.str());
-  if (!a.bvh.empty() && !poses.states.empty()) body::write_bvh(a.bvh, model, poses);
-  if (!a.write_model.empty()) io::write_text_file(a.write_model, model.to_toml());
-  if (!a.no_video) video.commit();
+  // Stage 4: every result closed and into place, an interrupted run's too.
+  const int sig = stop_signal();
+  const std::string ended = sig ? std::string() : run.ended_early();
+  if (!a.bvh.empty() && !res.bvh.states.empty()) body::write_bvh(a.bvh, run.model(), res.bvh);
+  if (!a.write_model.empty()) io::write_text_file(a.write_model, run.model().to_toml());
+  if (!a.no_video) res.video.commit();
+  res.poses->finish(
+      {{"frames", sum.frames},
+       {"interrupted", sig ? nlohmann::json(stop_signal_name(sig)) : nlohmann::json(nullptr)},
+       {"input_ended_early", ended.empty() ? nlohmann::json(nullptr) : nlohmann::json(ended)}});
   std::printf("Tracked %d frames from %s at %dx%d (%d particles, %d mean-shift iterations): %s\n",
-              sum.frames, run.describe().c_str(), run.working_size().width, run.working_size().height,
-              o.tracker.particles, o.tracker.mean_shift_iterations, sum.brief_report().c_str());
-  std::printf("Wrote %s%s%s\n", (out / "poses.jsonl").string().c_str(),
-              a.no_video ? "" : (", " + (out / "overlay.mp4").string()).c_str(),
+              sum.frames, run.describe().c_str(), run.working_size().width,
+              run.working_size().height, o.tracker.particles, o.tracker.mean_shift_iterations,
+              sum.brief_report().c_str());
+  std::printf("Wrote %s%s%s\n", res.poses->path().string().c_str(),
+              a.no_video ? "" : (", " + res.video.path().string()).c_str(),
               a.bvh.empty() ? "" : (", " + a.bvh).c_str());
-  return 0;
+  return finish_status(sig, ended, run.describe(), sum.frames);
 }
 
 }  // namespace

@@ -78,6 +78,15 @@ TEST(BodyModel, TomlRoundTripAndScaling) {
   EXPECT_NEAR(h.y(), -670 * 2000.0 / 1750.0, 1e-9);
 }
 
+TEST(BodyModel, ANameWithQuotesAndNewlinesIsWrittenAsValidToml) {
+  BodyModel m = BodyModel::generic_adult();
+  m.name = "Ann \"the arm\" O'Neil \\ x\nsecond line";
+  m.markers.front().name = "marker \"1\"";
+  const BodyModel back = BodyModel::parse(m.to_toml(), "quoted.toml");
+  EXPECT_EQ(back.name, m.name);
+  EXPECT_EQ(back.markers.front().name, m.markers.front().name);
+}
+
 TEST(BodyModel, TheShippedModelFileIsTheBuiltInModel) {
   const BodyModel file =
       BodyModel::load(std::string(VITRUVIAN_SOURCE_DIR) + "/models/generic_adult.toml");
@@ -116,6 +125,20 @@ TEST(BodyModel, BadFilesNameTheFileAndTheField) {
                              "[dof.elbow_left]\nmin = 10.0\nmax = 0.0")),
             "file 'model.toml': dof.elbow_left: min exceeds max");
   EXPECT_NE(error_of("[model\nname=").find("file 'model.toml': line 1"), std::string::npos);
+  // Infinite or huge limb lengths and offsets, misspelt keys.
+  EXPECT_EQ(error_of(replace(good, torso,
+                             "[limb.torso]\naxis = [0.0, -1.0, 0.0]\noffset = 0.0\nlength = inf")),
+            "file 'model.toml': limb.torso.length: must be finite and at most 1e6 in magnitude");
+  EXPECT_EQ(
+      error_of(replace(good, torso,
+                       "[limb.torso]\naxis = [0.0, -1.0, 0.0]\noffset = 1e300\nlength = 520.0")),
+      "file 'model.toml': limb.torso.offset: must be finite and at most 1e6 in magnitude");
+  EXPECT_EQ(
+      error_of(replace(good, torso,
+                       "[limb.torso]\naxis = [0.0, -1.0, 0.0]\noffset = 0.0\nlenght = 520.0")),
+      "file 'model.toml': unknown key 'limb.torso.lenght' (did you mean 'limb.torso.length'?)");
+  EXPECT_EQ(error_of(replace(good, "[model]\n", "[model]\nhieght_mm = 1.0\n")),
+            "file 'model.toml': unknown key 'model.hieght_mm' (did you mean 'model.height_mm'?)");
   EXPECT_THROW(BodyModel::load("/nonexistent/model.toml"), FileError);
 }
 

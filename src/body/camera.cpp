@@ -61,15 +61,20 @@ Eigen::Vector2d Camera::project(const Eigen::Vector3d& world) const {
 
 void Camera::check(const std::string& origin) const {
   if (width <= 0 || height <= 0) throw FileError(origin, "image size: must be positive");
-  if (!intrinsics.allFinite() || !(fx() > 0) || !(fy() > 0))
-    throw FileError(origin, "camera_matrix: focal lengths must be positive and finite");
+  if (width > 100000 || height > 100000)
+    throw FileError(origin, "image size: must be at most 100000 x 100000");
+  if (!intrinsics.allFinite() || !(fx() > 0) || !(fy() > 0) || fx() > 1e6 || fy() > 1e6)
+    throw FileError(origin, "camera_matrix: focal lengths must be finite and in ]0, 1e6] px");
+  if (intrinsics.cwiseAbs().maxCoeff() > 1e6)
+    throw FileError(origin, "camera_matrix: principal point and skew must be at most 1e6 px");
   if (intrinsics(1, 0) != 0 || intrinsics(2, 0) != 0 || intrinsics(2, 1) != 0 ||
       intrinsics(2, 2) != 1)
     throw FileError(origin, "camera_matrix: must be upper triangular with a 1 in the corner");
   if (distortion.size() != 0 && distortion.size() != 4 && distortion.size() != 5 &&
       distortion.size() != 8)
     throw FileError(origin, "distortion_coefficients: need 4, 5 or 8 values");
-  if (!distortion.allFinite()) throw FileError(origin, "distortion_coefficients: must be finite");
+  if (!distortion.allFinite() || (distortion.size() > 0 && distortion.cwiseAbs().maxCoeff() > 1e4))
+    throw FileError(origin, "distortion_coefficients: must be finite and at most 1e4");
   if (!rotation.allFinite() ||
       (rotation * rotation.transpose() - Eigen::Matrix3d::Identity()).norm() > 1e-6 ||
       rotation.determinant() < 0)
@@ -80,14 +85,12 @@ void Camera::check(const std::string& origin) const {
 namespace {
 
 cv::Mat read_mat(const cv::FileStorage& fs, std::initializer_list<const char*> keys,
-                 std::string& used) {
+                 std::string& used, const std::string& origin) {
   for (const char* k : keys) {
     const cv::FileNode n = fs[k];
     if (n.empty()) continue;
-    cv::Mat m;
-    n >> m;
     used = k;
-    return m;
+    return io::read_real_matrix(n, origin, k);
   }
   return {};
 }
@@ -104,14 +107,15 @@ Camera Camera::load(const std::filesystem::path& path, int index) {
       throw FileError(origin, "not an OpenCV YAML/XML calibration file");
     Camera c;
     std::string key;
-    cv::Mat k = read_mat(fs, {"camera_matrix", "cameraMatrix", "K", index == 0 ? "M1" : "M2"}, key);
+    cv::Mat k =
+        read_mat(fs, {"camera_matrix", "cameraMatrix", "K", index == 0 ? "M1" : "M2"}, key, origin);
     if (k.empty()) throw FileError(origin, "camera_matrix: missing");
     if (k.rows != 3 || k.cols != 3) throw FileError(origin, key + ": must be a 3x3 matrix");
     k.convertTo(k, CV_64F);
     for (int r = 0; r < 3; ++r)
       for (int col = 0; col < 3; ++col) c.intrinsics(r, col) = k.at<double>(r, col);
-    cv::Mat d =
-        read_mat(fs, {"distortion_coefficients", "distCoeffs", "D", index == 0 ? "D1" : "D2"}, key);
+    cv::Mat d = read_mat(
+        fs, {"distortion_coefficients", "distCoeffs", "D", index == 0 ? "D1" : "D2"}, key, origin);
     if (!d.empty()) {
       d.convertTo(d, CV_64F);
       d = d.reshape(1, static_cast<int>(d.total()));
@@ -130,8 +134,8 @@ Camera Camera::load(const std::filesystem::path& path, int index) {
     } else {
       throw FileError(origin, "image_width/image_height: missing");
     }
-    cv::Mat r = read_mat(fs, {"R", "rotation"}, key);
-    cv::Mat t = read_mat(fs, {"T", "translation"}, key);
+    cv::Mat r = read_mat(fs, {"R", "rotation"}, key, origin);
+    cv::Mat t = read_mat(fs, {"T", "translation"}, key, origin);
     if (!r.empty()) {
       r.convertTo(r, CV_64F);
       if (r.total() == 3) cv::Rodrigues(r.reshape(1, 3), r);

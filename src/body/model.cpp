@@ -2,6 +2,7 @@
 
 #include <toml++/toml.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <numbers>
@@ -9,6 +10,7 @@
 
 #include "core/error.hpp"
 #include "io/atomic_file.hpp"
+#include "io/toml_fields.hpp"
 
 namespace vitruvian::body {
 
@@ -133,8 +135,10 @@ void BodyModel::check(const std::string& origin) const {
     if (!l.joint.allFinite()) fail(f + ".joint", "must be finite");
     if (!l.shape.axis.allFinite() || l.shape.axis.norm() < 1e-9)
       fail(f + ".axis", "must be a non-zero vector");
-    if (!(l.shape.length > 0.0)) fail(f + ".length", "must be > 0");
-    if (!(l.shape.offset >= 0.0)) fail(f + ".offset", "must be >= 0");
+    if (!(l.shape.length > 0.0) || !std::isfinite(l.shape.length))
+      fail(f + ".length", "must be > 0");
+    if (!(l.shape.offset >= 0.0) || !std::isfinite(l.shape.offset))
+      fail(f + ".offset", "must be >= 0");
     for (auto [v, n] : {std::pair{l.shape.major_start, "major_start"},
                         {l.shape.minor_start, "minor_start"},
                         {l.shape.major_end, "major_end"},
@@ -171,8 +175,27 @@ struct Reader {
   double number(const toml::table& t, const std::string& key, const std::string& field) const {
     const toml::node* n = t.get(key);
     if (!n) fail(field, "missing");
-    if (auto v = n->value<double>()) return *v;
-    fail(field, "must be a number");
+    return real(*n, field);
+  }
+  /// A finite number of at most 1e6 (mm, degrees: beyond any body).
+  double real(const toml::node& n, const std::string& field) const {
+    if (!n.is_number()) fail(field, "must be a number");
+    try {
+      return io::toml_number(n, origin, field, 1e6);
+    } catch (const FileError&) {
+      fail(field, "must be finite and at most 1e6 in magnitude");
+    }
+  }
+  /// FileError naming the first key of `t` that is not one of `keys`.
+  void only(const toml::table& t, const std::string& field,
+            std::initializer_list<std::string_view> keys) const {
+    const std::string prefix = field.empty() ? std::string() : field + ".";
+    for (const auto& [k, node] : t) {
+      if (std::find(keys.begin(), keys.end(), k.str()) != keys.end()) continue;
+      std::vector<std::string> known;
+      for (auto key : keys) known.push_back(prefix + std::string(key));
+      io::throw_unknown_key(origin, prefix + std::string(k.str()), known);
+    }
   }
   double number_or(const toml::table& t, const std::string& key, const std::string& field,
                    double dflt) const {
@@ -185,11 +208,7 @@ struct Reader {
     const toml::array* a = n->as_array();
     if (!a || a->size() != 3) fail(field, "must be an array of three numbers");
     Eigen::Vector3d v;
-    for (int i = 0; i < 3; ++i) {
-      auto x = (*a)[static_cast<std::size_t>(i)].value<double>();
-      if (!x) fail(field, "must be an array of three numbers");
-      v[i] = *x;
-    }
+    for (int i = 0; i < 3; ++i) v[i] = real((*a)[static_cast<std::size_t>(i)], field);
     return v;
   }
   std::string text(const toml::table& t, const std::string& key, const std::string& field) const {
@@ -208,6 +227,12 @@ std::string fmt(double v) {
   if (out.find_first_of(".eEn") == std::string::npos) out += ".0";
   return out;
 }
+/// A TOML string literal, quoted and escaped by toml++.
+std::string quoted(const std::string& text) {
+  std::ostringstream s;
+  s << toml::value<std::string>(text);
+  return s.str();
+}
 std::string fmt3(const Eigen::Vector3d& v) {
   return "[" + fmt(v[0]) + ", " + fmt(v[1]) + ", " + fmt(v[2]) + "]";
 }
@@ -225,15 +250,23 @@ BodyModel BodyModel::parse(const std::string& text, const std::string& origin) {
   }
   const Reader r{origin};
   BodyModel m;
+  r.only(root, "", {"model", "limb", "dof", "marker"});
   const toml::table& model = r.table(root, "model", "model");
+  r.only(model, "model", {"name", "height_mm"});
   m.name = model.get("name") ? r.text(model, "name", "model.name") : "unnamed";
   m.height_mm = r.number(model, "height_mm", "model.height_mm");
 
   const toml::table& limbs = r.table(root, "limb", "limb");
+  r.only(limbs, "limb",
+         {kLimbNames[0], kLimbNames[1], kLimbNames[2], kLimbNames[3], kLimbNames[4], kLimbNames[5],
+          kLimbNames[6], kLimbNames[7]});
   for (int i = 0; i < kLimbCount; ++i) {
     const std::string name = kLimbNames[static_cast<std::size_t>(i)];
     const std::string f = "limb." + name;
     const toml::table& t = r.table(limbs, name, f);
+    r.only(t, f,
+           {"joint", "axis", "offset", "length", "major_start", "minor_start", "major_end",
+            "minor_end"});
     Limb& l = m.limbs[static_cast<std::size_t>(i)];
     l.id = static_cast<LimbId>(i);
     l.joint = i == 0 ? Eigen::Vector3d::Zero() : r.vec3(t, "joint", f + ".joint");
@@ -251,6 +284,7 @@ BodyModel BodyModel::parse(const std::string& text, const std::string& origin) {
     const std::string name = kDofNames[static_cast<std::size_t>(d)];
     const std::string f = "dof." + name;
     const toml::table& t = r.table(dofs, name, f);
+    r.only(t, f, {"min", "max", "bandwidth"});
     // Angles are written in degrees, translations in millimetres.
     const double k = is_translation(d) ? 1.0 : std::numbers::pi / 180.0;
     DofSpec& s = m.dofs[static_cast<std::size_t>(d)];
@@ -266,6 +300,7 @@ BodyModel BodyModel::parse(const std::string& text, const std::string& origin) {
       const std::string f0 = "marker[" + std::to_string(i) + "]";
       const toml::table* t = (*markers)[i].as_table();
       if (!t) r.fail(f0, "must be a table");
+      r.only(*t, f0, {"name", "limb", "position"});
       Marker mk;
       mk.name = r.text(*t, "name", f0 + ".name");
       const std::string f = "marker." + mk.name;
@@ -293,7 +328,7 @@ std::string BodyModel::to_toml() const {
   o << "# Vitruvian body model (thesis 5.3.1): lengths in mm, angles in degrees.\n"
        "# Camera-style axes: x right, y down, z away from the camera; zero pose =\n"
        "# upright, facing the camera, arms hanging; the person's right is at -x.\n\n";
-  o << "[model]\nname = \"" << name << "\"\nheight_mm = " << fmt(height_mm) << "\n";
+  o << "[model]\nname = " << quoted(name) << "\nheight_mm = " << fmt(height_mm) << "\n";
   for (int i = 0; i < kLimbCount; ++i) {
     const Limb& l = limbs[static_cast<std::size_t>(i)];
     o << "\n[limb." << kLimbNames[static_cast<std::size_t>(i)] << "]\n";
@@ -311,8 +346,8 @@ std::string BodyModel::to_toml() const {
       << "\nmax = " << fmt(s.max * k) << "\nbandwidth = " << fmt(s.bandwidth * k) << "\n";
   }
   for (const auto& m : markers)
-    o << "\n[[marker]]\nname = \"" << m.name << "\"\nlimb = \"" << limb_name(m.limb)
-      << "\"\nposition = " << fmt3(m.position) << "  # in the limb's frame\n";
+    o << "\n[[marker]]\nname = " << quoted(m.name) << "\nlimb = " << quoted(limb_name(m.limb))
+      << "\nposition = " << fmt3(m.position) << "  # in the limb's frame\n";
   return o.str();
 }
 

@@ -6,6 +6,7 @@
 #include "core/check_option.hpp"
 #include "core/enum_names.hpp"
 #include "core/error.hpp"
+#include "core/nearest_name.hpp"
 
 namespace vitruvian {
 namespace {
@@ -83,4 +84,14 @@ TEST(CheckOption, BoundsOnBothSides) {
 }
 
 }  // namespace
+TEST(NearestName, EditDistanceKnownAnswers) {
+  EXPECT_EQ(edit_distance("kitten", "sitting"), 3u);
+  EXPECT_EQ(edit_distance("", "abc"), 3u);
+  EXPECT_EQ(edit_distance("same", "same"), 0u);
+  EXPECT_EQ(nearest_name("filter.particle", {"fps", "filter.particles", "filter.window"}),
+            "filter.particles");
+  EXPECT_EQ(nearest_name("zzzzzz", {"filter.particles"}), "");  // too far to be a guess
+  EXPECT_EQ(did_you_mean("lenght", {"length", "offset"}), " (did you mean 'length'?)");
+}
+
 }  // namespace vitruvian

@@ -17,17 +17,16 @@ namespace fs = std::filesystem;
 
 void write_pfm(const fs::path& path, const cv::Mat& disparity) {
   if (disparity.type() != CV_32FC1) throw OptionError("disparity", "PFM needs a CV_32F image");
-  io::write_atomically(path, [&](const fs::path& tmp) {
-    std::ofstream out(tmp, std::ios::binary);
+  io::write_stream_atomically(path, [&](std::ostream& out) {
     out << "Pf\n" << disparity.cols << ' ' << disparity.rows << "\n-1.0\n";
     for (int y = disparity.rows - 1; y >= 0; --y)
       out.write(reinterpret_cast<const char*>(disparity.ptr<float>(y)),
                 static_cast<std::streamsize>(disparity.cols * sizeof(float)));
-    if (!out) throw FileError(path.string(), "cannot be written");
   });
 }
 
 cv::Mat read_pfm(const fs::path& path) {
+  io::note_input(path);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw FileError(path.string(), fs::exists(path) ? "cannot be opened" : "does not exist");
   std::string magic;

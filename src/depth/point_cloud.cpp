@@ -247,8 +247,7 @@ PointCloud read_cloud(const fs::path& path) {
 }
 
 void write_ply(const fs::path& path, const PointCloud& cloud) {
-  io::write_atomically(path, [&](const fs::path& tmp) {
-    std::ofstream out(tmp);
+  io::write_stream_atomically(path, [&](std::ostream& out) {
     out << "ply\nformat ascii 1.0\nelement vertex " << cloud.size()
         << "\nproperty float x\nproperty float y\nproperty float z\n"
            "property float vx\nproperty float vy\nproperty float vz\nend_header\n";

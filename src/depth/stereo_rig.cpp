@@ -89,8 +89,7 @@ namespace {
 
 cv::Mat read_matrix(const cv::FileStorage& fs, const std::string& key, const fs::path& path,
                     int rows, int cols) {
-  cv::Mat m;
-  fs[key] >> m;
+  cv::Mat m = io::read_real_matrix(fs[key], path.string(), key);
   if (m.empty()) throw FileError(path.string(), "has no '" + key + "'");
   const bool rodrigues = key == "R" && m.total() == 3;
   if (static_cast<int>(m.total()) != rows * cols && !rodrigues)

@@ -10,6 +10,7 @@
 #include "core/error.hpp"
 #include "io/atomic_file.hpp"
 #include "io/cv_storage.hpp"
+#include "io/frame_source.hpp"
 
 namespace vitruvian::depth {
 
@@ -27,7 +28,7 @@ DepthCamera DepthCamera::load(const fs::path& path) {
     } else {
       cv::Mat k;
       for (const char* key : {"camera_matrix", "cameraMatrix", "K"})
-        if (k.empty()) store[key] >> k;
+        if (k.empty()) k = io::read_real_matrix(store[key], path.string(), key);
       if (k.total() != 9) throw FileError(path.string(), "has neither 'focal' nor a camera matrix");
       k.convertTo(k, CV_64F);
       c.focal = 0.5 * (k.at<double>(0, 0) + k.at<double>(1, 1));
@@ -52,8 +53,11 @@ void DepthCamera::save(const fs::path& path) const {
 }
 
 void DepthCamera::check(const std::string& origin) const {
-  if (width <= 0 || height <= 0) throw FileError(origin, "image size must be positive");
-  if (!(focal > 0)) throw FileError(origin, "'focal' must be positive");
+  if (width <= 0 || height <= 0 || width > 100000 || height > 100000)
+    throw FileError(origin, "image size must be positive (at most 100000 x 100000)");
+  io::check_real(focal, 1e-3, 1e6, origin, "focal");
+  io::check_real(cx, -1e6, 1e6, origin, "cx");
+  io::check_real(cy, -1e6, 1e6, origin, "cy");
 }
 
 Eigen::Vector3d DepthCamera::point(double u, double v, double m) const {
@@ -80,10 +84,7 @@ cv::Mat read_depth_png(const fs::path& path) {
 void write_depth_png(const fs::path& path, const cv::Mat& metres) {
   cv::Mat mm;
   metres.convertTo(mm, CV_16U, 1000.0);
-  // The temporary keeps the .png extension, which is how imwrite picks the format.
-  io::write_atomically(path, [&](const fs::path& tmp) {
-    if (!cv::imwrite(tmp.string(), mm)) throw FileError(path.string(), "cannot be written");
-  });
+  io::write_image(path, mm);
 }
 
 cv::Mat read_amplitude(const fs::path& path) {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <set>
 
@@ -31,19 +32,37 @@ void read_json_lines(const std::filesystem::path& path,
 
 std::vector<std::vector<GroundObject>> read_localize_truth(const std::filesystem::path& path,
                                                            const std::string& sensor) {
-  std::vector<std::vector<GroundObject>> out;
-  read_json_lines(path, [&](const nlohmann::json& j, int) {
+  // Each record is stored at its "frame", so that lines out of order are
+  // scored against their own frame; every frame from 0 on needs one record.
+  std::map<int, std::vector<GroundObject>> by_frame;
+  const auto fail = [&](int row, const std::string& why) {
+    throw FileError(path.string(), "line " + std::to_string(row) + ": " + why);
+  };
+  read_json_lines(path, [&](const nlohmann::json& j, int row) {
+    if (!j.is_object() || !j.contains("frame") || !j["frame"].is_number_integer())
+      fail(row, "needs an integer 'frame'");
+    const auto index = j["frame"].get<long long>();
+    if (index < 0 || index > 10000000) fail(row, "'frame' must lie in [0, 10000000]");
     std::vector<GroundObject> frame;
     for (const auto& o : j.at("objects")) {
       GroundObject g;
       g.id = o.at("id").get<int>();
       g.kind = o.value("kind", std::string("object"));
       g.position = {o.at("x").get<double>(), o.at("y").get<double>()};
+      if (!g.position.allFinite()) fail(row, "object positions must be finite");
       if (o.contains("visible")) g.visible = o["visible"].value(sensor, true);
       frame.push_back(g);
     }
-    out.push_back(std::move(frame));
+    if (!by_frame.emplace(static_cast<int>(index), std::move(frame)).second)
+      fail(row, "frame " + std::to_string(index) + " is given twice");
   });
+  if (by_frame.empty()) throw FileError(path.string(), "holds no frames");
+  std::vector<std::vector<GroundObject>> out;
+  for (auto& [index, frame] : by_frame) {
+    if (index != static_cast<int>(out.size()))
+      throw FileError(path.string(), "has no record for frame " + std::to_string(out.size()));
+    out.push_back(std::move(frame));
+  }
   return out;
 }
 

@@ -31,6 +31,9 @@ struct EstimatedObject {
 void read_json_lines(const std::filesystem::path& path,
                      const std::function<void(const nlohmann::json&, int)>& record);
 
+/// The true objects of each frame, indexed by each record's "frame" (0, 1, ...,
+/// in any line order); FileError for a record without one, a frame given
+/// twice or left out, or a file without frames.
 std::vector<std::vector<GroundObject>> read_localize_truth(const std::filesystem::path& path,
                                                            const std::string& sensor);
 

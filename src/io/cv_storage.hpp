@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <functional>
 #include <opencv2/core.hpp>
+#include <string>
 
 namespace vitruvian::io {
 
@@ -18,6 +19,17 @@ cv::FileStorage read_storage(const std::filesystem::path& path);
 /// the file instead of escaping as cv::Exception.
 void read_storage(const std::filesystem::path& path,
                   const std::function<void(const cv::FileStorage&)>& read);
+
+/// A calibration matrix (camera matrix, distortion, R, T) as CV_64F; empty
+/// when the node is. FileError naming the file and `key` unless it is stored
+/// as floating point (dt: d or f; OpenCV saturates integer matrices such as
+/// dt: u to their type's range without a word) and every value is finite
+/// and at most `limit` in magnitude (1e308 focal lengths overflow later).
+cv::Mat read_real_matrix(const cv::FileNode& node, const std::string& origin,
+                         const std::string& key, double limit = 1e6);
+
+/// FileError(origin) naming `key` unless v is finite and within [lo, hi].
+void check_real(double v, double lo, double hi, const std::string& origin, const std::string& key);
 
 /// Writes a YAML/XML file (format by extension) atomically.
 void write_storage(const std::filesystem::path& path,

@@ -1,6 +1,8 @@
 #include "io/frame_source.hpp"
 
 #include <algorithm>
+#include <cctype>
+#include <charconv>
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
@@ -17,7 +19,29 @@ cv::Mat read_image(const fs::path& path, int flags) {
   const cv::Mat img = cv::imread(path.string(), flags);
   if (img.empty())
     throw FileError(path.string(), fs::exists(path) ? "is not a readable image" : "does not exist");
+  note_input(path);
   return img;
+}
+
+void write_image(const fs::path& path, const cv::Mat& image) {
+  std::string ext = path.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  static const std::vector<std::string> kFormats = {".png", ".jpg",  ".jpeg", ".bmp",
+                                                    ".tif", ".tiff", ".ppm",  ".pgm"};
+  if (std::find(kFormats.begin(), kFormats.end(), ext) == kFormats.end())
+    throw FileError(path.string(), "has no image extension (.png, .jpg, .bmp, .tif, .ppm, .pgm)");
+  write_atomically(path, [&](const fs::path& tmp) {
+    bool ok = false;
+    try {
+      ok = cv::imwrite(tmp.string(), image);
+    } catch (const cv::Exception& e) {
+      throw FileError(path.string(), "cannot be written: " + e.err);
+    }
+    std::error_code ec;
+    if (!ok || fs::file_size(tmp, ec) == 0 || ec)
+      throw FileError(path.string(), "cannot be written (folder not writable, or disk full?)");
+  });
 }
 
 namespace {
@@ -51,10 +75,23 @@ class CaptureSource final : public FrameSource {
   CaptureSource(cv::VideoCapture cap, std::string name, bool live)
       : cap_(std::move(cap)), name_(std::move(name)), live_(live) {}
   bool read(cv::Mat& frame) override {
-    if (!cap_.read(frame) || frame.empty()) return false;
+    if (ended_ || !cap_.read(frame) || frame.empty()) {
+      ended_ = true;
+      return false;
+    }
     if (frame.type() != CV_8UC3)
       throw FileError(name_, "delivers frames that are not 8-bit colour");
+    ++frames_read_;
     return true;
+  }
+  std::string ended_early() const override {
+    if (!ended_) return {};
+    if (live_) return "stopped delivering frames after " + std::to_string(frames_read_);
+    const int n = count();
+    if (n > 0 && frames_read_ < n)
+      return "ended after " + std::to_string(frames_read_) + " of the " + std::to_string(n) +
+             " frames its header announces (damaged or truncated?)";
+    return {};
   }
   int count() const override {
     const double n = live_ ? -1 : cap_.get(cv::CAP_PROP_FRAME_COUNT);
@@ -67,6 +104,8 @@ class CaptureSource final : public FrameSource {
   mutable cv::VideoCapture cap_;
   std::string name_;
   bool live_;
+  bool ended_ = false;
+  int frames_read_ = 0;
 };
 
 }  // namespace
@@ -76,18 +115,28 @@ std::unique_ptr<FrameSource> open_frames(const std::string& input) {
     // Cameras through V4L2 (every webcam on Linux), files through FFmpeg:
     // OpenCV's "any backend" probing also loads gphoto2's camera drivers,
     // slow and leaking on every failed open.
+    int index = -1;
+    const auto parsed = std::from_chars(input.data(), input.data() + input.size(), index);
+    if (parsed.ec != std::errc() || index > 1000)
+      throw OptionError("INPUT", "camera index " + input + " is out of range [0, 1000]");
 #ifdef __linux__
-    cv::VideoCapture cap(std::stoi(input), cv::CAP_V4L2);
+    cv::VideoCapture cap(index, cv::CAP_V4L2);
 #else
-    cv::VideoCapture cap(std::stoi(input));
+    cv::VideoCapture cap(index);
 #endif
     if (!cap.isOpened()) throw OptionError("INPUT", "camera " + input + " does not open");
     return std::make_unique<CaptureSource>(std::move(cap), "camera " + input, true);
   }
   if (fs::is_directory(input)) return std::make_unique<FolderSource>(input);
   if (!fs::exists(input)) throw FileError(input, "does not exist");
+  note_input(input);
   cv::VideoCapture cap(input, cv::CAP_FFMPEG);
   if (!cap.isOpened()) throw FileError(input, "is not a video OpenCV can read");
+  // A FIFO or device streams: it cannot be rewound after a probe, and its
+  // end is its writer's going away.
+  const auto type = fs::status(input).type();
+  if (type == fs::file_type::fifo || type == fs::file_type::character)
+    return std::make_unique<CaptureSource>(std::move(cap), input, true);
   cv::Mat probe;
   if (!cap.read(probe) || probe.empty()) throw FileError(input, "holds no readable frame");
   cap.set(cv::CAP_PROP_POS_FRAMES, 0);

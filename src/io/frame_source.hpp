@@ -18,15 +18,27 @@ class FrameSource {
   /// Frames per second when known, else 0.
   virtual double fps() const = 0;
   virtual std::string describe() const = 0;
+  /// Why the input ended before its end, once read() returned false: "ended
+  /// after 57 of the 300 frames its header announces (damaged or truncated?)"
+  /// for a video, "stopped delivering frames after 57" for a camera or FIFO
+  /// (unplugged, its writer gone); empty when it ended where it should.
+  virtual std::string ended_early() const { return {}; }
 };
 
-/// INPUT as the command line gives it: a non-negative integer opens that
-/// camera, a folder reads its PNG/JPEG images in name order, anything else is
-/// opened as a video. Throws FileError / OptionError with the reason.
+/// INPUT as the command line gives it: a non-negative integer (at most 1000)
+/// opens that camera, a folder reads its PNG/JPEG images in name order,
+/// anything else is opened as a video (a FIFO or device as live input). Throws FileError /
+/// OptionError with the reason.
 std::unique_ptr<FrameSource> open_frames(const std::string& input);
 
 /// One image file (cv::imread flags); a missing or unreadable file is a
 /// FileError naming it.
 cv::Mat read_image(const std::filesystem::path& path, int flags);
+
+/// Writes an image atomically (write_atomically); its extension picks the
+/// format (.png, .jpg, .jpeg, .bmp, .tif, .tiff, .ppm, .pgm). Another
+/// extension, an image the format cannot hold, or a failed write is a
+/// FileError naming `path`.
+void write_image(const std::filesystem::path& path, const cv::Mat& image);
 
 }  // namespace vitruvian::io

@@ -9,6 +9,7 @@
 
 #include "core/error.hpp"
 #include "io/atomic_file.hpp"
+#include "io/frame_source.hpp"
 
 namespace vitruvian::io {
 
@@ -109,9 +110,7 @@ std::vector<unsigned char> render(const LinePlot& plot) {
 
 void save_png(const LinePlot& plot, const std::filesystem::path& path) {
   const cv::Mat img = draw(plot);
-  write_atomically(path, [&](const std::filesystem::path& tmp) {
-    if (!cv::imwrite(tmp.string(), img)) throw FileError(path.string(), "cannot write PNG");
-  });
+  write_image(path, img);
 }
 
 }  // namespace vitruvian::io

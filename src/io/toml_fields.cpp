@@ -1,6 +1,9 @@
 #include "io/toml_fields.hpp"
 
+#include <cmath>
 #include <sstream>
+
+#include "core/nearest_name.hpp"
 
 namespace vitruvian::io {
 
@@ -12,6 +15,29 @@ toml::table parse_toml(std::string_view text, const std::string& origin) {
     s << "not valid TOML at line " << e.source().begin.line << ": " << e.description();
     throw FileError(origin, s.str());
   }
+}
+
+double toml_number(const toml::node& node, const std::string& origin, const std::string& key,
+                   double limit) {
+  double v = 0;
+  if (const auto* i = node.as_integer())
+    v = static_cast<double>(i->get());  // nearest double: integers beyond 2^53 round
+  else if (const auto* f = node.as_floating_point())
+    v = f->get();
+  else
+    throw FileError(origin, "key '" + key + "' must be a number");
+  if (!std::isfinite(v)) throw FileError(origin, "key '" + key + "' must be a finite number");
+  if (std::abs(v) > limit) {
+    std::ostringstream s;
+    s << "key '" << key << "' is out of range (magnitude above " << limit << ")";
+    throw FileError(origin, s.str());
+  }
+  return v;
+}
+
+void throw_unknown_key(const std::string& origin, const std::string& key,
+                       const std::vector<std::string>& known) {
+  throw FileError(origin, "unknown key '" + key + "'" + did_you_mean(key, known));
 }
 
 void assign_toml(const toml::node& node, const TomlSlot& slot, const std::string& origin,
@@ -30,8 +56,7 @@ void assign_toml(const toml::node& node, const TomlSlot& slot, const std::string
             throw FileError(origin, "key '" + key + "' is out of range");
           *p = static_cast<int>(v);
         } else {
-          if (!node.is_number()) throw FileError(origin, "key '" + key + "' must be a number");
-          *p = node.value<double>().value();
+          *p = toml_number(node, origin, key);
         }
       },
       slot);

@@ -8,6 +8,7 @@
 #include <string>
 #include <string_view>
 #include <variant>
+#include <vector>
 
 #include "core/error.hpp"
 
@@ -19,9 +20,21 @@ using TomlSlot = std::variant<int*, double*, bool*>;
 /// Parses TOML text; FileError(origin) "not valid TOML at line N: ..." otherwise.
 toml::table parse_toml(std::string_view text, const std::string& origin);
 
+/// A number node (integer or float) as a finite double; FileError(origin)
+/// naming `key` when it is no number, not finite (inf, nan), or beyond
+/// +-`limit` (a guard against values such as 1e308 that overflow later).
+double toml_number(const toml::node& node, const std::string& origin, const std::string& key,
+                   double limit = 1e12);
+
+/// FileError(origin) "unknown key 'K' (did you mean 'N'?)" with the known key
+/// nearest to `key` by edit distance.
+[[noreturn]] void throw_unknown_key(const std::string& origin, const std::string& key,
+                                    const std::vector<std::string>& known);
+
 /// Stores a scalar node in its slot; FileError(origin) naming `key` when the
-/// type is wrong (true/false, an integer, a number) or an integer's magnitude
-/// exceeds `int_limit`.
+/// type is wrong (true/false, an integer, a number), an integer's magnitude
+/// exceeds `int_limit`, or a number is not finite or beyond +-1e12
+/// (toml_number).
 void assign_toml(const toml::node& node, const TomlSlot& slot, const std::string& origin,
                  const std::string& key, long long int_limit = 1000000000);
 

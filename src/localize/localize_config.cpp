@@ -184,9 +184,7 @@ SafetyZone parse_zone(const toml::table& t, const std::string& origin, std::size
         throw FileError(origin, "key '" + where + ".circle' must be [x, y, radius]");
       std::array<double, 3> v{};
       for (std::size_t i = 0; i < 3; ++i) {
-        if (!(*a)[i].is_number())
-          throw FileError(origin, "key '" + where + ".circle' must hold numbers");
-        v[i] = (*a)[i].value<double>().value();
+        v[i] = io::toml_number((*a)[i], origin, where + ".circle");
       }
       z.centre = {v[0], v[1]};
       z.radius = v[2];
@@ -195,12 +193,15 @@ SafetyZone parse_zone(const toml::table& t, const std::string& origin, std::size
       if (!a) throw FileError(origin, "key '" + where + ".polygon' must be [[x, y], ...]");
       for (const auto& p : *a) {
         const toml::array* q = p.as_array();
-        if (!q || q->size() != 2 || !(*q)[0].is_number() || !(*q)[1].is_number())
+        if (!q || q->size() != 2)
           throw FileError(origin, "key '" + where + ".polygon' must be [[x, y], ...]");
-        z.polygon.emplace_back((*q)[0].value<double>().value(), (*q)[1].value<double>().value());
+        z.polygon.emplace_back(io::toml_number((*q)[0], origin, where + ".polygon"),
+                               io::toml_number((*q)[1], origin, where + ".polygon"));
       }
     } else {
-      throw FileError(origin, "unknown key '" + where + "." + key + "'");
+      io::throw_unknown_key(
+          origin, where + "." + key,
+          {where + ".name", where + ".level", where + ".circle", where + ".polygon"});
     }
   }
   if (z.name.empty()) z.name = "zone" + std::to_string(index);
@@ -251,7 +252,9 @@ LocalizeConfig parse_localize_config(std::string_view text, const std::string& o
               ok = row && row->size() == 3;
               for (std::size_t j = 0; ok && j < 3; ++j) {
                 ok = (*row)[j].is_number();
-                if (ok) r(static_cast<int>(i), static_cast<int>(j)) = (*row)[j].value<double>().value();
+                if (ok)
+                  r(static_cast<int>(i), static_cast<int>(j)) =
+                      io::toml_number((*row)[j], origin, key);
               }
             }
             if (!ok)
@@ -260,8 +263,7 @@ LocalizeConfig parse_localize_config(std::string_view text, const std::string& o
             continue;
           }
           if (key == "ground.height" || key == "ground.pitch_deg" || key == "ground.roll_deg") {
-            if (!node.is_number()) throw FileError(origin, "key '" + key + "' must be a number");
-            const double v = node.value<double>().value();
+            const double v = io::toml_number(node, origin, key);
             if (key == "ground.height")
               c.ground_height = v;
             else if (key == "ground.pitch_deg")
@@ -271,7 +273,13 @@ LocalizeConfig parse_localize_config(std::string_view text, const std::string& o
             continue;
           }
           const auto it = table.find(key);
-          if (it == table.end()) throw FileError(origin, "unknown key '" + key + "'");
+          if (it == table.end()) {
+            std::vector<std::string> known = {
+                "velocity",         "stereo.matcher",  "ground.rotation", "ground.height",
+                "ground.pitch_deg", "ground.roll_deg", "safety.zone"};
+            for (const auto& [name, slot] : table) known.push_back(name);
+            io::throw_unknown_key(origin, key, known);
+          }
           io::assign_toml(node, it->second, origin, key, 1000000);
         }
       };

@@ -14,7 +14,7 @@ namespace vitruvian::localize {
 void ObjectTrackerOptions::check() const {
   kernels.check();
   require(fps > 0, "tracker.fps", "must be positive");
-  require(particles >= 4, "tracker.particles", "must be >= 4");
+  require(particles >= 4 && particles <= 100000, "tracker.particles", "must lie in [4, 100000]");
   require(mean_shift_iterations >= 0, "tracker.mean_shift_iterations", "must be >= 0");
   require(position_noise > 0 && velocity_noise > 0 && radius_noise > 0, "tracker.position_noise",
           "the motion noise must be positive");

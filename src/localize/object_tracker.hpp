@@ -27,7 +27,7 @@ namespace vitruvian::localize {
 struct ObjectTrackerOptions {
   CylinderKernels kernels{};
   double fps = 10.0;
-  int particles = 48;             ///< per object
+  int particles = 48;             ///< per object, in [4, 100000]
   int mean_shift_iterations = 3;  ///< Fig. 4.9
   /// Motion model noise per frame (Fig. 4.10): position, velocity, radius.
   double position_noise = 0.05, velocity_noise = 0.15, radius_noise = 0.02;

@@ -20,7 +20,7 @@
 namespace vitruvian::pose {
 
 struct TrackerOptions {
-  /// N, the particles; >= 2. 1000, Table 6.5's count: fewer are less
+  /// N, the particles; in [2, 100000]. 1000, Table 6.5's count: fewer are less
   /// accurate on the rendered corpus, more are not clearly better, and 1000
   /// with three iterations runs in real time at 640x480 on two cores.
   /// `presets/realtime.toml` trades accuracy for speed.

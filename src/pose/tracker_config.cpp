@@ -152,7 +152,11 @@ TrackerOptions parse_tracker_config(std::string_view text, const std::string& or
   walk(root, "", [&](const std::string& key, const toml::node& node) {
     auto it =
         std::find_if(table.begin(), table.end(), [&](const Field& f) { return f.key == key; });
-    if (it == table.end()) throw FileError(origin, "unknown key '" + key + "'");
+    if (it == table.end()) {
+      std::vector<std::string> known;
+      for (const Field& f : table) known.push_back(f.key);
+      io::throw_unknown_key(origin, key, known);
+    }
     io::assign_toml(node, it->value, origin, key);
   });
   try {

@@ -79,6 +79,8 @@ class VideoRun {
   double fps() const { return source_->fps() > 0 ? source_->fps() : 15.0; }
   int frame_count() const { return source_->count(); }  ///< -1: unknown (camera)
   std::string describe() const { return source_->describe(); }
+  /// Why the input ended early, once run() returned (io::FrameSource::ended_early).
+  std::string ended_early() const { return source_->ended_early(); }
   const VideoRunOptions& options() const { return options_; }
 
  private:

@@ -13,6 +13,7 @@
 #include "core/error.hpp"
 #include "evaluation/ground_truth.hpp"
 #include "io/atomic_file.hpp"
+#include "io/frame_source.hpp"
 #include "optim/random.hpp"
 #include "synth/gestures.hpp"
 #include "synth/renderer.hpp"
@@ -308,9 +309,7 @@ SequenceResult render_sequence(const SequenceSpec& spec, const fs::path& out_dir
       char name[32];
       std::snprintf(name, sizeof name, "%06d.png", f);
       const fs::path p = dir / "frames" / name;
-      io::write_atomically(p, [&](const fs::path& tmp) {
-        if (!cv::imwrite(tmp.string(), img)) throw FileError(p.string(), "cannot write PNG");
-      });
+      io::write_image(p, img);
     }
     if (opt.write_mp4) video.write(img);
     if (opt.progress) opt.progress(spec.name, f + 1, n);

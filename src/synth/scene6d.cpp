@@ -17,6 +17,7 @@
 #include "depth/stereo_rig.hpp"
 #include "depth/tof.hpp"
 #include "io/atomic_file.hpp"
+#include "io/frame_source.hpp"
 
 namespace vitruvian::synth {
 
@@ -526,7 +527,7 @@ fs::path render_localize_scene(const LocalizeSceneSpec& spec, const fs::path& ou
   std::mt19937_64 rng(spec.seed);
   std::normal_distribution<double> unit(0, 1);
   const auto write_image = [](const fs::path& file, const cv::Mat& img) {
-    if (!cv::imwrite(file.string(), img)) throw FileError(file.string(), "cannot be written");
+    io::write_image(file, img);
   };
   // Pixels of each object in an image (the ground truth's visibility).
   using PixelCounts = std::map<int, int>;
