@@ -6,14 +6,15 @@
 #
 #   scripts/soak.sh [BUILD_DIR] [TRACK_SECONDS] [LOCALIZE_SECONDS]
 #
-# Defaults: build/release, 1800 s, 600 s. Writes SOAK_DIR (default
+# Defaults: build/release, 1800 s, 600 s; VITRUVIAN names another binary.
+# Writes SOAK_DIR (default
 # BUILD_DIR/soak): the outputs, track-rss.csv and localize-rss.csv (seconds,
 # VmRSS kB, frames done), and prints one summary line per run.
 set -euo pipefail
 build=${1:-build/release}
 track_s=${2:-1800}
 localize_s=${3:-600}
-exe=$(realpath "$build/apps/vitruvian/vitruvian")
+exe=$(realpath "${VITRUVIAN:-$build/apps/vitruvian/vitruvian}")
 work=${SOAK_DIR:-$build/soak}
 mkdir -p "$work"
 work=$(realpath "$work")

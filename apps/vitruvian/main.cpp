@@ -64,7 +64,10 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
+    // One line, as every other error (CLI11's own adds a second).
+    std::fprintf(stderr, "vitruvian: error: %s (see --help)\n", e.what());
+    return e.get_exit_code();
   }
   try {
     return action ? action() : 0;

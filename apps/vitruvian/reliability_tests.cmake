@@ -38,7 +38,7 @@ vitruvian_expect_error(cli.localize_zone_unknown_key_nearest "did you mean 'safe
   localize --cloud ${rel} --config ${rel}/zone-typo.toml --out ${rel}/loc)
 # Calibrations: NaN focal lengths, dt: u saturating to 255.
 file(WRITE ${rel}/tof-nan.yml "%YAML:1.0\nimage_width: 176\nimage_height: 144\nfocal: .Nan\ncx: 87.5\ncy: 71.5\n")
-vitruvian_expect_error(cli.calibration_nan_focal "tof-nan.yml.*'focal' is nan"
+vitruvian_expect_error(cli.calibration_nan_focal "tof-nan.yml.*'focal' is -?nan"
   localize --depth ${PROJECT_SOURCE_DIR}/tests/data/one-frame --camera ${rel}/tof-nan.yml --out ${rel}/loc)
 file(WRITE ${rel}/cam-u8.yml "%YAML:1.0\nimage_width: 640\nimage_height: 480\ncamera_matrix: !!opencv-matrix\n  rows: 3\n  cols: 3\n  dt: u\n  data: [700, 0, 320, 0, 700, 240, 0, 0, 1]\n")
 vitruvian_expect_error(cli.calibration_integer_matrix "cam-u8.yml.*camera_matrix' must be stored as floating point"
@@ -102,3 +102,24 @@ add_test(NAME cli.track_live_input_disappears
          COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/live_input_test.py $<TARGET_FILE:vitruvian>
                  ${rel} ${cli_out}/corpus/A/frames ${cli_out}/corpus/A/gt.jsonl)
 set_tests_properties(cli.track_live_input_disappears PROPERTIES FIXTURES_REQUIRED corpus TIMEOUT 600)
+# A video damaged in the middle and a frame size that changes: one line, the frames done kept.
+add_test(NAME cli.reliability_corpus30
+         COMMAND vitruvian synth corpus --only A --max-frames 30 --no-progress --out ${rel}/corpus30)
+add_test(NAME cli.reliability_bad_inputs
+         COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/make_bad_inputs.py ${rel}/corpus30/A/A.mp4
+                 ${rel}/corpus30/A/frames/000000.png ${rel}/bad)
+set_tests_properties(cli.reliability_corpus30 PROPERTIES FIXTURES_SETUP corpus30)
+set_tests_properties(cli.reliability_bad_inputs PROPERTIES FIXTURES_REQUIRED corpus30 FIXTURES_SETUP bad_inputs)
+vitruvian_expect_error(cli.track_damaged_video "damaged.mp4 ended after [0-9]+ of the 30 frames its header announces"
+  track ${rel}/bad/damaged.mp4 --init-gt ${rel}/corpus30/A/gt.jsonl --particles 50 --no-video --no-progress
+  --out ${rel}/damaged)
+vitruvian_expect_error(cli.track_frame_size_changes "resized.*frame 1 is 1x1, the first was 640x480"
+  track ${rel}/bad/resized --init-gt ${rel}/corpus30/A/gt.jsonl --particles 50 --no-progress --out ${rel}/resized)
+set_tests_properties(cli.track_damaged_video cli.track_frame_size_changes PROPERTIES FIXTURES_REQUIRED "corpus30;bad_inputs")
+file(MAKE_DIRECTORY ${rel}/depth1)
+add_test(NAME cli.reliability_depth1
+         COMMAND ${CMAKE_COMMAND} -E copy ${cli_out}/scenes/crossing/depth/000000.png ${rel}/depth1/000000.png)
+set_tests_properties(cli.reliability_depth1 PROPERTIES FIXTURES_REQUIRED scenes FIXTURES_SETUP depth1)
+vitruvian_expect_error(cli.localize_depth_size_against_camera "000000.png.*is 176x144, the camera.*is 640x480"
+  localize --depth ${rel}/depth1 --camera ${rel}/corpus30/A/camera.yml --no-progress --out ${rel}/loc)
+set_tests_properties(cli.localize_depth_size_against_camera PROPERTIES FIXTURES_REQUIRED "corpus30;depth1")

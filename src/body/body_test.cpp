@@ -2,6 +2,9 @@
 
 #include <cmath>
 #include <numbers>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "body/kinematics.hpp"
 #include "body/model.hpp"
@@ -126,17 +129,17 @@ TEST(BodyModel, BadFilesNameTheFileAndTheField) {
             "file 'model.toml': dof.elbow_left: min exceeds max");
   EXPECT_NE(error_of("[model\nname=").find("file 'model.toml': line 1"), std::string::npos);
   // Infinite or huge limb lengths and offsets, misspelt keys.
-  EXPECT_EQ(error_of(replace(good, torso,
-                             "[limb.torso]\naxis = [0.0, -1.0, 0.0]\noffset = 0.0\nlength = inf")),
-            "file 'model.toml': limb.torso.length: must be finite and at most 1e6 in magnitude");
-  EXPECT_EQ(
-      error_of(replace(good, torso,
-                       "[limb.torso]\naxis = [0.0, -1.0, 0.0]\noffset = 1e300\nlength = 520.0")),
-      "file 'model.toml': limb.torso.offset: must be finite and at most 1e6 in magnitude");
-  EXPECT_EQ(
-      error_of(replace(good, torso,
-                       "[limb.torso]\naxis = [0.0, -1.0, 0.0]\noffset = 0.0\nlenght = 520.0")),
-      "file 'model.toml': unknown key 'limb.torso.lenght' (did you mean 'limb.torso.length'?)");
+  const std::vector<std::pair<std::string, std::string>> bad_torsos = {
+      {"offset = 0.0\nlength = inf",
+       "limb.torso.length: must be finite and at most 1e6 in magnitude"},
+      {"offset = 1e300\nlength = 520.0",
+       "limb.torso.offset: must be finite and at most 1e6 in magnitude"},
+      {"offset = 0.0\nlenght = 520.0",
+       "unknown key 'limb.torso.lenght' (did you mean 'limb.torso.length'?)"},
+  };
+  for (const auto& [text, why] : bad_torsos)
+    EXPECT_EQ(error_of(replace(good, torso, "[limb.torso]\naxis = [0.0, -1.0, 0.0]\n" + text)),
+              "file 'model.toml': " + why);
   EXPECT_EQ(error_of(replace(good, "[model]\n", "[model]\nhieght_mm = 1.0\n")),
             "file 'model.toml': unknown key 'model.hieght_mm' (did you mean 'model.height_mm'?)");
   EXPECT_THROW(BodyModel::load("/nonexistent/model.toml"), FileError);

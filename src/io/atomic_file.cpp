@@ -93,8 +93,11 @@ void write_stream_atomically(const fs::path& path,
     if (!out)
       throw FileError(path.string(),
                       std::string("cannot open for writing: ") + std::strerror(errno));
+    errno = 0;
     write(out);
-    if (!out) throw FileError(path.string(), "write failed (disk full?)");
+    if (!out)
+      throw FileError(path.string(), std::string("write failed: ") +
+                                         (errno ? std::strerror(errno) : "disk full?"));
     errno = 0;
     out.close();
     if (!out)

@@ -1,5 +1,7 @@
 #include "io/jsonl_writer.hpp"
 
+#include <unistd.h>
+
 #include <cerrno>
 #include <cstring>
 #include <string>
@@ -20,6 +22,9 @@ JsonLinesWriter::JsonLinesWriter(const std::filesystem::path& path) : path_(path
   errno = 0;
   file_ = std::fopen(path.string().c_str(), "w");
   if (!file_) throw FileError(path.string(), why("cannot open for writing"));
+  // Unbuffered: each record goes to the file whole or is cut back, and
+  // nothing is left in a buffer for fclose to write after a failure.
+  std::setvbuf(file_, nullptr, _IONBF, 0);
 }
 
 JsonLinesWriter::~JsonLinesWriter() {
@@ -30,8 +35,13 @@ void JsonLinesWriter::write_line(const std::string& json) {
   if (!file_) throw FileError(path_.string(), "is already closed");
   const std::string line = json + "\n";
   errno = 0;
-  if (std::fwrite(line.data(), 1, line.size(), file_) != line.size() || std::fflush(file_) != 0)
-    throw FileError(path_.string(), why("write failed"));
+  if (std::fwrite(line.data(), 1, line.size(), file_) != line.size() || std::fflush(file_) != 0) {
+    const std::string reason = why("write failed");
+    // Back to the last whole record: the file stays a valid prefix.
+    [[maybe_unused]] const int cut = ::ftruncate(::fileno(file_), bytes_);
+    throw FileError(path_.string(), reason);
+  }
+  bytes_ += static_cast<long>(line.size());
   ++records_;
 }
 

@@ -28,7 +28,8 @@ class JsonLinesWriter {
   void write(const Json& record) {
     write_line(record.dump());
   }
-  /// Appends one line of JSON text (no newline in it) and flushes it.
+  /// Appends one line of JSON text (no newline in it) and flushes it; a
+  /// failed write is cut back to the last whole record.
   void write_line(const std::string& json);
   /// Appends the summary record (`summary` plus "type": "summary" and
   /// "complete": true) and closes the file, checking that it closed cleanly.
@@ -39,6 +40,7 @@ class JsonLinesWriter {
  private:
   std::filesystem::path path_;
   std::FILE* file_ = nullptr;
+  long bytes_ = 0;  ///< of whole records
   int records_ = 0;
 };
 

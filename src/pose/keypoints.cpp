@@ -223,6 +223,7 @@ KeypointSequence read_json_lines(const std::string& text, const std::string& fil
              (x.id == 406 ? " (a number beyond the range of double)" : ""));
     }
     if (!e.is_object()) o.fail("is not a JSON object");
+    if (e.contains("type") && e["type"] == "summary") continue;  // a finished run's last record
     if (e.contains("type")) {
       if (header || !s.frames.empty()) o.fail("a second header");
       header = true;
