@@ -6,7 +6,8 @@
 #
 #   scripts/soak.sh [BUILD_DIR] [TRACK_SECONDS] [LOCALIZE_SECONDS]
 #
-# Defaults: build/release, 1800 s, 600 s; VITRUVIAN names another binary.
+# Defaults: build/release, 1800 s, 600 s; VITRUVIAN names another binary,
+# SOAK_FRAMES the length of each looped input (30000 frames).
 # Writes SOAK_DIR (default
 # BUILD_DIR/soak): the outputs, track-rss.csv and localize-rss.csv (seconds,
 # VmRSS kB, frames done), and prints one summary line per run.
@@ -44,8 +45,8 @@ soak() {
   while kill -0 "$pid" 2> /dev/null && (( SECONDS - t0 < seconds )); do
     local rss frames
     rss=$(awk '/^VmRSS/ {print $2}' "/proc/$pid/status" 2> /dev/null || echo 0)
-    frames=$(grep -c '"frame"' "$results" 2> /dev/null || echo 0)
-    echo "$((SECONDS - t0)),$rss,$frames" >> "$work/$name-rss.csv"
+    frames=$(grep -c '"frame"' "$results" 2> /dev/null || true)
+    echo "$((SECONDS - t0)),${rss:-0},${frames:-0}" >> "$work/$name-rss.csv"
     sleep 5
   done
   kill -INT "$pid" 2> /dev/null || true
@@ -55,9 +56,10 @@ soak() {
 import csv, json, sys
 rows = [r for r in csv.DictReader(open(sys.argv[1])) if int(r["vmrss_kb"]) > 0]
 last = json.loads(open(sys.argv[4]).read().splitlines()[-1])
-# The first sample after a minute: start-up allocations (the first frames,
-# the encoder) done.
-start = next((r for r in rows if int(r["seconds"]) >= 60), rows[0])
+# The start: the first sample a minute after the first frame (the first
+# frames' allocations, the encoder's, done).
+first = next((int(r["seconds"]) for r in rows if int(r["frames"]) > 0), 0)
+start = next((r for r in rows if int(r["seconds"]) >= first + 60), rows[0])
 end = rows[-1]
 print("%s: %d s, %d frames, exit %s, RSS %.1f MB at %s s -> %.1f MB at %s s (peak %.1f MB), "
       "summary record: %s" % (sys.argv[2], int(end["seconds"]), last.get("frames", -1), sys.argv[3],
@@ -70,8 +72,8 @@ PY
   "$exe" synth corpus --only A --max-frames 100 --no-progress --out "$work/corpus" > /dev/null
 [ -d "$work/scenes/crossing/depth" ] ||
   "$exe" synth scenes --only crossing --max-frames 50 --no-progress --out "$work/scenes" > /dev/null
-loop "$work/corpus/A/frames" "$work/loop-track" 200000
-loop "$work/scenes/crossing/depth" "$work/loop-depth" 200000
+loop "$work/corpus/A/frames" "$work/loop-track" "${SOAK_FRAMES:-30000}"
+loop "$work/scenes/crossing/depth" "$work/loop-depth" "${SOAK_FRAMES:-30000}"
 
 soak track "$track_s" "$work/track/poses.jsonl" \
   "$exe" track "$work/loop-track" --init-gt "$work/corpus/A/gt.jsonl" --no-progress --out "$work/track"

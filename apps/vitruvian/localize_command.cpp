@@ -276,6 +276,7 @@ struct LocalizeResults {
   std::vector<localize::LocalizeFrame> waiting;
   double ms_sum = 0;
   int stops = 0, warns = 0;
+  std::string videos;  ///< ", topview.mp4, overlay.mp4" once in place
 };
 
 LocalizeResults open_results(const LocalizeArgs& a, const localize::LocalizeConfig& cfg,
@@ -356,11 +357,10 @@ void finish_results(const LocalizeArgs& a, const localize::LocalizePipeline& pip
       localize::with_ground(
           config_text, *pipe.ground(),
           "The floor of this run: " + describe_ground(*pipe.ground(), pipe.ground_estimate())));
-  std::string videos;
   for (io::VideoWriter* v : {&r.top, &r.overlay})
     if (v->is_open()) {
       v->commit();
-      videos += ", " + v->path().string();
+      r.videos += ", " + v->path().string();
     }
   r.objects->finish(
       {{"frames", n},
@@ -379,8 +379,6 @@ void finish_results(const LocalizeArgs& a, const localize::LocalizePipeline& pip
         "Localized %d frames: %.1f ms per frame, %zu objects seen, safety: %d WARN, %d "
         "STOP frames\n",
         n, r.ms_sum / (n - 1), r.trails.size(), r.warns, r.stops);
-  std::printf("Wrote %s, %s%s\n", r.objects->path().string().c_str(),
-              (r.out / "localize.toml").string().c_str(), videos.c_str());
 }
 
 void print_scores(const std::string& gt,
@@ -449,6 +447,8 @@ int run_localize(const LocalizeArgs& a) {
   const int sig = stop_signal();
   finish_results(a, pipe, res, n, sig);
   if (truth) print_scores(a.gt, *truth, res);
+  std::printf("Wrote %s, %s%s\n", res.objects->path().string().c_str(),
+              (out / "localize.toml").string().c_str(), res.videos.c_str());
   const std::string ended = sig || !in.left ? std::string() : in.left->ended_early();
   return finish_status(sig, ended, in.describe(a), n);
 }

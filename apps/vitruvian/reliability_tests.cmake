@@ -23,7 +23,7 @@ file(WRITE ${rel}/inf.toml "[cluster]\nheight_scale = inf\n")
 vitruvian_expect_error(cli.localize_config_inf "inf.toml.*cluster.height_scale' must be a finite number"
   localize --cloud ${rel} --config ${rel}/inf.toml --out ${rel}/loc)
 file(WRITE ${rel}/particles.toml "[tracker]\nparticles = 100000000\n")
-vitruvian_expect_error(cli.localize_config_particles_bound "particles.toml.*tracker.particles.*100000"
+vitruvian_expect_error(cli.localize_config_particles_bound "particles.toml.*tracker.particles.*out of range"
   localize --cloud ${rel} --config ${rel}/particles.toml --out ${rel}/loc)
 file(WRITE ${rel}/track-particles.toml "[filter]\nparticles = 100000000\n")
 vitruvian_expect_error(cli.track_config_particles_bound "track-particles.toml.*filter.particles.*100000"

@@ -64,7 +64,8 @@ void Camera::check(const std::string& origin) const {
   if (width > 100000 || height > 100000)
     throw FileError(origin, "image size: must be at most 100000 x 100000");
   if (!intrinsics.allFinite() || !(fx() > 0) || !(fy() > 0) || fx() > 1e6 || fy() > 1e6)
-    throw FileError(origin, "camera_matrix: focal lengths must be finite and in ]0, 1e6] px");
+    throw FileError(origin,
+                    "camera_matrix: focal lengths must be positive, finite and at most 1e6 px");
   if (intrinsics.cwiseAbs().maxCoeff() > 1e6)
     throw FileError(origin, "camera_matrix: principal point and skew must be at most 1e6 px");
   if (intrinsics(1, 0) != 0 || intrinsics(2, 0) != 0 || intrinsics(2, 1) != 0 ||

@@ -92,6 +92,13 @@ TEST(Camera, BadFilesNameTheFileAndTheField) {
             "1. ]\n")
           .find("focal lengths must be positive"),
       std::string::npos);
+  EXPECT_NE(  // 1e308 would overflow in OpenCV's undistortion
+      error("huge.yml",
+            "%YAML:1.0\n---\nimage_width: 640\nimage_height: 480\ncamera_matrix: !!opencv-matrix\n"
+            "   rows: 3\n   cols: 3\n   dt: d\n   data: [ 1e308, 0., 320., 0., 500., 240., 0., 0., "
+            "1. ]\n")
+          .find("huge.yml': 'camera_matrix' holds 1e+308"),
+      std::string::npos);
   EXPECT_NE(error("junk.yml", "this is not: [a calibration").find("junk.yml"), std::string::npos);
   EXPECT_THROW(Camera::load(dir / "missing.yml"), FileError);
 }
@@ -113,7 +120,8 @@ TEST(Camera, ResizedProjectsToTheResizedImagesPixels) {
   EXPECT_EQ(s.width, 640);
   EXPECT_EQ(s.height, 360);
   // cv::resize maps pixel centres: x' = (x + 0.5) * 640 / 1920 - 0.5.
-  for (const Eigen::Vector3d& p : {Eigen::Vector3d(100, 200, 2500), Eigen::Vector3d(-600, 50, 1800)}) {
+  for (const Eigen::Vector3d& p :
+       {Eigen::Vector3d(100, 200, 2500), Eigen::Vector3d(-600, 50, 1800)}) {
     const Eigen::Vector2d a = c.project(p), b = s.project(p);
     EXPECT_NEAR(b.x(), (a.x() + 0.5) / 3.0 - 0.5, 1e-9);
     EXPECT_NEAR(b.y(), (a.y() + 0.5) / 3.0 - 0.5, 1e-9);

@@ -131,7 +131,10 @@ std::vector<fs::path> list_files(const fs::path& dir, const std::vector<std::str
     if (std::find(extensions.begin(), extensions.end(), ext) != extensions.end())
       out.push_back(e.path());
   }
-  std::sort(out.begin(), out.end());
+  // By the names as strings (one folder: the same order), which is far
+  // cheaper than path::compare, which splits every path into components.
+  std::sort(out.begin(), out.end(),
+            [](const fs::path& a, const fs::path& b) { return a.native() < b.native(); });
   return out;
 }
 

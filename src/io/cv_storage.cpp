@@ -39,7 +39,7 @@ cv::Mat read_real_matrix(const cv::FileNode& node, const std::string& origin,
   try {
     node >> m;
   } catch (const cv::Exception& e) {
-    throw FileError(origin, "'" + key + "' is not a matrix OpenCV can read: " + e.err);
+    throw FileError(origin, "holds a value OpenCV cannot read ('" + key + "': " + e.err + ")");
   }
   if (m.empty()) throw FileError(origin, "'" + key + "' is not a matrix (rows, cols, dt, data)");
   if (m.depth() != CV_32F && m.depth() != CV_64F)

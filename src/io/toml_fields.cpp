@@ -53,7 +53,8 @@ void assign_toml(const toml::node& node, const TomlSlot& slot, const std::string
           if (!node.is_integer()) throw FileError(origin, "key '" + key + "' must be an integer");
           const auto v = node.as_integer()->get();
           if (v < -int_limit || v > int_limit)
-            throw FileError(origin, "key '" + key + "' is out of range");
+            throw FileError(origin, "key '" + key + "' is out of range (magnitude above " +
+                                        std::to_string(int_limit) + ")");
           *p = static_cast<int>(v);
         } else {
           *p = toml_number(node, origin, key);

@@ -14,7 +14,7 @@ using Clock = std::chrono::steady_clock;
 
 void TrackerOptions::check() const {
   require(particles >= 2 && particles <= 100000, "filter.particles",
-          "must lie in [2, 100000] (as --particles)");
+          "must be >= 2 and at most 100000 (as --particles)");
   require(mean_shift_iterations >= 0, "filter.mean_shift_iterations", "must be >= 0");
   require(bandwidth_scale > 0, "filter.bandwidth_scale", "must be > 0");
   require(window_scale > 0, "filter.window_scale", "must be > 0");
