@@ -120,8 +120,7 @@ TEST(Camera, ResizedProjectsToTheResizedImagesPixels) {
   EXPECT_EQ(s.width, 640);
   EXPECT_EQ(s.height, 360);
   // cv::resize maps pixel centres: x' = (x + 0.5) * 640 / 1920 - 0.5.
-  for (const Eigen::Vector3d& p :
-       {Eigen::Vector3d(100, 200, 2500), Eigen::Vector3d(-600, 50, 1800)}) {
+  for (const Eigen::Vector3d& p : {Eigen::Vector3d(100, 200, 2500), Eigen::Vector3d(-600, 50, 1800)}) {
     const Eigen::Vector2d a = c.project(p), b = s.project(p);
     EXPECT_NEAR(b.x(), (a.x() + 0.5) / 3.0 - 0.5, 1e-9);
     EXPECT_NEAR(b.y(), (a.y() + 0.5) / 3.0 - 0.5, 1e-9);

@@ -344,15 +344,18 @@ StereoRig StereoRig::read_rig(const cv::FileStorage& store, const fs::path& path
     store["baseline"] >> b;
     if (!(f > 0) || !(b > 0))
       throw FileError(path.string(), "'focal' and 'baseline' must be positive");
+    io::check_real(f, 1e-3, 1e6, path.string(), "focal");
+    io::check_real(cx, -1e6, 1e6, path.string(), "cx");
+    io::check_real(cy, -1e6, 1e6, path.string(), "cy");
+    io::check_real(b, 1e-6, 1e6, path.string(), "baseline");
     return rectified({width, height}, f, cx, cy, b);
   }
   StereoRig rig;
   rig.size_ = {width, height};
   const cv::Mat k1 = read_matrix(store, "M1", path, 3, 3),
                 k2 = read_matrix(store, "M2", path, 3, 3);
-  cv::Mat d1, d2;
-  store["D1"] >> d1;
-  store["D2"] >> d2;
+  cv::Mat d1 = io::read_real_matrix(store["D1"], path.string(), "D1", 1e4),
+          d2 = io::read_real_matrix(store["D2"], path.string(), "D2", 1e4);
   if (d1.empty()) d1 = cv::Mat::zeros(1, 5, CV_64F);
   if (d2.empty()) d2 = cv::Mat::zeros(1, 5, CV_64F);
   d1.convertTo(d1, CV_64F);
