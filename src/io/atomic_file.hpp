@@ -2,7 +2,7 @@
 // in the same folder, then renamed (DESIGN.md, "Conventions"). Outputs cannot
 // hurt: a path that names an input of the run, a device, a FIFO, a folder or
 // a symlink leading out of its folder is refused before anything is written
-// (docs/reliability.md, "Outputs").
+// (docs/reliability.md, "Outputs and interruptions").
 #pragma once
 
 #include <filesystem>
