@@ -14,6 +14,7 @@
 #include "evaluation/ground_truth.hpp"
 #include "io/atomic_file.hpp"
 #include "io/video_writer.hpp"
+#include "io/frame_source.hpp"
 #include "optim/random.hpp"
 #include "synth/gestures.hpp"
 #include "synth/renderer.hpp"
@@ -343,12 +344,6 @@ SequenceSetup sequence_setup(const SequenceSpec& spec, const RenderOptions& opt)
   return su;
 }
 
-void write_png(const fs::path& p, const cv::Mat& img) {
-  io::write_atomically(p, [&](const fs::path& tmp) {
-    if (!cv::imwrite(tmp.string(), img)) throw FileError(p.string(), "cannot write PNG");
-  });
-}
-
 /// sequence.json: what was rendered and how.
 nlohmann::ordered_json sequence_info(const SequenceSpec& spec, int frames) {
   return {{"name", spec.name},
@@ -411,7 +406,8 @@ SequenceResult render_sequence(const SequenceSpec& spec, const fs::path& out_dir
     if (opt.write_png) {
       char name[32];
       std::snprintf(name, sizeof name, "%06d.png", f);
-      write_png(dir / "frames" / name, img);
+      const fs::path p = dir / "frames" / name;
+      io::write_image(p, img);
     }
     if (opt.write_mp4) video.write(img);
     if (opt.progress) opt.progress(spec.name, f + 1, n);

@@ -21,6 +21,7 @@
 #include "io/atomic_file.hpp"
 #include "io/toml_fields.hpp"
 #include "synth/detail/data.hpp"
+#include "io/frame_source.hpp"
 
 namespace vitruvian::synth {
 
@@ -551,10 +552,6 @@ void write_calibrations(const LocalizeSceneSpec& spec, const SceneCameras& c, co
   tof.save(dir / "tof.yml");
 }
 
-void write_image(const fs::path& file, const cv::Mat& img) {
-  if (!cv::imwrite(file.string(), img)) throw FileError(file.string(), "cannot be written");
-}
-
 /// Pixels of each object in an image (the ground truth's visibility).
 using PixelCounts = std::map<int, int>;
 
@@ -626,7 +623,7 @@ struct SceneImager {
             if (n >= 2) ++(*seen)[object];
       }
     depth::write_depth_png(depth_file, dist);
-    write_image(amp_file, amp);
+    io::write_image(amp_file, amp);
   }
 };
 
@@ -638,8 +635,8 @@ void write_reference(SceneImager& im, const SceneRenderOptions& options, const f
   std::vector<ObjectTruth> truth;
   const World empty = build_world(im.spec, 0.0, truth, true);
   if (options.stereo) {
-    write_image(ref / "left.png", im.stereo_image(empty, im.cams.left_c, noise, nullptr));
-    write_image(ref / "right.png", im.stereo_image(empty, im.cams.right_c, noise, nullptr));
+    io::write_image(ref / "left.png", im.stereo_image(empty, im.cams.left_c, noise, nullptr));
+    io::write_image(ref / "right.png", im.stereo_image(empty, im.cams.right_c, noise, nullptr));
   }
   if (options.tof) im.tof_images(empty, noise, ref / "depth.png", ref / "amplitude.png", nullptr);
 }
@@ -746,8 +743,8 @@ fs::path render_localize_scene(const LocalizeSceneSpec& spec, const fs::path& ou
     std::snprintf(name, sizeof name, "%06d.png", f);
     PixelCounts left_pixels, tof_pixels;
     if (options.stereo) {
-      write_image(dir / "left" / name, im.stereo_image(world, im.cams.left_c, rng, &left_pixels));
-      write_image(dir / "right" / name, im.stereo_image(world, im.cams.right_c, rng, nullptr));
+      io::write_image(dir / "left" / name, im.stereo_image(world, im.cams.left_c, rng, &left_pixels));
+      io::write_image(dir / "right" / name, im.stereo_image(world, im.cams.right_c, rng, nullptr));
     }
     if (options.tof)
       im.tof_images(world, rng, dir / "depth" / name, dir / "amplitude" / name, &tof_pixels);
