@@ -75,109 +75,94 @@ std::optional<Eigen::Vector2d> on_floor(const ReferencePerson& p, double band_lo
   return (g.translation + t * dir).head<2>();
 }
 
-}  // namespace
-
-RealLocalizeScore run_real_stereo(const fs::path& dir, const localize::LocalizeConfig& config,
-                                  const RealLocalizeOptions& o,
-                                  const std::function<void(int, int)>& progress) {
-  const auto ref = read_people_reference(dir / "reference.jsonl");
-  auto left = io::open_frames(dir / "left.mp4");
-  auto right = io::open_frames(dir / "right.mp4");
-  localize::LocalizeConfig cfg = config;
-  if (left->fps() > 0) cfg.fps = left->fps();
-  auto pipe = localize::LocalizePipeline::stereo(cfg, depth::StereoRig::load(dir / "calib.json"));
-  int total = left->count();
-  if (o.max_frames > 0 && (total < 0 || total > o.max_frames)) total = o.max_frames;
+/// Our objects of every frame of the recording, and the pipeline that made them.
+struct RealRun {
   std::vector<std::vector<localize::TrackedObject>> objects;
   double ms = 0, ms_read = 0;
+};
+
+RealRun run_pipeline(localize::LocalizePipeline& pipe, io::FrameSource& left,
+                     io::FrameSource& right, const fs::path& dir, const RealLocalizeOptions& o,
+                     const std::function<void(int, int)>& progress) {
+  RealRun run;
+  int total = left.count();
+  if (o.max_frames > 0 && (total < 0 || total > o.max_frames)) total = o.max_frames;
   for (int n = 0;; ++n) {
     if (o.max_frames > 0 && n >= o.max_frames) break;
     cv::Mat l, r;
     const auto t0 = std::chrono::steady_clock::now();
-    const bool okl = left->read(l), okr = right->read(r);
+    const bool okl = left.read(l), okr = right.read(r);
     if (okl != okr) throw FileError(dir.string(), "left.mp4 and right.mp4 differ in length");
     if (!okl) break;
-    ms_read += ms_since(t0);
+    run.ms_read += ms_since(t0);
     const auto t1 = std::chrono::steady_clock::now();
     auto f = pipe.process_stereo(l, r);
-    ms += ms_since(t1);
-    objects.push_back(std::move(f.objects));
+    run.ms += ms_since(t1);
+    run.objects.push_back(std::move(f.objects));
     if (progress) progress(n + 1, total);
   }
-  RealLocalizeScore s;
-  s.frames = static_cast<int>(objects.size());
-  if (s.frames == 0) throw FileError(dir.string(), "the videos hold no frame");
-  s.ms_per_frame = ms / s.frames;
-  s.fps = 1000.0 / s.ms_per_frame;
-  s.ms_decode = ms_read / s.frames;
-  const auto ground = pipe.ground();
-  if (!ground) throw Error("ground plane: none found on " + dir.string());
-  const auto mount = depth::camera_mount(*ground);
-  s.ground = {{"height_m", mount.height}, {"pitch_deg", mount.pitch_deg}};
-  if (const auto e = pipe.ground_estimate()) s.ground["inlier_share"] = e->inlier_share;
+  return run;
+}
 
-  // Per frame: each reference person matched to the nearest unmatched object
-  // within the distance (people are far apart here; greedy by distance).
-  struct Match {
-    int frame, id;
-    Eigen::Vector2d ours, theirs;
-  };
-  std::vector<Match> matches;
-  std::vector<double> errors;
+/// A reference person matched to one of our objects in a frame.
+struct Match {
+  int frame, id;
+  Eigen::Vector2d ours, theirs;
+};
+
+/// Counts over the scored frames.
+struct FrameCounts {
   long people = 0, found = 0, ours = 0, unmatched = 0, inside = 0;
-  std::vector<bool> has_person(static_cast<std::size_t>(s.frames), false);
-  const int frames = std::min<int>(s.frames, static_cast<int>(ref.frames.size()));
-  for (int f = o.score_from; f < frames; ++f) {
-    ++s.scored_frames;
-    const auto& objs = objects[static_cast<std::size_t>(f)];
-    ours += static_cast<long>(objs.size());
-    std::vector<Eigen::Vector2d> refs;
-    for (const auto& p : ref.frames[static_cast<std::size_t>(f)])
-      if (const auto q = on_floor(p, ref.band_low, pipe.stereo_rig(), *ground, ref.width))
-        refs.push_back(*q);
-    people += static_cast<long>(refs.size());
-    has_person[static_cast<std::size_t>(f)] = !refs.empty();
-    std::vector<std::tuple<double, std::size_t, std::size_t>> pairs;
-    for (std::size_t i = 0; i < refs.size(); ++i)
-      for (std::size_t j = 0; j < objs.size(); ++j)
-        pairs.emplace_back((refs[i] - objs[j].position).norm(), i, j);
-    std::sort(pairs.begin(), pairs.end());
-    std::vector<bool> ref_used(refs.size()), obj_used(objs.size());
-    for (const auto& [d, i, j] : pairs) {
-      if (d > o.match_distance || ref_used[i] || obj_used[j]) continue;
-      ref_used[i] = obj_used[j] = true;
-      ++found;
-      errors.push_back(d);
-      matches.push_back({f, objs[j].id, objs[j].position, refs[i]});
-    }
-    long frame_false = 0, frame_found = 0;
-    const cv::Size size = pipe.stereo_rig().rectified_size();
-    const double margin = o.border * size.width;
-    for (std::size_t j = 0; j < objs.size(); ++j) {
-      if (obj_used[j]) continue;
-      ++frame_false;
-      const auto px = pipe.project({objs[j].position.x(), objs[j].position.y(), 1.2});
-      inside += px && px->x >= margin && px->y >= margin && px->x < size.width - margin &&
+};
+
+/// One scored frame: each reference person matched to the nearest unmatched
+/// object within the distance (people are far apart here; greedy by
+/// distance); the unmatched objects are false, counted apart near the border.
+void score_frame(int f, const std::vector<localize::TrackedObject>& objs,
+                 const std::vector<Eigen::Vector2d>& refs, const localize::LocalizePipeline& pipe,
+                 const RealLocalizeOptions& o, FrameCounts& n, std::vector<Match>& matches,
+                 std::vector<double>& errors, nlohmann::json& per_frame) {
+  n.ours += static_cast<long>(objs.size());
+  n.people += static_cast<long>(refs.size());
+  std::vector<std::tuple<double, std::size_t, std::size_t>> pairs;
+  for (std::size_t i = 0; i < refs.size(); ++i)
+    for (std::size_t j = 0; j < objs.size(); ++j)
+      pairs.emplace_back((refs[i] - objs[j].position).norm(), i, j);
+  std::sort(pairs.begin(), pairs.end());
+  std::vector<bool> ref_used(refs.size()), obj_used(objs.size());
+  for (const auto& [d, i, j] : pairs) {
+    if (d > o.match_distance || ref_used[i] || obj_used[j]) continue;
+    ref_used[i] = obj_used[j] = true;
+    ++n.found;
+    errors.push_back(d);
+    matches.push_back({f, objs[j].id, objs[j].position, refs[i]});
+  }
+  long frame_false = 0, frame_found = 0;
+  const cv::Size size = pipe.stereo_rig().rectified_size();
+  const double margin = o.border * size.width;
+  for (std::size_t j = 0; j < objs.size(); ++j) {
+    if (obj_used[j]) continue;
+    ++frame_false;
+    const auto px = pipe.project({objs[j].position.x(), objs[j].position.y(), 1.2});
+    n.inside += px && px->x >= margin && px->y >= margin && px->x < size.width - margin &&
                 px->y < size.height - margin;
-    }
-    for (const bool u : ref_used) frame_found += u;
-    unmatched += frame_false;
-    s.per_frame.push_back({{"frame", f},
-                           {"objects", objs.size()},
-                           {"people", refs.size()},
-                           {"found", frame_found},
-                           {"false", frame_false}});
   }
-  if (s.scored_frames > 0) {
-    s.objects_per_frame = static_cast<double>(ours) / s.scored_frames;
-    s.false_per_frame = static_cast<double>(unmatched) / s.scored_frames;
-    s.false_inside_per_frame = static_cast<double>(inside) / s.scored_frames;
-  }
-  s.found_share = people > 0 ? static_cast<double>(found) / people : 0.0;
-  s.median_error_m = median(errors);
-  // Passes: runs of frames with a reference person, short gaps bridged.
+  for (const bool u : ref_used) frame_found += u;
+  n.unmatched += frame_false;
+  per_frame.push_back({{"frame", f},
+                       {"objects", objs.size()},
+                       {"people", refs.size()},
+                       {"found", frame_found},
+                       {"false", frame_false}});
+}
+
+/// Passes (runs of frames with a reference person, short gaps bridged):
+/// identities and identity changes per pass, and our walking speed over the
+/// reference's (median over the passes).
+void score_passes(const std::vector<bool>& has_person, const std::vector<Match>& matches,
+                  const RealLocalizeOptions& o, double fps, RealLocalizeScore& s) {
   std::vector<std::pair<int, int>> passes;
-  for (int f = o.score_from; f < frames; ++f) {
+  for (int f = o.score_from; f < static_cast<int>(has_person.size()); ++f) {
     if (!has_person[static_cast<std::size_t>(f)]) continue;
     if (!passes.empty() && f - passes.back().second <= o.pass_gap + 1)
       passes.back().second = f;
@@ -200,7 +185,7 @@ RealLocalizeScore run_real_stereo(const fs::path& dir, const localize::LocalizeC
     changes += change;
     // Speed over the pass: the distance between its first and last matched
     // frames, ours against the reference's (both over the same frames).
-    if (in.size() >= 2 && in.back()->frame - in.front()->frame >= cfg.fps * 0.5) {
+    if (in.size() >= 2 && in.back()->frame - in.front()->frame >= fps * 0.5) {
       const double theirs = (in.back()->theirs - in.front()->theirs).norm();
       const double mine = (in.back()->ours - in.front()->ours).norm();
       if (theirs > 0.3) ratios.push_back(mine / theirs);
@@ -212,6 +197,55 @@ RealLocalizeScore run_real_stereo(const fs::path& dir, const localize::LocalizeC
     s.identity_changes_per_pass = changes / s.passes;
   }
   s.speed_ratio = median(ratios);
+}
+
+}  // namespace
+
+RealLocalizeScore run_real_stereo(const fs::path& dir, const localize::LocalizeConfig& config,
+                                  const RealLocalizeOptions& o,
+                                  const std::function<void(int, int)>& progress) {
+  const auto ref = read_people_reference(dir / "reference.jsonl");
+  auto left = io::open_frames(dir / "left.mp4");
+  auto right = io::open_frames(dir / "right.mp4");
+  localize::LocalizeConfig cfg = config;
+  if (left->fps() > 0) cfg.fps = left->fps();
+  auto pipe = localize::LocalizePipeline::stereo(cfg, depth::StereoRig::load(dir / "calib.json"));
+  const RealRun run = run_pipeline(pipe, *left, *right, dir, o, progress);
+  RealLocalizeScore s;
+  s.frames = static_cast<int>(run.objects.size());
+  if (s.frames == 0) throw FileError(dir.string(), "the videos hold no frame");
+  s.ms_per_frame = run.ms / s.frames;
+  s.fps = 1000.0 / s.ms_per_frame;
+  s.ms_decode = run.ms_read / s.frames;
+  const auto ground = pipe.ground();
+  if (!ground) throw Error("ground plane: none found on " + dir.string());
+  const auto mount = depth::camera_mount(*ground);
+  s.ground = {{"height_m", mount.height}, {"pitch_deg", mount.pitch_deg}};
+  if (const auto e = pipe.ground_estimate()) s.ground["inlier_share"] = e->inlier_share;
+
+  std::vector<Match> matches;
+  std::vector<double> errors;
+  FrameCounts n;
+  const int frames = std::min<int>(s.frames, static_cast<int>(ref.frames.size()));
+  std::vector<bool> has_person(static_cast<std::size_t>(frames), false);
+  for (int f = o.score_from; f < frames; ++f) {
+    ++s.scored_frames;
+    std::vector<Eigen::Vector2d> refs;
+    for (const auto& p : ref.frames[static_cast<std::size_t>(f)])
+      if (const auto q = on_floor(p, ref.band_low, pipe.stereo_rig(), *ground, ref.width))
+        refs.push_back(*q);
+    has_person[static_cast<std::size_t>(f)] = !refs.empty();
+    score_frame(f, run.objects[static_cast<std::size_t>(f)], refs, pipe, o, n, matches, errors,
+                s.per_frame);
+  }
+  if (s.scored_frames > 0) {
+    s.objects_per_frame = static_cast<double>(n.ours) / s.scored_frames;
+    s.false_per_frame = static_cast<double>(n.unmatched) / s.scored_frames;
+    s.false_inside_per_frame = static_cast<double>(n.inside) / s.scored_frames;
+  }
+  s.found_share = n.people > 0 ? static_cast<double>(n.found) / n.people : 0.0;
+  s.median_error_m = median(errors);
+  score_passes(has_person, matches, o, cfg.fps, s);
   return s;
 }
 

@@ -10,11 +10,12 @@
 
 namespace vitruvian::localize {
 
-Dendrogram complete_linkage(const Eigen::MatrixXd& x) {
+namespace {
+
+/// The merges of complete linkage in the order the nearest-neighbour chain
+/// finds them, each cluster named by the slot (the lower of its two) it lives in.
+std::vector<Merge> chain_merges(const Eigen::MatrixXd& x) {
   const int n = static_cast<int>(x.rows());
-  Dendrogram tree;
-  tree.leaves = n;
-  if (n < 2) return tree;
   // Condensed working matrix of cluster distances, float to halve the memory.
   std::vector<float> d(static_cast<std::size_t>(n) * n);
   for (int i = 0; i < n; ++i)
@@ -69,6 +70,17 @@ Dendrogram complete_linkage(const Eigen::MatrixXd& x) {
     size[static_cast<std::size_t>(keep)] += size[static_cast<std::size_t>(drop)];
     --remaining;
   }
+  return raw;
+}
+
+}  // namespace
+
+Dendrogram complete_linkage(const Eigen::MatrixXd& x) {
+  const int n = static_cast<int>(x.rows());
+  Dendrogram tree;
+  tree.leaves = n;
+  if (n < 2) return tree;
+  const std::vector<Merge> raw = chain_merges(x);
   // Sort by height (stable) and relabel slots as cluster ids with a union-find.
   std::vector<int> order(raw.size());
   std::iota(order.begin(), order.end(), 0);
@@ -140,45 +152,53 @@ void ClusteringOptions::check() const {
   require(weight_unit > 0, "cluster.weight_unit", "must be positive");
 }
 
-Clustering cluster_points(const depth::PointCloud& world, const ClusteringOptions& o) {
-  o.check();
-  Clustering out;
-  out.point_cluster.assign(world.size(), -1);
-  if (world.empty()) return out;
-  // Voxels: the mean position and velocity of their points.
-  struct Voxel {
-    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-    Eigen::Vector2d vsum = Eigen::Vector2d::Zero();
-    int n = 0, nv = 0;
-  };
-  double size = o.voxel;
-  std::unordered_map<depth::VoxelKey, int, depth::VoxelKeyHash> index;
+namespace {
+
+/// The cloud reduced to voxels (their points' mean position and velocity).
+struct Voxel {
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  Eigen::Vector2d vsum = Eigen::Vector2d::Zero();
+  int n = 0, nv = 0;
+};
+struct VoxelGrid {
   std::vector<Voxel> voxels;
-  std::vector<int> voxel_of(world.size());
+  std::vector<int> voxel_of;  ///< per cloud point
+  double size = 0.0;
+};
+
+/// Voxels of o.voxel metres, grown by a quarter until at most o.max_voxels are occupied.
+VoxelGrid voxelize(const depth::PointCloud& world, const ClusteringOptions& o) {
+  VoxelGrid g;
+  g.size = o.voxel;
+  g.voxel_of.resize(world.size());
+  std::unordered_map<depth::VoxelKey, int, depth::VoxelKeyHash> index;
   for (int attempt = 0; attempt < 12; ++attempt) {
     index.clear();
-    voxels.clear();
+    g.voxels.clear();
     for (std::size_t i = 0; i < world.size(); ++i) {
       const auto& p = world[i].position;
-      auto [it, fresh] = index.emplace(depth::voxel_key(p, size), static_cast<int>(voxels.size()));
-      if (fresh) voxels.emplace_back();
-      Voxel& v = voxels[static_cast<std::size_t>(it->second)];
+      auto [it, fresh] =
+          index.emplace(depth::voxel_key(p, g.size), static_cast<int>(g.voxels.size()));
+      if (fresh) g.voxels.emplace_back();
+      Voxel& v = g.voxels[static_cast<std::size_t>(it->second)];
       v.sum += p;
       ++v.n;
       if (world[i].has_velocity) {
         v.vsum += world[i].velocity.head<2>();
         ++v.nv;
       }
-      voxel_of[i] = it->second;
+      g.voxel_of[i] = it->second;
     }
-    if (static_cast<int>(voxels.size()) <= o.max_voxels) break;
-    size *= 1.25;
+    if (static_cast<int>(g.voxels.size()) <= o.max_voxels) break;
+    g.size *= 1.25;
   }
+  return g;
+}
+
+/// Per voxel the clustering's coordinates: x, y, scaled height and scaled velocity.
+Eigen::MatrixXd voxel_features(const std::vector<Voxel>& voxels, const ClusteringOptions& o) {
   const int nvox = static_cast<int>(voxels.size());
-  out.voxels = nvox;
-  out.voxel_size = size;
-  const int dims = o.use_velocity ? 5 : 3;
-  Eigen::MatrixXd f(nvox, dims);
+  Eigen::MatrixXd f(nvox, o.use_velocity ? 5 : 3);
   for (int i = 0; i < nvox; ++i) {
     const Voxel& v = voxels[static_cast<std::size_t>(i)];
     const Eigen::Vector3d p = v.sum / v.n;
@@ -193,7 +213,14 @@ Clustering cluster_points(const depth::PointCloud& world, const ClusteringOption
       f(i, 4) = o.velocity_scale * vel.y();
     }
   }
-  const std::vector<int> labels = cut_dendrogram(complete_linkage(f), o.max_jump, o.max_height);
+  return f;
+}
+
+/// The clusters of the voxels' labels (those with at least o.min_points
+/// points) and each cloud point's cluster.
+void collect_clusters(const depth::PointCloud& world, const VoxelGrid& grid,
+                      const std::vector<int>& labels, const ClusteringOptions& o,
+                      Clustering& out) {
   const int k = labels.empty() ? 0 : *std::max_element(labels.begin(), labels.end()) + 1;
   struct Acc {
     Eigen::Vector2d sum = Eigen::Vector2d::Zero(), vsum = Eigen::Vector2d::Zero();
@@ -201,8 +228,11 @@ Clustering cluster_points(const depth::PointCloud& world, const ClusteringOption
     double top = 0;
   };
   std::vector<Acc> acc(static_cast<std::size_t>(k));
+  const auto label_of = [&](std::size_t i) {
+    return static_cast<std::size_t>(labels[static_cast<std::size_t>(grid.voxel_of[i])]);
+  };
   for (std::size_t i = 0; i < world.size(); ++i) {
-    Acc& a = acc[static_cast<std::size_t>(labels[static_cast<std::size_t>(voxel_of[i])])];
+    Acc& a = acc[label_of(i)];
     a.sum += world[i].position.head<2>();
     a.top = std::max(a.top, world[i].position.z());
     ++a.n;
@@ -228,8 +258,22 @@ Clustering cluster_points(const depth::PointCloud& world, const ClusteringOption
     out.clusters.push_back(c);
   }
   for (std::size_t i = 0; i < world.size(); ++i)
-    out.point_cluster[i] =
-        cluster_of_label[static_cast<std::size_t>(labels[static_cast<std::size_t>(voxel_of[i])])];
+    out.point_cluster[i] = cluster_of_label[label_of(i)];
+}
+
+}  // namespace
+
+Clustering cluster_points(const depth::PointCloud& world, const ClusteringOptions& o) {
+  o.check();
+  Clustering out;
+  out.point_cluster.assign(world.size(), -1);
+  if (world.empty()) return out;
+  const VoxelGrid grid = voxelize(world, o);
+  out.voxels = static_cast<int>(grid.voxels.size());
+  out.voxel_size = grid.size;
+  const std::vector<int> labels =
+      cut_dendrogram(complete_linkage(voxel_features(grid.voxels, o)), o.max_jump, o.max_height);
+  collect_clusters(world, grid, labels, o, out);
   return out;
 }
 

@@ -67,7 +67,8 @@ std::optional<depth::GroundPlane> LocalizeConfig::ground() const {
 
 namespace {
 
-std::map<std::string, io::TomlSlot> fields(LocalizeConfig& c) {
+/// The keys of the sensors' preprocessing: floor, background, matching, velocities.
+std::map<std::string, io::TomlSlot> sensor_fields(LocalizeConfig& c) {
   auto& b = c.block;
   auto& st = c.spacetime;
   auto& sc = c.scene;
@@ -127,6 +128,12 @@ std::map<std::string, io::TomlSlot> fields(LocalizeConfig& c) {
       {"flow.window", &c.flow.window},
       {"flow.levels", &c.flow.levels},
       {"flow.min_flow", &c.flow.min_flow},
+  };
+}
+
+/// The keys of clustering, the cylinder, the tracker and the safety zones.
+std::map<std::string, io::TomlSlot> tracking_fields(LocalizeConfig& c) {
+  return {
       {"cluster.voxel", &c.cluster.voxel},
       {"cluster.velocity_scale", &c.cluster.velocity_scale},
       {"cluster.height_scale", &c.cluster.height_scale},
@@ -153,10 +160,23 @@ std::map<std::string, io::TomlSlot> fields(LocalizeConfig& c) {
       {"tracker.confirm_s", &c.tracker_confirm_s},
       {"tracker.merge_distance", &c.tracker.merge_distance},
       {"tracker.max_speed", &c.tracker.max_speed},
+      {"tracker.refine_step_position", &c.tracker.refine_step_position},
+      {"tracker.refine_step_velocity", &c.tracker.refine_step_velocity},
+      {"tracker.refine_step_radius", &c.tracker.refine_step_radius},
+      {"tracker.refine_max_evaluations", &c.tracker.refine_max_evaluations},
+      {"tracker.refine_xtol", &c.tracker.refine_xtol},
+      {"tracker.mode_velocity_gate", &c.tracker.mode_velocity_gate},
+      {"tracker.merge_velocity_gate", &c.tracker.merge_velocity_gate},
       {"safety.horizon_s", &c.safety.horizon_s},
       {"safety.stop_horizon_s", &c.safety.stop_horizon_s},
       {"use_velocity", &c.use_velocity},
   };
+}
+
+std::map<std::string, io::TomlSlot> fields(LocalizeConfig& c) {
+  auto all = sensor_fields(c);
+  all.merge(tracking_fields(c));
+  return all;
 }
 
 SafetyZone parse_zone(const toml::table& t, const std::string& origin, std::size_t index) {

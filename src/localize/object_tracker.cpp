@@ -34,6 +34,13 @@ void ObjectTrackerOptions::check() const {
   require(birth_min_points >= 0, "tracker.birth_min_points", "must be >= 0");
   require(merge_overlap > 0 && merge_overlap <= 1, "tracker.merge_overlap", "must be in (0, 1]");
   require(group_min_kv > 0 && group_min_kv <= 1, "tracker.group_min_kv", "must be in (0, 1]");
+  require(refine_step_position > 0 && refine_step_velocity > 0 && refine_step_radius > 0,
+          "tracker.refine_step_position", "the refinement's steps must be positive");
+  require(refine_max_evaluations >= 10, "tracker.refine_max_evaluations", "must be >= 10");
+  require(refine_xtol > 0, "tracker.refine_xtol", "must be positive");
+  require(mode_velocity_gate > 0, "tracker.mode_velocity_gate", "must be positive");
+  require(merge_velocity_gate >= mode_velocity_gate, "tracker.merge_velocity_gate",
+          "must be >= mode_velocity_gate");
 }
 
 namespace {
@@ -117,6 +124,13 @@ struct ObjectTracker::Track {
   Grouping grouping;
 };
 
+/// What one step shares between its stages.
+struct ObjectTracker::Frame {
+  const std::vector<Cluster>& clusters;
+  optim::BatchObservation rho;
+  TrackerStepReport report;
+};
+
 ObjectTracker::ObjectTracker(ObjectTrackerOptions options) : options_(std::move(options)) {
   options_.check();
 }
@@ -124,61 +138,67 @@ ObjectTracker::~ObjectTracker() = default;
 ObjectTracker::ObjectTracker(ObjectTracker&&) noexcept = default;
 ObjectTracker& ObjectTracker::operator=(ObjectTracker&&) noexcept = default;
 
-std::vector<CylinderHypothesis> ObjectTracker::scene_hypotheses(
-    const std::vector<Cluster>& clusters, std::size_t* evaluations) const {
-  const auto& o = options_;
-  // Partition of the scene into cells; one cylinder per occupied cell at its clusters' centroid.
+namespace {
+
+/// The partition of the scene into cells of `cell` metres: the clusters of each occupied cell.
+std::map<std::pair<long, long>, std::vector<int>> partition(const std::vector<Cluster>& clusters,
+                                                            double cell) {
   std::map<std::pair<long, long>, std::vector<int>> cells;
   for (std::size_t i = 0; i < clusters.size(); ++i) {
     const auto& c = clusters[i].centroid;
-    cells[{static_cast<long>(std::floor(c.x() / o.partition_cell)),
-           static_cast<long>(std::floor(c.y() / o.partition_cell))}]
+    cells[{static_cast<long>(std::floor(c.x() / cell)), static_cast<long>(std::floor(c.y() / cell))}]
         .push_back(static_cast<int>(i));
   }
-  const optim::BatchObservation cost = [&](optim::ConstStatesRef s, optim::VectorRef v) {
-    for (Eigen::Index i = 0; i < s.rows(); ++i)
-      v[i] = -cylinder_rho(s.row(i).transpose(), clusters, o.kernels);
-  };
-  std::vector<std::pair<State, double>> found;
-  std::size_t evals = 0;
-  for (const auto& [cell, members] : cells) {
-    Eigen::Vector2d pos = Eigen::Vector2d::Zero(), vel = Eigen::Vector2d::Zero();
-    double w = 0, wv = 0;
-    for (int m : members) {
-      const Cluster& c = clusters[static_cast<std::size_t>(m)];
-      pos += c.weight * c.centroid;
-      w += c.weight;
-      if (c.has_velocity) {
-        vel += c.weight * c.velocity;
-        wv += c.weight;
-      }
+  return cells;
+}
+
+/// A cell's cylinder before refinement: at its clusters' weighted centroid,
+/// with their mean velocity (zero when none has one) and the initial radius.
+State cell_start(const std::vector<Cluster>& clusters, const std::vector<int>& members,
+                 double initial_radius) {
+  Eigen::Vector2d pos = Eigen::Vector2d::Zero(), vel = Eigen::Vector2d::Zero();
+  double w = 0, wv = 0;
+  for (int m : members) {
+    const Cluster& c = clusters[static_cast<std::size_t>(m)];
+    pos += c.weight * c.centroid;
+    w += c.weight;
+    if (c.has_velocity) {
+      vel += c.weight * c.velocity;
+      wv += c.weight;
     }
-    State start;
-    start << pos / w, (wv > 0 ? Eigen::Vector2d(vel / wv) : Eigen::Vector2d::Zero()),
-        o.initial_radius;
-    optim::NelderMeadOptions nm;
-    nm.bounds = {Eigen::VectorXd(start), Eigen::VectorXd(start)};
-    nm.bounds.lower.head<2>().array() -= o.partition_cell;
-    nm.bounds.upper.head<2>().array() += o.partition_cell;
-    nm.bounds.lower.segment<2>(2).setConstant(-o.max_speed);
-    nm.bounds.upper.segment<2>(2).setConstant(o.max_speed);
-    nm.bounds.lower[4] = o.min_radius;
-    nm.bounds.upper[4] = o.max_radius;
-    nm.initial_step = Eigen::VectorXd(5);
-    nm.initial_step << 0.15, 0.15, 0.3, 0.3, 0.1;
-    nm.xtol_rel = 1e-4;
-    nm.max_evaluations = 400;
-    nm.threads = 1;
-    if (!o.kernels.use_velocity) {  // the velocity does not change rho: keep it out of the search
-      nm.bounds.lower.segment<2>(2) = start.segment<2>(2);
-      nm.bounds.upper.segment<2>(2) = start.segment<2>(2);
-      nm.initial_step.segment<2>(2).setConstant(1e-3);  // pinned by the bounds
-    }
-    const auto result = optim::nelder_mead(cost, start, nm);
-    evals += result.evaluations;
-    found.emplace_back(State(result.x), -result.value);
   }
-  // Identical hypotheses merged (the better kept), empty ones dropped.
+  State start;
+  start << pos / w, (wv > 0 ? Eigen::Vector2d(vel / wv) : Eigen::Vector2d::Zero()), initial_radius;
+  return start;
+}
+
+/// Nelder-Mead on -rho from `start`, within a cell's reach of it (4.4.3).
+optim::NelderMeadOptions refinement(const State& start, const ObjectTrackerOptions& o) {
+  optim::NelderMeadOptions nm;
+  nm.bounds = {Eigen::VectorXd(start), Eigen::VectorXd(start)};
+  nm.bounds.lower.head<2>().array() -= o.partition_cell;
+  nm.bounds.upper.head<2>().array() += o.partition_cell;
+  nm.bounds.lower.segment<2>(2).setConstant(-o.max_speed);
+  nm.bounds.upper.segment<2>(2).setConstant(o.max_speed);
+  nm.bounds.lower[4] = o.min_radius;
+  nm.bounds.upper[4] = o.max_radius;
+  nm.initial_step = Eigen::VectorXd(5);
+  nm.initial_step << o.refine_step_position, o.refine_step_position, o.refine_step_velocity,
+      o.refine_step_velocity, o.refine_step_radius;
+  nm.xtol_rel = o.refine_xtol;
+  nm.max_evaluations = o.refine_max_evaluations;
+  nm.threads = 1;
+  if (!o.kernels.use_velocity) {  // the velocity does not change rho: keep it out of the search
+    nm.bounds.lower.segment<2>(2) = start.segment<2>(2);
+    nm.bounds.upper.segment<2>(2) = start.segment<2>(2);
+    nm.initial_step.segment<2>(2).setConstant(1e-3);  // pinned by the bounds
+  }
+  return nm;
+}
+
+/// Identical hypotheses merged (the better kept), those below birth_rho dropped.
+std::vector<CylinderHypothesis> distinct(std::vector<std::pair<State, double>> found,
+                                         const ObjectTrackerOptions& o) {
   std::sort(found.begin(), found.end(),
             [](const auto& a, const auto& b) { return a.second > b.second; });
   std::vector<CylinderHypothesis> out;
@@ -192,33 +212,77 @@ std::vector<CylinderHypothesis> ObjectTracker::scene_hypotheses(
     kept.push_back(s);
     out.push_back(CylinderHypothesis::from_state(s));
   }
-  if (evaluations) *evaluations = evals;
   return out;
 }
 
-std::vector<TrackedObject> ObjectTracker::step(const Clustering& clustering,
-                                               const depth::PointCloud& world,
-                                               TrackerStepReport* report) {
-  const auto& o = options_;
-  const auto& clusters = clustering.clusters;
-  TrackerStepReport rep;
-  const double dt = 1.0 / o.fps;
-  const optim::BatchObservation rho = [&](optim::ConstStatesRef s, optim::VectorRef v) {
-    for (Eigen::Index i = 0; i < s.rows(); ++i)
-      v[i] = cylinder_rho(s.row(i).transpose(), clusters, o.kernels);
-  };
-  Eigen::VectorXd lower(5), upper(5);
-  lower << -1e4, -1e4, -o.max_speed, -o.max_speed, o.min_radius;
-  upper << 1e4, 1e4, o.max_speed, o.max_speed, o.max_radius;
-  const optim::Bounds bounds(lower, upper);
+/// Whether two states are on one mode of rho: close, and (with velocities) moving alike.
+bool same_mode(const State& a, const State& b, const ObjectTrackerOptions& o) {
+  const bool alike = !o.kernels.use_velocity || (a.segment<2>(2) - b.segment<2>(2)).norm() <
+                                                    o.mode_velocity_gate * o.kernels.h_v;
+  return dist2(a, b) < o.merge_distance * o.merge_distance && alike;
+}
 
-  // 1. Last frame's objects: predicted and refined by their kernel particle filters.
+/// The kernel particle filter of one object (Fig. 4.9, 4.10), all particles at `s`.
+std::unique_ptr<optim::KernelParticleFilter> object_filter(const State& s, int serial,
+                                                           const ObjectTrackerOptions& o) {
+  // The floor's extent is not bounded: only speed and radius are.
+  constexpr double kUnbounded = 1e4;
+  Eigen::VectorXd lower(5), upper(5);
+  lower << -kUnbounded, -kUnbounded, -o.max_speed, -o.max_speed, o.min_radius;
+  upper << kUnbounded, kUnbounded, o.max_speed, o.max_speed, o.max_radius;
+  optim::KernelParticleFilterOptions ko;
+  ko.filter.particles = o.particles;
+  ko.filter.seed = o.seed * 1000003ULL + static_cast<std::uint64_t>(serial);
+  ko.filter.batch.threads = 1;
+  ko.filter.mode_window = Eigen::VectorXd(5);
+  ko.filter.mode_window << 2 * o.bandwidth_position, 2 * o.bandwidth_position,
+      2 * o.bandwidth_velocity, 2 * o.bandwidth_velocity, 2 * o.bandwidth_radius;
+  ko.mean_shift_iterations = o.mean_shift_iterations;
+  ko.bandwidth = Eigen::VectorXd(5);
+  ko.bandwidth << o.bandwidth_position, o.bandwidth_position, o.bandwidth_velocity,
+      o.bandwidth_velocity, o.bandwidth_radius;
+  ko.kernel = optim::Kernel(optim::KernelType::kGaussian);
+  Eigen::VectorXd sigma(5);
+  sigma << o.position_noise, o.position_noise, o.velocity_noise, o.velocity_noise, o.radius_noise;
+  auto filter = std::make_unique<optim::KernelParticleFilter>(
+      5, ko, std::make_shared<ConstantVelocityModel>(1.0 / o.fps, sigma),
+      optim::Bounds(lower, upper));
+  optim::StateMatrix init(o.particles, 5);
+  for (int i = 0; i < o.particles; ++i) init.row(i) = s.transpose();
+  filter->initialize(init);
+  return filter;
+}
+
+}  // namespace
+
+std::vector<CylinderHypothesis> scene_hypotheses(const std::vector<Cluster>& clusters,
+                                                 const ObjectTrackerOptions& o,
+                                                 std::size_t* evaluations) {
+  const optim::BatchObservation cost = [&](optim::ConstStatesRef s, optim::VectorRef v) {
+    for (Eigen::Index i = 0; i < s.rows(); ++i)
+      v[i] = -cylinder_rho(s.row(i).transpose(), clusters, o.kernels);
+  };
+  std::vector<std::pair<State, double>> found;
+  std::size_t evals = 0;
+  for (const auto& [cell, members] : partition(clusters, o.partition_cell)) {
+    const State start = cell_start(clusters, members, o.initial_radius);
+    const auto result = optim::nelder_mead(cost, start, refinement(start, o));
+    evals += result.evaluations;
+    found.emplace_back(State(result.x), -result.value);
+  }
+  if (evaluations) *evaluations = evals;
+  return distinct(std::move(found), o);
+}
+
+void ObjectTracker::advance_tracks(Frame& frame) {
+  const auto& o = options_;
+  const double dt = 1.0 / o.fps;
   for (auto& t : tracks_) {
-    const auto fr = t->filter->step(rho);
-    rep.evaluations += fr.evaluations;
+    const auto fr = t->filter->step(frame.rho);
+    frame.report.evaluations += fr.evaluations;
     State s = t->filter->estimate().mode;
-    const double value = cylinder_rho(s, clusters, o.kernels);
-    rep.evaluations += 1;
+    const double value = cylinder_rho(s, frame.clusters, o.kernels);
+    frame.report.evaluations += 1;
     if (!o.kernels.use_velocity) {
       // No velocity in rho: the velocity follows the positions (smoothed differences).
       const Eigen::Vector2d measured = (s.head<2>() - t->last_position) / dt;
@@ -239,26 +303,19 @@ std::vector<TrackedObject> ObjectTracker::step(const Clustering& clustering,
       ++t->object.misses;
     }
   }
-  // Two objects on one mode, or grouping mostly the same clusters while moving
-  // alike, are one.
-  const double md2 = o.merge_distance * o.merge_distance;
+}
+
+void ObjectTracker::merge_duplicate_tracks(Frame& frame) {
+  const auto& o = options_;
+  const auto& clusters = frame.clusters;
   for (auto& t : tracks_) t->grouping = group(t->state, clusters, o.kernels, o.group_min_kv);
-  // Moving alike (always, without velocities); one mode: close and moving alike.
-  const auto alike = [&](const State& a, const State& b) {
-    return !o.kernels.use_velocity ||
-           (a.segment<2>(2) - b.segment<2>(2)).norm() < 2 * o.kernels.h_v;
-  };
-  const auto same_mode = [&](const State& a, const State& b) {
-    return dist2(a, b) < md2 && alike(a, b);
-  };
-  // Two people crossing share clusters for a moment (those without a velocity
-  // of their own fit any cylinder) but not their velocity.
+  // Two tracks on one mode, or grouping mostly the same clusters while moving
+  // alike, are one. Two people crossing share clusters for a moment (those
+  // without a velocity of their own fit any cylinder) but not their velocity.
   const auto same_object = [&](const Track& a, const Track& b) {
-    if (same_mode(a.state, b.state)) return true;
-    // Grouping the same clusters, velocities within twice the gate (one of
-    // the two may lag behind the object's change of pace).
-    if (o.kernels.use_velocity &&
-        (a.state.segment<2>(2) - b.state.segment<2>(2)).norm() >= 4 * o.kernels.h_v)
+    if (same_mode(a.state, b.state, o)) return true;
+    if (o.kernels.use_velocity && (a.state.segment<2>(2) - b.state.segment<2>(2)).norm() >=
+                                      o.merge_velocity_gate * o.kernels.h_v)
       return false;
     const Grouping& small = a.grouping.points <= b.grouping.points ? a.grouping : b.grouping;
     const Grouping& large = &small == &a.grouping ? b.grouping : a.grouping;
@@ -278,23 +335,38 @@ std::vector<TrackedObject> ObjectTracker::step(const Clustering& clustering,
       } else {
         b.reset();
       }
-      ++rep.deaths;
+      ++frame.report.deaths;
     }
+}
+
+void ObjectTracker::remove_dead_tracks(Frame& frame) {
   const auto dead = [&](const std::unique_ptr<Track>& t) {
     if (!t) return true;
-    if (t->object.misses > o.max_misses || (!t->object.confirmed && t->object.misses > 0)) {
-      ++rep.deaths;
+    if (t->object.misses > options_.max_misses || (!t->object.confirmed && t->object.misses > 0)) {
+      ++frame.report.deaths;
       return true;
     }
     return false;
   };
   tracks_.erase(std::remove_if(tracks_.begin(), tracks_.end(), dead), tracks_.end());
+}
 
-  // 2. New hypotheses from the partition of the scene; those no object explains are born.
-  std::size_t evals = 0;
-  const auto hypotheses = scene_hypotheses(clusters, &evals);
-  rep.evaluations += evals;
-  rep.hypotheses = static_cast<int>(hypotheses.size());
+std::unique_ptr<ObjectTracker::Track> ObjectTracker::make_track(
+    const State& s, const std::vector<Cluster>& clusters) {
+  auto t = std::make_unique<Track>();
+  const int serial = next_id_++;
+  t->object.id = serial;
+  t->state = s;
+  t->last_position = s.head<2>();
+  t->object.rho = cylinder_rho(s, clusters, options_.kernels);
+  t->object.hits = 1;
+  t->filter = object_filter(s, serial, options_);
+  return t;
+}
+
+void ObjectTracker::give_birth(const std::vector<CylinderHypothesis>& hypotheses, Frame& frame) {
+  const auto& o = options_;
+  const auto& clusters = frame.clusters;
   // Clusters the objects already group: a hypothesis made mostly of them is no new object.
   Grouping taken;
   taken.member.assign(clusters.size(), 0);
@@ -306,18 +378,12 @@ std::vector<TrackedObject> ObjectTracker::step(const Clustering& clustering,
     // A track that lost its object this frame (its velocity no longer fits)
     // explains nothing: the new hypothesis is born (and inherits its identity, below).
     bool explained = false;
-    for (const auto& t : tracks_) explained |= t->object.misses == 0 && same_mode(s, t->state);
+    for (const auto& t : tracks_) explained |= t->object.misses == 0 && same_mode(s, t->state, o);
     if (explained) continue;
     Grouping g = group(s, clusters, o.kernels, o.group_min_kv);
     if (g.points < o.birth_min_points || overlap(g, taken, clusters) >= o.merge_overlap) continue;
     for (std::size_t c = 0; c < clusters.size(); ++c) taken.member[c] |= g.member[c];
-    auto t = std::make_unique<Track>();
-    const int serial = next_id_++;
-    t->object.id = serial;
-    t->state = s;
-    t->last_position = s.head<2>();
-    t->object.rho = cylinder_rho(s, clusters, o.kernels);
-    t->object.hits = 1;
+    auto t = make_track(s, clusters);
     t->grouping = std::move(g);
     // 4.4.3: an object that moved or turned faster than the motion model
     // allows ends its trajectory and is found again as a new hypothesis at its
@@ -336,33 +402,16 @@ std::vector<TrackedObject> ObjectTracker::step(const Clustering& clustering,
       inherit_identity(t->object, (*heir)->object);
       tracks_.erase(heir);
     }
-    optim::KernelParticleFilterOptions ko;
-    ko.filter.particles = o.particles;
-    ko.filter.seed = o.seed * 1000003ULL + static_cast<std::uint64_t>(serial);
-    ko.filter.batch.threads = 1;
-    ko.filter.mode_window = Eigen::VectorXd(5);
-    ko.filter.mode_window << 2 * o.bandwidth_position, 2 * o.bandwidth_position,
-        2 * o.bandwidth_velocity, 2 * o.bandwidth_velocity, 2 * o.bandwidth_radius;
-    ko.mean_shift_iterations = o.mean_shift_iterations;
-    ko.bandwidth = Eigen::VectorXd(5);
-    ko.bandwidth << o.bandwidth_position, o.bandwidth_position, o.bandwidth_velocity,
-        o.bandwidth_velocity, o.bandwidth_radius;
-    ko.kernel = optim::Kernel(optim::KernelType::kGaussian);
-    Eigen::VectorXd sigma(5);
-    sigma << o.position_noise, o.position_noise, o.velocity_noise, o.velocity_noise, o.radius_noise;
-    t->filter = std::make_unique<optim::KernelParticleFilter>(
-        5, ko, std::make_shared<ConstantVelocityModel>(dt, sigma), bounds);
-    optim::StateMatrix init(o.particles, 5);
-    for (int i = 0; i < o.particles; ++i) init.row(i) = s.transpose();
-    t->filter->initialize(init);
     tracks_.push_back(std::move(t));
-    ++rep.births;
+    ++frame.report.births;
   }
+}
 
-  // 3. Report: confirmed objects with their clusters' points and hulls.
+std::vector<TrackedObject> ObjectTracker::report(const Clustering& clustering,
+                                                 const depth::PointCloud& world) {
   std::vector<TrackedObject> out;
   for (auto& t : tracks_) {
-    if (t->object.hits >= o.confirm_frames) t->object.confirmed = true;
+    if (t->object.hits >= options_.confirm_frames) t->object.confirmed = true;
     t->object.cylinder = CylinderHypothesis::from_state(t->state);
     const std::vector<char>& member = t->grouping.member;
     std::vector<cv::Point2f> pts;
@@ -376,7 +425,7 @@ std::vector<TrackedObject> ObjectTracker::step(const Clustering& clustering,
       ground.push_back(world[i].position.head<2>());
       top = std::max(top, world[i].position.z());
     }
-    const Footprint fp = footprint(ground, sensor_, o.footprint);
+    const Footprint fp = footprint(ground, sensor_, options_.footprint);
     t->object.position = ground.empty() ? t->grouping.centroid : fp.centre;
     t->object.size = fp.radius;
     t->object.points = static_cast<int>(pts.size());
@@ -390,7 +439,32 @@ std::vector<TrackedObject> ObjectTracker::step(const Clustering& clustering,
     if (t->object.confirmed && t->object.misses == 0) out.push_back(t->object);
   }
   std::sort(out.begin(), out.end(), [](const auto& a, const auto& b) { return a.id < b.id; });
-  if (report) *report = rep;
+  return out;
+}
+
+std::vector<TrackedObject> ObjectTracker::step(const Clustering& clustering,
+                                               const depth::PointCloud& world,
+                                               TrackerStepReport* report_out) {
+  const auto& clusters = clustering.clusters;
+  Frame frame{clusters,
+              [&](optim::ConstStatesRef s, optim::VectorRef v) {
+                for (Eigen::Index i = 0; i < s.rows(); ++i)
+                  v[i] = cylinder_rho(s.row(i).transpose(), clusters, options_.kernels);
+              },
+              {}};
+  // 1. Last frame's objects: predicted and refined by their kernel particle filters.
+  advance_tracks(frame);
+  merge_duplicate_tracks(frame);
+  remove_dead_tracks(frame);
+  // 2. New hypotheses from the partition of the scene; those no object explains are born.
+  std::size_t evals = 0;
+  const auto hypotheses = scene_hypotheses(clusters, options_, &evals);
+  frame.report.evaluations += evals;
+  frame.report.hypotheses = static_cast<int>(hypotheses.size());
+  give_birth(hypotheses, frame);
+  // 3. Report: confirmed objects with their clusters' points and hulls.
+  auto out = report(clustering, world);
+  if (report_out) *report_out = frame.report;
   return out;
 }
 

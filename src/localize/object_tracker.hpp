@@ -49,6 +49,24 @@ struct ObjectTrackerOptions {
   /// is at least this: a cluster's mean velocity is noisy (stereo: mostly in
   /// depth), so a looser gate than rho's own keeps the object whole.
   double group_min_kv = 0.5;
+  /// Nelder-Mead refinement of the partition's hypotheses (4.4.3, 3.2.1): the
+  /// first simplex's steps in position (m), velocity (m/s) and radius (m),
+  /// about half a person's width, a third of walking speed and a third of a
+  /// radius, so that the first simplex spans one object; the search ends
+  /// after `refine_max_evaluations` rho evaluations or when the simplex
+  /// shrinks below `refine_xtol` relative to its position (well below a
+  /// voxel: more evaluations move the result by less than the clusters'
+  /// noise).
+  double refine_step_position = 0.15, refine_step_velocity = 0.3, refine_step_radius = 0.1;
+  int refine_max_evaluations = 400;
+  double refine_xtol = 1e-4;
+  /// Velocity gates in units of h_v (Eq. 4.10, so they follow its kernel):
+  /// two hypotheses closer than merge_distance are one mode when their
+  /// velocities differ by less than `mode_velocity_gate` h_v (K_v above 0.135);
+  /// two tracks grouping the same clusters are one object unless their
+  /// velocities differ by `merge_velocity_gate` h_v or more (one of the two
+  /// may lag behind the object's change of pace by up to twice the mode gate).
+  double mode_velocity_gate = 2.0, merge_velocity_gate = 4.0;
   FootprintOptions footprint{};
   std::uint64_t seed = 1;
   void check() const;
@@ -95,17 +113,28 @@ class ObjectTracker {
   /// centres then allow for its seeing only their near sides.
   void set_sensor_position(const Eigen::Vector2d& ground_xy) { sensor_ = ground_xy; }
 
-  /// Hypotheses from the partition of the scene, refined by Nelder-Mead,
-  /// merged and pruned (public for tests and the likelihood plot).
-  std::vector<CylinderHypothesis> scene_hypotheses(const std::vector<Cluster>& clusters,
-                                                   std::size_t* evaluations = nullptr) const;
-
  private:
   struct Track;
+  struct Frame;
+  void advance_tracks(Frame& frame);
+  void merge_duplicate_tracks(Frame& frame);
+  void remove_dead_tracks(Frame& frame);
+  void give_birth(const std::vector<CylinderHypothesis>& hypotheses, Frame& frame);
+  std::unique_ptr<Track> make_track(const Eigen::Matrix<double, 5, 1>& state,
+                                    const std::vector<Cluster>& clusters);
+  std::vector<TrackedObject> report(const Clustering& clustering, const depth::PointCloud& world);
   ObjectTrackerOptions options_;
   std::vector<std::unique_ptr<Track>> tracks_;
   int next_id_ = 1;
   std::optional<Eigen::Vector2d> sensor_;
 };
+
+/// Hypotheses of one frame (4.4.3): one cylinder per occupied cell of the
+/// scene's partition (`partition_cell`), refined by Nelder-Mead on rho,
+/// identical ones (closer than `merge_distance`) merged, those below
+/// `birth_rho` dropped; best first. `evaluations` counts rho's evaluations.
+std::vector<CylinderHypothesis> scene_hypotheses(const std::vector<Cluster>& clusters,
+                                                 const ObjectTrackerOptions& options,
+                                                 std::size_t* evaluations = nullptr);
 
 }  // namespace vitruvian::localize
