@@ -164,10 +164,13 @@ int run_localize(const LocalizeArgs& a) {
   auto& pipe = *made;
   if (a.max_frames > 0 && (total < 0 || total > a.max_frames)) total = a.max_frames;
   if (!a.reference.empty()) {
-    if (!a.cloud.empty()) throw OptionError("--reference", "is for --stereo and --depth input");
+    if (!a.cloud.empty() && a.reference.size() != 1)
+      throw OptionError("--reference", "takes one CLOUD (PCD/PLY, the empty scene) with --cloud");
     if (!a.stereo.empty() && a.reference.size() != 2)
       throw OptionError("--reference", "takes LEFT RIGHT images with --stereo");
-    if (!a.stereo.empty())
+    if (!a.cloud.empty())
+      pipe.set_reference_cloud(depth::read_cloud(a.reference[0]));
+    else if (!a.stereo.empty())
       pipe.set_reference(io::read_image(a.reference[0], cv::IMREAD_COLOR),
                          io::read_image(a.reference[1], cv::IMREAD_COLOR));
     else
@@ -431,7 +434,8 @@ void register_localize(CLI::App& app, Action& action) {
   cmd->add_option("--cloud", a->cloud, "Folder of PCD/PLY clouds (camera frame, metres)");
   cmd->add_option("--reference", a->reference,
                   "Background reference of the static scene (no people): LEFT RIGHT images with "
-                  "--stereo, DEPTH [AMPLITUDE] PNGs with --depth; default: the first frame")
+                  "--stereo, DEPTH [AMPLITUDE] PNGs with --depth, one CLOUD with --cloud; default: "
+                  "a model learnt from the frames")
       ->expected(1, 2);
   cmd->add_option("--config", a->config, "Localization config TOML (ground plane, zones, tracker)")
       ->check(CLI::ExistingFile);

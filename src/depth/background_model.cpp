@@ -130,3 +130,54 @@ bool StaticDepthModel::is_static(int x, int y, float d) const {
 }
 
 }  // namespace vitruvian::depth
+
+namespace vitruvian::depth {
+
+CloudBackground::CloudBackground(double distance, StaticDepthOptions snapshots)
+    : distance_(distance), snapshots_(snapshots) {
+  require(distance > 0, "scene.cloud_background_distance", "must be positive");
+  snapshots_.check();
+}
+
+CloudBackground::VoxelSet CloudBackground::voxels(const PointCloud& cloud) const {
+  VoxelSet s;
+  for (const auto& p : cloud) s.insert(voxel_key(p.position, distance_));
+  return s;
+}
+
+void CloudBackground::set_reference(const PointCloud& cloud) {
+  static_ = voxels(cloud);
+  fixed_ = true;
+}
+
+bool CloudBackground::is_static(const Eigen::Vector3d& p) const {
+  const VoxelKey k = voxel_key(p, distance_);
+  for (long dx = -1; dx <= 1; ++dx)
+    for (long dy = -1; dy <= 1; ++dy)
+      for (long dz = -1; dz <= 1; ++dz)
+        if (static_.count({k[0] + dx, k[1] + dy, k[2] + dz})) return true;
+  return false;
+}
+
+PointCloud CloudBackground::apply(const PointCloud& cloud, double t) {
+  if (!fixed_ && (last_ < 0 || t - last_ >= snapshots_.interval_s - 1e-9)) {
+    last_ = t;
+    taken_.push_back(voxels(cloud));
+    for (const auto& k : taken_.back()) ++occupied_[k];
+    if (static_cast<int>(taken_.size()) > snapshots_.maps) {
+      for (const auto& k : taken_.front())
+        if (--occupied_[k] == 0) occupied_.erase(k);
+      taken_.pop_front();
+    }
+    static_.clear();
+    for (const auto& [k, n] : occupied_)
+      if (2 * n >= snapshots_.maps) static_.insert(k);
+  }
+  PointCloud out;
+  out.reserve(cloud.size());
+  for (const auto& p : cloud)
+    if (!is_static(p.position)) out.push_back(p);
+  return out;
+}
+
+}  // namespace vitruvian::depth

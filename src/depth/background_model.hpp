@@ -6,8 +6,13 @@
 // foreground.
 #pragma once
 
+#include <deque>
 #include <opencv2/core.hpp>
+#include <unordered_map>
+#include <unordered_set>
 #include <vector>
+
+#include "depth/point_cloud.hpp"
 
 namespace vitruvian::depth {
 
@@ -95,6 +100,42 @@ class StaticDepthModel {
   StaticDepthOptions options_;
   std::vector<cv::Mat> maps_;
   cv::Mat median_;  ///< CV_32F, NaN where unknown
+  double last_ = -1;
+};
+
+}  // namespace vitruvian::depth
+
+namespace vitruvian::depth {
+
+/// The static scene of point-cloud input (clouds, 4.3.1's masking for
+/// sensors that give points): the space it occupies, as voxels of
+/// `distance` metres; a point in such a voxel or one of its 26 neighbours
+/// (within about 1-2 voxels) is the static scene. A reference cloud (the empty
+/// scene) fixes it; without one a voxel occupied in at least half of the
+/// last `snapshots.maps` snapshots, one every `snapshots.interval_s` seconds,
+/// is static: what never moves is background, not an object (a person who
+/// stands still for half the window, 4 s by default, fades into it too, as
+/// with StaticDepthModel).
+class CloudBackground {
+ public:
+  CloudBackground(double distance, StaticDepthOptions snapshots);
+  /// The empty scene (camera frame), kept as it is.
+  void set_reference(const PointCloud& cloud);
+  bool has_reference() const { return fixed_; }
+  /// The points of `cloud` (camera frame, at time t seconds) that are not the
+  /// static scene; without a reference the cloud is learnt when a snapshot is due.
+  PointCloud apply(const PointCloud& cloud, double t);
+
+ private:
+  using VoxelSet = std::unordered_set<VoxelKey, VoxelKeyHash>;
+  VoxelSet voxels(const PointCloud& cloud) const;
+  bool is_static(const Eigen::Vector3d& p) const;
+  double distance_;
+  StaticDepthOptions snapshots_;
+  std::deque<VoxelSet> taken_;  ///< the last snapshots
+  std::unordered_map<VoxelKey, int, VoxelKeyHash> occupied_;  ///< snapshots holding each voxel
+  VoxelSet static_;
+  bool fixed_ = false;
   double last_ = -1;
 };
 

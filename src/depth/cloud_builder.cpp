@@ -1,5 +1,6 @@
 #include "depth/cloud_builder.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <opencv2/imgproc.hpp>
 
@@ -125,6 +126,16 @@ cv::Mat StereoCloudBuilder::dense_disparity(const cv::Mat& left, const cv::Mat& 
   drop_range_ends(d, o.min_disparity, hi);
   d.copyTo(out(box));
   return out;
+}
+
+cv::Rect StereoCloudBuilder::measured_region() const {
+  const cv::Size size = rig_.rectified_size();
+  // SGBM searches whole blocks of 16 disparities; the block matcher's window reaches further.
+  const int hi = options_.matcher == DenseMatcher::kBlock
+                     ? std::max(range_.hi, range_.lo + 3) + options_.block.radius
+                     : range_.lo + (range_.hi - range_.lo + 15) / 16 * 16;
+  const int x0 = std::clamp(hi, 0, size.width);
+  return {x0, 0, size.width - x0, size.height};
 }
 
 PointCloud StereoCloudBuilder::build(const cv::Mat& left_raw, const cv::Mat& right_raw, double fps,

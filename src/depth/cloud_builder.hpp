@@ -41,6 +41,10 @@ struct SceneFilterOptions {
   bool static_scene = true;
   StaticDepthOptions static_depth{};
   double background_depth = 0.12;   ///< depth: metres (plus 3 % of the range)
+  /// Clouds: a point within about this distance (m, CloudBackground's voxel)
+  /// of the static scene is the static scene; a depth camera's noise at a
+  /// few metres is some centimetres.
+  double cloud_background_distance = 0.06;
   void check() const;
 };
 
@@ -109,6 +113,10 @@ class StereoCloudBuilder {
   const std::optional<GroundEstimate>& ground_estimate() const { return ground_search_.estimate(); }
   /// The disparity search of the last frame.
   DisparityRange disparity_range() const { return range_; }
+  /// The pixels of the rectified left image where the last frame's search
+  /// could find a partner: right of the search range's far end (the matcher
+  /// has no right-image pixel for the columns left of it).
+  cv::Rect measured_region() const;
   /// The rig at the working resolution.
   const StereoRig& rig() const { return rig_; }
   /// The last rectified left image.

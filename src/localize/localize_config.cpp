@@ -16,6 +16,7 @@ namespace vitruvian::localize {
 
 void LocalizeConfig::check() const {
   require(fps > 0, "fps", "must be positive");
+  require(cut_border >= 0 && cut_border <= 0.25, "tracker.cut_border", "must be in [0, 0.25]");
   require(velocity.empty() || velocity == "spacetime" || velocity == "flow" || velocity == "none",
           "velocity", "must be spacetime, flow or none");
   if (ground_height) require(*ground_height > 0, "ground.height", "must be positive");
@@ -79,6 +80,7 @@ std::map<std::string, io::TomlSlot> sensor_fields(LocalizeConfig& c) {
       {"scene.background", &sc.background},
       {"scene.background_intensity", &sc.background_intensity},
       {"scene.background_depth", &sc.background_depth},
+      {"scene.cloud_background_distance", &sc.cloud_background_distance},
       {"scene.background_rate", &sc.background_rate},
       {"scene.background_absorb_rate", &sc.background_absorb_rate},
       {"scene.background_exposure", &sc.background_exposure},
@@ -167,6 +169,8 @@ std::map<std::string, io::TomlSlot> tracking_fields(LocalizeConfig& c) {
       {"tracker.refine_xtol", &c.tracker.refine_xtol},
       {"tracker.mode_velocity_gate", &c.tracker.mode_velocity_gate},
       {"tracker.merge_velocity_gate", &c.tracker.merge_velocity_gate},
+      {"tracker.cut_border", &c.cut_border},
+      {"tracker.drop_cut", &c.drop_cut},
       {"safety.horizon_s", &c.safety.horizon_s},
       {"safety.stop_horizon_s", &c.safety.stop_horizon_s},
       {"use_velocity", &c.use_velocity},

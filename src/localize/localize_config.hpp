@@ -50,6 +50,15 @@ struct LocalizeConfig {
   /// this long, and ends after missing for this long (seconds; the frame
   /// counts follow from fps: 2 and 3 frames at 10 fps, 6 and 9 at 30 fps).
   double tracker_confirm_s = 0.2, tracker_miss_s = 0.3;
+  /// [tracker] drop_cut: objects the image border cuts in their middle are
+  /// not reported (LocalizeFrame::cut, LocalizePipeline::cut_by_border);
+  /// cut_border: how far inside the edges of what the sensor measures that
+  /// middle counts as cut (a share of the image width). 0, the edge itself:
+  /// on the rendered scenes anything more drops people the truth counts
+  /// (industry1 97.1 -> 94.2 % tracked at 0.02), on the OAK-D recording it
+  /// takes 0.072 false objects per frame to 0.052.
+  bool drop_cut = true;
+  double cut_border = 0.0;
   /// Off: the whole pipeline without velocities (Table 6.1, "without velocity").
   bool use_velocity = true;
   void check() const;

@@ -508,3 +508,140 @@ TEST(LocalizePipeline, ASingleCloudYieldsItsObjects) {
   auto two = vl::LocalizePipeline::clouds(vl::LocalizeConfig{});
   EXPECT_TRUE(two.process_cloud(camera).objects.empty());
 }
+
+namespace {
+/// A camera-frame cloud seen from 2.8 m up, pitched 60 deg: a floor, a
+/// static box (a cupboard) and, when given, a person at `person`.
+vd::PointCloud room_cloud(std::optional<Eigen::Vector2d> person, std::mt19937& rng) {
+  const auto mount = vd::GroundPlane::from_pose(2.8, 60.0);
+  std::uniform_real_distribution<double> ux(-2.0, 2.0), uy(1.0, 4.5), u(0, 1);
+  vd::PointCloud world;
+  for (int i = 0; i < 4000; ++i)
+    world.push_back({{ux(rng), uy(rng), 0.0}, Eigen::Vector3d::Zero(), false});
+  for (int i = 0; i < 1500; ++i)  // a cupboard 0.6 x 0.4 x 1.2 m
+    world.push_back({{1.2 + 0.6 * u(rng), 3.5 + 0.4 * u(rng), 1.2 * u(rng)},
+                     Eigen::Vector3d::Zero(), false});
+  if (person) add_person(world, *person, {0, 0}, rng, 0.22, 1500);
+  vd::PointCloud camera;
+  for (const auto& p : world)
+    camera.push_back({mount.rotation.transpose() * (p.position - mount.translation),
+                      Eigen::Vector3d::Zero(), false});
+  return camera;
+}
+
+/// Per frame of a person walking past the cupboard: the objects' positions
+/// (the floor of the world frame the pipeline found).
+std::vector<std::vector<vl::TrackedObject>> walk_past_cupboard(vl::LocalizePipeline& pipe,
+                                                               int frames) {
+  std::mt19937 rng(17);
+  std::vector<std::vector<vl::TrackedObject>> out;
+  for (int f = 0; f < frames; ++f)
+    out.push_back(pipe.process_cloud(room_cloud(Eigen::Vector2d(-1.5 + 0.03 * f, 2.2), rng)).objects);
+  return out;
+}
+}  // namespace
+
+TEST(LocalizePipeline, AReferenceCloudMasksTheStaticScene) {
+  // With the empty room as the reference cloud, the person walking past the
+  // cupboard is the only object from the first frames on.
+  auto cfg = vl::parse_localize_config("fps = 10\n", "reference");
+  cfg.use_velocity = false;
+  auto pipe = vl::LocalizePipeline::clouds(cfg);
+  std::mt19937 rng(3);
+  pipe.set_reference_cloud(room_cloud(std::nullopt, rng));
+  const auto frames = walk_past_cupboard(pipe, 30);
+  for (std::size_t f = 2; f < frames.size(); ++f) {
+    ASSERT_EQ(frames[f].size(), 1u) << "frame " << f;
+    EXPECT_STREQ(vl::object_label(frames[f][0]), "person");
+  }
+}
+
+TEST(LocalizePipeline, WhatNeverMovesInCloudsBecomesBackground) {
+  // No reference: the cupboard is an object at first, and background once it
+  // has stood in half of the last snapshots (4 s at 10 fps); the walker stays.
+  auto cfg = vl::parse_localize_config("fps = 10\n", "static");
+  cfg.use_velocity = false;
+  auto pipe = vl::LocalizePipeline::clouds(cfg);
+  const auto frames = walk_past_cupboard(pipe, 90);
+  EXPECT_EQ(frames[10].size(), 2u);
+  for (std::size_t f = 45; f < frames.size(); ++f) {
+    ASSERT_EQ(frames[f].size(), 1u) << "frame " << f;
+    EXPECT_GT(frames[f][0].height, 1.5) << "frame " << f;
+  }
+  // Off ([scene] static_scene = false): the cupboard stays an object.
+  cfg.scene.static_scene = false;
+  auto plain = vl::LocalizePipeline::clouds(cfg);
+  EXPECT_EQ(walk_past_cupboard(plain, 60).back().size(), 2u);
+}
+
+namespace {
+/// Z-depth image of an overhead depth camera (`ground`: world_from_camera)
+/// seeing a floor and, when `person` is given, an upright cylinder there
+/// (0.22 m radius, 1.75 m tall, with its top).
+cv::Mat overhead_depth(const vd::DepthCamera& cam, const vd::GroundPlane& ground,
+                       std::optional<Eigen::Vector2d> person) {
+  constexpr double r = 0.22, top = 1.75;
+  cv::Mat depth(cam.height, cam.width, CV_32F, cv::Scalar(0));
+  const Eigen::Vector3d o = ground.translation;
+  for (int v = 0; v < cam.height; ++v)
+    for (int u = 0; u < cam.width; ++u) {
+      const Eigen::Vector3d d = ground.rotation * Eigen::Vector3d((u - cam.cx) / cam.focal,
+                                                                  (v - cam.cy) / cam.focal, 1.0);
+      double s = d.z() < 0 ? -o.z() / d.z() : 0.0;  // the floor
+      if (person) {
+        const Eigen::Vector2d oc = o.head<2>() - *person, dd = d.head<2>();
+        const double st = (top - o.z()) / d.z();  // the top disc
+        if (st > 0 && (oc + st * dd).norm() <= r) s = std::min(s, st);
+        const double a = dd.squaredNorm(), b = 2 * oc.dot(dd), c = oc.squaredNorm() - r * r;
+        const double disc = b * b - 4 * a * c;  // the side
+        if (a > 1e-12 && disc >= 0) {
+          const double ss = (-b - std::sqrt(disc)) / (2 * a);
+          const double z = o.z() + ss * d.z();
+          if (ss > 0 && z >= 0 && z <= top) s = std::min(s, ss);
+        }
+      }
+      depth.at<float>(v, u) = static_cast<float>(s);
+    }
+  return depth;
+}
+}  // namespace
+
+TEST(LocalizePipeline, APersonLeavingAcrossTheBorderIsOneObjectOrNone) {
+  // An overhead depth camera 2.7 m up; a person walks out of its view across
+  // the right edge at 1 m/s. Their legs stay in view, at the edge, after their
+  // middle has left: reported are the person (within 0.3 m, one identity)
+  // while their middle is in view, and nothing after.
+  vd::DepthCamera cam;
+  cam.radial = false;
+  for (const bool cut : {true, false}) {
+    auto cfg = vl::parse_localize_config(
+        std::string("velocity = \"none\"\n[ground]\nheight = 2.7\npitch_deg = 90\n[tracker]\n") +
+            (cut ? "" : "drop_cut = false\n"),
+        "border");
+    auto pipe = vl::LocalizePipeline::depth_camera(cfg, cam);
+    const auto g = *pipe.ground();
+    const cv::Mat amplitude(cam.height, cam.width, CV_32F, cv::Scalar(2000));
+    pipe.set_reference(overhead_depth(cam, g, std::nullopt), amplitude);
+    std::set<int> ids;
+    int far = 0, seen_in_view = 0, out_of_view = 0;
+    for (int f = 0; f < 30; ++f) {
+      const Eigen::Vector2d person = g.translation.head<2>() + Eigen::Vector2d(0.1 * f, 0.0);
+      const auto frame = pipe.process_depth(overhead_depth(cam, g, person), amplitude);
+      for (const auto& o : frame.objects) {
+        ids.insert(o.id);
+        far += (o.position - person).norm() > 0.3;
+      }
+      // The middle (0.875 m up) is in view up to 0.8 m out, the legs up to 1.4 m.
+      if (f >= 2 && f <= 6) seen_in_view += frame.objects.size() == 1;
+      if (f >= 9) out_of_view += static_cast<int>(frame.objects.size());
+    }
+    if (cut) {
+      EXPECT_EQ(far, 0);
+      EXPECT_EQ(ids.size(), 1u);
+      EXPECT_EQ(seen_in_view, 5);
+      EXPECT_EQ(out_of_view, 0);
+    } else {
+      EXPECT_GT(out_of_view, 0) << "without the cut, the legs at the edge are reported";
+    }
+  }
+}

@@ -112,6 +112,7 @@ void inherit_identity(TrackedObject& heir, const TrackedObject& lost) {
   heir.age = lost.age;
   heir.hits += lost.hits;
   heir.confirmed |= lost.confirmed;
+  heir.tallest = std::max(heir.tallest, lost.tallest);
 }
 
 }  // namespace
@@ -430,6 +431,7 @@ std::vector<TrackedObject> ObjectTracker::report(const Clustering& clustering,
     t->object.size = fp.radius;
     t->object.points = static_cast<int>(pts.size());
     t->object.height = top;
+    t->object.tallest = std::max(t->object.tallest, top);
     t->object.hull.clear();
     if (pts.size() >= 3) {
       std::vector<cv::Point2f> hull;

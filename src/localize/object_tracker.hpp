@@ -85,6 +85,7 @@ struct TrackedObject {
   double rho = 0.0;
   int points = 0;                     ///< cloud points of the object's clusters
   double height = 0.0;                ///< top of its points above the floor
+  double tallest = 0.0;               ///< the greatest height it was seen with
   std::vector<Eigen::Vector2d> hull;  ///< convex hull on the ground plane
   int age = 0;                        ///< frames since birth
   int hits = 0, misses = 0;

@@ -95,6 +95,8 @@ LocalizePipeline LocalizePipeline::depth_camera(const LocalizeConfig& config,
 LocalizePipeline LocalizePipeline::clouds(const LocalizeConfig& config) {
   LocalizePipeline p(config);
   p.cloud_ground_ = p.config_.ground();
+  p.cloud_background_ = std::make_unique<depth::CloudBackground>(
+      p.config_.scene.cloud_background_distance, p.config_.scene.static_depth);
   return p;
 }
 
@@ -192,7 +194,12 @@ void LocalizePipeline::set_reference(const cv::Mat& first, const cv::Mat& second
   else if (tof_)
     tof_->set_reference(first, second);
   else
-    throw OptionError("--reference", "is for stereo and depth-camera input, not clouds");
+    throw OptionError("--reference", "clouds take a reference cloud (set_reference_cloud)");
+}
+
+void LocalizePipeline::set_reference_cloud(const depth::PointCloud& camera_cloud) {
+  if (!cloud_background_) throw OptionError("--reference", "a reference cloud is for cloud input");
+  cloud_background_->set_reference(camera_cloud);
 }
 
 LocalizeFrame LocalizePipeline::process_stereo(const cv::Mat& left, const cv::Mat& right) {
@@ -224,8 +231,12 @@ LocalizeFrame LocalizePipeline::process_cloud(const depth::PointCloud& camera_cl
   }
   depth::CloudStats st;
   st.dense = static_cast<long>(camera_cloud.size());
-  auto world = depth::to_world(camera_cloud, *cloud_ground_, config_.scene.min_height,
-                               config_.scene.max_height);
+  // The static scene masked (the floor was found on the whole cloud).
+  const auto& sc = config_.scene;
+  const bool mask = sc.background && (cloud_background_->has_reference() || sc.static_scene);
+  const depth::PointCloud moving =
+      mask ? cloud_background_->apply(camera_cloud, frame_ / config_.fps) : camera_cloud;
+  auto world = depth::to_world(moving, *cloud_ground_, sc.min_height, sc.max_height);
   if (!config_.use_velocity)
     for (auto& p : world) p.has_velocity = false;
   st.kept = static_cast<long>(world.size());
@@ -245,12 +256,41 @@ LocalizeFrame LocalizePipeline::finish(depth::PointCloud world, const depth::Clo
   f.ms_cluster = ms_since(t0);
   t0 = std::chrono::steady_clock::now();
   if (const auto g = ground()) tracker_->set_sensor_position(g->translation.head<2>());
-  f.objects = tracker_->step(f.clustering, world, &f.tracker);
-  f.safety = assess_safety(f.objects, config_.safety);
+  std::vector<TrackedObject> tracked = tracker_->step(f.clustering, world, &f.tracker);
+  // Safety sees every object, cut or not.
+  f.safety = assess_safety(tracked, config_.safety);
+  for (auto& o : tracked)
+    (cut_by_border(o) ? f.cut : f.objects).push_back(std::move(o));
   f.ms_track = ms_since(t0);
   f.ms_total = f.ms_cloud + f.ms_cluster + f.ms_track;
   f.world = std::move(world);
   return f;
+}
+
+bool LocalizePipeline::cut_by_border(const TrackedObject& o) const {
+  const auto g = ground();
+  if (!config_.drop_cut || !g || (!stereo_ && !tof_)) return false;
+  const cv::Rect region = stereo_ ? stereo_->measured_region()
+                                  : cv::Rect(0, 0, tof_->camera().width, tof_->camera().height);
+  const double strip = config_.cut_border * (stereo_ ? stereo_->rig().rectified_size().width
+                                                      : tof_->camera().width);
+  // Its top still seen (within a head's crown of the tallest it was seen
+  // with): a forward camera's side edge cuts an object from top to bottom;
+  // an overhead camera loses the top first and keeps seeing the legs.
+  constexpr double kCrown = 0.1;  // m
+  if (o.height >= o.tallest - kCrown) return false;
+  const auto px = project({o.position.x(), o.position.y(), 0.5 * o.tallest});
+  if (!px) return false;
+  // Whether leaving the image across an edge (outward, camera x right, y
+  // down) goes sideways in the world rather than up or down.
+  const auto sideways = [&](double nx, double ny) {
+    const Eigen::Vector3d d = g->rotation * Eigen::Vector3d(nx, ny, 0);
+    return d.head<2>().norm() > std::abs(d.z());
+  };
+  return (sideways(-1, 0) && px->x < region.x + strip) ||
+         (sideways(1, 0) && px->x >= region.br().x - strip) ||
+         (sideways(0, -1) && px->y < region.y + strip) ||
+         (sideways(0, 1) && px->y >= region.br().y - strip);
 }
 
 const char* object_label(const TrackedObject& o) {
@@ -289,9 +329,12 @@ nlohmann::json frame_record(const LocalizeFrame& f) {
     safety["zone"] = f.safety.zone;
     safety["time_to_contact_s"] = f.safety.time_to_contact;
   }
+  nlohmann::json cut = nlohmann::json::array();
+  for (const auto& o : f.cut) cut.push_back(o.id);
   return {{"frame", f.frame},
           {"time", f.time},
           {"objects", objects},
+          {"cut_by_border", cut},
           {"safety", safety},
           {"points", f.cloud.kept},
           {"points_with_velocity", f.cloud.with_velocity},

@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 
+#include "depth/background_model.hpp"
 #include "localize/localize_config.hpp"
 
 namespace vitruvian::localize {
@@ -18,6 +19,10 @@ struct LocalizeFrame {
   int frame = 0;
   double time = 0.0;
   std::vector<TrackedObject> objects;
+  /// Tracked objects the image border cuts (LocalizePipeline::cut_by_border):
+  /// not reported, as neither their centre nor their height is seen; they
+  /// keep their identity and count for the safety state.
+  std::vector<TrackedObject> cut;
   SafetyVerdict safety;
   depth::CloudStats cloud;
   TrackerStepReport tracker;
@@ -37,6 +42,9 @@ class LocalizePipeline {
   /// the first frame: a raw stereo pair, or a depth image (metres) with its
   /// amplitude (may be empty).
   void set_reference(const cv::Mat& first, const cv::Mat& second);
+  /// Clouds: the background reference as a cloud of the empty scene (camera
+  /// frame). Without one, what stays put becomes background (CloudBackground).
+  void set_reference_cloud(const depth::PointCloud& camera_cloud);
 
   LocalizeFrame process_stereo(const cv::Mat& left, const cv::Mat& right);
   LocalizeFrame process_depth(const cv::Mat& depth_m, const cv::Mat& amplitude);
@@ -66,10 +74,21 @@ class LocalizePipeline {
  private:
   explicit LocalizePipeline(const LocalizeConfig& config);
   LocalizeFrame finish(depth::PointCloud world, const depth::CloudStats& stats, double ms_cloud);
+  /// Whether the border of the region the sensor measures cuts the object
+  /// in its middle while its top is out of view: its top lies more than
+  /// 0.1 m below the tallest it was seen with, and its axis at half that
+  /// height lies beyond (or within `cut_border` of) an edge whose outward direction is
+  /// more horizontal than vertical in the world (every edge of an overhead
+  /// camera, the sides of a forward-looking one; a forward camera's top edge
+  /// cuts a head, not the footprint). More than half of it is then out of
+  /// view, and what is seen of it (an overhead camera keeps seeing the legs)
+  /// stays at the edge while it walks on: a position that is not its own.
+  bool cut_by_border(const TrackedObject& object) const;
   LocalizeConfig config_;
   std::unique_ptr<depth::StereoCloudBuilder> stereo_;
   std::unique_ptr<depth::TofCloudBuilder> tof_;
   std::optional<depth::GroundPlane> cloud_ground_;
+  std::unique_ptr<depth::CloudBackground> cloud_background_;
   std::optional<depth::GroundEstimate> ground_estimate_;
   std::shared_ptr<ObjectTracker> tracker_;
   int frame_ = 0;
