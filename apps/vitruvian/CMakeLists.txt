@@ -144,6 +144,9 @@ if(VITRUVIAN_BUILD_TESTS)
   file(WRITE ${cli_out}/clouds-truncated/000000.pcd "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 3\nHEIGHT 1\nPOINTS 3\nDATA ascii\n1 2 3\n4 5 6\n7\n")
   vitruvian_expect_error(cli.localize_truncated_pcd "000000.pcd.*truncated: 2 of 3 points"
     localize --cloud ${cli_out}/clouds-truncated --no-progress --out ${cli_out}/localize-bad)
+  vitruvian_expect_error(cli.localize_cloud_reference_count "reference.*takes one CLOUD"
+    localize --cloud ${cli_out}/clouds-truncated --reference ${cli_out}/a.pcd ${cli_out}/b.pcd
+    --no-progress --out ${cli_out}/localize-bad)
   file(WRITE ${cli_out}/bad-zone.toml "[[safety.zone]]\nname = \"cell\"\nlevel = \"halt\"\ncircle = [0, 0, 1]\n")
   vitruvian_expect_error(cli.localize_bad_zone "bad-zone.toml.*safety.zone\\[0\\].level"
     localize --cloud ${cli_out}/clouds-truncated --config ${cli_out}/bad-zone.toml --no-progress --out ${cli_out}/localize-bad)
