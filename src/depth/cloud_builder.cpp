@@ -138,6 +138,69 @@ cv::Rect StereoCloudBuilder::measured_region() const {
   return {x0, 0, size.width - x0, size.height};
 }
 
+PointCloud StereoCloudBuilder::dense_points(const cv::Mat& disparity, const cv::Mat& fg,
+                                            bool searching) const {
+  PointCloud dense;
+  const int s = options_.stride;
+  const double margin = options_.floor_margin_px / (rig_.focal() * rig_.baseline());
+  const auto& g = options_.scene.ground;
+  for (int y = 0; y < disparity.rows; y += s)
+    for (int x = 0; x < disparity.cols; x += s) {
+      const float d = disparity.at<float>(y, x);
+      if (!has_disparity(d) || d <= 0.5f) continue;
+      Point6 p{rig_.point(x, y, d), Eigen::Vector3d::Zero(), false};
+      if (!fg.empty() && !fg.at<uchar>(y, x)) continue;
+      if (use_static_ && !searching && static_.is_static(x, y, d)) continue;
+      // Within the matcher's precision of the floor: the floor (or its shadows).
+      if (g && g->to_world(p.position).z() < options_.scene.min_height +
+                                                 margin * p.position.z() * p.position.z())
+        continue;
+      dense.push_back(p);
+    }
+  return dense;
+}
+
+void StereoCloudBuilder::search_floor(const cv::Mat& left_raw, const cv::Mat& right_raw,
+                                      int working_cols) {
+  // The floor from twice the working resolution (while it is searched
+  // only): at 320 columns a floor 2.7 m away lies at 5 px of disparity,
+  // where a fifth of a pixel is 10 cm of height.
+  auto [sl, sr] = search_rig_.rectify(left_raw, right_raw);
+  const cv::Mat sd = dense_disparity(to_gray8(sl, "left"), to_gray8(sr, "right"),
+                                     {0, options_.max_disparity}, cv::Mat());
+  const int ss = options_.stride * std::max(1, sd.cols / working_cols);
+  PointCloud all;
+  for (int y = 0; y < sd.rows; y += ss)
+    for (int x = 0; x < sd.cols; x += ss) {
+      const float d = sd.at<float>(y, x);
+      if (has_disparity(d) && d > 0.5f)
+        all.push_back({search_rig_.point(x, y, d), Eigen::Vector3d::Zero(), false});
+    }
+  if (const auto e = ground_search_.add(all)) options_.scene.ground = e->plane;
+  if (!ground_search_.done()) options_.scene.ground.reset();  // still pooling
+}
+
+void StereoCloudBuilder::add_spacetime_velocities(Frame frame, PointCloud& dense, double fps,
+                                                  CloudStats& st) {
+  history_.push_back(std::move(frame));
+  if (history_.size() > 3) history_.pop_front();
+  if (history_.size() < 3) return;
+  std::array<cv::Mat, 3> ls{history_[0].left, history_[1].left, history_[2].left};
+  std::array<cv::Mat, 3> rs{history_[0].right, history_[1].right, history_[2].right};
+  PointCloud sparse;
+  // Edges are fitted on the foreground only: the static scene has no velocity to give.
+  for (const auto& m : spacetime_stereo(ls, rs, options_.spacetime, history_[1].left_foreground,
+                                        history_[1].right_foreground)) {
+    // Fitted at the middle frame; moved on by one frame to the current one.
+    const double u = m.u + m.mu, d = m.disparity + m.disparity_rate;
+    if (d <= 0.5) continue;
+    sparse.push_back({rig_.point(u, m.v, d),
+                      rig_.velocity(u, m.v, d, m.mu * fps, m.disparity_rate * fps), true});
+  }
+  st.sparse = static_cast<long>(sparse.size());
+  merge_velocities(dense, sparse, options_.merge);
+}
+
 PointCloud StereoCloudBuilder::build(const cv::Mat& left_raw, const cv::Mat& right_raw, double fps,
                                      CloudStats* stats) {
   CloudStats st;
@@ -167,64 +230,13 @@ PointCloud StereoCloudBuilder::build(const cv::Mat& left_raw, const cv::Mat& rig
   const cv::Mat disparity =
       dense_disparity(frame.left, frame.right, range_, whole ? cv::Mat() : frame.left_foreground);
   if (use_static_ && whole) static_.learn(disparity, t);
-  const cv::Mat& fg = frame.left_foreground;
-  PointCloud all, dense;
-  const int s = options_.stride;
-  const double margin = options_.floor_margin_px / (rig_.focal() * rig_.baseline());
-  const auto& g = options_.scene.ground;
-  for (int y = 0; y < disparity.rows; y += s)
-    for (int x = 0; x < disparity.cols; x += s) {
-      const float d = disparity.at<float>(y, x);
-      if (!has_disparity(d) || d <= 0.5f) continue;
-      Point6 p{rig_.point(x, y, d), Eigen::Vector3d::Zero(), false};
-      if (!fg.empty() && !fg.at<uchar>(y, x)) continue;
-      if (use_static_ && !searching && static_.is_static(x, y, d)) continue;
-      // Within the matcher's precision of the floor: the floor (or its shadows).
-      if (g && g->to_world(p.position).z() < options_.scene.min_height +
-                                                 margin * p.position.z() * p.position.z())
-        continue;
-      dense.push_back(p);
-    }
-  if (searching) {
-    // The floor from twice the working resolution (while it is searched
-    // only): at 320 columns a floor 2.7 m away lies at 5 px of disparity,
-    // where a fifth of a pixel is 10 cm of height.
-    auto [sl, sr] = search_rig_.rectify(left_raw, right_raw);
-    const cv::Mat sd = dense_disparity(to_gray8(sl, "left"), to_gray8(sr, "right"),
-                                       {0, options_.max_disparity}, cv::Mat());
-    const int ss = options_.stride * std::max(1, sd.cols / disparity.cols);
-    for (int y = 0; y < sd.rows; y += ss)
-      for (int x = 0; x < sd.cols; x += ss) {
-        const float d = sd.at<float>(y, x);
-        if (has_disparity(d) && d > 0.5f)
-          all.push_back({search_rig_.point(x, y, d), Eigen::Vector3d::Zero(), false});
-      }
-    if (const auto e = ground_search_.add(all)) options_.scene.ground = e->plane;
-    if (!ground_search_.done()) options_.scene.ground.reset();  // still pooling
-  }
+  PointCloud dense = dense_points(disparity, frame.left_foreground, searching);
+  if (searching) search_floor(left_raw, right_raw, disparity.cols);
   st.dense = static_cast<long>(dense.size());
   st.ms_depth = ms_since(t0);
   t0 = std::chrono::steady_clock::now();
-  if (options_.velocity == VelocitySource::kSpacetime) {
-    history_.push_back(std::move(frame));
-    if (history_.size() > 3) history_.pop_front();
-    if (history_.size() == 3) {
-      std::array<cv::Mat, 3> ls{history_[0].left, history_[1].left, history_[2].left};
-      std::array<cv::Mat, 3> rs{history_[0].right, history_[1].right, history_[2].right};
-      PointCloud sparse;
-      // Edges are fitted on the foreground only: the static scene has no velocity to give.
-      for (const auto& m : spacetime_stereo(ls, rs, options_.spacetime, history_[1].left_foreground,
-                                            history_[1].right_foreground)) {
-        // Fitted at the middle frame; moved on by one frame to the current one.
-        const double u = m.u + m.mu, d = m.disparity + m.disparity_rate;
-        if (d <= 0.5) continue;
-        sparse.push_back({rig_.point(u, m.v, d),
-                          rig_.velocity(u, m.v, d, m.mu * fps, m.disparity_rate * fps), true});
-      }
-      st.sparse = static_cast<long>(sparse.size());
-      merge_velocities(dense, sparse, options_.merge);
-    }
-  }
+  if (options_.velocity == VelocitySource::kSpacetime)
+    add_spacetime_velocities(std::move(frame), dense, fps, st);
   const auto estimate = ground_search_.estimate();
   if (!options_.scene.ground && !estimate) {  // no plane yet: nothing to place
     if (stats) *stats = st;

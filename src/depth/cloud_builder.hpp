@@ -128,6 +128,14 @@ class StereoCloudBuilder {
   void fit_input(cv::Size input);
   /// Dense disparity of the rectified grey pair over `range`, only where
   /// `mask` is set when it is not empty.
+  /// The dense cloud of a disparity map: every stride-th pixel's point in the
+  /// foreground `fg` (all when empty), off the static scene and above the floor's margin.
+  PointCloud dense_points(const cv::Mat& disparity, const cv::Mat& fg, bool searching) const;
+  /// One frame's points for the floor's search, at twice the working resolution.
+  void search_floor(const cv::Mat& left_raw, const cv::Mat& right_raw, int working_cols);
+  /// Spacetime velocities (Eq. 4.1-4.3) over the last three frames merged into `dense` (Eq. 4.4).
+  struct Frame;
+  void add_spacetime_velocities(Frame frame, PointCloud& dense, double fps, CloudStats& st);
   cv::Mat dense_disparity(const cv::Mat& left, const cv::Mat& right, DisparityRange range,
                           const cv::Mat& mask) const;
   StereoRig rig_, search_rig_;  ///< working resolution; twice that for the floor's search
