@@ -69,6 +69,40 @@ int run_real(const BenchLocalizeArgs& a, const std::string& data) {
   return 0;
 }
 
+/// The human summary of bench localize's JSON: Table 6.1, CLEAR MOT, stereo accuracy, speed.
+void print_tables(const nlohmann::ordered_json& result) {
+  std::printf("Table 6.1 on rendered scenes (RMSE cm / %% of frames tracked)\n");
+  std::printf("%-18s %-14s %16s %16s\n", "scene", "object", "with velocity", "without");
+  for (const auto& [scene, objs] : result["tracking"].items())
+    for (const auto& [obj, v] : objs.items())
+      std::printf("%-18s %-14s %7.1f / %5.1f %7.1f / %5.1f\n", scene.c_str(), obj.c_str(),
+                  v["with_velocity"]["rmse_cm"].get<double>(),
+                  v["with_velocity"]["tracked_pct"].get<double>(),
+                  v["without_velocity"]["rmse_cm"].get<double>(),
+                  v["without_velocity"]["tracked_pct"].get<double>());
+  std::printf("\nCLEAR MOT (with velocity)\n");
+  for (const auto& [scene, m] : result["mot"].items())
+    std::printf("%-18s MOTA %6.3f  MOTP %5.1f cm  ID switches %d\n", scene.c_str(),
+                m["mota"].get<double>(), m["motp_cm"].get<double>(), m["id_switches"].get<int>());
+  std::printf("\nStereo on real pairs (bad pixels > 1 / > 2 px, density)\n");
+  for (const auto& [pair, ms] : result["stereo"].items())
+    for (const auto& [method, v] : ms.items())
+      std::printf("%-8s %-6s bad1 %5.1f %%  bad2 %5.1f %%  density %5.1f %%  %6.1f ms\n",
+                  pair.c_str(), method.c_str(), 100 * v["bad1"].get<double>(),
+                  100 * v["bad2"].get<double>(), 100 * v["density"].get<double>(),
+                  v["ms"].get<double>());
+  for (const auto& [pair, ms] : result["stereo"].items())
+    for (const auto& [method, v] : ms.items())
+      if (v.contains("on_block_pixels"))
+        std::printf("%-8s %-6s on the block matcher's pixels: bad1 %5.1f %%  bad2 %5.1f %%\n",
+                    pair.c_str(), method.c_str(), 100 * v["on_block_pixels"]["bad1"].get<double>(),
+                    100 * v["on_block_pixels"]["bad2"].get<double>());
+  std::printf("\nSpeed\n");
+  for (const auto& [k, v] : result["speed"].items())
+    std::printf("%-16s %6.1f fps (%.1f ms per frame)\n", k.c_str(), v["fps"].get<double>(),
+                v["ms"].get<double>());
+}
+
 int run(const BenchLocalizeArgs& a) {
   const std::string data = find_data_dir(a.data);
   if (a.real) return run_real(a, data);
@@ -134,36 +168,7 @@ int run(const BenchLocalizeArgs& a) {
     std::cout << result.dump() << "\n";
     return 0;
   }
-  std::printf("Table 6.1 on rendered scenes (RMSE cm / %% of frames tracked)\n");
-  std::printf("%-18s %-14s %16s %16s\n", "scene", "object", "with velocity", "without");
-  for (const auto& [scene, objs] : result["tracking"].items())
-    for (const auto& [obj, v] : objs.items())
-      std::printf("%-18s %-14s %7.1f / %5.1f %7.1f / %5.1f\n", scene.c_str(), obj.c_str(),
-                  v["with_velocity"]["rmse_cm"].get<double>(),
-                  v["with_velocity"]["tracked_pct"].get<double>(),
-                  v["without_velocity"]["rmse_cm"].get<double>(),
-                  v["without_velocity"]["tracked_pct"].get<double>());
-  std::printf("\nCLEAR MOT (with velocity)\n");
-  for (const auto& [scene, m] : result["mot"].items())
-    std::printf("%-18s MOTA %6.3f  MOTP %5.1f cm  ID switches %d\n", scene.c_str(),
-                m["mota"].get<double>(), m["motp_cm"].get<double>(), m["id_switches"].get<int>());
-  std::printf("\nStereo on real pairs (bad pixels > 1 / > 2 px, density)\n");
-  for (const auto& [pair, ms] : result["stereo"].items())
-    for (const auto& [method, v] : ms.items())
-      std::printf("%-8s %-6s bad1 %5.1f %%  bad2 %5.1f %%  density %5.1f %%  %6.1f ms\n",
-                  pair.c_str(), method.c_str(), 100 * v["bad1"].get<double>(),
-                  100 * v["bad2"].get<double>(), 100 * v["density"].get<double>(),
-                  v["ms"].get<double>());
-  for (const auto& [pair, ms] : result["stereo"].items())
-    for (const auto& [method, v] : ms.items())
-      if (v.contains("on_block_pixels"))
-        std::printf("%-8s %-6s on the block matcher's pixels: bad1 %5.1f %%  bad2 %5.1f %%\n",
-                    pair.c_str(), method.c_str(), 100 * v["on_block_pixels"]["bad1"].get<double>(),
-                    100 * v["on_block_pixels"]["bad2"].get<double>());
-  std::printf("\nSpeed\n");
-  for (const auto& [k, v] : result["speed"].items())
-    std::printf("%-16s %6.1f fps (%.1f ms per frame)\n", k.c_str(), v["fps"].get<double>(),
-                v["ms"].get<double>());
+  print_tables(result);
   std::printf("Wrote %s\n", (fs::path(a.out) / "bench_localize.json").string().c_str());
   return 0;
 }
