@@ -166,10 +166,13 @@ localize::LocalizePipeline make_pipeline(const LocalizeArgs& a, const LocalizeIn
 
 void set_reference(const LocalizeArgs& a, localize::LocalizePipeline& pipe) {
   if (a.reference.empty()) return;
-  if (!a.cloud.empty()) throw OptionError("--reference", "is for --stereo and --depth input");
+  if (!a.cloud.empty() && a.reference.size() != 1)
+    throw OptionError("--reference", "takes one CLOUD (PCD/PLY, the empty scene) with --cloud");
   if (!a.stereo.empty() && a.reference.size() != 2)
     throw OptionError("--reference", "takes LEFT RIGHT images with --stereo");
-  if (!a.stereo.empty())
+  if (!a.cloud.empty())
+    pipe.set_reference_cloud(depth::read_cloud(a.reference[0]));
+  else if (!a.stereo.empty())
     pipe.set_reference(io::read_image(a.reference[0], cv::IMREAD_COLOR),
                        io::read_image(a.reference[1], cv::IMREAD_COLOR));
   else
@@ -530,7 +533,8 @@ void register_localize(CLI::App& app, Action& action) {
   cmd->add_option("--cloud", a->cloud, "Folder of PCD/PLY clouds (camera frame, metres)");
   cmd->add_option("--reference", a->reference,
                   "Background reference of the static scene (no people): LEFT RIGHT images with "
-                  "--stereo, DEPTH [AMPLITUDE] PNGs with --depth; default: the first frame")
+                  "--stereo, DEPTH [AMPLITUDE] PNGs with --depth, one CLOUD with --cloud; default: "
+                  "a model learnt from the frames")
       ->expected(1, 2);
   cmd->add_option("--config", a->config, "Localization config TOML (ground plane, zones, tracker)")
       ->check(CLI::ExistingFile);

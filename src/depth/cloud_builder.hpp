@@ -41,6 +41,10 @@ struct SceneFilterOptions {
   bool static_scene = true;
   StaticDepthOptions static_depth{};
   double background_depth = 0.12;   ///< depth: metres (plus 3 % of the range)
+  /// Clouds: a point within about this distance (m, CloudBackground's voxel)
+  /// of the static scene is the static scene; a depth camera's noise at a
+  /// few metres is some centimetres.
+  double cloud_background_distance = 0.06;
   void check() const;
 };
 
@@ -109,6 +113,10 @@ class StereoCloudBuilder {
   const std::optional<GroundEstimate>& ground_estimate() const { return ground_search_.estimate(); }
   /// The disparity search of the last frame.
   DisparityRange disparity_range() const { return range_; }
+  /// The pixels of the rectified left image where the last frame's search
+  /// could find a partner: right of the search range's far end (the matcher
+  /// has no right-image pixel for the columns left of it).
+  cv::Rect measured_region() const;
   /// The rig at the working resolution.
   const StereoRig& rig() const { return rig_; }
   /// The last rectified left image.
@@ -120,6 +128,14 @@ class StereoCloudBuilder {
   void fit_input(cv::Size input);
   /// Dense disparity of the rectified grey pair over `range`, only where
   /// `mask` is set when it is not empty.
+  /// The dense cloud of a disparity map: every stride-th pixel's point in the
+  /// foreground `fg` (all when empty), off the static scene and above the floor's margin.
+  PointCloud dense_points(const cv::Mat& disparity, const cv::Mat& fg, bool searching) const;
+  /// One frame's points for the floor's search, at twice the working resolution.
+  void search_floor(const cv::Mat& left_raw, const cv::Mat& right_raw, int working_cols);
+  /// Spacetime velocities (Eq. 4.1-4.3) over the last three frames merged into `dense` (Eq. 4.4).
+  struct Frame;
+  void add_spacetime_velocities(Frame frame, PointCloud& dense, double fps, CloudStats& st);
   cv::Mat dense_disparity(const cv::Mat& left, const cv::Mat& right, DisparityRange range,
                           const cv::Mat& mask) const;
   StereoRig rig_, search_rig_;  ///< working resolution; twice that for the floor's search

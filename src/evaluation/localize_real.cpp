@@ -6,12 +6,11 @@
 #include <fstream>
 #include <map>
 #include <set>
-#include <tuple>
 
 #include "core/error.hpp"
 #include "core/timing.hpp"
 #include "evaluation/localize_metrics.hpp"
-#include "evaluation/detail/statistics.hpp"
+#include "evaluation/statistics.hpp"
 #include "io/frame_source.hpp"
 #include "localize/pipeline.hpp"
 
@@ -76,21 +75,20 @@ std::optional<Eigen::Vector2d> on_floor(const ReferencePerson& p, double band_lo
   return (g.translation + t * dir).head<2>();
 }
 
-
-/// The pipeline's objects of every frame of the recording, and its timing.
-struct StereoRun {
+/// Our objects of every frame of the recording, and the pipeline that made them.
+struct RealRun {
   std::vector<std::vector<localize::TrackedObject>> objects;
   double ms = 0, ms_read = 0;
 };
 
-StereoRun run_pipeline(const fs::path& dir, localize::LocalizePipeline& pipe,
-                       io::FrameSource& left, io::FrameSource& right, int max_frames,
-                       const std::function<void(int, int)>& progress) {
+RealRun run_pipeline(localize::LocalizePipeline& pipe, io::FrameSource& left,
+                     io::FrameSource& right, const fs::path& dir, const RealLocalizeOptions& o,
+                     const std::function<void(int, int)>& progress) {
+  RealRun run;
   int total = left.count();
-  if (max_frames > 0 && (total < 0 || total > max_frames)) total = max_frames;
-  StereoRun run;
+  if (o.max_frames > 0 && (total < 0 || total > o.max_frames)) total = o.max_frames;
   for (int n = 0;; ++n) {
-    if (max_frames > 0 && n >= max_frames) break;
+    if (o.max_frames > 0 && n >= o.max_frames) break;
     cv::Mat l, r;
     const auto t0 = std::chrono::steady_clock::now();
     const bool okl = left.read(l), okr = right.read(r);
@@ -106,79 +104,66 @@ StereoRun run_pipeline(const fs::path& dir, localize::LocalizePipeline& pipe,
   return run;
 }
 
-/// A reference person matched to one of our objects.
+/// A reference person matched to one of our objects in a frame.
 struct Match {
   int frame, id;
   Eigen::Vector2d ours, theirs;
 };
 
-/// Per frame: each reference person matched to the nearest unmatched object
-/// within the distance (people are far apart here; greedy by distance).
-struct FrameMatches {
-  std::vector<bool> ref_used, obj_used;
+/// Counts over the scored frames.
+struct FrameCounts {
+  long people = 0, found = 0, ours = 0, unmatched = 0, inside = 0;
 };
 
-FrameMatches match_frame(int f, const std::vector<Eigen::Vector2d>& refs,
-                         const std::vector<localize::TrackedObject>& objs, double match_distance,
-                         std::vector<Match>& matches, std::vector<double>& errors) {
+/// One scored frame: each reference person matched to the nearest unmatched
+/// object within the distance (people are far apart here; greedy by
+/// distance); the unmatched objects are false, counted apart near the border.
+void score_frame(int f, const std::vector<localize::TrackedObject>& objs,
+                 const std::vector<Eigen::Vector2d>& refs, const localize::LocalizePipeline& pipe,
+                 const RealLocalizeOptions& o, FrameCounts& n, std::vector<Match>& matches,
+                 std::vector<double>& errors, nlohmann::json& per_frame) {
+  n.ours += static_cast<long>(objs.size());
+  n.people += static_cast<long>(refs.size());
   std::vector<std::tuple<double, std::size_t, std::size_t>> pairs;
   for (std::size_t i = 0; i < refs.size(); ++i)
     for (std::size_t j = 0; j < objs.size(); ++j)
       pairs.emplace_back((refs[i] - objs[j].position).norm(), i, j);
   std::sort(pairs.begin(), pairs.end());
-  FrameMatches m{std::vector<bool>(refs.size()), std::vector<bool>(objs.size())};
+  std::vector<bool> ref_used(refs.size()), obj_used(objs.size());
   for (const auto& [d, i, j] : pairs) {
-    if (d > match_distance || m.ref_used[i] || m.obj_used[j]) continue;
-    m.ref_used[i] = m.obj_used[j] = true;
+    if (d > o.match_distance || ref_used[i] || obj_used[j]) continue;
+    ref_used[i] = obj_used[j] = true;
+    ++n.found;
     errors.push_back(d);
     matches.push_back({f, objs[j].id, objs[j].position, refs[i]});
   }
-  return m;
-}
-
-/// What the scored frames add up to.
-struct FrameTotals {
-  std::vector<Match> matches;
-  std::vector<double> errors;
-  long people = 0, found = 0, ours = 0, unmatched = 0, inside = 0;
-  std::vector<bool> has_person;
-};
-
-/// Scores frame f: matches, false objects (and those inside the border).
-void score_frame(int f, const std::vector<localize::TrackedObject>& objs,
-                 const std::vector<Eigen::Vector2d>& refs, const localize::LocalizePipeline& pipe,
-                 const RealLocalizeOptions& o, FrameTotals& t, RealLocalizeScore& s) {
-  t.ours += static_cast<long>(objs.size());
-  t.people += static_cast<long>(refs.size());
-  t.has_person[static_cast<std::size_t>(f)] = !refs.empty();
-  const FrameMatches m = match_frame(f, refs, objs, o.match_distance, t.matches, t.errors);
   long frame_false = 0, frame_found = 0;
   const cv::Size size = pipe.stereo_rig().rectified_size();
   const double margin = o.border * size.width;
   for (std::size_t j = 0; j < objs.size(); ++j) {
-    if (m.obj_used[j]) continue;
+    if (obj_used[j]) continue;
     ++frame_false;
     const auto px = pipe.project({objs[j].position.x(), objs[j].position.y(), o.centre_height});
-    t.inside += px && px->x >= margin && px->y >= margin && px->x < size.width - margin &&
+    n.inside += px && px->x >= margin && px->y >= margin && px->x < size.width - margin &&
                 px->y < size.height - margin;
   }
-  for (const bool u : m.ref_used) frame_found += u;
-  t.found += frame_found;
-  t.unmatched += frame_false;
-  s.per_frame.push_back({{"frame", f},
-                         {"objects", objs.size()},
-                         {"people", refs.size()},
-                         {"found", frame_found},
-                         {"false", frame_false}});
+  for (const bool u : ref_used) frame_found += u;
+  n.unmatched += frame_false;
+  per_frame.push_back({{"frame", f},
+                       {"objects", objs.size()},
+                       {"people", refs.size()},
+                       {"found", frame_found},
+                       {"false", frame_false}});
 }
 
-/// Passes: runs of frames with a reference person, short gaps bridged; per
-/// pass the distinct identities, the identity changes and the speed ratio.
-void score_passes(const FrameTotals& t, int frames, double fps, const RealLocalizeOptions& o,
-                  RealLocalizeScore& s) {
+/// Passes (runs of frames with a reference person, short gaps bridged):
+/// identities and identity changes per pass, and our walking speed over the
+/// reference's (median over the passes).
+void score_passes(const std::vector<bool>& has_person, const std::vector<Match>& matches,
+                  const RealLocalizeOptions& o, double fps, RealLocalizeScore& s) {
   std::vector<std::pair<int, int>> passes;
-  for (int f = o.score_from; f < frames; ++f) {
-    if (!t.has_person[static_cast<std::size_t>(f)]) continue;
+  for (int f = o.score_from; f < static_cast<int>(has_person.size()); ++f) {
+    if (!has_person[static_cast<std::size_t>(f)]) continue;
     if (!passes.empty() && f - passes.back().second <= o.pass_gap + 1)
       passes.back().second = f;
     else
@@ -188,7 +173,7 @@ void score_passes(const FrameTotals& t, int frames, double fps, const RealLocali
   double ids = 0, changes = 0;
   for (const auto& [a, b] : passes) {
     std::vector<const Match*> in;
-    for (const auto& m : t.matches)
+    for (const auto& m : matches)
       if (m.frame >= a && m.frame <= b) in.push_back(&m);
     std::set<int> distinct;
     int change = 0;
@@ -225,7 +210,7 @@ RealLocalizeScore run_real_stereo(const fs::path& dir, const localize::LocalizeC
   localize::LocalizeConfig cfg = config;
   if (left->fps() > 0) cfg.fps = left->fps();
   auto pipe = localize::LocalizePipeline::stereo(cfg, depth::StereoRig::load(dir / "calib.json"));
-  const StereoRun run = run_pipeline(dir, pipe, *left, *right, o.max_frames, progress);
+  const RealRun run = run_pipeline(pipe, *left, *right, dir, o, progress);
   RealLocalizeScore s;
   s.frames = static_cast<int>(run.objects.size());
   if (s.frames == 0) throw FileError(dir.string(), "the videos hold no frame");
@@ -238,25 +223,29 @@ RealLocalizeScore run_real_stereo(const fs::path& dir, const localize::LocalizeC
   s.ground = {{"height_m", mount.height}, {"pitch_deg", mount.pitch_deg}};
   if (const auto e = pipe.ground_estimate()) s.ground["inlier_share"] = e->inlier_share;
 
-  FrameTotals t;
-  t.has_person.assign(static_cast<std::size_t>(s.frames), false);
+  std::vector<Match> matches;
+  std::vector<double> errors;
+  FrameCounts n;
   const int frames = std::min<int>(s.frames, static_cast<int>(ref.frames.size()));
+  std::vector<bool> has_person(static_cast<std::size_t>(frames), false);
   for (int f = o.score_from; f < frames; ++f) {
     ++s.scored_frames;
     std::vector<Eigen::Vector2d> refs;
     for (const auto& p : ref.frames[static_cast<std::size_t>(f)])
       if (const auto q = on_floor(p, ref.band_low, pipe.stereo_rig(), *ground, ref.width))
         refs.push_back(*q);
-    score_frame(f, run.objects[static_cast<std::size_t>(f)], refs, pipe, o, t, s);
+    has_person[static_cast<std::size_t>(f)] = !refs.empty();
+    score_frame(f, run.objects[static_cast<std::size_t>(f)], refs, pipe, o, n, matches, errors,
+                s.per_frame);
   }
   if (s.scored_frames > 0) {
-    s.objects_per_frame = static_cast<double>(t.ours) / s.scored_frames;
-    s.false_per_frame = static_cast<double>(t.unmatched) / s.scored_frames;
-    s.false_inside_per_frame = static_cast<double>(t.inside) / s.scored_frames;
+    s.objects_per_frame = static_cast<double>(n.ours) / s.scored_frames;
+    s.false_per_frame = static_cast<double>(n.unmatched) / s.scored_frames;
+    s.false_inside_per_frame = static_cast<double>(n.inside) / s.scored_frames;
   }
-  s.found_share = t.people > 0 ? static_cast<double>(t.found) / t.people : 0.0;
-  s.median_error_m = median(t.errors);
-  score_passes(t, frames, cfg.fps, o, s);
+  s.found_share = n.people > 0 ? static_cast<double>(n.found) / n.people : 0.0;
+  s.median_error_m = median(errors);
+  score_passes(has_person, matches, o, cfg.fps, s);
   return s;
 }
 
