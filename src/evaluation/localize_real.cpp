@@ -10,7 +10,7 @@
 #include "core/error.hpp"
 #include "core/timing.hpp"
 #include "evaluation/localize_metrics.hpp"
-#include "evaluation/statistics.hpp"
+#include "evaluation/detail/statistics.hpp"
 #include "io/frame_source.hpp"
 #include "localize/pipeline.hpp"
 
