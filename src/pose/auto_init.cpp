@@ -113,44 +113,44 @@ InitialDensity AutoInitializer::estimate(const cv::Mat& frame, const cv::Mat& or
   return estimate_from_face(frame, found.front());
 }
 
-InitialDensity AutoInitializer::estimate_from_face(const cv::Mat& frame,
-                                                   const imaging::Face& face) const {
-  require(frame.type() == CV_8UC3, "frame", "needs an 8-bit BGR image");
-  InitialDensity out;
-  out.found = true;
-  out.face = face;
-  const double fw = face.box.width, fh = face.box.height;
-  const Eigen::Vector2d face_c(face.box.x + 0.5 * fw, face.box.y + 0.5 * fh);
+namespace {
 
-  // Skin colour of this person from the face container (Fig. 5.27a).
-  out.skin = imaging::SkinModel::default_model();
+/// The person's skin colour from the face container (Fig. 5.27a); the
+/// default model where the face holds too few skin-coloured pixels (a grey
+/// image, darkness).
+imaging::SkinModel learn_face_skin(const cv::Mat& frame, const cv::Rect& box, std::uint64_t seed) {
   try {
-    const auto px = imaging::skin_locus_pixels(frame, face_container(face.box));
-    imaging::SkinModel learned = imaging::SkinModel::train(px, 2, options_.seed);
+    imaging::SkinModel learned =
+        imaging::SkinModel::train(imaging::skin_locus_pixels(frame, face_container(box)), 2, seed);
     learned.threshold = 0.1;  // within about 2 sigma of this face's colours
-    out.skin = learned;
+    return learned;
   } catch (const OptionError&) {
-    // Too few skin-coloured pixels in the face (grey image, darkness): the default model.
+    return imaging::SkinModel::default_model();
   }
+}
 
-  // Hands: the two largest skin blobs of a hand's size within reach
-  // (5.5.2). The thesis puts one on each side of the vertical through the
-  // face; a signer's or a drinker's hands cross it, so two candidates are
-  // told apart by their order across the image (the person's right is the
-  // image's left) and only a single one by its side of the face.
-  imaging::SkinModel hand_skin = out.skin.widened(options_.hand_skin_spread);
+/// Hands: the two largest skin blobs of a hand's size within reach (5.5.2).
+/// The thesis puts one on each side of the vertical through the face; a
+/// signer's or a drinker's hands cross it, so two candidates are told apart
+/// by their order across the image (the person's right is the image's left)
+/// and only a single one by its side of the face.
+void find_hands(const cv::Mat& frame, const AutoInitOptions& o, InitialDensity& out) {
+  const cv::Rect& box = out.face.box;
+  const double fw = box.width, fh = box.height;
+  const Eigen::Vector2d face_c(box.x + 0.5 * fw, box.y + 0.5 * fh);
+  imaging::SkinModel hand_skin = out.skin.widened(o.hand_skin_spread);
   hand_skin.threshold = out.skin.threshold;
   cv::Mat skin_mask = hand_skin.segment(frame);
   // The face and the neck below it cut out, so that a hand held before the
   // chin or the chest, touching the neck's skin, is a blob of its own.
-  skin_mask(cv::Rect(face.box.x, face.box.y, face.box.width, face.box.height * 8 / 5) &
+  skin_mask(cv::Rect(box.x, box.y, box.width, box.height * 8 / 5) &
             cv::Rect(0, 0, frame.cols, frame.rows))
       .setTo(0);
   std::vector<Eigen::Vector2d> hands;
-  for (const auto& b : skin_blobs(skin_mask, options_.min_hand_area * fw * fh)) {
+  for (const auto& b : skin_blobs(skin_mask, o.min_hand_area * fw * fh)) {
     const Eigen::Vector2d rel = b.center - face_c;
-    if (b.area > options_.max_hand_area * fw * fh) continue;
-    if (rel.norm() > options_.max_hand_distance * fh) continue;
+    if (b.area > o.max_hand_area * fw * fh) continue;
+    if (rel.norm() > o.max_hand_distance * fh) continue;
     if (rel.y() < -0.5 * fh) continue;  // above the face: not a hand at rest or outstretched
     hands.push_back(b.center);  // blobs come largest first
     if (hands.size() == 2) break;
@@ -163,111 +163,136 @@ InitialDensity AutoInitializer::estimate_from_face(const cv::Mat& frame,
     (hands[0].x() < face_c.x() ? out.hand_right : out.hand_left) = hands[0];
   }
   out.dofs = out.hand_right && out.hand_left ? 5 : 3;
+}
 
-  // The distance from the face's width, the person being the model's size.
-  const double head_scale = model_.limb(LimbId::kHead).shape.length / 220.0;
-  const double z_face = camera_.fx() * options_.face_width_mm * head_scale / fw;
-  body::State rest = body::rest_pose(z_face, 0);
-  {  // place the rest pose's face on the face's ray at that distance
-    const auto posed = body::forward_kinematics(model_, rest);
-    const Eigen::Vector3d fp = posed.to_world(LimbId::kHead, face_point());
-    const Eigen::Vector3d ray =
-        camera_.intrinsics.inverse() * Eigen::Vector3d(face_c.x(), face_c.y(), 1.0);
-    const Eigen::Vector3d cam = ray / ray.z() * camera_.to_camera(fp).z();
-    const Eigen::Vector3d world = camera_.rotation.transpose() * (cam - camera_.translation);
-    rest.segment<3>(d::kTorsoX) += world - fp;
-  }
+/// The rest pose with its face on the face box's ray, at the distance the
+/// box's width gives for a person of the model's size.
+body::State rest_at_face(const body::BodyModel& model, const body::Camera& camera,
+                         const cv::Rect& box, double face_width_mm) {
+  const double head_scale = model.limb(LimbId::kHead).shape.length / 220.0;
+  body::State rest = body::rest_pose(camera.fx() * face_width_mm * head_scale / box.width, 0);
+  const auto posed = body::forward_kinematics(model, rest);
+  const Eigen::Vector3d fp = posed.to_world(LimbId::kHead, AutoInitializer::face_point());
+  const Eigen::Vector3d ray = camera.intrinsics.inverse() *
+                              Eigen::Vector3d(box.x + 0.5 * box.width, box.y + 0.5 * box.height, 1.0);
+  const Eigen::Vector3d cam = ray / ray.z() * camera.to_camera(fp).z();
+  const Eigen::Vector3d world = camera.rotation.transpose() * (cam - camera.translation);
+  rest.segment<3>(d::kTorsoX) += world - fp;
+  return rest;
+}
 
-  // Eq. 5.31-5.32 over the reduced space, searched by the KPF (5.5.3).
-  const body::State lo_full = model_.lower(), hi_full = model_.upper();
-  const int dims = out.dofs;  // the shoulders stay at rest without hands
-  Eigen::VectorXd lo(dims), hi(dims), sigma(dims);
-  const double mm_per_px = rest[d::kTorsoZ] / camera_.fx();
-  const double xy_range = 1.5 * fw * mm_per_px;  // the face's place is known to a face width
-  lo.head<3>() << rest[d::kTorsoX] - xy_range, rest[d::kTorsoY] - xy_range,
-      0.75 * rest[d::kTorsoZ];
-  hi.head<3>() << rest[d::kTorsoX] + xy_range, rest[d::kTorsoY] + xy_range,
-      1.33 * rest[d::kTorsoZ];
-  sigma.head<3>() << 0.1 * xy_range, 0.1 * xy_range, 0.03 * rest[d::kTorsoZ];
-  if (dims == 5) {
-    lo.tail<2>() << lo_full[d::kShoulderRightPsi], lo_full[d::kShoulderLeftPsi];
-    hi.tail<2>() << hi_full[d::kShoulderRightPsi], hi_full[d::kShoulderLeftPsi];
-    sigma.tail<2>() = 0.05 * (hi.tail<2>() - lo.tail<2>());
+/// The reduced space of 5.5.3 around the rest pose: its box, the search's
+/// noise, and the full pose of a reduced state.
+struct ReducedSpace {
+  body::State rest;
+  int dims = 3;
+  Eigen::VectorXd lo, hi, sigma;
+
+  ReducedSpace(const body::BodyModel& model, const body::Camera& camera, const body::State& r,
+               double face_px, int dofs)
+      : rest(r), dims(dofs), lo(dofs), hi(dofs), sigma(dofs) {
+    const double mm_per_px = rest[d::kTorsoZ] / camera.fx();
+    const double xy_range = 1.5 * face_px * mm_per_px;  // the face's place is known to a face width
+    lo.head<3>() << rest[d::kTorsoX] - xy_range, rest[d::kTorsoY] - xy_range,
+        0.75 * rest[d::kTorsoZ];
+    hi.head<3>() << rest[d::kTorsoX] + xy_range, rest[d::kTorsoY] + xy_range,
+        1.33 * rest[d::kTorsoZ];
+    sigma.head<3>() << 0.1 * xy_range, 0.1 * xy_range, 0.03 * rest[d::kTorsoZ];
+    if (dims == 5) {  // the shoulders stay at rest without hands
+      lo.tail<2>() << model.lower()[d::kShoulderRightPsi], model.lower()[d::kShoulderLeftPsi];
+      hi.tail<2>() << model.upper()[d::kShoulderRightPsi], model.upper()[d::kShoulderLeftPsi];
+      sigma.tail<2>() = 0.05 * (hi.tail<2>() - lo.tail<2>());
+    }
   }
-  const Eigen::VectorXd bw = 3.0 * sigma;
-  auto full = [&](optim::ConstStateRef r) {
+  body::State full(optim::ConstStateRef r) const {
     body::State s = rest;
     for (int k = 0; k < dims; ++k) s[kReducedDofs[static_cast<std::size_t>(k)]] = r[k];
     return s;
-  };
-  const double s_face = options_.sigma_face * fw, s_hand = options_.sigma_hand * fw;
-  const double s_size = options_.sigma_size * fw, face_mm = options_.face_width_mm * head_scale;
-  // -log of Eq. 5.32's product (and the size factor) at a reduced state.
+  }
+};
+
+/// -log of Eq. 5.32's product at a full pose, with the factor for the face's
+/// size: the image on its own leaves the distance open along the face's ray
+/// (5.5.3); the model's face width at that distance must match the box's.
+double density_energy(const body::BodyModel& model, const body::Camera& camera,
+                      const AutoInitOptions& o, const InitialDensity& dens, const body::State& s) {
+  const double fw = dens.face.box.width;
+  const Eigen::Vector2d face_c(dens.face.box.x + 0.5 * fw,
+                               dens.face.box.y + 0.5 * dens.face.box.height);
+  const double s_face = o.sigma_face * fw, s_hand = o.sigma_hand * fw, s_size = o.sigma_size * fw;
+  const double face_mm = o.face_width_mm * model.limb(LimbId::kHead).shape.length / 220.0;
+  const auto posed = body::forward_kinematics(model, s);
+  const Eigen::Vector3d fp = posed.to_world(LimbId::kHead, AutoInitializer::face_point());
+  double e = (camera.project(fp) - face_c).squaredNorm() / (2 * s_face * s_face);
+  const double width_px = camera.fx() * face_mm / camera.to_camera(fp).z();
+  e += (width_px - fw) * (width_px - fw) / (2 * s_size * s_size);
+  if (dens.dofs == 5) {
+    e += (camera.project(posed.to_world(LimbId::kHandRight, kHandCentre)) - *dens.hand_right)
+             .squaredNorm() /
+         (2 * s_hand * s_hand);
+    e += (camera.project(posed.to_world(LimbId::kHandLeft, kHandCentre)) - *dens.hand_left)
+             .squaredNorm() /
+         (2 * s_hand * s_hand);
+  }
+  return std::isfinite(e) ? e : 1e300;
+}
+
+/// Eq. 5.31-5.32 over the reduced space, searched by the KPF (5.5.3): the
+/// density's particles and weights, and its dominant mode polished by
+/// Nelder-Mead (a handful of dimensions: a few hundred evaluations).
+void search_reduced(const body::BodyModel& model, const body::Camera& camera,
+                    const AutoInitOptions& o, const ReducedSpace& space, InitialDensity& out) {
   auto energy = [&](optim::ConstStateRef r) {
-    {
-      const body::State s = full(r);
-      const auto posed = body::forward_kinematics(model_, s);
-      const Eigen::Vector3d fp = posed.to_world(LimbId::kHead, face_point());
-      double e = (camera_.project(fp) - face_c).squaredNorm() / (2 * s_face * s_face);
-      // The face's size: the image on its own leaves the distance open along
-      // the face's ray (5.5.3); the model's face width at that distance must
-      // match the box's.
-      const double width_px = camera_.fx() * face_mm / camera_.to_camera(fp).z();
-      e += (width_px - fw) * (width_px - fw) / (2 * s_size * s_size);
-      if (out.dofs == 5) {
-        e += (camera_.project(posed.to_world(LimbId::kHandRight, kHandCentre)) - *out.hand_right)
-                 .squaredNorm() /
-             (2 * s_hand * s_hand);
-        e += (camera_.project(posed.to_world(LimbId::kHandLeft, kHandCentre)) - *out.hand_left)
-                 .squaredNorm() /
-             (2 * s_hand * s_hand);
-      }
-      return std::isfinite(e) ? e : 1e300;
-    }
+    return density_energy(model, camera, o, out, space.full(r));
   };
   auto likelihood = [&](optim::ConstStatesRef xs, optim::VectorRef values) {
     for (Eigen::Index n = 0; n < xs.rows(); ++n)
       values[n] = std::exp(-energy(xs.row(n).transpose()));  // Eq. 5.31, product of Eq. 5.32
   };
+  const Eigen::VectorXd bw = 3.0 * space.sigma;
   optim::KernelParticleFilterOptions k;
-  k.filter.particles = options_.particles;
-  k.filter.seed = options_.seed;
+  k.filter.particles = o.particles;
+  k.filter.seed = o.seed;
   k.filter.batch.threads = 1;  // a few hundred cheap evaluations: not worth the pool
   k.filter.mode_window = bw;
   k.mean_shift_iterations = 2;
   k.bandwidth = bw;
-  optim::KernelParticleFilter kpf(dims, k,
-                                  std::make_shared<optim::GaussianNoiseModel>(sigma),
-                                  optim::Bounds(lo, hi));
-  kpf.set_feasibility([&](optim::ConstStateRef r) { return body::is_valid(model_, full(r)); });
+  optim::KernelParticleFilter kpf(space.dims, k,
+                                  std::make_shared<optim::GaussianNoiseModel>(space.sigma),
+                                  optim::Bounds(space.lo, space.hi));
+  kpf.set_feasibility([&](optim::ConstStateRef r) { return body::is_valid(model, space.full(r)); });
   kpf.initialize();  // uniform over the box
-  for (int t = 0; t < options_.steps; ++t) kpf.step(likelihood);
+  for (int t = 0; t < o.steps; ++t) kpf.step(likelihood);
 
   const auto& p = kpf.particles();
   out.states.resize(p.size(), body::kDofCount);
-  for (int n = 0; n < p.size(); ++n) out.states.row(n) = full(p.states.row(n).transpose()).transpose();
+  for (int n = 0; n < p.size(); ++n)
+    out.states.row(n) = space.full(p.states.row(n).transpose()).transpose();
   out.weights = p.weights;
-  // The density's dominant mode, polished by Nelder-Mead (a handful of
-  // dimensions: a few hundred evaluations) for the start pose.
   optim::NelderMeadOptions nm;
-  nm.bounds = optim::Bounds(lo, hi);
-  nm.initial_step = sigma * 3.0;
+  nm.bounds = optim::Bounds(space.lo, space.hi);
+  nm.initial_step = space.sigma * 3.0;
   nm.max_evaluations = 600;
   nm.threads = 1;
-  nm.seed = options_.seed;
+  nm.seed = o.seed;
   const auto polished = optim::nelder_mead(
       [&](optim::ConstStatesRef xs, optim::VectorRef values) {
         for (Eigen::Index n = 0; n < xs.rows(); ++n) {
           const auto r = xs.row(n).transpose();
-          values[n] = body::is_valid(model_, full(r)) ? energy(r) : 1e300;
+          values[n] = body::is_valid(model, space.full(r)) ? energy(r) : 1e300;
         }
       },
       kpf.estimate().mode, nm);
-  out.best = full(polished.x);
-  // An arm whose hand the image-plane elevation cannot reach (a hand in front
-  // of the body: the elbow bends) moves its four joints to put the hand on
-  // its blob, nearest to the relaxed arm: a grid of starts over the joints,
-  // each polished by Nelder-Mead (the keypoint start's per-arm stage).
+  out.best = space.full(polished.x);
+}
+
+/// An arm whose hand the image-plane elevation cannot reach (a hand in front
+/// of the body: the elbow bends) moves its four joints to put the hand on
+/// its blob, nearest to the relaxed arm: a grid of starts over the joints,
+/// each polished by Nelder-Mead (the keypoint start's per-arm stage).
+void bend_arms_to_hands(const body::BodyModel& model, const body::Camera& camera,
+                        const AutoInitOptions& o, InitialDensity& out) {
+  const double s_hand = o.sigma_hand * out.face.box.width;
   for (int arm = 0; arm < 2; ++arm) {
     const LimbId hand = arm == 0 ? LimbId::kHandRight : LimbId::kHandLeft;
     const auto& found_blob = arm == 0 ? out.hand_right : out.hand_left;
@@ -275,27 +300,42 @@ InitialDensity AutoInitializer::estimate_from_face(const cv::Mat& frame,
     const Eigen::Vector2d blob = *found_blob;
     const int first = arm == 0 ? d::kShoulderRightPhi : d::kShoulderLeftPhi;
     const auto miss = [&](const body::State& s) {
-      return (camera_.project(body::forward_kinematics(model_, s).to_world(hand, kHandCentre)) -
+      return (camera.project(body::forward_kinematics(model, s).to_world(hand, kHandCentre)) -
               blob)
           .norm();
     };
     if (miss(out.best) < s_hand) continue;  // the elevation reached it
-    const Eigen::Vector4d b4 = model_.bandwidth().segment<4>(first);
+    const Eigen::Vector4d b4 = model.bandwidth().segment<4>(first);
     const Eigen::Vector4d relaxed = body::rest_pose().segment<4>(first);
     static const auto grid = arm_grid({0.2, 0.5, 0.8}, {0.5}, {0.2, 0.5, 0.8}, {0.3, 0.8});
-    const Eigen::Vector4d best_x = fit_arm(
-        model_, out.best, first,
+    out.best.segment<4>(first) = fit_arm(
+        model, out.best, first,
         [&](const body::State& s) {
-          if (!body::is_valid(model_, s)) return 1e300;
+          if (!body::is_valid(model, s)) return 1e300;
           const double m = miss(s) / s_hand;
           // The hand on the blob; a weak pull towards the relaxed arm picks
           // among the many arms that reach it (elbow in front or behind, 5.5.3).
           return 0.5 * m * m +
                  0.005 * (s.segment<4>(first) - relaxed).cwiseQuotient(b4).squaredNorm();
         },
-        grid, 200, options_.seed);
-    out.best.segment<4>(first) = best_x;
+        grid, 200, o.seed);
   }
+}
+
+}  // namespace
+
+InitialDensity AutoInitializer::estimate_from_face(const cv::Mat& frame,
+                                                   const imaging::Face& face) const {
+  require(frame.type() == CV_8UC3, "frame", "needs an 8-bit BGR image");
+  InitialDensity out;
+  out.found = true;
+  out.face = face;
+  out.skin = learn_face_skin(frame, face.box, options_.seed);
+  find_hands(frame, options_, out);
+  const body::State rest = rest_at_face(model_, camera_, face.box, options_.face_width_mm);
+  search_reduced(model_, camera_, options_,
+                 ReducedSpace(model_, camera_, rest, face.box.width, out.dofs), out);
+  bend_arms_to_hands(model_, camera_, options_, out);
   return out;
 }
 

@@ -113,8 +113,73 @@ bool AutoTracker::head_shows_person(const cv::Mat& frame, const cv::Mat& search,
   return *face_seen;
 }
 
+void AutoTracker::search(const cv::Mat& frame, const cv::Mat& search, int f,
+                         AutoTrackedFrame& out) {
+  const auto t0 = Clock::now();
+  // A face confirmed by eyes or the LBP cascade starts at once; one trusted
+  // by its skin colour alone must be found again, in place, in one of the
+  // next confirm_frames frames (a face-like pattern on a skin-coloured
+  // curtain rarely holds still).
+  const auto faces = init_->faces(frame, search);
+  const imaging::Face* chosen = nullptr;
+  for (const auto& face : faces) {
+    bool again = face.eyes > 0 || face.confirmed_by_lbp;
+    for (const auto& [c, seen] : candidates_)
+      again = again || (face.box & c).area() > 0.3 * face.box.area();
+    if (again) {
+      chosen = &face;
+      break;
+    }
+  }
+  std::erase_if(candidates_, [&](const auto& c) { return f - c.second >= options_.confirm_frames; });
+  for (const auto& face : faces) candidates_.emplace_back(face.box, f);
+  InitialDensity d;
+  if (chosen) d = init_->estimate_from_face(frame, *chosen);
+  out.ms_init = ms_since(t0);
+  if (d.found) {
+    out.face_seen = true;
+    density_ = std::move(d);
+    restart(density_, frame);
+    out.started = true;
+    candidates_.clear();
+  } else if (status_ == TrackStatus::kLost && ++lost_frames_ > options_.search_after_lost) {
+    status_ = TrackStatus::kSearching;
+  }
+}
+
+void AutoTracker::recover(const cv::Mat& frame, const cv::Mat& search, int f,
+                          AutoTrackedFrame& out) {
+  // The whole frame now and then, and often while the head shows no face.
+  const bool full = f % options_.full_search_interval == 0 ||
+                    (misses_ > 0 && f % options_.recovery_interval == 0);
+  if (!full && f % options_.recovery_interval != 0) return;
+  const auto t0 = Clock::now();
+  const auto posed = body::forward_kinematics(model_, last_);
+  const Eigen::Vector2d head =
+      camera_.project(posed.to_world(body::LimbId::kHead, AutoInitializer::face_point()));
+  // Near the head: a region of about four head heights around it.
+  const auto polys = body::project_limbs(model_, posed, camera_);
+  const double h =
+      std::max(8.0, polys[static_cast<std::size_t>(body::LimbId::kHead)].axis_length());
+  const cv::Rect near(int(head.x() - 2 * h), int(head.y() - 2 * h), int(4 * h), int(4 * h));
+  InitialDensity d = init_->estimate(frame, search, full ? cv::Rect() : near);
+  out.ms_init += ms_since(t0);
+  if (!d.found) return;
+  const Eigen::Vector2d face(d.face.box.x + 0.5 * d.face.box.width,
+                             d.face.box.y + 0.5 * d.face.box.height);
+  const bool far = !((head - face).norm() < options_.restart_distance * d.face.box.width);
+  far_faces_ = far ? far_faces_ + 1 : 0;
+  density_ = std::move(d);
+  if (far && (far_faces_ >= 2 || misses_ > 0)) {  // the track holds no face: move to this one
+    restart(density_, frame);
+    out.started = true;
+  } else if (!far) {
+    tracker_->set_recovery_poses({density_.best});
+  }
+}
+
 AutoTrackedFrame AutoTracker::step(const cv::Mat& frame, const cv::Mat& original) {
-  const cv::Mat& search = original.empty() ? frame : original;
+  const cv::Mat& search_in = original.empty() ? frame : original;
   AutoTrackedFrame out;
   const int f = frame_++;
   // Searching (and lost): look for a trusted face in the whole frame.
@@ -122,81 +187,21 @@ AutoTrackedFrame AutoTracker::step(const cv::Mat& frame, const cv::Mat& original
     if (!init_) {
       if (!tracker_) throw std::logic_error("AutoTracker: start() first, or make it automatic");
     } else {
-      const auto t0 = Clock::now();
-      // A face confirmed by eyes or the LBP cascade starts at once; one
-      // trusted by its skin colour alone must be found again, in place, in
-      // one of the next confirm_frames frames (a face-like pattern on a skin-coloured curtain
-      // rarely holds still).
-      const auto faces = init_->faces(frame, search);
-      const imaging::Face* chosen = nullptr;
-      for (const auto& face : faces) {
-        bool again = face.eyes > 0 || face.confirmed_by_lbp;
-        for (const auto& [c, seen] : candidates_)
-          again = again || (face.box & c).area() > 0.3 * face.box.area();
-        if (again) {
-          chosen = &face;
-          break;
-        }
-      }
-      std::erase_if(candidates_,
-                    [&](const auto& c) { return f - c.second >= options_.confirm_frames; });
-      for (const auto& face : faces) candidates_.emplace_back(face.box, f);
-      InitialDensity d;
-      if (chosen) d = init_->estimate_from_face(frame, *chosen);
-      out.ms_init = ms_since(t0);
-      const bool start = d.found;
-      if (start) {
-        out.face_seen = true;
-        density_ = std::move(d);
-        restart(density_, frame);
-        out.started = true;
-        candidates_.clear();
-      } else if (status_ == TrackStatus::kLost &&
-                 ++lost_frames_ > options_.search_after_lost) {
-        status_ = TrackStatus::kSearching;
-      }
+      search(frame, search_in, f, out);
     }
     if (status_ != TrackStatus::kTracking) {
       out.status = status_;
       return out;
     }
   }
-
-  // Tracking: every recovery_interval frames the initial density's best poses
-  // enter as recovery particles (Eq. 5.33); a face far from the head twice
+  // Tracking: every recovery_interval frames the initial density's best pose
+  // enters as recovery particles (Eq. 5.33); a face far from the head twice
   // in a row restarts the tracker there.
-  // The whole frame now and then, and often while the head shows no face.
-  const bool full = f % options_.full_search_interval == 0 ||
-                    (misses_ > 0 && f % options_.recovery_interval == 0);
-  if (init_ && !out.started && (full || f % options_.recovery_interval == 0)) {
-    const auto t0 = Clock::now();
-    const auto posed = body::forward_kinematics(model_, last_);
-    const Eigen::Vector2d head =
-        camera_.project(posed.to_world(body::LimbId::kHead, AutoInitializer::face_point()));
-    // Near the head: a region of about four head heights around it.
-    const auto polys = body::project_limbs(model_, posed, camera_);
-    const double h = std::max(8.0, polys[static_cast<std::size_t>(body::LimbId::kHead)].axis_length());
-    const cv::Rect near(int(head.x() - 2 * h), int(head.y() - 2 * h), int(4 * h), int(4 * h));
-    InitialDensity d = init_->estimate(frame, search, full ? cv::Rect() : near);
-    out.ms_init += ms_since(t0);
-    if (d.found) {
-      const Eigen::Vector2d face(d.face.box.x + 0.5 * d.face.box.width,
-                                 d.face.box.y + 0.5 * d.face.box.height);
-      const bool far = !((head - face).norm() < options_.restart_distance * d.face.box.width);
-      far_faces_ = far ? far_faces_ + 1 : 0;
-      density_ = std::move(d);
-      if (far && (far_faces_ >= 2 || misses_ > 0)) {  // the track holds no face: move to this one
-        restart(density_, frame);
-        out.started = true;
-      } else if (!far) {
-        tracker_->set_recovery_poses({density_.best});
-      }
-    }
-  }
+  if (init_ && !out.started) recover(frame, search_in, f, out);
   TrackedFrame r = tracker_->track(frame);
   last_ = r.pose;
   bool face = false;
-  const bool person = head_shows_person(frame, search, r.pose, &face);
+  const bool person = head_shows_person(frame, search_in, r.pose, &face);
   out.face_seen = face;
   misses_ = person || !init_ ? 0 : misses_ + 1;  // without a face search: never lost
   if (misses_ >= options_.lost_after) {

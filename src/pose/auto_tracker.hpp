@@ -94,6 +94,11 @@ class AutoTracker {
   bool head_shows_person(const cv::Mat& frame, const cv::Mat& search, const body::State& pose,
                          bool* face_seen) const;
   void restart(const InitialDensity& density, const cv::Mat& frame);
+  /// A searching or lost frame: a trusted face (re)starts the tracker.
+  void search(const cv::Mat& frame, const cv::Mat& search, int f, AutoTrackedFrame& out);
+  /// A tracked frame, every recovery_interval frames: the initial density
+  /// near the head (or in the whole frame) gives recovery poses or a restart.
+  void recover(const cv::Mat& frame, const cv::Mat& search, int f, AutoTrackedFrame& out);
 
   body::BodyModel model_;
   body::Camera camera_;
