@@ -37,18 +37,19 @@ nlohmann::ordered_json finite_or_null(double v) {
   return std::isfinite(v) ? nlohmann::ordered_json(v) : nlohmann::ordered_json(nullptr);
 }
 
-/// 2D against reference keypoints (real footage).
-int run_evaluate_keypoints(const EvaluateArgs& a) {
-  // The reference first (its errors are the likelier); normalised MediaPipe
-  // coordinates without a size take the poses' frame size.
+/// The reference and the poses' keypoints, checked against each other. The
+/// reference is read first (its errors are the likelier); normalised
+/// MediaPipe coordinates without a size take the poses' frame size.
+std::pair<pose::KeypointSequence, pose::KeypointSequence> read_keypoint_pair(
+    const EvaluateArgs& a) {
   std::optional<pose::KeypointSequence> ref;
   try {
     ref = pose::read_keypoint_sequence(a.keypoints);
   } catch (const FileError& e) {
     if (std::string(e.what()).find("frame size") == std::string::npos) throw;
   }
-  const auto estimate = pose::read_keypoint_sequence(a.poses);
-  const auto reference =
+  auto estimate = pose::read_keypoint_sequence(a.poses);
+  auto reference =
       ref ? *ref : pose::read_keypoint_sequence(a.keypoints, estimate.width, estimate.height);
   if (reference.width > 0 && estimate.width > 0 &&
       (reference.width != estimate.width || reference.height != estimate.height))
@@ -61,40 +62,40 @@ int run_evaluate_keypoints(const EvaluateArgs& a) {
                                      ", the poses go on to frame " +
                                      std::to_string(estimate.frames.back()) +
                                      " (a reference of another video, or a cut one?)");
-  evaluation::KeypointErrorOptions o;
-  o.arm_threshold = a.arm_threshold;
-  o.min_confidence = a.min_confidence;
-  o.first_frame = estimate.frames.front();
-  const auto e = evaluation::evaluate_keypoints(reference, estimate, o);
-  if (e.frames_reference == 0)
-    throw FileError(a.keypoints, "shows nobody with both shoulders in the frames of " + a.poses);
-  const std::string plot = default_plot(a);
-  {
-    io::LinePlot p;
-    char title[160];
-    std::snprintf(title, sizeof title,
-                  "Error against the reference keypoints, arms %.2f shoulder widths", e.arms_sw_mean);
-    p.title = title;
-    p.x_label = "frame";
-    p.y_label = "error (shoulder widths)";
-    io::Series arms{"arms (elbows, wrists)", {}, {}}, shoulders{"shoulders", {}, {}},
-        head{"head", {}, {}};
-    for (std::size_t i = 0; i < e.frames.size(); ++i) {
-      const auto& sw = e.per_frame_sw[i];
-      if (std::isfinite(e.arms_sw[i])) arms.x.push_back(e.frames[i]), arms.y.push_back(e.arms_sw[i]);
-      const double sh = 0.5 * (sw[evaluation::keypoint_joint::kShoulderRight] +
-                               sw[evaluation::keypoint_joint::kShoulderLeft]);
-      if (std::isfinite(sh)) shoulders.x.push_back(e.frames[i]), shoulders.y.push_back(sh);
-      const double hd = sw[evaluation::keypoint_joint::kHead];
-      if (std::isfinite(hd)) head.x.push_back(e.frames[i]), head.y.push_back(hd);
-    }
-    for (auto* s : {&arms, &shoulders, &head})
-      if (!s->x.empty()) p.series.push_back(*s);
-    p.has_reference = true;
-    p.reference_y = e.arm_threshold;
-    p.reference_label = "threshold";
-    io::save_png(p, plot);
+  return {std::move(reference), std::move(estimate)};
+}
+
+/// The error curves over time: arms, shoulders and head, with the threshold.
+void plot_keypoint_errors(const evaluation::KeypointErrors& e, const std::string& plot) {
+  io::LinePlot p;
+  char title[160];
+  std::snprintf(title, sizeof title,
+                "Error against the reference keypoints, arms %.2f shoulder widths", e.arms_sw_mean);
+  p.title = title;
+  p.x_label = "frame";
+  p.y_label = "error (shoulder widths)";
+  io::Series arms{"arms (elbows, wrists)", {}, {}}, shoulders{"shoulders", {}, {}},
+      head{"head", {}, {}};
+  for (std::size_t i = 0; i < e.frames.size(); ++i) {
+    const auto& sw = e.per_frame_sw[i];
+    if (std::isfinite(e.arms_sw[i])) arms.x.push_back(e.frames[i]), arms.y.push_back(e.arms_sw[i]);
+    const double sh = 0.5 * (sw[evaluation::keypoint_joint::kShoulderRight] +
+                             sw[evaluation::keypoint_joint::kShoulderLeft]);
+    if (std::isfinite(sh)) shoulders.x.push_back(e.frames[i]), shoulders.y.push_back(sh);
+    const double hd = sw[evaluation::keypoint_joint::kHead];
+    if (std::isfinite(hd)) head.x.push_back(e.frames[i]), head.y.push_back(hd);
   }
+  for (auto* s : {&arms, &shoulders, &head})
+    if (!s->x.empty()) p.series.push_back(*s);
+  p.has_reference = true;
+  p.reference_y = e.arm_threshold;
+  p.reference_label = "threshold";
+  io::save_png(p, plot);
+}
+
+nlohmann::ordered_json keypoint_errors_json(const EvaluateArgs& a,
+                                            const evaluation::KeypointErrors& e,
+                                            const std::string& plot) {
   nlohmann::ordered_json j;
   j["keypoints"] = a.keypoints;
   j["poses"] = a.poses;
@@ -114,8 +115,23 @@ int run_evaluate_keypoints(const EvaluateArgs& a) {
   j["per_frame_arms_sw"] = nlohmann::ordered_json::array();
   for (double v : e.arms_sw) j["per_frame_arms_sw"].push_back(finite_or_null(v));
   j["plot"] = plot;
+  return j;
+}
+
+/// 2D against reference keypoints (real footage).
+int run_evaluate_keypoints(const EvaluateArgs& a) {
+  const auto [reference, estimate] = read_keypoint_pair(a);
+  evaluation::KeypointErrorOptions o;
+  o.arm_threshold = a.arm_threshold;
+  o.min_confidence = a.min_confidence;
+  o.first_frame = estimate.frames.front();
+  const auto e = evaluation::evaluate_keypoints(reference, estimate, o);
+  if (e.frames_reference == 0)
+    throw FileError(a.keypoints, "shows nobody with both shoulders in the frames of " + a.poses);
+  const std::string plot = default_plot(a);
+  plot_keypoint_errors(e, plot);
   if (a.json) {
-    std::cout << j.dump() << std::endl;
+    std::cout << keypoint_errors_json(a, e, plot).dump() << std::endl;
     return 0;
   }
   std::printf("Frames scored: %d (the reference sees both shoulders), %d without an estimate\n",
