@@ -388,11 +388,7 @@ void print_scores(const std::string& gt,
                   const std::vector<std::vector<evaluation::GroundObject>>& truth,
                   const LocalizeResults& r) {
   const auto s = evaluation::score_localization(truth, r.estimates);
-  std::printf("Against %s: MOTA %.3f, MOTP %.1f cm, %d identity switches\n", gt.c_str(), s.mota,
-              s.motp_cm, s.id_switches);
-  for (const auto& [id, o] : s.objects)
-    std::printf("  %-9s %3d: RMSE %6.1f cm, tracked %5.1f %% of %d frames\n", o.kind.c_str(), id,
-                o.rmse_cm, o.tracked_pct, o.frames);
+  std::printf("Against %s: %s", gt.c_str(), s.full_report().c_str());
 }
 
 int run_localize(const LocalizeArgs& a) {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -139,6 +140,24 @@ LocalizeScore score_localization(const std::vector<std::vector<GroundObject>>& t
                : 0.0;
   s.motp_cm = s.matches > 0 ? 100.0 * dist_sum / s.matches : 0.0;
   return s;
+}
+
+std::string LocalizeScore::brief_report() const {
+  char line[160];
+  std::snprintf(line, sizeof line, "MOTA %.3f, MOTP %.1f cm, %d identity switches", mota, motp_cm,
+                id_switches);
+  return line;
+}
+
+std::string LocalizeScore::full_report() const {
+  std::string out = brief_report() + "\n";
+  for (const auto& [id, o] : objects) {
+    char line[160];
+    std::snprintf(line, sizeof line, "  %-9s %3d: RMSE %6.1f cm, tracked %5.1f %% of %d frames\n",
+                  o.kind.c_str(), id, o.rmse_cm, o.tracked_pct, o.frames);
+    out += line;
+  }
+  return out;
 }
 
 }  // namespace vitruvian::evaluation

@@ -48,6 +48,12 @@ struct LocalizeScore {
   std::map<int, ObjectScore> objects;  ///< by true id
   double mota = 0.0, motp_cm = 0.0;
   int id_switches = 0, misses = 0, false_positives = 0, matches = 0, truths = 0;
+
+  /// One line: "MOTA 0.912, MOTP 8.3 cm, 1 identity switches".
+  std::string brief_report() const;
+  /// The brief report, then one line per true object: its kind, id, RMSE
+  /// and the share of its frames it was tracked in (Table 6.1).
+  std::string full_report() const;
 };
 
 /// Per frame, true and estimated objects are matched within `gate_m` (the

@@ -58,3 +58,21 @@ TEST(LocalizeTruth, MissingDuplicateOrAbsentFramesAndEmptyFilesAreErrors) {
 
 }  // namespace
 }  // namespace vitruvian::evaluation
+
+namespace vitruvian::evaluation {
+namespace {
+
+TEST(LocalizeScore, ReportsPrintThemselves) {
+  LocalizeScore s;
+  s.mota = 0.5;
+  s.motp_cm = 12.25;
+  s.id_switches = 2;
+  s.objects[7] = ObjectScore{"person", 10.5, 80.0, 40};
+  EXPECT_EQ(s.brief_report(), "MOTA 0.500, MOTP 12.2 cm, 2 identity switches");
+  EXPECT_EQ(s.full_report(),
+            "MOTA 0.500, MOTP 12.2 cm, 2 identity switches\n"
+            "  person      7: RMSE   10.5 cm, tracked  80.0 % of 40 frames\n");
+}
+
+}  // namespace
+}  // namespace vitruvian::evaluation
