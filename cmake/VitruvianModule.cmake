@@ -19,7 +19,7 @@ function(vitruvian_module name)
 
   if(VITRUVIAN_BUILD_TESTS AND M_TESTS)
     add_executable(${target}_tests ${M_TESTS})
-    target_link_libraries(${target}_tests PRIVATE ${target} GTest::gtest GTest::gtest_main)
+    target_link_libraries(${target}_tests PRIVATE ${target} GTest::gmock GTest::gtest GTest::gtest_main)
     target_compile_definitions(${target}_tests PRIVATE VITRUVIAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
     gtest_discover_tests(${target}_tests
       PROPERTIES ENVIRONMENT "VITRUVIAN_DATA=${VITRUVIAN_DATA_DIR}"

@@ -18,6 +18,7 @@ packages=(
   libgtest-dev libgmock-dev googletest   # tests
   libbenchmark-dev         # micro-benchmarks (VITRUVIAN_BUILD_BENCHMARKS)
   clang-format
+  clang libclang-rt-14-dev # scripts/fuzz.sh: the libFuzzer targets (preset fuzz)
   python3                  # scripts/results.py: docs/results.md from the benchmarks' JSON
 )
 

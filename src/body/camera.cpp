@@ -96,12 +96,9 @@ cv::Mat read_mat(const cv::FileStorage& fs, std::initializer_list<const char*> k
 
 Camera Camera::load(const std::filesystem::path& path, int index) {
   const std::string origin = path.string();
-  if (!std::filesystem::exists(path)) throw FileError(origin, "does not exist");
   if (index < 0 || index > 1) throw OptionError("camera index", "must be 0 or 1");
-  cv::FileStorage fs;
+  const cv::FileStorage fs = io::read_storage(path);
   try {
-    if (!fs.open(origin, cv::FileStorage::READ))
-      throw FileError(origin, "not an OpenCV YAML/XML calibration file");
     Camera c;
     std::string key;
     cv::Mat k = read_mat(fs, {"camera_matrix", "cameraMatrix", "K", index == 0 ? "M1" : "M2"}, key);

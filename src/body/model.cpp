@@ -285,7 +285,7 @@ BodyModel BodyModel::parse(const std::string& text, const std::string& origin) {
 }
 
 BodyModel BodyModel::load(const std::filesystem::path& path) {
-  return parse(io::read_text_file(path), path.string());
+  return parse(io::read_text_file(path, io::kMaxConfigFileBytes), path.string());
 }
 
 std::string BodyModel::to_toml() const {

@@ -10,6 +10,7 @@
 #include "body/transform.hpp"
 #include "core/error.hpp"
 #include "io/atomic_file.hpp"
+#include "io/json_fields.hpp"
 
 namespace vitruvian::body {
 
@@ -28,45 +29,29 @@ Eigen::Vector3d flip(const Eigen::Vector3d& v) {
 // ---- JSON Lines ----------------------------------------------------------------
 
 PoseSequence read_pose_jsonl(const std::filesystem::path& path) {
-  const std::string origin = path.string();
-  std::istringstream in(io::read_text_file(path));
   PoseSequence seq;
-  std::string line;
-  int number = 0;
-  while (std::getline(in, line)) {
-    ++number;
-    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
-    nlohmann::json j;
-    try {
-      j = nlohmann::json::parse(line);
-    } catch (const nlohmann::json::parse_error& e) {
-      throw FileError(origin, "line " + std::to_string(number) + ": not JSON (" + e.what() + ")");
-    }
-    if (!j.is_object())
-      throw FileError(origin, "line " + std::to_string(number) + ": not a JSON object");
+  io::read_json_lines(path, [&](const nlohmann::json& j, const io::JsonOrigin& o) {
+    if (!j.is_object()) o.fail("not a JSON object");
     if (j.contains("type") && j["type"] == "poses") {
-      if (j.contains("fps") && j["fps"].is_number()) seq.fps = j["fps"].get<double>();
-      continue;
+      if (j.contains("fps")) {
+        seq.fps = o.number(j["fps"], "fps");
+        if (!(seq.fps > 0)) o.fail("fps must be > 0");
+      }
+      return;
     }
-    if (!j.contains("state")) continue;  // other record types of the tracker's output
+    if (!j.contains("state")) return;  // other record types of the tracker's output
     const auto& s = j["state"];
     if (!s.is_array() || s.size() != kDofCount)
-      throw FileError(origin, "line " + std::to_string(number) + ": state has " +
-                                  std::to_string(s.is_array() ? s.size() : 0) +
-                                  " values, expected " + std::to_string(kDofCount));
+      o.fail("state has " + std::to_string(s.is_array() ? s.size() : 0) + " values, expected " +
+             std::to_string(kDofCount));
     State st;
-    for (int d = 0; d < kDofCount; ++d) {
-      if (!s[static_cast<std::size_t>(d)].is_number())
-        throw FileError(origin, "line " + std::to_string(number) + ": state[" + std::to_string(d) +
-                                    "] is not a number");
-      st[d] = s[static_cast<std::size_t>(d)].get<double>();
-    }
-    seq.frames.push_back(j.contains("frame") && j["frame"].is_number_integer()
-                             ? j["frame"].get<int>()
-                             : static_cast<int>(seq.frames.size()));
+    for (int d = 0; d < kDofCount; ++d)
+      st[d] = o.number(s[static_cast<std::size_t>(d)], "state[" + std::to_string(d) + "]");
+    seq.frames.push_back(j.contains("frame") ? static_cast<int>(o.whole(j["frame"], "frame", 0, 1000000000))
+                                             : static_cast<int>(seq.frames.size()));
     seq.states.push_back(st);
-  }
-  if (seq.states.empty()) throw FileError(origin, "holds no poses");
+  });
+  if (seq.states.empty()) throw FileError(path.string(), "holds no poses");
   return seq;
 }
 
@@ -199,7 +184,17 @@ class Tokens {
   std::string origin_;
 };
 
-void parse_joint(Tokens& t, BvhSkeleton& s, int parent, int& channels) {
+/// The deepest joint chain a BVH may nest (a human skeleton nests about 10
+/// deep; the parser recurses once per level).
+constexpr int kMaxBvhDepth = 256;
+/// The most frames a BVH take may hold: an hour at 240 fps.
+constexpr double kMaxBvhFrames = 864000;
+/// The shortest frame time read (10 kHz); shorter ones are no motion capture.
+constexpr double kMinBvhFrameTime = 1e-4;
+
+void parse_joint(Tokens& t, BvhSkeleton& s, int parent, int& channels, int depth = 0) {
+  if (depth > kMaxBvhDepth)
+    t.fail("joints nest deeper than " + std::to_string(kMaxBvhDepth) + " levels");
   BvhSkeleton::Joint j;
   j.name = t.next();
   j.parent = parent;
@@ -226,7 +221,7 @@ void parse_joint(Tokens& t, BvhSkeleton& s, int parent, int& channels) {
   while (t.peek() != "}") {
     const std::string w = t.next();
     if (w == "JOINT") {
-      parse_joint(t, s, me, channels);
+      parse_joint(t, s, me, channels, depth + 1);
     } else if (w == "End") {
       t.expect("Site");
       t.expect("{");
@@ -253,11 +248,14 @@ BvhSkeleton BvhSkeleton::parse(const std::string& text, const std::string& origi
   t.expect("MOTION");
   t.expect("Frames:");
   const double frames = t.number();
-  if (frames < 0 || frames != std::floor(frames)) t.fail("Frames: must be a whole number");
+  if (frames < 0 || frames > kMaxBvhFrames || frames != std::floor(frames))
+    t.fail("Frames: must be a whole number in [0, " + std::to_string(static_cast<int>(kMaxBvhFrames)) +
+           "]");
   t.expect("Frame");
   t.expect("Time:");
   s.frame_time = t.number();
-  if (!(s.frame_time > 0)) t.fail("Frame Time: must be > 0");
+  if (!(s.frame_time >= kMinBvhFrameTime))
+    t.fail("Frame Time: must be at least " + std::to_string(kMinBvhFrameTime) + " s");
   for (int f = 0; f < static_cast<int>(frames); ++f) {
     std::vector<double> row(static_cast<std::size_t>(channels));
     for (auto& v : row) {

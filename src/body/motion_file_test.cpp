@@ -1,5 +1,6 @@
 #include "body/motion_file.hpp"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -8,6 +9,7 @@
 
 #include "body/kinematics.hpp"
 #include "core/error.hpp"
+#include "core/testing.hpp"
 
 namespace vitruvian::body {
 namespace {
@@ -98,6 +100,46 @@ TEST(Bvh, TruncatedAndMalformedFilesNameTheLine) {
   }
   EXPECT_THROW(BvhSkeleton::parse("HIERARCHY\nROOT hips\n{\n OFFSET 0 zero 0\n", "bad.bvh"),
                FileError);
+}
+
+// Bad input (issue 19): bounded nesting, frame counts and frame times.
+TEST(Bvh, DeepNestingIsAnErrorNotAStackOverflow) {
+  std::string text = "HIERARCHY\nROOT j\n{\nOFFSET 0 0 0\n";
+  for (int i = 0; i < 50000; ++i) text += "JOINT j\n{\nOFFSET 0 0 0\n";
+  EXPECT_THAT(testing::file_error([&] { BvhSkeleton::parse(text, "deep.bvh"); }),
+              ::testing::HasSubstr("deep.bvh': line 773: joints nest deeper than 256 levels"));
+}
+
+TEST(Bvh, FrameCountAndFrameTimeAreBounded) {
+  const std::string skeleton =
+      "HIERARCHY\nROOT hips\n{\nOFFSET 0 0 0\nCHANNELS 1 Xposition\n}\nMOTION\n";
+  EXPECT_THAT(testing::file_error([&] {
+                BvhSkeleton::parse(skeleton + "Frames: 1e20\nFrame Time: 0.1\n1\n", "many.bvh");
+              }),
+              ::testing::HasSubstr("Frames: must be a whole number in [0, 864000]"));
+  EXPECT_THAT(testing::file_error([&] {
+                BvhSkeleton::parse(skeleton + "Frames: 1\nFrame Time: 1e-320\n1\n", "fast.bvh");
+              }),
+              ::testing::HasSubstr("Frame Time: must be at least"));
+  EXPECT_EQ(BvhSkeleton::parse(skeleton + "Frames: 2\nFrame Time: 0.1\n1\n2\n", "ok.bvh")
+                .motion.size(),
+            2u);
+}
+
+TEST(PoseJsonl, WrongTypesAndHugeNumbersNameTheFileLineAndField) {
+  const fs::path d = scratch("jsonl-bad");
+  const std::string zeros = "0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0";
+  const std::pair<std::string, std::string> cases[] = {
+      {"{\"frame\": 0, \"state\": [\"a\", " + zeros + "]}", "line 2: state[0] is not a number"},
+      {"{\"frame\": 0, \"state\": [1e999, " + zeros + "]}", "line 2: not valid JSON (a number beyond"},
+      {"{\"frame\": 1e20, \"state\": [0, " + zeros + "]}", "line 2: frame must be a whole number"},
+      {"{\"frame\": \"x\", \"state\": [0, " + zeros + "]}", "line 2: frame is not a number"}};
+  for (const auto& [line, message] : cases) {
+    std::ofstream(d / "bad.jsonl") << "{\"type\": \"poses\", \"fps\": 15}\n" << line << "\n";
+    const std::string e = testing::file_error([&] { read_pose_jsonl(d / "bad.jsonl"); });
+    EXPECT_THAT(e, ::testing::HasSubstr((d / "bad.jsonl").string())) << line;
+    EXPECT_THAT(e, ::testing::HasSubstr(message)) << line;
+  }
 }
 
 TEST(Bvh, RetargetsARealMotionCaptureTake) {

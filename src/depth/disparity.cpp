@@ -1,5 +1,6 @@
 #include "depth/disparity.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -10,6 +11,7 @@
 
 #include "core/error.hpp"
 #include "io/atomic_file.hpp"
+#include "io/frame_source.hpp"
 
 namespace vitruvian::depth {
 
@@ -28,16 +30,27 @@ void write_pfm(const fs::path& path, const cv::Mat& disparity) {
 }
 
 cv::Mat read_pfm(const fs::path& path) {
+  const std::uintmax_t file_size = io::regular_file_size(path);
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw FileError(path.string(), fs::exists(path) ? "cannot be opened" : "does not exist");
+  if (!in) throw FileError(path.string(), "cannot be opened");
   std::string magic;
   int width = 0, height = 0;
   double scale = 0.0;
   in >> magic >> width >> height >> scale;
-  if (!in || (magic != "Pf" && magic != "PF") || width <= 0 || height <= 0 || scale == 0.0)
+  if (!in || (magic != "Pf" && magic != "PF") || width <= 0 || height <= 0 || scale == 0.0 ||
+      !std::isfinite(scale))
     throw FileError(path.string(), "is not a PFM file (header 'Pf W H scale' expected)");
   in.get();  // the single whitespace after the scale
   const int channels = magic == "PF" ? 3 : 1;
+  // The header's claim against the bytes the file holds, before allocating
+  // (a row fits in 64 bits, rows x height may not).
+  const auto row_bytes = static_cast<std::uintmax_t>(width) * channels * sizeof(float);
+  const auto header = static_cast<std::uintmax_t>(std::max<std::streamoff>(in.tellg(), 0));
+  const std::uintmax_t held = file_size - std::min(header, file_size);
+  if (row_bytes > held / static_cast<std::uintmax_t>(height))
+    throw FileError(path.string(), "is truncated: its header claims " + std::to_string(width) +
+                                       " x " + std::to_string(height) + " pixels, the file holds " +
+                                       std::to_string(held) + " bytes of them");
   std::vector<float> row(static_cast<std::size_t>(width) * channels);
   cv::Mat out(height, width, CV_32FC1);
   const bool swap = scale > 0;  // positive scale: big-endian data
@@ -65,10 +78,8 @@ cv::Mat read_disparity_truth(const fs::path& path, double png_scale) {
   std::string ext = path.extension().string();
   for (auto& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   if (ext == ".pfm") return read_pfm(path);
-  if (!fs::exists(path)) throw FileError(path.string(), "does not exist");
   if (png_scale <= 0) throw OptionError("--gt-scale", "must be positive");
-  cv::Mat raw = cv::imread(path.string(), cv::IMREAD_UNCHANGED);
-  if (raw.empty()) throw FileError(path.string(), "is not a readable image");
+  const cv::Mat raw = io::read_image(path, cv::IMREAD_UNCHANGED);
   if (raw.channels() != 1)
     throw FileError(path.string(), "is not a one-channel disparity image (" +
                                        std::to_string(raw.channels()) + " channels)");

@@ -95,6 +95,62 @@ void require_xyz(const Layout& l, const fs::path& path) {
     throw FileError(path.string(), "has no x, y and z fields");
 }
 
+/// A field's type and size as PCD/PLY may state them: F 4 or 8, I/U 1, 2 or 4.
+void check_field(const Field& f, const fs::path& path) {
+  const bool ok = f.type == 'F' ? f.size == 4 || f.size == 8
+                                : (f.type == 'I' || f.type == 'U') &&
+                                      (f.size == 1 || f.size == 2 || f.size == 4);
+  if (!ok)
+    throw FileError(path.string(), "field '" + f.name + "' has TYPE " + std::string(1, f.type) +
+                                       " SIZE " + std::to_string(f.size) +
+                                       " (F 4/8, I or U 1/2/4 are read)");
+}
+
+/// A count the header states, bounded by what the rest of the file can hold:
+/// `bytes_each` bytes per point (binary), or one value and a separator per
+/// field (ascii), so that no header makes us allocate more than the file.
+void check_count(long count, std::uintmax_t held, std::uintmax_t bytes_each, const char* what,
+                 const fs::path& path) {
+  if (count < 0) throw FileError(path.string(), std::string(what) + " must be >= 0");
+  if (bytes_each > 0 && static_cast<std::uintmax_t>(count) > held / bytes_each)
+    throw FileError(path.string(), "is truncated: its header claims " + std::to_string(count) +
+                                       " points, the " + std::to_string(held) +
+                                       " bytes after it hold fewer");
+}
+
+/// The bytes of the file after the header that `in` has just read.
+std::uintmax_t bytes_after_header(std::ifstream& in, std::uintmax_t file_size) {
+  const auto at = static_cast<std::uintmax_t>(std::max<std::streamoff>(in.tellg(), 0));
+  return file_size - std::min(at, file_size);
+}
+
+/// One point's values from an ascii row: exactly one value per field.
+void read_ascii_row(std::ifstream& in, std::vector<double>& values, long i, long count,
+                    const fs::path& path) {
+  std::string line;
+  do {
+    if (!std::getline(in, line))
+      throw FileError(path.string(), "is truncated: " + std::to_string(i) + " of " +
+                                         std::to_string(count) + " points");
+  } while (line.find_first_not_of(" \t\r") == std::string::npos);
+  std::istringstream row(line);
+  std::string token;
+  std::size_t n = 0;
+  while (row >> token) {
+    if (n == values.size())
+      throw FileError(path.string(), "point " + std::to_string(i) + " has more than " +
+                                         std::to_string(values.size()) + " values");
+    // Tokens through strtod, which also reads "nan" (no velocity measured).
+    char* end = nullptr;
+    values[n++] = std::strtod(token.c_str(), &end);
+    if (end == token.c_str() || *end != '\0')
+      throw FileError(path.string(), "point " + std::to_string(i) + " has a bad value '" + token + "'");
+  }
+  if (n != values.size())
+    throw FileError(path.string(), "point " + std::to_string(i) + " has " + std::to_string(n) +
+                                       " values, expected " + std::to_string(values.size()));
+}
+
 PointCloud read_body(std::ifstream& in, const Layout& l, long count, bool binary,
                      const fs::path& path) {
   PointCloud cloud;
@@ -110,18 +166,7 @@ PointCloud read_body(std::ifstream& in, const Layout& l, long count, bool binary
       for (std::size_t f = 0; f < l.fields.size(); ++f)
         values[f] = read_value(row.data() + l.fields[f].offset, l.fields[f]);
     } else {
-      for (auto& v : values) {
-        // Tokens through strtod, which also reads "nan" (no velocity measured).
-        std::string token;
-        char* end = nullptr;
-        if (!(in >> token))
-          throw FileError(path.string(), "is truncated: " + std::to_string(i) + " of " +
-                                             std::to_string(count) + " points");
-        v = std::strtod(token.c_str(), &end);
-        if (end == token.c_str() || *end != '\0')
-          throw FileError(path.string(),
-                          "point " + std::to_string(i) + " has a bad value '" + token + "'");
-      }
+      read_ascii_row(in, values, i, count, path);
     }
     Point6 p = make_point(values, l);
     if (std::isfinite(p.position.squaredNorm())) cloud.push_back(p);  // NaN marks no measurement
@@ -129,7 +174,30 @@ PointCloud read_body(std::ifstream& in, const Layout& l, long count, bool binary
   return cloud;
 }
 
+/// The numbers after a PCD header key; FileError naming the key when one is no number.
+template <class T>
+std::vector<T> header_values(std::istringstream& ss, const std::string& key, const fs::path& path) {
+  std::vector<T> out;
+  std::string token;
+  while (ss >> token) {
+    std::istringstream t(token);
+    T v{};
+    if (!(t >> v) || !t.eof())
+      throw FileError(path.string(), key + " has a bad value '" + token + "'");
+    out.push_back(v);
+  }
+  return out;
+}
+
+/// One number after a PCD header key.
+long header_value(std::istringstream& ss, const std::string& key, const fs::path& path) {
+  const auto v = header_values<long>(ss, key, path);
+  if (v.size() != 1) throw FileError(path.string(), key + " needs one whole number");
+  return v[0];
+}
+
 PointCloud read_pcd(const fs::path& path) {
+  const std::uintmax_t file_size = io::regular_file_size(path);
   std::ifstream in(path, std::ios::binary);
   Layout l;
   std::vector<int> sizes, counts;
@@ -145,20 +213,18 @@ PointCloud read_pcd(const fs::path& path) {
       std::string n;
       while (ss >> n) l.fields.push_back({n});
     } else if (key == "SIZE") {
-      int s;
-      while (ss >> s) sizes.push_back(s);
+      sizes = header_values<int>(ss, key, path);
     } else if (key == "TYPE") {
       char t;
       while (ss >> t) types.push_back(t);
     } else if (key == "COUNT") {
-      int c;
-      while (ss >> c) counts.push_back(c);
+      counts = header_values<int>(ss, key, path);
     } else if (key == "WIDTH")
-      ss >> width;
+      width = header_value(ss, key, path);
     else if (key == "HEIGHT")
-      ss >> height;
+      height = header_value(ss, key, path);
     else if (key == "POINTS")
-      ss >> points;
+      points = header_value(ss, key, path);
     else if (key == "DATA") {
       ss >> data;
       break;
@@ -169,7 +235,6 @@ PointCloud read_pcd(const fs::path& path) {
     throw FileError(path.string(), "has PCD data '" + data + "' (ascii or binary supported)");
   if (sizes.size() != l.fields.size() || types.size() != l.fields.size())
     throw FileError(path.string(), "has FIELDS, SIZE and TYPE of different lengths");
-  if (points < 0) points = width * height;
   int offset = 0;
   for (std::size_t i = 0; i < l.fields.size(); ++i) {
     const int c = i < counts.size() ? counts[i] : 1;
@@ -177,14 +242,26 @@ PointCloud read_pcd(const fs::path& path) {
     l.fields[i].type = types[i];
     l.fields[i].size = sizes[i];
     l.fields[i].offset = offset;
+    check_field(l.fields[i], path);
     offset += sizes[i];
   }
   l.stride = offset;
   require_xyz(l, path);
-  return read_body(in, l, points, data == "binary", path);
+  const bool binary = data == "binary";
+  const std::uintmax_t held = bytes_after_header(in, file_size);
+  // An ascii point takes a value and a separator per field at least.
+  const std::uintmax_t each = binary ? static_cast<std::uintmax_t>(l.stride) : 2 * l.fields.size();
+  check_count(width, held, 1, "WIDTH", path);
+  check_count(height, held, 1, "HEIGHT", path);
+  if (points < 0)  // both bounded by the file size above: no overflow below 4 GB
+    points = static_cast<long>(std::min<std::uintmax_t>(
+        static_cast<std::uintmax_t>(width) * static_cast<std::uintmax_t>(height), held + 1));
+  check_count(points, held + 1, each, "POINTS", path);
+  return read_body(in, l, points, binary, path);
 }
 
 PointCloud read_ply(const fs::path& path) {
+  const std::uintmax_t file_size = io::regular_file_size(path);
   std::ifstream in(path, std::ios::binary);
   std::string line, format;
   Layout l;
@@ -202,8 +279,9 @@ PointCloud read_ply(const fs::path& path) {
       ss >> format;
     else if (key == "element") {
       std::string name;
-      long n;
-      ss >> name >> n;
+      long n = -1;
+      if (!(ss >> name >> n) || n < 0)
+        throw FileError(path.string(), "element '" + name + "' has no count");
       in_vertex = name == "vertex";
       if (in_vertex)
         vertices = n;
@@ -232,7 +310,10 @@ PointCloud read_ply(const fs::path& path) {
                     "has PLY format '" + format + "' (ascii or binary_little_endian)");
   l.stride = offset;
   require_xyz(l, path);
-  return read_body(in, l, vertices, format != "ascii", path);
+  const bool binary = format != "ascii";
+  const std::uintmax_t each = binary ? static_cast<std::uintmax_t>(l.stride) : 2 * l.fields.size();
+  check_count(vertices, bytes_after_header(in, file_size) + 1, each, "vertex count", path);
+  return read_body(in, l, vertices, binary, path);
 }
 
 }  // namespace

@@ -11,6 +11,7 @@
 #include "depth/disparity.hpp"
 #include "io/atomic_file.hpp"
 #include "io/cv_storage.hpp"
+#include "io/json_fields.hpp"
 
 namespace vitruvian::depth {
 
@@ -108,6 +109,7 @@ namespace {
 /// A YAML file as OpenCV reads it: ROS writes no "%YAML" line, which
 /// FileStorage needs, so one is put in front of the text.
 cv::FileStorage open_yaml(const fs::path& path, const std::string& text) {
+  io::check_storage_nesting(text, path.string());
   const std::string yaml = text.rfind("%YAML", 0) == 0 ? text : "%YAML:1.0\n" + text;
   cv::FileStorage store;
   try {
@@ -131,7 +133,7 @@ bool is_camera_info(const std::string& text) {
 StereoRig StereoRig::load(const fs::path& path) {
   if (path.extension() == ".json") return load_depthai(path);
   if ((path.extension() == ".yaml" || path.extension() == ".yml") && fs::exists(path) &&
-      is_camera_info(io::read_text_file(path)))
+      is_camera_info(io::read_text_file(path, io::kMaxConfigFileBytes)))
     throw FileError(path.string(),
                     "is a ROS camera_info file of one camera: give the left and the right one");
   StereoRig rig;
@@ -176,10 +178,11 @@ cv::Mat depthai_matrix(const json& j, int rows, int cols, const std::string& whe
 StereoRig StereoRig::load_depthai(const fs::path& path) {
   json root;
   try {
-    root = json::parse(io::read_text_file(path));
-  } catch (const json::parse_error& e) {
+    root = json::parse(io::read_text_file(path, io::kMaxConfigFileBytes));
+  } catch (const json::exception& e) {
     throw FileError(path.string(), std::string("is not JSON: ") + e.what());
   }
+  const io::JsonOrigin o{path.string()};
   const json& cameras = depthai_key(root, "cameraData", "", path);
   if (!cameras.is_array()) throw FileError(path.string(), "'cameraData' must be an array");
   int left_socket = 1, right_socket = 2;  // DepthAI's CAM_B (left) and CAM_C (right)
@@ -204,8 +207,8 @@ StereoRig StereoRig::load_depthai(const fs::path& path) {
   const auto camera = [&](const json& c, const std::string& name, cv::Mat& k, cv::Mat& d,
                           cv::Size& size) {
     const std::string where = "cameraData[" + name + "].";
-    size = {depthai_key(c, "width", where, path).get<int>(),
-            depthai_key(c, "height", where, path).get<int>()};
+    size = {static_cast<int>(o.whole(depthai_key(c, "width", where, path), where + "width", 1, 100000)),
+            static_cast<int>(o.whole(depthai_key(c, "height", where, path), where + "height", 1, 100000))};
     k = depthai_matrix(depthai_key(c, "intrinsicMatrix", where, path), 3, 3,
                        where + "intrinsicMatrix", path);
     const json& dist = depthai_key(c, "distortionCoeff", where, path);
@@ -228,11 +231,13 @@ StereoRig StereoRig::load_depthai(const fs::path& path) {
     r = depthai_matrix(depthai_key(e, "rotationMatrix", where, path), 3, 3,
                        where + "rotationMatrix", path);
     const json& tr = depthai_key(e, "translation", where, path);
-    t = (cv::Mat_<double>(3, 1) << depthai_key(tr, "x", where + "translation.", path).get<double>(),
-         depthai_key(tr, "y", where + "translation.", path).get<double>(),
-         depthai_key(tr, "z", where + "translation.", path).get<double>()) /
+    const auto coordinate = [&](const char* axis) {
+      return o.number(depthai_key(tr, axis, where + "translation.", path),
+                      where + "translation." + axis);
+    };
+    t = (cv::Mat_<double>(3, 1) << coordinate("x"), coordinate("y"), coordinate("z")) /
         100.0;  // centimetres
-    return depthai_key(e, "toCameraSocket", where, path).get<int>();
+    return o.whole(depthai_key(e, "toCameraSocket", where, path), where + "toCameraSocket", 0, 255);
   };
   cv::Mat r, t;
   if (extrinsics(*left, "left", r, t) != right_socket) {
@@ -260,7 +265,7 @@ StereoRig StereoRig::load_ros(const fs::path& left_path, const fs::path& right_p
   };
   const auto read = [](const fs::path& path) {
     Camera c;
-    const std::string text = io::read_text_file(path);
+    const std::string text = io::read_text_file(path, io::kMaxConfigFileBytes);
     if (!is_camera_info(text))
       throw FileError(path.string(), "is not a ROS camera_info file (camera_matrix, "
                                      "projection_matrix, ...)");

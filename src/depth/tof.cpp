@@ -10,6 +10,7 @@
 #include "core/error.hpp"
 #include "io/atomic_file.hpp"
 #include "io/cv_storage.hpp"
+#include "io/frame_source.hpp"
 
 namespace vitruvian::depth {
 
@@ -62,9 +63,7 @@ Eigen::Vector3d DepthCamera::point(double u, double v, double m) const {
 }
 
 cv::Mat read_depth_png(const fs::path& path) {
-  if (!fs::exists(path)) throw FileError(path.string(), "does not exist");
-  const cv::Mat raw = cv::imread(path.string(), cv::IMREAD_UNCHANGED);
-  if (raw.empty()) throw FileError(path.string(), "is not a readable image");
+  const cv::Mat raw = io::read_image(path, cv::IMREAD_UNCHANGED);
   if (raw.channels() != 1)
     throw FileError(path.string(), "has " + std::to_string(raw.channels()) +
                                        " channels; a depth image has one (16-bit, millimetres)");
@@ -87,9 +86,7 @@ void write_depth_png(const fs::path& path, const cv::Mat& metres) {
 }
 
 cv::Mat read_amplitude(const fs::path& path) {
-  if (!fs::exists(path)) throw FileError(path.string(), "does not exist");
-  const cv::Mat raw = cv::imread(path.string(), cv::IMREAD_ANYDEPTH | cv::IMREAD_GRAYSCALE);
-  if (raw.empty()) throw FileError(path.string(), "is not a readable image");
+  const cv::Mat raw = io::read_image(path, cv::IMREAD_ANYDEPTH | cv::IMREAD_GRAYSCALE);
   cv::Mat f;
   raw.convertTo(f, CV_32F);
   return f;

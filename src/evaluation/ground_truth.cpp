@@ -1,6 +1,6 @@
 #include "evaluation/ground_truth.hpp"
 
-#include <fstream>
+#include <cmath>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -8,6 +8,7 @@
 #include "body/kinematics.hpp"
 #include "core/error.hpp"
 #include "io/atomic_file.hpp"
+#include "io/json_fields.hpp"
 
 namespace vitruvian::evaluation {
 
@@ -29,6 +30,12 @@ struct LineReader {
     if (j.is_null()) return std::numeric_limits<double>::quiet_NaN();  // how NaN is written
     if (!j.is_number()) fail(field, "must be a number");
     return j.get<double>();
+  }
+  int whole(const json& j, const std::string& field, int lo, int hi) const {
+    const double v = number(j, field);
+    if (!(v >= lo && v <= hi) || v != std::floor(v))
+      fail(field, "must be a whole number in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    return static_cast<int>(v);
   }
   std::vector<double> numbers(const json& j, const std::string& field, std::size_t n) const {
     if (!j.is_array() || (n && j.size() != n))
@@ -63,8 +70,8 @@ json camera_json(const body::Camera& c) {
 
 body::Camera camera_from_json(const json& j, const LineReader& r) {
   body::Camera c;
-  c.width = static_cast<int>(r.number(r.get(j, "width"), "camera.width"));
-  c.height = static_cast<int>(r.number(r.get(j, "height"), "camera.height"));
+  c.width = r.whole(r.get(j, "width"), "camera.width", 1, 100000);
+  c.height = r.whole(r.get(j, "height"), "camera.height", 1, 100000);
   const auto k = r.numbers(r.get(j, "K"), "camera.K", 9);
   for (int i = 0; i < 9; ++i) c.intrinsics(i / 3, i % 3) = k[static_cast<std::size_t>(i)];
   if (j.contains("R")) {
@@ -83,23 +90,10 @@ body::Camera camera_from_json(const json& j, const LineReader& r) {
 }  // namespace
 
 GroundTruth read_ground_truth(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in)
-    throw FileError(path.string(),
-                    std::filesystem::exists(path) ? "cannot open" : "does not exist");
-  LineReader r{path.string()};
   GroundTruth gt;
   bool header = false;
-  std::string text;
-  while (std::getline(in, text)) {
-    ++r.line;
-    if (text.find_first_not_of(" \t\r") == std::string::npos) continue;
-    json j;
-    try {
-      j = json::parse(text);
-    } catch (const json::parse_error&) {
-      r.fail("record", "not JSON");
-    }
+  io::read_json_lines(path, [&](const json& j, const io::JsonOrigin& o) {
+    const LineReader r{o.file, o.line};
     if (!j.is_object()) r.fail("record", "must be a JSON object");
     if (!header) {
       if (!j.contains("type") || j["type"] != "ground_truth")
@@ -116,10 +110,10 @@ GroundTruth read_ground_truth(const std::filesystem::path& path) {
       }
       gt.camera = camera_from_json(r.get(j, "camera"), r);
       header = true;
-      continue;
+      return;
     }
     GroundTruthFrame f;
-    f.frame = static_cast<int>(r.number(r.get(j, "frame"), "frame"));
+    f.frame = r.whole(r.get(j, "frame"), "frame", 0, 1000000000);
     if (j.contains("state")) {
       const auto s = r.numbers(j["state"], "state", body::kDofCount);
       f.state = Eigen::Map<const body::State>(s.data());
@@ -146,7 +140,7 @@ GroundTruth read_ground_truth(const std::filesystem::path& path) {
     f.hand_right_px = r.vec2(r.get(j, "hand_right_px"), "hand_right_px");
     f.hand_left_px = r.vec2(r.get(j, "hand_left_px"), "hand_left_px");
     gt.frames.push_back(std::move(f));
-  }
+  });
   if (!header) throw FileError(path.string(), "is empty (no ground_truth header)");
   if (gt.frames.empty()) throw FileError(path.string(), "holds no frames");
   return gt;

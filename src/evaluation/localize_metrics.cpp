@@ -2,44 +2,32 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <nlohmann/json.hpp>
 #include <set>
 
 #include "core/error.hpp"
+#include "io/json_fields.hpp"
 
 namespace vitruvian::evaluation {
-
-void read_json_lines(const std::filesystem::path& path,
-                     const std::function<void(const nlohmann::json&, int)>& record) {
-  std::ifstream in(path);
-  if (!in)
-    throw FileError(path.string(),
-                    std::filesystem::exists(path) ? "cannot be opened" : "does not exist");
-  std::string line;
-  int row = 0;
-  while (std::getline(in, line)) {
-    ++row;
-    if (line.empty()) continue;
-    try {
-      record(nlohmann::json::parse(line), row);
-    } catch (const nlohmann::json::exception& e) {
-      throw FileError(path.string(), "line " + std::to_string(row) + ": " + e.what());
-    }
-  }
-}
 
 std::vector<std::vector<GroundObject>> read_localize_truth(const std::filesystem::path& path,
                                                            const std::string& sensor) {
   std::vector<std::vector<GroundObject>> out;
-  read_json_lines(path, [&](const nlohmann::json& j, int) {
+  io::read_json_lines(path, [&](const nlohmann::json& j, const io::JsonOrigin& at) {
     std::vector<GroundObject> frame;
-    for (const auto& o : j.at("objects")) {
+    const nlohmann::json& objects = at.at(j, "objects");
+    if (!objects.is_array()) at.fail("'objects' is not a list");
+    for (const auto& o : objects) {
       GroundObject g;
-      g.id = o.at("id").get<int>();
-      g.kind = o.value("kind", std::string("object"));
-      g.position = {o.at("x").get<double>(), o.at("y").get<double>()};
-      if (o.contains("visible")) g.visible = o["visible"].value(sensor, true);
+      g.id = static_cast<int>(at.whole(at.at(o, "id"), "objects[].id", 0, 1000000000));
+      g.kind = o.contains("kind") ? at.text(o["kind"], "objects[].kind") : "object";
+      g.position = {at.number(at.at(o, "x"), "objects[].x"), at.number(at.at(o, "y"), "objects[].y")};
+      if (o.contains("visible")) {
+        const nlohmann::json& v = o["visible"];
+        if (!v.is_object() || (v.contains(sensor) && !v[sensor].is_boolean()))
+          at.fail("objects[].visible must be an object of sensor: true/false");
+        g.visible = v.value(sensor, true);
+      }
       frame.push_back(g);
     }
     out.push_back(std::move(frame));

@@ -25,12 +25,6 @@ struct EstimatedObject {
 };
 
 /// gt.jsonl of a rendered scene; `sensor` ("stereo" or "tof") picks the visibility flag.
-/// Calls `record` with each non-empty line of a JSON Lines file and its line
-/// number; FileError naming the file and line when one is no JSON or
-/// `record` finds a key missing or of the wrong type.
-void read_json_lines(const std::filesystem::path& path,
-                     const std::function<void(const nlohmann::json&, int)>& record);
-
 std::vector<std::vector<GroundObject>> read_localize_truth(const std::filesystem::path& path,
                                                            const std::string& sensor);
 

@@ -12,6 +12,7 @@
 #include "evaluation/localize_metrics.hpp"
 #include "evaluation/statistics.hpp"
 #include "io/frame_source.hpp"
+#include "io/json_fields.hpp"
 #include "localize/pipeline.hpp"
 
 namespace vitruvian::evaluation {
@@ -20,19 +21,21 @@ namespace fs = std::filesystem;
 
 PeopleReference read_people_reference(const fs::path& path) {
   PeopleReference ref;
-  read_json_lines(path, [&](const nlohmann::json& j, int row) {
+  io::read_json_lines(path, [&](const nlohmann::json& j, const io::JsonOrigin& o) {
+    if (!j.is_object()) o.fail("not a JSON object");
     if (j.contains("type")) {
-      if (j["type"] != "people")
-        throw FileError(path.string(), "line " + std::to_string(row) + ": not a people reference");
+      if (j["type"] != "people") o.fail("not a people reference");
       return;
     }
-    const int frame = j.at("frame").get<int>();
-    if (frame < 0 || frame > 10000000)
-      throw FileError(path.string(), "line " + std::to_string(row) + ": bad frame number");
-    if (static_cast<int>(ref.frames.size()) <= frame) ref.frames.resize(frame + 1);
-    for (const auto& p : j.at("people"))
-      ref.frames[static_cast<std::size_t>(frame)].push_back(
-          {p.at("u").get<double>(), p.at("v").get<double>(), p.at("top").get<double>()});
+    // Frames index a vector: at most 10^6 (over 9 hours at 30 fps).
+    const auto frame = static_cast<std::size_t>(o.whole(o.at(j, "frame"), "frame", 0, 1000000));
+    if (ref.frames.size() <= frame) ref.frames.resize(frame + 1);
+    const nlohmann::json& people = o.at(j, "people");
+    if (!people.is_array()) o.fail("'people' is not a list");
+    for (const auto& p : people)
+      ref.frames[frame].push_back({o.number(o.at(p, "u"), "people[].u"),
+                                   o.number(o.at(p, "v"), "people[].v"),
+                                   o.number(o.at(p, "top"), "people[].top")});
   });
   if (ref.frames.empty()) throw FileError(path.string(), "holds no frame");
   return ref;

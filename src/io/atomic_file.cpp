@@ -35,12 +35,27 @@ void write_atomically(const fs::path& path, const std::function<void(const fs::p
   }
 }
 
-std::string read_text_file(const fs::path& path) {
+std::uintmax_t regular_file_size(const fs::path& path) {
+  std::error_code ec;
+  const auto status = fs::status(path, ec);
+  if (!fs::exists(status)) throw FileError(path.string(), "does not exist");
+  if (!fs::is_regular_file(status)) throw FileError(path.string(), "is not a regular file");
+  const std::uintmax_t size = fs::file_size(path, ec);
+  if (ec) throw FileError(path.string(), "cannot be read: " + ec.message());
+  return size;
+}
+
+std::string read_text_file(const fs::path& path, std::uintmax_t max_bytes) {
+  const std::uintmax_t size = regular_file_size(path);
+  if (size > max_bytes)
+    throw FileError(path.string(), "is larger than " + std::to_string(max_bytes) + " bytes (" +
+                                       std::to_string(size) + ")");
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw FileError(path.string(), fs::exists(path) ? "cannot open" : "does not exist");
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
+  if (!in) throw FileError(path.string(), "cannot open");
+  std::string text(static_cast<std::size_t>(size), '\0');
+  in.read(text.data(), static_cast<std::streamsize>(size));
+  text.resize(static_cast<std::size_t>(in.gcount()));  // a file that shrank meanwhile
+  return text;
 }
 
 void write_text_file(const fs::path& path, const std::string& text) {

@@ -2,6 +2,7 @@
 // in the same folder, then renamed (DESIGN.md, "Conventions").
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
 #include <functional>
 #include <string>
@@ -15,8 +16,22 @@ namespace vitruvian::io {
 void write_atomically(const std::filesystem::path& path,
                       const std::function<void(const std::filesystem::path& tmp)>& write);
 
-/// The whole file as text; FileError "does not exist" / "cannot open".
-std::string read_text_file(const std::filesystem::path& path);
+/// Text files read whole (JSON Lines, BVH, keypoints) are at most this large:
+/// an hour tracked at 30 fps is about 40 MB of JSON Lines.
+inline constexpr std::uintmax_t kMaxTextFileBytes = std::uintmax_t{1} << 28;  // 256 MiB
+/// Configuration files (TOML, calibrations) are at most this large; the
+/// largest the project ships is a few KB.
+inline constexpr std::uintmax_t kMaxConfigFileBytes = std::uintmax_t{1} << 20;  // 1 MiB
+
+/// The size in bytes of the regular file `path` (symbolic links followed);
+/// FileError "does not exist" or "is not a regular file" (a folder, a device
+/// such as /dev/zero or a FIFO: read forever or not at all).
+std::uintmax_t regular_file_size(const std::filesystem::path& path);
+
+/// The whole file as text; FileError as regular_file_size, "is larger than
+/// N bytes" beyond `max_bytes`, or "cannot open".
+std::string read_text_file(const std::filesystem::path& path,
+                           std::uintmax_t max_bytes = kMaxTextFileBytes);
 
 /// The files in `dir` whose extension (lower-cased) is one of `extensions`
 /// (".png", ...), in name order.

@@ -7,15 +7,30 @@ namespace vitruvian::io {
 
 namespace fs = std::filesystem;
 
+void check_storage_nesting(const std::string& text, const std::string& origin) {
+  // Openings minus closings, never below 0: closings that OpenCV would read as
+  // text (inside a string) cannot hide the openings that follow them.
+  int depth = 0;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i], next = i + 1 < text.size() ? text[i + 1] : '\0';
+    const bool opens = c == '[' || c == '{' || (c == '<' && next != '/' && next != '?' && next != '!');
+    const bool closes = c == ']' || c == '}' || (c == '<' && next == '/') || (c == '/' && next == '>');
+    if (opens && ++depth > kMaxStorageNesting)
+      throw FileError(origin, "nests deeper than " + std::to_string(kMaxStorageNesting) + " levels");
+    if (closes && depth > 0) --depth;
+  }
+}
+
 cv::FileStorage read_storage(const fs::path& path) {
-  if (!fs::exists(path)) throw FileError(path.string(), "does not exist");
+  check_storage_nesting(read_text_file(path, kMaxConfigFileBytes), path.string());
   cv::FileStorage store;
+  std::string why;
   try {
     store.open(path.string(), cv::FileStorage::READ);
-  } catch (const cv::Exception&) {
-    // A malformed file: the check below reports it.
+  } catch (const cv::Exception& e) {
+    why = ": " + e.err;  // a malformed file: reported below
   }
-  if (!store.isOpened()) throw FileError(path.string(), "is not an OpenCV YAML/XML file");
+  if (!store.isOpened()) throw FileError(path.string(), "is not an OpenCV YAML/XML file" + why);
   return store;
 }
 

@@ -5,12 +5,22 @@
 
 #include <filesystem>
 #include <functional>
+#include <string>
 #include <opencv2/core.hpp>
 
 namespace vitruvian::io {
 
-/// Opens a YAML/XML file for reading; FileError "does not exist" or "is not an
-/// OpenCV YAML/XML file".
+/// The deepest nesting (YAML/JSON `[` `{`, XML elements) a calibration file may
+/// have: OpenCV's parsers recurse once per level, so 100 000 levels overflow
+/// the stack. Calibrations nest two or three levels deep.
+inline constexpr int kMaxStorageNesting = 64;
+
+/// FileError naming `origin` when `text` nests deeper than kMaxStorageNesting.
+void check_storage_nesting(const std::string& text, const std::string& origin);
+
+/// Opens a YAML/XML file of at most io::kMaxConfigFileBytes for reading;
+/// FileError "does not exist", "is not a regular file", too large, too deeply
+/// nested, or "is not an OpenCV YAML/XML file" (OpenCV's reason appended).
 cv::FileStorage read_storage(const std::filesystem::path& path);
 
 /// Opens the file as above and runs `read` on it; a value OpenCV cannot

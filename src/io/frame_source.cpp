@@ -1,6 +1,10 @@
 #include "io/frame_source.hpp"
 
 #include <algorithm>
+#include <cstdint>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
@@ -13,10 +17,57 @@ namespace vitruvian::io {
 
 namespace fs = std::filesystem;
 
+namespace {
+
+std::uint32_t big_endian(const unsigned char* p, int bytes) {
+  std::uint32_t v = 0;
+  for (int i = 0; i < bytes; ++i) v = v << 8 | p[i];
+  return v;
+}
+
+/// Width x height as the file's header states it (PNG, JPEG, BMP); 0 when the
+/// header is of another format or unreadable (the decoder then judges).
+long long header_pixels(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::vector<unsigned char> h(64 * 1024);
+  in.read(reinterpret_cast<char*>(h.data()), static_cast<std::streamsize>(h.size()));
+  const auto n = static_cast<std::size_t>(in.gcount());
+  const auto area = [](long long w, long long hgt) { return std::abs(w) * std::abs(hgt); };
+  if (n >= 24 && std::memcmp(h.data(), "\x89PNG", 4) == 0)  // IHDR: width, height
+    return area(big_endian(&h[16], 4), big_endian(&h[20], 4));
+  if (n >= 26 && h[0] == 'B' && h[1] == 'M') {  // BITMAPINFOHEADER: int32 little-endian
+    std::int32_t w, hgt;
+    std::memcpy(&w, &h[18], 4);
+    std::memcpy(&hgt, &h[22], 4);
+    return area(w, hgt);
+  }
+  if (n >= 4 && h[0] == 0xFF && h[1] == 0xD8) {  // JPEG: the first start-of-frame segment
+    for (std::size_t i = 2; i + 9 < n;) {
+      if (h[i] != 0xFF) return 0;
+      const unsigned char m = h[i + 1];
+      if (m >= 0xC0 && m <= 0xCF && m != 0xC4 && m != 0xC8 && m != 0xCC)
+        return area(big_endian(&h[i + 7], 2), big_endian(&h[i + 5], 2));
+      i += 2 + big_endian(&h[i + 2], 2);
+    }
+  }
+  return 0;
+}
+
+}  // namespace
+
 cv::Mat read_image(const fs::path& path, int flags) {
-  const cv::Mat img = cv::imread(path.string(), flags);
-  if (img.empty())
-    throw FileError(path.string(), fs::exists(path) ? "is not a readable image" : "does not exist");
+  regular_file_size(path);
+  const long long pixels = header_pixels(path);
+  if (pixels > kMaxImagePixels)
+    throw FileError(path.string(), "claims " + std::to_string(pixels) + " pixels (at most " +
+                                       std::to_string(kMaxImagePixels) + " are read)");
+  cv::Mat img;
+  try {
+    img = cv::imread(path.string(), flags);
+  } catch (const cv::Exception& e) {
+    throw FileError(path.string(), "is not a readable image: " + e.err);
+  }
+  if (img.empty()) throw FileError(path.string(), "is not a readable image");
   return img;
 }
 

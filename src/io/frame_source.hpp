@@ -25,8 +25,13 @@ class FrameSource {
 /// opened as a video. Throws FileError / OptionError with the reason.
 std::unique_ptr<FrameSource> open_frames(const std::string& input);
 
-/// One image file (cv::imread flags); a missing or unreadable file is a
-/// FileError naming it.
+/// The largest image read: 2^26 pixels (an 8K frame is 2^25), so that a
+/// header claiming 60000 x 60000 is refused before anything is allocated.
+inline constexpr long long kMaxImagePixels = 1LL << 26;
+
+/// One image file (cv::imread flags); FileError naming it when it is missing,
+/// no regular file, claims more than kMaxImagePixels (PNG, JPEG, BMP headers
+/// are read first) or cannot be decoded.
 cv::Mat read_image(const std::filesystem::path& path, int flags);
 
 }  // namespace vitruvian::io

@@ -14,6 +14,13 @@ toml::table parse_toml(std::string_view text, const std::string& origin) {
   }
 }
 
+double toml_number(const toml::node& node, const std::string& origin, const std::string& key) {
+  if (!node.is_number()) throw FileError(origin, "key '" + key + "' must be a number");
+  const auto v = node.value<double>();
+  if (!v) throw FileError(origin, "key '" + key + "' is an integer a number cannot hold exactly");
+  return *v;
+}
+
 void assign_toml(const toml::node& node, const TomlSlot& slot, const std::string& origin,
                  const std::string& key, long long int_limit) {
   std::visit(
@@ -30,8 +37,7 @@ void assign_toml(const toml::node& node, const TomlSlot& slot, const std::string
             throw FileError(origin, "key '" + key + "' is out of range");
           *p = static_cast<int>(v);
         } else {
-          if (!node.is_number()) throw FileError(origin, "key '" + key + "' must be a number");
-          *p = node.value<double>().value();
+          *p = toml_number(node, origin, key);
         }
       },
       slot);

@@ -19,6 +19,10 @@ using TomlSlot = std::variant<int*, double*, bool*>;
 /// Parses TOML text; FileError(origin) "not valid TOML at line N: ..." otherwise.
 toml::table parse_toml(std::string_view text, const std::string& origin);
 
+/// A number node as double; FileError(origin) naming `key` when it is no
+/// number or an integer that a double cannot hold exactly (beyond 2^53).
+double toml_number(const toml::node& node, const std::string& origin, const std::string& key);
+
 /// Stores a scalar node in its slot; FileError(origin) naming `key` when the
 /// type is wrong (true/false, an integer, a number) or an integer's magnitude
 /// exceeds `int_limit`.

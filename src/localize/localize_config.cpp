@@ -186,7 +186,7 @@ SafetyZone parse_zone(const toml::table& t, const std::string& origin, std::size
       for (std::size_t i = 0; i < 3; ++i) {
         if (!(*a)[i].is_number())
           throw FileError(origin, "key '" + where + ".circle' must hold numbers");
-        v[i] = (*a)[i].value<double>().value();
+        v[i] = io::toml_number((*a)[i], origin, where + ".circle");
       }
       z.centre = {v[0], v[1]};
       z.radius = v[2];
@@ -197,7 +197,8 @@ SafetyZone parse_zone(const toml::table& t, const std::string& origin, std::size
         const toml::array* q = p.as_array();
         if (!q || q->size() != 2 || !(*q)[0].is_number() || !(*q)[1].is_number())
           throw FileError(origin, "key '" + where + ".polygon' must be [[x, y], ...]");
-        z.polygon.emplace_back((*q)[0].value<double>().value(), (*q)[1].value<double>().value());
+        z.polygon.emplace_back(io::toml_number((*q)[0], origin, where + ".polygon"),
+                               io::toml_number((*q)[1], origin, where + ".polygon"));
       }
     } else {
       throw FileError(origin, "unknown key '" + where + "." + key + "'");
@@ -251,7 +252,7 @@ LocalizeConfig parse_localize_config(std::string_view text, const std::string& o
               ok = row && row->size() == 3;
               for (std::size_t j = 0; ok && j < 3; ++j) {
                 ok = (*row)[j].is_number();
-                if (ok) r(static_cast<int>(i), static_cast<int>(j)) = (*row)[j].value<double>().value();
+                if (ok) r(static_cast<int>(i), static_cast<int>(j)) = io::toml_number((*row)[j], origin, key);
               }
             }
             if (!ok)
@@ -261,7 +262,7 @@ LocalizeConfig parse_localize_config(std::string_view text, const std::string& o
           }
           if (key == "ground.height" || key == "ground.pitch_deg" || key == "ground.roll_deg") {
             if (!node.is_number()) throw FileError(origin, "key '" + key + "' must be a number");
-            const double v = node.value<double>().value();
+            const double v = io::toml_number(node, origin, key);
             if (key == "ground.height")
               c.ground_height = v;
             else if (key == "ground.pitch_deg")
@@ -307,7 +308,7 @@ std::string with_ground(std::string_view text, const depth::GroundPlane& g,
 }
 
 LocalizeConfig load_localize_config(const std::filesystem::path& path) {
-  return parse_localize_config(io::read_text_file(path), path.string());
+  return parse_localize_config(io::read_text_file(path, io::kMaxConfigFileBytes), path.string());
 }
 
 }  // namespace vitruvian::localize

@@ -9,6 +9,7 @@
 #include "body/kinematics.hpp"
 #include "core/error.hpp"
 #include "io/atomic_file.hpp"
+#include "io/json_fields.hpp"
 
 namespace vitruvian::pose {
 
@@ -27,22 +28,9 @@ constexpr int kMediaPipeToCoco[kCocoKeypointCount] = {0,  2,  5,  7,  8,  11, 12
                                                       15, 16, 23, 24, 25, 26, 27, 28};
 constexpr int kMediaPipeCount = 33;
 
-/// Where a read value came from, for the error message.
-struct Origin {
-  std::string file;
-  int line = 0;  ///< 1-based line of a JSON Lines file, 0 for a whole-file JSON
-  std::string where(const std::string& what) const {
-    return (line > 0 ? "line " + std::to_string(line) + ": " : std::string()) + what;
-  }
-  [[noreturn]] void fail(const std::string& what) const { throw FileError(file, where(what)); }
-};
+using Origin = io::JsonOrigin;
 
-double number(const json& v, const Origin& o, const std::string& what) {
-  if (!v.is_number()) o.fail(what + " is not a number");
-  const double x = v.get<double>();
-  if (!std::isfinite(x)) o.fail(what + " is not finite");
-  return x;
-}
+double number(const json& v, const Origin& o, const std::string& what) { return o.number(v, what); }
 
 double coordinate(const json& v, const Origin& o, const std::string& what) {
   const double x = number(v, o, what);
@@ -207,21 +195,9 @@ void append(KeypointSequence& s, int frame, std::optional<Keypoints2D> k, const 
 KeypointSequence read_json_lines(const std::string& text, const std::string& file, int width,
                                  int height) {
   KeypointSequence s;
-  std::istringstream in(text);
-  std::string line;
-  Origin o{file, 0};
   bool header = false;
   int next_frame = 0;
-  while (std::getline(in, line)) {
-    ++o.line;
-    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
-    json e;
-    try {
-      e = json::parse(line);
-    } catch (const json::exception& x) {  // parse errors, and numbers beyond double's range
-      o.fail(std::string("not valid JSON") +
-             (x.id == 406 ? " (a number beyond the range of double)" : ""));
-    }
+  io::for_each_json_line(text, file, [&](const json& e, const Origin& o) {
     if (!e.is_object()) o.fail("is not a JSON object");
     if (e.contains("type")) {
       if (header || !s.frames.empty()) o.fail("a second header");
@@ -236,13 +212,13 @@ KeypointSequence read_json_lines(const std::string& text, const std::string& fil
       }
       read_size(e, o, s);
       if (e.contains("source") && e["source"].is_string()) s.source = e["source"];
-      continue;
+      return;
     }
     const int frame = e.contains("frame") ? frame_number(e, o, "frame") : next_frame;
     append(s, frame, person(e, o, s.width > 0 ? s.width : width, s.height > 0 ? s.height : height),
            o);
     next_frame = frame + 1;
-  }
+  });
   return s;
 }
 
@@ -309,7 +285,11 @@ KeypointSequence read_keypoint_sequence(const std::filesystem::path& path, int w
   }
   KeypointSequence s;
   if (parsed && !(whole.is_object() && whole.contains("type"))) {
-    s = read_json(whole, file, width, height);
+    try {
+      s = read_json(whole, file, width, height);
+    } catch (const json::exception&) {  // a shape read_json did not check
+      throw FileError(file, "a field is missing or of the wrong type");
+    }
   } else {
     // JSON Lines (or a file that is no JSON at all: its first bad line is named).
     s = read_json_lines(text, file, width, height);
