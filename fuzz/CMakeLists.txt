@@ -12,3 +12,8 @@ foreach(name IN LISTS VITRUVIAN_FUZZERS)
   target_link_options(${name}_fuzz PRIVATE -fsanitize=fuzzer)
   add_dependencies(vitruvian_fuzzers ${name}_fuzz)
 endforeach()
+
+# The preset builds in unity batches (the sanitizers make every translation
+# unit slow); sources whose file-scope names clash with a neighbour's stay alone.
+set_source_files_properties(${PROJECT_SOURCE_DIR}/src/evaluation/optim_suite.cpp
+  DIRECTORY ${PROJECT_SOURCE_DIR}/src/evaluation PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)

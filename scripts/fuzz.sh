@@ -4,7 +4,8 @@
 # A crash, leak, sanitizer report, escaping non-vitruvian exception, hang
 # (> 10 s on one input) or memory use over 2 GB stops the run with a non-zero
 # exit and leaves the input in build/fuzz/findings/<target>/.
-# Usage: scripts/fuzz.sh [TARGET|all] [SECONDS]
+# Usage: scripts/fuzz.sh [TARGET|all] [SECONDS]   (FUZZ_BUILD=0: skip the build, for
+# several runs side by side)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 target="${1:-all}"
@@ -13,8 +14,10 @@ all=(model_toml tracker_config localize_config pose_jsonl ground_truth keypoints
      depth_png calibration)
 if [ "$target" = all ]; then targets=("${all[@]}"); else targets=("$target"); fi
 
-cmake --preset fuzz >/dev/null
-cmake --build --preset fuzz -j "$(nproc)"
+if [ "${FUZZ_BUILD:-1}" != 0 ]; then
+  cmake --preset fuzz >/dev/null
+  cmake --build --preset fuzz -j "$(nproc)"
+fi
 
 status=0
 printf '%-16s %8s %12s %8s %s\n' target seconds executions coverage result

@@ -60,7 +60,7 @@ TEST(CloudReaders, APointCountBeyondTheFileIsRefusedBeforeAllocating) {
 TEST(CloudReaders, AsciiRowsHoldExactlyOneValuePerField) {
   const auto more = write("more.pcd", pcd_header("4 4 4", "F F F", "2", "ascii") + "1 2 3 4\n5 6 7\n");
   EXPECT_THAT(file_error([&] { vd::read_cloud(more); }), HasSubstr("point 0 has more than 3 values"));
-  const auto fewer = write("fewer.pcd", pcd_header("4 4 4", "F F F", "2", "ascii") + "1 2\n3 4 5\n");
+  const auto fewer = write("fewer.pcd", pcd_header("4 4 4", "F F F", "2", "ascii") + "1.5 2.5\n3 4 5\n");
   EXPECT_THAT(file_error([&] { vd::read_cloud(fewer); }), HasSubstr("point 0 has 2 values"));
   const auto ok = write("ok.pcd", pcd_header("4 4 4", "F F F", "2", "ascii") + "1 2 3\n\n4 5 6\n");
   const auto cloud = vd::read_cloud(ok);

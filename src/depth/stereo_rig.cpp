@@ -11,6 +11,7 @@
 #include "depth/disparity.hpp"
 #include "io/atomic_file.hpp"
 #include "io/cv_storage.hpp"
+#include "io/frame_source.hpp"
 #include "io/json_fields.hpp"
 
 namespace vitruvian::depth {
@@ -33,6 +34,11 @@ StereoRig StereoRig::rectified(cv::Size size, double f, double cx, double cy, do
 void StereoRig::init_rectification(const cv::Mat& k1, const cv::Mat& d1, const cv::Mat& k2,
                                    const cv::Mat& d2, const cv::Mat& r, const cv::Mat& t,
                                    const std::string& origin) {
+  // The rectification maps hold 6 bytes per pixel and camera: bound the size first.
+  if (static_cast<long long>(size_.width) * size_.height > io::kMaxImagePixels)
+    throw FileError(origin, "image size " + std::to_string(size_.width) + "x" +
+                                std::to_string(size_.height) + " exceeds " +
+                                std::to_string(io::kMaxImagePixels) + " pixels");
   k1_ = k1.clone();
   d1_ = d1.clone();
   k2_ = k2.clone();
@@ -237,7 +243,7 @@ StereoRig StereoRig::load_depthai(const fs::path& path) {
     };
     t = (cv::Mat_<double>(3, 1) << coordinate("x"), coordinate("y"), coordinate("z")) /
         100.0;  // centimetres
-    return o.whole(depthai_key(e, "toCameraSocket", where, path), where + "toCameraSocket", 0, 255);
+    return o.whole(depthai_key(e, "toCameraSocket", where, path), where + "toCameraSocket", -1, 255);
   };
   cv::Mat r, t;
   if (extrinsics(*left, "left", r, t) != right_socket) {
