@@ -15,5 +15,8 @@ endforeach()
 
 # The preset builds in unity batches (the sanitizers make every translation
 # unit slow); sources whose file-scope names clash with a neighbour's stay alone.
-set_source_files_properties(${PROJECT_SOURCE_DIR}/src/evaluation/optim_suite.cpp
-  DIRECTORY ${PROJECT_SOURCE_DIR}/src/evaluation PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
+foreach(source IN ITEMS evaluation/optim_suite.cpp pose/recovery.cpp)
+  get_filename_component(dir ${PROJECT_SOURCE_DIR}/src/${source} DIRECTORY)
+  set_source_files_properties(${PROJECT_SOURCE_DIR}/src/${source} DIRECTORY ${dir}
+                              PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
+endforeach()

@@ -27,12 +27,14 @@ std::uint32_t big_endian(const unsigned char* p, int bytes) {
 
 /// Width x height as the file's header states it (PNG, JPEG, BMP); 0 when the
 /// header is of another format or unreadable (the decoder then judges).
-long long header_pixels(const fs::path& path) {
+std::uint64_t header_pixels(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);
   std::vector<unsigned char> h(64 * 1024);
   in.read(reinterpret_cast<char*>(h.data()), static_cast<std::streamsize>(h.size()));
   const auto n = static_cast<std::size_t>(in.gcount());
-  const auto area = [](long long w, long long hgt) { return std::abs(w) * std::abs(hgt); };
+  const auto area = [](long long w, long long hgt) {  // |w|, |h| < 2^32: no overflow
+    return static_cast<std::uint64_t>(std::abs(w)) * static_cast<std::uint64_t>(std::abs(hgt));
+  };
   if (n >= 24 && std::memcmp(h.data(), "\x89PNG", 4) == 0)  // IHDR: width, height
     return area(big_endian(&h[16], 4), big_endian(&h[20], 4));
   if (n >= 26 && h[0] == 'B' && h[1] == 'M') {  // BITMAPINFOHEADER: int32 little-endian
@@ -57,8 +59,8 @@ long long header_pixels(const fs::path& path) {
 
 cv::Mat read_image(const fs::path& path, int flags) {
   regular_file_size(path);
-  const long long pixels = header_pixels(path);
-  if (pixels > kMaxImagePixels)
+  const std::uint64_t pixels = header_pixels(path);
+  if (pixels > static_cast<std::uint64_t>(kMaxImagePixels))
     throw FileError(path.string(), "claims " + std::to_string(pixels) + " pixels (at most " +
                                        std::to_string(kMaxImagePixels) + " are read)");
   cv::Mat img;

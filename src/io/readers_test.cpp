@@ -100,6 +100,12 @@ TEST(Images, AHeaderClaimingTooManyPixelsIsRefusedBeforeDecoding) {
   const auto path = write("huge.png", png + std::string(4, '\0'));
   EXPECT_THAT(file_error([&] { read_image(path, -1); }),
               HasSubstr(path.string() + "': claims 3600000000 pixels"));
+  // The largest sizes a header can state: their product needs 64 bits unsigned.
+  std::string widest = png;
+  widest.replace(16, 8, std::string(8, '\xff'));
+  const auto widest_path = write("widest.png", widest + std::string(4, '\0'));
+  EXPECT_THAT(file_error([&] { read_image(widest_path, -1); }),
+              HasSubstr("claims 18446744065119617025 pixels"));
   const auto junk = write("junk.png", "not an image");
   EXPECT_THAT(file_error([&] { read_image(junk, -1); }), HasSubstr("is not a readable image"));
 }
