@@ -55,6 +55,11 @@ if(VITRUVIAN_BUILD_TESTS)
   file(WRITE ${cli_out}/bad-range.toml "[filter]\nparticles = 1\n")
   file(WRITE ${cli_out}/typo.toml "[filter]\nparticle = 100\n")
   file(WRITE ${cli_out}/kp-few.json "{\"points\": {\"nose\": [320, 100]}}\n")
+  # A device where a file belongs is refused, not read forever (issue 19).
+  vitruvian_expect_error(cli.model_from_device "/dev/zero.*is not a regular file" model --from /dev/zero)
+  vitruvian_expect_error(cli.config_from_device "/dev/urandom.*is not a regular file"
+    config --config /dev/urandom)
+  set_tests_properties(cli.model_from_device cli.config_from_device PROPERTIES TIMEOUT 30)
   vitruvian_expect_error(cli.track_unreadable_video "not-a-video.mp4"
     track ${cli_out}/not-a-video.mp4 --init-pose ${cli_out}/pose14.jsonl)
   # Real-footage inputs: the automatic start's cascades, reference keypoints.

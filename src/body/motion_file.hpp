@@ -46,6 +46,8 @@ struct BvhSkeleton {
   double frame_time = 1.0 / 30.0;
   std::vector<std::vector<double>> motion;  ///< frames x channels
 
+  /// FileError naming the line for malformed text, joints nested deeper than
+  /// 256 levels, more than 864 000 frames or a frame time under 0.1 ms.
   static BvhSkeleton parse(const std::string& text, const std::string& origin);
   static BvhSkeleton load(const std::filesystem::path& path);
   int find(const std::string& name) const;

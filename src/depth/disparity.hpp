@@ -19,7 +19,8 @@ inline bool has_disparity(float d) { return d < kNoDisparity && d == d; }
 /// Writes a one-channel float image as PFM (little-endian, bottom row first).
 void write_pfm(const std::filesystem::path& path, const cv::Mat& disparity);
 /// Reads a PFM file (one channel; a three-channel file keeps its first);
-/// FileError on a bad header or a truncated file.
+/// FileError on a bad header or a file shorter than its header's width x
+/// height (checked before the image is allocated).
 cv::Mat read_pfm(const std::filesystem::path& path);
 
 /// True disparity from a PFM file, or from a PNG whose values are disparity x

@@ -34,7 +34,9 @@ struct VoxelKeyHash {
 
 /// Reads x y z (and vx vy vz when present) from a PCD (ascii or binary) or
 /// PLY (ascii or binary_little_endian) file. FileError on an unknown format,
-/// missing fields or a truncated body.
+/// missing fields, a field of a size its type cannot have, an ascii row with
+/// more or fewer values than fields, or a point count the bytes after the
+/// header cannot hold (checked before anything is allocated).
 PointCloud read_cloud(const std::filesystem::path& path);
 /// Writes an ascii PLY with x y z vx vy vz (atomically).
 void write_ply(const std::filesystem::path& path, const PointCloud& cloud);

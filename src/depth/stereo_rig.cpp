@@ -124,6 +124,7 @@ cv::FileStorage open_yaml(const fs::path& path, const std::string& text) {
     // reported below
   }
   if (!store.isOpened()) throw FileError(path.string(), "is not a YAML file OpenCV can read");
+  io::check_storage_matrices(store, path.string());
   return store;
 }
 

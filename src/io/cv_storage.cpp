@@ -21,6 +21,30 @@ void check_storage_nesting(const std::string& text, const std::string& origin) {
   }
 }
 
+namespace {
+
+void check_matrices(const cv::FileNode& node, const std::string& origin) {
+  if (node.isMap() && !node["rows"].empty() && !node["cols"].empty() && !node["data"].empty()) {
+    const cv::FileNode rows = node["rows"], cols = node["cols"], data = node["data"];
+    const bool counts = rows.isInt() && cols.isInt() && static_cast<int>(rows) >= 0 &&
+                        static_cast<int>(cols) >= 0;
+    if (!counts || !data.isSeq() ||
+        static_cast<double>(static_cast<int>(rows)) * static_cast<int>(cols) >
+            static_cast<double>(data.size()))
+      throw FileError(origin, "matrix '" + node.name() +
+                                  "' needs whole rows and cols and a data list of rows x cols values");
+    return;
+  }
+  if (node.isMap() || node.isSeq())
+    for (const cv::FileNode& child : node) check_matrices(child, origin);
+}
+
+}  // namespace
+
+void check_storage_matrices(const cv::FileStorage& store, const std::string& origin) {
+  check_matrices(store.root(), origin);
+}
+
 cv::FileStorage read_storage(const fs::path& path) {
   check_storage_nesting(read_text_file(path, kMaxConfigFileBytes), path.string());
   cv::FileStorage store;
@@ -31,6 +55,7 @@ cv::FileStorage read_storage(const fs::path& path) {
     why = ": " + e.err;  // a malformed file: reported below
   }
   if (!store.isOpened()) throw FileError(path.string(), "is not an OpenCV YAML/XML file" + why);
+  check_storage_matrices(store, path.string());
   return store;
 }
 

@@ -18,9 +18,15 @@ inline constexpr int kMaxStorageNesting = 64;
 /// FileError naming `origin` when `text` nests deeper than kMaxStorageNesting.
 void check_storage_nesting(const std::string& text, const std::string& origin);
 
+/// FileError naming `origin` when a matrix node of `store` (a map with rows,
+/// cols and data) states more elements than its data holds: OpenCV
+/// allocates rows x cols before it reads the data.
+void check_storage_matrices(const cv::FileStorage& store, const std::string& origin);
+
 /// Opens a YAML/XML file of at most io::kMaxConfigFileBytes for reading;
 /// FileError "does not exist", "is not a regular file", too large, too deeply
-/// nested, or "is not an OpenCV YAML/XML file" (OpenCV's reason appended).
+/// nested, a matrix claiming more elements than it holds, or "is not an
+/// OpenCV YAML/XML file" (OpenCV's reason appended).
 cv::FileStorage read_storage(const std::filesystem::path& path);
 
 /// Opens the file as above and runs `read` on it; a value OpenCV cannot

@@ -63,6 +63,14 @@ TEST(CvStorage, NestingIsBoundedBeforeOpenCvParses) {
   std::string flat = "<?xml version=\"1.0\"?>\n<opencv_storage>\n";
   for (int i = 0; i < 200; ++i) flat += "<k" + std::to_string(i) + ">[1, [2]]</k" + std::to_string(i) + "><e/>\n";
   EXPECT_EQ(file_error([&] { check_storage_nesting(flat + "</opencv_storage>\n", "flat.xml"); }), "none");
+  // A matrix claiming 10^10 elements with one value: refused before OpenCV allocates it.
+  const auto big = write("big.yml", "%YAML:1.0\nK: !!opencv-matrix\n  rows: 100000\n  cols: 100000\n"
+                                    "  dt: d\n  data: [ 1 ]\n");
+  EXPECT_THAT(file_error([&] { read_storage(big); }),
+              HasSubstr("matrix 'K' needs whole rows and cols and a data list of rows x cols values"));
+  const auto ok = write("ok.yml", "%YAML:1.0\nK: !!opencv-matrix\n  rows: 1\n  cols: 2\n"
+                                  "  dt: d\n  data: [ 1, 2 ]\n");
+  EXPECT_EQ(file_error([&] { read_storage(ok); }), "none");
   const auto yml = write("deep.yml", "%YAML:1.0\nK: " + std::string(100000, '[') + "\n");
   EXPECT_THAT(file_error([&] { read_storage(yml); }), HasSubstr("nests deeper than 64 levels"));
 }
