@@ -147,7 +147,7 @@ if(VITRUVIAN_BUILD_TESTS)
     localize --depth ${PROJECT_SOURCE_DIR}/tests/data/one-frame --camera ${cli_out}/rig320.yml --no-progress --out ${cli_out}/localize-bad)
   file(MAKE_DIRECTORY ${cli_out}/clouds-truncated)
   file(WRITE ${cli_out}/clouds-truncated/000000.pcd "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 3\nHEIGHT 1\nPOINTS 3\nDATA ascii\n1 2 3\n4 5 6\n7\n")
-  vitruvian_expect_error(cli.localize_truncated_pcd "000000.pcd.*truncated: 2 of 3 points"
+  vitruvian_expect_error(cli.localize_truncated_pcd "000000.pcd.*truncated: its header claims 3 points"
     localize --cloud ${cli_out}/clouds-truncated --no-progress --out ${cli_out}/localize-bad)
   file(WRITE ${cli_out}/bad-zone.toml "[[safety.zone]]\nname = \"cell\"\nlevel = \"halt\"\ncircle = [0, 0, 1]\n")
   vitruvian_expect_error(cli.localize_bad_zone "bad-zone.toml.*safety.zone\\[0\\].level"
