@@ -24,7 +24,7 @@ void check_storage_nesting(const std::string& text, const std::string& origin) {
 namespace {
 
 void check_matrices(const cv::FileNode& node, const std::string& origin) {
-  if (node.isMap() && !node["rows"].empty() && !node["cols"].empty() && !node["data"].empty()) {
+  if (node.isMap() && (!node["rows"].empty() || !node["cols"].empty())) {
     const cv::FileNode rows = node["rows"], cols = node["cols"], data = node["data"];
     const bool counts = rows.isInt() && cols.isInt() && static_cast<int>(rows) >= 0 &&
                         static_cast<int>(cols) >= 0;

@@ -18,9 +18,9 @@ inline constexpr int kMaxStorageNesting = 64;
 /// FileError naming `origin` when `text` nests deeper than kMaxStorageNesting.
 void check_storage_nesting(const std::string& text, const std::string& origin);
 
-/// FileError naming `origin` when a matrix node of `store` (a map with rows,
-/// cols and data) states more elements than its data holds: OpenCV
-/// allocates rows x cols before it reads the data.
+/// FileError naming `origin` when a matrix node of `store` (a map with rows
+/// or cols) lacks whole rows and cols or a data list of rows x cols values:
+/// OpenCV allocates rows x cols before it reads the data.
 void check_storage_matrices(const cv::FileStorage& store, const std::string& origin);
 
 /// Opens a YAML/XML file of at most io::kMaxConfigFileBytes for reading;

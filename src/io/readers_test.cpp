@@ -68,6 +68,9 @@ TEST(CvStorage, NestingIsBoundedBeforeOpenCvParses) {
                                     "  dt: d\n  data: [ 1 ]\n");
   EXPECT_THAT(file_error([&] { read_storage(big); }),
               HasSubstr("matrix 'K' needs whole rows and cols and a data list of rows x cols values"));
+  const auto no_data = write("nodata.yml", "%YAML:1.0\nK: !!opencv-matrix\n  rows: 100000\n"
+                                           "  cols: 100000\n  dt: d\n");
+  EXPECT_THAT(file_error([&] { read_storage(no_data); }), HasSubstr("matrix 'K' needs"));
   const auto ok = write("ok.yml", "%YAML:1.0\nK: !!opencv-matrix\n  rows: 1\n  cols: 2\n"
                                   "  dt: d\n  data: [ 1, 2 ]\n");
   EXPECT_EQ(file_error([&] { read_storage(ok); }), "none");
