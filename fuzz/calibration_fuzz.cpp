@@ -14,6 +14,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   fuzz::expect_result_or_error([&] { (void)body::Camera::load(path); });
   fuzz::expect_result_or_error([&] { (void)depth::DepthCamera::load(path); });
   fuzz::expect_result_or_error([&] { (void)depth::StereoRig::load(path); });
-  if (data[0] % 4 == 3) fuzz::expect_result_or_error([&] { (void)depth::StereoRig::load_ros(path, path); });
+  if (data[0] % 4 == 3)
+    fuzz::expect_result_or_error([&] { (void)depth::StereoRig::load_ros(path, path); });
   return 0;
 }

@@ -3,6 +3,8 @@
 // input while any other exception escaping a reader is a finding (abort).
 #pragma once
 
+#include <unistd.h>
+
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
@@ -11,7 +13,6 @@
 #include <fstream>
 #include <string>
 #include <typeinfo>
-#include <unistd.h>
 
 #include "core/error.hpp"
 

@@ -4,8 +4,8 @@
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   vitruvian::fuzz::expect_result_or_error([&] {
-    const auto model = vitruvian::body::BodyModel::parse(vitruvian::fuzz::as_text(data, size),
-                                                         "fuzz.toml");
+    const auto model =
+        vitruvian::body::BodyModel::parse(vitruvian::fuzz::as_text(data, size), "fuzz.toml");
     (void)model.to_toml();
   });
   return 0;

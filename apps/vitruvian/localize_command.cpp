@@ -318,7 +318,8 @@ int run_localize(const LocalizeArgs& a) {
     std::printf("Ground plane: %s\n", describe_ground(*pipe.ground(), pipe.ground_estimate()).c_str());
   io::write_text_file(out / "objects.jsonl", jsonl.str());
   // The run's config with the floor it used: the next run can start from it.
-  const std::string config_text = a.config.empty() ? std::string() : io::read_text_file(a.config, io::kMaxConfigFileBytes);
+  const std::string config_text =
+      a.config.empty() ? std::string() : io::read_text_file(a.config, io::kMaxConfigFileBytes);
   io::write_text_file(out / "localize.toml",
                       localize::with_ground(config_text, *pipe.ground(),
                                             "The floor of this run: " +

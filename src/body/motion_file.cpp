@@ -47,8 +47,9 @@ PoseSequence read_pose_jsonl(const std::filesystem::path& path) {
     State st;
     for (int d = 0; d < kDofCount; ++d)
       st[d] = o.number(s[static_cast<std::size_t>(d)], "state[" + std::to_string(d) + "]");
-    seq.frames.push_back(j.contains("frame") ? static_cast<int>(o.whole(j["frame"], "frame", 0, 1000000000))
-                                             : static_cast<int>(seq.frames.size()));
+    seq.frames.push_back(j.contains("frame")
+                             ? static_cast<int>(o.whole(j["frame"], "frame", 0, 1000000000))
+                             : static_cast<int>(seq.frames.size()));
     seq.states.push_back(st);
   });
   if (seq.states.empty()) throw FileError(path.string(), "holds no poses");
@@ -249,8 +250,8 @@ BvhSkeleton BvhSkeleton::parse(const std::string& text, const std::string& origi
   t.expect("Frames:");
   const double frames = t.number();
   if (frames < 0 || frames > kMaxBvhFrames || frames != std::floor(frames))
-    t.fail("Frames: must be a whole number in [0, " + std::to_string(static_cast<int>(kMaxBvhFrames)) +
-           "]");
+    t.fail("Frames: must be a whole number in [0, " +
+           std::to_string(static_cast<int>(kMaxBvhFrames)) + "]");
   t.expect("Frame");
   t.expect("Time:");
   s.frame_time = t.number();

@@ -121,9 +121,9 @@ TEST(Bvh, FrameCountAndFrameTimeAreBounded) {
                 BvhSkeleton::parse(skeleton + "Frames: 1\nFrame Time: 1e-320\n1\n", "fast.bvh");
               }),
               ::testing::HasSubstr("Frame Time: must be at least"));
-  EXPECT_EQ(BvhSkeleton::parse(skeleton + "Frames: 2\nFrame Time: 0.1\n1\n2\n", "ok.bvh")
-                .motion.size(),
-            2u);
+  EXPECT_EQ(
+      BvhSkeleton::parse(skeleton + "Frames: 2\nFrame Time: 0.1\n1\n2\n", "ok.bvh").motion.size(),
+      2u);
 }
 
 TEST(PoseJsonl, WrongTypesAndHugeNumbersNameTheFileLineAndField) {
@@ -131,7 +131,8 @@ TEST(PoseJsonl, WrongTypesAndHugeNumbersNameTheFileLineAndField) {
   const std::string zeros = "0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0";
   const std::pair<std::string, std::string> cases[] = {
       {"{\"frame\": 0, \"state\": [\"a\", " + zeros + "]}", "line 2: state[0] is not a number"},
-      {"{\"frame\": 0, \"state\": [1e999, " + zeros + "]}", "line 2: not valid JSON (a number beyond"},
+      {"{\"frame\": 0, \"state\": [1e999, " + zeros + "]}",
+       "line 2: not valid JSON (a number beyond"},
       {"{\"frame\": 1e20, \"state\": [0, " + zeros + "]}", "line 2: frame must be a whole number"},
       {"{\"frame\": \"x\", \"state\": [0, " + zeros + "]}", "line 2: frame is not a number"}};
   for (const auto& [line, message] : cases) {

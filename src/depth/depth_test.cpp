@@ -346,7 +346,8 @@ TEST(PointCloud, PlyAndPcdRoundTripsAndTruncation) {
     vd::read_cloud(dir / "b.pcd");
     FAIL();
   } catch (const vitruvian::FileError& e) {
-    EXPECT_NE(std::string(e.what()).find("truncated: its header claims 3 points"), std::string::npos)
+    EXPECT_NE(std::string(e.what()).find("truncated: its header claims 3 points"),
+              std::string::npos)
         << e.what();
   }
   std::ofstream(dir / "a.pcd")

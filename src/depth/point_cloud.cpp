@@ -144,7 +144,8 @@ void read_ascii_row(std::ifstream& in, std::vector<double>& values, long i, long
     char* end = nullptr;
     values[n++] = std::strtod(token.c_str(), &end);
     if (end == token.c_str() || *end != '\0')
-      throw FileError(path.string(), "point " + std::to_string(i) + " has a bad value '" + token + "'");
+      throw FileError(path.string(),
+                      "point " + std::to_string(i) + " has a bad value '" + token + "'");
   }
   if (n != values.size())
     throw FileError(path.string(), "point " + std::to_string(i) + " has " + std::to_string(n) +

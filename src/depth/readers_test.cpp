@@ -16,8 +16,8 @@
 
 namespace vd = vitruvian::depth;
 namespace fs = std::filesystem;
-using vitruvian::testing::file_error;
 using ::testing::HasSubstr;
+using vitruvian::testing::file_error;
 
 namespace {
 
@@ -36,10 +36,12 @@ std::string pcd_header(const std::string& size, const std::string& type, const s
 }
 
 TEST(CloudReaders, PcdFieldSizesMustBeThoseOfTheirType) {
-  for (const auto& [size, type] : {std::pair{"0 0 0", "F F F"}, std::pair{"-4 4 4", "F F F"},
-                                   std::pair{"2 2 2", "F F F"}, std::pair{"2000000000 4 4", "F F F"},
-                                   std::pair{"4 4 4", "X F F"}, std::pair{"8 8 8", "I I I"}}) {
-    const auto path = write("size.pcd", pcd_header(size, type, "2", "binary") + std::string(24, '\0'));
+  for (const auto& [size, type] :
+       {std::pair{"0 0 0", "F F F"}, std::pair{"-4 4 4", "F F F"}, std::pair{"2 2 2", "F F F"},
+        std::pair{"2000000000 4 4", "F F F"}, std::pair{"4 4 4", "X F F"},
+        std::pair{"8 8 8", "I I I"}}) {
+    const auto path =
+        write("size.pcd", pcd_header(size, type, "2", "binary") + std::string(24, '\0'));
     const std::string e = file_error([&] { vd::read_cloud(path); });
     EXPECT_THAT(e, HasSubstr(path.string())) << size << " / " << type;
     EXPECT_THAT(e, HasSubstr("field 'x' has TYPE")) << size << " / " << type;
@@ -48,19 +50,24 @@ TEST(CloudReaders, PcdFieldSizesMustBeThoseOfTheirType) {
 
 TEST(CloudReaders, APointCountBeyondTheFileIsRefusedBeforeAllocating) {
   for (const char* data : {"binary", "ascii"}) {
-    const auto path = write("many.pcd", pcd_header("4 4 4", "F F F", "1000000000", data) + "1 2 3\n");
+    const auto path =
+        write("many.pcd", pcd_header("4 4 4", "F F F", "1000000000", data) + "1 2 3\n");
     EXPECT_THAT(file_error([&] { vd::read_cloud(path); }), HasSubstr("claims 1000000000 points"))
         << data;
   }
-  const auto ply = write("many.ply", "ply\nformat binary_little_endian 1.0\nelement vertex 1000000000\n"
-                                      "property float x\nproperty float y\nproperty float z\nend_header\n");
+  const auto ply = write("many.ply",
+                         "ply\nformat binary_little_endian 1.0\nelement vertex 1000000000\n"
+                         "property float x\nproperty float y\nproperty float z\nend_header\n");
   EXPECT_THAT(file_error([&] { vd::read_cloud(ply); }), HasSubstr("claims 1000000000 points"));
 }
 
 TEST(CloudReaders, AsciiRowsHoldExactlyOneValuePerField) {
-  const auto more = write("more.pcd", pcd_header("4 4 4", "F F F", "2", "ascii") + "1 2 3 4\n5 6 7\n");
-  EXPECT_THAT(file_error([&] { vd::read_cloud(more); }), HasSubstr("point 0 has more than 3 values"));
-  const auto fewer = write("fewer.pcd", pcd_header("4 4 4", "F F F", "2", "ascii") + "1.5 2.5\n3 4 5\n");
+  const auto more =
+      write("more.pcd", pcd_header("4 4 4", "F F F", "2", "ascii") + "1 2 3 4\n5 6 7\n");
+  EXPECT_THAT(file_error([&] { vd::read_cloud(more); }),
+              HasSubstr("point 0 has more than 3 values"));
+  const auto fewer =
+      write("fewer.pcd", pcd_header("4 4 4", "F F F", "2", "ascii") + "1.5 2.5\n3 4 5\n");
   EXPECT_THAT(file_error([&] { vd::read_cloud(fewer); }), HasSubstr("point 0 has 2 values"));
   const auto ok = write("ok.pcd", pcd_header("4 4 4", "F F F", "2", "ascii") + "1 2 3\n\n4 5 6\n");
   const auto cloud = vd::read_cloud(ok);
@@ -74,9 +81,11 @@ TEST(CloudReaders, PcdHeaderNumbersMustBeNumbers) {
 }
 
 TEST(CloudReaders, PlyElementWithoutACountIsAnError) {
-  const auto path = write("nocount.ply", "ply\nformat ascii 1.0\nelement vertex\nproperty float x\n"
-                                         "property float y\nproperty float z\nend_header\n1 2 3\n");
-  EXPECT_THAT(file_error([&] { vd::read_cloud(path); }), HasSubstr("element 'vertex' has no count"));
+  const auto path = write("nocount.ply",
+                          "ply\nformat ascii 1.0\nelement vertex\nproperty float x\n"
+                          "property float y\nproperty float z\nend_header\n1 2 3\n");
+  EXPECT_THAT(file_error([&] { vd::read_cloud(path); }),
+              HasSubstr("element 'vertex' has no count"));
 }
 
 TEST(CloudReaders, AFolderOrADeviceIsNoCloud) {
@@ -112,8 +121,8 @@ TEST(CalibrationReaders, DeeplyNestedYamlIsRefusedBeforeOpenCvParsesIt) {
 }
 
 TEST(CalibrationReaders, DepthAiFieldsOfTheWrongTypeAreNamed) {
-  const auto path = write("calib.json",
-                          R"({"cameraData": [[1, {"width": "wide", "height": 800}], [2, {}]]})");
+  const auto path =
+      write("calib.json", R"({"cameraData": [[1, {"width": "wide", "height": 800}], [2, {}]]})");
   EXPECT_THAT(file_error([&] { vd::StereoRig::load(path); }),
               HasSubstr("cameraData[left].width is not a number"));
   const auto big = write("calib-big.json", R"({"cameraData": 1e999})");

@@ -214,8 +214,10 @@ StereoRig StereoRig::load_depthai(const fs::path& path) {
   const auto camera = [&](const json& c, const std::string& name, cv::Mat& k, cv::Mat& d,
                           cv::Size& size) {
     const std::string where = "cameraData[" + name + "].";
-    size = {static_cast<int>(o.whole(depthai_key(c, "width", where, path), where + "width", 1, 100000)),
-            static_cast<int>(o.whole(depthai_key(c, "height", where, path), where + "height", 1, 100000))};
+    size = {
+        static_cast<int>(o.whole(depthai_key(c, "width", where, path), where + "width", 1, 100000)),
+        static_cast<int>(
+            o.whole(depthai_key(c, "height", where, path), where + "height", 1, 100000))};
     k = depthai_matrix(depthai_key(c, "intrinsicMatrix", where, path), 3, 3,
                        where + "intrinsicMatrix", path);
     const json& dist = depthai_key(c, "distortionCoeff", where, path);
@@ -244,7 +246,8 @@ StereoRig StereoRig::load_depthai(const fs::path& path) {
     };
     t = (cv::Mat_<double>(3, 1) << coordinate("x"), coordinate("y"), coordinate("z")) /
         100.0;  // centimetres
-    return o.whole(depthai_key(e, "toCameraSocket", where, path), where + "toCameraSocket", -1, 255);
+    return o.whole(depthai_key(e, "toCameraSocket", where, path), where + "toCameraSocket", -1,
+                   255);
   };
   cv::Mat r, t;
   if (extrinsics(*left, "left", r, t) != right_socket) {

@@ -34,7 +34,8 @@ struct LineReader {
   int whole(const json& j, const std::string& field, int lo, int hi) const {
     const double v = number(j, field);
     if (!(v >= lo && v <= hi) || v != std::floor(v))
-      fail(field, "must be a whole number in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+      fail(field,
+           "must be a whole number in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
     return static_cast<int>(v);
   }
   std::vector<double> numbers(const json& j, const std::string& field, std::size_t n) const {

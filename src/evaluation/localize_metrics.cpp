@@ -21,7 +21,8 @@ std::vector<std::vector<GroundObject>> read_localize_truth(const std::filesystem
       GroundObject g;
       g.id = static_cast<int>(at.whole(at.at(o, "id"), "objects[].id", 0, 1000000000));
       g.kind = o.contains("kind") ? at.text(o["kind"], "objects[].kind") : "object";
-      g.position = {at.number(at.at(o, "x"), "objects[].x"), at.number(at.at(o, "y"), "objects[].y")};
+      g.position = {at.number(at.at(o, "x"), "objects[].x"),
+                    at.number(at.at(o, "y"), "objects[].y")};
       if (o.contains("visible")) {
         const nlohmann::json& v = o["visible"];
         if (!v.is_object() || (v.contains(sensor) && !v[sensor].is_boolean()))

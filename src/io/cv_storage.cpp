@@ -13,10 +13,13 @@ void check_storage_nesting(const std::string& text, const std::string& origin) {
   int depth = 0;
   for (std::size_t i = 0; i < text.size(); ++i) {
     const char c = text[i], next = i + 1 < text.size() ? text[i + 1] : '\0';
-    const bool opens = c == '[' || c == '{' || (c == '<' && next != '/' && next != '?' && next != '!');
-    const bool closes = c == ']' || c == '}' || (c == '<' && next == '/') || (c == '/' && next == '>');
+    const bool opens =
+        c == '[' || c == '{' || (c == '<' && next != '/' && next != '?' && next != '!');
+    const bool closes =
+        c == ']' || c == '}' || (c == '<' && next == '/') || (c == '/' && next == '>');
     if (opens && ++depth > kMaxStorageNesting)
-      throw FileError(origin, "nests deeper than " + std::to_string(kMaxStorageNesting) + " levels");
+      throw FileError(origin,
+                      "nests deeper than " + std::to_string(kMaxStorageNesting) + " levels");
     if (closes && depth > 0) --depth;
   }
 }
@@ -26,13 +29,14 @@ namespace {
 void check_matrices(const cv::FileNode& node, const std::string& origin) {
   if (node.isMap() && (!node["rows"].empty() || !node["cols"].empty())) {
     const cv::FileNode rows = node["rows"], cols = node["cols"], data = node["data"];
-    const bool counts = rows.isInt() && cols.isInt() && static_cast<int>(rows) >= 0 &&
-                        static_cast<int>(cols) >= 0;
+    const bool counts =
+        rows.isInt() && cols.isInt() && static_cast<int>(rows) >= 0 && static_cast<int>(cols) >= 0;
     if (!counts || !data.isSeq() ||
         static_cast<double>(static_cast<int>(rows)) * static_cast<int>(cols) >
             static_cast<double>(data.size()))
-      throw FileError(origin, "matrix '" + node.name() +
-                                  "' needs whole rows and cols and a data list of rows x cols values");
+      throw FileError(origin,
+                      "matrix '" + node.name() +
+                          "' needs whole rows and cols and a data list of rows x cols values");
     return;
   }
   if (node.isMap() || node.isSeq())

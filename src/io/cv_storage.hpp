@@ -5,8 +5,8 @@
 
 #include <filesystem>
 #include <functional>
-#include <string>
 #include <opencv2/core.hpp>
+#include <string>
 
 namespace vitruvian::io {
 

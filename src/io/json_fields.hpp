@@ -38,8 +38,9 @@ nlohmann::json parse_json(const std::string& text, const JsonOrigin& origin);
 /// file named `file`) parsed. A line that is no JSON fails naming the line; a
 /// nlohmann::json::exception that `record` lets escape (a missing key or a
 /// wrong type it did not check) becomes a FileError naming the line too.
-void for_each_json_line(const std::string& text, const std::string& file,
-                        const std::function<void(const nlohmann::json&, const JsonOrigin&)>& record);
+void for_each_json_line(
+    const std::string& text, const std::string& file,
+    const std::function<void(const nlohmann::json&, const JsonOrigin&)>& record);
 
 /// for_each_json_line on the file `path` (read_text_file's bounds).
 void read_json_lines(const std::filesystem::path& path,

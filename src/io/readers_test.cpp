@@ -40,13 +40,15 @@ TEST(TextFiles, DevicesFifosAndFoldersAreRefusedNotReadForever) {
   fs::remove(fifo);
   EXPECT_THAT(file_error([] { read_text_file(fs::temp_directory_path()); }),
               HasSubstr("is not a regular file"));
-  EXPECT_THAT(file_error([] { read_text_file("/nonexistent/x.toml"); }), HasSubstr("does not exist"));
+  EXPECT_THAT(file_error([] { read_text_file("/nonexistent/x.toml"); }),
+              HasSubstr("does not exist"));
 }
 
 TEST(TextFiles, SizeIsBoundedAndTheTextComesBackWhole) {
   const auto path = write("text.txt", std::string("a\0b\n", 4));
   EXPECT_EQ(read_text_file(path), std::string("a\0b\n", 4));
-  EXPECT_THAT(file_error([&] { read_text_file(path, 3); }), HasSubstr("is larger than 3 bytes (4)"));
+  EXPECT_THAT(file_error([&] { read_text_file(path, 3); }),
+              HasSubstr("is larger than 3 bytes (4)"));
 }
 
 TEST(CvStorage, NestingIsBoundedBeforeOpenCvParses) {
@@ -59,20 +61,27 @@ TEST(CvStorage, NestingIsBoundedBeforeOpenCvParses) {
               HasSubstr("nests deeper"));
   std::string xml;
   for (int i = 0; i < 65; ++i) xml += "<a>";
-  EXPECT_THAT(file_error([&] { check_storage_nesting(xml, "deep.xml"); }), HasSubstr("nests deeper"));
+  EXPECT_THAT(file_error([&] { check_storage_nesting(xml, "deep.xml"); }),
+              HasSubstr("nests deeper"));
   std::string flat = "<?xml version=\"1.0\"?>\n<opencv_storage>\n";
-  for (int i = 0; i < 200; ++i) flat += "<k" + std::to_string(i) + ">[1, [2]]</k" + std::to_string(i) + "><e/>\n";
-  EXPECT_EQ(file_error([&] { check_storage_nesting(flat + "</opencv_storage>\n", "flat.xml"); }), "none");
+  for (int i = 0; i < 200; ++i)
+    flat += "<k" + std::to_string(i) + ">[1, [2]]</k" + std::to_string(i) + "><e/>\n";
+  EXPECT_EQ(file_error([&] { check_storage_nesting(flat + "</opencv_storage>\n", "flat.xml"); }),
+            "none");
   // A matrix claiming 10^10 elements with one value: refused before OpenCV allocates it.
-  const auto big = write("big.yml", "%YAML:1.0\nK: !!opencv-matrix\n  rows: 100000\n  cols: 100000\n"
-                                    "  dt: d\n  data: [ 1 ]\n");
-  EXPECT_THAT(file_error([&] { read_storage(big); }),
-              HasSubstr("matrix 'K' needs whole rows and cols and a data list of rows x cols values"));
-  const auto no_data = write("nodata.yml", "%YAML:1.0\nK: !!opencv-matrix\n  rows: 100000\n"
-                                           "  cols: 100000\n  dt: d\n");
+  const auto big = write("big.yml",
+                         "%YAML:1.0\nK: !!opencv-matrix\n  rows: 100000\n  cols: 100000\n"
+                         "  dt: d\n  data: [ 1 ]\n");
+  EXPECT_THAT(
+      file_error([&] { read_storage(big); }),
+      HasSubstr("matrix 'K' needs whole rows and cols and a data list of rows x cols values"));
+  const auto no_data = write("nodata.yml",
+                             "%YAML:1.0\nK: !!opencv-matrix\n  rows: 100000\n"
+                             "  cols: 100000\n  dt: d\n");
   EXPECT_THAT(file_error([&] { read_storage(no_data); }), HasSubstr("matrix 'K' needs"));
-  const auto ok = write("ok.yml", "%YAML:1.0\nK: !!opencv-matrix\n  rows: 1\n  cols: 2\n"
-                                  "  dt: d\n  data: [ 1, 2 ]\n");
+  const auto ok = write("ok.yml",
+                        "%YAML:1.0\nK: !!opencv-matrix\n  rows: 1\n  cols: 2\n"
+                        "  dt: d\n  data: [ 1, 2 ]\n");
   EXPECT_EQ(file_error([&] { read_storage(ok); }), "none");
   const auto yml = write("deep.yml", "%YAML:1.0\nK: " + std::string(100000, '[') + "\n");
   EXPECT_THAT(file_error([&] { read_storage(yml); }), HasSubstr("nests deeper than 64 levels"));
@@ -81,12 +90,14 @@ TEST(CvStorage, NestingIsBoundedBeforeOpenCvParses) {
 TEST(JsonLines, ErrorsNameTheFileLineAndField) {
   const auto path = write("lines.jsonl", "{\"a\": 1}\n\n{\"a\": \"one\"}\n");
   const auto read = [&] {
-    read_json_lines(path, [](const nlohmann::json& j, const JsonOrigin& o) { o.number(o.at(j, "a"), "a"); });
+    read_json_lines(
+        path, [](const nlohmann::json& j, const JsonOrigin& o) { o.number(o.at(j, "a"), "a"); });
   };
   EXPECT_THAT(file_error(read), HasSubstr(path.string() + "': line 3: a is not a number"));
   // nlohmann's own exceptions become a FileError naming the line.
   const auto unchecked = [&] {
-    read_json_lines(path, [](const nlohmann::json& j, const JsonOrigin&) { (void)j.at("a").get<int>(); });
+    read_json_lines(path,
+                    [](const nlohmann::json& j, const JsonOrigin&) { (void)j.at("a").get<int>(); });
   };
   EXPECT_THAT(file_error(unchecked), HasSubstr("line 3: a field is missing or of the wrong type"));
   const JsonOrigin o{"f.json", 0};

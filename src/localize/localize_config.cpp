@@ -252,7 +252,9 @@ LocalizeConfig parse_localize_config(std::string_view text, const std::string& o
               ok = row && row->size() == 3;
               for (std::size_t j = 0; ok && j < 3; ++j) {
                 ok = (*row)[j].is_number();
-                if (ok) r(static_cast<int>(i), static_cast<int>(j)) = io::toml_number((*row)[j], origin, key);
+                if (ok)
+                  r(static_cast<int>(i), static_cast<int>(j)) =
+                      io::toml_number((*row)[j], origin, key);
               }
             }
             if (!ok)

@@ -164,7 +164,8 @@ TrackerOptions parse_tracker_config(std::string_view text, const std::string& or
 }
 
 TrackerOptions load_tracker_config(const std::filesystem::path& path, const TrackerOptions& base) {
-  return parse_tracker_config(io::read_text_file(path, io::kMaxConfigFileBytes), path.string(), base);
+  return parse_tracker_config(io::read_text_file(path, io::kMaxConfigFileBytes), path.string(),
+                              base);
 }
 
 std::string format_tracker_config(const TrackerOptions& options, std::string_view title) {
