@@ -122,6 +122,8 @@ cv::FileStorage open_yaml(const fs::path& path, const std::string& text) {
     store.open(yaml, cv::FileStorage::READ | cv::FileStorage::MEMORY);
   } catch (const cv::Exception&) {
     // reported below
+  } catch (const std::length_error&) {
+    // OpenCV's YAML parser can size a string from malformed text: reported below
   }
   if (!store.isOpened()) throw FileError(path.string(), "is not a YAML file OpenCV can read");
   io::check_storage_matrices(store, path.string());

@@ -1,5 +1,7 @@
 #include "io/cv_storage.hpp"
 
+#include <stdexcept>
+
 #include "core/error.hpp"
 #include "io/atomic_file.hpp"
 
@@ -57,6 +59,8 @@ cv::FileStorage read_storage(const fs::path& path) {
     store.open(path.string(), cv::FileStorage::READ);
   } catch (const cv::Exception& e) {
     why = ": " + e.err;  // a malformed file: reported below
+  } catch (const std::length_error&) {
+    // OpenCV's YAML parser can size a string from malformed text: reported below
   }
   if (!store.isOpened()) throw FileError(path.string(), "is not an OpenCV YAML/XML file" + why);
   check_storage_matrices(store, path.string());
