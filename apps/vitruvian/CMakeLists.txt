@@ -55,6 +55,11 @@ if(VITRUVIAN_BUILD_TESTS)
   file(WRITE ${cli_out}/bad-range.toml "[filter]\nparticles = 1\n")
   file(WRITE ${cli_out}/typo.toml "[filter]\nparticle = 100\n")
   file(WRITE ${cli_out}/kp-few.json "{\"points\": {\"nose\": [320, 100]}}\n")
+  # A device where a file belongs is refused, not read forever (issue 19).
+  vitruvian_expect_error(cli.model_from_device "/dev/zero.*is not a regular file" model --from /dev/zero)
+  vitruvian_expect_error(cli.config_from_device "/dev/urandom.*is not a regular file"
+    config --config /dev/urandom)
+  set_tests_properties(cli.model_from_device cli.config_from_device PROPERTIES TIMEOUT 30)
   vitruvian_expect_error(cli.track_unreadable_video "not-a-video.mp4"
     track ${cli_out}/not-a-video.mp4 --init-pose ${cli_out}/pose14.jsonl)
   # Real-footage inputs: the automatic start's cascades, reference keypoints.
@@ -142,7 +147,7 @@ if(VITRUVIAN_BUILD_TESTS)
     localize --depth ${PROJECT_SOURCE_DIR}/tests/data/one-frame --camera ${cli_out}/rig320.yml --no-progress --out ${cli_out}/localize-bad)
   file(MAKE_DIRECTORY ${cli_out}/clouds-truncated)
   file(WRITE ${cli_out}/clouds-truncated/000000.pcd "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 3\nHEIGHT 1\nPOINTS 3\nDATA ascii\n1 2 3\n4 5 6\n7\n")
-  vitruvian_expect_error(cli.localize_truncated_pcd "000000.pcd.*truncated: 2 of 3 points"
+  vitruvian_expect_error(cli.localize_truncated_pcd "000000.pcd.*truncated: its header claims 3 points"
     localize --cloud ${cli_out}/clouds-truncated --no-progress --out ${cli_out}/localize-bad)
   vitruvian_expect_error(cli.localize_cloud_reference_count "reference.*takes one CLOUD"
     localize --cloud ${cli_out}/clouds-truncated --reference ${cli_out}/a.pcd ${cli_out}/b.pcd

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <sstream>
+#include <stdexcept>
 
 #include "core/error.hpp"
 #include "io/atomic_file.hpp"
@@ -10,15 +11,61 @@ namespace vitruvian::io {
 
 namespace fs = std::filesystem;
 
+void check_storage_nesting(const std::string& text, const std::string& origin) {
+  // Openings minus closings, never below 0: closings that OpenCV would read as
+  // text (inside a string) cannot hide the openings that follow them.
+  int depth = 0;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i], next = i + 1 < text.size() ? text[i + 1] : '\0';
+    const bool opens =
+        c == '[' || c == '{' || (c == '<' && next != '/' && next != '?' && next != '!');
+    const bool closes =
+        c == ']' || c == '}' || (c == '<' && next == '/') || (c == '/' && next == '>');
+    if (opens && ++depth > kMaxStorageNesting)
+      throw FileError(origin,
+                      "nests deeper than " + std::to_string(kMaxStorageNesting) + " levels");
+    if (closes && depth > 0) --depth;
+  }
+}
+
+namespace {
+
+void check_matrices(const cv::FileNode& node, const std::string& origin) {
+  if (node.isMap() && (!node["rows"].empty() || !node["cols"].empty())) {
+    const cv::FileNode rows = node["rows"], cols = node["cols"], data = node["data"];
+    const bool counts =
+        rows.isInt() && cols.isInt() && static_cast<int>(rows) >= 0 && static_cast<int>(cols) >= 0;
+    if (!counts || !data.isSeq() ||
+        static_cast<double>(static_cast<int>(rows)) * static_cast<int>(cols) >
+            static_cast<double>(data.size()))
+      throw FileError(origin,
+                      "matrix '" + node.name() +
+                          "' needs whole rows and cols and a data list of rows x cols values");
+    return;
+  }
+  if (node.isMap() || node.isSeq())
+    for (const cv::FileNode& child : node) check_matrices(child, origin);
+}
+
+}  // namespace
+
+void check_storage_matrices(const cv::FileStorage& store, const std::string& origin) {
+  check_matrices(store.root(), origin);
+}
+
 cv::FileStorage read_storage(const fs::path& path) {
-  if (!fs::exists(path)) throw FileError(path.string(), "does not exist");
+  check_storage_nesting(read_text_file(path, kMaxConfigFileBytes), path.string());
   cv::FileStorage store;
+  std::string why;
   try {
     store.open(path.string(), cv::FileStorage::READ);
-  } catch (const cv::Exception&) {
-    // A malformed file: the check below reports it.
+  } catch (const cv::Exception& e) {
+    why = ": " + e.err;  // a malformed file: reported below
+  } catch (const std::length_error&) {
+    // OpenCV's YAML parser can size a string from malformed text: reported below
   }
-  if (!store.isOpened()) throw FileError(path.string(), "is not an OpenCV YAML/XML file");
+  if (!store.isOpened()) throw FileError(path.string(), "is not an OpenCV YAML/XML file" + why);
+  check_storage_matrices(store, path.string());
   note_input(path);
   return store;
 }

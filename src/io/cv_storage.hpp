@@ -10,8 +10,23 @@
 
 namespace vitruvian::io {
 
-/// Opens a YAML/XML file for reading; FileError "does not exist" or "is not an
-/// OpenCV YAML/XML file".
+/// The deepest nesting (YAML/JSON `[` `{`, XML elements) a calibration file may
+/// have: OpenCV's parsers recurse once per level, so 100 000 levels overflow
+/// the stack. Calibrations nest two or three levels deep.
+inline constexpr int kMaxStorageNesting = 64;
+
+/// FileError naming `origin` when `text` nests deeper than kMaxStorageNesting.
+void check_storage_nesting(const std::string& text, const std::string& origin);
+
+/// FileError naming `origin` when a matrix node of `store` (a map with rows
+/// or cols) lacks whole rows and cols or a data list of rows x cols values:
+/// OpenCV allocates rows x cols before it reads the data.
+void check_storage_matrices(const cv::FileStorage& store, const std::string& origin);
+
+/// Opens a YAML/XML file of at most io::kMaxConfigFileBytes for reading;
+/// FileError "does not exist", "is not a regular file", too large, too deeply
+/// nested, a matrix claiming more elements than it holds, or "is not an
+/// OpenCV YAML/XML file" (OpenCV's reason appended).
 cv::FileStorage read_storage(const std::filesystem::path& path);
 
 /// Opens the file as above and runs `read` on it; a value OpenCV cannot

@@ -208,6 +208,8 @@ SafetyZone parse_zone(const toml::table& t, const std::string& origin, std::size
         throw FileError(origin, "key '" + where + ".circle' must be [x, y, radius]");
       std::array<double, 3> v{};
       for (std::size_t i = 0; i < 3; ++i) {
+        if (!(*a)[i].is_number())
+          throw FileError(origin, "key '" + where + ".circle' must hold numbers");
         v[i] = io::toml_number((*a)[i], origin, where + ".circle");
       }
       z.centre = {v[0], v[1]};
@@ -287,6 +289,7 @@ LocalizeConfig parse_localize_config(std::string_view text, const std::string& o
             continue;
           }
           if (key == "ground.height" || key == "ground.pitch_deg" || key == "ground.roll_deg") {
+            if (!node.is_number()) throw FileError(origin, "key '" + key + "' must be a number");
             const double v = io::toml_number(node, origin, key);
             if (key == "ground.height")
               c.ground_height = v;
@@ -339,7 +342,7 @@ std::string with_ground(std::string_view text, const depth::GroundPlane& g,
 }
 
 LocalizeConfig load_localize_config(const std::filesystem::path& path) {
-  return parse_localize_config(io::read_text_file(path), path.string());
+  return parse_localize_config(io::read_text_file(path, io::kMaxConfigFileBytes), path.string());
 }
 
 }  // namespace vitruvian::localize
