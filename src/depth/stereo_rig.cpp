@@ -183,17 +183,22 @@ cv::Mat depthai_matrix(const json& j, int rows, int cols, const std::string& whe
 
 }  // namespace
 
-StereoRig StereoRig::load_depthai(const fs::path& path) {
-  json root;
-  try {
-    root = json::parse(io::read_text_file(path, io::kMaxConfigFileBytes));
-  } catch (const json::exception& e) {
-    throw FileError(path.string(), std::string("is not JSON: ") + e.what());
-  }
-  const io::JsonOrigin o{path.string()};
-  const json& cameras = depthai_key(root, "cameraData", "", path);
-  if (!cameras.is_array()) throw FileError(path.string(), "'cameraData' must be an array");
-  int left_socket = 1, right_socket = 2;  // DepthAI's CAM_B (left) and CAM_C (right)
+namespace {
+
+/// The stereo pair's two camera entries of a DepthAI calibration and their sockets.
+struct DepthaiPair {
+  const json* left = nullptr;
+  const json* right = nullptr;
+  int left_socket = 1, right_socket = 2;
+};
+
+DepthaiPair depthai_pair(const json& root, const json& cameras, const fs::path& path) {
+  DepthaiPair p;
+  int& left_socket = p.left_socket;
+  int& right_socket = p.right_socket;
+  const json*& left = p.left;
+  const json*& right = p.right;
+  // DepthAI's CAM_B (left) and CAM_C (right) unless the file says otherwise.
   if (root.contains("stereoRectificationData")) {
     const json& s = root["stereoRectificationData"];
     if (s.contains("leftCameraSocket") && s["leftCameraSocket"].is_number_integer())
@@ -201,7 +206,6 @@ StereoRig StereoRig::load_depthai(const fs::path& path) {
     if (s.contains("rightCameraSocket") && s["rightCameraSocket"].is_number_integer())
       right_socket = s["rightCameraSocket"].get<int>();
   }
-  const json *left = nullptr, *right = nullptr;
   for (const auto& entry : cameras) {
     if (!entry.is_array() || entry.size() != 2 || !entry[0].is_number_integer())
       throw FileError(path.string(), "'cameraData' entries must be [socket, {...}]");
@@ -212,6 +216,24 @@ StereoRig StereoRig::load_depthai(const fs::path& path) {
     throw FileError(path.string(), "has no camera at socket " +
                                        std::to_string(left ? right_socket : left_socket) +
                                        " (the stereo pair's " + (left ? "right" : "left") + ")");
+  return p;
+}
+
+}  // namespace
+
+StereoRig StereoRig::load_depthai(const fs::path& path) {
+  json root;
+  try {
+    root = json::parse(io::read_text_file(path, io::kMaxConfigFileBytes));
+  } catch (const json::exception& e) {
+    throw FileError(path.string(), std::string("is not JSON: ") + e.what());
+  }
+  const io::JsonOrigin o{path.string()};
+  const json& cameras = depthai_key(root, "cameraData", "", path);
+  if (!cameras.is_array()) throw FileError(path.string(), "'cameraData' must be an array");
+  const DepthaiPair pair = depthai_pair(root, cameras, path);
+  const json *left = pair.left, *right = pair.right;
+  const int left_socket = pair.left_socket, right_socket = pair.right_socket;
   const auto camera = [&](const json& c, const std::string& name, cv::Mat& k, cv::Mat& d,
                           cv::Size& size) {
     const std::string where = "cameraData[" + name + "].";

@@ -61,14 +61,14 @@ TEST(GroundTruthReader, WrongTypesAndHugeNumbersNameTheLineAndField) {
 }
 
 TEST(LocalizeTruthReader, WrongTypesNameTheLineAndField) {
-  const auto good = write("gt.jsonl", R"({"objects": [{"id": 1, "x": 0.5, "y": 2}]})"
+  const auto good = write("gt.jsonl", R"({"frame": 0, "objects": [{"id": 1, "x": 0.5, "y": 2}]})"
                                       "\n");
   ASSERT_EQ(read_localize_truth(good, "stereo").size(), 1u);
   const std::pair<std::string, std::string> cases[] = {
-      {R"({"objects": [{"id": 1, "x": "near", "y": 2}]})", "line 1: objects[].x is not a number"},
-      {R"({"objects": [{"id": 1e20, "x": 0, "y": 2}]})", "line 1: objects[].id must be a whole"},
-      {R"({"objects": [{"id": 1, "x": 1e999, "y": 2}]})", "line 1: not valid JSON"},
-      {R"({"objects": 3})", "line 1: 'objects' is not a list"},
+      {R"({"frame": 0, "objects": [{"id": 1, "x": "near", "y": 2}]})", "line 1: objects[].x is not a number"},
+      {R"({"frame": 0, "objects": [{"id": 1e20, "x": 0, "y": 2}]})", "line 1: objects[].id must be a whole"},
+      {R"({"frame": 0, "objects": [{"id": 1, "x": 1e999, "y": 2}]})", "line 1: not valid JSON"},
+      {R"({"frame": 0, "objects": 3})", "line 1: 'objects' is not a list"},
       {R"({"frame": 0})", "line 1: 'objects' is missing"}};
   for (const auto& [line, message] : cases) {
     const auto path = write("bad-gt.jsonl", line + "\n");

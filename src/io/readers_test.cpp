@@ -107,10 +107,10 @@ TEST(JsonLines, ErrorsNameTheFileLineAndField) {
               HasSubstr("n must be a whole number in [0, 9]"));
 }
 
-TEST(TomlFields, AnIntegerADoubleCannotHoldIsAnErrorNamingTheKey) {
+TEST(TomlFields, AHugeIntegerIsOutOfRangeNamingTheKey) {
   const toml::table t = parse_toml("a = 9007199254740993\nb = 3\nc = \"x\"\n", "c.toml");
   EXPECT_THAT(file_error([&] { toml_number(*t.get("a"), "c.toml", "a"); }),
-              HasSubstr("c.toml': key 'a' is an integer a number cannot hold exactly"));
+              HasSubstr("c.toml': key 'a' is out of range"));
   EXPECT_EQ(toml_number(*t.get("b"), "c.toml", "b"), 3.0);
   EXPECT_THAT(file_error([&] { toml_number(*t.get("c"), "c.toml", "c"); }),
               HasSubstr("key 'c' must be a number"));

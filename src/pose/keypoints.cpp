@@ -199,7 +199,7 @@ KeypointSequence read_json_lines(const std::string& text, const std::string& fil
   int next_frame = 0;
   io::for_each_json_line(text, file, [&](const json& e, const Origin& o) {
     if (!e.is_object()) o.fail("is not a JSON object");
-    if (e.contains("type") && e["type"] == "summary") continue;  // a finished run's last record
+    if (e.contains("type") && e["type"] == "summary") return;  // a finished run's last record
     if (e.contains("type")) {
       if (header || !s.frames.empty()) o.fail("a second header");
       header = true;
