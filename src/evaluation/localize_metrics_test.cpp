@@ -56,12 +56,6 @@ TEST(LocalizeTruth, MissingDuplicateOrAbsentFramesAndEmptyFilesAreErrors) {
       std::string::npos);
 }
 
-}  // namespace
-}  // namespace vitruvian::evaluation
-
-namespace vitruvian::evaluation {
-namespace {
-
 TEST(LocalizeScore, ReportsPrintThemselves) {
   LocalizeScore s;
   s.mota = 0.5;
