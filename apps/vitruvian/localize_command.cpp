@@ -368,20 +368,14 @@ void finish_results(const LocalizeArgs& a, const localize::LocalizePipeline& pip
   r.objects->finish(
       {{"frames", n},
        {"interrupted", sig ? nlohmann::json(stop_signal_name(sig)) : nlohmann::json(nullptr)}});
-  if (n == 1)
-    std::printf(
-        "Localized 1 frame (detection: no second frame to confirm objects in%s): "
-        "%.1f ms, %zu objects, safety: %s\n",
-        a.reference.empty() ? ", no background to tell the static scene by" : "", r.ms_sum,
-        r.trails.size(),
-        r.warns + r.stops == 0 ? "clear"
-        : r.stops              ? "STOP"
-                               : "WARN");
-  else
-    std::printf(
-        "Localized %d frames: %.1f ms per frame, %zu objects seen, safety: %d WARN, %d "
-        "STOP frames\n",
-        n, r.ms_sum / (n - 1), r.trails.size(), r.warns, r.stops);
+  localize::LocalizeRunSummary summary;
+  summary.frames = n;
+  summary.ms_sum = r.ms_sum;
+  summary.objects_seen = r.trails.size();
+  summary.warn_frames = r.warns;
+  summary.stop_frames = r.stops;
+  summary.has_reference = !a.reference.empty();
+  std::printf("%s\n", summary.brief_report().c_str());
 }
 
 void print_scores(const std::string& gt,

@@ -475,6 +475,25 @@ TEST(BackgroundModel, AutoExposureIsNotForegroundAndWhatStaysBecomesBackground) 
   EXPECT_EQ(last.at<uchar>(55, 75), 0);
 }
 
+TEST(LocalizeRunSummary, ReportsPrintThemselves) {
+  vl::LocalizeRunSummary s;
+  s.frames = 5;
+  s.ms_sum = 40.0;  // the first frame left out: 4 frames
+  s.objects_seen = 3;
+  s.warn_frames = 1;
+  s.stop_frames = 2;
+  EXPECT_EQ(s.brief_report(),
+            "Localized 5 frames: 10.0 ms per frame, 3 objects seen, safety: 1 WARN, 2 STOP frames");
+  s.frames = 1;
+  s.ms_sum = 7.5;
+  s.stop_frames = 0;
+  EXPECT_EQ(s.brief_report(),
+            "Localized 1 frame (detection: no second frame to confirm objects in, no background "
+            "to tell the static scene by): 7.5 ms, 3 objects, safety: WARN");
+  s.has_reference = true;
+  EXPECT_NE(s.brief_report().find("confirm objects in): 7.5 ms"), std::string::npos);
+}
+
 TEST(LocalizePipeline, ASingleCloudYieldsItsObjects) {
   // One camera-frame cloud (a sensor 2.8 m up, pitched 60 deg): a floor and
   // two people 1.2 m apart. As detection (no confirmation over frames) both

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <opencv2/imgproc.hpp>
 
 #include "core/error.hpp"
@@ -436,6 +437,26 @@ void draw_overlay(cv::Mat& image, const LocalizeFrame& f, const LocalizePipeline
                   image.cols > 300 ? 0.5 : 0.3, c, 1, cv::LINE_AA);
     }
   }
+}
+
+std::string LocalizeRunSummary::brief_report() const {
+  char line[256];
+  if (frames == 1)
+    std::snprintf(line, sizeof line,
+                  "Localized 1 frame (detection: no second frame to confirm objects in%s): "
+                  "%.1f ms, %zu objects, safety: %s",
+                  has_reference ? "" : ", no background to tell the static scene by", ms_sum,
+                  objects_seen,
+                  warn_frames + stop_frames == 0 ? "clear"
+                  : stop_frames                  ? "STOP"
+                                                 : "WARN");
+  else
+    std::snprintf(line, sizeof line,
+                  "Localized %d frames: %.1f ms per frame, %zu objects seen, safety: %d WARN, %d "
+                  "STOP frames",
+                  frames, frames > 1 ? ms_sum / (frames - 1) : 0.0, objects_seen, warn_frames,
+                  stop_frames);
+  return line;
 }
 
 }  // namespace vitruvian::localize

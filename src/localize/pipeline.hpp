@@ -8,6 +8,7 @@
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <string>
 #include <opencv2/core.hpp>
 
 #include "depth/background_model.hpp"
@@ -110,5 +111,21 @@ cv::Mat draw_top_view(const LocalizeFrame& frame,
 
 /// The objects drawn into the sensor image (hull and cylinder outline, id, speed).
 void draw_overlay(cv::Mat& image, const LocalizeFrame& frame, const LocalizePipeline& pipeline);
+
+/// What a localization run did, as one line for people (Ceres'
+/// Summary::BriefReport()).
+struct LocalizeRunSummary {
+  int frames = 0;
+  /// Milliseconds of the run's frames; with more than one frame the first
+  /// (which sets up the ground and the background) is left out.
+  double ms_sum = 0.0;
+  std::size_t objects_seen = 0;      ///< distinct identities over the run
+  int warn_frames = 0, stop_frames = 0;  ///< frames whose safety state was WARN / STOP
+  bool has_reference = false;        ///< a background reference was given
+
+  /// "Localized N frames: X ms per frame, K objects seen, safety: W WARN, S
+  /// STOP frames"; for a single frame it says why nothing can be confirmed.
+  std::string brief_report() const;
+};
 
 }  // namespace vitruvian::localize
