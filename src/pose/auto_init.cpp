@@ -138,9 +138,7 @@ void find_hands(const cv::Mat& frame, const AutoInitOptions& o, InitialDensity& 
   const cv::Rect& box = out.face.box;
   const double fw = box.width, fh = box.height;
   const Eigen::Vector2d face_c(box.x + 0.5 * fw, box.y + 0.5 * fh);
-  imaging::SkinModel hand_skin = out.skin.widened(o.hand_skin_spread);
-  hand_skin.threshold = out.skin.threshold;
-  cv::Mat skin_mask = hand_skin.segment(frame);
+  cv::Mat skin_mask = out.skin.widened(o.hand_skin_spread).segment(frame);
   // The face and the neck below it cut out, so that a hand held before the
   // chin or the chest, touching the neck's skin, is a blob of its own.
   skin_mask(cv::Rect(box.x, box.y, box.width, box.height * 8 / 5) &
@@ -214,8 +212,11 @@ struct ReducedSpace {
 /// -log of Eq. 5.32's product at a full pose, with the factor for the face's
 /// size: the image on its own leaves the distance open along the face's ray
 /// (5.5.3); the model's face width at that distance must match the box's.
+/// The hands count when both were found (the 5-DOF space of Eq. 5.32) or,
+/// with `every_found_hand`, each one found (the start fit).
 double density_energy(const body::BodyModel& model, const body::Camera& camera,
-                      const AutoInitOptions& o, const InitialDensity& dens, const body::State& s) {
+                      const AutoInitOptions& o, const InitialDensity& dens, const body::State& s,
+                      bool every_found_hand = false) {
   const double fw = dens.face.box.width;
   const Eigen::Vector2d face_c(dens.face.box.x + 0.5 * fw,
                                dens.face.box.y + 0.5 * dens.face.box.height);
@@ -226,12 +227,11 @@ double density_energy(const body::BodyModel& model, const body::Camera& camera,
   double e = (camera.project(fp) - face_c).squaredNorm() / (2 * s_face * s_face);
   const double width_px = camera.fx() * face_mm / camera.to_camera(fp).z();
   e += (width_px - fw) * (width_px - fw) / (2 * s_size * s_size);
-  if (dens.dofs == 5) {
-    e += (camera.project(posed.to_world(LimbId::kHandRight, kHandCentre)) - *dens.hand_right)
-             .squaredNorm() /
-         (2 * s_hand * s_hand);
-    e += (camera.project(posed.to_world(LimbId::kHandLeft, kHandCentre)) - *dens.hand_left)
-             .squaredNorm() /
+  for (int arm = 0; arm < 2 && (dens.dofs == 5 || every_found_hand); ++arm) {
+    const auto& blob = arm == 0 ? dens.hand_right : dens.hand_left;
+    if (!blob) continue;
+    const LimbId hand = arm == 0 ? LimbId::kHandRight : LimbId::kHandLeft;
+    e += (camera.project(posed.to_world(hand, kHandCentre)) - *blob).squaredNorm() /
          (2 * s_hand * s_hand);
   }
   return std::isfinite(e) ? e : 1e300;
@@ -343,14 +343,10 @@ namespace {
 
 /// fit_start_pose's first stage: the torso.
 body::State fit_start_torso(const PoseLikelihood& likelihood, const InitialDensity& density,
-                            double sigma_face_px, double sigma_hand_px, double sigma_size_px,
-                            double face_width_mm, std::uint64_t seed) {
+                            const AutoInitOptions& o) {
   const body::BodyModel& model = likelihood.model();
   const body::Camera& camera = likelihood.camera();
   const double fw = density.face.box.width;
-  const Eigen::Vector2d face_c(density.face.box.x + 0.5 * fw,
-                               density.face.box.y + 0.5 * density.face.box.height);
-  const double head_scale = model.limb(LimbId::kHead).shape.length / 220.0;
   const Eigen::Vector3d torso0 = density.best.segment<3>(d::kTorsoX);
   const double mm_per_px = torso0.z() / camera.fx();
   // x: the distance's scale along the ray through the torso, and a shift
@@ -366,26 +362,14 @@ body::State fit_start_torso(const PoseLikelihood& likelihood, const InitialDensi
     const body::State s = full(x);
     const double log_p = likelihood.log_likelihood(s);
     if (!std::isfinite(log_p)) return 1e300;
-    const auto posed = body::forward_kinematics(model, s);
-    const Eigen::Vector3d fp = posed.to_world(LimbId::kHead, AutoInitializer::face_point());
-    double e = (camera.project(fp) - face_c).squaredNorm() / (2 * sigma_face_px * sigma_face_px);
-    const double width_px = camera.fx() * face_width_mm * head_scale / camera.to_camera(fp).z();
-    e += (width_px - fw) * (width_px - fw) / (2 * sigma_size_px * sigma_size_px);
-    for (int arm = 0; arm < 2; ++arm) {
-      const auto& blob = arm == 0 ? density.hand_right : density.hand_left;
-      if (!blob) continue;
-      const LimbId hand = arm == 0 ? LimbId::kHandRight : LimbId::kHandLeft;
-      e += (camera.project(posed.to_world(hand, kHandCentre)) - *blob).squaredNorm() /
-           (2 * sigma_hand_px * sigma_hand_px);
-    }
-    return e - log_p;
+    return density_energy(model, camera, o, density, s, true) - log_p;
   };
   optim::NelderMeadOptions nm;
   nm.bounds = optim::Bounds(Eigen::Vector3d(0.7, -1.0, -1.0), Eigen::Vector3d(1.4, 1.0, 1.0));
   nm.initial_step = Eigen::Vector3d(0.05, 0.2, 0.2);
   nm.max_evaluations = 200;
   nm.threads = 1;
-  nm.seed = seed;
+  nm.seed = o.seed;
   Eigen::Vector3d best(1.0, 0.0, 0.0);
   double best_e = energy(best);
   for (double z : {0.85, 1.0, 1.15}) {
@@ -438,9 +422,7 @@ body::State fit_start_pose(const PoseLikelihood& likelihood, const InitialDensit
                            const AutoInitOptions& options) {
   require(density.found, "density", "holds no face");
   const double fw = density.face.box.width;
-  const body::State torso =
-      fit_start_torso(likelihood, density, options.sigma_face * fw, options.sigma_hand * fw,
-                      options.sigma_size * fw, options.face_width_mm, options.seed);
+  const body::State torso = fit_start_torso(likelihood, density, options);
   return fit_start_arms(likelihood, density, torso, options.sigma_hand * fw, options.seed);
 }
 

@@ -65,9 +65,7 @@ void AutoTracker::restart(const InitialDensity& density, const cv::Mat& frame) {
   // (5.5.3: "it covers a wider range in the depth direction") would let the
   // first frame's cues pick a depth the face's size has ruled out.
   const imaging::FeatureMaps maps(frame, tracker_options_.features);
-  imaging::SkinModel skin = density.skin.widened(options_.init.hand_skin_spread);
-  skin.threshold = density.skin.threshold;
-  const cv::Mat skin_mask = skin.segment(frame);
+  const cv::Mat skin_mask = density.skin.widened(options_.init.hand_skin_spread).segment(frame);
   CueParameters cues = tracker_options_.cues;
   cues.torso_top_points = std::max(cues.torso_top_points, options_.init.shoulder_line_points);
   PoseLikelihood bare(model_, camera_, cues);
