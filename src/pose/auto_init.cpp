@@ -56,6 +56,8 @@ void AutoInitOptions::check() const {
           "must be > 0");
   require(shoulder_line_points >= 0 && shoulder_line_points <= 1000, "init.shoulder_line_points",
           "must lie in [0, 1000]");
+  require(std::isfinite(relaxed_pull) && relaxed_pull >= 0 && relaxed_pull <= 100,
+          "init.relaxed_pull", "must lie in [0, 100]");
   require(std::isfinite(hand_skin_spread) && hand_skin_spread >= 0 && hand_skin_spread <= 0.2,
           "init.hand_skin_spread", "must lie in [0, 0.2] (rg chromaticity)");
 }
@@ -150,7 +152,13 @@ void find_hands(const cv::Mat& frame, const AutoInitOptions& o, InitialDensity& 
     if (b.area > o.max_hand_area * fw * fh) continue;
     if (rel.norm() > o.max_hand_distance * fh) continue;
     if (rel.y() < -0.5 * fh) continue;  // above the face: not a hand at rest or outstretched
-    hands.push_back(b.center);  // blobs come largest first
+    // The hand is the blob's end away from the shoulder on its side (a bare
+    // forearm is part of the blob): shoulders about 1.3 face widths beside
+    // and 1.6 face heights below the face's centre, a hand about 0.9 face
+    // heights long.
+    const Eigen::Vector2d shoulder =
+        face_c + Eigen::Vector2d(rel.x() < 0 ? -1.3 * fw : 1.3 * fw, 1.6 * fh);
+    hands.push_back(b.tip(shoulder, 0.9 * fh));  // blobs come largest first
     if (hands.size() == 2) break;
   }
   if (hands.size() == 2) {
@@ -385,7 +393,8 @@ body::State fit_start_torso(const PoseLikelihood& likelihood, const InitialDensi
 
 /// fit_start_pose's second stage: the arms whose hands were found.
 body::State fit_start_arms(const PoseLikelihood& likelihood, const InitialDensity& density,
-                           const body::State& start, double sigma_hand_px, std::uint64_t seed) {
+                           const body::State& start, double sigma_hand_px, double relaxed_pull,
+                           std::uint64_t seed) {
   require(std::isfinite(sigma_hand_px) && sigma_hand_px > 0, "sigma_hand_px", "must be > 0");
   const body::BodyModel& model = likelihood.model();
   const body::Camera& camera = likelihood.camera();
@@ -399,6 +408,8 @@ body::State fit_start_arms(const PoseLikelihood& likelihood, const InitialDensit
     // elbow: the arms reaching the hand lie near one of them.
     static const auto grid =
         arm_grid({0.2, 0.5, 0.8}, {0.2, 0.5, 0.8}, {0.2, 0.5, 0.8}, {0.2, 0.7});
+    const Eigen::Vector4d b4 = model.bandwidth().segment<4>(first);
+    const Eigen::Vector4d relaxed = body::rest_pose().segment<4>(first);
     pose.segment<4>(first) = fit_arm(
         model, pose, first,
         [&](const body::State& s) {
@@ -409,7 +420,13 @@ body::State fit_start_arms(const PoseLikelihood& likelihood, const InitialDensit
                *blob)
                   .norm() /
               sigma_hand_px;
-          return 0.5 * m * m - log_p;
+          // A weak pull towards the relaxed arm decides between arms the
+          // image tells apart barely: an upper arm hanging or raised towards
+          // the camera, twisted or not, bent or not, can put the hand on the
+          // same blob. Raising it sideways (psi) the image shows: that is free.
+          Eigen::Vector4d pull = (s.segment<4>(first) - relaxed).cwiseQuotient(b4);
+          pull[2] = 0.0;  // psi
+          return 0.5 * m * m - log_p + relaxed_pull * pull.squaredNorm();
         },
         grid, 150, seed);
   }
@@ -423,7 +440,8 @@ body::State fit_start_pose(const PoseLikelihood& likelihood, const InitialDensit
   require(density.found, "density", "holds no face");
   const double fw = density.face.box.width;
   const body::State torso = fit_start_torso(likelihood, density, options);
-  return fit_start_arms(likelihood, density, torso, options.sigma_hand * fw, options.seed);
+  return fit_start_arms(likelihood, density, torso, options.sigma_hand * fw, options.relaxed_pull,
+                        options.seed);
 }
 
 }  // namespace vitruvian::pose

@@ -64,6 +64,19 @@ struct AutoInitOptions {
   /// between shirt and background above the shoulders is the body's clearest
   /// measure of its own size and height.
   int shoulder_line_points = 10;
+  /// Weight of the pull towards the relaxed (hanging) arm in the start fit's
+  /// arm stage: the energy gains this times the squared distance of the
+  /// shoulder's forward raise (phi) and twist (theta) and of the elbow from
+  /// the rest pose, in bandwidths (>= 0; 0: the image and the hand alone).
+  /// An upper arm hanging beside the torso and one raised towards the camera
+  /// put the hand on the same blob and differ in the image only by a sleeve
+  /// against a shirt; people at rest hang their arms. Raising an arm sideways
+  /// (psi) the image shows, so that is free. 0.05 costs a fully raised arm a
+  /// few units of log likelihood: a tie-breaker that clear image evidence
+  /// overrules. On the two real dev clips over three seeds each, 0.05 gave
+  /// the lowest and steadiest arm errors of 0 to 0.1; below 0.05 a signer's
+  /// elbow held out flips inside.
+  double relaxed_pull = 0.05;
   std::uint64_t seed = 1;
   void check() const;
 };

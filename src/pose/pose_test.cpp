@@ -5,6 +5,8 @@
 #include <opencv2/imgproc.hpp>
 
 #include "body/kinematics.hpp"
+#include "body/projection.hpp"
+#include "body/validity.hpp"
 #include "evaluation/pose_errors.hpp"
 #include "optim/parallel.hpp"
 #include "pose/mode_refinement.hpp"
@@ -352,6 +354,82 @@ TEST(ModeRefinement, SkinBlobStartsRecoverALostArm) {
   EXPECT_EQ(side_by_side.pose, recovered.pose);
   EXPECT_EQ(side_by_side.log_likelihood, recovered.log_likelihood);
   EXPECT_EQ(side_by_side.evaluations, recovered.evaluations);
+}
+
+/// A skin mask holding the given limbs of `pose`, filled.
+cv::Mat limb_mask(const body::BodyModel& model, const body::Camera& camera,
+                  const body::State& pose, std::initializer_list<body::LimbId> limbs) {
+  cv::Mat mask(camera.height, camera.width, CV_8U, cv::Scalar(0));
+  const auto polys = body::project_limbs(model, body::forward_kinematics(model, pose), camera);
+  for (body::LimbId l : limbs) {
+    const auto& c = polys[static_cast<std::size_t>(l)].corners;
+    std::vector<cv::Point> ring;
+    for (int i : {0, 1, 3, 2}) ring.emplace_back(int(std::lround(c[i].x())), int(std::lround(c[i].y())));
+    cv::fillConvexPoly(mask, ring, cv::Scalar(1));
+  }
+  return mask;
+}
+
+TEST(Recovery, TheHandOfABareForearmIsItsEndAwayFromTheShoulder) {
+  // A short-sleeved arm hangs: its forearm and hand are one skin blob whose
+  // centre lies halfway down the forearm. The estimate holds the forearm
+  // towards the camera, its hand just there, so the blob's centre seems
+  // explained; its end is not.
+  const auto model = body::BodyModel::generic_adult();
+  const auto camera = body::Camera::from_fov(640, 480, 58);
+  const body::State truth = body::rest_pose();
+  const auto px = [&](const body::State& s, body::LimbId l, const Eigen::Vector3d& p) {
+    return camera.project(body::forward_kinematics(model, s).to_world(l, p));
+  };
+  const Eigen::Vector2d mid_forearm =
+      0.5 * (px(truth, body::LimbId::kLowerArmRight, {0, 0, 0}) +
+             px(truth, body::LimbId::kHandRight, {0, 0, 0}));
+  body::State estimate = truth;  // the elbow bent until the hand covers the blob's middle
+  double best = 1e9;
+  for (double phi = -1.6; phi <= 1.6; phi += 0.02)
+    for (double elbow = -2.0; elbow <= 2.0; elbow += 0.05) {
+      body::State s = truth;
+      s[d::kShoulderRightPhi] = phi, s[d::kElbowRight] = elbow;
+      const double miss = (px(s, body::LimbId::kHandRight, {0, 80, 0}) - mid_forearm).norm();
+      if (body::is_valid(model, s) && miss < best) best = miss, estimate = s;
+    }
+  const cv::Mat mask =
+      limb_mask(model, camera, truth, {body::LimbId::kLowerArmRight, body::LimbId::kHandRight});
+  const auto blobs = skin_blobs(mask, 10);
+  ASSERT_EQ(blobs.size(), 1u);
+  const Eigen::Vector2d hand_now = px(estimate, body::LimbId::kHandRight, {0, 80, 0});
+  const Eigen::Vector2d true_hand = px(truth, body::LimbId::kHandRight, {0, 80, 0});
+  const double hand_len = (px(truth, body::LimbId::kHandRight, {0, 180, 0}) -
+                           px(truth, body::LimbId::kHandRight, {0, 0, 0})).norm();
+  // The scene: the blob's centre within the radius that counts as explained.
+  ASSERT_LT((blobs[0].center - hand_now).norm(), SkinRecoveryOptions{}.explained_hands * hand_len);
+  const Eigen::Vector2d shoulder = px(truth, body::LimbId::kUpperArmRight, {0, 0, 0});
+  EXPECT_LT((blobs[0].tip(shoulder, hand_len) - true_hand).norm(), 0.35 * hand_len);
+  const auto drifts = skin_recovery_drifts(model, camera, blobs, estimate);
+  ASSERT_FALSE(drifts.empty());
+  const body::State moved = estimate + drifts[0];
+  EXPECT_LT((px(moved, body::LimbId::kHandRight, {0, 80, 0}) - true_hand).norm(), 0.6 * hand_len);
+}
+
+TEST(Recovery, TheNecksSkinIsNoHand) {
+  // Skin below the face (an open collar): no drift pulls a hand across the chest.
+  const auto model = body::BodyModel::generic_adult();
+  const auto camera = body::Camera::from_fov(640, 480, 58);
+  const body::State pose = body::rest_pose();
+  const auto posed = body::forward_kinematics(model, pose);
+  const Eigen::Vector2d neck =
+      0.5 * (camera.project(posed.to_world(body::LimbId::kUpperArmRight, {0, 0, 0})) +
+             camera.project(posed.to_world(body::LimbId::kUpperArmLeft, {0, 0, 0})));
+  const Eigen::Vector2d chin = camera.project(posed.to_world(body::LimbId::kHead, {0, 0, 0}));
+  const Eigen::Vector2d collar = 0.5 * (neck + chin);
+  cv::Mat mask(camera.height, camera.width, CV_8U, cv::Scalar(0));
+  cv::circle(mask, cv::Point(int(collar.x()), int(collar.y())), 6, cv::Scalar(1), -1);
+  EXPECT_TRUE(skin_recovery_drifts(model, camera, mask, pose).empty());
+  // The same blob beside the hip is a hand to recover.
+  mask.setTo(0);
+  const Eigen::Vector2d hip = neck + Eigen::Vector2d(-0.8 * (neck - chin).norm(), 4.0 * (neck - chin).norm());
+  cv::circle(mask, cv::Point(int(hip.x()), int(hip.y())), 6, cv::Scalar(1), -1);
+  EXPECT_FALSE(skin_recovery_drifts(model, camera, mask, pose).empty());
 }
 
 TEST(SkinLearning, PersonalisedModelSeparatesSkinFromBackground) {

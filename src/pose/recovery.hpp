@@ -32,6 +32,16 @@ struct SkinRecoveryOptions {
 struct SkinBlob {
   Eigen::Vector2d center;
   double area = 0.0;  ///< pixels
+  std::vector<Eigen::Vector2f> points;  ///< its pixels
+
+  /// Where a hand reaching out from `from` (its arm's shoulder, in pixels)
+  /// lies in the blob: the mean of the pixels within `length` of the
+  /// farthest one. A bare forearm and its hand are one blob whose centre
+  /// lies halfway along the forearm, where a tracked hand held before the
+  /// elbow would seem to explain it; the hand is the end away from the
+  /// shoulder. For a blob no longer than `length` (a hand alone) this is
+  /// close to its centre.
+  Eigen::Vector2d tip(const Eigen::Vector2d& from, double length) const;
 };
 
 /// Connected skin regions of at least min_area pixels, largest first.
