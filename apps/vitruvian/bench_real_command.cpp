@@ -40,7 +40,9 @@ int run_bench_real(const BenchRealArgs& a) {
     throw OptionError("--reference-only/--automatic-only", "give at most one");
   o.reference_start = !a.automatic_only;
   o.automatic_start = !a.reference_only;
-  o.run.tracker = tracker_options(a.config, a.preset);
+  const pose::TrackerConfig config = tracker_config(a.config, a.preset);
+  o.run.tracker = config.tracker;
+  o.run.automatic = config.automatic;
   if (a.particles) o.run.tracker.particles = *a.particles;
   o.run.tracker.seed = a.seed;
   o.run.tracker.threads = a.threads;

@@ -58,11 +58,11 @@ int run_bench_track(BenchTrackArgs a) {
   o.speed_frames = a.speed_frames;
   o.seed = a.seed;
   o.out_dir = out;
-  o.tracker = tracker_options(a.config, a.preset);
+  o.tracker = tracker_config(a.config, a.preset).tracker;
   o.tracker.threads = a.threads;
   if (a.threads > 0) cv::setNumThreads(a.threads);  // the feature maps' OpenCV threads too
   for (const auto& p : a.presets) {
-    pose::TrackerOptions t = p == "default" ? pose::TrackerOptions{} : tracker_options("", p);
+    pose::TrackerOptions t = p == "default" ? pose::TrackerOptions{} : tracker_config("", p).tracker;
     t.threads = a.threads;
     o.presets[p] = t;
   }

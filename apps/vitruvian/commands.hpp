@@ -11,6 +11,7 @@
 #include "body/model.hpp"
 #include "core/error.hpp"
 #include "pose/tracker.hpp"
+#include "pose/tracker_config.hpp"
 
 namespace vitruvian::app {
 
@@ -40,8 +41,9 @@ int finish_status(int signal, const std::string& ended, const std::string& input
 /// on a tracking command, and --print-config, which prints the resulting
 /// configuration and exits.
 void add_tracker_config_options(CLI::App& cmd, std::string& config, std::string& preset);
-/// The tracker options of a config file, a preset, or the defaults.
-pose::TrackerOptions tracker_options(const std::string& config, const std::string& preset);
+/// The configuration (the tracker's and the automatic start's options) of a
+/// config file, a preset, or the defaults.
+pose::TrackerConfig tracker_config(const std::string& config, const std::string& preset);
 
 /// `vitruvian config`: print a full tracker configuration.
 void register_config(CLI::App& app, Action& action);

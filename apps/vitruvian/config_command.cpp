@@ -34,7 +34,7 @@ void add_tracker_config_options(CLI::App& cmd, std::string& config, std::string&
       ->excludes(c);
 }
 
-pose::TrackerOptions tracker_options(const std::string& config, const std::string& preset) {
+pose::TrackerConfig tracker_config(const std::string& config, const std::string& preset) {
   if (!config.empty()) return pose::load_tracker_config(config);
   if (!preset.empty()) return pose::load_tracker_config(pose::find_preset(preset, preset_dirs()));
   return {};
@@ -50,7 +50,7 @@ void register_config(CLI::App& app, Action& action) {
   add_tracker_config_options(*cmd, args->config, args->preset);
   cmd->callback([&action, args] {
     action = [args] {
-      const auto o = tracker_options(args->config, args->preset);
+      const auto o = tracker_config(args->config, args->preset);
       const std::string from = !args->config.empty()   ? args->config
                                : !args->preset.empty() ? "preset " + args->preset
                                                        : std::string("the built-in defaults");

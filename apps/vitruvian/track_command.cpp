@@ -147,7 +147,9 @@ void check_display(const TrackArgs& a) {
 
 pose::VideoRunOptions run_options(const TrackArgs& a) {
   pose::VideoRunOptions o;
-  o.tracker = tracker_options(a.config, a.preset);
+  const pose::TrackerConfig config = tracker_config(a.config, a.preset);
+  o.tracker = config.tracker;
+  o.automatic = config.automatic;
   if (a.particles) o.tracker.particles = *a.particles;
   if (a.iterations) o.tracker.mean_shift_iterations = *a.iterations;
   o.tracker.threads = a.threads;
@@ -197,7 +199,7 @@ TrackResults open_results(const TrackArgs& a, const pose::VideoRun& run,
                                    a.start_frame,
                                    run.working_size().width,
                                    run.working_size().height};
-  r.poses->write(pose::poses_header(run.model(), run.camera(), o.tracker, info));
+  r.poses->write(pose::poses_header(run.model(), run.camera(), {o.tracker, o.automatic}, info));
   r.bvh.fps = run.fps();
   return r;
 }

@@ -95,7 +95,7 @@ nlohmann::ordered_json run_clip(const Clip& clip, const pose::KeypointSequence& 
                                run.working_size().height};
     io::write_text_file(o.out_dir / (clip.name + (reference_start ? "_reference" : "_automatic") +
                                      ".jsonl"),
-                        pose::poses_header(run.model(), run.camera(), ro.tracker, info).dump() +
+                        pose::poses_header(run.model(), run.camera(), {ro.tracker, ro.automatic}, info).dump() +
                             "\n" + jsonl.str());
   }
   if (o.run.max_frames == 0 && !est.frames.empty() && est.frames.back() > ref.frames.back())

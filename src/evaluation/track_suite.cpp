@@ -147,7 +147,7 @@ nlohmann::ordered_json run_track_suite(const TrackSuiteOptions& o) {
                    {"study_runs", o.study_runs},
                    {"max_frames", o.max_frames},
                    {"seed", o.seed},
-                   {"tracker", nlohmann::json::parse(pose::tracker_config_json(o.tracker))}};
+                   {"tracker", nlohmann::json::parse(pose::tracker_config_json({o.tracker, {}}))}};
   return out;
 }
 

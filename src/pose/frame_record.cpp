@@ -27,7 +27,7 @@ nlohmann::ordered_json stage_times_json(const optim::FilterStageTimes& t) {
 }
 
 nlohmann::ordered_json poses_header(const body::BodyModel& model, const body::Camera& camera,
-                                    const TrackerOptions& options, const PosesHeaderInfo& info) {
+                                    const TrackerConfig& options, const PosesHeaderInfo& info) {
   nlohmann::ordered_json h = {{"type", "poses"},
                               {"fps", info.fps},
                               {"model", model.name},

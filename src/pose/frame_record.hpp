@@ -12,6 +12,7 @@
 #include "body/model.hpp"
 #include "pose/auto_tracker.hpp"
 #include "pose/tracker.hpp"
+#include "pose/tracker_config.hpp"
 
 namespace vitruvian::pose {
 
@@ -27,7 +28,7 @@ struct PosesHeaderInfo {
 
 /// {"type": "poses", "fps", "model", "width", "height", "camera", ..., "options"}.
 nlohmann::ordered_json poses_header(const body::BodyModel& model, const body::Camera& camera,
-                                    const TrackerOptions& options, const PosesHeaderInfo& info);
+                                    const TrackerConfig& options, const PosesHeaderInfo& info);
 
 /// One frame: {"frame", "status"} and, when `tracked` is given, the pose's
 /// record with markers and keypoints projected by `camera` (the input's).

@@ -21,9 +21,49 @@ struct Field {
   std::string doc;
 };
 
+/// The automatic start's keys (pose/auto_tracker.hpp, pose/auto_init.hpp,
+/// imaging/face_detection.hpp), named as their checks name them.
+void add_automatic_fields(std::vector<Field>& f, AutoTrackerOptions& a) {
+  AutoInitOptions& i = a.init;
+  imaging::FaceDetectorOptions& d = i.face;
+  f.insert(f.end(), {
+      {"auto.recovery_interval", &a.recovery_interval,
+       "frames between searches near the tracked head (recovery, Eq. 5.33)"},
+      {"auto.full_search_interval", &a.full_search_interval,
+       "frames between searches of the whole frame while tracking"},
+      {"auto.lost_after", &a.lost_after, "frames without face or head skin until lost"},
+      {"auto.min_head_skin", &a.min_head_skin, "skin share of the head region that holds it"},
+      {"auto.confirm_frames", &a.confirm_frames, "frames within which a small face is confirmed"},
+      {"auto.search_after_lost", &a.search_after_lost, "lost frames until the whole frame is searched"},
+      {"auto.restart_distance", &a.restart_distance,
+       "face widths from the head at which another face restarts the track"},
+      {"init.face_width_mm", &i.face_width_mm, "width of the cascade's face box on the model, mm"},
+      {"init.sigma_face", &i.sigma_face, "sigma_H of Eq. 5.31, face widths"},
+      {"init.sigma_hand", &i.sigma_hand, "sigma of the hands in Eq. 5.31, face widths"},
+      {"init.sigma_size", &i.sigma_size, "spread of the face's size (the distance), face widths"},
+      {"init.particles", &i.particles, "particles of the reduced-space search (5.5.3)"},
+      {"init.steps", &i.steps, "kernel-particle-filter steps of that search"},
+      {"init.min_hand_area", &i.min_hand_area, "smallest hand blob, face areas"},
+      {"init.max_hand_area", &i.max_hand_area, "largest hand blob, face areas"},
+      {"init.max_hand_distance", &i.max_hand_distance, "farthest hand blob, face heights"},
+      {"init.hand_skin_spread", &i.hand_skin_spread, "widening of the face's skin model for hands, rg"},
+      {"init.search_size", &i.search_size, "longer side up to which faces are searched, px"},
+      {"init.shoulder_line_points", &i.shoulder_line_points, "shoulder-line edge points of the start fit"},
+      {"init.relaxed_pull", &i.relaxed_pull, "start fit's pull towards hanging arms (0: off)"},
+      {"face.min_face_px", &d.min_face_px, "smallest face searched, px"},
+      {"face.max_face", &d.max_face, "largest face, share of the shorter side"},
+      {"face.min_skin_share", &d.min_skin_share, "skin share that trusts a small face"},
+      {"face.scale_factor", &d.scale_factor, "cascade pyramid step"},
+      {"face.min_neighbors", &d.min_neighbors, "overlapping detections a face needs"},
+      {"face.eye_min_face_px", &d.eye_min_face_px, "faces this wide are confirmed by eyes, px"},
+  });
+}
+
 /// The one table of configurable options: the parser, the writer and the
 /// documentation all read it.
-std::vector<Field> fields(TrackerOptions& o) {
+std::vector<Field> fields(TrackerConfig& config) {
+  TrackerOptions& o = config.tracker;
+
   std::vector<Field> f = {
       {"filter.particles", &o.particles, "particles of the kernel particle filter"},
       {"filter.mean_shift_iterations", &o.mean_shift_iterations,
@@ -119,6 +159,7 @@ std::vector<Field> fields(TrackerOptions& o) {
                "border band for the colour constancy, share of width and height"});
   f.push_back({"features.constancy_max_gain", &o.constancy.max_gain,
                "largest colour-constancy gain per channel"});
+  add_automatic_fields(f, config.automatic);
   return f;
 }
 
@@ -144,10 +185,10 @@ std::string number_text(double v) {
 
 }  // namespace
 
-TrackerOptions parse_tracker_config(std::string_view text, const std::string& origin,
-                                    const TrackerOptions& base) {
+TrackerConfig parse_tracker_config(std::string_view text, const std::string& origin,
+                                   const TrackerConfig& base) {
   const toml::table root = io::parse_toml(text, origin);
-  TrackerOptions o = base;
+  TrackerConfig o = base;
   auto table = fields(o);
   walk(root, "", [&](const std::string& key, const toml::node& node) {
     auto it =
@@ -160,20 +201,21 @@ TrackerOptions parse_tracker_config(std::string_view text, const std::string& or
     io::assign_toml(node, it->value, origin, key);
   });
   try {
-    o.check();
+    o.tracker.check();
+    o.automatic.check();
   } catch (const OptionError& e) {
     io::throw_as_config_error(e, origin);
   }
   return o;
 }
 
-TrackerOptions load_tracker_config(const std::filesystem::path& path, const TrackerOptions& base) {
+TrackerConfig load_tracker_config(const std::filesystem::path& path, const TrackerConfig& base) {
   return parse_tracker_config(io::read_text_file(path, io::kMaxConfigFileBytes), path.string(),
                               base);
 }
 
-std::string format_tracker_config(const TrackerOptions& options, std::string_view title) {
-  TrackerOptions o = options;
+std::string format_tracker_config(const TrackerConfig& config, std::string_view title) {
+  TrackerConfig o = config;
   std::ostringstream s;
   if (!title.empty()) s << "# " << title << "\n";
   s << "# Vitruvian tracker configuration (vitruvian track --config FILE). Keys left out keep\n"
@@ -201,8 +243,8 @@ std::string format_tracker_config(const TrackerOptions& options, std::string_vie
   return s.str();
 }
 
-std::string tracker_config_json(const TrackerOptions& options) {
-  const toml::table t = toml::parse(format_tracker_config(options));
+std::string tracker_config_json(const TrackerConfig& config) {
+  const toml::table t = toml::parse(format_tracker_config(config));
   std::ostringstream s;
   s << toml::json_formatter{t};
   return s.str();
