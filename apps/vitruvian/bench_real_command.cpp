@@ -30,8 +30,9 @@ int run_bench_real(const BenchRealArgs& a) {
   } else {
     const std::string data = find_data_dir(a.data);
     if (data.empty() || !std::filesystem::is_directory(std::filesystem::path(data) / "video")) {
-      std::printf("bench real: skipped, no clips (give --clips DIR, or --data / VITRUVIAN_DATA "
-                  "with a video/ folder)\n");
+      std::printf(
+          "bench real: skipped, no clips (give --clips DIR, or --data / VITRUVIAN_DATA "
+          "with a video/ folder)\n");
       return 0;
     }
     o.clips_dir = std::filesystem::path(data) / "video";
@@ -72,8 +73,9 @@ int run_bench_real(const BenchRealArgs& a) {
 void register_bench_real(CLI::App& bench, Action& action) {
   auto args = std::make_shared<BenchRealArgs>();
   auto* cmd = bench.add_subcommand(
-      "real", "The pose tracker on real clips against reference 2D keypoints (started from the "
-              "reference, and automatically)");
+      "real",
+      "The pose tracker on real clips against reference 2D keypoints (started from the "
+      "reference, and automatically)");
   cmd->add_option("--clips", args->clips,
                   "Folder of clip folders (one video and its reference.jsonl each); default: "
                   "the data folder's video/");
@@ -93,7 +95,8 @@ void register_bench_real(CLI::App& bench, Action& action) {
   cmd->add_option("--seed", args->seed, "Seed")->capture_default_str();
   cmd->add_option("--out", args->out, "Folder for bench-real.json and every run's poses")
       ->capture_default_str();
-  cmd->add_flag("--reference-only", args->reference_only, "Only the runs started from the reference");
+  cmd->add_flag("--reference-only", args->reference_only,
+                "Only the runs started from the reference");
   cmd->add_flag("--automatic-only", args->automatic_only, "Only the automatic starts");
   cmd->add_flag("--json", args->json, "Print one JSON object instead of the table");
   cmd->add_flag("--no-progress", args->no_progress, "No progress lines on stderr");

@@ -62,7 +62,8 @@ int run_bench_track(BenchTrackArgs a) {
   o.tracker.threads = a.threads;
   if (a.threads > 0) cv::setNumThreads(a.threads);  // the feature maps' OpenCV threads too
   for (const auto& p : a.presets) {
-    pose::TrackerOptions t = p == "default" ? pose::TrackerOptions{} : tracker_config("", p).tracker;
+    pose::TrackerOptions t =
+        p == "default" ? pose::TrackerOptions{} : tracker_config("", p).tracker;
     t.threads = a.threads;
     o.presets[p] = t;
   }

@@ -37,7 +37,8 @@ std::vector<Clip> find_clips(const fs::path& dir) {
       throw FileError(e.path().string(), "a clip folder needs one video and its reference.jsonl");
     clips.push_back(c);
   }
-  std::sort(clips.begin(), clips.end(), [](const Clip& a, const Clip& b) { return a.name < b.name; });
+  std::sort(clips.begin(), clips.end(),
+            [](const Clip& a, const Clip& b) { return a.name < b.name; });
   if (clips.empty()) throw FileError(dir.string(), "holds no clip folder");
   return clips;
 }
@@ -88,21 +89,25 @@ nlohmann::ordered_json run_clip(const Clip& clip, const pose::KeypointSequence& 
     return true;
   });
   if (!o.out_dir.empty()) {
-    pose::PosesHeaderInfo info{clip.video.string(), run.fps(), ro.tracker.seed, "bench real",
-                               reference_start ? "keypoints " + clip.reference.string()
-                                               : "automatic",
-                               ro.start_frame, run.working_size().width,
-                               run.working_size().height};
-    io::write_text_file(o.out_dir / (clip.name + (reference_start ? "_reference" : "_automatic") +
-                                     ".jsonl"),
-                        pose::poses_header(run.model(), run.camera(), {ro.tracker, ro.automatic}, info).dump() +
-                            "\n" + jsonl.str());
+    pose::PosesHeaderInfo info{
+        clip.video.string(),
+        run.fps(),
+        ro.tracker.seed,
+        "bench real",
+        reference_start ? "keypoints " + clip.reference.string() : "automatic",
+        ro.start_frame,
+        run.working_size().width,
+        run.working_size().height};
+    io::write_text_file(
+        o.out_dir / (clip.name + (reference_start ? "_reference" : "_automatic") + ".jsonl"),
+        pose::poses_header(run.model(), run.camera(), {ro.tracker, ro.automatic}, info).dump() +
+            "\n" + jsonl.str());
   }
   if (o.run.max_frames == 0 && !est.frames.empty() && est.frames.back() > ref.frames.back())
-    throw FileError(clip.reference.string(),
-                    "ends at frame " + std::to_string(ref.frames.back()) + ", the video " +
-                        clip.video.string() + " goes on to frame " +
-                        std::to_string(est.frames.back()));
+    throw FileError(clip.reference.string(), "ends at frame " + std::to_string(ref.frames.back()) +
+                                                 ", the video " + clip.video.string() +
+                                                 " goes on to frame " +
+                                                 std::to_string(est.frames.back()));
   KeypointErrorOptions eo = o.errors;
   // Scored from the start (reference) or from the first lock on (automatic:
   // the frames before it are counted in frames_to_lock).
@@ -113,8 +118,9 @@ nlohmann::ordered_json run_clip(const Clip& clip, const pose::KeypointSequence& 
   for (int k = 0; k < kKeypointJointCount; ++k)
     j["per_joint_sw"][keypoint_joint_name(k)] = finite(e.mean_sw[k]);
   j["first_lock"] = sum.first_lock;
-  j["frames_to_lock"] = sum.first_lock >= 0 ? nlohmann::ordered_json(sum.first_lock - ro.start_frame)
-                                            : nlohmann::ordered_json(nullptr);
+  j["frames_to_lock"] = sum.first_lock >= 0
+                            ? nlohmann::ordered_json(sum.first_lock - ro.start_frame)
+                            : nlohmann::ordered_json(nullptr);
   j["frames"] = sum.frames;
   j["tracking"] = sum.tracking;
   j["searching"] = sum.searching;
@@ -176,8 +182,9 @@ std::string summarize_real_suite(const nlohmann::ordered_json& r) {
       const auto& m = c[mode];
       std::snprintf(line, sizeof line, "  %-14s %-10s %7.3f %6.1f%% %8s %6.1f %8.1f %7.1f\n",
                     name.c_str(), mode, num(m, "arms_sw"), 100 * num(m, "share_arms_under"),
-                    m["frames_to_lock"].is_null() ? "never"
-                                                  : std::to_string(m["frames_to_lock"].get<int>()).c_str(),
+                    m["frames_to_lock"].is_null()
+                        ? "never"
+                        : std::to_string(m["frames_to_lock"].get<int>()).c_str(),
                     num(m, "fit_rms_px"), num(m, "ms_per_tracked_frame"), num(m, "fps"));
       s << line;
     }

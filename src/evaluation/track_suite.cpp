@@ -1,7 +1,5 @@
 #include "evaluation/track_suite.hpp"
 
-#include "pose/frame_record.hpp"
-
 #include <cmath>
 #include <cstdio>
 #include <opencv2/imgcodecs.hpp>
@@ -9,10 +7,11 @@
 
 #include "core/check_option.hpp"
 #include "core/error.hpp"
+#include "evaluation/detail/statistics.hpp"
 #include "evaluation/ground_truth.hpp"
 #include "evaluation/pose_errors.hpp"
-#include "evaluation/detail/statistics.hpp"
 #include "io/line_plot.hpp"
+#include "pose/frame_record.hpp"
 #include "pose/tracker_config.hpp"
 
 namespace vitruvian::evaluation {

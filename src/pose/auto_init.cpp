@@ -80,9 +80,8 @@ std::vector<imaging::Face> AutoInitializer::faces(const cv::Mat& frame, const cv
   // frame px -> original px, and original px -> searched px (never below the frame's scale).
   const double fx = double(src.cols) / frame.cols, fy = double(src.rows) / frame.rows;
   const int longer = std::max(src.cols, src.rows);
-  const double k = std::max(longer > options_.search_size ? double(options_.search_size) / longer
-                                                          : 1.0,
-                            1.0 / fx);
+  const double k = std::max(
+      longer > options_.search_size ? double(options_.search_size) / longer : 1.0, 1.0 / fx);
   const cv::Rect whole(0, 0, src.cols, src.rows);
   const cv::Rect region =
       roi.area() > 0 ? cv::Rect(int(std::floor(roi.x * fx)), int(std::floor(roi.y * fy)),
@@ -179,8 +178,9 @@ body::State rest_at_face(const body::BodyModel& model, const body::Camera& camer
   body::State rest = body::rest_pose(camera.fx() * face_width_mm * head_scale / box.width, 0);
   const auto posed = body::forward_kinematics(model, rest);
   const Eigen::Vector3d fp = posed.to_world(LimbId::kHead, AutoInitializer::face_point());
-  const Eigen::Vector3d ray = camera.intrinsics.inverse() *
-                              Eigen::Vector3d(box.x + 0.5 * box.width, box.y + 0.5 * box.height, 1.0);
+  const Eigen::Vector3d ray =
+      camera.intrinsics.inverse() *
+      Eigen::Vector3d(box.x + 0.5 * box.width, box.y + 0.5 * box.height, 1.0);
   const Eigen::Vector3d cam = ray / ray.z() * camera.to_camera(fp).z();
   const Eigen::Vector3d world = camera.rotation.transpose() * (cam - camera.translation);
   rest.segment<3>(d::kTorsoX) += world - fp;
@@ -308,8 +308,7 @@ void bend_arms_to_hands(const body::BodyModel& model, const body::Camera& camera
     const Eigen::Vector2d blob = *found_blob;
     const int first = arm == 0 ? d::kShoulderRightPhi : d::kShoulderLeftPhi;
     const auto miss = [&](const body::State& s) {
-      return (camera.project(body::forward_kinematics(model, s).to_world(hand, kHandCentre)) -
-              blob)
+      return (camera.project(body::forward_kinematics(model, s).to_world(hand, kHandCentre)) - blob)
           .norm();
     };
     if (miss(out.best) < s_hand) continue;  // the elevation reached it

@@ -11,8 +11,8 @@
 // when both hands are found, 3 (the position, arms hanging) otherwise.
 #pragma once
 
-#include <optional>
 #include <opencv2/core.hpp>
+#include <optional>
 
 #include "body/camera.hpp"
 #include "body/model.hpp"
@@ -89,7 +89,7 @@ struct InitialDensity {
   int dofs = 0;                                          ///< 5 with both hands, else 3
   optim::StateMatrix states;                             ///< full 14-D poses
   Eigen::VectorXd weights;                               ///< normalised
-  body::State best;  ///< the dominant mode: the start pose
+  body::State best;                                      ///< the dominant mode: the start pose
   /// The skin model learned from the face container (for the hands; the
   /// tracker learns its own from the start pose's head and hands).
   imaging::SkinModel skin;

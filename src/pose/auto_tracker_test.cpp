@@ -39,7 +39,8 @@ cv::Mat render(const body::State& pose, const body::Camera& camera, bool person 
   const int first = synth::add_figure_materials(subject, "", mats);
   const auto model = subject.model();
   if (person)
-    for (auto& m : synth::figure_meshes(subject, model, body::forward_kinematics(model, pose), first))
+    for (auto& m :
+         synth::figure_meshes(subject, model, body::forward_kinematics(model, pose), first))
       meshes.push_back(m);
   synth::Renderer r(camera.width, camera.height, 2);
   return r.render(meshes, mats, camera, synth::Lighting{}).color;
@@ -81,12 +82,12 @@ TEST(AutoInit, StartsOnARenderedFrontalPersonFromFaceAndHands) {
   ASSERT_TRUE(dens.hand_right && dens.hand_left);
   const auto t = body::forward_kinematics(model, truth);
   // The hands found lie on the rendered hands (the person's right on the image's left).
-  EXPECT_LT((*dens.hand_right - camera.project(t.to_world(body::LimbId::kHandRight, {0, 80, 0})))
-                .norm(),
-            12.0);
-  EXPECT_LT((*dens.hand_left - camera.project(t.to_world(body::LimbId::kHandLeft, {0, 80, 0})))
-                .norm(),
-            12.0);
+  EXPECT_LT(
+      (*dens.hand_right - camera.project(t.to_world(body::LimbId::kHandRight, {0, 80, 0}))).norm(),
+      12.0);
+  EXPECT_LT(
+      (*dens.hand_left - camera.project(t.to_world(body::LimbId::kHandLeft, {0, 80, 0}))).norm(),
+      12.0);
   // The torso: within 10 cm across the view, 12 % in depth (a face's size
   // sets the depth; the subject is not the generic model's size).
   EXPECT_NEAR(dens.best[d::kTorsoX], truth[d::kTorsoX], 100.0);
@@ -123,7 +124,7 @@ TEST(AutoInit, TheStartFrameFixesTheElbowThatTheHandLeavesOpen) {
   const body::State fitted = fit_start_pose(bare, dens, painted());
   const auto elbow_px = [&](const body::State& s) {
     return camera.project(body::forward_kinematics(model, s).to_world(body::LimbId::kLowerArmRight,
-                                                                        Eigen::Vector3d::Zero()));
+                                                                      Eigen::Vector3d::Zero()));
   };
   const Eigen::Vector2d true_elbow = elbow_px(truth);
   const double before = (elbow_px(dens.best) - true_elbow).norm();

@@ -28,21 +28,21 @@ nlohmann::ordered_json stage_times_json(const optim::FilterStageTimes& t) {
 
 nlohmann::ordered_json poses_header(const body::BodyModel& model, const body::Camera& camera,
                                     const TrackerConfig& options, const PosesHeaderInfo& info) {
-  nlohmann::ordered_json h = {{"type", "poses"},
-                              {"fps", info.fps},
-                              {"model", model.name},
-                              {"model_toml", model.to_toml()},
-                              {"input", info.input},
-                              {"width", camera.width},
-                              {"height", camera.height},
-                              {"focal_px", {camera.fx(), camera.fy()}},
-                              {"principal_point_px",
-                               {camera.intrinsics(0, 2), camera.intrinsics(1, 2)}},
-                              {"working_size", {info.working_width, info.working_height}},
-                              {"start_frame", info.start_frame},
-                              {"init", info.init},
-                              {"seed", info.seed},
-                              {"config", info.config}};
+  nlohmann::ordered_json h = {
+      {"type", "poses"},
+      {"fps", info.fps},
+      {"model", model.name},
+      {"model_toml", model.to_toml()},
+      {"input", info.input},
+      {"width", camera.width},
+      {"height", camera.height},
+      {"focal_px", {camera.fx(), camera.fy()}},
+      {"principal_point_px", {camera.intrinsics(0, 2), camera.intrinsics(1, 2)}},
+      {"working_size", {info.working_width, info.working_height}},
+      {"start_frame", info.start_frame},
+      {"init", info.init},
+      {"seed", info.seed},
+      {"config", info.config}};
   for (int d = 0; d < body::kDofCount; ++d) h["dof_names"].push_back(body::dof_name(d));
   for (int k = 0; k < kCocoKeypointCount; ++k) h["keypoint_names"].push_back(coco_keypoint_name(k));
   h["options"] = nlohmann::json::parse(tracker_config_json(options));
@@ -76,12 +76,10 @@ nlohmann::ordered_json frame_record(int frame, TrackStatus status, const Tracked
                                                          : nlohmann::ordered_json(nullptr);
   j["particles"] = r->particles;
   j["evaluations"] = r->evaluations;
-  j["ms"] = {{"features", r->ms_features},
-             {"recovery", r->ms_recovery},
-             {"filter", r->ms_filter},
-             {"refine", r->ms_refine},
-             {"total", r->ms_total},
-             {"filter_stages", stage_times_json(r->ms_filter_stages)}};
+  j["ms"] = {
+      {"features", r->ms_features}, {"recovery", r->ms_recovery},
+      {"filter", r->ms_filter},     {"refine", r->ms_refine},
+      {"total", r->ms_total},       {"filter_stages", stage_times_json(r->ms_filter_stages)}};
   j["flipped_arms"] = r->flipped_arms;
   j["color_gains"] = {r->color_gains[0], r->color_gains[1], r->color_gains[2]};
   for (int s = 0; s < kMotionStrategyCount; ++s)

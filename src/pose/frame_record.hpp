@@ -17,12 +17,12 @@
 namespace vitruvian::pose {
 
 struct PosesHeaderInfo {
-  std::string input;           ///< the video, folder or camera
-  double fps = 0.0;            ///< the input's frame rate
+  std::string input;  ///< the video, folder or camera
+  double fps = 0.0;   ///< the input's frame rate
   std::uint64_t seed = 1;
-  std::string config;          ///< config file or preset name
-  std::string init;            ///< how the tracker started: "automatic", "keypoints FILE", ...
-  int start_frame = 0;         ///< the input's frames before this were skipped
+  std::string config;   ///< config file or preset name
+  std::string init;     ///< how the tracker started: "automatic", "keypoints FILE", ...
+  int start_frame = 0;  ///< the input's frames before this were skipped
   int working_width = 0, working_height = 0;  ///< the size tracked at
 };
 

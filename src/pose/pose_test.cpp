@@ -233,9 +233,8 @@ TEST(Priors, ArmsBehindTheBodyCostAndInFrontDoNot) {
   behind[d::kShoulderRightPhi] = 1.0;    // the arm swung back
   EXPECT_EQ(log_behind_body_prior(model, body::forward_kinematics(model, forward), 150), 0.0);
   EXPECT_LT(log_behind_body_prior(model, body::forward_kinematics(model, behind), 150), -3.0);
-  EXPECT_NEAR(
-      log_behind_body_prior(model, body::forward_kinematics(model, body::rest_pose()), 150), 0.0,
-      0.05);
+  EXPECT_NEAR(log_behind_body_prior(model, body::forward_kinematics(model, body::rest_pose()), 150),
+              0.0, 0.05);
 }
 
 TEST(ModeRefinement, DepthFlipsProjectLikeThePoseWithAJointAtItsOtherDepth) {
@@ -357,14 +356,15 @@ TEST(ModeRefinement, SkinBlobStartsRecoverALostArm) {
 }
 
 /// A skin mask holding the given limbs of `pose`, filled.
-cv::Mat limb_mask(const body::BodyModel& model, const body::Camera& camera,
-                  const body::State& pose, std::initializer_list<body::LimbId> limbs) {
+cv::Mat limb_mask(const body::BodyModel& model, const body::Camera& camera, const body::State& pose,
+                  std::initializer_list<body::LimbId> limbs) {
   cv::Mat mask(camera.height, camera.width, CV_8U, cv::Scalar(0));
   const auto polys = body::project_limbs(model, body::forward_kinematics(model, pose), camera);
   for (body::LimbId l : limbs) {
     const auto& c = polys[static_cast<std::size_t>(l)].corners;
     std::vector<cv::Point> ring;
-    for (int i : {0, 1, 3, 2}) ring.emplace_back(int(std::lround(c[i].x())), int(std::lround(c[i].y())));
+    for (int i : {0, 1, 3, 2})
+      ring.emplace_back(int(std::lround(c[i].x())), int(std::lround(c[i].y())));
     cv::fillConvexPoly(mask, ring, cv::Scalar(1));
   }
   return mask;
@@ -381,9 +381,8 @@ TEST(Recovery, TheHandOfABareForearmIsItsEndAwayFromTheShoulder) {
   const auto px = [&](const body::State& s, body::LimbId l, const Eigen::Vector3d& p) {
     return camera.project(body::forward_kinematics(model, s).to_world(l, p));
   };
-  const Eigen::Vector2d mid_forearm =
-      0.5 * (px(truth, body::LimbId::kLowerArmRight, {0, 0, 0}) +
-             px(truth, body::LimbId::kHandRight, {0, 0, 0}));
+  const Eigen::Vector2d mid_forearm = 0.5 * (px(truth, body::LimbId::kLowerArmRight, {0, 0, 0}) +
+                                             px(truth, body::LimbId::kHandRight, {0, 0, 0}));
   body::State estimate = truth;  // the elbow bent until the hand covers the blob's middle
   double best = 1e9;
   for (double phi = -1.6; phi <= 1.6; phi += 0.02)
@@ -400,7 +399,8 @@ TEST(Recovery, TheHandOfABareForearmIsItsEndAwayFromTheShoulder) {
   const Eigen::Vector2d hand_now = px(estimate, body::LimbId::kHandRight, {0, 80, 0});
   const Eigen::Vector2d true_hand = px(truth, body::LimbId::kHandRight, {0, 80, 0});
   const double hand_len = (px(truth, body::LimbId::kHandRight, {0, 180, 0}) -
-                           px(truth, body::LimbId::kHandRight, {0, 0, 0})).norm();
+                           px(truth, body::LimbId::kHandRight, {0, 0, 0}))
+                              .norm();
   // The scene: the blob's centre within the radius that counts as explained.
   ASSERT_LT((blobs[0].center - hand_now).norm(), SkinRecoveryOptions{}.explained_hands * hand_len);
   const Eigen::Vector2d shoulder = px(truth, body::LimbId::kUpperArmRight, {0, 0, 0});
@@ -427,7 +427,8 @@ TEST(Recovery, TheNecksSkinIsNoHand) {
   EXPECT_TRUE(skin_recovery_drifts(model, camera, mask, pose).empty());
   // The same blob beside the hip is a hand to recover.
   mask.setTo(0);
-  const Eigen::Vector2d hip = neck + Eigen::Vector2d(-0.8 * (neck - chin).norm(), 4.0 * (neck - chin).norm());
+  const Eigen::Vector2d hip =
+      neck + Eigen::Vector2d(-0.8 * (neck - chin).norm(), 4.0 * (neck - chin).norm());
   cv::circle(mask, cv::Point(int(hip.x()), int(hip.y())), 6, cv::Scalar(1), -1);
   EXPECT_FALSE(skin_recovery_drifts(model, camera, mask, pose).empty());
 }
@@ -540,9 +541,15 @@ namespace vitruvian::pose {
 namespace {
 
 TEST(TrackedFrame, PrintsItself) {
-  const TrackedFrame t{.pose = body::State::Zero(), .log_likelihood = -812.25, .evaluations = 2512,
-                       .particles = 1000, .ms_features = 5, .ms_filter = 30, .ms_refine = 6,
-                       .ms_total = 41.2, .ms_filter_stages = {},
+  const TrackedFrame t{.pose = body::State::Zero(),
+                       .log_likelihood = -812.25,
+                       .evaluations = 2512,
+                       .particles = 1000,
+                       .ms_features = 5,
+                       .ms_filter = 30,
+                       .ms_refine = 6,
+                       .ms_total = 41.2,
+                       .ms_filter_stages = {},
                        .motion_shares = {0.4, 0.3, 0.2, 0.1}};
   EXPECT_EQ(t.brief_report(),
             "log L -812.25, 1000 particles, 2512 evaluations, 41.2 ms (features 5.0, recovery "

@@ -1,7 +1,6 @@
 #include "pose/recovery.hpp"
 
 #include <algorithm>
-
 #include <opencv2/imgproc.hpp>
 
 #include "body/kinematics.hpp"
@@ -110,7 +109,8 @@ std::vector<Eigen::VectorXd> skin_recovery_drifts(const body::BodyModel& model,
   const double neck_radius = std::max(0.25 * (shoulder_px[0] - shoulder_px[1]).norm(), radius);
   const auto on_face_or_neck = [&](const Eigen::Vector2d& p) {
     const Eigen::Vector2d axis = neck - head;
-    const double t = std::clamp((p - head).dot(axis) / std::max(axis.squaredNorm(), 1e-9), 0.0, 1.0);
+    const double t =
+        std::clamp((p - head).dot(axis) / std::max(axis.squaredNorm(), 1e-9), 0.0, 1.0);
     return (p - (head + t * axis)).norm() < neck_radius;
   };
   for (const SkinBlob& blob : blobs) {
@@ -139,8 +139,8 @@ std::vector<Eigen::VectorXd> skin_recovery_drifts(const body::BodyModel& model,
                b.segment<4>(arm.first_dof).array())
                   .square()
                   .sum();
-          out[r] = p.hasNaN() ? 1e12
-                              : (p - target).squaredNorm() / (radius * radius) + 0.01 * prior;
+          out[r] =
+              p.hasNaN() ? 1e12 : (p - target).squaredNorm() / (radius * radius) + 0.01 * prior;
         }
       };
       optim::NelderMeadOptions nm;

@@ -31,7 +31,7 @@ struct SkinRecoveryOptions {
 
 struct SkinBlob {
   Eigen::Vector2d center;
-  double area = 0.0;  ///< pixels
+  double area = 0.0;                    ///< pixels
   std::vector<Eigen::Vector2f> points;  ///< its pixels
 
   /// Where a hand reaching out from `from` (its arm's shoulder, in pixels)

@@ -53,8 +53,8 @@ TEST(TrackerConfig, KeysLeftOutKeepTheBase) {
   TrackerConfig base;
   base.tracker.particles = 123;
   base.automatic.init.hand_skin_spread = 0.02;
-  const auto o =
-      parse_tracker_config("[filter]\nmean_shift_iterations = 1\n[init]\nsteps = 4\n", "t.toml", base);
+  const auto o = parse_tracker_config("[filter]\nmean_shift_iterations = 1\n[init]\nsteps = 4\n",
+                                      "t.toml", base);
   EXPECT_EQ(o.tracker.particles, 123);
   EXPECT_EQ(o.tracker.mean_shift_iterations, 1);
   EXPECT_EQ(o.automatic.init.hand_skin_spread, 0.02);
