@@ -8,6 +8,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <random>
+#include <sstream>
 
 #include "core/error.hpp"
 #include "depth/block_matcher.hpp"
@@ -18,6 +19,7 @@
 #include "depth/spacetime.hpp"
 #include "depth/stereo_rig.hpp"
 #include "depth/tof.hpp"
+#include "io/lzf_testing.hpp"
 
 namespace vd = vitruvian::depth;
 namespace fs = std::filesystem;
@@ -355,6 +357,58 @@ TEST(PointCloud, PlyAndPcdRoundTripsAndTruncation) {
   EXPECT_THROW(vd::read_cloud(dir / "a.pcd"), vitruvian::FileError);
 }
 
+// PCL's binary_compressed: the fields column by column in one LZF block (PCL
+// leaves the padding fields "_" out of it); read against its ASCII twin.
+TEST(PointCloud, CompressedPcdReadsTheSamePointsAsItsAsciiTwin) {
+  const fs::path dir = temp_dir("compressed");
+  const std::string fields =
+      "FIELDS x y z _ vx vy vz rgb intensity\nSIZE 4 4 8 1 4 4 4 4 2\n"
+      "TYPE F F F U F F F U I\nCOUNT 1 1 1 4 1 1 1 1 2\n";
+  const int n = 60;
+  std::ostringstream ascii;
+  std::string x, y, z, vx, vy, vz, rgb, intensity;  // the columns
+  const auto put = [](std::string& column, auto value) {
+    column.append(reinterpret_cast<const char*>(&value), sizeof value);
+  };
+  for (int i = 0; i < n; ++i) {
+    // Every seventh point unmeasured (NaN x), every fifth without a velocity.
+    const float xi = i % 7 == 3 ? std::nanf("") : 0.25f * static_cast<float>(i % 11);
+    const float yi = -0.5f * static_cast<float>(i / 4), vxi = i % 5 == 1 ? std::nanf("") : 0.125f;
+    const double zi = 2.5;
+    const std::uint32_t c = 0x00ff8040u + static_cast<std::uint32_t>(i / 10);
+    const std::int16_t a = static_cast<std::int16_t>(i * 3), b = -7;
+    put(x, xi), put(y, yi), put(z, zi), put(vx, vxi), put(vy, -1.0f), put(vz, 0.75f);
+    put(rgb, c), put(intensity, a), put(intensity, b);
+    ascii << xi << ' ' << yi << ' ' << zi << " 0 0 0 0 " << vxi << " -1 0.75 " << c << ' ' << a
+          << ' ' << b << '\n';
+  }
+  const std::string columns = x + y + z + vx + vy + vz + rgb + intensity;
+  const std::string block = vitruvian::testing::lzf_compress(columns);
+  const std::string header = "VERSION 0.7\n" + fields + "WIDTH " + std::to_string(n) +
+                             "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " + std::to_string(n);
+  std::ofstream(dir / "a.pcd") << header << "\nDATA ascii\n" << ascii.str();
+  {
+    std::ofstream out(dir / "c.pcd", std::ios::binary);
+    const std::uint32_t sizes[2] = {static_cast<std::uint32_t>(block.size()),
+                                    static_cast<std::uint32_t>(columns.size())};
+    out << header << "\nDATA binary_compressed\n";
+    out.write(reinterpret_cast<const char*>(sizes), sizeof sizes);
+    out << block;
+  }
+  ASSERT_LT(block.size() * 2, columns.size());  // back references, not only literals
+  const auto a = vd::read_cloud(dir / "a.pcd"), c = vd::read_cloud(dir / "c.pcd");
+  ASSERT_EQ(a.size(), static_cast<std::size_t>(n - 9));  // 9 of 60 have i % 7 == 3
+  ASSERT_EQ(c.size(), a.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(c[i].position, a[i].position) << i;
+    EXPECT_EQ(c[i].has_velocity, a[i].has_velocity) << i;
+    if (a[i].has_velocity) EXPECT_EQ(c[i].velocity, a[i].velocity) << i;
+  }
+  EXPECT_EQ(a[1].position, Eigen::Vector3d(0.25, 0, 2.5));
+  EXPECT_FALSE(a[1].has_velocity);
+  EXPECT_EQ(a[2].velocity, Eigen::Vector3d(0.125, -1, 0.75));
+}
+
 TEST(PointCloud, VelocityMergeUsesTheEllipsoidNeighbourhood) {
   vd::PointCloud dense{{{0, 0, 5}, Eigen::Vector3d::Zero(), false},
                        {{1, 0, 5}, Eigen::Vector3d::Zero(), false}};
@@ -569,7 +623,8 @@ TEST(StereoRig, RosCameraInfoPairGivesItsRectifiedParameters) {
   const auto info = [&](const std::string& name, double tx) {
     std::ofstream(dir / (name + ".yaml"))
         << "image_width: 640\nimage_height: 480\ncamera_name: " << name
-        << "\ncamera_matrix:\n  rows: 3\n  cols: 3\n  data: [500, 0, 319.5, 0, 500, 239.5, 0, 0, 1]\n"
+        << "\ncamera_matrix:\n  rows: 3\n  cols: 3\n  data: [500, 0, 319.5, 0, 500, 239.5, 0, 0, "
+           "1]\n"
            "distortion_model: plumb_bob\ndistortion_coefficients:\n  rows: 1\n  cols: 5\n"
            "  data: [0, 0, 0, 0, 0]\nrectification_matrix:\n  rows: 3\n  cols: 3\n"
            "  data: [1, 0, 0, 0, 1, 0, 0, 0, 1]\nprojection_matrix:\n  rows: 3\n  cols: 4\n"
@@ -602,10 +657,10 @@ TEST(StereoRig, OakdOverheadCalibration) {
   EXPECT_GT(rig.focal(), 780.0);
   EXPECT_LT(rig.focal(), 830.0);
   // The device's own rectifying rotation of the left camera agrees within 0.3 deg.
-  const cv::Mat device = (cv::Mat_<double>(3, 3) << 0.9999361634254456, -0.011187659576535225,
-                          0.0015693354653194547, 0.011186034418642521, 0.9999368786811829,
-                          0.0010405494831502438, -0.0015808776952326298, -0.0010229283943772316,
-                          0.9999982118606567);
+  const cv::Mat device =
+      (cv::Mat_<double>(3, 3) << 0.9999361634254456, -0.011187659576535225, 0.0015693354653194547,
+       0.011186034418642521, 0.9999368786811829, 0.0010405494831502438, -0.0015808776952326298,
+       -0.0010229283943772316, 0.9999982118606567);
   cv::Mat diff_rv;
   cv::Rodrigues(rig.left_rectification().t() * device, diff_rv);
   EXPECT_LT(cv::norm(diff_rv) * 180.0 / M_PI, 0.3);
@@ -655,9 +710,10 @@ TEST(Ground, SearchPoolsFramesAndSaysWhenNoPlaneIsFound) {
       cloud.push_back({cam_from_world * (Eigen::Vector3d(u(rng), u(rng), 0) - truth.translation),
                        Eigen::Vector3d::Zero(), false});
     for (int i = 0; i < 400; ++i)
-      cloud.push_back({cam_from_world * (Eigen::Vector3d(0.2 * u(rng) + 0.5 * f, 0.2 * u(rng), uh(rng)) -
-                                         truth.translation),
-                       Eigen::Vector3d::Zero(), false});
+      cloud.push_back(
+          {cam_from_world *
+               (Eigen::Vector3d(0.2 * u(rng) + 0.5 * f, 0.2 * u(rng), uh(rng)) - truth.translation),
+           Eigen::Vector3d::Zero(), false});
     e = search.add(cloud);
   }
   ASSERT_TRUE(e);
@@ -685,6 +741,7 @@ TEST(Ground, SearchPoolsFramesAndSaysWhenNoPlaneIsFound) {
     none.add(scatter());
     FAIL() << "no error";
   } catch (const vitruvian::Error& err) {
-    EXPECT_NE(std::string(err.what()).find("in the first 2 frames"), std::string::npos) << err.what();
+    EXPECT_NE(std::string(err.what()).find("in the first 2 frames"), std::string::npos)
+        << err.what();
   }
 }

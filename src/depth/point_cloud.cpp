@@ -12,6 +12,7 @@
 
 #include "core/error.hpp"
 #include "io/atomic_file.hpp"
+#include "io/lzf.hpp"
 
 namespace vitruvian::depth {
 
@@ -23,7 +24,10 @@ struct Field {
   std::string name;
   char type = 'F';  // F float, I signed, U unsigned
   int size = 4;
-  int offset = 0;
+  int count = 1;   // values per point (PCD COUNT)
+  int offset = 0;  // bytes into a binary row
+  int value = 0;   // index of its first value in a point's values
+  int bytes() const { return size * count; }
 };
 
 double read_value(const char* p, const Field& f) {
@@ -68,31 +72,39 @@ double read_value(const char* p, const Field& f) {
 // Builds the cloud from rows of named values.
 struct Layout {
   std::vector<Field> fields;
-  int stride = 0;
-  int index(const std::string& n) const {
-    for (std::size_t i = 0; i < fields.size(); ++i)
-      if (fields[i].name == n) return static_cast<int>(i);
+  int stride = 0;  // bytes of a binary row
+  int values = 0;  // values of a point (ascii: of a row)
+  /// The index of the value of field `n` in a point's values, -1 without one.
+  int value_of(const std::string& n) const {
+    for (const auto& f : fields)
+      if (f.name == n) return f.value;
     return -1;
   }
 };
 
 Point6 make_point(const std::vector<double>& v, const Layout& l) {
   Point6 p;
-  p.position = {v[static_cast<std::size_t>(l.index("x"))],
-                v[static_cast<std::size_t>(l.index("y"))],
-                v[static_cast<std::size_t>(l.index("z"))]};
-  const int vx = l.index("vx"), vy = l.index("vy"), vz = l.index("vz");
+  p.position = {v[static_cast<std::size_t>(l.value_of("x"))],
+                v[static_cast<std::size_t>(l.value_of("y"))],
+                v[static_cast<std::size_t>(l.value_of("z"))]};
+  const int vx = l.value_of("vx"), vy = l.value_of("vy"), vz = l.value_of("vz");
   if (vx >= 0 && vy >= 0 && vz >= 0) {
     p.velocity = {v[static_cast<std::size_t>(vx)], v[static_cast<std::size_t>(vy)],
                   v[static_cast<std::size_t>(vz)]};
-    p.has_velocity = std::isfinite(p.velocity.squaredNorm());
+    p.has_velocity = p.velocity.allFinite();
   }
   return p;
 }
 
+/// x, y and z present, and the fields read (x y z vx vy vz) single values.
 void require_xyz(const Layout& l, const fs::path& path) {
-  if (l.index("x") < 0 || l.index("y") < 0 || l.index("z") < 0)
+  if (l.value_of("x") < 0 || l.value_of("y") < 0 || l.value_of("z") < 0)
     throw FileError(path.string(), "has no x, y and z fields");
+  for (const auto& f : l.fields)
+    if (f.count != 1 && (f.name == "x" || f.name == "y" || f.name == "z" || f.name == "vx" ||
+                         f.name == "vy" || f.name == "vz"))
+      throw FileError(path.string(), "field '" + f.name + "' has COUNT " + std::to_string(f.count) +
+                                         " (a coordinate is one value)");
 }
 
 /// A field's type and size as PCD/PLY may state them: F 4 or 8, I/U 1, 2 or 4.
@@ -152,11 +164,36 @@ void read_ascii_row(std::ifstream& in, std::vector<double>& values, long i, long
                                        " values, expected " + std::to_string(values.size()));
 }
 
+/// Point `i` of the file from its values, kept unless a coordinate is NaN or
+/// infinite (no measurement); FileError for a coordinate or velocity beyond
+/// kMaxCloudCoordinate (a km-wide scene has none, and far larger ones
+/// overflow the float distances and integer voxel keys downstream).
+void keep_point(PointCloud& cloud, const std::vector<double>& values, const Layout& l, long i,
+                const fs::path& path) {
+  Point6 p = make_point(values, l);
+  if (!p.position.allFinite()) return;
+  const bool fast = p.has_velocity && p.velocity.lpNorm<Eigen::Infinity>() > kMaxCloudCoordinate;
+  if (p.position.lpNorm<Eigen::Infinity>() > kMaxCloudCoordinate || fast)
+    throw FileError(path.string(), "point " + std::to_string(i) + " has a " +
+                                       (fast ? "velocity" : "coordinate") +
+                                       " beyond 1e6 in magnitude (metres, metres per second)");
+  cloud.push_back(p);
+}
+
+/// Point `i` from a binary row of `l.stride` bytes.
+void add_binary_row(PointCloud& cloud, const char* row, const Layout& l,
+                    std::vector<double>& values, long i, const fs::path& path) {
+  for (const auto& f : l.fields)
+    for (int k = 0; k < f.count; ++k)
+      values[static_cast<std::size_t>(f.value + k)] = read_value(row + f.offset + k * f.size, f);
+  keep_point(cloud, values, l, i, path);
+}
+
 PointCloud read_body(std::ifstream& in, const Layout& l, long count, bool binary,
                      const fs::path& path) {
   PointCloud cloud;
   cloud.reserve(static_cast<std::size_t>(count));
-  std::vector<double> values(l.fields.size());
+  std::vector<double> values(static_cast<std::size_t>(l.values));
   std::vector<char> row(static_cast<std::size_t>(l.stride));
   for (long i = 0; i < count; ++i) {
     if (binary) {
@@ -164,13 +201,89 @@ PointCloud read_body(std::ifstream& in, const Layout& l, long count, bool binary
       if (!in)
         throw FileError(path.string(), "is truncated: " + std::to_string(i) + " of " +
                                            std::to_string(count) + " points");
-      for (std::size_t f = 0; f < l.fields.size(); ++f)
-        values[f] = read_value(row.data() + l.fields[f].offset, l.fields[f]);
+      add_binary_row(cloud, row.data(), l, values, i, path);
     } else {
       read_ascii_row(in, values, i, count, path);
+      keep_point(cloud, values, l, i, path);
     }
-    Point6 p = make_point(values, l);
-    if (std::isfinite(p.position.squaredNorm())) cloud.push_back(p);  // NaN marks no measurement
+  }
+  return cloud;
+}
+
+/// The fields of PCL's binary_compressed layout: all but the padding fields
+/// named "_", which PCL leaves out of the compressed block.
+std::vector<const Field*> compressed_fields(const Layout& l) {
+  std::vector<const Field*> out;
+  for (const auto& f : l.fields)
+    if (f.name != "_") out.push_back(&f);
+  return out;
+}
+
+/// The uncompressed size a binary_compressed block claims, checked against
+/// the header's `points` and the bounds; `compressed` its stored size.
+std::size_t check_compressed_sizes(std::uint32_t compressed, std::uint32_t claimed,
+                                   std::uintmax_t held, long points, std::uintmax_t point_bytes,
+                                   const fs::path& path) {
+  const std::string p = path.string();
+  if (compressed > held)
+    throw FileError(p, "is truncated: its binary_compressed block claims " +
+                           std::to_string(compressed) + " bytes, the file holds " +
+                           std::to_string(held) + " after the sizes");
+  if (static_cast<std::uintmax_t>(points) > kMaxCompressedCloudBytes / point_bytes)
+    throw FileError(p, "claims " + std::to_string(points) + " points of " +
+                           std::to_string(point_bytes) + " bytes, more than the " +
+                           std::to_string(kMaxCompressedCloudBytes) +
+                           " bytes a binary_compressed cloud may expand to");
+  const std::uintmax_t expected = static_cast<std::uintmax_t>(points) * point_bytes;
+  if (claimed != expected)
+    throw FileError(p, "has a binary_compressed block claiming " + std::to_string(claimed) +
+                           " bytes uncompressed, but its " + std::to_string(points) +
+                           " points of " + std::to_string(point_bytes) + " bytes are " +
+                           std::to_string(expected));
+  if (claimed > std::uintmax_t{compressed} * io::kLzfMaxRatio)
+    throw FileError(p, "has a binary_compressed block of " + std::to_string(compressed) +
+                           " bytes, which cannot expand to the " + std::to_string(claimed) +
+                           " it claims");
+  return claimed;
+}
+
+/// PCL's binary_compressed body: two uint32 (compressed and uncompressed
+/// size), then an LZF block expanding to the fields column by column (every
+/// point's first field, then every point's second, ...), not row by row.
+PointCloud read_compressed_body(std::ifstream& in, const Layout& l, long points,
+                                std::uintmax_t held, const fs::path& path) {
+  std::uint32_t sizes[2];
+  if (held < sizeof sizes || !in.read(reinterpret_cast<char*>(sizes), sizeof sizes))
+    throw FileError(path.string(), "is truncated: no binary_compressed sizes after the header");
+  const auto fields = compressed_fields(l);
+  std::uintmax_t point_bytes = 0;
+  for (const Field* f : fields) point_bytes += static_cast<std::uintmax_t>(f->bytes());
+  const std::size_t size =
+      check_compressed_sizes(sizes[0], sizes[1], held - sizeof sizes, points, point_bytes, path);
+  std::vector<unsigned char> block(sizes[0]);
+  if (!in.read(reinterpret_cast<char*>(block.data()), static_cast<std::streamsize>(block.size())))
+    throw FileError(path.string(), "is truncated inside its binary_compressed block");
+  std::vector<char> columns;
+  try {
+    columns = io::lzf_decompress(block, size);
+  } catch (const Error& e) {
+    throw FileError(path.string(),
+                    std::string("has a corrupt binary_compressed block: ") + e.what());
+  }
+  // Each field's column starts after the columns of the fields before it.
+  std::vector<std::size_t> column(fields.size());
+  for (std::size_t f = 1; f < fields.size(); ++f)
+    column[f] = column[f - 1] + static_cast<std::size_t>(points) * fields[f - 1]->bytes();
+  PointCloud cloud;
+  cloud.reserve(static_cast<std::size_t>(points));
+  std::vector<double> values(static_cast<std::size_t>(l.values));
+  std::vector<char> row(static_cast<std::size_t>(l.stride));
+  for (std::size_t i = 0; i < static_cast<std::size_t>(points); ++i) {
+    for (std::size_t f = 0; f < fields.size(); ++f) {
+      const auto n = static_cast<std::size_t>(fields[f]->bytes());
+      std::memcpy(row.data() + fields[f]->offset, columns.data() + column[f] + i * n, n);
+    }
+    add_binary_row(cloud, row.data(), l, values, static_cast<long>(i), path);
   }
   return cloud;
 }
@@ -197,14 +310,18 @@ long header_value(std::istringstream& ss, const std::string& key, const fs::path
   return v[0];
 }
 
-PointCloud read_pcd(const fs::path& path) {
-  const std::uintmax_t file_size = io::regular_file_size(path);
-  std::ifstream in(path, std::ios::binary);
-  Layout l;
+/// What a PCD header states, read up to and including its DATA line.
+struct PcdHeader {
+  std::vector<std::string> names;
   std::vector<int> sizes, counts;
   std::vector<char> types;
   long points = -1, width = 0, height = 1;
-  std::string line, data;
+  std::string data;
+};
+
+PcdHeader read_pcd_header(std::ifstream& in, const fs::path& path) {
+  PcdHeader h;
+  std::string line;
   while (std::getline(in, line)) {
     if (line.empty() || line[0] == '#') continue;
     std::istringstream ss(line);
@@ -212,51 +329,79 @@ PointCloud read_pcd(const fs::path& path) {
     ss >> key;
     if (key == "FIELDS") {
       std::string n;
-      while (ss >> n) l.fields.push_back({n});
+      while (ss >> n) h.names.push_back(n);
     } else if (key == "SIZE") {
-      sizes = header_values<int>(ss, key, path);
+      h.sizes = header_values<int>(ss, key, path);
     } else if (key == "TYPE") {
       char t;
-      while (ss >> t) types.push_back(t);
+      while (ss >> t) h.types.push_back(t);
     } else if (key == "COUNT") {
-      counts = header_values<int>(ss, key, path);
+      h.counts = header_values<int>(ss, key, path);
     } else if (key == "WIDTH")
-      width = header_value(ss, key, path);
+      h.width = header_value(ss, key, path);
     else if (key == "HEIGHT")
-      height = header_value(ss, key, path);
+      h.height = header_value(ss, key, path);
     else if (key == "POINTS")
-      points = header_value(ss, key, path);
+      h.points = header_value(ss, key, path);
     else if (key == "DATA") {
-      ss >> data;
+      ss >> h.data;
       break;
     }
   }
-  if (data.empty()) throw FileError(path.string(), "is not a PCD file (no DATA line)");
-  if (data != "ascii" && data != "binary")
-    throw FileError(path.string(), "has PCD data '" + data + "' (ascii or binary supported)");
-  if (sizes.size() != l.fields.size() || types.size() != l.fields.size())
-    throw FileError(path.string(), "has FIELDS, SIZE and TYPE of different lengths");
-  int offset = 0;
-  for (std::size_t i = 0; i < l.fields.size(); ++i) {
-    const int c = i < counts.size() ? counts[i] : 1;
-    if (c != 1) throw FileError(path.string(), "field '" + l.fields[i].name + "' has COUNT != 1");
-    l.fields[i].type = types[i];
-    l.fields[i].size = sizes[i];
-    l.fields[i].offset = offset;
-    check_field(l.fields[i], path);
-    offset += sizes[i];
+  if (h.data.empty()) throw FileError(path.string(), "is not a PCD file (no DATA line)");
+  if (h.data != "ascii" && h.data != "binary" && h.data != "binary_compressed")
+    throw FileError(path.string(),
+                    "has PCD data '" + h.data + "' (ascii, binary or binary_compressed)");
+  return h;
+}
+
+/// The fields a PCD header states, each checked; COUNT values in [1, 65536].
+Layout pcd_layout(const PcdHeader& h, const fs::path& path) {
+  if (h.sizes.size() != h.names.size() || h.types.size() != h.names.size() ||
+      (!h.counts.empty() && h.counts.size() != h.names.size()))
+    throw FileError(path.string(), "has FIELDS, SIZE, TYPE and COUNT of different lengths");
+  Layout l;
+  long long offset = 0, values = 0;
+  for (std::size_t i = 0; i < h.names.size(); ++i) {
+    Field f{h.names[i], h.types[i], h.sizes[i], h.counts.empty() ? 1 : h.counts[i]};
+    check_field(f, path);
+    if (f.count < 1 || f.count > 65536)
+      throw FileError(path.string(), "field '" + f.name + "' has COUNT " + std::to_string(f.count) +
+                                         " (1 to 65536)");
+    f.offset = static_cast<int>(offset);
+    f.value = static_cast<int>(values);
+    offset += f.bytes();
+    values += f.count;
+    if (offset > (1 << 24))  // also keeps the int offsets above from overflowing
+      throw FileError(path.string(), "has points of more than 16 MiB");
+    l.fields.push_back(f);
   }
-  l.stride = offset;
+  l.stride = static_cast<int>(offset);
+  l.values = static_cast<int>(values);
   require_xyz(l, path);
-  const bool binary = data == "binary";
+  return l;
+}
+
+PointCloud read_pcd(const fs::path& path) {
+  const std::uintmax_t file_size = io::regular_file_size(path);
+  std::ifstream in(path, std::ios::binary);
+  const PcdHeader h = read_pcd_header(in, path);
+  const Layout l = pcd_layout(h, path);
+  const bool binary = h.data != "ascii", compressed = h.data == "binary_compressed";
   const std::uintmax_t held = bytes_after_header(in, file_size);
-  // An ascii point takes a value and a separator per field at least.
-  const std::uintmax_t each = binary ? static_cast<std::uintmax_t>(l.stride) : 2 * l.fields.size();
-  check_count(width, held, 1, "WIDTH", path);
-  check_count(height, held, 1, "HEIGHT", path);
-  if (points < 0)  // both bounded by the file size above: no overflow below 4 GB
-    points = static_cast<long>(std::min<std::uintmax_t>(
-        static_cast<std::uintmax_t>(width) * static_cast<std::uintmax_t>(height), held + 1));
+  // A compressed point may take less than a byte (at most kLzfMaxRatio per byte).
+  const std::uintmax_t room = compressed ? held * io::kLzfMaxRatio : held;
+  check_count(h.width, room, 1, "WIDTH", path);
+  check_count(h.height, room, 1, "HEIGHT", path);
+  long points = h.points;
+  if (points < 0) {  // WIDTH x HEIGHT, or more than the file holds where that overflows
+    const auto w = static_cast<std::uintmax_t>(h.width), ht = static_cast<std::uintmax_t>(h.height);
+    points = static_cast<long>(w != 0 && ht > room / w ? room + 1 : w * ht);
+  }
+  if (compressed) return read_compressed_body(in, l, points, held, path);
+  // An ascii point takes a value and a separator per value at least.
+  const std::uintmax_t each =
+      binary ? static_cast<std::uintmax_t>(l.stride) : 2 * static_cast<std::uintmax_t>(l.values);
   check_count(points, held + 1, each, "POINTS", path);
   return read_body(in, l, points, binary, path);
 }
@@ -299,7 +444,8 @@ PointCloud read_ply(const fs::path& path) {
           {"uint", {'U', 4}},   {"uint32", {'U', 4}},  {"int", {'I', 4}},    {"int32", {'I', 4}}};
       const auto it = kinds.find(type);
       if (it == kinds.end()) throw FileError(path.string(), "has property type '" + type + "'");
-      l.fields.push_back({name, it->second.first, it->second.second, offset});
+      const int value = static_cast<int>(l.fields.size());
+      l.fields.push_back({name, it->second.first, it->second.second, 1, offset, value});
       offset += it->second.second;
     } else if (key == "end_header") {
       break;
@@ -310,6 +456,7 @@ PointCloud read_ply(const fs::path& path) {
     throw FileError(path.string(),
                     "has PLY format '" + format + "' (ascii or binary_little_endian)");
   l.stride = offset;
+  l.values = static_cast<int>(l.fields.size());
   require_xyz(l, path);
   const bool binary = format != "ascii";
   const std::uintmax_t each = binary ? static_cast<std::uintmax_t>(l.stride) : 2 * l.fields.size();

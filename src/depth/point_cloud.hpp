@@ -32,11 +32,24 @@ struct VoxelKeyHash {
   }
 };
 
-/// Reads x y z (and vx vy vz when present) from a PCD (ascii or binary) or
-/// PLY (ascii or binary_little_endian) file. FileError on an unknown format,
-/// missing fields, a field of a size its type cannot have, an ascii row with
-/// more or fewer values than fields, or a point count the bytes after the
-/// header cannot hold (checked before anything is allocated).
+/// The most a PCD binary_compressed block may expand to (1 GiB: 33 million
+/// points of x y z vx vy vz rgb, a hundred 640x480 frames in one cloud).
+inline constexpr std::uintmax_t kMaxCompressedCloudBytes = std::uintmax_t{1} << 30;
+
+/// The largest coordinate (metres) and velocity component (metres per
+/// second) a cloud file may hold.
+inline constexpr double kMaxCloudCoordinate = 1e6;
+
+/// Reads x y z (and vx vy vz when present) from a PCD (ascii, binary or
+/// PCL's binary_compressed) or PLY (ascii or binary_little_endian) file.
+/// FileError on an unknown format, missing fields, a field of a size its type
+/// cannot have, an ascii row with more or fewer values than the fields'
+/// COUNTs, a point count the bytes after the header cannot hold, or a
+/// compressed block whose sizes disagree with the header, the file or
+/// kMaxCompressedCloudBytes (all checked before anything is allocated) or
+/// whose LZF data is corrupt, or a coordinate or velocity beyond
+/// kMaxCloudCoordinate. Points with a NaN or infinite coordinate are no
+/// measurement and left out; a NaN velocity means none was measured.
 PointCloud read_cloud(const std::filesystem::path& path);
 /// Writes an ascii PLY with x y z vx vy vz (atomically).
 void write_ply(const std::filesystem::path& path, const PointCloud& cloud);

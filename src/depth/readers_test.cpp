@@ -6,6 +6,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <string>
 
 #include "core/testing.hpp"
@@ -13,6 +14,7 @@
 #include "depth/point_cloud.hpp"
 #include "depth/stereo_rig.hpp"
 #include "depth/tof.hpp"
+#include "io/lzf_testing.hpp"
 
 namespace vd = vitruvian::depth;
 namespace fs = std::filesystem;
@@ -61,6 +63,58 @@ TEST(CloudReaders, APointCountBeyondTheFileIsRefusedBeforeAllocating) {
   EXPECT_THAT(file_error([&] { vd::read_cloud(ply); }), HasSubstr("claims 1000000000 points"));
 }
 
+/// A PCD of x y z (F 4) stored binary_compressed: the two sizes as given, then `block`.
+std::string compressed_pcd(long points, std::uint32_t compressed, std::uint32_t uncompressed,
+                           const std::string& block, long width = -1) {
+  const std::string w = std::to_string(width < 0 ? points : width);
+  std::string s = "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH " + w +
+                  "\nHEIGHT 1\nPOINTS " + std::to_string(points) + "\nDATA binary_compressed\n";
+  s.append(reinterpret_cast<const char*>(&compressed), 4);
+  s.append(reinterpret_cast<const char*>(&uncompressed), 4);
+  return s + block;
+}
+
+TEST(CloudReaders, CompressedPcdBlocksThatAreCutOrCorruptAreNamed) {
+  // Two points x y z: 24 bytes, columns x0 x1 y0 y1 z0 z1.
+  const std::string columns(24, '\x01');
+  const std::string block = vitruvian::testing::lzf_compress(columns);
+  const auto n = static_cast<std::uint32_t>(block.size());
+  ASSERT_EQ(vd::read_cloud(write("ok-c.pcd", compressed_pcd(2, n, 24, block))).size(), 2u);
+  const std::string sizes_only = compressed_pcd(2, n, 24, "");
+  const std::map<std::string, std::pair<std::string, std::string>> cases = {
+      {"no sizes", {sizes_only.substr(0, sizes_only.size() - 2), "no binary_compressed sizes"}},
+      {"cut block",
+       {compressed_pcd(2, n, 24, block.substr(0, n - 1)),
+        "its binary_compressed block claims " + std::to_string(n) + " bytes, the file holds " +
+            std::to_string(n - 1)}},
+      // A literal byte, then 3 bytes from 5 back: before the start.
+      {"reference before the start",
+       {compressed_pcd(2, 4, 24, std::string("\x00\x01\x20\x04", 4)),
+        "corrupt binary_compressed block: LZF back reference at byte 3 points 5 bytes back"}},
+      {"cut literal run",
+       {compressed_pcd(2, 4, 24, std::string("\x1f\x01\x01\x01", 4)),
+        "corrupt binary_compressed block: LZF literal run cut off"}},
+      {"expands to less",
+       {compressed_pcd(2, 21, 24, std::string("\x13") + std::string(20, '\x01')),
+        "corrupt binary_compressed block: LZF data expands to 20 bytes, not 24"}},
+      {"claim against the header",
+       {compressed_pcd(2, n, 30, block),
+        "block claiming 30 bytes uncompressed, but its 2 points of 12 bytes are 24"}},
+      {"beyond the stated limit",
+       {compressed_pcd(100000000, n, 24, block, 1),
+        "claims 100000000 points of 12 bytes, more than the 1073741824 bytes"}},
+      {"beyond what LZF can expand to",
+       {compressed_pcd(1000, 4, 12000, std::string("\x00\x01\xe0\xff", 4)),
+        "block of 4 bytes, which cannot expand to the 12000 it claims"}},
+  };
+  for (const auto& [what, c] : cases) {
+    const auto path = write("bad-c.pcd", c.first);
+    const std::string e = file_error([&] { vd::read_cloud(path); });
+    EXPECT_THAT(e, HasSubstr(path.string())) << what;
+    EXPECT_THAT(e, HasSubstr(c.second)) << what;
+  }
+}
+
 TEST(CloudReaders, AsciiRowsHoldExactlyOneValuePerField) {
   const auto more =
       write("more.pcd", pcd_header("4 4 4", "F F F", "2", "ascii") + "1 2 3 4\n5 6 7\n");
@@ -73,6 +127,24 @@ TEST(CloudReaders, AsciiRowsHoldExactlyOneValuePerField) {
   const auto cloud = vd::read_cloud(ok);
   ASSERT_EQ(cloud.size(), 2u);
   EXPECT_EQ(cloud[1].position.z(), 6.0);
+}
+
+TEST(CloudReaders, CoordinatesAndVelocitiesBeyondTheLimitAreNamed) {
+  // 1e150 m passed as finite and overflowed the clustering's float distances.
+  const auto far =
+      write("far.pcd", pcd_header("4 4 4", "F F F", "2", "ascii") + "1 2 3\n1e150 0 1\n");
+  EXPECT_THAT(file_error([&] { vd::read_cloud(far); }),
+              HasSubstr("point 1 has a coordinate beyond 1e6"));
+  const auto fast = write("fast.ply",
+                          "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\n"
+                          "property float y\nproperty float z\nproperty double vx\n"
+                          "property double vy\nproperty double vz\nend_header\n1 2 3 0 1e200 0\n");
+  EXPECT_THAT(file_error([&] { vd::read_cloud(fast); }),
+              HasSubstr("point 0 has a velocity beyond 1e6"));
+  // NaN and inf coordinates are no measurement, as before.
+  const auto gaps = write(
+      "gaps.pcd", pcd_header("4 4 4", "F F F", "3", "ascii") + "nan nan nan\ninf 0 1\n1 2 3\n");
+  EXPECT_EQ(vd::read_cloud(gaps).size(), 1u);
 }
 
 TEST(CloudReaders, PcdHeaderNumbersMustBeNumbers) {
