@@ -22,6 +22,9 @@ vitruvian_expect_error(cli.likelihood_same_dof_twice "--dofs.*two different"
 file(WRITE ${rel}/inf.toml "[cluster]\nheight_scale = inf\n")
 vitruvian_expect_error(cli.localize_config_inf "inf.toml.*cluster.height_scale' must be a finite number"
   localize --cloud ${rel} --config ${rel}/inf.toml --out ${rel}/loc)
+file(WRITE ${rel}/huge.toml "[cluster]\nheight_scale = 1e300\n")
+vitruvian_expect_error(cli.localize_config_huge "huge.toml.*cluster.height_scale' is out of range"
+  localize --cloud ${rel} --config ${rel}/huge.toml --out ${rel}/loc)
 file(WRITE ${rel}/particles.toml "[tracker]\nparticles = 100000000\n")
 vitruvian_expect_error(cli.localize_config_particles_bound "particles.toml.*tracker.particles.*out of range"
   localize --cloud ${rel} --config ${rel}/particles.toml --out ${rel}/loc)

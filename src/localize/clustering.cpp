@@ -20,7 +20,10 @@ std::vector<Merge> chain_merges(const Eigen::MatrixXd& x) {
   std::vector<float> d(static_cast<std::size_t>(n) * n);
   for (int i = 0; i < n; ++i)
     for (int j = i; j < n; ++j) {
-      const float v = static_cast<float>((x.row(i) - x.row(j)).norm());
+      // Beyond float's range (points 1e300 m apart, or scaled so) and NaN
+      // (inf - inf) are infinitely far: such clusters merge last, at height inf.
+      float v = static_cast<float>((x.row(i) - x.row(j)).norm());
+      if (std::isnan(v)) v = std::numeric_limits<float>::infinity();
       d[static_cast<std::size_t>(i) * n + j] = v;
       d[static_cast<std::size_t>(j) * n + i] = v;
     }
@@ -42,10 +45,11 @@ std::vector<Merge> chain_merges(const Eigen::MatrixXd& x) {
       const int a = chain.back();
       const int prev = chain.size() > 1 ? chain[chain.size() - 2] : -1;
       int b = prev;
-      float best = prev >= 0 ? at(a, prev) : std::numeric_limits<float>::infinity();
+      float best = prev >= 0 ? at(a, prev) : 0.0f;
       for (int k = 0; k < n; ++k) {
         if (!active[static_cast<std::size_t>(k)] || k == a) continue;
-        if (at(a, k) < best) {  // strict: ties keep the previous element (termination)
+        // A chain of one takes the first other cluster even at distance inf.
+        if (b < 0 || at(a, k) < best) {  // strict: ties keep the previous element (termination)
           best = at(a, k);
           b = k;
         }
@@ -219,8 +223,7 @@ Eigen::MatrixXd voxel_features(const std::vector<Voxel>& voxels, const Clusterin
 /// The clusters of the voxels' labels (those with at least o.min_points
 /// points) and each cloud point's cluster.
 void collect_clusters(const depth::PointCloud& world, const VoxelGrid& grid,
-                      const std::vector<int>& labels, const ClusteringOptions& o,
-                      Clustering& out) {
+                      const std::vector<int>& labels, const ClusteringOptions& o, Clustering& out) {
   const int k = labels.empty() ? 0 : *std::max_element(labels.begin(), labels.end()) + 1;
   struct Acc {
     Eigen::Vector2d sum = Eigen::Vector2d::Zero(), vsum = Eigen::Vector2d::Zero();

@@ -2,9 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
-#include <random>
 #include <opencv2/imgproc.hpp>
+#include <random>
 #include <set>
 
 #include "core/error.hpp"
@@ -96,6 +97,25 @@ TEST(Clustering, CompleteLinkageMatchesBruteForce) {
       EXPECT_EQ(as_partition(labels), want) << "after " << k << " merges, seed " << seed;
     }
   }
+}
+
+TEST(Clustering, PointsBeyondFloatRangeMergeLastNotCrash) {
+  // Distances are floats: 1e300 m (a finite PCD coordinate, or a feature
+  // scaled by 1e12) is infinitely far. Two such points alone, then mixed.
+  Eigen::MatrixXd pair(2, 2);
+  pair << 0, 0, 1e300, 0;
+  const auto two = vl::complete_linkage(pair);
+  ASSERT_EQ(two.merges.size(), 1u);
+  EXPECT_TRUE(std::isinf(two.merges[0].height));
+  const double inf = std::numeric_limits<double>::infinity();
+  Eigen::MatrixXd x(5, 2);
+  x << 0, 0, 1e300, 0, 0.5, 0, -1e300, 1, inf, 0;
+  const auto tree = vl::complete_linkage(x);
+  ASSERT_EQ(tree.merges.size(), 4u);
+  EXPECT_NEAR(tree.merges[0].height, 0.5, 1e-6);
+  const auto labels = vl::cut_dendrogram(tree, 1e9, 10.0);
+  EXPECT_EQ(labels[0], labels[2]);
+  EXPECT_EQ(as_partition(labels).size(), 4u);
 }
 
 TEST(Clustering, JumpCriterionSeparatesBlobs) {
@@ -396,7 +416,8 @@ TEST(LocalizePipeline, TexturelessRegionAtTheEndOfTheRangeYieldsNoObject) {
   for (const std::string matcher : {"sgbm", "block"}) {
     auto cfg = vl::parse_localize_config(
         "[ground]\nheight = 3.0\npitch_deg = 90\n[scene]\nbackground = false\n[stereo]\nmatcher "
-        "= \"" + matcher + "\"\n[tracker]\nconfirm_s = 0\n",
+        "= \"" +
+            matcher + "\"\n[tracker]\nconfirm_s = 0\n",
         "test");
     auto pipe = vl::LocalizePipeline::stereo(cfg, rig);
     long band_points = 0;
@@ -419,8 +440,8 @@ TEST(LocalizeConfig, GroundRotationRoundTripsThroughTheRunsConfig) {
   // An overhead mount tilted about two axes: pitch/roll cannot hold its yaw,
   // the rotation can; the written config reads back to the same plane.
   const auto g = vd::GroundPlane::from_plane(Eigen::Vector3d(0.08, -0.1, -1.0), 2.74);
-  const std::string text = vl::with_ground("fps = 15.0\n[tracker]\nparticles = 40\n", g,
-                                           "found by RANSAC");
+  const std::string text =
+      vl::with_ground("fps = 15.0\n[tracker]\nparticles = 40\n", g, "found by RANSAC");
   const auto cfg = vl::parse_localize_config(text, "written");
   EXPECT_DOUBLE_EQ(cfg.fps, 15.0);
   EXPECT_EQ(cfg.tracker.particles, 40);
@@ -434,10 +455,10 @@ TEST(LocalizeConfig, GroundRotationRoundTripsThroughTheRunsConfig) {
   EXPECT_THROW(vl::parse_localize_config(
                    "[ground]\nheight = 2\nrotation = [[1,0,0],[0,1,0],[0,0,2]]\n", "bad"),
                vitruvian::FileError);
-  EXPECT_THROW(vl::parse_localize_config(
-                   "[ground]\nheight = 2\npitch_deg = 40\nrotation = [[1,0,0],[0,1,0],[0,0,1]]\n",
-                   "bad"),
-               vitruvian::FileError);
+  EXPECT_THROW(
+      vl::parse_localize_config(
+          "[ground]\nheight = 2\npitch_deg = 40\nrotation = [[1,0,0],[0,1,0],[0,0,1]]\n", "bad"),
+      vitruvian::FileError);
 }
 
 TEST(BackgroundModel, AutoExposureIsNotForegroundAndWhatStaysBecomesBackground) {
@@ -509,7 +530,8 @@ TEST(LocalizePipeline, ASingleCloudYieldsItsObjects) {
   add_person(world, {0.6, 2.6}, {0, 0}, rng, 0.22, 1500);
   vd::PointCloud camera;
   for (const auto& p : world)
-    camera.push_back({cam_from_world * (p.position - mount.translation), Eigen::Vector3d::Zero(), false});
+    camera.push_back(
+        {cam_from_world * (p.position - mount.translation), Eigen::Vector3d::Zero(), false});
   auto cfg = vl::parse_localize_config("[tracker]\nconfirm_s = 0\n", "single");
   cfg.use_velocity = false;
   auto pipe = vl::LocalizePipeline::clouds(cfg);
@@ -538,8 +560,8 @@ vd::PointCloud room_cloud(std::optional<Eigen::Vector2d> person, std::mt19937& r
   for (int i = 0; i < 4000; ++i)
     world.push_back({{ux(rng), uy(rng), 0.0}, Eigen::Vector3d::Zero(), false});
   for (int i = 0; i < 1500; ++i)  // a cupboard 0.6 x 0.4 x 1.2 m
-    world.push_back({{1.2 + 0.6 * u(rng), 3.5 + 0.4 * u(rng), 1.2 * u(rng)},
-                     Eigen::Vector3d::Zero(), false});
+    world.push_back(
+        {{1.2 + 0.6 * u(rng), 3.5 + 0.4 * u(rng), 1.2 * u(rng)}, Eigen::Vector3d::Zero(), false});
   if (person) add_person(world, *person, {0, 0}, rng, 0.22, 1500);
   vd::PointCloud camera;
   for (const auto& p : world)
@@ -555,7 +577,8 @@ std::vector<std::vector<vl::TrackedObject>> walk_past_cupboard(vl::LocalizePipel
   std::mt19937 rng(17);
   std::vector<std::vector<vl::TrackedObject>> out;
   for (int f = 0; f < frames; ++f)
-    out.push_back(pipe.process_cloud(room_cloud(Eigen::Vector2d(-1.5 + 0.03 * f, 2.2), rng)).objects);
+    out.push_back(
+        pipe.process_cloud(room_cloud(Eigen::Vector2d(-1.5 + 0.03 * f, 2.2), rng)).objects);
   return out;
 }
 }  // namespace
