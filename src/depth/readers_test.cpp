@@ -192,6 +192,15 @@ TEST(CalibrationReaders, DeeplyNestedYamlIsRefusedBeforeOpenCvParsesIt) {
   EXPECT_THAT(file_error([&] { vd::DepthCamera::load(path); }), HasSubstr("nests deeper than 64"));
 }
 
+TEST(CalibrationReaders, RosYamlNestedWithoutBracketsIsRefusedBeforeOpenCvParsesIt) {
+  // A ROS file has no "%YAML" line: checked as the YAML OpenCV is given.
+  std::string deep = "{}\ncamera_matrix:\nprojection_matrix:\nx: ";
+  for (int i = 0; i < 40000; ++i) deep += "a:";
+  const auto path = write("deep-ros.yaml", deep + "1\n");
+  EXPECT_THAT(file_error([&] { vd::StereoRig::load_ros(path, path); }),
+              HasSubstr("nests deeper than 64"));
+}
+
 TEST(CalibrationReaders, DepthAiFieldsOfTheWrongTypeAreNamed) {
   const auto path =
       write("calib.json", R"({"cameraData": [[1, {"width": "wide", "height": 800}], [2, {}]]})");

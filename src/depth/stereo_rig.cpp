@@ -114,8 +114,8 @@ namespace {
 /// A YAML file as OpenCV reads it: ROS writes no "%YAML" line, which
 /// FileStorage needs, so one is put in front of the text.
 cv::FileStorage open_yaml(const fs::path& path, const std::string& text) {
-  io::check_storage_nesting(text, path.string());
   const std::string yaml = text.rfind("%YAML", 0) == 0 ? text : "%YAML:1.0\n" + text;
+  io::check_storage_nesting(yaml, path.string());  // as YAML, whatever it begins with
   cv::FileStorage store;
   try {
     store.open(yaml, cv::FileStorage::READ | cv::FileStorage::MEMORY);

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
+#include <utility>
+#include <vector>
 
 #include "core/error.hpp"
 #include "io/atomic_file.hpp"
@@ -10,6 +12,58 @@
 namespace vitruvian::io {
 
 namespace fs = std::filesystem;
+
+namespace {
+
+[[noreturn]] void too_deep(const std::string& origin) {
+  throw FileError(origin, "nests deeper than " + std::to_string(kMaxStorageNesting) + " levels");
+}
+
+/// At most the block collections one YAML line opens in OpenCV's parser:
+/// each ':' (a key ends, its value may be a map: "a:a:a:..." nests a level
+/// per two bytes) and each '-' where a value starts (a sequence: "-----..."
+/// nests a level per byte). Quotes, comments and brackets do not stop the
+/// count, as they do not always stop the parser (a key is read up to its
+/// ':' whatever it holds): an upper bound is what the check needs.
+int yaml_line_levels(const std::string& text, std::size_t begin, std::size_t end) {
+  int levels = 0;
+  bool value_start = true;
+  for (std::size_t i = begin; i < end; ++i) {
+    const char c = text[i];
+    if (c == ':' || (c == '-' && value_start)) {
+      ++levels;
+      value_start = true;
+    } else if (c != ' ') {
+      value_start = false;
+    }
+  }
+  return levels;
+}
+
+/// YAML block collections nest without brackets, and OpenCV's parser
+/// recurses once per level (about 40 000 levels, 80 kB of "- ", overflow
+/// its stack). A bound per line: the levels the enclosing line (the last
+/// one less indented) and those around it opened, plus the line's own.
+void check_yaml_block_nesting(const std::string& text, const std::string& origin) {
+  std::vector<std::pair<std::size_t, int>> open;  // indentation, levels up to and with that line
+  for (std::size_t begin = 0; begin < text.size();) {
+    std::size_t end = text.find('\n', begin);
+    if (end == std::string::npos) end = text.size();
+    // Blank and comment lines are skipped, as the parser skips them.
+    const std::size_t first = text.find_first_not_of(" \t\r", begin);
+    if (first < end && text[first] != '#') {
+      const std::size_t indent = first - begin;
+      while (!open.empty() && open.back().first >= indent) open.pop_back();
+      const int levels =
+          (open.empty() ? 0 : open.back().second) + yaml_line_levels(text, first, end);
+      if (levels > kMaxStorageNesting) too_deep(origin);
+      open.emplace_back(indent, levels);
+    }
+    begin = end + 1;
+  }
+}
+
+}  // namespace
 
 void check_storage_nesting(const std::string& text, const std::string& origin) {
   // Openings minus closings, never below 0: closings that OpenCV would read as
@@ -21,11 +75,15 @@ void check_storage_nesting(const std::string& text, const std::string& origin) {
         c == '[' || c == '{' || (c == '<' && next != '/' && next != '?' && next != '!');
     const bool closes =
         c == ']' || c == '}' || (c == '<' && next == '/') || (c == '/' && next == '>');
-    if (opens && ++depth > kMaxStorageNesting)
-      throw FileError(origin,
-                      "nests deeper than " + std::to_string(kMaxStorageNesting) + " levels");
+    if (opens && ++depth > kMaxStorageNesting) too_deep(origin);
     if (closes && depth > 0) --depth;
   }
+  // OpenCV takes a text beginning with '<' (after a byte order mark) as XML
+  // and one beginning with '{' as JSON, whose nesting is all counted above;
+  // anything else reaches its YAML parser or none.
+  const std::size_t first = text.rfind("\xef\xbb\xbf", 0) == 0 ? 3 : 0;
+  if (first >= text.size() || (text[first] != '<' && text[first] != '{'))
+    check_yaml_block_nesting(text, origin);
 }
 
 namespace {

@@ -10,12 +10,17 @@
 
 namespace vitruvian::io {
 
-/// The deepest nesting (YAML/JSON `[` `{`, XML elements) a calibration file may
-/// have: OpenCV's parsers recurse once per level, so 100 000 levels overflow
-/// the stack. Calibrations nest two or three levels deep.
+/// The deepest nesting (YAML/JSON `[` `{`, XML elements, YAML block
+/// collections) a calibration file may have: OpenCV's parsers recurse once
+/// per level, so 40 000 levels overflow the stack. Calibrations nest two or
+/// three levels deep.
 inline constexpr int kMaxStorageNesting = 64;
 
-/// FileError naming `origin` when `text` nests deeper than kMaxStorageNesting.
+/// FileError naming `origin` when `text` nests deeper than kMaxStorageNesting:
+/// brackets and XML elements counted, and for YAML (any text not beginning
+/// with '<' or '{', which OpenCV reads as XML or JSON) an upper bound of its
+/// block nesting, which needs no brackets ("a:a:a:...", "- - - ...", keys
+/// indented under keys).
 void check_storage_nesting(const std::string& text, const std::string& origin);
 
 /// FileError naming `origin` when a matrix node of `store` (a map with rows

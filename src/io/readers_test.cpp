@@ -22,6 +22,12 @@ namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 using vitruvian::testing::file_error;
 
+std::string repeat(const std::string& s, int n) {
+  std::string out;
+  for (int i = 0; i < n; ++i) out += s;
+  return out;
+}
+
 fs::path write(const std::string& name, const std::string& text) {
   const fs::path dir = fs::temp_directory_path() / "vitruvian_io_readers";
   fs::create_directories(dir);
@@ -85,6 +91,32 @@ TEST(CvStorage, NestingIsBoundedBeforeOpenCvParses) {
   EXPECT_EQ(file_error([&] { read_storage(ok); }), "none");
   const auto yml = write("deep.yml", "%YAML:1.0\nK: " + std::string(100000, '[') + "\n");
   EXPECT_THAT(file_error([&] { read_storage(yml); }), HasSubstr("nests deeper than 64 levels"));
+}
+
+TEST(CvStorage, YamlBlockNestingIsBoundedBeforeOpenCvParses) {
+  // Block collections need no brackets: 40 000 levels of "- ", "a:" or "-"
+  // overflowed the stack inside cv::FileStorage::open (a fuzz finding).
+  for (const std::string& deep :
+       {"M: " + repeat("- ", 40000) + "1\n", "M: " + repeat("a:", 40000) + "1\n",
+        "M: " + std::string(40000, '-') + "1\n"}) {
+    const auto path = write("block.yml", "%YAML:1.0\n" + deep);
+    EXPECT_THAT(file_error([&] { read_storage(path); }), HasSubstr("nests deeper than 64 levels"))
+        << deep.substr(0, 8);
+  }
+  // Levels add up over indented lines; blank, CR and comment lines hide none.
+  std::string stacked = "%YAML:1.0\n";
+  for (int i = 0; i < 5; ++i)
+    stacked += std::string(static_cast<std::size_t>(i) * 40, ' ') + repeat("a:", 14) + "\n\r\n#\n";
+  EXPECT_THAT(file_error([&] { check_storage_nesting(stacked, "stacked.yml"); }),
+              HasSubstr("nests deeper"));
+  // What calibrations hold passes: matrices, lists over lines, a time, comments.
+  const std::string ok =
+      "%YAML:1.0\n---\n# ---------------------------- -- - - --\ncalibration_time: \"Mon "
+      "17:41:49\"\n"
+      "K: !!opencv-matrix\n  rows: 3\n  cols: 1\n  dt: d\n  data: [ -1.5e-01,\n    -2., -3. ]\n"
+      "list:\n  - { a: 1, b: -2 }\n  -\n    - 3\n";
+  EXPECT_EQ(file_error([&] { check_storage_nesting(ok, "ok.yml"); }), "none");
+  EXPECT_EQ(file_error([&] { read_storage(write("ok-block.yml", ok)); }), "none");
 }
 
 TEST(JsonLines, ErrorsNameTheFileLineAndField) {
