@@ -88,7 +88,10 @@ void check_storage_nesting(const std::string& text, const std::string& origin) {
 
 namespace {
 
-void check_matrices(const cv::FileNode& node, const std::string& origin) {
+/// `name`: the node's key, or where it is; never node.name(), which fails an
+/// assertion on the root (the top-level map of a file whose top-level keys
+/// hold rows and cols, a fuzz finding).
+void check_matrices(const cv::FileNode& node, const std::string& name, const std::string& origin) {
   if (node.isMap() && (!node["rows"].empty() || !node["cols"].empty())) {
     const cv::FileNode rows = node["rows"], cols = node["cols"], data = node["data"];
     const bool counts =
@@ -96,19 +99,29 @@ void check_matrices(const cv::FileNode& node, const std::string& origin) {
     if (!counts || !data.isSeq() ||
         static_cast<double>(static_cast<int>(rows)) * static_cast<int>(cols) >
             static_cast<double>(data.size()))
-      throw FileError(origin,
-                      "matrix '" + node.name() +
-                          "' needs whole rows and cols and a data list of rows x cols values");
+      throw FileError(
+          origin,
+          "matrix " + name + " needs whole rows and cols and a data list of rows x cols values");
     return;
   }
-  if (node.isMap() || node.isSeq())
-    for (const cv::FileNode& child : node) check_matrices(child, origin);
+  std::size_t i = 0;
+  if (node.isMap())
+    for (const cv::FileNode& child : node) check_matrices(child, "'" + child.name() + "'", origin);
+  else if (node.isSeq())
+    for (const cv::FileNode& child : node)
+      check_matrices(child, name + "[" + std::to_string(i++) + "]", origin);
 }
 
 }  // namespace
 
 void check_storage_matrices(const cv::FileStorage& store, const std::string& origin) {
-  check_matrices(store.root(), origin);
+  try {
+    check_matrices(store.root(), "at the top level", origin);
+  } catch (const cv::Exception& e) {
+    // Any other node OpenCV's parser may leave inconsistent on malformed
+    // text: the file is no storage we can trust.
+    throw FileError(origin, "is not an OpenCV YAML/XML file: " + e.err);
+  }
 }
 
 cv::FileStorage read_storage(const fs::path& path) {

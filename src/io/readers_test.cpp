@@ -89,6 +89,13 @@ TEST(CvStorage, NestingIsBoundedBeforeOpenCvParses) {
                         "%YAML:1.0\nK: !!opencv-matrix\n  rows: 1\n  cols: 2\n"
                         "  dt: d\n  data: [ 1, 2 ]\n");
   EXPECT_EQ(file_error([&] { read_storage(ok); }), "none");
+  // Top-level rows without cols: OpenCV asserts on the root's name (a fuzz finding).
+  const auto top = write("top.yml", "%YAML:1.0\nrows: 3\n");
+  EXPECT_THAT(file_error([&] { read_storage(top); }),
+              HasSubstr("top.yml': matrix at the top level needs whole rows and cols"));
+  const auto listed =
+      write("listed.yml", "%YAML:1.0\nL:\n  - 1\n  - { rows: 2, cols: 2, dt: d, data: [ 1 ] }\n");
+  EXPECT_THAT(file_error([&] { read_storage(listed); }), HasSubstr("matrix 'L'[1] needs"));
   const auto yml = write("deep.yml", "%YAML:1.0\nK: " + std::string(100000, '[') + "\n");
   EXPECT_THAT(file_error([&] { read_storage(yml); }), HasSubstr("nests deeper than 64 levels"));
 }
