@@ -22,6 +22,12 @@ namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 using vitruvian::testing::file_error;
 
+std::string repeat(const std::string& s, int n) {
+  std::string out;
+  for (int i = 0; i < n; ++i) out += s;
+  return out;
+}
+
 fs::path write(const std::string& name, const std::string& text) {
   const fs::path dir = fs::temp_directory_path() / "vitruvian_io_readers";
   fs::create_directories(dir);
@@ -83,8 +89,41 @@ TEST(CvStorage, NestingIsBoundedBeforeOpenCvParses) {
                         "%YAML:1.0\nK: !!opencv-matrix\n  rows: 1\n  cols: 2\n"
                         "  dt: d\n  data: [ 1, 2 ]\n");
   EXPECT_EQ(file_error([&] { read_storage(ok); }), "none");
+  // Top-level rows without cols: OpenCV asserts on the root's name (a fuzz finding).
+  const auto top = write("top.yml", "%YAML:1.0\nrows: 3\n");
+  EXPECT_THAT(file_error([&] { read_storage(top); }),
+              HasSubstr("top.yml': matrix at the top level needs whole rows and cols"));
+  const auto listed =
+      write("listed.yml", "%YAML:1.0\nL:\n  - 1\n  - { rows: 2, cols: 2, dt: d, data: [ 1 ] }\n");
+  EXPECT_THAT(file_error([&] { read_storage(listed); }), HasSubstr("matrix 'L'[1] needs"));
   const auto yml = write("deep.yml", "%YAML:1.0\nK: " + std::string(100000, '[') + "\n");
   EXPECT_THAT(file_error([&] { read_storage(yml); }), HasSubstr("nests deeper than 64 levels"));
+}
+
+TEST(CvStorage, YamlBlockNestingIsBoundedBeforeOpenCvParses) {
+  // Block collections need no brackets: 40 000 levels of "- ", "a:" or "-"
+  // overflowed the stack inside cv::FileStorage::open (a fuzz finding).
+  for (const std::string& deep :
+       {"M: " + repeat("- ", 40000) + "1\n", "M: " + repeat("a:", 40000) + "1\n",
+        "M: " + std::string(40000, '-') + "1\n"}) {
+    const auto path = write("block.yml", "%YAML:1.0\n" + deep);
+    EXPECT_THAT(file_error([&] { read_storage(path); }), HasSubstr("nests deeper than 64 levels"))
+        << deep.substr(0, 8);
+  }
+  // Levels add up over indented lines; blank, CR and comment lines hide none.
+  std::string stacked = "%YAML:1.0\n";
+  for (int i = 0; i < 5; ++i)
+    stacked += std::string(static_cast<std::size_t>(i) * 40, ' ') + repeat("a:", 14) + "\n\r\n#\n";
+  EXPECT_THAT(file_error([&] { check_storage_nesting(stacked, "stacked.yml"); }),
+              HasSubstr("nests deeper"));
+  // What calibrations hold passes: matrices, lists over lines, a time, comments.
+  const std::string ok =
+      "%YAML:1.0\n---\n# ---------------------------- -- - - --\ncalibration_time: \"Mon "
+      "17:41:49\"\n"
+      "K: !!opencv-matrix\n  rows: 3\n  cols: 1\n  dt: d\n  data: [ -1.5e-01,\n    -2., -3. ]\n"
+      "list:\n  - { a: 1, b: -2 }\n  -\n    - 3\n";
+  EXPECT_EQ(file_error([&] { check_storage_nesting(ok, "ok.yml"); }), "none");
+  EXPECT_EQ(file_error([&] { read_storage(write("ok-block.yml", ok)); }), "none");
 }
 
 TEST(JsonLines, ErrorsNameTheFileLineAndField) {
