@@ -47,18 +47,21 @@ nlohmann::ordered_json finite(double v) {
   return std::isfinite(v) ? nlohmann::ordered_json(v) : nlohmann::ordered_json(nullptr);
 }
 
+/// The reference's first frame with a person (both shoulders seen).
+int first_person_frame(const Clip& clip, const pose::KeypointSequence& ref) {
+  for (std::size_t i = 0; i < ref.frames.size(); ++i)
+    if (ref.keypoints[i] && ref.keypoints[i]->seen(pose::coco::kLeftShoulder, 0.3) &&
+        ref.keypoints[i]->seen(pose::coco::kRightShoulder, 0.3))
+      return ref.frames[i];
+  throw FileError(clip.reference.string(), "shows nobody with both shoulders");
+}
+
 /// One run of one clip: started from the reference (`reference_start`) or automatically.
 nlohmann::ordered_json run_clip(const Clip& clip, const pose::KeypointSequence& ref,
                                 bool reference_start, const RealSuiteOptions& o) {
   pose::VideoRunOptions ro = o.run;
-  ro.start_frame = 0;
-  int first = -1;  // the reference's first frame with a person (both shoulders seen)
-  for (std::size_t i = 0; i < ref.frames.size() && first < 0; ++i)
-    if (ref.keypoints[i] && ref.keypoints[i]->seen(pose::coco::kLeftShoulder, 0.3) &&
-        ref.keypoints[i]->seen(pose::coco::kRightShoulder, 0.3))
-      first = ref.frames[i];
-  if (first < 0) throw FileError(clip.reference.string(), "shows nobody with both shoulders");
-  if (reference_start) ro.start_frame = first;
+  const int first = first_person_frame(clip, ref);
+  ro.start_frame = reference_start ? first : 0;
   pose::VideoRun run(clip.video.string(), body::BodyModel::generic_adult(), ro);
   nlohmann::ordered_json j;
   if (reference_start) {

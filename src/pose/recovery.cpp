@@ -24,6 +24,37 @@ struct Arm {
 constexpr Arm kArms[2] = {{LimbId::kHandRight, d::kShoulderRightPhi},
                           {LimbId::kHandLeft, d::kShoulderLeftPhi}};
 
+/// Inverse kinematics: the arm's four joints that put its hand onto `target`
+/// (within `radius`: cost 1), angles close to the current ones.
+optim::NelderMeadResult hand_onto(const body::BodyModel& model, const body::Camera& camera,
+                                  const body::State& estimate, const Arm& arm,
+                                  const Eigen::Vector2d& target, double radius) {
+  const Eigen::VectorXd b = model.bandwidth(), lo = model.lower(), hi = model.upper();
+  auto cost = [&](optim::ConstStatesRef xs, optim::VectorRef out) {
+    for (Eigen::Index r = 0; r < xs.rows(); ++r) {
+      body::State s = estimate;
+      s.segment<4>(arm.first_dof) = xs.row(r).transpose();
+      if (body::violated_limit(model, s) >= 0) {  // collisions: the filter's feasibility test
+        out[r] = 1e12;
+        continue;
+      }
+      const Eigen::Vector2d p =
+          camera.project(body::forward_kinematics(model, s).to_world(arm.hand, kHandCentre));
+      const double prior = ((xs.row(r).transpose() - estimate.segment<4>(arm.first_dof)).array() /
+                            b.segment<4>(arm.first_dof).array())
+                               .square()
+                               .sum();
+      out[r] = p.hasNaN() ? 1e12 : (p - target).squaredNorm() / (radius * radius) + 0.01 * prior;
+    }
+  };
+  optim::NelderMeadOptions nm;
+  nm.bounds = optim::Bounds(lo.segment<4>(arm.first_dof), hi.segment<4>(arm.first_dof));
+  nm.initial_step = 2.0 * b.segment<4>(arm.first_dof);
+  nm.max_evaluations = 150;
+  nm.threads = 1;
+  return optim::nelder_mead(cost, estimate.segment<4>(arm.first_dof), nm);
+}
+
 }  // namespace
 
 void SkinRecoveryOptions::check() const {
@@ -101,7 +132,6 @@ std::vector<Eigen::VectorXd> skin_recovery_drifts(const body::BodyModel& model,
   for (const auto& p : {head, hand_px[0], hand_px[1], shoulder_px[0], shoulder_px[1]})
     if (p.hasNaN()) return drifts;
   const double radius = o.explained_hands * std::max(hand_len, 8.0);
-  const Eigen::VectorXd b = model.bandwidth(), lo = model.lower(), hi = model.upper();
   // The face and the neck: skin along the line from the head down to the
   // middle of the shoulders, within a quarter of the shoulders' width, is no
   // hand to recover (the neck's skin would pull a lost hand across the chest).
@@ -123,32 +153,7 @@ std::vector<Eigen::VectorXd> skin_recovery_drifts(const body::BodyModel& model,
     for (int a = 0; a < 2; ++a) {
       const Arm& arm = kArms[a];
       const Eigen::Vector2d& target = tips[a];
-      // Inverse kinematics: the hand onto the blob, angles close to the current ones.
-      auto cost = [&](optim::ConstStatesRef xs, optim::VectorRef out) {
-        for (Eigen::Index r = 0; r < xs.rows(); ++r) {
-          body::State s = estimate;
-          s.segment<4>(arm.first_dof) = xs.row(r).transpose();
-          if (body::violated_limit(model, s) >= 0) {  // collisions: the filter's feasibility test
-            out[r] = 1e12;
-            continue;
-          }
-          const Eigen::Vector2d p =
-              camera.project(body::forward_kinematics(model, s).to_world(arm.hand, kHandCentre));
-          const double prior =
-              ((xs.row(r).transpose() - estimate.segment<4>(arm.first_dof)).array() /
-               b.segment<4>(arm.first_dof).array())
-                  .square()
-                  .sum();
-          out[r] =
-              p.hasNaN() ? 1e12 : (p - target).squaredNorm() / (radius * radius) + 0.01 * prior;
-        }
-      };
-      optim::NelderMeadOptions nm;
-      nm.bounds = optim::Bounds(lo.segment<4>(arm.first_dof), hi.segment<4>(arm.first_dof));
-      nm.initial_step = 2.0 * b.segment<4>(arm.first_dof);
-      nm.max_evaluations = 150;
-      nm.threads = 1;
-      const auto r = optim::nelder_mead(cost, estimate.segment<4>(arm.first_dof), nm);
+      const auto r = hand_onto(model, camera, estimate, arm, target, radius);
       if (r.value > 1.0) continue;  // out of reach: the hand stays over a hand length away
       Eigen::VectorXd drift = Eigen::VectorXd::Zero(body::kDofCount);
       drift.segment<4>(arm.first_dof) = r.x - estimate.segment<4>(arm.first_dof);
