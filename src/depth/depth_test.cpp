@@ -402,7 +402,9 @@ TEST(PointCloud, CompressedPcdReadsTheSamePointsAsItsAsciiTwin) {
   for (std::size_t i = 0; i < a.size(); ++i) {
     EXPECT_EQ(c[i].position, a[i].position) << i;
     EXPECT_EQ(c[i].has_velocity, a[i].has_velocity) << i;
-    if (a[i].has_velocity) EXPECT_EQ(c[i].velocity, a[i].velocity) << i;
+    if (a[i].has_velocity) {
+      EXPECT_EQ(c[i].velocity, a[i].velocity) << i;
+    }
   }
   EXPECT_EQ(a[1].position, Eigen::Vector3d(0.25, 0, 2.5));
   EXPECT_FALSE(a[1].has_velocity);
