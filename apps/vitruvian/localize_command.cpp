@@ -271,7 +271,11 @@ struct LocalizeResults {
   fs::path out;
   std::unique_ptr<io::JsonLinesWriter> objects;
   io::VideoWriter top, overlay;
+  /// The top view's trails: each object's last kTrailSeconds, and only
+  /// objects seen within them (a long run draws a bounded trail per frame).
+  static constexpr double kTrailSeconds = 10.0;
   std::map<int, std::vector<Eigen::Vector2d>> trails;
+  std::map<int, int> last_seen;  ///< per object id: the last frame it was reported in
   std::vector<std::vector<evaluation::EstimatedObject>> estimates;
   // The top view's window: the floor the sensor sees, once a floor is known;
   // frames before it wait.
@@ -332,10 +336,17 @@ void write_frame(const LocalizeArgs& a, const localize::LocalizeConfig& cfg,
     depth::write_ply(r.out / "clouds" / name, f.world);
   }
   std::vector<evaluation::EstimatedObject> est;
+  const auto keep =
+      static_cast<std::size_t>(std::max(2.0, LocalizeResults::kTrailSeconds * cfg.fps));
   for (const auto& o : f.objects) {
-    r.trails[o.id].push_back(o.position);
+    auto& trail = r.trails[o.id];
+    trail.push_back(o.position);
+    if (trail.size() > keep) trail.erase(trail.begin(), trail.end() - static_cast<long>(keep));
+    r.last_seen[o.id] = n;
     est.push_back({o.id, o.position});
   }
+  std::erase_if(r.trails,
+                [&](const auto& t) { return n - r.last_seen[t.first] > static_cast<long>(keep); });
   r.estimates.push_back(std::move(est));
   if (!a.no_video) write_videos(a, cfg, pipe, r, f, image);
 }
@@ -371,7 +382,7 @@ void finish_results(const LocalizeArgs& a, const localize::LocalizePipeline& pip
   localize::LocalizeRunSummary summary;
   summary.frames = n;
   summary.ms_sum = r.ms_sum;
-  summary.objects_seen = r.trails.size();
+  summary.objects_seen = r.last_seen.size();
   summary.warn_frames = r.warns;
   summary.stop_frames = r.stops;
   summary.has_reference = !a.reference.empty();

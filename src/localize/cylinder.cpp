@@ -39,6 +39,12 @@ inline double k_v(const Eigen::Ref<const Eigen::VectorXd>& s, const Cluster& c,
 }
 }  // namespace
 
+double cluster_fit(const Eigen::Ref<const Eigen::VectorXd>& s, const Cluster& c,
+                   const CylinderKernels& k) {
+  const double d2 = (c.centroid - s.head<2>()).squaredNorm();
+  return std::exp(-d2 / (2 * k.h_d * k.h_d)) * k_v(s, c, k);  // Eq. 4.9, 4.10
+}
+
 double cylinder_rho(const Eigen::Ref<const Eigen::VectorXd>& s,
                     const std::vector<Cluster>& clusters, const CylinderKernels& k) {
   const double r = s[4];
@@ -52,7 +58,7 @@ double cylinder_rho(const Eigen::Ref<const Eigen::VectorXd>& s,
     const double dx = c.centroid.x() - s[0], dy = c.centroid.y() - s[1];
     const double d2 = dx * dx + dy * dy;
     if (d2 > r2) continue;  // l in s: inside the cylinder
-    sum += c.weight * std::exp(-d2 / (2 * k.h_d * k.h_d)) * k_v(s, c, k);  // Eq. 4.9, 4.10
+    sum += c.weight * cluster_fit(s, c, k);
   }
   return kr * sum;  // Eq. 4.7
 }

@@ -31,6 +31,11 @@ struct CylinderKernels {
   void check() const;
 };
 
+/// How well cluster c fits the cylinder's centre and velocity: K_d(l, s)
+/// K_v(l, s) (Eq. 4.9, 4.10), without its weight and whether it is inside.
+double cluster_fit(const Eigen::Ref<const Eigen::VectorXd>& state, const Cluster& c,
+                   const CylinderKernels& kernels);
+
 /// Eq. 4.7: K_r(s) sum over the clusters l inside the cylinder of
 /// w_l K_d(l, s) K_v(l, s), weighed by each cluster's weight w_l (4.4.1). A
 /// cluster without a measured velocity has K_v = 1. State as in state().

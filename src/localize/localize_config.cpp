@@ -3,7 +3,6 @@
 #include <toml++/toml.h>
 
 #include <Eigen/LU>
-
 #include <functional>
 #include <map>
 #include <sstream>
@@ -29,8 +28,7 @@ void LocalizeConfig::check() const {
           "ground.height goes with ground.pitch_deg or ground.rotation");
   if (ground_rotation) {
     const Eigen::Matrix3d& r = *ground_rotation;
-    require((r.transpose() * r - Eigen::Matrix3d::Identity()).norm() < 1e-3 &&
-                r.determinant() > 0,
+    require((r.transpose() * r - Eigen::Matrix3d::Identity()).norm() < 1e-3 && r.determinant() > 0,
             "ground.rotation", "must be a rotation (orthonormal rows, determinant +1)");
   }
   require(stereo_stride >= 1, "stereo.stride", "must be >= 1");
@@ -170,6 +168,14 @@ std::map<std::string, io::TomlSlot> tracking_fields(LocalizeConfig& c) {
       {"tracker.mode_velocity_gate", &c.tracker.mode_velocity_gate},
       {"tracker.merge_velocity_gate", &c.tracker.merge_velocity_gate},
       {"tracker.cut_border", &c.cut_border},
+      {"heads.enabled", &c.tracker.heads.enabled},
+      {"heads.cell", &c.tracker.heads.cell},
+      {"heads.min_height", &c.tracker.heads.min_height},
+      {"heads.max_height", &c.tracker.heads.max_height},
+      {"heads.min_distance", &c.tracker.heads.min_distance},
+      {"heads.dip", &c.tracker.heads.dip},
+      {"heads.min_points", &c.tracker.heads.min_points},
+      {"heads.body_offset", &c.tracker.heads.body_offset},
       {"tracker.drop_cut", &c.drop_cut},
       {"safety.horizon_s", &c.safety.horizon_s},
       {"safety.stop_horizon_s", &c.safety.stop_horizon_s},

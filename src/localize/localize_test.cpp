@@ -687,3 +687,115 @@ TEST(LocalizePipeline, APersonLeavingAcrossTheBorderIsOneObjectOrNone) {
     }
   }
 }
+
+namespace {
+/// Points of a standing person with a head: a body 0.44 x 0.26 m across up to
+/// the shoulders (0.82 of the height), a head 0.16 m across above, moving with v.
+void add_body(vd::PointCloud& cloud, Eigen::Vector2d centre, Eigen::Vector2d v, std::mt19937& rng,
+              double height = 1.75, int n = 1200) {
+  std::uniform_real_distribution<double> u(-1, 1), h(0.1, 0.82 * height), hh(0.82 * height, height);
+  for (int i = 0; i < n; ++i) {
+    const bool head = i % 6 == 0;
+    double x, y;
+    do {
+      x = u(rng);
+      y = u(rng);
+    } while (x * x + y * y > 1);
+    const double ax = head ? 0.08 : 0.22, ay = head ? 0.09 : 0.13;
+    cloud.push_back({{centre.x() + ax * x, centre.y() + ay * y, head ? hh(rng) : h(rng)},
+                     {v.x(), v.y(), 0.0},
+                     true});
+  }
+}
+}  // namespace
+
+TEST(Heads, EachOfTwoPeopleStandingCloseHasOneHeadAndABoxNone) {
+  std::mt19937 rng(5);
+  vd::PointCloud cloud;
+  add_body(cloud, {0, 0}, {0, 0}, rng, 1.75);
+  add_body(cloud, {0.4, 0}, {0, 0}, rng, 1.65);
+  // A hand raised beside the first person's head, the arm from the shoulder up.
+  std::uniform_real_distribution<double> u(-0.04, 0.04), along(0, 1);
+  for (int i = 0; i < 150; ++i) {
+    const double t = along(rng);
+    cloud.push_back({{-0.2 - 0.25 * t + u(rng), u(rng), 1.45 + 0.6 * t}, {0, 0, 0}, true});
+  }
+  // A cupboard 0.6 x 0.4 x 1.3 m: its top is flat.
+  std::uniform_real_distribution<double> ux(1.5, 2.1), uy(0, 0.4), uz(0, 1.3);
+  for (int i = 0; i < 1500; ++i) cloud.push_back({{ux(rng), uy(rng), uz(rng)}, {0, 0, 0}, false});
+  cloud.push_back({{1.8, 0.2, 1.3}, {0, 0, 0}, false});
+  const auto heads = vl::find_heads(cloud, {});
+  ASSERT_EQ(heads.size(), 2u);
+  // Highest first, each over its own body.
+  EXPECT_LT(heads[0].position.norm(), 0.06);
+  EXPECT_NEAR(heads[0].top, 1.75, 0.01);
+  EXPECT_LT((heads[1].position - Eigen::Vector2d(0.4, 0)).norm(), 0.06);
+  EXPECT_NEAR(heads[1].top, 1.65, 0.01);
+  // Off: none.
+  vl::HeadOptions off;
+  off.enabled = false;
+  EXPECT_TRUE(vl::find_heads(cloud, off).empty());
+}
+
+TEST(ObjectTracker, TwoPeopleSideBySideStayTwoObjects) {
+  // Two people 0.4 m apart (centres), shoulder to shoulder: standing still
+  // (no velocities), then walking side by side at 1 m/s (with velocities).
+  // Their points touch and every cylinder of 4.4 holds both; their heads part
+  // them. With heads off they are one object.
+  for (const bool walking : {false, true}) {
+    for (const bool heads : {true, false}) {
+      vl::ObjectTrackerOptions o;
+      o.fps = 10;
+      o.kernels.use_velocity = walking;
+      o.heads.enabled = heads;
+      vl::ObjectTracker tracker(o);
+      vl::ClusteringOptions co;
+      co.use_velocity = walking;
+      std::mt19937 rng(5);
+      const Eigen::Vector2d v = walking ? Eigen::Vector2d(0, 1) : Eigen::Vector2d(0, 0);
+      std::map<int, std::set<int>> ids;  // person -> ids
+      int both = 0;
+      constexpr int kFrames = 30, kSettle = 3;
+      for (int f = 0; f < kFrames; ++f) {
+        const Eigen::Vector2d a = Eigen::Vector2d(0, 0) + v * (f / 10.0),
+                              b = a + Eigen::Vector2d(0.4, 0);
+        vd::PointCloud cloud;
+        add_body(cloud, a, v, rng, 1.75);
+        add_body(cloud, b, v, rng, 1.65);
+        const auto objects = tracker.step(vl::cluster_points(cloud, co), cloud);
+        if (f < kSettle) continue;
+        int found = 0;
+        for (const auto& obj : objects) {
+          const double da = (obj.position - a).norm(), db = (obj.position - b).norm();
+          if (std::min(da, db) > 0.1) continue;
+          ids[da < db ? 0 : 1].insert(obj.id);
+          ++found;
+        }
+        both += found == 2 && objects.size() == 2;
+      }
+      SCOPED_TRACE(std::string(walking ? "walking" : "standing") + (heads ? "" : ", heads off"));
+      if (heads) {
+        EXPECT_EQ(both, kFrames - kSettle);
+        EXPECT_EQ(ids[0].size(), 1u);
+        EXPECT_EQ(ids[1].size(), 1u);
+      } else {
+        EXPECT_LT(both, (kFrames - kSettle) / 2);
+      }
+    }
+  }
+}
+
+TEST(LocalizeConfig, HeadsAreConfiguredAndCheckedByName) {
+  const auto cfg = vl::parse_localize_config("[heads]\ndip = 0.2\nenabled = false\n", "heads");
+  EXPECT_DOUBLE_EQ(cfg.tracker.heads.dip, 0.2);
+  EXPECT_FALSE(cfg.tracker.heads.enabled);
+  for (const char* bad :
+       {"[heads]\ndip = 0\n", "[heads]\nmin_distance = 5\n", "[heads]\ndips = 1\n"}) {
+    try {
+      (void)vl::parse_localize_config(bad, "heads");
+      ADD_FAILURE() << "accepted: " << bad;
+    } catch (const vitruvian::Error& e) {
+      EXPECT_NE(std::string(e.what()).find("heads."), std::string::npos) << e.what();
+    }
+  }
+}

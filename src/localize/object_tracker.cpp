@@ -41,6 +41,7 @@ void ObjectTrackerOptions::check() const {
   require(mode_velocity_gate > 0, "tracker.mode_velocity_gate", "must be positive");
   require(merge_velocity_gate >= mode_velocity_gate, "tracker.merge_velocity_gate",
           "must be >= mode_velocity_gate");
+  heads.check();
 }
 
 namespace {
@@ -105,6 +106,21 @@ double overlap(const Grouping& a, const Grouping& b, const std::vector<Cluster>&
   return static_cast<double>(shared) / a.points;
 }
 
+/// The head whose top is nearest to the state's position within
+/// `reach`, or -1.
+int owned_head(const State& s, const std::vector<Head>& heads, double reach) {
+  int best = -1;
+  double nearest = reach * reach;
+  for (std::size_t h = 0; h < heads.size(); ++h) {
+    const double d2 = (heads[h].position - s.head<2>()).squaredNorm();
+    if (d2 < nearest) {
+      nearest = d2;
+      best = static_cast<int>(h);
+    }
+  }
+  return best;
+}
+
 /// The track that found the object goes on under the identity of the one
 /// that lost it: its id, age, hits and confirmation.
 void inherit_identity(TrackedObject& heir, const TrackedObject& lost) {
@@ -129,6 +145,7 @@ struct ObjectTracker::Track {
 struct ObjectTracker::Frame {
   const std::vector<Cluster>& clusters;
   optim::BatchObservation rho;
+  std::vector<Head> heads;
   TrackerStepReport report;
 };
 
@@ -147,7 +164,8 @@ std::map<std::pair<long, long>, std::vector<int>> partition(const std::vector<Cl
   std::map<std::pair<long, long>, std::vector<int>> cells;
   for (std::size_t i = 0; i < clusters.size(); ++i) {
     const auto& c = clusters[i].centroid;
-    cells[{static_cast<long>(std::floor(c.x() / cell)), static_cast<long>(std::floor(c.y() / cell))}]
+    cells[{static_cast<long>(std::floor(c.x() / cell)),
+           static_cast<long>(std::floor(c.y() / cell))}]
         .push_back(static_cast<int>(i));
   }
   return cells;
@@ -313,7 +331,12 @@ void ObjectTracker::merge_duplicate_tracks(Frame& frame) {
   // Two tracks on one mode, or grouping mostly the same clusters while moving
   // alike, are one. Two people crossing share clusters for a moment (those
   // without a velocity of their own fit any cylinder) but not their velocity.
+  const double reach = o.heads.min_distance;
   const auto same_object = [&](const Track& a, const Track& b) {
+    // Two people side by side: each object over a head of its own.
+    const int ha = owned_head(a.state, frame.heads, reach);
+    const int hb = owned_head(b.state, frame.heads, reach);
+    if (ha >= 0 && hb >= 0 && ha != hb) return false;
     if (same_mode(a.state, b.state, o)) return true;
     if (o.kernels.use_velocity && (a.state.segment<2>(2) - b.state.segment<2>(2)).norm() >=
                                       o.merge_velocity_gate * o.kernels.h_v)
@@ -408,6 +431,80 @@ void ObjectTracker::give_birth(const std::vector<CylinderHypothesis>& hypotheses
   }
 }
 
+void ObjectTracker::split_at_heads(Frame& frame) {
+  const auto& o = options_;
+  const double reach = o.heads.min_distance;
+  std::vector<char> owned(frame.heads.size(), 0);
+  for (const auto& t : tracks_)
+    if (t->object.misses == 0)
+      if (const int h = owned_head(t->state, frame.heads, reach); h >= 0) owned[h] = 1;
+  for (std::size_t h = 0; h < frame.heads.size(); ++h) {
+    if (owned[h]) continue;
+    const Head& head = frame.heads[h];
+    // Only inside an object that owns another head: heads make no objects of
+    // their own, they part two people that one object took for one.
+    bool inside = false;
+    for (const auto& t : tracks_)
+      inside |= t->object.misses == 0 && owned_head(t->state, frame.heads, reach) >= 0 &&
+                (t->state.head<2>() - head.position).norm() < t->state[4];
+    if (!inside) continue;
+    // The new object moves as the clusters under the head do.
+    Eigen::Vector2d vel = Eigen::Vector2d::Zero();
+    double w = 0;
+    for (const Cluster& c : frame.clusters)
+      if (c.has_velocity && (c.centroid - head.position).norm() < 0.5 * reach) {
+        vel += c.weight * c.velocity;
+        w += c.weight;
+      }
+    State s;
+    s << head.position, (w > 0 ? Eigen::Vector2d(vel / w) : Eigen::Vector2d::Zero()),
+        o.initial_radius;
+    Grouping g = group(s, frame.clusters, o.kernels, o.group_min_kv);
+    if (g.points < o.birth_min_points) continue;
+    auto t = make_track(s, frame.clusters);
+    t->grouping = std::move(g);
+    tracks_.push_back(std::move(t));
+    owned[h] = 1;
+    ++frame.report.births;
+  }
+}
+
+void ObjectTracker::assign_clusters(Frame& frame) {
+  // Two people side by side (objects over different heads): a cluster both
+  // cylinders hold belongs to the one it fits best (K_d K_v, Eq. 4.9-4.10),
+  // so that each one's points, centre and hull are its own. Other objects
+  // share what they both hold, as in 4.4.3 (giving each cluster to one
+  // object there measured worse on the robot cells: a person's clusters went
+  // to a table or an arm beside it).
+  const auto& k = options_.kernels;
+  const double reach = options_.heads.min_distance;
+  std::vector<Track*> people;
+  std::vector<int> head;
+  for (auto& t : tracks_)
+    if (t->object.misses == 0)
+      if (const int h = owned_head(t->state, frame.heads, reach); h >= 0) {
+        people.push_back(t.get());
+        head.push_back(h);
+      }
+  for (std::size_t c = 0; c < frame.clusters.size(); ++c) {
+    std::size_t best = people.size();
+    double best_fit = -1;
+    bool shared = false;
+    for (std::size_t p = 0; p < people.size(); ++p) {
+      if (!people[p]->grouping.member[c]) continue;
+      shared |= best < people.size() && head[best] != head[p];
+      const double fit = cluster_fit(people[p]->state, frame.clusters[c], k);
+      if (fit > best_fit) {
+        best_fit = fit;
+        best = p;
+      }
+    }
+    if (!shared) continue;
+    for (std::size_t p = 0; p < people.size(); ++p)
+      if (p != best) people[p]->grouping.member[c] = 0;
+  }
+}
+
 std::vector<TrackedObject> ObjectTracker::report(const Clustering& clustering,
                                                  const depth::PointCloud& world) {
   std::vector<TrackedObject> out;
@@ -453,6 +550,7 @@ std::vector<TrackedObject> ObjectTracker::step(const Clustering& clustering,
                 for (Eigen::Index i = 0; i < s.rows(); ++i)
                   v[i] = cylinder_rho(s.row(i).transpose(), clusters, options_.kernels);
               },
+              options_.heads.enabled ? find_heads(world, options_.heads) : std::vector<Head>{},
               {}};
   // 1. Last frame's objects: predicted and refined by their kernel particle filters.
   advance_tracks(frame);
@@ -464,6 +562,8 @@ std::vector<TrackedObject> ObjectTracker::step(const Clustering& clustering,
   frame.report.evaluations += evals;
   frame.report.hypotheses = static_cast<int>(hypotheses.size());
   give_birth(hypotheses, frame);
+  split_at_heads(frame);
+  assign_clusters(frame);
   // 3. Report: confirmed objects with their clusters' points and hulls.
   auto out = report(clustering, world);
   if (report_out) *report_out = frame.report;

@@ -17,6 +17,7 @@
 #include "localize/clustering.hpp"
 #include "localize/cylinder.hpp"
 #include "localize/footprint.hpp"
+#include "localize/heads.hpp"
 
 namespace vitruvian::optim {
 class KernelParticleFilter;
@@ -68,6 +69,10 @@ struct ObjectTrackerOptions {
   /// may lag behind the object's change of pace by up to twice the mode gate).
   double mode_velocity_gate = 2.0, merge_velocity_gate = 4.0;
   FootprintOptions footprint{};
+  /// Heads (heads.hpp): two objects that own different heads are never
+  /// merged, and an object that holds a second head no object owns is split
+  /// there (people standing close side by side).
+  HeadOptions heads{};
   std::uint64_t seed = 1;
   void check() const;
 };
@@ -121,6 +126,8 @@ class ObjectTracker {
   void merge_duplicate_tracks(Frame& frame);
   void remove_dead_tracks(Frame& frame);
   void give_birth(const std::vector<CylinderHypothesis>& hypotheses, Frame& frame);
+  void split_at_heads(Frame& frame);
+  void assign_clusters(Frame& frame);
   std::unique_ptr<Track> make_track(const Eigen::Matrix<double, 5, 1>& state,
                                     const std::vector<Cluster>& clusters);
   std::vector<TrackedObject> report(const Clustering& clustering, const depth::PointCloud& world);
