@@ -23,6 +23,11 @@ PoseLikelihood::PoseLikelihood(body::BodyModel model, body::Camera camera, CuePa
   params_.check();
 }
 
+void PoseLikelihood::set_model(body::BodyModel model) {
+  model_ = std::move(model);
+  sections_ = body::cross_sections(model_);
+}
+
 void PoseLikelihood::set_frame(const imaging::FeatureMaps* maps, const cv::Mat* skin_mask,
                                const cv::Mat* skin_probability) {
   maps_ = maps;

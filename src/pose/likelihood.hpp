@@ -35,6 +35,9 @@ class PoseLikelihood {
   /// given, else the binary mask.
   void set_frame(const imaging::FeatureMaps* maps, const cv::Mat* skin_mask,
                  const cv::Mat* skin_probability = nullptr);
+  /// Replaces the body model (the same limbs, other lengths: body-size
+  /// adaptation); the learned colours stay.
+  void set_model(body::BodyModel model);
   /// Learns the mean colours of every limb's regions from `pose` in the current frame.
   void learn_colors(const body::State& pose);
   /// Eq. 5.22: C <- beta C(best) + (1 - beta) C.

@@ -7,6 +7,7 @@
 #include "body/kinematics.hpp"
 #include "body/projection.hpp"
 #include "body/validity.hpp"
+#include "core/format.hpp"
 #include "evaluation/pose_errors.hpp"
 #include "optim/parallel.hpp"
 #include "pose/mode_refinement.hpp"
@@ -29,19 +30,25 @@ struct Frame {
   body::Camera camera;
 };
 
-Frame render(const body::State& s, int w = 320, int h = 240) {
+/// A rendered frame of anna with other proportions, at `pose`.
+Frame render_proportioned(const body::State& pose, const body::Proportions& p, int w = 320,
+                          int h = 240) {
   const synth::Subject& subject = synth::find_subject("anna");
-  Frame f{cv::Mat(), subject.model(), body::Camera::from_fov(w, h, 58)};
+  Frame f{cv::Mat(), subject.model().with_proportions(p), body::Camera::from_fov(w, h, 58)};
   std::vector<synth::Material> mats{synth::Material{{0.35f, 0.5f, 0.4f}, {}, 1, 0}};
   std::vector<synth::Mesh> meshes{synth::quad({-3000, -2000, 5000}, {6000, 0, 0}, {0, 4000, 0})};
   for (auto& n : meshes[0].normals) n = -n;
   const int first = synth::add_figure_materials(subject, "", mats);
   for (auto& m :
-       synth::figure_meshes(subject, f.model, body::forward_kinematics(f.model, s), first))
+       synth::figure_meshes(subject, f.model, body::forward_kinematics(f.model, pose), first))
     meshes.push_back(m);
   synth::Renderer r(w, h, 2);
   f.image = r.render(meshes, mats, f.camera, synth::Lighting{}).color;
   return f;
+}
+
+Frame render(const body::State& s, int w = 320, int h = 240) {
+  return render_proportioned(s, body::Proportions{}, w, h);
 }
 
 body::State truth_pose() {
@@ -475,6 +482,68 @@ TEST(Cues, EachSurfacePeaksNextToTheTruePose) {
   EXPECT_LE(std::abs(at[2]), 0.08) << "color";
   EXPECT_LE(std::abs(at[3]), 0.12) << "skin";
   EXPECT_LE(std::abs(at[4]), 0.04) << "fused";
+}
+
+/// Arms held out so that both segments show.
+body::State arms_out_pose() {
+  body::State pose = body::rest_pose();
+  pose[d::kShoulderRightPsi] = 1.1;
+  pose[d::kElbowRight] = -0.5;
+  pose[d::kShoulderLeftPsi] = -1.0;
+  pose[d::kElbowLeft] = -0.7;
+  return pose;
+}
+
+TEST(BodySize, TheFitRecoversNarrowAndBroadProportionsAtThePersonsPose) {
+  // Two people whose shoulders and arms differ from the model's by 12-15 %;
+  // the generic model at their pose. The fit finds their proportions.
+  const body::State pose = arms_out_pose();
+  const body::BodyModel generic = synth::find_subject("anna").model();
+  for (const body::Proportions truth :
+       {body::Proportions{0.86, 1.0, 0.88, 0.87}, body::Proportions{1.14, 1.0, 1.12, 1.13}}) {
+    const Frame f = render_proportioned(pose, truth, 320, 240);
+    imaging::FeatureMaps maps(f.image);
+    cv::Mat skin = imaging::SkinModel::default_model().segment(f.image);
+    PoseLikelihood lik(generic, f.camera, CueParameters{});
+    lik.set_frame(&maps, &skin);
+    lik.learn_colors(pose);
+    const BodySizeFit fit = fit_body_size(lik, generic, {}, pose, BodySizeOptions{});
+    const body::Proportions& p = fit.proportions;
+    SCOPED_TRACE(strprintf("truth %.2f %.2f %.2f %.2f, fitted %.3f %.3f %.3f %.3f",
+                           truth.shoulder_width, truth.torso_height, truth.upper_arm, truth.forearm,
+                           p.shoulder_width, p.torso_height, p.upper_arm, p.forearm));
+    EXPECT_NEAR(p.shoulder_width, truth.shoulder_width, 0.05);
+    EXPECT_NEAR(p.torso_height, truth.torso_height, 0.05);
+    // Measured: within 0.02 on the narrow person, 0.08 short on the broad
+    // one's arms (the prior's pull against a likelihood gain of a few units).
+    EXPECT_NEAR(p.upper_arm, truth.upper_arm, 0.09);
+    EXPECT_NEAR(p.forearm, truth.forearm, 0.09);
+    EXPECT_GT(fit.log_likelihood_after, fit.log_likelihood_before + 1.0);
+    EXPECT_EQ(lik.model().to_toml(), generic.to_toml());  // restored
+  }
+}
+
+TEST(BodySize, TheTrackerTracksWithTheAdaptedModelAndOffKeepsIt) {
+  const body::State pose = arms_out_pose();
+  const body::BodyModel generic = synth::find_subject("anna").model();
+  const Frame f = render_proportioned(pose, {0.86, 1.0, 0.88, 0.87}, 320, 240);
+  for (const bool on : {true, false}) {
+    TrackerOptions o;
+    o.particles = 60;
+    o.threads = 1;
+    o.size.enabled = on;  // off by default
+    o.size.every = 3;
+    o.size.frames = 6;
+    PoseTracker t(generic, f.camera, o);
+    t.initialize(pose, f.image);
+    for (int i = 0; i < 9; ++i) {
+      const TrackedFrame r = t.track(f.image);
+      EXPECT_EQ(r.size_refined, on && (i == 2 || i == 5)) << i;
+      // The tracker's model is the start's with the reported proportions.
+      EXPECT_EQ(t.likelihood().model().to_toml(),
+                generic.with_proportions(r.proportions).to_toml());
+    }
+  }
 }
 
 TEST(Tracker, FollowsARenderedSequenceAndIsThreadInvariant) {

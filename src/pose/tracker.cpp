@@ -26,6 +26,7 @@ void TrackerOptions::check() const {
   require(skin_background_share > 0 && skin_background_share < 0.5, "skin.background_share",
           "must lie in ]0, 0.5[");
   motion.check();
+  size.check();
   recovery.check();
   refine.check();
   cues.check();
@@ -36,7 +37,8 @@ void TrackerOptions::check() const {
 PoseTracker::PoseTracker(body::BodyModel model, body::Camera camera, TrackerOptions options,
                          imaging::SkinModel skin)
     : options_((options.check(), options)),
-      likelihood_(std::move(model), std::move(camera), options.cues),
+      likelihood_(model, std::move(camera), options.cues),
+      start_model_(std::move(model)),
       skin_(std::move(skin)),
       constancy_(options.constancy) {}
 
@@ -50,6 +52,9 @@ void PoseTracker::segment_skin(const cv::Mat& frame) {
 }
 
 void PoseTracker::initialize(const body::State& pose, const cv::Mat& frame) {
+  likelihood_.set_model(start_model_);
+  proportions_ = {};
+  tracked_ = 0;
   const body::BodyModel& m = likelihood_.model();
   constancy_.set_reference(frame);
   maps_ = imaging::FeatureMaps(frame, options_.features);
@@ -144,6 +149,7 @@ TrackedFrame PoseTracker::track(const cv::Mat& input) {
   } else {
     out.log_likelihood = likelihood_.log_likelihood(out.pose);
   }
+  adapt_body_size(out);
   const auto t3 = Clock::now();
   last_ = out.pose;
   likelihood_.adapt_colors(out.pose);  // Eq. 5.22
@@ -160,19 +166,35 @@ TrackedFrame PoseTracker::track(const cv::Mat& input) {
   return out;
 }
 
+void PoseTracker::adapt_body_size(TrackedFrame& out) {
+  const BodySizeOptions& o = options_.size;
+  const int n = tracked_++;
+  if (o.enabled && n < o.frames && (n + 1) % o.every == 0) {
+    const BodySizeFit fit = fit_body_size(likelihood_, start_model_, proportions_, out.pose, o);
+    out.evaluations += static_cast<std::size_t>(fit.evaluations);
+    proportions_ = blend(proportions_, fit.proportions, o.step);
+    likelihood_.set_model(start_model_.with_proportions(proportions_));
+    out.log_likelihood = likelihood_.log_likelihood(out.pose);
+    out.size_refined = true;
+  }
+  out.proportions = proportions_;
+}
+
 std::string TrackedFrame::brief_report() const {
-  return strprintf("log L %.2f, %d particles, %zu evaluations, %.1f ms (features %.1f, recovery "
-                   "%.1f, filter %.1f, refinement %.1f), %d arm(s) flipped",
-                   log_likelihood, particles, evaluations, ms_total, ms_features, ms_recovery,
-                   ms_filter, ms_refine, flipped_arms);
+  return strprintf(
+      "log L %.2f, %d particles, %zu evaluations, %.1f ms (features %.1f, recovery "
+      "%.1f, filter %.1f, refinement %.1f), %d arm(s) flipped",
+      log_likelihood, particles, evaluations, ms_total, ms_features, ms_recovery, ms_filter,
+      ms_refine, flipped_arms);
 }
 
 std::string TrackedFrame::full_report() const {
   std::string s = brief_report() + "\npose " + bracketed(pose) + "\n";
   const optim::FilterStageTimes& t = ms_filter_stages;
-  s += strprintf("filter ms: predict %.2f, likelihood %.2f, mean shift %.2f, prior %.2f, proposal "
-                 "%.2f\nmotion shares:",
-                 t.predict, t.likelihood, t.mean_shift, t.prior, t.proposal);
+  s += strprintf(
+      "filter ms: predict %.2f, likelihood %.2f, mean shift %.2f, prior %.2f, proposal "
+      "%.2f\nmotion shares:",
+      t.predict, t.likelihood, t.mean_shift, t.prior, t.proposal);
   for (int k = 0; k < kMotionStrategyCount; ++k)
     s += strprintf(" %s %.3f", motion_strategy_name(static_cast<MotionStrategy>(k)),
                    motion_shares[static_cast<std::size_t>(k)]);

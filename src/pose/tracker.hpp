@@ -12,6 +12,7 @@
 #include "imaging/feature_maps.hpp"
 #include "imaging/skin.hpp"
 #include "optim/kernel_particle_filter.hpp"
+#include "pose/body_size.hpp"
 #include "pose/likelihood.hpp"
 #include "pose/mode_refinement.hpp"
 #include "pose/motion_models.hpp"
@@ -32,7 +33,7 @@ struct TrackerOptions {
   /// The scale of the mean-shift bandwidth, B the model's bandwidth per
   /// degree of freedom; > 0. 1: the thesis' starting value (Table 6.7
   /// tunes it to 5.06 for one iteration).
-  double bandwidth_scale = 1.0;   ///< h of H = h B (5.4.1)
+  double bandwidth_scale = 1.0;  ///< h of H = h B (5.4.1)
   /// The dominant mode averages the particles within window_scale * B of the
   /// best one (5.4.2); > 0. In 14-D a window of B alone holds little but
   /// the peak.
@@ -53,6 +54,8 @@ struct TrackerOptions {
   /// Polishing of the dominant mode, with the depth flips of arms behind the body
   /// (pose/mode_refinement).
   ModeRefinementOptions refine{};
+  /// Body-size adaptation over the first tracked frames (pose/body_size.hpp).
+  BodySizeOptions size{};
   /// Train the skin model on the initial pose's head and hands (5.5).
   bool learn_skin = true;
   /// Share of the background around the person the learned skin threshold
@@ -90,6 +93,10 @@ struct TrackedFrame {
   /// The filter's time by part (prediction, likelihood, mean shift, prior, proposal).
   optim::FilterStageTimes ms_filter_stages;
   int flipped_arms = 0;  ///< arms the refinement moved to a depth flip
+  /// The person's proportions relative to the start's model, after this
+  /// frame's body-size step (pose/body_size.hpp); `size_refined`: one ran.
+  body::Proportions proportions;
+  bool size_refined = false;
   /// The colour-constancy gains (B, G, R) that mapped this frame onto the first one's light.
   cv::Vec3d color_gains{1, 1, 1};
   /// Share of particles each motion strategy draws for the next frame.
@@ -122,9 +129,13 @@ class PoseTracker {
 
  private:
   void segment_skin(const cv::Mat& frame);
+  void adapt_body_size(TrackedFrame& out);
 
   TrackerOptions options_;
   PoseLikelihood likelihood_;
+  body::BodyModel start_model_;    ///< the model the tracker was made with
+  body::Proportions proportions_;  ///< the person's, relative to start_model_
+  int tracked_ = 0;                ///< frames tracked since initialize()
   imaging::SkinModel skin_;
   std::unique_ptr<optim::KernelParticleFilter> filter_;
   std::shared_ptr<MixedMotionModel> mixed_;

@@ -67,6 +67,23 @@ void add_automatic_fields(std::vector<Field>& f, AutoTrackerOptions& a) {
       });
 }
 
+/// The body-size adaptation's keys (pose/body_size.hpp).
+void add_size_fields(std::vector<Field>& f, BodySizeOptions& z) {
+  f.insert(
+      f.end(),
+      {
+          {"size.enabled", &z.enabled, "refine the body's proportions over the first frames"},
+          {"size.frames", &z.frames, "tracked frames the proportions are refined over"},
+          {"size.every", &z.every, "refine every this many tracked frames"},
+          {"size.max_change", &z.max_change, "largest change of a factor, share of the start's"},
+          {"size.prior_sigma", &z.prior_sigma, "prior's width on each factor (relative)"},
+          {"size.step", &z.step, "share of the way to each frame's fit the model moves"},
+          {"size.search_step", &z.search_step, "grid step of each factor's search"},
+          {"size.search_range", &z.search_range, "each factor searched within this of its value"},
+          {"size.passes", &z.passes, "passes of the search over the four factors"},
+      });
+}
+
 /// The one table of configurable options: the parser, the writer and the
 /// documentation all read it.
 std::vector<Field> fields(TrackerConfig& config) {
@@ -167,6 +184,7 @@ std::vector<Field> fields(TrackerConfig& config) {
                "border band for the colour constancy, share of width and height"});
   f.push_back({"features.constancy_max_gain", &o.constancy.max_gain,
                "largest colour-constancy gain per channel"});
+  add_size_fields(f, o.size);
   add_automatic_fields(f, config.automatic);
   return f;
 }
