@@ -10,7 +10,7 @@
 namespace vitruvian::localize {
 
 void HeadOptions::check() const {
-  require(cell > 0 && cell <= 0.5, "heads.cell", "must lie in (0, 0.5] m");
+  require(cell >= 0.01 && cell <= 0.5, "heads.cell", "must lie in [0.01, 0.5] m");
   require(min_height > 0 && max_height > min_height, "heads.max_height",
           "must exceed heads.min_height > 0");
   require(min_distance >= 0.1 && min_distance <= 2, "heads.min_distance", "must lie in [0.1, 2] m");
@@ -57,7 +57,10 @@ class HeightMap {
   long index(double v) const { return static_cast<long>(std::floor(v / cell_)); }
   double centre(long i) const { return (static_cast<double>(i) + 0.5) * cell_; }
   static std::int64_t key(long ix, long iy) {
-    return (static_cast<std::int64_t>(ix) << 32) ^ static_cast<std::uint32_t>(iy);
+    // Unsigned: no shift of a negative value.
+    const std::uint64_t k = (static_cast<std::uint64_t>(static_cast<std::uint32_t>(ix)) << 32) |
+                            static_cast<std::uint32_t>(iy);
+    return static_cast<std::int64_t>(k);
   }
   /// The cell's top, or NaN where it holds no point.
   double at(long ix, long iy) const {
@@ -84,8 +87,9 @@ std::vector<Candidate> local_maxima(const HeightMap& map, const HeadOptions& o) 
   std::vector<Candidate> out;
   for (const auto& [k, top] : map.cells()) {
     if (top < o.min_height || top > o.max_height) continue;
-    const long ix = static_cast<long>(k >> 32);
-    const long iy = static_cast<long>(static_cast<std::int32_t>(k & 0xffffffff));
+    const auto u = static_cast<std::uint64_t>(k);
+    const long ix = static_cast<std::int32_t>(static_cast<std::uint32_t>(u >> 32));
+    const long iy = static_cast<std::int32_t>(static_cast<std::uint32_t>(u & 0xffffffffu));
     bool highest = true;
     for (long dx = -reach; dx <= reach && highest; ++dx)
       for (long dy = -reach; dy <= reach && highest; ++dy) {
@@ -158,9 +162,12 @@ std::vector<Head> find_heads(const depth::PointCloud& world, const HeadOptions& 
     const auto [body, under] = map.gather(c.ix, c.iy, 0.35, c.top - 0.6, c.top - 0.25);
     if (body < o.min_points || (under - at).norm() > o.body_offset) continue;
     bool own = true;
-    for (const Head& h : heads)
-      own = own && (h.position - at).norm() >= o.min_distance &&
-            dip_between(map, h.position, h.top, at, c.top, o);
+    for (const Head& h : heads) {
+      const double apart = (h.position - at).norm();
+      // Beyond 3 m nobody's shoulders join two heads: no need to look between them.
+      own = own && apart >= o.min_distance &&
+            (apart > 3.0 || dip_between(map, h.position, h.top, at, c.top, o));
+    }
     if (own) heads.push_back({at, c.top, points});
   }
   return heads;

@@ -18,7 +18,7 @@ namespace vitruvian::localize {
 struct HeadOptions {
   /// Off: no heads are looked for, objects part only as in 4.4.
   bool enabled = true;
-  /// Side of the height map's cells (m), in (0, 0.5]: a head (about 0.15 m
+  /// Side of the height map's cells (m), in [0.01, 0.5]: a head (about 0.15 m
   /// across) covers several cells, a voxel of the clustering (0.08) about one.
   double cell = 0.05;
   /// A head's top lies this high above the floor (m): a child's head (1.0)
