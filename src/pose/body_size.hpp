@@ -15,12 +15,13 @@
 namespace vitruvian::pose {
 
 struct BodySizeOptions {
-  /// On: refine while tracking. Off by default, measured: on the rendered
-  /// corpus (`bench track --quick`) it costs accuracy (A 29.7 -> 42.7 mm,
-  /// B 52.3 -> 58.1: the subjects have the model's proportions, and the
-  /// tracker's pose trades shoulder width for depth), and on the real clips
-  /// it moves the arms' error within the seeds' spread (ntu-drink from the
-  /// reference 0.32-0.42 sw over seeds 1-3, against 0.32-0.35 off).
+  /// On: refine while tracking. Off by default, measured (seeds 1-3 on the
+  /// real clips, `bench real`): from the reference start, ntu-drink's arms
+  /// 0.42 / 0.32 / 0.33 sw against 0.32 / 0.35 / 0.34 off (one seed much
+  /// worse), soup's unchanged (0.12); the rendered corpus (`bench track
+  /// --quick`) within its spread (A 29.7 mm either way, B 54.0 +- 4.7 against
+  /// 52.3 +- 2.2). The tracked pose trades shoulder width for depth, so the
+  /// frame's fit at that pose finds little to change.
   bool enabled = false;
   /// Refine over the first `frames` tracked frames, in [0, 100000]: long
   /// enough for the arms to move (each frame's pose fixes a different
