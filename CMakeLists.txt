@@ -53,6 +53,9 @@ find_package(Threads REQUIRED)
 
 if(VITRUVIAN_BUILD_TESTS)
   enable_testing()
+  # The test presets point TMPDIR here: each build's suite has its own
+  # temporary folders (two suites at once, release and debug, do not collide).
+  file(MAKE_DIRECTORY ${CMAKE_BINARY_DIR}/test-tmp)
   find_package(GTest REQUIRED)
   include(GoogleTest)
 endif()
