@@ -331,12 +331,14 @@ void ObjectTracker::merge_duplicate_tracks(Frame& frame) {
   // Two tracks on one mode, or grouping mostly the same clusters while moving
   // alike, are one. Two people crossing share clusters for a moment (those
   // without a velocity of their own fit any cylinder) but not their velocity.
-  const double reach = o.heads.min_distance;
-  const auto same_object = [&](const Track& a, const Track& b) {
+  std::vector<int> head(tracks_.size());  // per track: the head it owns, or -1
+  for (std::size_t i = 0; i < tracks_.size(); ++i)
+    head[i] = owned_head(tracks_[i]->state, frame.heads, o.heads.min_distance);
+  const auto same_object = [&](std::size_t i, std::size_t j) {
+    const Track& a = *tracks_[i];
+    const Track& b = *tracks_[j];
     // Two people side by side: each object over a head of its own.
-    const int ha = owned_head(a.state, frame.heads, reach);
-    const int hb = owned_head(b.state, frame.heads, reach);
-    if (ha >= 0 && hb >= 0 && ha != hb) return false;
+    if (head[i] >= 0 && head[j] >= 0 && head[i] != head[j]) return false;
     if (same_mode(a.state, b.state, o)) return true;
     if (o.kernels.use_velocity && (a.state.segment<2>(2) - b.state.segment<2>(2)).norm() >=
                                       o.merge_velocity_gate * o.kernels.h_v)
@@ -350,7 +352,7 @@ void ObjectTracker::merge_duplicate_tracks(Frame& frame) {
   // identity.
   for (std::size_t i = 0; i < tracks_.size(); ++i)
     for (std::size_t j = i + 1; j < tracks_.size(); ++j) {
-      if (!tracks_[i] || !tracks_[j] || !same_object(*tracks_[i], *tracks_[j])) continue;
+      if (!tracks_[i] || !tracks_[j] || !same_object(i, j)) continue;
       auto& a = tracks_[i]->object.id < tracks_[j]->object.id ? tracks_[i] : tracks_[j];
       auto& b = &a == &tracks_[i] ? tracks_[j] : tracks_[i];  // a older than b
       if (a->object.misses > 0 && b->object.misses == 0) {
@@ -434,36 +436,39 @@ void ObjectTracker::give_birth(const std::vector<CylinderHypothesis>& hypotheses
 void ObjectTracker::split_at_heads(Frame& frame) {
   const auto& o = options_;
   const double reach = o.heads.min_distance;
-  std::vector<char> owned(frame.heads.size(), 0);
+  // Per track: the head it owns (-1: none, or it missed this frame); tracks
+  // born here are added with theirs.
+  std::vector<int> track_head;
   for (const auto& t : tracks_)
-    if (t->object.misses == 0)
-      if (const int h = owned_head(t->state, frame.heads, reach); h >= 0) owned[h] = 1;
+    track_head.push_back(t->object.misses == 0 ? owned_head(t->state, frame.heads, reach) : -1);
+  std::vector<char> owned(frame.heads.size(), 0);
+  for (const int h : track_head)
+    if (h >= 0) owned[static_cast<std::size_t>(h)] = 1;
   for (std::size_t h = 0; h < frame.heads.size(); ++h) {
     if (owned[h]) continue;
     const Head& head = frame.heads[h];
     // Only inside an object that owns another head: heads make no objects of
     // their own, they part two people that one object took for one.
     bool inside = false;
-    for (const auto& t : tracks_)
-      inside |= t->object.misses == 0 && owned_head(t->state, frame.heads, reach) >= 0 &&
-                (t->state.head<2>() - head.position).norm() < t->state[4];
+    for (std::size_t k = 0; k < tracks_.size(); ++k)
+      inside |= track_head[k] >= 0 &&
+                (tracks_[k]->state.head<2>() - head.position).norm() < tracks_[k]->state[4];
     if (!inside) continue;
-    // The new object moves as the clusters under the head do.
-    Eigen::Vector2d vel = Eigen::Vector2d::Zero();
-    double w = 0;
-    for (const Cluster& c : frame.clusters)
-      if (c.has_velocity && (c.centroid - head.position).norm() < 0.5 * reach) {
-        vel += c.weight * c.velocity;
-        w += c.weight;
-      }
-    State s;
-    s << head.position, (w > 0 ? Eigen::Vector2d(vel / w) : Eigen::Vector2d::Zero()),
-        o.initial_radius;
+    // The new object at the head, moving as the clusters under it do.
+    std::vector<int> under;
+    for (std::size_t c = 0; c < frame.clusters.size(); ++c)
+      if ((frame.clusters[c].centroid - head.position).norm() < 0.5 * reach)
+        under.push_back(static_cast<int>(c));
+    State s = State::Zero();
+    if (!under.empty()) s = cell_start(frame.clusters, under, o.initial_radius);
+    s.head<2>() = head.position;
+    s[4] = o.initial_radius;
     Grouping g = group(s, frame.clusters, o.kernels, o.group_min_kv);
     if (g.points < o.birth_min_points) continue;
     auto t = make_track(s, frame.clusters);
     t->grouping = std::move(g);
     tracks_.push_back(std::move(t));
+    track_head.push_back(static_cast<int>(h));
     owned[h] = 1;
     ++frame.report.births;
   }
