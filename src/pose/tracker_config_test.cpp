@@ -61,6 +61,13 @@ TEST(TrackerConfig, KeysLeftOutKeepTheBase) {
   EXPECT_EQ(o.automatic.init.steps, 4);
 }
 
+TEST(TrackerConfig, TheBodySizeKeysAreCheckedByName) {
+  EXPECT_NE(message("[size]\nstep = 0.0\n").find("size.step"), std::string::npos);
+  EXPECT_NE(message("[size]\nsearch_range = 0.01\n").find("size.search_range"), std::string::npos);
+  EXPECT_NE(message("[size]\nenable = true\n").find("did you mean 'size.enabled'"),
+            std::string::npos);
+}
+
 TEST(TrackerConfig, TheAutomaticStartsKeysAreCheckedByName) {
   EXPECT_NE(message("[init]\nrelaxed_pull = -1.0\n").find("init.relaxed_pull"), std::string::npos);
   EXPECT_NE(message("[auto]\nrecovery_interval = 0\n").find("auto.recovery_interval"),
