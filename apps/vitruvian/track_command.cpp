@@ -6,6 +6,7 @@
 #include <opencv2/core/utility.hpp>
 #include <opencv2/highgui.hpp>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 
 #include "body/kinematics.hpp"
 #include "body/motion_file.hpp"
@@ -176,6 +177,9 @@ struct TrackResults {
   std::unique_ptr<io::JsonLinesWriter> poses;
   io::VideoWriter video;
   body::PoseSequence bvh;
+  /// The model the last tracked frame used (the start's, or as the body-size
+  /// adaptation left it): what --write-model writes.
+  std::optional<body::BodyModel> model;
 };
 
 TrackResults open_results(const TrackArgs& a, const pose::VideoRun& run,
@@ -209,7 +213,8 @@ bool write_frame(const TrackArgs& a, const pose::VideoRun& run, TrackResults& re
                  const pose::VideoFrame& f) {
   const auto& r = *f.result;
   res.poses->write(pose::frame_record(f.index, r.status, r.tracked ? &*r.tracked : nullptr,
-                                      run.model(), run.camera()));
+                                      *f.model, run.camera()));
+  if (r.tracked && (r.tracked->size_refined || !res.model)) res.model = *f.model;
   if (r.tracked) {
     res.bvh.frames.push_back(f.index);
     res.bvh.states.push_back(r.tracked->pose);
@@ -217,7 +222,7 @@ bool write_frame(const TrackArgs& a, const pose::VideoRun& run, TrackResults& re
   bool go_on = stop_signal() == 0;
   if (!a.no_video || a.show) {
     cv::Mat overlay = f.input->clone();
-    draw_overlay(overlay, run.model(), run.camera(), r, f.tracker);
+    draw_overlay(overlay, *f.model, run.camera(), r, f.tracker);
     if (!a.no_video) res.video.write(overlay);
     if (a.show && show_frame(overlay)) go_on = false;  // Esc or q closes
   }
@@ -256,7 +261,8 @@ int run_track(const TrackArgs& a) {
   const int sig = stop_signal();
   const std::string ended = sig ? std::string() : run.ended_early();
   if (!a.bvh.empty() && !res.bvh.states.empty()) body::write_bvh(a.bvh, run.model(), res.bvh);
-  if (!a.write_model.empty()) io::write_text_file(a.write_model, run.model().to_toml());
+  if (!a.write_model.empty())
+    io::write_text_file(a.write_model, res.model.value_or(run.model()).to_toml());
   if (!a.no_video) res.video.commit();
   res.poses->finish(
       {{"frames", sum.frames},

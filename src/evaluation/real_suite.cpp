@@ -80,12 +80,12 @@ nlohmann::ordered_json run_clip(const Clip& clip, const pose::KeypointSequence& 
     est.frames.push_back(f.index);
     if (f.result->tracked)
       est.keypoints.push_back(
-          pose::project_keypoints(run.model(), run.camera(), f.result->tracked->pose));
+          pose::project_keypoints(*f.model, run.camera(), f.result->tracked->pose));
     else
       est.keypoints.push_back(std::nullopt);
     if (!o.out_dir.empty())
       jsonl << pose::frame_record(f.index, f.result->status,
-                                  f.result->tracked ? &*f.result->tracked : nullptr, run.model(),
+                                  f.result->tracked ? &*f.result->tracked : nullptr, *f.model,
                                   run.camera())
                    .dump()
             << "\n";

@@ -72,6 +72,12 @@ nlohmann::ordered_json frame_record(int frame, TrackStatus status, const Tracked
     else
       j["keypoints_px"].push_back({0.0, 0.0, 0.0});  // COCO's "absent"
   }
+  const body::Proportions& q = r->proportions;  // the body-size adaptation's, when it ran
+  if (q.shoulder_width != 1 || q.torso_height != 1 || q.upper_arm != 1 || q.forearm != 1)
+    j["proportions"] = {{"shoulder_width", q.shoulder_width},
+                        {"torso_height", q.torso_height},
+                        {"upper_arm", q.upper_arm},
+                        {"forearm", q.forearm}};
   j["log_likelihood"] = std::isfinite(r->log_likelihood) ? nlohmann::ordered_json(r->log_likelihood)
                                                          : nlohmann::ordered_json(nullptr);
   j["particles"] = r->particles;

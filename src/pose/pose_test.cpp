@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -14,6 +15,7 @@
 #include "pose/recovery.hpp"
 #include "pose/skin_learning.hpp"
 #include "pose/tracker.hpp"
+#include "pose/video_run.hpp"
 #include "synth/corpus.hpp"
 #include "synth/figure.hpp"
 #include "synth/gestures.hpp"
@@ -544,6 +546,39 @@ TEST(BodySize, TheTrackerTracksWithTheAdaptedModelAndOffKeepsIt) {
                 generic.with_proportions(r.proportions).to_toml());
     }
   }
+}
+
+TEST(BodySize, AVideoRunHandsOverTheModelEachFrameWasTrackedWith) {
+  // What is written (poses.jsonl's markers and keypoints, the overlay,
+  // --write-model) is projected with the model the frame was tracked with:
+  // once the body-size adaptation has moved it, no longer the start's.
+  const body::State pose = arms_out_pose();
+  const body::BodyModel generic = synth::find_subject("anna").model();
+  const Frame f = render_proportioned(pose, {0.86, 1.0, 0.88, 0.87}, 320, 240);
+  const auto dir = std::filesystem::temp_directory_path() / "vitruvian_video_run_size";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  for (int i = 0; i < 6; ++i) cv::imwrite((dir / strprintf("%04d.png", i)).string(), f.image);
+  VideoRunOptions o;
+  o.tracker.particles = 60;
+  o.tracker.threads = 1;
+  o.tracker.size.enabled = true;
+  o.tracker.size.every = 2;
+  o.tracker.size.frames = 4;
+  VideoRun run(dir.string(), generic, o, f.camera);
+  run.start_at(pose);
+  int adapted = 0;
+  run.run([&](const VideoFrame& v) {
+    EXPECT_NE(v.model, nullptr);
+    if (!v.model || !v.result->tracked) return true;
+    const body::Proportions& p = v.result->tracked->proportions;
+    EXPECT_EQ(v.model->to_toml(), generic.with_proportions(p).to_toml()) << v.index;
+    adapted += v.result->tracked->size_refined &&
+               generic.with_proportions(p).to_toml() != generic.to_toml();
+    return true;
+  });
+  EXPECT_GE(adapted, 1);  // the test saw an adapted model
+  std::filesystem::remove_all(dir);
 }
 
 TEST(Tracker, FollowsARenderedSequenceAndIsThreadInvariant) {

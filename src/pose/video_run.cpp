@@ -2,9 +2,9 @@
 
 #include <array>
 #include <chrono>
-#include <future>
 #include <cmath>
 #include <cstdio>
+#include <future>
 #include <opencv2/imgproc.hpp>
 
 #include "body/validity.hpp"
@@ -37,9 +37,8 @@ void VideoRunOptions::check() const {
 
 std::string VideoRunSummary::brief_report() const {
   char buf[400];
-  const int n = std::snprintf(buf, sizeof buf,
-                              "%d tracking, %d searching, %d lost, %d start(s)", tracking,
-                              searching, lost, starts);
+  const int n = std::snprintf(buf, sizeof buf, "%d tracking, %d searching, %d lost, %d start(s)",
+                              tracking, searching, lost, starts);
   std::string s(buf, static_cast<std::size_t>(std::max(0, n)));
   if (first_lock >= 0)
     std::snprintf(buf, sizeof buf, "; first lock at frame %d", first_lock);
@@ -49,7 +48,8 @@ std::string VideoRunSummary::brief_report() const {
   std::snprintf(buf, sizeof buf,
                 "; %.1f ms per tracked frame, face search %.1f ms per frame, %.1f fps overall",
                 tracked_steps > 0 ? ms_track / tracked_steps : 0.0,
-                frames > 0 ? ms_search / frames : 0.0, ms_wall > 0 ? 1000.0 * frames / ms_wall : 0.0);
+                frames > 0 ? ms_search / frames : 0.0,
+                ms_wall > 0 ? 1000.0 * frames / ms_wall : 0.0);
   return s + buf;
 }
 
@@ -59,10 +59,10 @@ VideoRun::VideoRun(const std::string& input, body::BodyModel model, VideoRunOpti
   source_ = io::open_frames(input);
   for (int f = 0; f <= o.start_frame; ++f)
     if (!source_->read(first_))
-      throw FileError(input, f == 0 ? "holds no frame"
-                                    : "has only " + std::to_string(f) +
-                                          " frames, --start-frame is " +
-                                          std::to_string(o.start_frame));
+      throw FileError(input, f == 0
+                                 ? "holds no frame"
+                                 : "has only " + std::to_string(f) + " frames, --start-frame is " +
+                                       std::to_string(o.start_frame));
   if (!camera) camera = body::Camera::from_fov(first_.cols, first_.rows, o.fov_deg);
   if (camera->width != first_.cols || camera->height != first_.rows)
     throw FileError(input, "frames are " + std::to_string(first_.cols) + "x" +
@@ -135,8 +135,7 @@ VideoRunSummary VideoRun::run(const std::function<bool(const VideoFrame&)>& on_f
     if (frame.size() != first_.size())
       throw FileError(input_, "frame " + std::to_string(f) + " is " + std::to_string(frame.cols) +
                                   "x" + std::to_string(frame.rows) + ", the first was " +
-                                  std::to_string(first_.cols) + "x" +
-                                  std::to_string(first_.rows));
+                                  std::to_string(first_.cols) + "x" + std::to_string(first_.rows));
     AutoTrackedFrame r;
     if (f == options_.start_frame && start_) {  // the given start is this frame's pose
       r.status = TrackStatus::kTracking;
@@ -166,7 +165,9 @@ VideoRunSummary VideoRun::run(const std::function<bool(const VideoFrame&)>& on_f
         break;
     }
     ++sum.frames;
-    if (on_frame && !on_frame(VideoFrame{f, &frame, &r, tracker.tracker()})) {
+    const PoseTracker* t = tracker.tracker();
+    const body::BodyModel* model = t ? &t->likelihood().model() : &model_;
+    if (on_frame && !on_frame(VideoFrame{f, &frame, &r, t, model})) {
       pending.wait();  // the reader finishes before the buffers go
       break;
     }

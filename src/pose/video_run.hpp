@@ -40,6 +40,9 @@ struct VideoFrame {
   const cv::Mat* input = nullptr;
   const AutoTrackedFrame* result = nullptr;
   const PoseTracker* tracker = nullptr;  ///< null before the first start
+  /// The body model this frame was tracked with: the start's, or the one the
+  /// body-size adaptation ([size]) has reached. Poses are projected with it.
+  const body::BodyModel* model = nullptr;
 };
 
 /// What a run did (Ceres-style: prints itself).
