@@ -25,7 +25,6 @@ using body::LimbId;
 constexpr int kReduced = 5;
 constexpr std::array<int, kReduced> kReducedDofs = {d::kTorsoX, d::kTorsoY, d::kTorsoZ,
                                                     d::kShoulderRightPsi, d::kShoulderLeftPsi};
-const Eigen::Vector3d kHandCentre(0, 80, 0);  // the hand marker of the generic model
 
 /// The face container (Fig. 5.26): the box's central part, forehead to chin,
 /// without hair and background at its sides.

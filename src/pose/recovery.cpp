@@ -15,7 +15,6 @@ namespace {
 using body::LimbId;
 namespace d = body::dof;
 
-const Eigen::Vector3d kHandCentre(0, 80, 0);  // the hand marker's place in the hand's frame
 
 struct Arm {
   LimbId hand;

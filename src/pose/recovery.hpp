@@ -29,6 +29,10 @@ struct SkinRecoveryOptions {
   void check() const;
 };
 
+/// The hand marker's place in the hand's frame (mm): where a hand's blob is
+/// aimed at by the recovery, the automatic start and its fit.
+inline const Eigen::Vector3d kHandCentre(0, 80, 0);
+
 struct SkinBlob {
   Eigen::Vector2d center;
   double area = 0.0;                    ///< pixels
