@@ -168,6 +168,7 @@ void FeatureMaps::compute(const cv::Mat& bgr, const FeatureOptions& o) {
   if (bgr.empty() || bgr.type() != CV_8UC3)
     throw Error("FeatureMaps: need a non-empty 8-bit BGR image");
   color_ = bgr;
+  region_ = cv::Rect(0, 0, bgr.cols, bgr.rows);
   // 32-bit sums are exact (at most 255 x 2^23 pixels) and half the size of
   // doubles: the colour cue reads four random corners per region.
   cv::integral(bgr, color_integral_, CV_32S);
@@ -222,16 +223,76 @@ void FeatureMaps::compute(const cv::Mat& bgr, const FeatureOptions& o) {
   levels_.resize(n);
 }
 
+cv::Rect FeatureMaps::aligned_region(const cv::Size& size, cv::Rect roi, const FeatureOptions& o) {
+  const cv::Rect whole(0, 0, size.width, size.height);
+  // Whole blocks of the coarsest level, so that every level of the region's
+  // pyramid lies on the frame's pixel grid of that level.
+  const int block = 1 << (std::clamp(o.levels, 1, 8) - 1);
+  roi &= whole;
+  if (roi.area() > 0) {
+    const int grow_x = std::max(0, kMinRegion - roi.width) / 2,
+              grow_y = std::max(0, kMinRegion - roi.height) / 2;
+    const int x0 = std::max(0, roi.x - grow_x) / block * block,
+              y0 = std::max(0, roi.y - grow_y) / block * block;
+    const int x1 = std::min(whole.width, (roi.br().x + grow_x + block - 1) / block * block),
+              y1 = std::min(whole.height, (roi.br().y + grow_y + block - 1) / block * block);
+    roi = cv::Rect(x0, y0, x1 - x0, y1 - y0);
+  }
+  return roi.area() == 0 || 2 * roi.area() > whole.area() ? whole : roi;
+}
+
+void FeatureMaps::compute(const cv::Mat& bgr, const FeatureOptions& o, cv::Rect roi) {
+  o.check();
+  if (bgr.empty() || bgr.type() != CV_8UC3)
+    throw Error("FeatureMaps: need a non-empty 8-bit BGR image");
+  roi = aligned_region(bgr.size(), roi, o);
+  if (roi == cv::Rect(0, 0, bgr.cols, bgr.rows)) {
+    compute(bgr, o);
+    return;
+  }
+  if (!crop_) crop_ = std::make_shared<FeatureMaps>();
+  crop_->compute(bgr(roi), o);
+  color_ = bgr;
+  color_integral_ = crop_->color_integral_;
+  const cv::Rect last = region_;
+  region_ = roi;
+  levels_.resize(crop_->levels_.size());
+  cv::Size size = bgr.size();  // the frame's pyramid: pyrDown's (w + 1) / 2 per level
+  for (std::size_t l = 0; l < levels_.size(); ++l) {
+    PyramidLevel& lv = levels_[l];
+    const PyramidLevel& c = crop_->levels_[l];
+    lv.scale = c.scale;
+    lv.gray = c.gray;  // the region's only
+    const int shift = static_cast<int>(l);
+    const auto at_level = [&](const cv::Rect& r) {
+      return cv::Rect(r.x >> shift, r.y >> shift, (r.width + (1 << shift) - 1) >> shift,
+                      (r.height + (1 << shift) - 1) >> shift) &
+             cv::Rect(0, 0, size.width, size.height);
+    };
+    for (auto [map, type, src] : {std::tuple{&lv.gradient, CV_32FC2, &c.gradient},
+                                  std::tuple{&lv.curvature, CV_32FC4, &c.curvature}}) {
+      if (map->size() != size || map->type() != type)
+        *map = cv::Mat::zeros(size, type);
+      else
+        (*map)(at_level(last)).setTo(0);  // what the last frame wrote
+      const cv::Rect to = at_level(roi);
+      const cv::Rect from(0, 0, std::min(to.width, src->cols), std::min(to.height, src->rows));
+      (*src)(from).copyTo((*map)(cv::Rect(to.x, to.y, from.width, from.height)));
+    }
+    size = cv::Size((size.width + 1) / 2, (size.height + 1) / 2);
+  }
+}
+
 cv::Vec3d FeatureMaps::mean_color(int x0, int y0, int x1, int y1) const {
-  const cv::Mat& s = color_integral_;
-  x0 = std::clamp(x0, 0, s.cols - 1);
-  x1 = std::clamp(x1, 0, s.cols - 1);
-  y0 = std::clamp(y0, 0, s.rows - 1);
-  y1 = std::clamp(y1, 0, s.rows - 1);
+  const cv::Mat& s = color_integral_;  // of the region, whose corner is region_.tl()
+  x0 = std::clamp(x0 - region_.x, 0, s.cols - 1);
+  x1 = std::clamp(x1 - region_.x, 0, s.cols - 1);
+  y0 = std::clamp(y0 - region_.y, 0, s.rows - 1);
+  y1 = std::clamp(y1 - region_.y, 0, s.rows - 1);
   const double n = static_cast<double>(x1 - x0) * static_cast<double>(y1 - y0);
   if (n <= 0) {
-    const cv::Vec3b c =
-        color_.at<cv::Vec3b>(std::min(y0, color_.rows - 1), std::min(x0, color_.cols - 1));
+    const cv::Vec3b c = color_.at<cv::Vec3b>(std::min(y0 + region_.y, color_.rows - 1),
+                                             std::min(x0 + region_.x, color_.cols - 1));
     return {double(c[0]), double(c[1]), double(c[2])};
   }
   const cv::Vec3i sum = s.at<cv::Vec3i>(y1, x1) - s.at<cv::Vec3i>(y0, x1) -

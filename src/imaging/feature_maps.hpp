@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <array>
 #include <cstring>
+#include <memory>
 #include <opencv2/core.hpp>
 #include <vector>
 
@@ -56,6 +57,21 @@ class FeatureMaps {
   /// Recomputes every map for a new frame, reusing the buffers of the last
   /// one (a tracker calls this per frame: fresh buffers cost page faults).
   void compute(const cv::Mat& bgr, const FeatureOptions& options = {});
+  /// The same within `roi` of the frame only (a tracker's: where the person
+  /// can be this frame), at a cost that follows the region's size, not the
+  /// frame's. The maps keep the frame's size and read zero (no edge, no
+  /// ridge) outside the region, which is grown to whole blocks of the
+  /// coarsest level, at least kMinRegion px wide and high; the derivatives'
+  /// normalisation (FeatureOptions::edge_scale) takes the region's median.
+  /// An empty roi, or one covering more than half the frame, computes all.
+  void compute(const cv::Mat& bgr, const FeatureOptions& options, cv::Rect roi);
+  static constexpr int kMinRegion = 128;
+  /// The region compute(bgr, options, roi) works in for a frame of `size`:
+  /// `roi` grown and aligned, or the whole frame.
+  static cv::Rect aligned_region(const cv::Size& size, cv::Rect roi, const FeatureOptions& options);
+  /// Where the maps hold the frame's features: the whole frame, or the
+  /// region of the last compute(bgr, options, roi).
+  const cv::Rect& region() const { return region_; }
 
   int levels() const { return static_cast<int>(levels_.size()); }
   const PyramidLevel& level(int i) const { return levels_.at(static_cast<std::size_t>(i)); }
@@ -106,7 +122,11 @@ class FeatureMaps {
 
  private:
   cv::Mat color_;
-  cv::Mat color_integral_;  ///< CV_32SC3
+  cv::Mat color_integral_;  ///< CV_32SC3, of the region
+  cv::Rect region_;         ///< see region()
+  /// The region's maps, computed as a frame of their own and copied into
+  /// the frame-sized ones (shared: FeatureMaps stays copyable).
+  std::shared_ptr<FeatureMaps> crop_;
   std::vector<PyramidLevel> levels_;
   cv::Mat gray_u8_, gray_;  ///< scratch, kept between frames
   /// Raw derivatives per level, kept between frames (new buffers of a

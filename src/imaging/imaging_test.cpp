@@ -101,7 +101,9 @@ TEST(SkinModel, WidenedGrowsEveryCovarianceAndKeepsTheMeans) {
   for (std::size_t k = 0; k < m.components().size(); ++k) {
     EXPECT_EQ(w.components()[k].mean, m.components()[k].mean);
     EXPECT_NEAR((w.components()[k].covariance - m.components()[k].covariance -
-                 0.0004 * Eigen::Matrix2d::Identity()).norm(), 0.0, 1e-12);
+                 0.0004 * Eigen::Matrix2d::Identity())
+                    .norm(),
+                0.0, 1e-12);
   }
   // A chromaticity off the skin the model was learned on counts more as skin.
   const Eigen::Vector2d pale(0.34, 0.33);
@@ -189,6 +191,53 @@ TEST(ColorConstancy, OptionsOutOfRangeAreErrors) {
   o = {};
   o.max_gain = 0.5;
   EXPECT_THROW(ColorConstancy{o}, OptionError);
+}
+
+TEST(FeatureMaps, ARegionHoldsTheFramesFeaturesAndZeroElsewhere) {
+  // A textured frame with a bright square; the region around the square.
+  cv::Mat img(480, 640, CV_8UC3);
+  cv::randu(img, cv::Scalar(60, 60, 60), cv::Scalar(90, 90, 90));
+  img(cv::Rect(300, 200, 60, 60)).setTo(cv::Scalar(220, 210, 200));
+  const FeatureOptions o;
+  const FeatureMaps full(img, o);
+  FeatureMaps part;
+  part.compute(img, o, cv::Rect(280, 180, 100, 100));
+  // Grown to the minimum size, aligned to the coarsest level's blocks (8 px).
+  const cv::Rect r = part.region();
+  EXPECT_EQ(r, FeatureMaps::aligned_region(img.size(), cv::Rect(280, 180, 100, 100), o));
+  EXPECT_GE(r.width, FeatureMaps::kMinRegion);
+  EXPECT_GE(r.height, FeatureMaps::kMinRegion);
+  EXPECT_EQ(r.x % 8, 0);
+  EXPECT_EQ(r.y % 8, 0);
+  EXPECT_TRUE((r & cv::Rect(280, 180, 100, 100)) == cv::Rect(280, 180, 100, 100));
+  ASSERT_EQ(part.levels(), full.levels());
+  for (int l = 0; l < full.levels(); ++l) {
+    EXPECT_EQ(part.level(l).gradient.size(), full.level(l).gradient.size()) << l;
+    EXPECT_EQ(part.level(l).curvature.size(), full.level(l).curvature.size()) << l;
+  }
+  // The square's edges as in the whole frame's maps (strong edges saturate
+  // either way); nothing outside the region.
+  const auto& p0 = part.level(0);
+  const auto& f0 = full.level(0);
+  for (const cv::Point2d q : {cv::Point2d(299.5, 230), cv::Point2d(359.5, 230)})
+    EXPECT_NEAR(FeatureMaps::sample(p0.dx(), q.x, q.y), FeatureMaps::sample(f0.dx(), q.x, q.y),
+                0.05);
+  EXPECT_GT(std::abs(FeatureMaps::sample(p0.dx(), 299.5, 230)), 0.9f);
+  EXPECT_EQ(cv::countNonZero(p0.dx()(cv::Rect(0, 0, 640, r.y))), 0);
+  EXPECT_EQ(cv::countNonZero(p0.dxx()(cv::Rect(r.br().x, 0, 640 - r.br().x, 480))), 0);
+  // Region means are the frame's.
+  const cv::Vec3d a = part.mean_color(305, 205, 340, 250), b = full.mean_color(305, 205, 340, 250);
+  for (int c = 0; c < 3; ++c) EXPECT_DOUBLE_EQ(a[c], b[c]);
+  // The next frame's region elsewhere: the last one's features are gone.
+  part.compute(img, o, cv::Rect(20, 20, 60, 60));
+  EXPECT_EQ(FeatureMaps::sample(part.level(0).dx(), 299.5, 230), 0.0f);
+  EXPECT_EQ(cv::countNonZero(part.level(2).dyy()),
+            cv::countNonZero(part.level(2).dyy()(
+                cv::Rect(0, 0, part.region().br().x / 4 + 1, part.region().br().y / 4 + 1))));
+  // A region over half the frame, or none, is the whole frame.
+  part.compute(img, o, cv::Rect(0, 0, 600, 400));
+  EXPECT_EQ(part.region(), cv::Rect(0, 0, 640, 480));
+  EXPECT_EQ(cv::countNonZero(part.level(0).dx() != full.level(0).dx()), 0);
 }
 
 TEST(FeatureMaps, DerivativeScaleIsTheExactMedianOfItsSubsample) {

@@ -581,6 +581,56 @@ TEST(BodySize, AVideoRunHandsOverTheModelEachFrameWasTrackedWith) {
   std::filesystem::remove_all(dir);
 }
 
+TEST(Tracker, APersonSmallInALargeFrameIsTrackedAsWellWithinTheirRegion) {
+  // A person 6 m away in a 1280 x 720 frame: the region where they can be
+  // (TrackerOptions::person_region) is a small part of the frame. Tracked
+  // from a start off by an arm's swing and a step aside, with and without
+  // the region, the estimates reach the truth alike (measured: 127 mm at
+  // the start, 52 mm after 8 frames either way; the flat background gives
+  // both the same derivative normalisation).
+  const synth::Subject& subject = synth::find_subject("anna");
+  const body::BodyModel model = subject.model();
+  const body::Camera camera = body::Camera::from_fov(1280, 720, 58);
+  body::State truth = truth_pose();
+  truth[d::kTorsoZ] = 6000;
+  std::vector<synth::Material> mats{synth::Material{{0.35f, 0.5f, 0.4f}, {}, 1, 0}};
+  std::vector<synth::Mesh> meshes{synth::quad({-8000, -5000, 12000}, {16000, 0, 0}, {0, 10000, 0})};
+  for (auto& n : meshes[0].normals) n = -n;
+  const int first = synth::add_figure_materials(subject, "", mats);
+  for (auto& m :
+       synth::figure_meshes(subject, model, body::forward_kinematics(model, truth), first))
+    meshes.push_back(m);
+  const cv::Mat image = synth::Renderer(1280, 720, 2).render(meshes, mats, camera, {}).color;
+  body::State start = truth;
+  start[d::kShoulderRightPsi] -= 0.5;
+  start[d::kTorsoX] += 60;
+  const auto markers = [&](const body::State& s) {
+    return body::marker_positions(model, body::forward_kinematics(model, s));
+  };
+  const std::vector<bool> all(model.markers.size(), true);
+  double error[2] = {0, 0};
+  for (const bool region : {false, true}) {
+    TrackerOptions o;
+    o.particles = 200;
+    o.threads = 1;
+    o.person_region = region;
+    PoseTracker t(model, camera, o);
+    t.initialize(start, image);
+    TrackedFrame r;
+    for (int i = 0; i < 8; ++i) r = t.track(image);
+    error[region] = evaluation::marker_distance(markers(truth), markers(r.pose), all);
+    // The skin mask holds nothing outside the region (the frame's top rows
+    // lie far above the person's reach).
+    if (region) {
+      EXPECT_EQ(cv::countNonZero(t.skin_mask()(cv::Rect(0, 0, 1280, 60))), 0);
+    }
+  }
+  SCOPED_TRACE(strprintf("marker error: whole frame %.1f mm, region %.1f mm", error[0], error[1]));
+  const double start_error = evaluation::marker_distance(markers(truth), markers(start), all);
+  EXPECT_LT(error[1], 0.5 * start_error);
+  EXPECT_LT(error[1], error[0] + 20.0);
+}
+
 TEST(Tracker, FollowsARenderedSequenceAndIsThreadInvariant) {
 #ifdef NDEBUG
   constexpr int kFrames = 30;

@@ -3,6 +3,8 @@
 #include <chrono>
 #include <opencv2/imgproc.hpp>
 
+#include "body/kinematics.hpp"
+#include "body/projection.hpp"
 #include "body/validity.hpp"
 #include "core/error.hpp"
 #include "core/format.hpp"
@@ -42,9 +44,20 @@ PoseTracker::PoseTracker(body::BodyModel model, body::Camera camera, TrackerOpti
       skin_(std::move(skin)),
       constancy_(options.constancy) {}
 
-void PoseTracker::segment_skin(const cv::Mat& frame) {
-  skin_mask_ = skin_.segment(frame);
-  if (skin_posterior_.trained()) skin_probability_ = skin_posterior_.probability(frame);
+void PoseTracker::segment_skin(const cv::Mat& frame, const cv::Rect& roi) {
+  if (roi.area() == 0) {
+    skin_mask_ = skin_.segment(frame);
+    if (skin_posterior_.trained()) skin_probability_ = skin_posterior_.probability(frame);
+  } else {  // zero outside the region, as the feature maps
+    skin_mask_.create(frame.size(), CV_8U);
+    skin_mask_.setTo(0);
+    skin_.segment(frame(roi)).copyTo(skin_mask_(roi));
+    if (skin_posterior_.trained()) {
+      skin_probability_.create(frame.size(), CV_32F);
+      skin_probability_.setTo(0);
+      skin_posterior_.probability(frame(roi)).copyTo(skin_probability_(roi));
+    }
+  }
   // An opening removes isolated noise pixels of skin colour (a hand is wider).
   if (options_.skin_opening)
     cv::morphologyEx(skin_mask_, skin_mask_, cv::MORPH_OPEN,
@@ -62,7 +75,7 @@ void PoseTracker::initialize(const body::State& pose, const cv::Mat& frame) {
     skin_ = learn_skin_model(m, likelihood_.camera(), frame, pose, skin_, &skin_report_,
                              options_.skin_background_share,
                              options_.skin_posterior ? &skin_posterior_ : nullptr);
-  segment_skin(frame);
+  segment_skin(frame, cv::Rect());
   likelihood_.set_frame(&maps_, &skin_mask_, &skin_probability_);
   likelihood_.learn_colors(pose);
   last_ = pose;
@@ -105,11 +118,14 @@ TrackedFrame PoseTracker::track(const cv::Mat& input) {
   // Once per frame, shared by all particles: the feature maps and, beside
   // them, the skin segmentation (both read the frame only; the maps' steps
   // leave a core idle part of the time).
+  cv::Rect roi = imaging::FeatureMaps::aligned_region(frame.size(), person_region(frame.size()),
+                                                      options_.features);
+  if (roi == cv::Rect(0, 0, frame.cols, frame.rows)) roi = cv::Rect();
   filter_->filter().pool().parallel_for(2, 1, [&](std::size_t task, std::size_t) {
     if (task == 0)
-      maps_.compute(frame, options_.features);
+      maps_.compute(frame, options_.features, roi);
     else
-      segment_skin(frame);
+      segment_skin(frame, roi);
   });
   likelihood_.set_frame(&maps_, &skin_mask_, &skin_probability_);
   const auto t1 = Clock::now();
@@ -164,6 +180,31 @@ TrackedFrame PoseTracker::track(const cv::Mat& input) {
   out.ms_refine = std::chrono::duration<double, std::milli>(t3 - t2).count();
   out.ms_total = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
   return out;
+}
+
+cv::Rect PoseTracker::person_region(const cv::Size& frame) const {
+  if (!options_.person_region) return {};
+  const body::BodyModel& m = likelihood_.model();
+  const auto polys =
+      body::project_limbs(m, body::forward_kinematics(m, last_), likelihood_.camera());
+  double x0 = 1e30, y0 = 1e30, x1 = -1e30, y1 = -1e30;
+  for (const auto& p : polys) {
+    if (!p.in_front) return {};
+    for (const auto& c : p.corners)
+      x0 = std::min(x0, c.x()), y0 = std::min(y0, c.y()), x1 = std::max(x1, c.x()),
+      y1 = std::max(y1, c.y());
+  }
+  // An arm's reach (upper arm, forearm and hand, in pixels at the torso's
+  // distance) on every side: where a particle, a recovered hand or a
+  // refined arm can go from here.
+  const auto& torso = polys[static_cast<std::size_t>(body::LimbId::kTorso)];
+  const double mm = m.limb(body::LimbId::kUpperArmRight).shape.length +
+                    m.limb(body::LimbId::kLowerArmRight).shape.length +
+                    m.limb(body::LimbId::kHandRight).shape.length;
+  const double reach = likelihood_.camera().fx() * mm / std::max(torso.depth, 1.0);
+  const cv::Rect r(int(std::floor(x0 - reach)), int(std::floor(y0 - reach)),
+                   int(std::ceil(x1 - x0 + 2 * reach)), int(std::ceil(y1 - y0 + 2 * reach)));
+  return r & cv::Rect(0, 0, frame.width, frame.height);
 }
 
 void PoseTracker::adapt_body_size(TrackedFrame& out) {

@@ -69,6 +69,13 @@ struct TrackerOptions {
   /// Open the skin mask (3x3): removes isolated noise pixels. Off: less
   /// accurate on the rendered corpus at 640x480 (at 320x240 it helps).
   bool skin_opening = false;
+  /// Compute the feature maps and the skin mask only where the person can
+  /// be this frame: the last estimate's silhouette grown by an arm's reach
+  /// on every side (what the particles, the recovery and the refinement can
+  /// reach in a frame). A person small in a large frame then costs what a
+  /// person filling a small one does; one filling the frame is unchanged
+  /// (a region over half the frame computes all).
+  bool person_region = true;
   /// Seed of every random stream: the same seed, the same poses.
   std::uint64_t seed = 1;
   /// Worker threads, >= 0; 0: all hardware threads. Never changes a result.
@@ -128,7 +135,10 @@ class PoseTracker {
   const cv::Mat& skin_probability() const { return skin_probability_; }
 
  private:
-  void segment_skin(const cv::Mat& frame);
+  void segment_skin(const cv::Mat& frame, const cv::Rect& roi);
+  /// Where the person can be this frame (TrackerOptions::person_region);
+  /// empty: the whole frame.
+  cv::Rect person_region(const cv::Size& frame) const;
   void adapt_body_size(TrackedFrame& out);
 
   TrackerOptions options_;

@@ -175,6 +175,9 @@ std::vector<Field> fields(TrackerConfig& config) {
   f.push_back({"skin.posterior", &o.skin_posterior,
                "skin cue on P(skin | colour) against the background, not the binary mask"});
   f.push_back({"skin.opening", &o.skin_opening, "open the skin mask (removes noise pixels)"});
+  f.push_back(
+      {"features.person_region", &o.person_region,
+       "maps and skin only where the person can be (the last pose grown by an arm's reach)"});
   f.push_back({"features.levels", &o.features.levels, "pyramid levels"});
   f.push_back(
       {"features.edge_scale", &o.features.edge_scale, "derivative normalisation scale (5.3.3)"});
