@@ -86,7 +86,8 @@ void register_bench_real(CLI::App& bench, Action& action) {
   cmd->add_option("--max-frames", args->max_frames, "Cut every clip to this many frames")
       ->check(CLI::Range(1, 10000000));
   cmd->add_option("--working-size", args->working_size,
-                  "Track at this many pixels on the longer side (0: the input's size)")
+                  "Track at this many pixels on the longer side (0: the input's size); the "
+                  "reference starts go up to 1280 for shoulders under 50 px")
       ->capture_default_str()
       ->check(CLI::Range(0, 100000));
   cmd->add_option("--threads", args->threads, "Threads (0: all)")

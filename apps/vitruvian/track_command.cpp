@@ -303,7 +303,8 @@ void register_track(CLI::App& app, Action& action) {
       ->check(CLI::Range(0, 10000000));
   cmd->add_option("--working-size", args->working_size,
                   "Track at this many pixels on the longer side when the input is larger (0: "
-                  "the input's size); results are in the input's pixels")
+                  "the input's size), more (up to 1280) for a keypoint or pose start whose "
+                  "person's shoulders would be under 50 px; results are in the input's pixels")
       ->capture_default_str()
       ->check(CLI::Range(0, 100000));
   cmd->add_option("--model", args->model, "Body model TOML (default: the generic adult)")

@@ -581,6 +581,52 @@ TEST(BodySize, AVideoRunHandsOverTheModelEachFrameWasTrackedWith) {
   std::filesystem::remove_all(dir);
 }
 
+/// anna at `pose` before a wall 12 m away, in `camera`'s frame.
+cv::Mat render_in_large_frame(const body::State& pose, const body::Camera& camera) {
+  const synth::Subject& subject = synth::find_subject("anna");
+  std::vector<synth::Material> mats{synth::Material{{0.35f, 0.5f, 0.4f}, {}, 1, 0}};
+  std::vector<synth::Mesh> meshes{synth::quad({-8000, -5000, 12000}, {16000, 0, 0}, {0, 10000, 0})};
+  for (auto& n : meshes[0].normals) n = -n;
+  const int first = synth::add_figure_materials(subject, "", mats);
+  const body::BodyModel model = subject.model();
+  for (auto& m : synth::figure_meshes(subject, model, body::forward_kinematics(model, pose), first))
+    meshes.push_back(m);
+  return synth::Renderer(camera.width, camera.height, 2).render(meshes, mats, camera, {}).color;
+}
+
+TEST(VideoRun, APersonShownSmallIsTrackedAtALargerWorkingSize) {
+  // Shoulders some 57 px apart in a 1280 x 720 input: at the default
+  // working size (640) they would be 28 px; the start raises it so that
+  // they are 50 px (VideoRunOptions::person_width_px), within the input.
+  const body::BodyModel model = synth::find_subject("anna").model();
+  const body::Camera camera = body::Camera::from_fov(1280, 720, 58);
+  const auto dir = std::filesystem::temp_directory_path() / "vitruvian_video_run_working_size";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  for (const double z : {7500.0, 2600.0}) {
+    body::State pose = truth_pose();
+    pose[d::kTorsoZ] = z;
+    cv::imwrite((dir / "0000.png").string(), render_in_large_frame(pose, camera));
+    for (const double person_px : {50.0, 0.0}) {
+      VideoRunOptions o;
+      o.person_width_px = person_px;
+      VideoRun run(dir.string(), model, o, camera);
+      EXPECT_EQ(run.working_size(), cv::Size(640, 360));
+      run.start_at(pose);
+      const int side = run.working_size().width;
+      if (z > 5000 && person_px > 0) {
+        // 370 mm of shoulders at 7.5 m: some 57 px in the input, 50 px at about 1120.
+        EXPECT_GT(side, 1000) << z;
+        EXPECT_LE(side, 1280) << z;
+        EXPECT_EQ(run.working().width, side);
+      } else {
+        EXPECT_EQ(side, 640) << z << " " << person_px;  // near, or off
+      }
+    }
+  }
+  std::filesystem::remove_all(dir);
+}
+
 TEST(Tracker, APersonSmallInALargeFrameIsTrackedAsWellWithinTheirRegion) {
   // A person 6 m away in a 1280 x 720 frame: the region where they can be
   // (TrackerOptions::person_region) is a small part of the frame. Tracked
@@ -588,19 +634,11 @@ TEST(Tracker, APersonSmallInALargeFrameIsTrackedAsWellWithinTheirRegion) {
   // the region, the estimates reach the truth alike (measured: 127 mm at
   // the start, 52 mm after 8 frames either way; the flat background gives
   // both the same derivative normalisation).
-  const synth::Subject& subject = synth::find_subject("anna");
-  const body::BodyModel model = subject.model();
+  const body::BodyModel model = synth::find_subject("anna").model();
   const body::Camera camera = body::Camera::from_fov(1280, 720, 58);
   body::State truth = truth_pose();
   truth[d::kTorsoZ] = 6000;
-  std::vector<synth::Material> mats{synth::Material{{0.35f, 0.5f, 0.4f}, {}, 1, 0}};
-  std::vector<synth::Mesh> meshes{synth::quad({-8000, -5000, 12000}, {16000, 0, 0}, {0, 10000, 0})};
-  for (auto& n : meshes[0].normals) n = -n;
-  const int first = synth::add_figure_materials(subject, "", mats);
-  for (auto& m :
-       synth::figure_meshes(subject, model, body::forward_kinematics(model, truth), first))
-    meshes.push_back(m);
-  const cv::Mat image = synth::Renderer(1280, 720, 2).render(meshes, mats, camera, {}).color;
+  const cv::Mat image = render_in_large_frame(truth, camera);
   body::State start = truth;
   start[d::kShoulderRightPsi] -= 0.5;
   start[d::kTorsoX] += 60;

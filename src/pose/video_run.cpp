@@ -7,6 +7,7 @@
 #include <future>
 #include <opencv2/imgproc.hpp>
 
+#include "body/kinematics.hpp"
 #include "body/validity.hpp"
 #include "core/error.hpp"
 
@@ -29,6 +30,10 @@ void VideoRunOptions::check() const {
   automatic.check();
   keypoint_fit.check();
   require(working_size >= 0 && working_size <= 100000, "--working-size", "must lie in [0, 100000]");
+  require(std::isfinite(person_width_px) && person_width_px >= 0 && person_width_px <= 1000,
+          "person_width_px", "must lie in [0, 1000] (0: off)");
+  require(max_working_size >= 0 && max_working_size <= 100000, "max_working_size",
+          "must lie in [0, 100000]");
   require(start_frame >= 0, "--start-frame", "must be >= 0");
   require(max_frames >= 0, "--max-frames", "must be >= 0");
   require(std::isfinite(fov_deg) && fov_deg > 5 && fov_deg < 170, "--fov",
@@ -81,14 +86,39 @@ cv::Mat VideoRun::resized(const cv::Mat& frame, cv::Size size) const {
   return out;
 }
 
+void VideoRun::size_for_person(double shoulder_px) {
+  const int working = std::max(working_size_.width, working_size_.height);
+  const int longer = std::max(first_.cols, first_.rows);
+  if (options_.person_width_px <= 0 || !std::isfinite(shoulder_px) || shoulder_px <= 0 ||
+      working >= longer)
+    return;
+  // The longer side at which the shoulders are person_width_px apart.
+  const double want = longer * options_.person_width_px / shoulder_px;
+  const int cap =
+      options_.max_working_size > 0 ? std::min(longer, options_.max_working_size) : longer;
+  const int side = std::clamp(int(std::lround(want)), working, std::max(working, cap));
+  if (side == working) return;
+  working_size_ = longer_side_at_most(first_.size(), side);
+  working_ = camera_.resized(working_size_.width, working_size_.height);
+}
+
 void VideoRun::start_at(const body::State& pose) {
   if (const int bad = body::violated_limit(model_, pose); bad >= 0)
     throw OptionError("initial pose",
                       std::string(body::dof_name(bad)) + " is outside the model's limits");
+  const auto posed = body::forward_kinematics(model_, pose);
+  const Eigen::Vector2d r = camera_.project(
+                            posed.to_world(body::LimbId::kUpperArmRight, {0, 0, 0})),
+                        l = camera_.project(posed.to_world(body::LimbId::kUpperArmLeft, {0, 0, 0}));
+  size_for_person((r - l).norm());
   start_ = pose;
 }
 
 KeypointFit VideoRun::start_from_keypoints(const Keypoints2D& input_px) {
+  const double min_confidence = options_.keypoint_fit.min_confidence;
+  if (input_px.seen(coco::kLeftShoulder, min_confidence) &&
+      input_px.seen(coco::kRightShoulder, min_confidence))
+    size_for_person((input_px.px[coco::kLeftShoulder] - input_px.px[coco::kRightShoulder]).norm());
   // Input pixels to working pixels (cv::resize's pixel centres).
   Keypoints2D k = input_px;
   const double sx = double(working_size_.width) / first_.cols,
@@ -97,7 +127,7 @@ KeypointFit VideoRun::start_from_keypoints(const Keypoints2D& input_px) {
   KeypointFit fit = fit_to_keypoints(model_, working_, k, body::rest_pose(), options_.keypoint_fit);
   fit.rms_px /= sx;  // reported in the input's pixels
   model_ = fit.model;
-  start_at(fit.pose);
+  start_ = fit.pose;  // at the working size its keypoints chose
   return fit;
 }
 

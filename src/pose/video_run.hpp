@@ -26,6 +26,17 @@ struct VideoRunOptions {
   /// size. 640: the tracker's speed figures are for 640 x 480, and a person
   /// filling a 1080p frame keeps limbs 10-40 px wide there.
   int working_size = 640;
+  /// A person the start shows small (shoulders under this many px at the
+  /// working size; a keypoint or pose start, whose size is known before the
+  /// first frame is tracked) is tracked at a larger working size, up to
+  /// max_working_size and the input's own: with shoulders 25 px wide a
+  /// forearm is 4 px, at the edge of what the edge and ridge cues resolve
+  /// (ntu-drink, 1080p at 640: 0.31 shoulder widths on the arms; at 1280:
+  /// 0.26). The cost follows the person's region (TrackerOptions::
+  /// person_region), not the frame. 0: off. An automatic start keeps
+  /// working_size (nobody's size is known before the first face).
+  double person_width_px = 50.0;
+  int max_working_size = 1280;
   int start_frame = 0;  ///< the input's frames before this one are skipped (files)
   int max_frames = 0;   ///< stop after this many frames; 0: the whole input
   /// Horizontal field of view (degrees, ]5, 170[) of an uncalibrated camera:
@@ -88,6 +99,9 @@ class VideoRun {
 
  private:
   cv::Mat resized(const cv::Mat& frame, cv::Size size) const;
+  /// The working size for a person whose shoulders are `shoulder_px` apart
+  /// in the input (VideoRunOptions::person_width_px).
+  void size_for_person(double shoulder_px);
 
   std::string input_;
   body::BodyModel model_;
