@@ -66,12 +66,13 @@ THESIS_LOCALIZE = {  # Table 6.1, RMSE cm / % tracked, (with, without) velocity
 LEVY_MAXIMUM = 396.14  # Eq. 6.12's global maximum
 # The plots each benchmark draws, kept beside its JSON as NAME-PLOT.png.
 PLOTS = {"optim": ["levy5_fitness.png", "kpf_vs_pf.png"], "track": ["particle_study.png"],
-         "localize": [], "real": [], "localize_real": []}
+         "localize": [], "real": [], "real_thesis": [], "localize_real": []}
 # bench track's own defaults, to say when a run was reduced.
 TRACK_DEFAULTS = {"seeds": 10, "study_runs": 10}
 # The file each benchmark writes into its --out folder.
 JSON_FILES = {"optim": "bench-optim.json", "track": "bench-track.json",
               "localize": "bench_localize.json", "real": "bench-real.json",
+              "real_thesis": "bench-real.json",
               "localize_real": "bench_localize_real.json"}
 
 
@@ -161,6 +162,7 @@ def run_benchmarks(args):
         ("track", ["bench", "track"] + quick + shlex.split(args.track_args)),
         ("localize", ["bench", "localize"] + quick + shlex.split(args.localize_args)),
         ("real", ["bench", "real"] + shlex.split(args.real_args)),
+        ("real_thesis", ["bench", "real", "--preset", "thesis-accuracy"]),
         ("localize_real", ["bench", "localize", "--real"]),
     ]
     os.makedirs(args.json_dir, exist_ok=True)
@@ -476,7 +478,9 @@ def real_section(r, runs):
              "(sw) of the reference; arms: the mean over elbows and wrists. Each clip is started "
              "from the reference's first frame (the keypoint fit, with the person's proportions) "
              "and automatically (face and hands, thesis 5.5; scored from the first lock on). "
-             "Working size %s px on the longer side, %s particles x %s mean-shift iterations.\n"
+             "Working size %s px on the longer side (a reference start whose person's shoulders "
+             "would be under 50 px there goes up to 1280; the table gives each run's), %s "
+             "particles x %s mean-shift iterations.\n"
              % (r["config"]["working_size"], r["config"]["particles"],
                 r["config"]["mean_shift_iterations"]))
     rows = []
@@ -495,12 +499,34 @@ def real_section(r, runs):
                                                                "shoulder_left")),
                          " / ".join(fmt(pj.get(j), 2) for j in ("elbow_right", "elbow_left",
                                                                "wrist_right", "wrist_left")),
-                         fmt(m.get("ms_per_tracked_frame")), fmt(m.get("fps"))])
+                         fmt(m.get("ms_per_tracked_frame")), fmt(m.get("fps")),
+                         "x".join(str(v) for v in m.get("working_size", [])) or "-"])
     s.append(table(["clip", "start", "arms (sw)", "frames under 0.5 sw", "frames to lock",
                     "fit (px RMS)", "head / shoulders R, L (sw)", "elbows R, L / wrists R, L (sw)",
-                    "ms per tracked frame", "fps overall"], rows))
+                    "ms per tracked frame", "fps overall", "working size"], rows))
     s.append("Targets: started from the reference, arms <= 0.25 sw; started automatically, "
              "locked within 30 frames and arms <= 0.35 sw after it.\n")
+    return s
+
+
+def real_thesis_section(r, runs):
+    """The thesis-accuracy preset on the same clips: its speed (a target) and accuracy."""
+    if not r or not r.get("clips"):
+        return []
+    s = ["### The thesis-accuracy preset on real footage\n", how(runs, "real_thesis")]
+    rows = []
+    for name, c in r["clips"].items():
+        for mode in ("reference", "automatic"):
+            if mode in c:
+                m = c[mode]
+                rows.append([name, mode, fmt(m.get("arms_sw"), 3), fmt(m.get("ms_per_tracked_frame")),
+                             fmt(m.get("fps")),
+                             "x".join(str(v) for v in m.get("working_size", [])) or "-"])
+    s.append(table(["clip", "start", "arms (sw)", "ms per tracked frame", "fps overall",
+                    "working size"], rows))
+    s.append("Targets: >= 30 fps on the 1920x1080 clip, >= 40 fps on a 640x480 one (soup is "
+             "320x240). Its cue parameters were tuned for the thesis' own cues: on real footage "
+             "they are far less accurate than the default's.\n")
     return s
 
 
@@ -528,7 +554,8 @@ def localize_real_section(r, runs):
     return s
 
 
-def readme_rows(optim, track, localize, speed, extra_dir, real=None, localize_real=None):
+def readme_rows(optim, track, localize, speed, extra_dir, real=None, localize_real=None,
+                real_thesis=None):
     rows = []
     if real and real.get("clips"):
         rows.append(["upper-body pose, real clips: arms (elbows, wrists) against reference "
@@ -537,6 +564,13 @@ def readme_rows(optim, track, localize, speed, extra_dir, real=None, localize_re
                                                   fmt(c.get("automatic", {}).get("arms_sw"), 2))
                                for n, c in real["clips"].items()),
                      "- (the thesis: own recordings, 3D markers)"])
+    if real_thesis and real_thesis.get("clips"):
+        rows.append(["frames per second on the real clips, thesis-accuracy, started from the "
+                     "reference / automatically",
+                     ", ".join("%s %s / %s fps" % (n, fmt(c.get("reference", {}).get("fps"), 0),
+                                                   fmt(c.get("automatic", {}).get("fps"), 0))
+                               for n, c in real_thesis["clips"].items()),
+                     "thesis-accuracy: 4.46 s per frame (Table 6.8)"])
     if track:
         seq = track["sequences"]
         ab = [n for n in ("A", "B") if n in seq]
@@ -643,7 +677,8 @@ def main():
                    help="with --run: the benchmarks' --out folders (default: "
                         "vitruvian-out/results)")
     p.add_argument("--run", action="store_true", help="run the benchmarks first")
-    p.add_argument("--only", nargs="*", choices=["optim", "track", "localize", "real", "localize_real", "speed"],
+    p.add_argument("--only", nargs="*", choices=["optim", "track", "localize", "real", "real_thesis", "localize_real",
+                            "speed"],
                    help="with --run: only these benchmarks (the others' JSON is kept)")
     p.add_argument("--quick", action="store_true", help="with --run: each benchmark's --quick")
     p.add_argument("--speed-runs", type=int, default=5,
@@ -698,6 +733,7 @@ def main():
     s += track_section(track, runs, d, speed)
     s += localize_section(localize, runs)
     s += real_section(real, runs)
+    s += real_thesis_section(load(os.path.join(d, "real_thesis.json")), runs)
     s += localize_real_section(localize_real, runs)
     s += extra_sections(d)
     if not args.check:
@@ -705,7 +741,7 @@ def main():
     ok = write_or_check(args.out, "\n".join(s).rstrip() + "\n", args.check)
     if args.readme:
         rows = readme_rows(optim, track, localize, speed, os.path.join(d, "extra"), real,
-                           localize_real)
+                           localize_real, load(os.path.join(d, "real_thesis.json")))
         ok = write_or_check(args.readme, readme_with_table(args.readme, rows), args.check) and ok
     sys.exit(0 if ok else 1)
 
