@@ -15,13 +15,14 @@
 namespace vitruvian::pose {
 
 struct BodySizeOptions {
-  /// On: refine while tracking. Off by default, measured (seeds 1-3 on the
-  /// real clips, `bench real`): from the reference start, ntu-drink's arms
-  /// 0.42 / 0.32 / 0.33 sw against 0.32 / 0.35 / 0.34 off (one seed much
-  /// worse), soup's unchanged (0.12); the rendered corpus (`bench track
-  /// --quick`) within its spread (A 29.7 mm either way, B 54.0 +- 4.7 against
-  /// 52.3 +- 2.2). The tracked pose trades shoulder width for depth, so the
-  /// frame's fit at that pose finds little to change.
+  /// On: refine while tracking. Off by default: measured on the real clips
+  /// (`bench real`, seeds 1-5, poses projected with the adapted model), it is
+  /// within the runs' spread: ntu-drink from the reference 0.262 sw (0.24 to
+  /// 0.29) against 0.269 (0.22 to 0.33) off, automatically 0.377 against
+  /// 0.382; soup unchanged (0.12 / 0.44). The tracked pose trades shoulder
+  /// width for depth, so the frame's fit at that pose finds little to change.
+  /// The rendered corpus (`bench track`) cannot show a gain: it starts from
+  /// each subject's own model (and scores with it).
   bool enabled = false;
   /// Refine over the first `frames` tracked frames, in [0, 100000]: long
   /// enough for the arms to move (each frame's pose fixes a different
