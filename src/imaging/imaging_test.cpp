@@ -131,6 +131,48 @@ TEST(SkinPosterior, SoftWhereBackgroundLooksLikeSkin) {
   EXPECT_TRUE(SkinPosterior().probability(img).empty());
 }
 
+TEST(SkinPosterior, OverexposedPixelsAreSkinWhereTheLightClipsSkinAndNotTheScene) {
+  // Bayes with equal priors over the overexposed shares, a 1 % floor on the background's.
+  EXPECT_DOUBLE_EQ(clipped_skin_probability(0.0, 0.0), 0.0);
+  EXPECT_NEAR(clipped_skin_probability(0.3, 0.0), 0.3 / 0.31, 1e-12);
+  EXPECT_NEAR(clipped_skin_probability(0.3, 0.3), 0.3 / 0.61, 1e-12);
+  EXPECT_LT(clipped_skin_probability(0.02, 0.0), 0.7);  // a face's few highlights: barely
+  const cv::Vec3b white(244, 241, 246), grey_white(230, 232, 231), face(120, 150, 210);
+  EXPECT_TRUE(is_clipped(white));
+  EXPECT_FALSE(is_clipped(grey_white));
+  EXPECT_FALSE(is_clipped(face));
+  EXPECT_FALSE(in_skin_locus(rg_chromaticity(white).x(), rg_chromaticity(white).y()));
+  const std::vector<cv::Vec3b> grey(1000, cv::Vec3b(110, 115, 125));
+  std::vector<cv::Vec3b> white_wall = grey;
+  white_wall.insert(white_wall.end(), 1000, white);
+  EXPECT_DOUBLE_EQ(clipped_share(white_wall), 0.5);
+  cv::Mat img(1, 3, CV_8UC3);
+  img.at<cv::Vec3b>(0, 0) = white;
+  img.at<cv::Vec3b>(0, 1) = face;
+  img.at<cv::Vec3b>(0, 2) = grey_white;
+  EXPECT_NEAR(clipped_share(img, cv::Rect(0, 0, 3, 1)), 1.0 / 3, 1e-12);
+  EXPECT_NEAR(clipped_share(img, cv::Rect(-5, -5, 6, 6)), 1.0, 1e-12);  // clipped to the image
+  const SkinModel skin = SkinModel::default_model();
+  // A palm turned to the lamp (30 % of the learned skin overexposed) before a grey
+  // scene: white is skin; before a white wall it is not; without clipped skin never.
+  const SkinPosterior lit(skin, grey, 0.3), wall(skin, white_wall, 0.3), plain(skin, grey);
+  EXPECT_NEAR(lit.probability(img).at<float>(0, 0), 0.3 / 0.31, 1e-6);
+  EXPECT_LT(wall.probability(img).at<float>(0, 0), 0.5);
+  EXPECT_EQ(plain.probability(img).at<float>(0, 0), 0.0f);
+  EXPECT_EQ(plain.clipped(), 0.0f);
+  // Face pixels are unaffected by what the light clips.
+  EXPECT_EQ(lit.probability(img).at<float>(0, 1), plain.probability(img).at<float>(0, 1));
+  // The mask: overexposed pixels only when the model says the light clips skin.
+  SkinModel m = skin;
+  EXPECT_EQ(m.segment(img).at<uchar>(0, 0), 0);
+  m.clipped_is_skin = true;
+  const cv::Mat mask = m.segment(img);
+  EXPECT_EQ(mask.at<uchar>(0, 0), 1);
+  EXPECT_EQ(mask.at<uchar>(0, 1), skin.segment(img).at<uchar>(0, 1));
+  EXPECT_EQ(mask.at<uchar>(0, 2), 0);
+  EXPECT_TRUE(m.widened(0.01).clipped_is_skin);
+}
+
 /// A textured scene: a gradient background with noise and a "person" in the middle.
 cv::Mat constancy_scene(std::uint64_t seed) {
   cv::Mat img(240, 320, CV_8UC3);

@@ -26,6 +26,30 @@ bool in_skin_locus(double r, double g) {
   return g < upper && g > lower && white > 0.0004 && r > 0.2 && r < 0.65;
 }
 
+bool is_clipped(const cv::Vec3b& p) {
+  return p[0] >= kClippedLevel && p[1] >= kClippedLevel && p[2] >= kClippedLevel;
+}
+
+double clipped_share(const cv::Mat& bgr, cv::Rect region) {
+  require(bgr.type() == CV_8UC3, "image", "needs an 8-bit BGR image");
+  const cv::Rect r = region & cv::Rect(0, 0, bgr.cols, bgr.rows);
+  if (r.area() <= 0) return 0.0;
+  long n = 0;
+  for (int y = r.y; y < r.y + r.height; ++y)
+    for (int x = r.x; x < r.x + r.width; ++x) n += is_clipped(bgr.at<cv::Vec3b>(y, x));
+  return double(n) / double(r.area());
+}
+
+double clipped_share(const std::vector<cv::Vec3b>& pixels) {
+  if (pixels.empty()) return 0.0;
+  return double(std::count_if(pixels.begin(), pixels.end(), is_clipped)) / double(pixels.size());
+}
+
+double clipped_skin_probability(double skin_share, double background_share) {
+  const double ps = std::max(0.0, skin_share), pb = std::max(0.0, background_share) + 0.01;
+  return ps / (ps + pb);
+}
+
 namespace {
 
 double gaussian(const SkinModel::Component& c, const Eigen::Vector2d& x) {
@@ -58,8 +82,11 @@ double SkinModel::density(const Eigen::Vector2d& rg) const {
   return s;
 }
 
-SkinPosterior::SkinPosterior(const SkinModel& skin, const std::vector<cv::Vec3b>& background)
-    : min_brightness_(skin.min_brightness) {
+SkinPosterior::SkinPosterior(const SkinModel& skin, const std::vector<cv::Vec3b>& background,
+                             double skin_clipped_share)
+    : min_brightness_(skin.min_brightness),
+      clipped_(static_cast<float>(
+          clipped_skin_probability(skin_clipped_share, clipped_share(background)))) {
   constexpr int n = kBins;
   // Background density: a histogram of the usable background chromaticities,
   // smoothed over 1.5 bins, plus a floor (colours never seen are not skin
@@ -104,6 +131,10 @@ cv::Mat SkinPosterior::probability(const cv::Mat& bgr) const {
         const int sum = int(p[x][0]) + p[x][1] + p[x][2];
         if (sum < min_brightness_) {
           o[x] = 0.0f;
+          continue;
+        }
+        if (is_clipped(p[x])) {
+          o[x] = clipped_;
           continue;
         }
         // r = R / sum, g = G / sum, binned as in the table.
@@ -222,6 +253,10 @@ cv::Mat SkinModel::segment(const cv::Mat& bgr) const {
       const cv::Vec3b p = row[x];
       const int sum = int(p[0]) + p[1] + p[2];
       if (sum < min_brightness || sum == 0) continue;
+      if (clipped_is_skin && is_clipped(p)) {
+        out[x] = 1;
+        continue;
+      }
       const float inv = float(kBins) / float(sum);
       const int i = std::min(int(float(p[2]) * inv), kBins - 1);  // r = R / (R + G + B)
       const int j = std::min(int(float(p[1]) * inv), kBins - 1);  // g = G / (R + G + B)

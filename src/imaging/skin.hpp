@@ -17,6 +17,27 @@ Eigen::Vector2d rg_chromaticity(const cv::Vec3b& bgr);
 /// Whether (r, g) lies inside the skin locus.
 bool in_skin_locus(double r, double g);
 
+/// Overexposed: every channel at or above kClippedLevel. The sensor clipped
+/// the pixel, so its chromaticity is the white point whatever the surface's
+/// colour was: skin under a studio light or a window's glare turns white
+/// (a signer's palm turned to the light), and the skin locus, which keeps
+/// grey and white out, cannot see it. 240 and not 255: compression lowers a
+/// clipped region's values by a few levels and mixes their channels.
+inline constexpr int kClippedLevel = 240;
+bool is_clipped(const cv::Vec3b& bgr);
+/// The share of overexposed pixels in `region` (clipped to the image; 0 for an
+/// empty one).
+double clipped_share(const cv::Mat& bgr, cv::Rect region);
+/// The share of overexposed pixels among `pixels` (0 for none).
+double clipped_share(const std::vector<cv::Vec3b>& pixels);
+/// P(skin | overexposed) by Bayes' rule with equal priors, from the share of
+/// overexposed pixels among the person's skin (face and hands where they were
+/// learned) and among the background: an overexposed pixel is skin where the
+/// light clips this person's skin and not the scene. The background's share has
+/// a floor of 1 %, so that a few clipped highlights on a face before a scene
+/// that clips nothing do not make every white thing skin.
+double clipped_skin_probability(double skin_share, double background_share);
+
 /// The pixels of `region` (clipped to the image; 8-bit BGR) whose
 /// chromaticity lies in the skin locus and that are bright enough to carry one
 /// (R + G + B >= min_brightness, SkinModel's default).
@@ -47,7 +68,8 @@ class SkinModel {
   double likelihood(const Eigen::Vector2d& rg) const;
   /// Mixture density at (r, g), per unit area of the rg plane.
   double density(const Eigen::Vector2d& rg) const;
-  /// Skin mask (CV_8U, 1 = skin): in the locus and likelihood >= threshold.
+  /// Skin mask (CV_8U, 1 = skin): in the locus and likelihood >= threshold,
+  /// or overexposed (is_clipped) when clipped_is_skin.
   /// The decision is tabulated over (r, g) in steps of 1/1024 (far below the
   /// spread of any skin component) on the first call after the threshold
   /// changed; not for concurrent calls on one model.
@@ -57,6 +79,10 @@ class SkinModel {
   double threshold = 0.05;
   /// Pixels darker than this (R + G + B) carry no reliable chromaticity.
   int min_brightness = 60;
+  /// Whether overexposed pixels are skin in segment(): set where the model is
+  /// learned, when clipped_skin_probability of the learned skin and its
+  /// background exceeds 1/2 (false by default: white is not skin).
+  bool clipped_is_skin = false;
 
  private:
   void update_peak();
@@ -75,10 +101,17 @@ class SkinModel {
 class SkinPosterior {
  public:
   SkinPosterior() = default;  ///< untrained: probability() is empty
-  SkinPosterior(const SkinModel& skin, const std::vector<cv::Vec3b>& background);
+  /// `skin_clipped_share`: the share of overexposed pixels among the skin the
+  /// mixture was learned from (clipped_share); overexposed pixels get
+  /// clipped_skin_probability of it and of the background's share.
+  SkinPosterior(const SkinModel& skin, const std::vector<cv::Vec3b>& background,
+                double skin_clipped_share = 0.0);
   bool trained() const { return !table_.empty(); }
-  /// CV_32F map in [0, 1] (0 outside the skin locus and for dark pixels).
+  /// CV_32F map in [0, 1] (0 outside the skin locus and for dark pixels;
+  /// clipped() for overexposed ones).
   cv::Mat probability(const cv::Mat& bgr) const;
+  /// P(skin | overexposed).
+  double clipped() const { return clipped_; }
   /// P(skin | (r, g)) from the table.
   double at(const Eigen::Vector2d& rg) const;
 
@@ -86,6 +119,7 @@ class SkinPosterior {
   static constexpr int kBins = 128;  ///< per axis over [0, 1]
   std::vector<float> table_;
   int min_brightness_ = 60;
+  float clipped_ = 0.0f;
 };
 
 }  // namespace vitruvian::imaging

@@ -117,16 +117,24 @@ namespace {
 
 /// The person's skin colour from the face container (Fig. 5.27a); the
 /// default model where the face holds too few skin-coloured pixels (a grey
-/// image, darkness).
+/// image, darkness). Overexposed pixels count as skin where the face holds
+/// more of them than the frame (imaging::clipped_skin_probability; the whole
+/// frame stands for the background, which the start does not know yet): a
+/// light that clips the face's highlights clips a palm turned to it whole.
 imaging::SkinModel learn_face_skin(const cv::Mat& frame, const cv::Rect& box, std::uint64_t seed) {
+  imaging::SkinModel learned = imaging::SkinModel::default_model();
   try {
-    imaging::SkinModel learned =
+    learned =
         imaging::SkinModel::train(imaging::skin_locus_pixels(frame, face_container(box)), 2, seed);
     learned.threshold = 0.1;  // within about 2 sigma of this face's colours
-    return learned;
   } catch (const OptionError&) {
-    return imaging::SkinModel::default_model();
+    // too few skin-coloured pixels in the face: the default model
   }
+  learned.clipped_is_skin =
+      imaging::clipped_skin_probability(
+          imaging::clipped_share(frame, face_container(box)),
+          imaging::clipped_share(frame, cv::Rect(0, 0, frame.cols, frame.rows))) > 0.5;
+  return learned;
 }
 
 /// Hands: the two largest skin blobs of a hand's size within reach (5.5.2).

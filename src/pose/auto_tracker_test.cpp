@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <opencv2/imgproc.hpp>
 
 #include "body/kinematics.hpp"
 #include "core/error.hpp"
@@ -98,6 +99,42 @@ TEST(AutoInit, StartsOnARenderedFrontalPersonFromFaceAndHands) {
   EXPECT_NEAR(dens.best[d::kShoulderLeftPsi], -0.4, 0.2);
   EXPECT_EQ(dens.states.rows(), AutoInitOptions{}.particles);
   EXPECT_NEAR(dens.weights.sum(), 1.0, 1e-9);
+}
+
+TEST(AutoInit, AHandTheLightOverexposesIsFoundWhenTheFaceShowsTheLightClipsSkin) {
+  if (!have_cascades()) GTEST_SKIP();
+  // A palm turned to a studio light is white, outside the skin locus. Where the
+  // light also clips the face's highlights (the forehead here), overexposed
+  // pixels count as skin and the white hand is found; where the face is not
+  // clipped, white stays no skin.
+  const auto camera = body::Camera::from_fov(640, 480, 58);
+  body::State truth = body::rest_pose(1900, 150);
+  truth[d::kTorsoX] = 120;
+  truth[d::kShoulderRightPsi] = 0.5;
+  truth[d::kShoulderLeftPsi] = -0.4;
+  const cv::Mat frame = render(truth, camera);
+  const auto model = synth::find_subject("anna").model();
+  AutoInitializer init(body::BodyModel::generic_adult(), camera, painted());
+  const auto faces = init.faces(frame, cv::Mat());
+  ASSERT_FALSE(faces.empty());
+  const cv::Rect box = faces.front().box;
+  const auto t = body::forward_kinematics(model, truth);
+  const Eigen::Vector2d hand =
+      camera.project(t.to_world(body::LimbId::kHandRight, {0, 80, 0}));
+  cv::Mat white_hand = frame.clone();
+  cv::circle(white_hand, cv::Point(int(hand.x()), int(hand.y())), box.width / 3,
+             cv::Scalar(246, 243, 248), -1);
+  const InitialDensity unlit_face = init.estimate_from_face(white_hand, faces.front());
+  EXPECT_FALSE(unlit_face.hand_right && (*unlit_face.hand_right - hand).norm() < 12.0);
+  cv::Mat lit = white_hand.clone();
+  cv::rectangle(lit, cv::Rect(box.x + box.width / 4, box.y + box.height / 10, box.width / 2,
+                              box.height / 5),
+                cv::Scalar(245, 244, 247), -1);
+  const InitialDensity dens = init.estimate_from_face(lit, faces.front());
+  ASSERT_TRUE(dens.hand_right);
+  EXPECT_LT((*dens.hand_right - hand).norm(), 12.0);
+  EXPECT_TRUE(dens.skin.clipped_is_skin);
+  EXPECT_FALSE(unlit_face.skin.clipped_is_skin);
 }
 
 TEST(AutoInit, TheStartFrameFixesTheElbowThatTheHandLeavesOpen) {

@@ -455,6 +455,41 @@ TEST(SkinLearning, PersonalisedModelSeparatesSkinFromBackground) {
   EXPECT_EQ(m.threshold, r.threshold);
 }
 
+TEST(SkinLearning, AHandTheLightOverexposesStaysSkin) {
+  // The right hand turned to a lamp: white, outside the skin locus. Learned
+  // from a start pose whose hand is that white, the model keeps it skin in its
+  // mask and its posterior; the same frame with the hand in its colour clips
+  // nothing and white stays no skin.
+  const body::State truth = truth_pose();
+  Frame f = render(truth, 640, 480);
+  const auto polys =
+      body::project_limbs(f.model, body::forward_kinematics(f.model, truth), f.camera);
+  const auto& hand = polys[static_cast<std::size_t>(body::LimbId::kHandRight)];
+  std::vector<cv::Point> pts;
+  for (int k : {0, 1, 3, 2})
+    pts.emplace_back(int(std::lround(hand.corners[static_cast<std::size_t>(k)].x())),
+                     int(std::lround(hand.corners[static_cast<std::size_t>(k)].y())));
+  SkinLearningReport plain_r, lit_r;
+  imaging::SkinPosterior plain_p, lit_p;
+  const auto plain = learn_skin_model(f.model, f.camera, f.image, truth,
+                                      imaging::SkinModel::default_model(), &plain_r, 0.02, &plain_p);
+  cv::Mat lit_frame = f.image.clone();
+  cv::fillConvexPoly(lit_frame, pts, cv::Scalar(246, 243, 248));
+  const auto lit = learn_skin_model(f.model, f.camera, lit_frame, truth,
+                                    imaging::SkinModel::default_model(), &lit_r, 0.02, &lit_p);
+  EXPECT_LT(plain_r.clipped_skin, 0.5);
+  EXPECT_FALSE(plain.clipped_is_skin);
+  EXPECT_GT(lit_r.clipped_skin, 0.5);
+  ASSERT_TRUE(lit.clipped_is_skin);
+  const Eigen::Vector2d c = 0.25 * (hand.corners[0] + hand.corners[1] + hand.corners[2] +
+                                    hand.corners[3]);
+  const cv::Point at(int(std::lround(c.x())), int(std::lround(c.y())));
+  EXPECT_EQ(lit.segment(lit_frame).at<uchar>(at), 1);
+  EXPECT_EQ(plain.segment(lit_frame).at<uchar>(at), 0);
+  EXPECT_GT(lit_p.probability(lit_frame).at<float>(at), 0.5f);
+  EXPECT_LT(plain_p.probability(lit_frame).at<float>(at), 0.1f);
+}
+
 TEST(Cues, EachSurfacePeaksNextToTheTruePose) {
   const body::State truth = truth_pose();
   const RenderedLikelihood scene(truth);

@@ -74,6 +74,9 @@ imaging::SkinModel learn_skin_model(const body::BodyModel& model, const body::Ca
   }
   m.threshold = fallback.threshold;
   m.min_brightness = fallback.min_brightness;
+  const double skin_clipped = imaging::clipped_share(skin);
+  r.clipped_skin = imaging::clipped_skin_probability(skin_clipped, imaging::clipped_share(background));
+  m.clipped_is_skin = r.clipped_skin > 0.5;
   auto scores = [&](const std::vector<cv::Vec3b>& px) {
     std::vector<double> s;
     s.reserve(px.size());
@@ -101,7 +104,7 @@ imaging::SkinModel learn_skin_model(const body::BodyModel& model, const body::Ca
   r.skin_pass = pass(s_skin);
   r.background_pass = pass(s_bg);
   if (report) *report = r;
-  if (posterior) *posterior = imaging::SkinPosterior(m, background);
+  if (posterior) *posterior = imaging::SkinPosterior(m, background, skin_clipped);
   return m;
 }
 

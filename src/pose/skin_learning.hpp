@@ -19,12 +19,20 @@ struct SkinLearningReport {
   double threshold = 0.0;        ///< the chosen likelihood threshold
   double skin_pass = 0.0;        ///< share of those pixels classified as skin
   double background_pass = 0.0;  ///< share of background pixels classified as skin
+  /// P(skin | overexposed) from the overexposed shares of the skin and the
+  /// background pixels (imaging::clipped_skin_probability); above 1/2 the
+  /// model's mask counts overexposed pixels as skin.
+  double clipped_skin = 0.0;
 };
 
 /// Trains on the head and hands of `pose` in `frame`; the threshold lets at
 /// most `background_share` of the pixels outside the body pass, but at
 /// least half of the skin pixels. `posterior`, when given, receives the soft
-/// classifier of the learned model against this frame's background.
+/// classifier of the learned model against this frame's background. Skin the
+/// light overexposes (a palm turned to a lamp) is white, outside the locus:
+/// where this person's skin holds more overexposed pixels than the background,
+/// overexposed pixels count as skin (SkinModel::clipped_is_skin, and the
+/// posterior's P(skin | overexposed)).
 imaging::SkinModel learn_skin_model(const body::BodyModel& model, const body::Camera& camera,
                                     const cv::Mat& frame, const body::State& pose,
                                     const imaging::SkinModel& fallback,
