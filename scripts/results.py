@@ -478,8 +478,9 @@ def real_section(r, runs):
              "(sw) of the reference; arms: the mean over elbows and wrists. Each clip is started "
              "from the reference's first frame (the keypoint fit, with the person's proportions) "
              "and automatically (face and hands, thesis 5.5; scored from the first lock on). "
-             "Working size %s px on the longer side (a reference start whose person's shoulders "
-             "would be under 50 px there goes up to 1280; the table gives each run's), %s "
+             "Working size %s px on the longer side (a start whose person's shoulders would be "
+             "under 70 px there, judged from the keypoints or the first face, goes up to 1280; "
+             "the table gives each run's), %s "
              "particles x %s mean-shift iterations.\n"
              % (r["config"]["working_size"], r["config"]["particles"],
                 r["config"]["mean_shift_iterations"]))

@@ -87,7 +87,7 @@ void register_bench_real(CLI::App& bench, Action& action) {
       ->check(CLI::Range(1, 10000000));
   cmd->add_option("--working-size", args->working_size,
                   "Track at this many pixels on the longer side (0: the input's size); the "
-                  "reference starts go up to 1280 for shoulders under 50 px")
+                  "a person whose shoulders would be under 70 px goes up to 1280")
       ->capture_default_str()
       ->check(CLI::Range(0, 100000));
   cmd->add_option("--threads", args->threads, "Threads (0: all)")

@@ -70,7 +70,10 @@ std::string start_run(const TrackArgs& a, const InitFiles& files, pose::VideoRun
     run.start_at(*files.pose);
     return "pose " + a.init_pose;
   }
-  if (a.init_keypoints.empty()) return "automatic (face and hands, thesis 5.5)";
+  if (a.init_keypoints.empty()) {
+    run.start_automatically();
+    return "automatic (face and hands, thesis 5.5)";
+  }
   const cv::Mat& first = run.first_frame();
   const auto seq = pose::read_keypoint_sequence(a.init_keypoints, first.cols, first.rows);
   if (seq.width > 0 && (seq.width != first.cols || seq.height != first.rows))
@@ -303,8 +306,9 @@ void register_track(CLI::App& app, Action& action) {
       ->check(CLI::Range(0, 10000000));
   cmd->add_option("--working-size", args->working_size,
                   "Track at this many pixels on the longer side when the input is larger (0: "
-                  "the input's size), more (up to 1280) for a keypoint or pose start whose "
-                  "person's shoulders would be under 50 px; results are in the input's pixels")
+                  "the input's size), more (up to 1280) where the start's person (the keypoints, the "
+                  "pose or the first face) would have shoulders under 70 px; results are in the "
+                  "input's pixels")
       ->capture_default_str()
       ->check(CLI::Range(0, 100000));
   cmd->add_option("--model", args->model, "Body model TOML (default: the generic adult)")

@@ -71,6 +71,8 @@ nlohmann::ordered_json run_clip(const Clip& clip, const pose::KeypointSequence& 
                         {"torso_height", fit.proportions.torso_height},
                         {"upper_arm", fit.proportions.upper_arm},
                         {"forearm", fit.proportions.forearm}};
+  } else {
+    run.start_automatically();
   }
   pose::KeypointSequence est;
   est.width = run.camera().width;

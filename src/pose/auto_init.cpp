@@ -246,8 +246,19 @@ double density_energy(const body::BodyModel& model, const body::Camera& camera,
     const auto& blob = arm == 0 ? dens.hand_right : dens.hand_left;
     if (!blob) continue;
     const LimbId hand = arm == 0 ? LimbId::kHandRight : LimbId::kHandLeft;
-    e += (camera.project(posed.to_world(hand, kHandCentre)) - *blob).squaredNorm() /
-         (2 * s_hand * s_hand);
+    // The hand's term of Eq. 5.32, to the hands the arm can reach: from the
+    // shoulder to its hand. The reduced space's arms are relaxed; a hand held
+    // before the body (the elbow bent) lies nearer the shoulder than a relaxed
+    // arm's hand can, and the hand itself would then pull the torso away until
+    // the relaxed arm reaches it (ntu-drink: 7300 mm where the keypoints put
+    // her at 6200). Along the arm, the hand tells the arm's direction and not
+    // the body's distance, which the face's size gives; beyond it, both.
+    const LimbId upper = arm == 0 ? LimbId::kUpperArmRight : LimbId::kUpperArmLeft;
+    const Eigen::Vector2d shoulder = camera.project(posed.to_world(upper, Eigen::Vector3d::Zero()));
+    const Eigen::Vector2d reach = camera.project(posed.to_world(hand, kHandCentre)) - shoulder;
+    const double t =
+        std::clamp(reach.dot(*blob - shoulder) / std::max(reach.squaredNorm(), 1e-9), 0.0, 1.0);
+    e += (shoulder + t * reach - *blob).squaredNorm() / (2 * s_hand * s_hand);
   }
   return std::isfinite(e) ? e : 1e300;
 }

@@ -178,6 +178,41 @@ TEST(AutoInit, TheStartFrameFixesTheElbowThatTheHandLeavesOpen) {
   EXPECT_NEAR(fitted[d::kTorsoZ], truth[d::kTorsoZ], 0.12 * truth[d::kTorsoZ]);
 }
 
+TEST(AutoInit, HandsHeldBeforeTheBodyDoNotPushItAway) {
+  if (!have_cascades()) GTEST_SKIP();
+  // Elbows out and bent, the forearms forward and in: the hands beside the
+  // hips, nearer the shoulders in the image than the relaxed arms of the
+  // reduced space can put them (as a drinker's hands holding a cup before
+  // the belly). Counted as points, the hands pulled the body away until the
+  // relaxed arms reached them (measured: 18 % too far, 23 % after the start
+  // fit); counted along the arm, what a bent elbow can reach, the face's size
+  // keeps the distance.
+  const auto camera = body::Camera::from_fov(640, 480, 58);
+  body::State truth = body::rest_pose(1900, 150);
+  truth[d::kShoulderRightPhi] = truth[d::kShoulderLeftPhi] = -0.6;
+  truth[d::kShoulderRightTheta] = 0.4;
+  truth[d::kShoulderLeftTheta] = -0.4;
+  truth[d::kShoulderRightPsi] = 0.25;
+  truth[d::kShoulderLeftPsi] = -0.25;
+  truth[d::kElbowRight] = truth[d::kElbowLeft] = 1.4;
+  const cv::Mat frame = render(truth, camera);
+  AutoInitializer init(body::BodyModel::generic_adult(), camera, painted());
+  const InitialDensity dens = init.estimate(frame);
+  ASSERT_TRUE(dens.found);
+  ASSERT_EQ(dens.dofs, 5);
+  // As near as a face's size tells (the cascade's 10 % scale steps).
+  EXPECT_NEAR(dens.best[d::kTorsoZ], truth[d::kTorsoZ], 0.1 * truth[d::kTorsoZ]);
+  const auto model = body::BodyModel::generic_adult();
+  const imaging::FeatureMaps maps(frame);
+  const cv::Mat skin = dens.skin.widened(painted().hand_skin_spread).segment(frame);
+  CueParameters cues;
+  cues.torso_top_points = painted().shoulder_line_points;
+  PoseLikelihood bare(model, camera, cues);
+  bare.set_frame(&maps, &skin);
+  const body::State fitted = fit_start_pose(bare, dens, painted());
+  EXPECT_NEAR(fitted[d::kTorsoZ], truth[d::kTorsoZ], 0.1 * truth[d::kTorsoZ]);
+}
+
 TEST(AutoInit, HeadAndShouldersAloneStartWithTheArmsAtRest) {
   if (!have_cascades()) GTEST_SKIP();
   // A webcam close-up: the frame ends at the chest, the hands below it.

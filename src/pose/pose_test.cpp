@@ -8,8 +8,10 @@
 #include "body/kinematics.hpp"
 #include "body/projection.hpp"
 #include "body/validity.hpp"
+#include "core/error.hpp"
 #include "core/format.hpp"
 #include "evaluation/pose_errors.hpp"
+#include "imaging/face_detection.hpp"
 #include "optim/parallel.hpp"
 #include "pose/mode_refinement.hpp"
 #include "pose/recovery.hpp"
@@ -657,6 +659,48 @@ TEST(VideoRun, APersonShownSmallIsTrackedAtALargerWorkingSize) {
       } else {
         EXPECT_EQ(side, 640) << z << " " << person_px;  // near, or off
       }
+    }
+  }
+  std::filesystem::remove_all(dir);
+}
+
+TEST(VideoRun, AnAutomaticStartJudgesThePersonsSizeFromTheFirstFace) {
+  // No start pose: the first frame's largest face tells the person's size
+  // (the model's shoulders are 1.9 of its face boxes). Far away in a 1920 x
+  // 1080 input the working size grows; near, or with nobody, it stays 640.
+  if (![] {
+        try {
+          imaging::FaceDetector detector;
+          return true;
+        } catch (const FileError& e) {
+          std::printf("skipped: %s\n", e.what());
+          return false;
+        }
+      }())
+    GTEST_SKIP();
+  const body::BodyModel model = synth::find_subject("anna").model();
+  const body::Camera camera = body::Camera::from_fov(1920, 1080, 58);
+  const auto dir = std::filesystem::temp_directory_path() / "vitruvian_video_run_auto_size";
+  for (const double z : {4500.0, 1800.0, 0.0}) {
+    std::filesystem::remove_all(dir);
+    std::filesystem::create_directories(dir);
+    body::State pose = truth_pose();
+    pose[d::kTorsoZ] = z > 0 ? z : 1e5;  // 0: behind the wall, nobody in view
+    cv::imwrite((dir / "0000.png").string(), render_in_large_frame(pose, camera));
+    VideoRunOptions o;
+    o.automatic.init.face_width_mm = synth::kPaintedFaceWidthMm;
+    VideoRun run(dir.string(), model, o, camera);
+    ASSERT_EQ(run.working_size(), cv::Size(640, 360));
+    run.start_automatically();
+    const int side = run.working_size().width;
+    if (z > 3000) {
+      // 370 mm of shoulders at 4.5 m: some 142 px in the input, 47 px at 640;
+      // 70 px at about 950.
+      EXPECT_GT(side, 800) << z;
+      EXPECT_LE(side, 1280) << z;
+      EXPECT_EQ(run.working().width, side);
+    } else {
+      EXPECT_EQ(side, 640) << z;
     }
   }
   std::filesystem::remove_all(dir);

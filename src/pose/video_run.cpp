@@ -102,6 +102,25 @@ void VideoRun::size_for_person(double shoulder_px) {
   working_ = camera_.resized(working_size_.width, working_size_.height);
 }
 
+void VideoRun::start_automatically() {
+  if (options_.person_width_px <= 0) return;
+  AutoInitOptions init = options_.automatic.init;
+  init.seed = options_.tracker.seed;
+  const AutoInitializer probe(model_, camera_, init);
+  const auto faces = probe.faces(first_, cv::Mat());
+  if (faces.empty()) return;
+  const auto largest = std::max_element(faces.begin(), faces.end(), [](const auto& a, const auto& b) {
+    return a.box.width < b.box.width;
+  });
+  // The model's shoulders in face boxes: its shoulder joints' distance over
+  // the face width that sets the start's distance (AutoInitOptions::face_width_mm).
+  const double shoulders_mm = model_.limb(body::LimbId::kUpperArmLeft).joint.x() -
+                              model_.limb(body::LimbId::kUpperArmRight).joint.x();
+  const double face_mm =
+      init.face_width_mm * model_.limb(body::LimbId::kHead).shape.length / 220.0;
+  size_for_person(largest->box.width * shoulders_mm / face_mm);
+}
+
 void VideoRun::start_at(const body::State& pose) {
   if (const int bad = body::violated_limit(model_, pose); bad >= 0)
     throw OptionError("initial pose",

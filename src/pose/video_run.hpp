@@ -27,15 +27,19 @@ struct VideoRunOptions {
   /// filling a 1080p frame keeps limbs 10-40 px wide there.
   int working_size = 640;
   /// A person the start shows small (shoulders under this many px at the
-  /// working size; a keypoint or pose start, whose size is known before the
-  /// first frame is tracked) is tracked at a larger working size, up to
+  /// working size) is tracked at a larger working size, up to
   /// max_working_size and the input's own: with shoulders 25 px wide a
   /// forearm is 4 px, at the edge of what the edge and ridge cues resolve
-  /// (ntu-drink, 1080p at 640: 0.31 shoulder widths on the arms; at 1280:
-  /// 0.26). The cost follows the person's region (TrackerOptions::
-  /// person_region), not the frame. 0: off. An automatic start keeps
-  /// working_size (nobody's size is known before the first face).
-  double person_width_px = 50.0;
+  /// (ntu-drink, 1080p at 640: 0.31 shoulder widths on the arms from the
+  /// reference; at 1280: 0.26). The cost follows the person's region
+  /// (TrackerOptions::person_region), not the frame. 0: off. A keypoint or
+  /// pose start knows the shoulders; an automatic one (start_automatically)
+  /// judges them from the first frame's largest face and the model's
+  /// shoulders-to-face ratio, which is wider than most real people's (1.9
+  /// face boxes; 1.4 and 1.6 on the two real dev clips), hence 70 and not
+  /// less: at 50 ntu-drink's automatic start tracked at 960 px, 0.38 shoulder
+  /// widths on the arms, at 1280 0.32 (seeds 1-5).
+  double person_width_px = 70.0;
   int max_working_size = 1280;
   int start_frame = 0;  ///< the input's frames before this one are skipped (files)
   int max_frames = 0;   ///< stop after this many frames; 0: the whole input
@@ -82,6 +86,11 @@ class VideoRun {
   /// the person's proportions, and tracks with that model.
   KeypointFit start_from_keypoints(const Keypoints2D& input_px);
   /// Without a start_* call, the run starts by itself (needs the cascades).
+  /// For a run that starts by itself (no start_at, no start_from_keypoints):
+  /// the working size for the first frame's largest trusted face
+  /// (VideoRunOptions::person_width_px); nobody found keeps it. Call before
+  /// run(); FileError when the face cascades are missing.
+  void start_automatically();
   /// `on_frame` sees every frame; returning false stops the run.
   VideoRunSummary run(const std::function<bool(const VideoFrame&)>& on_frame = {});
 
