@@ -304,11 +304,12 @@ void register_track(CLI::App& app, Action& action) {
   cmd->add_option("--start-frame", args->start_frame,
                   "Skip the input's frames before this one (files)")
       ->check(CLI::Range(0, 10000000));
-  cmd->add_option("--working-size", args->working_size,
-                  "Track at this many pixels on the longer side when the input is larger (0: "
-                  "the input's size), more (up to 1280) where the start's person (the keypoints, the "
-                  "pose or the first face) would have shoulders under 70 px; results are in the "
-                  "input's pixels")
+  cmd->add_option(
+         "--working-size", args->working_size,
+         "Track at this many pixels on the longer side when the input is larger (0: "
+         "the input's size), more (up to 1280) where the start's person (the keypoints, the "
+         "pose or the first face) would have shoulders under 70 px; results are in the "
+         "input's pixels")
       ->capture_default_str()
       ->check(CLI::Range(0, 100000));
   cmd->add_option("--model", args->model, "Body model TOML (default: the generic adult)")

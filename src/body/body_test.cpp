@@ -13,6 +13,7 @@
 #include "body/transform.hpp"
 #include "body/validity.hpp"
 #include "core/error.hpp"
+#include "core/testing.hpp"
 
 namespace vitruvian::body {
 namespace {
@@ -79,6 +80,27 @@ TEST(BodyModel, TomlRoundTripAndScaling) {
   const BodyModel tall = m.scaled_to_height(2000);
   const Eigen::Vector3d h = marker(tall, standing(0.0), "head");
   EXPECT_NEAR(h.y(), -670 * 2000.0 / 1750.0, 1e-9);
+}
+
+TEST(BodyModel, ProportionsScaleLengthsAndTheArmsGirth) {
+  const BodyModel m = BodyModel::generic_adult();
+  Proportions p;
+  p.shoulder_width = 0.8;
+  p.forearm = 1.1;
+  p.girth = 0.9;
+  const BodyModel q = m.with_proportions(p);
+  EXPECT_NEAR(q.limb(LimbId::kUpperArmLeft).joint.x(),
+              0.8 * m.limb(LimbId::kUpperArmLeft).joint.x(), 1e-9);
+  EXPECT_NEAR(q.limb(LimbId::kLowerArmRight).shape.length,
+              1.1 * m.limb(LimbId::kLowerArmRight).shape.length, 1e-9);
+  for (LimbId l : {LimbId::kUpperArmRight, LimbId::kLowerArmLeft, LimbId::kHandRight}) {
+    EXPECT_NEAR(q.limb(l).shape.major_start, 0.9 * m.limb(l).shape.major_start, 1e-9);
+    EXPECT_NEAR(q.limb(l).shape.minor_end, 0.9 * m.limb(l).shape.minor_end, 1e-9);
+  }
+  EXPECT_EQ(q.limb(LimbId::kHandRight).shape.length, m.limb(LimbId::kHandRight).shape.length);
+  EXPECT_EQ(q.limb(LimbId::kHead).shape.major_start, m.limb(LimbId::kHead).shape.major_start);
+  p.girth = 0.3;
+  EXPECT_EQ(testing::thrown_option([&] { (void)m.with_proportions(p); }), "proportions.girth");
 }
 
 TEST(BodyModel, ANameWithQuotesAndNewlinesIsWrittenAsValidToml) {

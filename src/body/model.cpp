@@ -372,10 +372,11 @@ BodyModel BodyModel::scaled_to_height(double h) const {
 }
 
 BodyModel BodyModel::with_proportions(const Proportions& p) const {
-  for (auto [v, name] : {std::pair{p.shoulder_width, "proportions.shoulder_width"},
-                         std::pair{p.torso_height, "proportions.torso_height"},
-                         std::pair{p.upper_arm, "proportions.upper_arm"},
-                         std::pair{p.forearm, "proportions.forearm"}})
+  for (auto [v, name] :
+       {std::pair{p.shoulder_width, "proportions.shoulder_width"},
+        std::pair{p.torso_height, "proportions.torso_height"},
+        std::pair{p.upper_arm, "proportions.upper_arm"},
+        std::pair{p.forearm, "proportions.forearm"}, std::pair{p.girth, "proportions.girth"}})
     require(std::isfinite(v) && v >= 0.5 && v <= 2.0, name, "must lie in [0.5, 2]");
   BodyModel m = *this;
   Limb& torso = m.limb(LimbId::kTorso);
@@ -383,10 +384,9 @@ BodyModel BodyModel::with_proportions(const Proportions& p) const {
   torso.shape.major_start *= p.shoulder_width;
   torso.shape.major_end *= p.shoulder_width;
   m.limb(LimbId::kHead).joint.y() *= p.torso_height;
-  for (auto [upper, lower, hand] : {std::tuple{LimbId::kUpperArmRight, LimbId::kLowerArmRight,
-                                               LimbId::kHandRight},
-                                    std::tuple{LimbId::kUpperArmLeft, LimbId::kLowerArmLeft,
-                                               LimbId::kHandLeft}}) {
+  for (auto [upper, lower, hand] :
+       {std::tuple{LimbId::kUpperArmRight, LimbId::kLowerArmRight, LimbId::kHandRight},
+        std::tuple{LimbId::kUpperArmLeft, LimbId::kLowerArmLeft, LimbId::kHandLeft}}) {
     Limb& u = m.limb(upper);
     u.joint.x() *= p.shoulder_width;
     u.joint.y() *= p.torso_height;
@@ -394,6 +394,12 @@ BodyModel BodyModel::with_proportions(const Proportions& p) const {
     m.limb(lower).joint *= p.upper_arm;
     m.limb(lower).shape.length *= p.forearm;
     m.limb(hand).joint *= p.forearm;
+  }
+  for (LimbId id : {LimbId::kUpperArmRight, LimbId::kLowerArmRight, LimbId::kHandRight,
+                    LimbId::kUpperArmLeft, LimbId::kLowerArmLeft, LimbId::kHandLeft}) {
+    LimbShape& shape = m.limb(id).shape;
+    for (double* v : {&shape.major_start, &shape.minor_start, &shape.major_end, &shape.minor_end})
+      *v *= p.girth;
   }
   for (auto& mk : m.markers) {
     if (mk.limb == LimbId::kLowerArmLeft || mk.limb == LimbId::kLowerArmRight)

@@ -87,6 +87,14 @@ struct Proportions {
   double torso_height = 1.0;
   double upper_arm = 1.0;
   double forearm = 1.0;
+  /// The arms' and hands' cross-sections (widths and depths). Keypoints show
+  /// no girth: the keypoint start takes the shoulders' factor for it (a
+  /// body's breadth and its limbs' thickness go together; a polygon wider
+  /// than the limb puts its edge points off both borders). From the
+  /// reference, girth 1 against the shoulders': ntu-drink 0.269 -> 0.246
+  /// shoulder widths on the arms, soup 0.086 -> 0.074 (seeds 1-5). The
+  /// body-size adaptation while tracking leaves it.
+  double girth = 1.0;
 };
 
 class BodyModel {
@@ -119,7 +127,7 @@ class BodyModel {
   /// scaled so that the model is `height_mm` tall.
   BodyModel scaled_to_height(double height_mm) const;
   /// The model with these proportions (each factor in [0.5, 2]; OptionError
-  /// otherwise); the head and hands keep their size.
+  /// otherwise); the head and the hands' lengths keep their size.
   BodyModel with_proportions(const Proportions& p) const;
   /// Throws FileError(origin, field...) for negative lengths, min > max, ...
   void check(const std::string& origin) const;

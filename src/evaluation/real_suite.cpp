@@ -56,6 +56,14 @@ int first_person_frame(const Clip& clip, const pose::KeypointSequence& ref) {
   throw FileError(clip.reference.string(), "shows nobody with both shoulders");
 }
 
+nlohmann::ordered_json proportions_json(const body::Proportions& p) {
+  return {{"shoulder_width", p.shoulder_width},
+          {"torso_height", p.torso_height},
+          {"upper_arm", p.upper_arm},
+          {"forearm", p.forearm},
+          {"girth", p.girth}};
+}
+
 /// One run of one clip: started from the reference (`reference_start`) or automatically.
 nlohmann::ordered_json run_clip(const Clip& clip, const pose::KeypointSequence& ref,
                                 bool reference_start, const RealSuiteOptions& o) {
@@ -67,10 +75,7 @@ nlohmann::ordered_json run_clip(const Clip& clip, const pose::KeypointSequence& 
   if (reference_start) {
     const auto fit = run.start_from_keypoints(**ref.at(first));
     j["fit_rms_px"] = fit.rms_px;
-    j["proportions"] = {{"shoulder_width", fit.proportions.shoulder_width},
-                        {"torso_height", fit.proportions.torso_height},
-                        {"upper_arm", fit.proportions.upper_arm},
-                        {"forearm", fit.proportions.forearm}};
+    j["proportions"] = proportions_json(fit.proportions);
   } else {
     run.start_automatically();
   }

@@ -266,8 +266,7 @@ cv::Mat SkinModel::segment(const cv::Mat& bgr) const {
   return mask;
 }
 
-std::vector<cv::Vec3b> skin_locus_pixels(const cv::Mat& bgr, cv::Rect region,
-                                         int min_brightness) {
+std::vector<cv::Vec3b> skin_locus_pixels(const cv::Mat& bgr, cv::Rect region, int min_brightness) {
   const cv::Rect r = region & cv::Rect(0, 0, bgr.cols, bgr.rows);
   std::vector<cv::Vec3b> px;
   for (int y = r.y; y < r.y + r.height; ++y)

@@ -119,17 +119,16 @@ TEST(AutoInit, AHandTheLightOverexposesIsFoundWhenTheFaceShowsTheLightClipsSkin)
   ASSERT_FALSE(faces.empty());
   const cv::Rect box = faces.front().box;
   const auto t = body::forward_kinematics(model, truth);
-  const Eigen::Vector2d hand =
-      camera.project(t.to_world(body::LimbId::kHandRight, {0, 80, 0}));
+  const Eigen::Vector2d hand = camera.project(t.to_world(body::LimbId::kHandRight, {0, 80, 0}));
   cv::Mat white_hand = frame.clone();
   cv::circle(white_hand, cv::Point(int(hand.x()), int(hand.y())), box.width / 3,
              cv::Scalar(246, 243, 248), -1);
   const InitialDensity unlit_face = init.estimate_from_face(white_hand, faces.front());
   EXPECT_FALSE(unlit_face.hand_right && (*unlit_face.hand_right - hand).norm() < 12.0);
   cv::Mat lit = white_hand.clone();
-  cv::rectangle(lit, cv::Rect(box.x + box.width / 4, box.y + box.height / 10, box.width / 2,
-                              box.height / 5),
-                cv::Scalar(245, 244, 247), -1);
+  cv::rectangle(
+      lit, cv::Rect(box.x + box.width / 4, box.y + box.height / 10, box.width / 2, box.height / 5),
+      cv::Scalar(245, 244, 247), -1);
   const InitialDensity dens = init.estimate_from_face(lit, faces.front());
   ASSERT_TRUE(dens.hand_right);
   EXPECT_LT((*dens.hand_right - hand).norm(), 12.0);

@@ -61,7 +61,8 @@ struct KeypointCost {
   /// The cost of a batch of poses of `m`, for Nelder-Mead.
   optim::BatchObservation objective(const body::BodyModel& m, bool torso_only) const {
     return [this, &m, torso_only](optim::ConstStatesRef xs, optim::VectorRef out) {
-      for (Eigen::Index r = 0; r < xs.rows(); ++r) out[r] = (*this)(m, xs.row(r).transpose(), torso_only);
+      for (Eigen::Index r = 0; r < xs.rows(); ++r)
+        out[r] = (*this)(m, xs.row(r).transpose(), torso_only);
     };
   }
 };
@@ -79,7 +80,8 @@ body::State start_from_shoulders(const body::BodyModel& model, const body::Camer
   const Eigen::Vector3d ray = camera.intrinsics.inverse() * Eigen::Vector3d(mid.x(), mid.y(), 1);
   const Eigen::Vector3d world = camera.rotation.transpose() * (ray * depth - camera.translation);
   // The torso's origin lies below the shoulders, by their height above it at rest.
-  start.segment<3>(body::dof::kTorsoX) = world + (rest.segment<3>(body::dof::kTorsoX) - 0.5 * (sl + sr));
+  start.segment<3>(body::dof::kTorsoX) =
+      world + (rest.segment<3>(body::dof::kTorsoX) - 0.5 * (sl + sr));
   return start;
 }
 
@@ -117,11 +119,11 @@ body::State fit_arms_stage(const body::BodyModel& model, const KeypointCost& cos
     const int elbow_kp = arm == 0 ? coco::kRightElbow : coco::kLeftElbow;
     const int wrist_kp = arm == 0 ? coco::kRightWrist : coco::kLeftWrist;
     if (!cost.seen(elbow_kp) && !cost.seen(wrist_kp)) continue;  // nothing to fit: the rest pose
-    static const auto grid = arm_grid({0.15, 0.38, 0.62, 0.85}, {0.25, 0.5, 0.75},
-                                      {0.15, 0.38, 0.62, 0.85}, {0.3, 0.8});
-    start.segment<4>(first) =
-        fit_arm(model, start, first, [&](const body::State& s) { return cost(model, s, false); },
-                grid, 250, cost.o.seed, &evaluations);
+    static const auto grid =
+        arm_grid({0.15, 0.38, 0.62, 0.85}, {0.25, 0.5, 0.75}, {0.15, 0.38, 0.62, 0.85}, {0.3, 0.8});
+    start.segment<4>(first) = fit_arm(
+        model, start, first, [&](const body::State& s) { return cost(model, s, false); }, grid, 250,
+        cost.o.seed, &evaluations);
   }
   return start;
 }
@@ -190,6 +192,7 @@ void fit_proportions_stage(const body::BodyModel& model, const KeypointCost& cos
       x0, nm);
   fit.evaluations += r.evaluations;
   fit.proportions = proportions(r.x);
+  fit.proportions.girth = fit.proportions.shoulder_width;  // keypoints show no girth
   fit.model = model.with_proportions(fit.proportions);
   fit.pose = r.x.head<body::kDofCount>();
 }

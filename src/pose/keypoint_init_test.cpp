@@ -60,8 +60,8 @@ TEST(Keypoints, FitAdaptsTheModelToAPersonsProportions) {
   truth[d::kShoulderRightPsi] = 0.4;
   truth[d::kElbowRight] = -0.5;
   ASSERT_TRUE(body::is_valid(model, truth));
-  const KeypointFit fit = fit_to_keypoints(generic, cam, project_keypoints(model, cam, truth),
-                                           body::rest_pose());
+  const KeypointFit fit =
+      fit_to_keypoints(generic, cam, project_keypoints(model, cam, truth), body::rest_pose());
   EXPECT_LT(fit.rms_px, 2.0);
   // Shoulders and torso from the image alone; arm lengths within a tenth
   // (their depth is open).
@@ -73,6 +73,19 @@ TEST(Keypoints, FitAdaptsTheModelToAPersonsProportions) {
   const Keypoints2D want = project_keypoints(model, cam, truth);
   for (int k : {coco::kLeftElbow, coco::kLeftWrist})
     EXPECT_LT((back.px[k] - want.px[k]).norm(), 3.0) << coco_keypoint_name(k);
+  // Keypoints show no girth: the arms and hands take the shoulders' factor.
+  EXPECT_EQ(fit.proportions.girth, fit.proportions.shoulder_width);
+  for (auto limb :
+       {body::LimbId::kUpperArmLeft, body::LimbId::kLowerArmRight, body::LimbId::kHandLeft}) {
+    const auto& g = generic.limb(limb).shape;
+    const auto& f = fit.model.limb(limb).shape;
+    EXPECT_NEAR(f.major_start, g.major_start * fit.proportions.shoulder_width, 1e-9);
+    EXPECT_NEAR(f.minor_end, g.minor_end * fit.proportions.shoulder_width, 1e-9);
+  }
+  EXPECT_EQ(fit.model.limb(body::LimbId::kHandLeft).shape.length,
+            generic.limb(body::LimbId::kHandLeft).shape.length);
+  EXPECT_EQ(fit.model.limb(body::LimbId::kHead).shape.major_start,
+            generic.limb(body::LimbId::kHead).shape.major_start);
 }
 
 TEST(Keypoints, TooFewKeypointsNameTheInput) {

@@ -473,8 +473,9 @@ TEST(SkinLearning, AHandTheLightOverexposesStaysSkin) {
                      int(std::lround(hand.corners[static_cast<std::size_t>(k)].y())));
   SkinLearningReport plain_r, lit_r;
   imaging::SkinPosterior plain_p, lit_p;
-  const auto plain = learn_skin_model(f.model, f.camera, f.image, truth,
-                                      imaging::SkinModel::default_model(), &plain_r, 0.02, &plain_p);
+  const auto plain =
+      learn_skin_model(f.model, f.camera, f.image, truth, imaging::SkinModel::default_model(),
+                       &plain_r, 0.02, &plain_p);
   cv::Mat lit_frame = f.image.clone();
   cv::fillConvexPoly(lit_frame, pts, cv::Scalar(246, 243, 248));
   const auto lit = learn_skin_model(f.model, f.camera, lit_frame, truth,
@@ -483,8 +484,8 @@ TEST(SkinLearning, AHandTheLightOverexposesStaysSkin) {
   EXPECT_FALSE(plain.clipped_is_skin);
   EXPECT_GT(lit_r.clipped_skin, 0.5);
   ASSERT_TRUE(lit.clipped_is_skin);
-  const Eigen::Vector2d c = 0.25 * (hand.corners[0] + hand.corners[1] + hand.corners[2] +
-                                    hand.corners[3]);
+  const Eigen::Vector2d c =
+      0.25 * (hand.corners[0] + hand.corners[1] + hand.corners[2] + hand.corners[3]);
   const cv::Point at(int(std::lround(c.x())), int(std::lround(c.y())));
   EXPECT_EQ(lit.segment(lit_frame).at<uchar>(at), 1);
   EXPECT_EQ(plain.segment(lit_frame).at<uchar>(at), 0);

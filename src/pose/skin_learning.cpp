@@ -75,7 +75,8 @@ imaging::SkinModel learn_skin_model(const body::BodyModel& model, const body::Ca
   m.threshold = fallback.threshold;
   m.min_brightness = fallback.min_brightness;
   const double skin_clipped = imaging::clipped_share(skin);
-  r.clipped_skin = imaging::clipped_skin_probability(skin_clipped, imaging::clipped_share(background));
+  r.clipped_skin =
+      imaging::clipped_skin_probability(skin_clipped, imaging::clipped_share(background));
   m.clipped_is_skin = r.clipped_skin > 0.5;
   auto scores = [&](const std::vector<cv::Vec3b>& px) {
     std::vector<double> s;

@@ -109,15 +109,14 @@ void VideoRun::start_automatically() {
   const AutoInitializer probe(model_, camera_, init);
   const auto faces = probe.faces(first_, cv::Mat());
   if (faces.empty()) return;
-  const auto largest = std::max_element(faces.begin(), faces.end(), [](const auto& a, const auto& b) {
-    return a.box.width < b.box.width;
-  });
+  const auto largest =
+      std::max_element(faces.begin(), faces.end(),
+                       [](const auto& a, const auto& b) { return a.box.width < b.box.width; });
   // The model's shoulders in face boxes: its shoulder joints' distance over
   // the face width that sets the start's distance (AutoInitOptions::face_width_mm).
   const double shoulders_mm = model_.limb(body::LimbId::kUpperArmLeft).joint.x() -
                               model_.limb(body::LimbId::kUpperArmRight).joint.x();
-  const double face_mm =
-      init.face_width_mm * model_.limb(body::LimbId::kHead).shape.length / 220.0;
+  const double face_mm = init.face_width_mm * model_.limb(body::LimbId::kHead).shape.length / 220.0;
   size_for_person(largest->box.width * shoulders_mm / face_mm);
 }
 
