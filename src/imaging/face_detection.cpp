@@ -52,11 +52,9 @@ void FaceDetectorOptions::check() const {
   require(min_face_px >= 20 && min_face_px <= 10000, "face.min_face_px",
           "must lie in [20, 10000] px");
   require(max_face > 0 && max_face <= 1, "face.max_face", "must lie in ]0, 1]");
-  require(min_skin_share > 0 && min_skin_share <= 1, "face.min_skin_share",
-          "must lie in ]0, 1]");
+  require(min_skin_share > 0 && min_skin_share <= 1, "face.min_skin_share", "must lie in ]0, 1]");
   require(scale_factor > 1.0 && scale_factor <= 2.0, "face.scale_factor", "must lie in ]1, 2]");
-  require(min_neighbors >= 1 && min_neighbors <= 100, "face.min_neighbors",
-          "must lie in [1, 100]");
+  require(min_neighbors >= 1 && min_neighbors <= 100, "face.min_neighbors", "must lie in [1, 100]");
   require(eye_min_face_px >= 12, "face.eye_min_face_px", "must be >= 12");
 }
 
@@ -97,8 +95,8 @@ std::vector<Face> FaceDetector::detect(const cv::Mat& image, cv::Rect roi) const
     // against a wide bright or dark background can still hide in the grey
     // range: once more on the equalised image (OpenCV's samples equalise always).
     cv::equalizeHist(grey, grey);
-    cascades_->face.detectMultiScale(grey, boxes, options_.scale_factor, options_.min_neighbors,
-                                     0, cv::Size(lo, lo), cv::Size(hi, hi));
+    cascades_->face.detectMultiScale(grey, boxes, options_.scale_factor, options_.min_neighbors, 0,
+                                     cv::Size(lo, lo), cv::Size(hi, hi));
   }
   std::vector<Face> faces;
   bool lbp_done = false;
@@ -117,8 +115,8 @@ std::vector<Face> FaceDetector::detect(const cv::Mat& image, cv::Rect roi) const
     }
     if (!f.trusted) {
       if (!lbp_done) {
-        cascades_->lbp.detectMultiScale(grey, lbp, options_.scale_factor, options_.min_neighbors,
-                                        0, cv::Size(lo, lo), cv::Size(hi, hi));
+        cascades_->lbp.detectMultiScale(grey, lbp, options_.scale_factor, options_.min_neighbors, 0,
+                                        cv::Size(lo, lo), cv::Size(hi, hi));
         lbp_done = true;
       }
       for (const cv::Rect& l : lbp) f.confirmed_by_lbp = f.confirmed_by_lbp || overlap(l, b) > 0.4;
@@ -137,6 +135,16 @@ std::vector<Face> FaceDetector::detect(const cv::Mat& image, cv::Rect roi) const
     return a.box.area() > b.box.area();
   });
   return faces;
+}
+
+bool face_cascades_available(const FaceDetectorOptions& options, std::string* why) {
+  try {
+    const FaceDetector detector(options);
+    return true;
+  } catch (const FileError& e) {
+    if (why) *why = e.what();
+    return false;
+  }
 }
 
 }  // namespace vitruvian::imaging

@@ -45,12 +45,16 @@ struct FaceDetectorOptions {
 };
 
 struct Face {
-  cv::Rect box;      ///< the frontal cascade's box (eyebrows to mouth, cheek to cheek)
-  int eyes = 0;      ///< eyes found in its upper half (0 when not searched)
+  cv::Rect box;  ///< the frontal cascade's box (eyebrows to mouth, cheek to cheek)
+  int eyes = 0;  ///< eyes found in its upper half (0 when not searched)
   bool confirmed_by_lbp = false;
   double skin_share = 0.0;  ///< skin-locus share of the interior (small faces only)
   bool trusted = false;
 };
+
+/// Whether the cascades that FaceDetector loads are there; where not, `why`
+/// (when given) receives the FileError's message (the file and its package).
+bool face_cascades_available(const FaceDetectorOptions& options = {}, std::string* why = nullptr);
 
 class FaceDetector {
  public:

@@ -21,13 +21,20 @@ namespace {
 namespace d = body::dof;
 
 bool have_cascades() {
-  try {
-    imaging::FaceDetector detector;
-    return true;
-  } catch (const FileError& e) {
-    std::printf("skipped: %s\n", e.what());
-    return false;
-  }
+  std::string why;
+  if (imaging::face_cascades_available({}, &why)) return true;
+  std::printf("skipped: %s\n", why.c_str());
+  return false;
+}
+
+/// Both arms held out a little, the hands clear of the body, beside the
+/// middle of the view.
+body::State arms_out_truth() {
+  body::State truth = body::rest_pose(1900, 150);
+  truth[d::kTorsoX] = 120;
+  truth[d::kShoulderRightPsi] = 0.5;
+  truth[d::kShoulderLeftPsi] = -0.4;
+  return truth;
 }
 
 /// A 640x480 frame of the generic-sized subject in `pose` before a wall;
@@ -70,10 +77,7 @@ TEST(FaceDetection, AMissingCascadeNamesTheFileAndThePackage) {
 TEST(AutoInit, StartsOnARenderedFrontalPersonFromFaceAndHands) {
   if (!have_cascades()) GTEST_SKIP();
   const auto camera = body::Camera::from_fov(640, 480, 58);
-  body::State truth = body::rest_pose(1900, 150);
-  truth[d::kTorsoX] = 120;
-  truth[d::kShoulderRightPsi] = 0.5;  // both arms held out a little: hands clear of the body
-  truth[d::kShoulderLeftPsi] = -0.4;
+  const body::State truth = arms_out_truth();
   const cv::Mat frame = render(truth, camera);
   const auto model = synth::find_subject("anna").model();
   AutoInitializer init(body::BodyModel::generic_adult(), camera, painted());
@@ -108,10 +112,7 @@ TEST(AutoInit, AHandTheLightOverexposesIsFoundWhenTheFaceShowsTheLightClipsSkin)
   // pixels count as skin and the white hand is found; where the face is not
   // clipped, white stays no skin.
   const auto camera = body::Camera::from_fov(640, 480, 58);
-  body::State truth = body::rest_pose(1900, 150);
-  truth[d::kTorsoX] = 120;
-  truth[d::kShoulderRightPsi] = 0.5;
-  truth[d::kShoulderLeftPsi] = -0.4;
+  const body::State truth = arms_out_truth();
   const cv::Mat frame = render(truth, camera);
   const auto model = synth::find_subject("anna").model();
   AutoInitializer init(body::BodyModel::generic_adult(), camera, painted());

@@ -669,16 +669,10 @@ TEST(VideoRun, AnAutomaticStartJudgesThePersonsSizeFromTheFirstFace) {
   // No start pose: the first frame's largest face tells the person's size
   // (the model's shoulders are 1.9 of its face boxes). Far away in a 1920 x
   // 1080 input the working size grows; near, or with nobody, it stays 640.
-  if (![] {
-        try {
-          imaging::FaceDetector detector;
-          return true;
-        } catch (const FileError& e) {
-          std::printf("skipped: %s\n", e.what());
-          return false;
-        }
-      }())
+  if (std::string why; !imaging::face_cascades_available({}, &why)) {
+    std::printf("skipped: %s\n", why.c_str());
     GTEST_SKIP();
+  }
   const body::BodyModel model = synth::find_subject("anna").model();
   const body::Camera camera = body::Camera::from_fov(1920, 1080, 58);
   const auto dir = std::filesystem::temp_directory_path() / "vitruvian_video_run_auto_size";
