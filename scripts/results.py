@@ -161,7 +161,7 @@ def run_benchmarks(args):
         ("optim", ["bench", "optim"] + quick + shlex.split(args.optim_args)),
         ("track", ["bench", "track"] + quick + shlex.split(args.track_args)),
         ("localize", ["bench", "localize"] + quick + shlex.split(args.localize_args)),
-        ("real", ["bench", "real"] + shlex.split(args.real_args)),
+        ("real", ["bench", "real", "--seeds", "5"] + shlex.split(args.real_args)),
         ("real_thesis", ["bench", "real", "--preset", "thesis-accuracy"]),
         ("localize_real", ["bench", "localize", "--real"]),
     ]
@@ -481,9 +481,12 @@ def real_section(r, runs):
              "Working size %s px on the longer side (a start whose person's shoulders would be "
              "under 70 px there, judged from the keypoints or the first face, goes up to 1280; "
              "the table gives each run's), %s "
-             "particles x %s mean-shift iterations.\n"
+             "particles x %s mean-shift iterations. Each start runs with seeds %s to %s: the "
+             "columns give the first seed's run, \"arms over seeds\" the mean and standard "
+             "deviation of all.\n"
              % (r["config"]["working_size"], r["config"]["particles"],
-                r["config"]["mean_shift_iterations"]))
+                r["config"]["mean_shift_iterations"], r["config"]["seed"],
+                r["config"]["seed"] + r["config"].get("seeds", 1) - 1))
     rows = []
     for name, c in r["clips"].items():
         for mode in ("reference", "automatic"):
@@ -491,7 +494,9 @@ def real_section(r, runs):
                 continue
             m = c[mode]
             pj = m.get("per_joint_sw", {})
-            rows.append([name, mode, fmt(m.get("arms_sw"), 3),
+            over = ("%s +- %s" % (fmt(m.get("arms_sw_mean"), 3), fmt(m.get("arms_sw_sd"), 3))
+                    if "arms_sw_mean" in m else "-")
+            rows.append([name, mode, over, fmt(m.get("arms_sw"), 3),
                          fmt(100 * m["share_arms_under"], 1) + " %" if m.get("share_arms_under")
                          is not None else "-",
                          "never" if m.get("frames_to_lock") is None else str(m["frames_to_lock"]),
@@ -502,7 +507,8 @@ def real_section(r, runs):
                                                                "wrist_right", "wrist_left")),
                          fmt(m.get("ms_per_tracked_frame")), fmt(m.get("fps")),
                          "x".join(str(v) for v in m.get("working_size", [])) or "-"])
-    s.append(table(["clip", "start", "arms (sw)", "frames under 0.5 sw", "frames to lock",
+    s.append(table(["clip", "start", "arms over seeds (sw)", "arms (sw)", "frames under 0.5 sw",
+                    "frames to lock",
                     "fit (px RMS)", "head / shoulders R, L (sw)", "elbows R, L / wrists R, L (sw)",
                     "ms per tracked frame", "fps overall", "working size"], rows))
     s.append("Targets: started from the reference, arms <= 0.25 sw; started automatically, "
@@ -558,12 +564,18 @@ def localize_real_section(r, runs):
 def readme_rows(optim, track, localize, speed, extra_dir, real=None, localize_real=None,
                 real_thesis=None):
     rows = []
+
+    def arms(m):  # the mean over seeds where bench real ran several
+        return m.get("arms_sw_mean", m.get("arms_sw"))
+
     if real and real.get("clips"):
         rows.append(["upper-body pose, real clips: arms (elbows, wrists) against reference "
                      "keypoints, started from the reference / automatically",
-                     ", ".join("%s %s / %s sw" % (n, fmt(c.get("reference", {}).get("arms_sw"), 2),
-                                                  fmt(c.get("automatic", {}).get("arms_sw"), 2))
-                               for n, c in real["clips"].items()),
+                     ", ".join("%s %s / %s sw" % (n, fmt(arms(c.get("reference", {})), 2),
+                                                  fmt(arms(c.get("automatic", {})), 2))
+                               for n, c in real["clips"].items())
+                     + (" (means over %d seeds)" % real["config"]["seeds"]
+                        if real["config"].get("seeds", 1) > 1 else ""),
                      "- (the thesis: own recordings, 3D markers)"])
     if real_thesis and real_thesis.get("clips"):
         rows.append(["frames per second on the real clips, thesis-accuracy, started from the "

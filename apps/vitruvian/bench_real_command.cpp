@@ -20,6 +20,7 @@ struct BenchRealArgs {
   std::optional<int> particles;
   int max_frames = 0, working_size = 640, threads = 0;
   std::uint64_t seed = 1;
+  int seeds = 1;
   bool json = false, no_progress = false, reference_only = false, automatic_only = false;
 };
 
@@ -46,6 +47,7 @@ int run_bench_real(const BenchRealArgs& a) {
   o.run.automatic = config.automatic;
   if (a.particles) o.run.tracker.particles = *a.particles;
   o.run.tracker.seed = a.seed;
+  o.seeds = a.seeds;
   o.run.tracker.threads = a.threads;
   o.run.keypoint_fit.seed = a.seed;
   o.run.keypoint_fit.threads = a.threads;
@@ -86,7 +88,7 @@ void register_bench_real(CLI::App& bench, Action& action) {
   cmd->add_option("--max-frames", args->max_frames, "Cut every clip to this many frames")
       ->check(CLI::Range(1, 10000000));
   cmd->add_option("--working-size", args->working_size,
-                  "Track at this many pixels on the longer side (0: the input's size); the "
+                  "Track at this many pixels on the longer side (0: the input's size); "
                   "a person whose shoulders would be under 70 px goes up to 1280")
       ->capture_default_str()
       ->check(CLI::Range(0, 100000));
@@ -94,6 +96,11 @@ void register_bench_real(CLI::App& bench, Action& action) {
       ->capture_default_str()
       ->check(CLI::Range(0, 1024));
   cmd->add_option("--seed", args->seed, "Seed")->capture_default_str();
+  cmd->add_option("--seeds", args->seeds,
+                  "Runs per clip and start, seeds --seed, --seed + 1, ... (the table gives the "
+                  "first's figures and the arms' mean and spread over all)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000));
   cmd->add_option("--out", args->out, "Folder for bench-real.json and every run's poses")
       ->capture_default_str();
   cmd->add_flag("--reference-only", args->reference_only,

@@ -5,5 +5,5 @@ vitruvian_module(evaluation
   DEPS vitruvian::optim vitruvian::io vitruvian::body vitruvian::pose vitruvian::localize nlohmann_json::nlohmann_json
   TESTS optim_suite_test.cpp test_functions_test.cpp pose_errors_test.cpp keypoint_errors_test.cpp localize_real_test.cpp
         localize_metrics_test.cpp
-        ground_truth_test.cpp
+        ground_truth_test.cpp real_suite_test.cpp
 )

@@ -143,14 +143,53 @@ nlohmann::ordered_json run_clip(const Clip& clip, const pose::KeypointSequence& 
   return j;
 }
 
+/// One clip and start over RealSuiteOptions::seeds seeds: the first seed's
+/// record, with every seed's figures and the arms' mean and spread.
+nlohmann::ordered_json run_seeds(const Clip& clip, const pose::KeypointSequence& ref,
+                                 bool reference_start, const RealSuiteOptions& o,
+                                 const std::function<void()>& ran) {
+  nlohmann::ordered_json first;
+  std::vector<double> arms;
+  for (int k = 0; k < o.seeds; ++k) {
+    RealSuiteOptions ok = o;
+    ok.run.tracker.seed = o.run.tracker.seed + std::uint64_t(k);
+    ok.run.keypoint_fit.seed = o.run.keypoint_fit.seed + std::uint64_t(k);
+    if (k > 0) ok.out_dir.clear();  // the first seed's poses are written
+    nlohmann::ordered_json j = run_clip(clip, ref, reference_start, ok);
+    if (o.seeds > 1) {
+      if (j["arms_sw"].is_number()) arms.push_back(j["arms_sw"].get<double>());
+      first["seeds"].push_back({{"seed", ok.run.tracker.seed},
+                                {"arms_sw", j["arms_sw"]},
+                                {"frames_to_lock", j["frames_to_lock"]},
+                                {"fps", j["fps"]}});
+    }
+    if (k == 0) {
+      nlohmann::ordered_json seeds = std::move(first["seeds"]);
+      first = std::move(j);
+      if (!seeds.is_null()) first["seeds"] = std::move(seeds);
+    }
+    ran();
+  }
+  if (o.seeds > 1) {
+    const double n = double(arms.size());
+    double mean = 0, var = 0;
+    for (double a : arms) mean += a / n;
+    for (double a : arms) var += (a - mean) * (a - mean) / std::max(1.0, n - 1);
+    first["arms_sw_mean"] = finite(arms.empty() ? std::nan("") : mean);
+    first["arms_sw_sd"] = finite(arms.size() < 2 ? std::nan("") : std::sqrt(var));
+  }
+  return first;
+}
+
 }  // namespace
 
 nlohmann::ordered_json run_real_suite(const RealSuiteOptions& o) {
   o.run.check();
   o.errors.check();
+  require(o.seeds >= 1, "--seeds", "must be >= 1 (runs per clip and start)");
   const auto clips = find_clips(o.clips_dir);
   nlohmann::ordered_json out;
-  const int total = int(clips.size()) * (int(o.reference_start) + int(o.automatic_start));
+  const int total = int(clips.size()) * (int(o.reference_start) + int(o.automatic_start)) * o.seeds;
   int done = 0;
   for (const auto& clip : clips) {
     const auto ref = pose::read_keypoint_sequence(clip.reference);
@@ -160,8 +199,10 @@ nlohmann::ordered_json run_real_suite(const RealSuiteOptions& o) {
     for (bool reference : {true, false}) {
       if (reference ? !o.reference_start : !o.automatic_start) continue;
       if (o.progress) o.progress("bench real", done, total);
-      c[reference ? "reference" : "automatic"] = run_clip(clip, ref, reference, o);
-      ++done;
+      c[reference ? "reference" : "automatic"] = run_seeds(clip, ref, reference, o, [&] {
+        ++done;
+        if (o.progress) o.progress("bench real", done, total);
+      });
     }
   }
   if (o.progress) o.progress("bench real", done, total);
@@ -170,6 +211,7 @@ nlohmann::ordered_json run_real_suite(const RealSuiteOptions& o) {
                    {"particles", o.run.tracker.particles},
                    {"mean_shift_iterations", o.run.tracker.mean_shift_iterations},
                    {"seed", o.run.tracker.seed},
+                   {"seeds", o.seeds},
                    {"max_frames", o.run.max_frames},
                    {"arm_threshold_sw", o.errors.arm_threshold}};
   return out;
@@ -190,13 +232,19 @@ std::string summarize_real_suite(const nlohmann::ordered_json& r) {
     for (const char* mode : {"reference", "automatic"}) {
       if (!c.contains(mode)) continue;
       const auto& m = c[mode];
-      std::snprintf(line, sizeof line, "  %-14s %-10s %7.3f %6.1f%% %8s %6.1f %8.1f %7.1f\n",
+      std::snprintf(line, sizeof line, "  %-14s %-10s %7.3f %6.1f%% %8s %6.1f %8.1f %7.1f",
                     name.c_str(), mode, num(m, "arms_sw"), 100 * num(m, "share_arms_under"),
                     m["frames_to_lock"].is_null()
                         ? "never"
                         : std::to_string(m["frames_to_lock"].get<int>()).c_str(),
                     num(m, "fit_rms_px"), num(m, "ms_per_tracked_frame"), num(m, "fps"));
       s << line;
+      if (m.contains("seeds")) {
+        std::snprintf(line, sizeof line, "   arms over %zu seeds %.3f +- %.3f", m["seeds"].size(),
+                      num(m, "arms_sw_mean"), num(m, "arms_sw_sd"));
+        s << line;
+      }
+      s << "\n";
     }
   return s.str();
 }
