@@ -27,16 +27,6 @@ bool have_cascades() {
   return false;
 }
 
-/// Both arms held out a little, the hands clear of the body, beside the
-/// middle of the view.
-body::State arms_out_truth() {
-  body::State truth = body::rest_pose(1900, 150);
-  truth[d::kTorsoX] = 120;
-  truth[d::kShoulderRightPsi] = 0.5;
-  truth[d::kShoulderLeftPsi] = -0.4;
-  return truth;
-}
-
 /// A 640x480 frame of the generic-sized subject in `pose` before a wall;
 /// `person` false renders the wall alone.
 cv::Mat render(const body::State& pose, const body::Camera& camera, bool person = true) {
@@ -62,6 +52,23 @@ AutoInitOptions painted() {
   return o;
 }
 
+/// Both arms held out a little, the hands clear of the body, beside the
+/// middle of the view: the frame, the rendered subject's model and the
+/// automatic start (with the generic model) that looks at it.
+struct ArmsOutScene {
+  body::Camera camera = body::Camera::from_fov(640, 480, 58);
+  body::State truth = [] {
+    body::State s = body::rest_pose(1900, 150);
+    s[d::kTorsoX] = 120;
+    s[d::kShoulderRightPsi] = 0.5;
+    s[d::kShoulderLeftPsi] = -0.4;
+    return s;
+  }();
+  cv::Mat frame = render(truth, camera);
+  body::BodyModel model = synth::find_subject("anna").model();
+  AutoInitializer init{body::BodyModel::generic_adult(), camera, painted()};
+};
+
 TEST(FaceDetection, AMissingCascadeNamesTheFileAndThePackage) {
   imaging::FaceDetectorOptions o;
   o.cascade_dir = "/nonexistent-cascades";
@@ -76,11 +83,8 @@ TEST(FaceDetection, AMissingCascadeNamesTheFileAndThePackage) {
 
 TEST(AutoInit, StartsOnARenderedFrontalPersonFromFaceAndHands) {
   if (!have_cascades()) GTEST_SKIP();
-  const auto camera = body::Camera::from_fov(640, 480, 58);
-  const body::State truth = arms_out_truth();
-  const cv::Mat frame = render(truth, camera);
-  const auto model = synth::find_subject("anna").model();
-  AutoInitializer init(body::BodyModel::generic_adult(), camera, painted());
+  const ArmsOutScene scene;
+  const auto& [camera, truth, frame, model, init] = scene;
   const InitialDensity dens = init.estimate(frame);
   ASSERT_TRUE(dens.found);
   EXPECT_EQ(dens.dofs, 5);
@@ -111,11 +115,8 @@ TEST(AutoInit, AHandTheLightOverexposesIsFoundWhenTheFaceShowsTheLightClipsSkin)
   // light also clips the face's highlights (the forehead here), overexposed
   // pixels count as skin and the white hand is found; where the face is not
   // clipped, white stays no skin.
-  const auto camera = body::Camera::from_fov(640, 480, 58);
-  const body::State truth = arms_out_truth();
-  const cv::Mat frame = render(truth, camera);
-  const auto model = synth::find_subject("anna").model();
-  AutoInitializer init(body::BodyModel::generic_adult(), camera, painted());
+  const ArmsOutScene scene;
+  const auto& [camera, truth, frame, model, init] = scene;
   const auto faces = init.faces(frame, cv::Mat());
   ASSERT_FALSE(faces.empty());
   const cv::Rect box = faces.front().box;
