@@ -69,6 +69,19 @@ struct ArmsOutScene {
   AutoInitializer init{body::BodyModel::generic_adult(), camera, painted()};
 };
 
+/// The start pose fitted to `frame` as AutoTracker does: edges, ridges, skin
+/// and the shoulder line, no colours learned yet.
+body::State fitted_start(const body::BodyModel& model, const body::Camera& camera,
+                         const cv::Mat& frame, const InitialDensity& dens) {
+  const imaging::FeatureMaps maps(frame);
+  const cv::Mat skin = dens.skin.widened(painted().hand_skin_spread).segment(frame);
+  CueParameters cues;
+  cues.torso_top_points = painted().shoulder_line_points;
+  PoseLikelihood bare(model, camera, cues);
+  bare.set_frame(&maps, &skin);
+  return fit_start_pose(bare, dens, painted());
+}
+
 TEST(FaceDetection, AMissingCascadeNamesTheFileAndThePackage) {
   imaging::FaceDetectorOptions o;
   o.cascade_dir = "/nonexistent-cascades";
@@ -153,13 +166,7 @@ TEST(AutoInit, TheStartFrameFixesTheElbowThatTheHandLeavesOpen) {
   const InitialDensity dens = init.estimate(frame);
   ASSERT_TRUE(dens.found);
   ASSERT_TRUE(dens.hand_right);
-  const imaging::FeatureMaps maps(frame);
-  const cv::Mat skin = dens.skin.widened(painted().hand_skin_spread).segment(frame);
-  CueParameters cues;
-  cues.torso_top_points = painted().shoulder_line_points;
-  PoseLikelihood bare(model, camera, cues);
-  bare.set_frame(&maps, &skin);
-  const body::State fitted = fit_start_pose(bare, dens, painted());
+  const body::State fitted = fitted_start(model, camera, frame, dens);
   const auto elbow_px = [&](const body::State& s) {
     return camera.project(body::forward_kinematics(model, s).to_world(body::LimbId::kLowerArmRight,
                                                                       Eigen::Vector3d::Zero()));
@@ -204,13 +211,7 @@ TEST(AutoInit, HandsHeldBeforeTheBodyDoNotPushItAway) {
   // As near as a face's size tells (the cascade's 10 % scale steps).
   EXPECT_NEAR(dens.best[d::kTorsoZ], truth[d::kTorsoZ], 0.1 * truth[d::kTorsoZ]);
   const auto model = body::BodyModel::generic_adult();
-  const imaging::FeatureMaps maps(frame);
-  const cv::Mat skin = dens.skin.widened(painted().hand_skin_spread).segment(frame);
-  CueParameters cues;
-  cues.torso_top_points = painted().shoulder_line_points;
-  PoseLikelihood bare(model, camera, cues);
-  bare.set_frame(&maps, &skin);
-  const body::State fitted = fit_start_pose(bare, dens, painted());
+  const body::State fitted = fitted_start(model, camera, frame, dens);
   EXPECT_NEAR(fitted[d::kTorsoZ], truth[d::kTorsoZ], 0.1 * truth[d::kTorsoZ]);
 }
 
