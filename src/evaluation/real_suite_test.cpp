@@ -59,25 +59,26 @@ TEST(RealSuite, SeveralSeedsGiveEachRunAndTheArmsMeanAndSpread) {
   o.run.tracker.particles = 40;
   o.run.tracker.threads = 1;
   o.run.tracker.seed = 7;
-  o.seeds = 3;
+  o.run.keypoint_fit.adapt_proportions = false;  // cheaper: the suite is tested, not the fit
+  o.seeds = 2;
   const auto r = run_real_suite(o);
   const auto& m = r["clips"]["still"]["reference"];
   ASSERT_TRUE(m.contains("seeds"));
-  ASSERT_EQ(m["seeds"].size(), 3u);
+  ASSERT_EQ(m["seeds"].size(), 2u);
   double mean = 0;
-  for (int k = 0; k < 3; ++k) {
+  for (int k = 0; k < 2; ++k) {
     EXPECT_EQ(m["seeds"][k]["seed"].get<int>(), 7 + k);
     ASSERT_TRUE(m["seeds"][k]["arms_sw"].is_number());
-    mean += m["seeds"][k]["arms_sw"].get<double>() / 3;
+    mean += m["seeds"][k]["arms_sw"].get<double>() / 2;
   }
   // The record is the first seed's run; the mean and spread are over all.
   EXPECT_EQ(m["arms_sw"].get<double>(), m["seeds"][0]["arms_sw"].get<double>());
   EXPECT_NEAR(m["arms_sw_mean"].get<double>(), mean, 1e-12);
   double var = 0;
-  for (int k = 0; k < 3; ++k) var += std::pow(m["seeds"][k]["arms_sw"].get<double>() - mean, 2) / 2;
+  for (int k = 0; k < 2; ++k) var += std::pow(m["seeds"][k]["arms_sw"].get<double>() - mean, 2);
   EXPECT_NEAR(m["arms_sw_sd"].get<double>(), std::sqrt(var), 1e-12);
-  EXPECT_EQ(r["config"]["seeds"].get<int>(), 3);
-  EXPECT_NE(summarize_real_suite(r).find("arms over 3 seeds"), std::string::npos);
+  EXPECT_EQ(r["config"]["seeds"].get<int>(), 2);
+  EXPECT_NE(summarize_real_suite(r).find("arms over 2 seeds"), std::string::npos);
 
   // One seed: no per-seed list. Zero seeds: an error naming the option.
   o.seeds = 1;
