@@ -34,6 +34,10 @@ cv::Rect face_container(const cv::Rect& box) {
 
 }  // namespace
 
+double model_face_width_mm(const body::BodyModel& model, const AutoInitOptions& options) {
+  return options.face_width_mm * model.limb(LimbId::kHead).shape.length / 220.0;
+}
+
 void AutoInitOptions::check() const {
   face.check();
   require(std::isfinite(face_width_mm) && face_width_mm > 50 && face_width_mm < 400,
@@ -178,11 +182,10 @@ void find_hands(const cv::Mat& frame, const AutoInitOptions& o, InitialDensity& 
 }
 
 /// The rest pose with its face on the face box's ray, at the distance the
-/// box's width gives for a person of the model's size.
+/// box's width gives for a face `face_width_mm` wide (model_face_width_mm).
 body::State rest_at_face(const body::BodyModel& model, const body::Camera& camera,
                          const cv::Rect& box, double face_width_mm) {
-  const double head_scale = model.limb(LimbId::kHead).shape.length / 220.0;
-  body::State rest = body::rest_pose(camera.fx() * face_width_mm * head_scale / box.width, 0);
+  body::State rest = body::rest_pose(camera.fx() * face_width_mm / box.width, 0);
   const auto posed = body::forward_kinematics(model, rest);
   const Eigen::Vector3d fp = posed.to_world(LimbId::kHead, AutoInitializer::face_point());
   const Eigen::Vector3d ray =
@@ -236,7 +239,7 @@ double density_energy(const body::BodyModel& model, const body::Camera& camera,
   const Eigen::Vector2d face_c(dens.face.box.x + 0.5 * fw,
                                dens.face.box.y + 0.5 * dens.face.box.height);
   const double s_face = o.sigma_face * fw, s_hand = o.sigma_hand * fw, s_size = o.sigma_size * fw;
-  const double face_mm = o.face_width_mm * model.limb(LimbId::kHead).shape.length / 220.0;
+  const double face_mm = model_face_width_mm(model, o);
   const auto posed = body::forward_kinematics(model, s);
   const Eigen::Vector3d fp = posed.to_world(LimbId::kHead, AutoInitializer::face_point());
   double e = (camera.project(fp) - face_c).squaredNorm() / (2 * s_face * s_face);
@@ -357,7 +360,8 @@ InitialDensity AutoInitializer::estimate_from_face(const cv::Mat& frame,
   out.face = face;
   out.skin = learn_face_skin(frame, face.box, options_.seed);
   find_hands(frame, options_, out);
-  const body::State rest = rest_at_face(model_, camera_, face.box, options_.face_width_mm);
+  const body::State rest =
+      rest_at_face(model_, camera_, face.box, model_face_width_mm(model_, options_));
   search_reduced(model_, camera_, options_,
                  ReducedSpace(model_, camera_, rest, face.box.width, out.dofs), out);
   bend_arms_to_hands(model_, camera_, options_, out);

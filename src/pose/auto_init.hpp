@@ -81,6 +81,11 @@ struct AutoInitOptions {
   void check() const;
 };
 
+/// AutoInitOptions::face_width_mm for `model`: scaled with its head (220 mm
+/// long on the generic adult), so that a smaller model stands for a person
+/// with a smaller face.
+double model_face_width_mm(const body::BodyModel& model, const AutoInitOptions& options);
+
 /// The initialisation density of one frame (S_I of Eq. 5.33).
 struct InitialDensity {
   bool found = false;  ///< a trusted face was found; nothing else is set otherwise

@@ -116,7 +116,7 @@ void VideoRun::start_automatically() {
   // the face width that sets the start's distance (AutoInitOptions::face_width_mm).
   const double shoulders_mm = model_.limb(body::LimbId::kUpperArmLeft).joint.x() -
                               model_.limb(body::LimbId::kUpperArmRight).joint.x();
-  const double face_mm = init.face_width_mm * model_.limb(body::LimbId::kHead).shape.length / 220.0;
+  const double face_mm = model_face_width_mm(model_, init);
   size_for_person(largest->box.width * shoulders_mm / face_mm);
 }
 
