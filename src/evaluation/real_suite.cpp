@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "core/error.hpp"
+#include "evaluation/detail/statistics.hpp"
 #include "evaluation/keypoint_errors.hpp"
 #include "io/atomic_file.hpp"
 #include "pose/frame_record.hpp"
@@ -148,7 +149,7 @@ nlohmann::ordered_json run_clip(const Clip& clip, const pose::KeypointSequence& 
 nlohmann::ordered_json run_seeds(const Clip& clip, const pose::KeypointSequence& ref,
                                  bool reference_start, const RealSuiteOptions& o,
                                  const std::function<void()>& ran) {
-  nlohmann::ordered_json first;
+  nlohmann::ordered_json first, seeds = nlohmann::ordered_json::array();
   std::vector<double> arms;
   for (int k = 0; k < o.seeds; ++k) {
     RealSuiteOptions ok = o;
@@ -156,27 +157,19 @@ nlohmann::ordered_json run_seeds(const Clip& clip, const pose::KeypointSequence&
     ok.run.keypoint_fit.seed = o.run.keypoint_fit.seed + std::uint64_t(k);
     if (k > 0) ok.out_dir.clear();  // the first seed's poses are written
     nlohmann::ordered_json j = run_clip(clip, ref, reference_start, ok);
-    if (o.seeds > 1) {
-      if (j["arms_sw"].is_number()) arms.push_back(j["arms_sw"].get<double>());
-      first["seeds"].push_back({{"seed", ok.run.tracker.seed},
-                                {"arms_sw", j["arms_sw"]},
-                                {"frames_to_lock", j["frames_to_lock"]},
-                                {"fps", j["fps"]}});
-    }
-    if (k == 0) {
-      nlohmann::ordered_json seeds = std::move(first["seeds"]);
-      first = std::move(j);
-      if (!seeds.is_null()) first["seeds"] = std::move(seeds);
-    }
+    if (j["arms_sw"].is_number()) arms.push_back(j["arms_sw"].get<double>());
+    seeds.push_back({{"seed", ok.run.tracker.seed},
+                     {"arms_sw", j["arms_sw"]},
+                     {"frames_to_lock", j["frames_to_lock"]},
+                     {"fps", j["fps"]}});
+    if (k == 0) first = std::move(j);
     ran();
   }
   if (o.seeds > 1) {
-    const double n = double(arms.size());
-    double mean = 0, var = 0;
-    for (double a : arms) mean += a / n;
-    for (double a : arms) var += (a - mean) * (a - mean) / std::max(1.0, n - 1);
-    first["arms_sw_mean"] = finite(arms.empty() ? std::nan("") : mean);
-    first["arms_sw_sd"] = finite(arms.size() < 2 ? std::nan("") : std::sqrt(var));
+    const MeanSd m = mean_sd(arms);
+    first["seeds"] = std::move(seeds);
+    first["arms_sw_mean"] = finite(arms.empty() ? std::nan("") : m.mean);
+    first["arms_sw_sd"] = finite(arms.size() < 2 ? std::nan("") : m.sd);
   }
   return first;
 }
