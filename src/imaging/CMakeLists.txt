@@ -1,6 +1,6 @@
 # Frame preprocessing for the pose cues (5.3.3): pyramid, derivatives, skin, region sums.
 vitruvian_module(imaging
-  SOURCES color_constancy.cpp face_detection.cpp feature_maps.cpp skin.cpp
+  SOURCES color_constancy.cpp face_detection.cpp feature_maps.cpp resize.cpp skin.cpp
   DEPS vitruvian::core vitruvian::optim Eigen3::Eigen ${OpenCV_LIBS}
   TESTS imaging_test.cpp
 )

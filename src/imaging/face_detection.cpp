@@ -72,7 +72,7 @@ FaceDetector::FaceDetector(FaceDetectorOptions o)
   load(cascades_->eye, find_cascade(dir, "haarcascades", "haarcascade_eye.xml"));
 }
 
-std::vector<Face> FaceDetector::detect(const cv::Mat& image, cv::Rect roi) const {
+std::vector<Face> FaceDetector::detect(const cv::Mat& image, cv::Rect roi, FaceSizes sizes) const {
   require(!image.empty() && (image.type() == CV_8UC3 || image.type() == CV_8UC1), "image",
           "needs an 8-bit BGR or grey image");
   const cv::Rect whole(0, 0, image.cols, image.rows);
@@ -84,8 +84,10 @@ std::vector<Face> FaceDetector::detect(const cv::Mat& image, cv::Rect roi) const
   else
     grey = image(roi).clone();
   const int side = std::min(image.cols, image.rows);
-  const int lo = options_.min_face_px;
-  const int hi = std::max(lo + 1, int(options_.max_face * side));
+  const int lo = std::max(options_.min_face_px, sizes.min_px);
+  const int hi = std::max(
+      lo + 1, sizes.max_px > 0 ? std::min(sizes.max_px, side) : int(options_.max_face * side));
+  if (lo > std::min(grey.cols, grey.rows)) return {};
   std::vector<cv::Rect> boxes, lbp;
   std::lock_guard lock(cascades_->mutex);
   cascades_->face.detectMultiScale(grey, boxes, options_.scale_factor, options_.min_neighbors, 0,
@@ -99,7 +101,6 @@ std::vector<Face> FaceDetector::detect(const cv::Mat& image, cv::Rect roi) const
                                      cv::Size(lo, lo), cv::Size(hi, hi));
   }
   std::vector<Face> faces;
-  bool lbp_done = false;
   for (const cv::Rect& b : boxes) {
     Face f;
     f.box = b + roi.tl();
@@ -114,12 +115,18 @@ std::vector<Face> FaceDetector::detect(const cv::Mat& image, cv::Rect roi) const
       f.trusted = f.eyes >= 1;
     }
     if (!f.trusted) {
-      if (!lbp_done) {
-        cascades_->lbp.detectMultiScale(grey, lbp, options_.scale_factor, options_.min_neighbors, 0,
-                                        cv::Size(lo, lo), cv::Size(hi, hi));
-        lbp_done = true;
-      }
-      for (const cv::Rect& l : lbp) f.confirmed_by_lbp = f.confirmed_by_lbp || overlap(l, b) > 0.4;
+      // The LBP cascade only around this face, at its size (the overlap
+      // asked for rules out other places and sizes): a fraction of a search
+      // of the whole image.
+      const cv::Rect near =
+          cv::Rect(b.x - b.width / 2, b.y - b.height / 2, 2 * b.width, 2 * b.height) &
+          cv::Rect(0, 0, grey.cols, grey.rows);
+      cascades_->lbp.detectMultiScale(
+          grey(near), lbp, options_.scale_factor, options_.min_neighbors, 0,
+          cv::Size(std::max(lo, b.width * 2 / 3), std::max(lo, b.width * 2 / 3)),
+          cv::Size(b.width * 3 / 2, b.width * 3 / 2));
+      for (cv::Rect l : lbp)
+        f.confirmed_by_lbp = f.confirmed_by_lbp || overlap(l + near.tl(), b) > 0.4;
       f.trusted = f.confirmed_by_lbp;
     }
     if (!f.trusted && image.channels() == 3) {  // too small for eyes and LBP: skin colour

@@ -52,6 +52,13 @@ struct Face {
   bool trusted = false;
 };
 
+/// The face widths a search covers, in the searched image's pixels; 0 leaves
+/// a bound to FaceDetectorOptions (min_face_px, max_face).
+struct FaceSizes {
+  int min_px = 0;
+  int max_px = 0;
+};
+
 /// Whether the cascades that FaceDetector loads are there; where not, `why`
 /// (when given) receives the FileError's message (the file and its package).
 bool face_cascades_available(const FaceDetectorOptions& options = {}, std::string* why = nullptr);
@@ -62,8 +69,11 @@ class FaceDetector {
   /// that supplies it (Debian's opencv-data).
   explicit FaceDetector(FaceDetectorOptions options = {});
   /// Faces in an 8-bit BGR or grey image, trusted ones first, then by size.
-  /// `roi` (empty: the whole image) limits the search.
-  std::vector<Face> detect(const cv::Mat& image, cv::Rect roi = {}) const;
+  /// `roi` (empty: the whole image) limits the search; `sizes` (0: the
+  /// options' min_face_px and max_face) the widths searched, in pixels. A
+  /// caller that knows how large the face is (a tracked head) saves most of
+  /// the search: its cost falls with the square of the smallest width.
+  std::vector<Face> detect(const cv::Mat& image, cv::Rect roi = {}, FaceSizes sizes = {}) const;
   const FaceDetectorOptions& options() const { return options_; }
 
  private:

@@ -7,6 +7,7 @@
 #include "core/error.hpp"
 #include "imaging/color_constancy.hpp"
 #include "imaging/feature_maps.hpp"
+#include "imaging/resize.hpp"
 #include "imaging/skin.hpp"
 #include "optim/random.hpp"
 
@@ -331,6 +332,48 @@ TEST(FeatureMaps, NormalisationIsTanhInEveryBuildAndStride) {
   tanh_scaled(&one, -inf, 1, out + 1, 1);
   EXPECT_EQ(out[0], 1.0f);
   EXPECT_EQ(out[1], -1.0f);
+}
+
+TEST(Shrink, AveragesAwayDetailItCannotShowAsInterAreaDoes) {
+  // A one-pixel checkerboard, the finest detail an image holds: shrunk by 3
+  // it must turn uniform grey. Bilinear interpolation alone samples it at
+  // whole pixels (0 or 255); the halving first averages it away.
+  cv::Mat board(300, 450, CV_8UC3);
+  for (int y = 0; y < board.rows; ++y)
+    for (int x = 0; x < board.cols; ++x)
+      board.at<cv::Vec3b>(y, x) = (x + y) % 2 ? cv::Vec3b(255, 255, 255) : cv::Vec3b(0, 0, 0);
+  const cv::Mat small = shrink(board, cv::Size(150, 100));
+  ASSERT_EQ(small.size(), cv::Size(150, 100));
+  cv::Scalar mean, sd;
+  cv::meanStdDev(small, mean, sd);
+  EXPECT_NEAR(mean[0], 127.5, 1.0);
+  EXPECT_LT(sd[0], 2.0);
+  cv::Mat bilinear;
+  cv::resize(board, bilinear, cv::Size(150, 100), 0, 0, cv::INTER_LINEAR);
+  cv::meanStdDev(bilinear, mean, sd);
+  EXPECT_GT(sd[0], 60.0);  // what the test tells apart
+}
+
+TEST(Shrink, MatchesInterAreaOnASceneAtEveryFactor) {
+  // Smooth structure with texture on it, as video frames hold.
+  cv::Mat scene(720, 1280, CV_8UC3);
+  cv::randu(scene, cv::Scalar::all(0), cv::Scalar::all(255));
+  cv::GaussianBlur(scene, scene, cv::Size(), 2.0);
+  cv::circle(scene, {640, 360}, 200, cv::Scalar(30, 200, 90), -1);
+  for (const cv::Size size :
+       {cv::Size(640, 360), cv::Size(853, 480), cv::Size(427, 240), cv::Size(1000, 563)}) {
+    cv::Mat area;
+    cv::resize(scene, area, size, 0, 0, cv::INTER_AREA);
+    const cv::Mat fast = shrink(scene, size);
+    ASSERT_EQ(fast.size(), size);
+    EXPECT_GT(cv::PSNR(area, fast), 35.0) << size;
+  }
+  // Halving exactly is INTER_AREA itself; the same size is the image.
+  cv::Mat half;
+  cv::resize(scene, half, cv::Size(640, 360), 0, 0, cv::INTER_AREA);
+  EXPECT_EQ(cv::norm(shrink(scene, cv::Size(640, 360)), half, cv::NORM_INF), 0.0);
+  EXPECT_EQ(shrink(scene, scene.size()).data, scene.data);
+  EXPECT_THROW(shrink(cv::Mat(), cv::Size(10, 10)), OptionError);
 }
 
 }  // namespace

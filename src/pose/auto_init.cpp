@@ -7,6 +7,7 @@
 #include "body/kinematics.hpp"
 #include "body/validity.hpp"
 #include "core/error.hpp"
+#include "imaging/resize.hpp"
 #include "optim/kernel_particle_filter.hpp"
 #include "optim/nelder_mead.hpp"
 #include "optim/propagation.hpp"
@@ -73,12 +74,16 @@ AutoInitializer::AutoInitializer(body::BodyModel model, body::Camera camera, Aut
       options_((o.check(), o)),
       detector_(o.face) {}
 
+double AutoInitializer::face_width_px(double depth_mm) const {
+  return camera_.fx() * model_face_width_mm(model_, options_) / std::max(depth_mm, 1.0);
+}
+
 InitialDensity AutoInitializer::estimate(const cv::Mat& frame, cv::Rect roi) const {
   return estimate(frame, frame, roi);
 }
 
 std::vector<imaging::Face> AutoInitializer::faces(const cv::Mat& frame, const cv::Mat& original,
-                                                  cv::Rect roi) const {
+                                                  cv::Rect roi, double face_px) const {
   const cv::Mat& src = original.empty() ? frame : original;
   // frame px -> original px, and original px -> searched px (never below the frame's scale).
   const double fx = double(src.cols) / frame.cols, fy = double(src.rows) / frame.rows;
@@ -94,12 +99,16 @@ std::vector<imaging::Face> AutoInitializer::faces(const cv::Mat& frame, const cv
   if (region.area() <= 0) return {};
   cv::Mat img = src(region);
   if (k < 1.0)
-    cv::resize(img, img,
-               cv::Size(std::max(1, int(std::lround(region.width * k))),
-                        std::max(1, int(std::lround(region.height * k)))),
-               0, 0, cv::INTER_AREA);
+    img = imaging::shrink(img, cv::Size(std::max(1, int(std::lround(region.width * k))),
+                                        std::max(1, int(std::lround(region.height * k)))));
   std::vector<imaging::Face> out;
-  for (imaging::Face f : detector_.detect(img)) {
+  imaging::FaceSizes sizes;
+  if (face_px > 0) {
+    const double searched = face_px * fx * k;
+    sizes = {int(std::floor(0.5 * searched)), int(std::ceil(2.0 * searched))};
+  }
+  const auto dets = detector_.detect(img, {}, sizes);
+  for (imaging::Face f : dets) {
     if (!f.trusted) continue;
     const double x = (f.box.x / k + region.x) / fx, y = (f.box.y / k + region.y) / fy;
     f.box = cv::Rect(int(std::lround(x)), int(std::lround(y)),
@@ -111,8 +120,8 @@ std::vector<imaging::Face> AutoInitializer::faces(const cv::Mat& frame, const cv
 }
 
 InitialDensity AutoInitializer::estimate(const cv::Mat& frame, const cv::Mat& original,
-                                         cv::Rect roi) const {
-  const auto found = faces(frame, original, roi);
+                                         cv::Rect roi, double face_px) const {
+  const auto found = faces(frame, original, roi, face_px);
   if (found.empty()) return {};
   return estimate_from_face(frame, found.front());
 }

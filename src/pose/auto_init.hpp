@@ -111,10 +111,17 @@ class AutoInitializer {
   /// higher resolution (the input before it was brought to the working
   /// size), seen at up to search_size px; `roi` in `frame`'s pixels. Only the
   /// region searched is resized.
-  InitialDensity estimate(const cv::Mat& frame, const cv::Mat& original, cv::Rect roi = {}) const;
-  /// Trusted faces in `frame`'s pixels, searched in `original` (empty: `frame`).
-  std::vector<imaging::Face> faces(const cv::Mat& frame, const cv::Mat& original,
-                                   cv::Rect roi = {}) const;
+  InitialDensity estimate(const cv::Mat& frame, const cv::Mat& original, cv::Rect roi = {},
+                          double face_px = 0) const;
+  /// Trusted faces in `frame`'s pixels, searched in `original` (empty:
+  /// `frame`). `face_px` > 0, the width a face is expected at (`frame`'s
+  /// pixels; a tracked head's), limits the search to half to twice that:
+  /// a depth wrong by a factor of two still finds it.
+  std::vector<imaging::Face> faces(const cv::Mat& frame, const cv::Mat& original, cv::Rect roi = {},
+                                   double face_px = 0) const;
+  /// The width (`frame` pixels of this camera) of the face box of a head
+  /// whose face point lies `depth_mm` from the camera.
+  double face_width_px(double depth_mm) const;
   /// The same from a face found already (tests, and callers with their own detector).
   InitialDensity estimate_from_face(const cv::Mat& frame, const imaging::Face& face) const;
 

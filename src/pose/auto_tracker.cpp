@@ -75,6 +75,11 @@ void AutoTracker::restart(const InitialDensity& density, const cv::Mat& frame) {
   start(fit_start_pose(bare, density, init), frame);
 }
 
+double AutoTracker::expected_face_px(const body::PosedBody& posed) const {
+  const Eigen::Vector3d face = posed.to_world(body::LimbId::kHead, AutoInitializer::face_point());
+  return init_->face_width_px(camera_.to_camera(face).z());
+}
+
 bool AutoTracker::head_shows_person(const cv::Mat& frame, const cv::Mat& search,
                                     const body::State& pose, bool* face_seen) const {
   const auto posed = body::forward_kinematics(model_, pose);
@@ -107,7 +112,7 @@ bool AutoTracker::head_shows_person(const cv::Mat& frame, const cv::Mat& search,
   // A face near the head: the search region is the head's box grown by half.
   const int gx = box.width / 2, gy = box.height / 2;
   const cv::Rect roi(box.x - gx, box.y - gy, box.width + 2 * gx, box.height + 2 * gy);
-  *face_seen = !init_->faces(frame, search, roi).empty();
+  *face_seen = !init_->faces(frame, search, roi, expected_face_px(posed)).empty();
   return *face_seen;
 }
 
@@ -118,7 +123,20 @@ void AutoTracker::search(const cv::Mat& frame, const cv::Mat& search, int f,
   // by its skin colour alone must be found again, in place, in one of the
   // next confirm_frames frames (a face-like pattern on a skin-coloured
   // curtain rarely holds still).
-  const auto faces = init_->faces(frame, search);
+  // A face seen in the last frames is looked for again in place, at its
+  // size, first; the whole frame only where none is found again.
+  std::vector<imaging::Face> faces;
+  std::vector<cv::Rect> searched;
+  for (const auto& [c, seen] : candidates_) {
+    if (std::any_of(searched.begin(), searched.end(),
+                    [&](const cv::Rect& r) { return (r & c).area() > 0.3 * c.area(); }))
+      continue;
+    searched.push_back(c);
+    const cv::Rect near(c.x - c.width / 2, c.y - c.height / 2, 2 * c.width, 2 * c.height);
+    for (const auto& face : init_->faces(frame, search, near, c.width))
+      if ((face.box & c).area() > 0.3 * face.box.area()) faces.push_back(face);
+  }
+  if (faces.empty()) faces = init_->faces(frame, search);
   const imaging::Face* chosen = nullptr;
   for (const auto& face : faces) {
     bool again = face.eyes > 0 || face.confirmed_by_lbp;
@@ -129,7 +147,8 @@ void AutoTracker::search(const cv::Mat& frame, const cv::Mat& search, int f,
       break;
     }
   }
-  std::erase_if(candidates_, [&](const auto& c) { return f - c.second >= options_.confirm_frames; });
+  std::erase_if(candidates_,
+                [&](const auto& c) { return f - c.second >= options_.confirm_frames; });
   for (const auto& face : faces) candidates_.emplace_back(face.box, f);
   InitialDensity d;
   if (chosen) d = init_->estimate_from_face(frame, *chosen);
@@ -160,7 +179,8 @@ void AutoTracker::recover(const cv::Mat& frame, const cv::Mat& search, int f,
   const double h =
       std::max(8.0, polys[static_cast<std::size_t>(body::LimbId::kHead)].axis_length());
   const cv::Rect near(int(head.x() - 2 * h), int(head.y() - 2 * h), int(4 * h), int(4 * h));
-  InitialDensity d = init_->estimate(frame, search, full ? cv::Rect() : near);
+  InitialDensity d =
+      init_->estimate(frame, search, full ? cv::Rect() : near, expected_face_px(posed));
   out.ms_init += ms_since(t0);
   if (!d.found) return;
   const Eigen::Vector2d face(d.face.box.x + 0.5 * d.face.box.width,
@@ -199,7 +219,9 @@ AutoTrackedFrame AutoTracker::step(const cv::Mat& frame, const cv::Mat& original
   TrackedFrame r = tracker_->track(frame);
   last_ = r.pose;
   bool face = false;
+  const auto th = Clock::now();
   const bool person = head_shows_person(frame, search_in, r.pose, &face);
+  out.ms_init += ms_since(th);  // a face search near the head where it shows no skin
   out.face_seen = face;
   misses_ = person || !init_ ? 0 : misses_ + 1;  // without a face search: never lost
   if (misses_ >= options_.lost_after) {

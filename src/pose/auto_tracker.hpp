@@ -66,8 +66,8 @@ struct AutoTrackedFrame {
   /// A trusted face was found near the head (searched only when the head's
   /// region shows no skin) or, while searching, anywhere.
   bool face_seen = false;
-  bool started = false;                 ///< the tracker (re)started on this frame
-  double ms_init = 0.0;                 ///< face search and initial density
+  bool started = false;  ///< the tracker (re)started on this frame
+  double ms_init = 0.0;  ///< face search and initial density
 };
 
 class AutoTracker {
@@ -93,6 +93,9 @@ class AutoTracker {
  private:
   bool head_shows_person(const cv::Mat& frame, const cv::Mat& search, const body::State& pose,
                          bool* face_seen) const;
+  /// The face box's width (frame px) that the posed head would show: the
+  /// face searches near a tracked person look at that size only.
+  double expected_face_px(const body::PosedBody& posed) const;
   void restart(const InitialDensity& density, const cv::Mat& frame);
   /// A searching or lost frame: a trusted face (re)starts the tracker.
   void search(const cv::Mat& frame, const cv::Mat& search, int f, AutoTrackedFrame& out);

@@ -276,12 +276,28 @@ body::LimbPolygon face_region(const body::LimbPolygon& head) {
 
 cv::Mat soft_skin_map(const cv::Mat& skin, double sigma_px) {
   cv::Mat soft;
-  if (skin.type() == CV_32F)
-    soft = skin.clone();
-  else
-    cv::Mat(skin != 0).convertTo(soft, CV_32F, 1.0 / 255.0);
-  if (sigma_px > 0) cv::GaussianBlur(soft, soft, cv::Size(), sigma_px);
+  soft_skin_map(skin, cv::Rect(), soft, sigma_px);
   return soft;
+}
+
+void soft_skin_map(const cv::Mat& skin, const cv::Rect& region, cv::Mat& soft, double sigma_px) {
+  const cv::Rect whole(0, 0, skin.cols, skin.rows);
+  // OpenCV's kernel for a float image reaches about 4 sigma (and a pixel more).
+  const int reach = sigma_px > 0 ? int(std::lround(4 * sigma_px)) + 1 : 0;
+  const cv::Rect r = region.area() > 0
+                         ? cv::Rect(region.x - reach, region.y - reach, region.width + 2 * reach,
+                                    region.height + 2 * reach) &
+                               whole
+                         : whole;
+  soft.create(skin.size(), CV_32F);
+  if (r != whole) soft.setTo(0);
+  cv::Mat part = soft(r);
+  if (skin.type() == CV_32F)
+    skin(r).copyTo(part);
+  else
+    cv::Mat(skin(r) != 0).convertTo(part, CV_32F, 1.0 / 255.0);
+  // A view's blur reads the zeros beyond it (not a mirrored border).
+  if (sigma_px > 0) cv::GaussianBlur(part, part, cv::Size(), sigma_px);
 }
 
 CueError skin_error(const body::LimbPolygon& region, const cv::Mat& skin_map,

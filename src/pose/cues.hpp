@@ -168,6 +168,12 @@ CueError color_error(const std::vector<cv::Vec3d>& observed, const std::vector<c
 /// CV_32F map in [0, 1], blurred by sigma_px: the skin cue samples it
 /// bilinearly, so its value changes smoothly with the pose.
 cv::Mat soft_skin_map(const cv::Mat& skin, double sigma_px = 1.5);
+/// The same into `soft` (reused) for a `skin` that is zero outside `region`
+/// (the tracker's person region; empty: the whole frame): only the region
+/// and the blur's reach around it are computed, the rest is 0, which is
+/// what the whole frame's blur gives there.
+void soft_skin_map(const cv::Mat& skin, const cv::Rect& region, cv::Mat& soft,
+                   double sigma_px = 1.5);
 /// The part of the head polygon the skin cue looks at: the face, not the hair.
 body::LimbPolygon face_region(const body::LimbPolygon& head);
 /// Eq. 5.23 as an error: 1 - share of skin pixels at a 5x5 grid inside `region`.

@@ -29,13 +29,13 @@ void PoseLikelihood::set_model(body::BodyModel model) {
 }
 
 void PoseLikelihood::set_frame(const imaging::FeatureMaps* maps, const cv::Mat* skin_mask,
-                               const cv::Mat* skin_probability) {
+                               const cv::Mat* skin_probability, const cv::Rect& region) {
   maps_ = maps;
   skin_ = skin_mask;
   if (skin_probability && !skin_probability->empty())
-    skin_soft_ = soft_skin_map(*skin_probability);
+    soft_skin_map(*skin_probability, region, skin_soft_);
   else if (skin_mask && !skin_mask->empty())
-    skin_soft_ = soft_skin_map(*skin_mask);
+    soft_skin_map(*skin_mask, region, skin_soft_);
   else
     skin_soft_.release();
 }

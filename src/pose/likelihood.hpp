@@ -33,8 +33,10 @@ class PoseLikelihood {
   /// The current frame's features (kept by pointer: they must outlive the
   /// calls). The skin cue reads `skin_probability` (CV_32F in [0, 1]) when
   /// given, else the binary mask.
+  /// `region` (empty: the whole frame): where the skin is non-zero (the
+  /// tracker's person region), the only part its soft map is computed in.
   void set_frame(const imaging::FeatureMaps* maps, const cv::Mat* skin_mask,
-                 const cv::Mat* skin_probability = nullptr);
+                 const cv::Mat* skin_probability = nullptr, const cv::Rect& region = {});
   /// Replaces the body model (the same limbs, other lengths: body-size
   /// adaptation); the learned colours stay.
   void set_model(body::BodyModel model);

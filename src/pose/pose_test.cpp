@@ -444,6 +444,39 @@ TEST(Recovery, TheNecksSkinIsNoHand) {
   EXPECT_FALSE(skin_recovery_drifts(model, camera, mask, pose).empty());
 }
 
+TEST(PersonRegion, SkinMapsAndBlobsOfTheRegionAreTheWholeFrames) {
+  // The tracker computes the soft skin map and the skin blobs only in the
+  // person's region, where its skin is non-zero: both must equal what the
+  // whole frame gives, up to the region's edge and beyond it.
+  cv::Mat probability(240, 320, CV_32F, cv::Scalar(0));
+  const cv::Rect region(64, 40, 128, 120);
+  cv::randu(probability(region), 0.0, 1.0);
+  cv::Mat mask(240, 320, CV_8U, cv::Scalar(0));
+  cv::circle(mask, {70, 45}, 9, cv::Scalar(255), -1);  // cut by the region's corner
+  cv::circle(mask, {150, 120}, 12, cv::Scalar(255), -1);
+  cv::Mat outside = cv::Mat::ones(mask.size(), CV_8U) * 255;
+  outside(region).setTo(0);
+  mask.setTo(0, outside);
+  for (const cv::Mat* skin : {&probability, &mask}) {
+    const cv::Mat whole = soft_skin_map(*skin);
+    cv::Mat part(3, 3, CV_32F, cv::Scalar(7));  // reused: stale contents are overwritten
+    soft_skin_map(*skin, region, part);
+    ASSERT_EQ(part.size(), whole.size());
+    EXPECT_LT(cv::norm(part, whole, cv::NORM_INF), 1e-6);
+    EXPECT_GT(cv::norm(whole(cv::Rect(region.x - 3, region.y, 3, region.height)), cv::NORM_INF),
+              0.0);  // the blur's reach beyond the region is kept
+  }
+  const auto all = skin_blobs(mask, 20), in = skin_blobs(mask, 20, region);
+  ASSERT_EQ(all.size(), 2u);
+  ASSERT_EQ(in.size(), all.size());
+  for (std::size_t i = 0; i < all.size(); ++i) {
+    EXPECT_NEAR((in[i].center - all[i].center).norm(), 0.0, 1e-9);
+    EXPECT_EQ(in[i].area, all[i].area);
+    ASSERT_EQ(in[i].points.size(), all[i].points.size());
+    EXPECT_EQ(in[i].points.front(), all[i].points.front());
+  }
+}
+
 TEST(SkinLearning, PersonalisedModelSeparatesSkinFromBackground) {
   const body::State truth = truth_pose();
   const Frame f = render(truth, 640, 480);

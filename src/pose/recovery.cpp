@@ -15,7 +15,6 @@ namespace {
 using body::LimbId;
 namespace d = body::dof;
 
-
 struct Arm {
   LimbId hand;
   int first_dof;  // phi, theta, psi, elbow follow
@@ -75,23 +74,26 @@ Eigen::Vector2d SkinBlob::tip(const Eigen::Vector2d& from, double length) const 
   return sum / n;  // n >= 1: the farthest point itself
 }
 
-std::vector<SkinBlob> skin_blobs(const cv::Mat& mask, double min_area) {
+std::vector<SkinBlob> skin_blobs(const cv::Mat& mask, double min_area, const cv::Rect& region) {
+  const cv::Rect r = region.area() > 0 ? region & cv::Rect(0, 0, mask.cols, mask.rows)
+                                       : cv::Rect(0, 0, mask.cols, mask.rows);
   cv::Mat labels, stats, centroids;
-  const int n = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S);
+  const int n = cv::connectedComponentsWithStats(mask(r), labels, stats, centroids, 8, CV_32S);
   std::vector<SkinBlob> blobs;
   std::vector<int> index(static_cast<std::size_t>(n), -1);  // label -> blob
   for (int i = 1; i < n; ++i) {
     const double area = stats.at<int>(i, cv::CC_STAT_AREA);
     if (area < min_area) continue;
     index[static_cast<std::size_t>(i)] = static_cast<int>(blobs.size());
-    blobs.push_back({{centroids.at<double>(i, 0), centroids.at<double>(i, 1)}, area, {}});
+    blobs.push_back(
+        {{centroids.at<double>(i, 0) + r.x, centroids.at<double>(i, 1) + r.y}, area, {}});
     blobs.back().points.reserve(static_cast<std::size_t>(area));
   }
   for (int y = 0; y < labels.rows; ++y) {
     const int* row = labels.ptr<int>(y);
     for (int x = 0; x < labels.cols; ++x)
       if (const int b = index[static_cast<std::size_t>(row[x])]; b >= 0)
-        blobs[static_cast<std::size_t>(b)].points.emplace_back(float(x), float(y));
+        blobs[static_cast<std::size_t>(b)].points.emplace_back(float(x + r.x), float(y + r.y));
   }
   std::sort(blobs.begin(), blobs.end(),
             [](const auto& a, const auto& b) { return a.area > b.area; });

@@ -49,7 +49,10 @@ struct SkinBlob {
 };
 
 /// Connected skin regions of at least min_area pixels, largest first.
-std::vector<SkinBlob> skin_blobs(const cv::Mat& skin_mask, double min_area);
+/// `region` (empty: the whole mask) is where the mask can be non-zero (the
+/// tracker's person region): only it is labelled; coordinates stay the mask's.
+std::vector<SkinBlob> skin_blobs(const cv::Mat& skin_mask, double min_area,
+                                 const cv::Rect& region = {});
 
 /// Drifts (full state, zero but for one arm's four joints) that move the
 /// estimate's hand onto an unexplained skin blob.

@@ -127,12 +127,13 @@ TrackedFrame PoseTracker::track(const cv::Mat& input) {
     else
       segment_skin(frame, roi);
   });
-  likelihood_.set_frame(&maps_, &skin_mask_, &skin_probability_);
+  likelihood_.set_frame(&maps_, &skin_mask_, &skin_probability_, roi);
   const auto t1 = Clock::now();
   // The skin blobs, once per frame, for the recovery strategy and the refinement's starts.
   std::vector<SkinBlob> blobs;
   if (!skin_mask_.empty() && (options_.motion.skin_recovery || options_.refine.skin_starts))
-    blobs = skin_blobs(skin_mask_, options_.recovery.min_blob_area * double(skin_mask_.total()));
+    blobs =
+        skin_blobs(skin_mask_, options_.recovery.min_blob_area * double(skin_mask_.total()), roi);
   if (options_.motion.skin_recovery) {
     auto drifts = skin_recovery_drifts(likelihood_.model(), likelihood_.camera(), blobs, last_,
                                        options_.recovery);

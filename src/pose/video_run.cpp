@@ -10,6 +10,7 @@
 #include "body/kinematics.hpp"
 #include "body/validity.hpp"
 #include "core/error.hpp"
+#include "imaging/resize.hpp"
 
 namespace vitruvian::pose {
 
@@ -80,10 +81,7 @@ VideoRun::VideoRun(const std::string& input, body::BodyModel model, VideoRunOpti
 }
 
 cv::Mat VideoRun::resized(const cv::Mat& frame, cv::Size size) const {
-  if (frame.size() == size) return frame;
-  cv::Mat out;
-  cv::resize(frame, out, size, 0, 0, cv::INTER_AREA);
-  return out;
+  return imaging::shrink(frame, size);
 }
 
 void VideoRun::size_for_person(double shoulder_px) {
@@ -107,7 +105,10 @@ void VideoRun::start_automatically() {
   AutoInitOptions init = options_.automatic.init;
   init.seed = options_.tracker.seed;
   const AutoInitializer probe(model_, camera_, init);
-  const auto faces = probe.faces(first_, cv::Mat());
+  // Searched as the run searches (the working frame, the input beside it):
+  // at most init.search_size on the longer side, not the input's full size.
+  const cv::Mat working = resized(first_, working_size_);
+  const auto faces = probe.faces(working, working.size() == first_.size() ? cv::Mat() : first_);
   if (faces.empty()) return;
   const auto largest =
       std::max_element(faces.begin(), faces.end(),
@@ -117,7 +118,8 @@ void VideoRun::start_automatically() {
   const double shoulders_mm = model_.limb(body::LimbId::kUpperArmLeft).joint.x() -
                               model_.limb(body::LimbId::kUpperArmRight).joint.x();
   const double face_mm = model_face_width_mm(model_, init);
-  size_for_person(largest->box.width * shoulders_mm / face_mm);
+  const double input_px = double(first_.cols) / working.cols;  // face boxes are in working px
+  size_for_person(largest->box.width * input_px * shoulders_mm / face_mm);
 }
 
 void VideoRun::start_at(const body::State& pose) {
