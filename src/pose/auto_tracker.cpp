@@ -126,8 +126,10 @@ void AutoTracker::search(const cv::Mat& frame, const cv::Mat& search, int f,
   // A face seen in the last frames is looked for again in place, at its
   // size, first; the whole frame only where none is found again.
   std::vector<imaging::Face> faces;
-  std::vector<cv::Rect> searched;
-  for (const auto& [c, seen] : candidates_) {
+  std::vector<cv::Rect> near_of = std::move(hints_), searched;
+  hints_.clear();
+  for (const auto& [c, seen] : candidates_) near_of.push_back(c);
+  for (const cv::Rect& c : near_of) {
     if (std::any_of(searched.begin(), searched.end(),
                     [&](const cv::Rect& r) { return (r & c).area() > 0.3 * c.area(); }))
       continue;

@@ -83,6 +83,12 @@ class AutoTracker {
   /// given, is the same frame at a higher resolution (the input before it
   /// was brought to the working size), for the face search.
   AutoTrackedFrame step(const cv::Mat& frame, const cv::Mat& original = cv::Mat());
+  /// Faces (boxes in the frames' pixels) that a search of the first frame
+  /// found already (VideoRun's probe for the working size): the next search
+  /// looks near them first, at their size, before the whole frame. Only
+  /// where to look: a face trusted by its skin alone still needs a second
+  /// frame.
+  void look_first_at(std::vector<cv::Rect> boxes) { hints_ = std::move(boxes); }
 
   TrackStatus status() const { return status_; }
   /// The pose tracker (null before the first start).
@@ -115,6 +121,7 @@ class AutoTracker {
   /// The faces of the last confirm_frames search frames: one trusted by its
   /// skin colour alone starts the tracker when it is found again, in place.
   std::vector<std::pair<cv::Rect, int>> candidates_;  ///< box, frame
+  std::vector<cv::Rect> hints_;  ///< look_first_at's boxes, for the next search
   body::State last_ = body::State::Zero();
 };
 

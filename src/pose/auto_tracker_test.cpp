@@ -293,5 +293,35 @@ TEST(AutoTracker, APersonWhoLeavesAndReturnsIsTakenUpAgain) {
   ASSERT_NE(t, nullptr);
 }
 
+TEST(AutoTracker, FacesFoundBeforeAreWhereItLooksFirstNotAConfirmation) {
+  if (!have_cascades()) GTEST_SKIP();
+  const ArmsOutScene scene;
+  const auto faces = scene.init.faces(scene.frame, cv::Mat());
+  ASSERT_FALSE(faces.empty());
+  TrackerOptions o;
+  o.particles = 200;
+  AutoTrackerOptions a;
+  a.init = painted();
+  // The steps until the lock and the start's face, without a hint, with
+  // the face found before, and with a hint where nobody is.
+  auto first_lock = [&](std::vector<cv::Rect> hints, cv::Rect* face) {
+    AutoTracker tracker(body::BodyModel::generic_adult(), scene.camera, o, a, true);
+    tracker.look_first_at(std::move(hints));
+    for (int f = 0; f < 6; ++f)
+      if (tracker.step(scene.frame).status == TrackStatus::kTracking) {
+        *face = tracker.last_density().face.box;
+        return f;
+      }
+    return -1;
+  };
+  cv::Rect plain, hinted, wrong;
+  const int f_plain = first_lock({}, &plain);
+  ASSERT_EQ(f_plain, 1);  // the painted face is trusted by its skin: seen twice
+  EXPECT_EQ(first_lock({faces.front().box}, &hinted), f_plain);        // a second look still needed
+  EXPECT_EQ(first_lock({cv::Rect(10, 10, 40, 40)}, &wrong), f_plain);  // then the whole frame
+  for (const cv::Rect& r : {hinted, wrong})
+    EXPECT_GT((r & plain).area(), 0.7 * plain.area()) << r << " against " << plain;
+}
+
 }  // namespace
 }  // namespace vitruvian::pose

@@ -13,8 +13,14 @@
 #include "imaging/resize.hpp"
 
 namespace vitruvian::pose {
-
 namespace {
+
+/// `box` in pixels `k` times as large (at least a pixel wide and high).
+cv::Rect scaled(const cv::Rect& box, double k) {
+  return {int(std::lround(box.x * k)), int(std::lround(box.y * k)),
+          std::max(1, int(std::lround(box.width * k))),
+          std::max(1, int(std::lround(box.height * k)))};
+}
 
 using Clock = std::chrono::steady_clock;
 
@@ -120,6 +126,7 @@ void VideoRun::start_automatically() {
   const double face_mm = model_face_width_mm(model_, init);
   const double input_px = double(first_.cols) / working.cols;  // face boxes are in working px
   size_for_person(largest->box.width * input_px * shoulders_mm / face_mm);
+  for (const auto& f : faces) first_faces_.push_back(scaled(f.box, input_px));
 }
 
 void VideoRun::start_at(const body::State& pose) {
@@ -155,6 +162,10 @@ VideoRunSummary VideoRun::run(const std::function<bool(const VideoFrame&)>& on_f
   const auto t0 = Clock::now();
   AutoTracker tracker(model_, working_, options_.tracker, options_.automatic, !start_);
   if (start_) tracker.start(*start_, resized(first_, working_size_));
+  std::vector<cv::Rect> hints;  // the probe's faces at the working size
+  for (const cv::Rect& box : first_faces_)
+    hints.push_back(scaled(box, double(working_size_.width) / first_.cols));
+  tracker.look_first_at(std::move(hints));
   VideoRunSummary sum;
   // The next frame is read and brought to the working size on a thread of
   // its own while this one is tracked (decoding a 1080p frame and resizing

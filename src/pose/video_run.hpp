@@ -120,6 +120,9 @@ class VideoRun {
   body::Camera camera_, working_;
   cv::Size working_size_;
   std::optional<body::State> start_;
+  /// The automatic start's faces in the first frame (input px), where the
+  /// tracker's first search looks first.
+  std::vector<cv::Rect> first_faces_;
 };
 
 }  // namespace vitruvian::pose
