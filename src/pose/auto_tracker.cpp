@@ -75,6 +75,16 @@ void AutoTracker::restart(const InitialDensity& density, const cv::Mat& frame) {
   start(fit_start_pose(bare, density, init), frame);
 }
 
+cv::Rect AutoTracker::face_box(const body::State& pose) const {
+  const auto posed = body::forward_kinematics(model_, pose);
+  const Eigen::Vector2d c =
+      camera_.project(posed.to_world(body::LimbId::kHead, AutoInitializer::face_point()));
+  const double w = expected_face_px(posed);
+  if (!c.allFinite() || !std::isfinite(w)) return {};
+  return {int(std::lround(c.x() - w / 2)), int(std::lround(c.y() - w / 2)),
+          std::max(1, int(std::lround(w))), std::max(1, int(std::lround(w)))};
+}
+
 double AutoTracker::expected_face_px(const body::PosedBody& posed) const {
   const Eigen::Vector3d face = posed.to_world(body::LimbId::kHead, AutoInitializer::face_point());
   return init_->face_width_px(camera_.to_camera(face).z());
@@ -125,9 +135,14 @@ void AutoTracker::search(const cv::Mat& frame, const cv::Mat& search, int f,
   // curtain rarely holds still).
   // A face seen in the last frames is looked for again in place, at its
   // size, first; the whole frame only where none is found again.
+  // Lost, the person is most likely where the head was: near it every
+  // frame, the whole frame every recovery_interval frames (a 1280x720
+  // search each frame would hold a lost track far below real time).
+  const bool lost = status_ == TrackStatus::kLost;
   std::vector<imaging::Face> faces;
   std::vector<cv::Rect> near_of = std::move(hints_), searched;
   hints_.clear();
+  if (lost) near_of.push_back(face_box(last_));
   for (const auto& [c, seen] : candidates_) near_of.push_back(c);
   for (const cv::Rect& c : near_of) {
     if (std::any_of(searched.begin(), searched.end(),
@@ -138,7 +153,8 @@ void AutoTracker::search(const cv::Mat& frame, const cv::Mat& search, int f,
     for (const auto& face : init_->faces(frame, search, near, c.width))
       if ((face.box & c).area() > 0.3 * face.box.area()) faces.push_back(face);
   }
-  if (faces.empty()) faces = init_->faces(frame, search);
+  if (faces.empty() && (!lost || f % options_.recovery_interval == 0))
+    faces = init_->faces(frame, search);
   const imaging::Face* chosen = nullptr;
   for (const auto& face : faces) {
     bool again = face.eyes > 0 || face.confirmed_by_lbp;

@@ -31,6 +31,8 @@ struct AutoTrackerOptions {
   /// head while tracking (>= 1): its recovery particles (Eq. 5.33) enter on
   /// those frames. A search costs some 20-50 ms on two cores (the face near
   /// the head, the hands, the reduced KPF): every tenth frame is a few ms a frame.
+  /// Lost, the search looks near the lost head every frame and at the whole
+  /// frame every recovery_interval frames.
   int recovery_interval = 10;
   /// Frames between two searches of the whole frame while tracking (>= 1),
   /// which notice a face away from the tracked head (see restart_distance).
@@ -50,8 +52,9 @@ struct AutoTrackerOptions {
   /// frames (>= 1): the cascades miss a 30 px face now and then.
   int confirm_frames = 5;
   /// Frames lost after which the tracker gives up the person and searches
-  /// the whole frame again (>= 0); a face found away from the lost head
-  /// restarts at once.
+  /// the whole frame on every frame again (>= 0); before, a face found near
+  /// the lost head restarts at once, one elsewhere within recovery_interval
+  /// frames.
   int search_after_lost = 30;
   /// A trusted face this many face widths away from the tracked head, twice
   /// in a row, restarts the tracker on it (> 0): the track has latched onto
@@ -102,6 +105,8 @@ class AutoTracker {
   /// The face box's width (frame px) that the posed head would show: the
   /// face searches near a tracked person look at that size only.
   double expected_face_px(const body::PosedBody& posed) const;
+  /// The face box (frame px) that the posed head would show.
+  cv::Rect face_box(const body::State& pose) const;
   void restart(const InitialDensity& density, const cv::Mat& frame);
   /// A searching or lost frame: a trusted face (re)starts the tracker.
   void search(const cv::Mat& frame, const cv::Mat& search, int f, AutoTrackedFrame& out);

@@ -293,6 +293,45 @@ TEST(AutoTracker, APersonWhoLeavesAndReturnsIsTakenUpAgain) {
   ASSERT_NE(t, nullptr);
 }
 
+TEST(AutoTracker, ALostPersonWhoComesBackElsewhereIsFoundByTheWholeFramesSearch) {
+  if (!have_cascades()) GTEST_SKIP();
+  // Lost, the search looks near the lost head every frame and at the whole
+  // frame every recovery_interval frames: someone back a metre aside is
+  // found within that many frames (and a second look), not at the old place.
+  const auto camera = body::Camera::from_fov(640, 480, 58);
+  body::State pose = body::rest_pose(1900, 150);
+  pose[d::kShoulderRightPsi] = 0.5;
+  pose[d::kShoulderLeftPsi] = -0.4;
+  body::State aside = pose;
+  aside[d::kTorsoX] += 700;
+  const cv::Mat here = render(pose, camera), there = render(aside, camera),
+                empty = render(pose, camera, false);
+  TrackerOptions o;
+  o.particles = 200;
+  AutoTrackerOptions a;
+  a.init = painted();
+  a.lost_after = 3;
+  a.search_after_lost = 1000;  // lost all along: never the every-frame search
+  a.recovery_interval = 4;
+  AutoTracker tracker(body::BodyModel::generic_adult(), camera, o, a, true);
+  for (int f = 0; f < 5; ++f) tracker.step(here);
+  ASSERT_EQ(tracker.status(), TrackStatus::kTracking);
+  for (int f = 0; f < 6; ++f) tracker.step(empty);
+  ASSERT_EQ(tracker.status(), TrackStatus::kLost);
+  int back = -1;
+  AutoTrackedFrame r;
+  for (int f = 0; f < 2 * a.recovery_interval + 2 && back < 0; ++f)
+    if ((r = tracker.step(there)).status == TrackStatus::kTracking) back = f;
+  ASSERT_GE(back, 0) << "not found again aside";
+  EXPECT_LE(back, a.recovery_interval);  // the whole frame's search, then the second look
+  const auto head_x = [&](const body::State& s) {
+    const auto posed = body::forward_kinematics(body::BodyModel::generic_adult(), s);
+    return camera.project(posed.to_world(body::LimbId::kHead, {0, 0, 0})).x();
+  };
+  ASSERT_TRUE(r.tracked.has_value());
+  EXPECT_NEAR(head_x(r.tracked->pose), head_x(aside), 30.0);
+}
+
 TEST(AutoTracker, FacesFoundBeforeAreWhereItLooksFirstNotAConfirmation) {
   if (!have_cascades()) GTEST_SKIP();
   const ArmsOutScene scene;
