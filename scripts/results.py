@@ -161,7 +161,7 @@ def run_benchmarks(args):
         ("optim", ["bench", "optim"] + quick + shlex.split(args.optim_args)),
         ("track", ["bench", "track"] + quick + shlex.split(args.track_args)),
         ("localize", ["bench", "localize"] + quick + shlex.split(args.localize_args)),
-        ("real", ["bench", "real", "--seeds", "5"] + shlex.split(args.real_args)),
+        ("real", ["bench", "real", "--seeds", "10"] + shlex.split(args.real_args)),
         ("real_thesis", ["bench", "real", "--preset", "thesis-accuracy"]),
         ("localize_real", ["bench", "localize", "--real"]),
     ]
