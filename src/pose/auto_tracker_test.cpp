@@ -44,6 +44,15 @@ cv::Mat render(const body::State& pose, const body::Camera& camera, bool person 
   return r.render(meshes, mats, camera, synth::Lighting{}).color;
 }
 
+/// The rest pose 1.9 m away with both arms held out a little, the hands
+/// clear of the body.
+body::State arms_a_little_out() {
+  body::State s = body::rest_pose(1900, 150);
+  s[d::kShoulderRightPsi] = 0.5;
+  s[d::kShoulderLeftPsi] = -0.4;
+  return s;
+}
+
 /// The automatic start's options for the rendered figure: its painted face
 /// gives the cascade a smaller box than a real face does.
 AutoInitOptions painted() {
@@ -58,10 +67,8 @@ AutoInitOptions painted() {
 struct ArmsOutScene {
   body::Camera camera = body::Camera::from_fov(640, 480, 58);
   body::State truth = [] {
-    body::State s = body::rest_pose(1900, 150);
+    body::State s = arms_a_little_out();
     s[d::kTorsoX] = 120;
-    s[d::kShoulderRightPsi] = 0.5;
-    s[d::kShoulderLeftPsi] = -0.4;
     return s;
   }();
   cv::Mat frame = render(truth, camera);
@@ -260,9 +267,7 @@ TEST(AutoTracker, NobodyInViewGivesSearchingFramesAndNoPose) {
 TEST(AutoTracker, APersonWhoLeavesAndReturnsIsTakenUpAgain) {
   if (!have_cascades()) GTEST_SKIP();
   const auto camera = body::Camera::from_fov(640, 480, 58);
-  body::State pose = body::rest_pose(1900, 150);
-  pose[d::kShoulderRightPsi] = 0.5;
-  pose[d::kShoulderLeftPsi] = -0.4;
+  const body::State pose = arms_a_little_out();
   const cv::Mat person = render(pose, camera), empty = render(pose, camera, false);
   TrackerOptions o;
   o.particles = 200;
@@ -299,9 +304,7 @@ TEST(AutoTracker, ALostPersonWhoComesBackElsewhereIsFoundByTheWholeFramesSearch)
   // frame every recovery_interval frames: someone back a metre aside is
   // found within that many frames (and a second look), not at the old place.
   const auto camera = body::Camera::from_fov(640, 480, 58);
-  body::State pose = body::rest_pose(1900, 150);
-  pose[d::kShoulderRightPsi] = 0.5;
-  pose[d::kShoulderLeftPsi] = -0.4;
+  const body::State pose = arms_a_little_out();
   body::State aside = pose;
   aside[d::kTorsoX] += 700;
   const cv::Mat here = render(pose, camera), there = render(aside, camera),
