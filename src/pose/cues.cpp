@@ -291,6 +291,7 @@ void soft_skin_map(const cv::Mat& skin, const cv::Rect& region, cv::Mat& soft, d
                          : whole;
   soft.create(skin.size(), CV_32F);
   if (r != whole) soft.setTo(0);
+  if (r.area() == 0) return;  // a region beside the frame: no skin
   cv::Mat part = soft(r);
   if (skin.type() == CV_32F)
     skin(r).copyTo(part);

@@ -475,6 +475,13 @@ TEST(PersonRegion, SkinMapsAndBlobsOfTheRegionAreTheWholeFrames) {
     ASSERT_EQ(in[i].points.size(), all[i].points.size());
     EXPECT_EQ(in[i].points.front(), all[i].points.front());
   }
+  // A region beside the frame holds nothing (and no OpenCV error).
+  const cv::Rect beside(-500, -500, 100, 100);
+  EXPECT_TRUE(skin_blobs(mask, 20, beside).empty());
+  cv::Mat none;
+  soft_skin_map(probability, beside, none);
+  ASSERT_EQ(none.size(), probability.size());
+  EXPECT_EQ(cv::countNonZero(none), 0);
 }
 
 TEST(SkinLearning, PersonalisedModelSeparatesSkinFromBackground) {

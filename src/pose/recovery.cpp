@@ -77,6 +77,7 @@ Eigen::Vector2d SkinBlob::tip(const Eigen::Vector2d& from, double length) const 
 std::vector<SkinBlob> skin_blobs(const cv::Mat& mask, double min_area, const cv::Rect& region) {
   const cv::Rect r = region.area() > 0 ? region & cv::Rect(0, 0, mask.cols, mask.rows)
                                        : cv::Rect(0, 0, mask.cols, mask.rows);
+  if (r.area() == 0) return {};  // a region beside the frame
   cv::Mat labels, stats, centroids;
   const int n = cv::connectedComponentsWithStats(mask(r), labels, stats, centroids, 8, CV_32S);
   std::vector<SkinBlob> blobs;
