@@ -310,7 +310,7 @@ TEST(AutoTracker, ALostPersonWhoComesBackElsewhereIsFoundByTheWholeFramesSearch)
   const cv::Mat here = render(pose, camera), there = render(aside, camera),
                 empty = render(pose, camera, false);
   TrackerOptions o;
-  o.particles = 200;
+  o.particles = 50;  // the search is under test, not the tracking
   AutoTrackerOptions a;
   a.init = painted();
   a.lost_after = 3;
@@ -341,7 +341,7 @@ TEST(AutoTracker, FacesFoundBeforeAreWhereItLooksFirstNotAConfirmation) {
   const auto faces = scene.init.faces(scene.frame, cv::Mat());
   ASSERT_FALSE(faces.empty());
   TrackerOptions o;
-  o.particles = 200;
+  o.particles = 50;  // the search is under test, not the tracking
   AutoTrackerOptions a;
   a.init = painted();
   // The steps until the lock and the start's face, without a hint, with
