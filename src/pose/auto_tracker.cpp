@@ -142,8 +142,11 @@ void AutoTracker::search(const cv::Mat& frame, const cv::Mat& search, int f,
   std::vector<imaging::Face> faces;
   std::vector<cv::Rect> near_of = std::move(hints_), searched;
   hints_.clear();
-  if (lost) near_of.push_back(face_box(last_));
+  if (const cv::Rect head = lost ? face_box(last_) : cv::Rect(); head.area() > 0)
+    near_of.push_back(head);
   for (const auto& [c, seen] : candidates_) near_of.push_back(c);
+  // (An empty box would search the whole frame: faces() reads it as no region.)
+  std::erase_if(near_of, [](const cv::Rect& r) { return r.area() <= 0; });
   for (const cv::Rect& c : near_of) {
     if (std::any_of(searched.begin(), searched.end(),
                     [&](const cv::Rect& r) { return (r & c).area() > 0.3 * c.area(); }))
