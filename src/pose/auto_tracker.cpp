@@ -51,9 +51,10 @@ AutoTracker::AutoTracker(body::BodyModel model, body::Camera camera, TrackerOpti
   }
 }
 
-void AutoTracker::start(const body::State& pose, const cv::Mat& frame) {
+void AutoTracker::start(const body::State& pose, const cv::Mat& frame,
+                        const imaging::FeatureMaps* maps) {
   tracker_ = std::make_unique<PoseTracker>(model_, camera_, tracker_options_);
-  tracker_->initialize(pose, frame);
+  tracker_->initialize(pose, frame, maps);
   last_ = pose;
   status_ = TrackStatus::kTracking;
   misses_ = lost_frames_ = far_faces_ = 0;
@@ -72,7 +73,7 @@ void AutoTracker::restart(const InitialDensity& density, const cv::Mat& frame) {
   bare.set_frame(&maps, &skin_mask);
   AutoInitOptions init = options_.init;
   init.seed = tracker_options_.seed;
-  start(fit_start_pose(bare, density, init), frame);
+  start(fit_start_pose(bare, density, init), frame, &maps);
 }
 
 cv::Rect AutoTracker::face_box(const body::State& pose) const {

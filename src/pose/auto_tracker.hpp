@@ -81,7 +81,7 @@ class AutoTracker {
               AutoTrackerOptions options, bool automatic);
 
   /// Starts tracking at a known pose in `frame` (an init file): status tracking.
-  void start(const body::State& pose, const cv::Mat& frame);
+  void start(const body::State& pose, const cv::Mat& frame) { start(pose, frame, nullptr); }
   /// One frame: search, start, track, or notice the loss. `original`, when
   /// given, is the same frame at a higher resolution (the input before it
   /// was brought to the working size), for the face search.
@@ -108,6 +108,8 @@ class AutoTracker {
   /// The face box (frame px) that the posed head would show.
   cv::Rect face_box(const body::State& pose) const;
   void restart(const InitialDensity& density, const cv::Mat& frame);
+  /// start() with the frame's feature maps, when computed already.
+  void start(const body::State& pose, const cv::Mat& frame, const imaging::FeatureMaps* maps);
   /// A searching or lost frame: a trusted face (re)starts the tracker.
   void search(const cv::Mat& frame, const cv::Mat& search, int f, AutoTrackedFrame& out);
   /// A tracked frame, every recovery_interval frames: the initial density

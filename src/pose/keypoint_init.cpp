@@ -1,5 +1,6 @@
 #include "pose/keypoint_init.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <limits>
@@ -10,6 +11,7 @@
 #include "core/error.hpp"
 #include "io/atomic_file.hpp"
 #include "optim/nelder_mead.hpp"
+#include "optim/parallel.hpp"
 
 namespace vitruvian::pose {
 
@@ -241,7 +243,7 @@ std::vector<Eigen::Vector4d> arm_grid(const std::vector<double>& phi,
 Eigen::Vector4d fit_arm(const body::BodyModel& model, const body::State& base, int first,
                         const std::function<double(const body::State&)>& energy,
                         const std::vector<Eigen::Vector4d>& grid, int max_evaluations,
-                        std::uint64_t seed, std::size_t* evaluations) {
+                        std::uint64_t seed, std::size_t* evaluations, int threads) {
   const Eigen::Vector4d l4 = model.lower().segment<4>(first), h4 = model.upper().segment<4>(first);
   auto full = [&](const Eigen::Ref<const Eigen::VectorXd>& x) {
     body::State s = base;
@@ -254,18 +256,36 @@ Eigen::Vector4d fit_arm(const body::BodyModel& model, const body::State& base, i
   nm.max_evaluations = max_evaluations;
   nm.threads = 1;
   nm.seed = seed;
+  // The starts are independent: polished side by side, then compared in the
+  // grid's order, so the result is the same for any number of threads.
+  struct Polished {
+    bool feasible = false;
+    double value = 0.0;
+    Eigen::Vector4d x = Eigen::Vector4d::Zero();
+    std::size_t evaluations = 0;
+  };
+  std::vector<Polished> polished(grid.size());
+  optim::ThreadPool pool(
+      std::clamp(optim::resolve_threads(threads), 1, std::max(1, int(grid.size()))));
+  pool.parallel_for(grid.size(), 1, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t i = begin; i < end; ++i) {
+      const Eigen::Vector4d x0 = l4 + (h4 - l4).cwiseProduct(grid[i]);
+      if (energy(full(x0)) >= 1e12) continue;  // an infeasible start
+      const auto r = optim::nelder_mead(
+          [&](optim::ConstStatesRef xs, optim::VectorRef out) {
+            for (Eigen::Index n = 0; n < xs.rows(); ++n)
+              out[n] = energy(full(xs.row(n).transpose()));
+          },
+          x0, nm);
+      polished[i] = {true, r.value, r.x, r.evaluations};
+    }
+  });
   Eigen::Vector4d best_x = base.segment<4>(first);
   double best = energy(base);
-  for (const Eigen::Vector4d& at : grid) {
-    const Eigen::Vector4d x0 = l4 + (h4 - l4).cwiseProduct(at);
-    if (energy(full(x0)) >= 1e12) continue;  // an infeasible start
-    const auto r = optim::nelder_mead(
-        [&](optim::ConstStatesRef xs, optim::VectorRef out) {
-          for (Eigen::Index n = 0; n < xs.rows(); ++n) out[n] = energy(full(xs.row(n).transpose()));
-        },
-        x0, nm);
-    if (evaluations) *evaluations += r.evaluations;
-    if (r.value < best) best = r.value, best_x = r.x;
+  for (const Polished& p : polished) {
+    if (!p.feasible) continue;
+    if (evaluations) *evaluations += p.evaluations;
+    if (p.value < best) best = p.value, best_x = p.x;
   }
   return best_x;
 }

@@ -11,8 +11,8 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
-#include <vector>
 #include <string>
+#include <vector>
 
 #include "body/camera.hpp"
 #include "body/model.hpp"
@@ -43,8 +43,8 @@ struct KeypointFit {
   body::State pose;
   body::Proportions proportions;  ///< the person's, relative to the model's (1 when not adapted)
   body::BodyModel model;          ///< the model with those proportions: track with this one
-  double rms_px = 0.0;  ///< reprojection error over the keypoints used
-  int keypoints = 0;    ///< keypoints used
+  double rms_px = 0.0;            ///< reprojection error over the keypoints used
+  int keypoints = 0;              ///< keypoints used
   std::size_t evaluations = 0;
 };
 
@@ -60,11 +60,13 @@ KeypointFit fit_to_keypoints(const body::BodyModel& model, const body::Camera& c
 /// polished by Nelder-Mead within the joint limits. An arm's two image points
 /// fix it only up to the depth flips of its two segments; a grid holds a
 /// start near each. The start `base` itself competes too. `evaluations`, when
-/// given, counts the energy calls.
+/// given, counts the energy calls. The starts are polished on `threads`
+/// threads (0: every hardware thread; `energy` must be safe to call
+/// concurrently), with the same result for any number.
 Eigen::Vector4d fit_arm(const body::BodyModel& model, const body::State& base, int first_dof,
                         const std::function<double(const body::State&)>& energy,
                         const std::vector<Eigen::Vector4d>& grid, int max_evaluations,
-                        std::uint64_t seed, std::size_t* evaluations = nullptr);
+                        std::uint64_t seed, std::size_t* evaluations = nullptr, int threads = 0);
 
 /// The grid of fit_arm's starts: every combination of the given fractions per joint.
 std::vector<Eigen::Vector4d> arm_grid(const std::vector<double>& phi,

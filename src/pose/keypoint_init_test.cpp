@@ -88,6 +88,37 @@ TEST(Keypoints, FitAdaptsTheModelToAPersonsProportions) {
             generic.limb(body::LimbId::kHead).shape.major_start);
 }
 
+TEST(FitArm, FindsAKnownArmAndTheSameOnAnyNumberOfThreads) {
+  // The energy: the hand's distance from where a known arm puts it, which a
+  // different arm can match too (the elbow's depth flips): the grid's starts
+  // polished side by side must pick one of the same energy, and the same one
+  // whatever the number of threads.
+  const auto model = body::BodyModel::generic_adult();
+  body::State base = body::rest_pose(2500, 0);
+  body::State truth = base;
+  truth.segment<4>(d::kShoulderRightPhi) << -0.5, 0.2, 0.6, -1.1;  // forward, out, bent
+  const auto hand_of = [&](const body::State& s) {
+    return body::forward_kinematics(model, s).to_world(body::LimbId::kHandRight, {0, 0, 0});
+  };
+  ASSERT_TRUE(body::is_valid(model, truth));
+  const Eigen::Vector3d target = hand_of(truth);
+  const auto energy = [&](const body::State& s) {
+    return body::is_valid(model, s) ? (hand_of(s) - target).squaredNorm() : 1e300;
+  };
+  const auto grid = arm_grid({0.2, 0.5, 0.8}, {0.5}, {0.2, 0.5, 0.8}, {0.3, 0.8});
+  std::size_t n1 = 0, n3 = 0;
+  const Eigen::Vector4d one =
+      fit_arm(model, base, d::kShoulderRightPhi, energy, grid, 600, 7, &n1, 1);
+  const Eigen::Vector4d three =
+      fit_arm(model, base, d::kShoulderRightPhi, energy, grid, 600, 7, &n3, 3);
+  body::State fitted = base;
+  fitted.segment<4>(d::kShoulderRightPhi) = one;
+  EXPECT_LT((hand_of(fitted) - target).norm(), 5.0);  // mm
+  EXPECT_EQ(one, three);
+  EXPECT_EQ(n1, n3);
+  EXPECT_GT(n1, grid.size());
+}
+
 TEST(Keypoints, TooFewKeypointsNameTheInput) {
   const auto model = body::BodyModel::generic_adult();
   const auto cam = body::Camera::from_fov(640, 480, 58);

@@ -64,13 +64,14 @@ void PoseTracker::segment_skin(const cv::Mat& frame, const cv::Rect& roi) {
                      cv::getStructuringElement(cv::MORPH_CROSS, cv::Size(3, 3)));
 }
 
-void PoseTracker::initialize(const body::State& pose, const cv::Mat& frame) {
+void PoseTracker::initialize(const body::State& pose, const cv::Mat& frame,
+                             const imaging::FeatureMaps* maps) {
   likelihood_.set_model(start_model_);
   proportions_ = {};
   tracked_ = 0;
   const body::BodyModel& m = likelihood_.model();
   constancy_.set_reference(frame);
-  maps_ = imaging::FeatureMaps(frame, options_.features);
+  maps_ = maps ? *maps : imaging::FeatureMaps(frame, options_.features);
   if (options_.learn_skin)
     skin_ = learn_skin_model(m, likelihood_.camera(), frame, pose, skin_, &skin_report_,
                              options_.skin_background_share,

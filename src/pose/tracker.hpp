@@ -120,7 +120,11 @@ class PoseTracker {
               imaging::SkinModel skin = imaging::SkinModel::default_model());
 
   /// Starts at a known pose in the first frame: learns the colours there.
-  void initialize(const body::State& pose, const cv::Mat& first_frame);
+  /// `maps`, when given, are that frame's feature maps computed already with
+  /// options.features (the automatic start fits its pose on them): the
+  /// whole frame's maps are not computed twice (50-140 ms on a first frame).
+  void initialize(const body::State& pose, const cv::Mat& first_frame,
+                  const imaging::FeatureMaps* maps = nullptr);
   TrackedFrame track(const cv::Mat& frame);
   /// Poses the next track() moves some particles to, beside the skin blobs'
   /// (the recovery component of Eq. 5.33: samples of the initial density).
