@@ -102,7 +102,7 @@ struct TrackedFrame {
   int flipped_arms = 0;  ///< arms the refinement moved to a depth flip
   /// The person's proportions relative to the start's model, after this
   /// frame's body-size step (pose/body_size.hpp); `size_refined`: one ran.
-  body::Proportions proportions;
+  body::Proportions proportions{};
   bool size_refined = false;
   /// The colour-constancy gains (B, G, R) that mapped this frame onto the first one's light.
   cv::Vec3d color_gains{1, 1, 1};
