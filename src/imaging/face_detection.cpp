@@ -78,16 +78,16 @@ std::vector<Face> FaceDetector::detect(const cv::Mat& image, cv::Rect roi, FaceS
   const cv::Rect whole(0, 0, image.cols, image.rows);
   roi = roi.area() > 0 ? (roi & whole) : whole;
   if (roi.area() <= 0) return {};
+  const int side = std::min(image.cols, image.rows);
+  const int lo = std::max(options_.min_face_px, sizes.min_px);
+  const int hi = std::max(
+      lo + 1, sizes.max_px > 0 ? std::min(sizes.max_px, side) : int(options_.max_face * side));
+  if (lo > std::min(roi.width, roi.height)) return {};  // no face that small fits
   cv::Mat grey;
   if (image.channels() == 3)
     cv::cvtColor(image(roi), grey, cv::COLOR_BGR2GRAY);
   else
     grey = image(roi).clone();
-  const int side = std::min(image.cols, image.rows);
-  const int lo = std::max(options_.min_face_px, sizes.min_px);
-  const int hi = std::max(
-      lo + 1, sizes.max_px > 0 ? std::min(sizes.max_px, side) : int(options_.max_face * side));
-  if (lo > std::min(grey.cols, grey.rows)) return {};
   std::vector<cv::Rect> boxes, lbp;
   std::lock_guard lock(cascades_->mutex);
   cascades_->face.detectMultiScale(grey, boxes, options_.scale_factor, options_.min_neighbors, 0,

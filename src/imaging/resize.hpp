@@ -13,9 +13,9 @@ namespace vitruvian::imaging {
 /// average) while the image is at least twice the target on both sides,
 /// then bilinear interpolation for the factor left, which is below 2, so
 /// that its taps still reach nearly every source pixel. A larger `size`
-/// is plain bilinear. Within about 50 dB PSNR of INTER_AREA on video
-/// frames at 4 to 8 times its speed (1.5x: 3 ms against 13 ms; 2.4x:
-/// 1.6 ms against 12 ms).
+/// is plain bilinear. About 50 dB PSNR against INTER_AREA on video frames,
+/// at 4 to 8 times its speed (1.5x: 3 ms against 13 ms; 2.4x: 1.6 ms
+/// against 12 ms).
 cv::Mat shrink(const cv::Mat& image, cv::Size size);
 
 }  // namespace vitruvian::imaging

@@ -107,8 +107,7 @@ std::vector<imaging::Face> AutoInitializer::faces(const cv::Mat& frame, const cv
     const double searched = face_px * fx * k;
     sizes = {int(std::floor(0.5 * searched)), int(std::ceil(2.0 * searched))};
   }
-  const auto dets = detector_.detect(img, {}, sizes);
-  for (imaging::Face f : dets) {
+  for (imaging::Face f : detector_.detect(img, {}, sizes)) {
     if (!f.trusted) continue;
     const double x = (f.box.x / k + region.x) / fx, y = (f.box.y / k + region.y) / fy;
     f.box = cv::Rect(int(std::lround(x)), int(std::lround(y)),
